@@ -1,0 +1,106 @@
+"""Head-sea wave spectra, the encounter-frequency transform and sea-state presets (MODEL.md section 4).
+
+Frequencies are rad/s, elevations m, spectral densities m^2 s (per rad/s). Deep water: k = omega^2 / g.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .constants import GRAVITY_M_S2
+
+SPECTRA = ("bretschneider", "jonswap")
+
+
+def _check_positive(name: str, value: float) -> float:
+    value = float(value)
+    if not (np.isfinite(value) and value > 0):
+        raise ValueError(f"{name} must be a finite value > 0, got {value!r}")
+    return value
+
+
+@dataclass(frozen=True)
+class Sea:
+    """An irregular head sea: significant wave height (m), modal period (s) and spectrum shape.
+
+    ``spectrum`` is ``"bretschneider"`` (two-parameter ITTC) or ``"jonswap"`` with peak enhancement
+    ``gamma`` (sigma = 0.07 below and 0.09 above the peak), normalised to the same Hs.
+    """
+
+    hs_m: float
+    tp_s: float
+    spectrum: str = "bretschneider"
+    gamma: float = 3.3
+
+    def __post_init__(self):
+        _check_positive("significant wave height hs_m", self.hs_m)
+        _check_positive("modal period tp_s", self.tp_s)
+        _check_positive("JONSWAP gamma", self.gamma)
+        if self.spectrum not in SPECTRA:
+            raise ValueError(f"unknown spectrum {self.spectrum!r}; valid spectra: {', '.join(SPECTRA)}")
+
+    @property
+    def peak_frequency_rad_s(self) -> float:
+        return 2 * np.pi / self.tp_s
+
+    def density(self, omega_rad_s) -> np.ndarray:
+        """Wave elevation spectral density S(omega), m^2 s, at wave frequencies omega (rad/s, >= 0)."""
+        omega = np.asarray(omega_rad_s, dtype=float)
+        s = bretschneider(omega, self.hs_m, self.tp_s)
+        if self.spectrum == "jonswap":
+            s = s * _jonswap_factor(omega, self.peak_frequency_rad_s, self.gamma) / _jonswap_norm(self.gamma)
+        return s
+
+
+def bretschneider(omega_rad_s, hs_m: float, tp_s: float) -> np.ndarray:
+    """Two-parameter Bretschneider/ITTC spectrum S(omega) = 5/16 Hs^2 wp^4 w^-5 exp(-1.25 (wp/w)^4), m^2 s."""
+    omega = np.asarray(omega_rad_s, dtype=float)
+    wp = 2 * np.pi / tp_s
+    with np.errstate(divide="ignore", over="ignore", invalid="ignore"):
+        s = 5.0 / 16.0 * hs_m**2 * wp**4 / omega**5 * np.exp(-1.25 * (wp / omega) ** 4)
+    return np.where(omega > 0, s, 0.0)
+
+
+def _jonswap_factor(omega, wp, gamma):
+    sigma = np.where(omega <= wp, 0.07, 0.09)
+    return gamma ** np.exp(-((omega - wp) ** 2) / (2 * sigma**2 * wp**2))
+
+
+def _jonswap_norm(gamma: float) -> float:
+    """Variance ratio of the peak-enhanced to the plain spectrum (independent of Hs and Tp)."""
+    x = np.linspace(0.05, 20.0, 40001)  # omega / omega_p
+    base = bretschneider(x, 1.0, 2 * np.pi)
+    return np.trapezoid(base * _jonswap_factor(x, 1.0, gamma), x) / np.trapezoid(base, x)
+
+
+def wavenumber(omega_rad_s) -> np.ndarray:
+    """Deep-water wavenumber k = omega^2 / g, rad/m."""
+    return np.asarray(omega_rad_s, dtype=float) ** 2 / GRAVITY_M_S2
+
+
+def encounter_frequency(omega_rad_s, speed_m_s: float) -> np.ndarray:
+    """Head-sea encounter frequency omega_e = omega + omega^2 U / g, rad/s."""
+    omega = np.asarray(omega_rad_s, dtype=float)
+    return omega + omega**2 * speed_m_s / GRAVITY_M_S2
+
+
+def wave_frequency(omega_e_rad_s, speed_m_s: float) -> np.ndarray:
+    """Inverse of :func:`encounter_frequency` for head seas (unique), rad/s."""
+    we = np.asarray(omega_e_rad_s, dtype=float)
+    if speed_m_s == 0:
+        return we
+    a = speed_m_s / GRAVITY_M_S2
+    return 2 * we / (1 + np.sqrt(1 + 4 * a * we))
+
+
+def encounter_density(sea: Sea, omega_e_rad_s, speed_m_s: float) -> np.ndarray:
+    """Spectral density at encounter frequency, S(omega_e) = S(omega) / (1 + 2 omega U / g), m^2 s."""
+    omega = wave_frequency(omega_e_rad_s, speed_m_s)
+    return sea.density(omega) / (1 + 2 * omega * speed_m_s / GRAVITY_M_S2)
+
+
+def significant_height(omega_rad_s, density_m2s) -> float:
+    """4 sqrt(m0) of a spectrum sampled on ``omega_rad_s``, m."""
+    return 4.0 * np.sqrt(np.trapezoid(density_m2s, omega_rad_s))
