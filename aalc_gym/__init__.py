@@ -1,3 +1,14 @@
-"""aalc-gym: active ride control of the JEFF(B) air cushion landing craft."""
+"""aalc-gym: active ride control of the JEFF(B) air cushion landing craft.
+
+The physics (craft, waves, excitation, frequency response, state space, actuators) is pure numpy/scipy;
+importing the package also registers the Gymnasium ids ``aalc_gym/JeffB-v0`` and
+``aalc_gym/JeffBRandom-v0``.
+"""
+
+from .envs import ENV_IDS, register_envs
 
 __version__ = "0.1.0"
+
+register_envs()
+
+__all__ = ["ENV_IDS", "__version__"]

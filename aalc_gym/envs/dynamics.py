@@ -1,0 +1,54 @@
+"""Per-configuration quantities of the environment, built once and cached (not per step)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import lru_cache
+
+import numpy as np
+
+from ..actuators import Actuators
+from ..constants import GRAVITY_M_S2
+from ..presets import passive_model
+from ..responses import PassiveModel
+from ..state_space import DiscreteModel, continuous_model, discretise
+from ..waves import Sea
+
+
+@dataclass(frozen=True)
+class CraftDynamics:
+    """The calibrated passive model at one speed and condition, with actuators, discretised at dt."""
+
+    model: PassiveModel
+    actuators: Actuators
+    discrete: DiscreteModel
+    bow_accel: np.ndarray  # (n_x,): bow acceleration (m/s^2, down) = bow_accel @ x + wave part
+    max_pressure_pa: float
+
+
+@lru_cache(maxsize=64)
+def craft_dynamics(speed_kn: float, condition: str, actuators: Actuators, dt_s: float) -> CraftDynamics:
+    model = passive_model(speed_kn, condition)
+    cont = continuous_model(model, actuators)
+    return CraftDynamics(
+        model,
+        actuators,
+        discretise(cont, dt_s),
+        cont.bow @ cont.accel,
+        actuators.max_pressure_pa(model.craft),
+    )
+
+
+@lru_cache(maxsize=256)
+def passive_sigmas(model: PassiveModel, sea: Sea) -> tuple[float, float]:
+    """Standard deviations of the passive craft's bow acceleration (m/s^2) and relative bow motion (m)
+    in an irregular ``sea``, from the frequency domain."""
+    sig = model.significant_values(sea)
+    return sig["bow_accel_g"] * GRAVITY_M_S2 / 4, sig["rel_bow_motion_m"] / 4
+
+
+def regular_sigmas(model: PassiveModel, omega_rad_s: float, amplitude_m: float) -> tuple[float, float]:
+    """RMS bow acceleration (m/s^2) and relative bow motion (m) of the passive craft in a regular wave."""
+    frf = model.wave_frf(np.array([omega_rad_s]))
+    rms = amplitude_m / np.sqrt(2)
+    return float(abs(frf.bow_accel[0]) * rms), float(abs(frf.rel_bow_motion[0]) * rms)
