@@ -75,8 +75,9 @@ class JeffBEnv(gym.Env):
         r = -(w_a (a_B / sigma_a)^2 + w_s (s / sigma_s)^2) / (w_a + w_s) - w_u mean(u^2) - w_c contact
 
     so the passive craft scores about -1 per step and -0.5 means half the passive cost. Bow contact
-    occurs when the relative bow motion uses up the clearance: s > H_c + (wave height / 2), the craft
-    riding its cushion height H_c above the wave troughs (significant trough Hs/2 in irregular seas).
+    occurs when the relative bow motion uses up the clearance: s > H_c - (wave height / 2), the craft
+    settling so that its hard structure rides its cushion height H_c above the wave troughs (paper,
+    Figs. 14-15; the significant trough Hs/2 in irregular seas). Waves with height/2 >= H_c are refused.
 
     ## Starting State
 
@@ -185,15 +186,20 @@ class JeffBEnv(gym.Env):
         if kind == "regular":
             waves = regular_components(float(opts.get("wave_height_m", 0.70)), float(opts.get("wavelength_m", 49.1)))
             sigma_a, sigma_s = regular_sigmas(model, waves.omega_rad_s[0], waves.amplitude_m[0])
-            clearance = model.craft.cushion_height_m + waves.amplitude_m[0]
+            clearance = model.craft.cushion_height_m - waves.amplitude_m[0]
             self.sea = None
         elif kind == "irregular":
             self.sea = self._sea(opts)
             waves = irregular_components(self.sea, rng, self.n_wave_components)
             sigma_a, sigma_s = passive_sigmas(model, self.sea)
-            clearance = model.craft.cushion_height_m + self.sea.hs_m / 2
+            clearance = model.craft.cushion_height_m - self.sea.hs_m / 2
         else:
             raise ValueError(f"unknown waves {kind!r}; valid: 'irregular', 'regular'")
+        if clearance <= 0:
+            raise ValueError(
+                f"waves too high for the cushion: half the wave height must stay below the cushion height "
+                f"{model.craft.cushion_height_m} m, got {model.craft.cushion_height_m - clearance:.3f} m"
+            )
 
         record = wave_record(model, dyn.discrete, waves, self.max_steps)
         self._dyn, self.waves, self.speed_kn, self.condition = dyn, waves, speed_kn, condition
