@@ -60,9 +60,10 @@ def passive_model(speed_kn: float = 40.0, condition: str = "design") -> PassiveM
     return PassiveModel(with_condition(craft, condition), check_speed(speed_kn), excitation)
 
 
-def sea_state(number: int, spectrum: str = "bretschneider") -> Sea:
-    """The preset sea for sea state ``number`` (2, 3 or 4)."""
+def sea_state(number: int, spectrum: str = "bretschneider", hs_m: float | None = None) -> Sea:
+    """The preset sea for sea state ``number`` (2, 3 or 4); ``hs_m`` (m) replaces the preset Hs if given
+    (e.g. a measured basin height), keeping the preset modal period."""
     if number not in SEA_STATES:
         raise ValueError(f"unknown sea state {number!r}; valid sea states: {', '.join(map(str, SEA_STATES))}")
-    hs_m, tp_s = SEA_STATES[number]
-    return Sea(hs_m, tp_s, spectrum)
+    preset_hs_m, tp_s = SEA_STATES[number]
+    return Sea(preset_hs_m if hs_m is None else hs_m, tp_s, spectrum)

@@ -19,9 +19,12 @@ from .craft import Craft
 from .equations import MotionEquations, motion_equations
 from .excitation import Excitation, wave_force
 from .frequency_response import check_frequencies, frequency_response
-from .waves import Sea, encounter_frequency, wavenumber
+from .waves import Sea, encounter_frequency, spectral_variance, wavenumber
 
 RESPONSES = ("heave", "pitch", "bow_motion", "bow_accel", "rel_bow_motion")
+
+SPECTRAL_GRID_POINTS = 4000
+"""Default number of wave frequencies in :func:`spectral_grid`."""
 
 
 @dataclass(frozen=True)
@@ -78,7 +81,7 @@ class PassiveModel:
         rel_bow_motion_m, and wave_m (the sea's own 4 sigma on the grid, a check of the integration)."""
         spectra = self.response_spectra(sea, omega_rad_s)
         omega = spectra.pop("omega_rad_s")
-        sig = {name: 4 * np.sqrt(np.trapezoid(s, omega)) for name, s in spectra.items()}
+        sig = {name: 4 * np.sqrt(spectral_variance(omega, s)) for name, s in spectra.items()}
         return {
             "heave_m": sig["heave"],
             "pitch_deg": np.degrees(sig["pitch"]),
@@ -101,7 +104,17 @@ class PassiveModel:
         return out
 
 
-def spectral_grid(sea: Sea, n: int = 4000) -> np.ndarray:
+def in_encounter_frequency(spectra: dict[str, np.ndarray], speed_m_s: float) -> dict[str, np.ndarray]:
+    """The spectra of :meth:`PassiveModel.response_spectra` on encounter frequency (head seas):
+    S(omega_e) = S(omega) / (1 + 2 omega U / g), same units; key ``omega_e_rad_s`` holds the grid."""
+    omega = spectra["omega_rad_s"]
+    jacobian = 1 + 2 * omega * speed_m_s / GRAVITY_M_S2
+    out = {name: s / jacobian for name, s in spectra.items() if name != "omega_rad_s"}
+    out["omega_e_rad_s"] = encounter_frequency(omega, speed_m_s)
+    return out
+
+
+def spectral_grid(sea: Sea, n: int = SPECTRAL_GRID_POINTS) -> np.ndarray:
     """Wave-frequency grid (rad/s) for spectral integration: 0.2 to 12 times the peak frequency."""
     wp = sea.peak_frequency_rad_s
     return np.linspace(0.2 * wp, 12 * wp, n)

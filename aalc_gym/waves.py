@@ -6,6 +6,7 @@ Frequencies are rad/s, elevations m, spectral densities m^2 s (per rad/s). Deep 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
@@ -68,6 +69,7 @@ def _jonswap_factor(omega, wp, gamma):
     return gamma ** np.exp(-((omega - wp) ** 2) / (2 * sigma**2 * wp**2))
 
 
+@lru_cache(maxsize=16)
 def _jonswap_norm(gamma: float) -> float:
     """Variance ratio of the peak-enhanced to the plain spectrum (independent of Hs and Tp)."""
     x = np.linspace(0.05, 20.0, 40001)  # omega / omega_p
@@ -101,6 +103,14 @@ def encounter_density(sea: Sea, omega_e_rad_s, speed_m_s: float) -> np.ndarray:
     return sea.density(omega) / (1 + 2 * omega * speed_m_s / GRAVITY_M_S2)
 
 
+def spectral_variance(omega_rad_s, density) -> float:
+    """Variance m0 = integral of a one-sided spectrum sampled on ``omega_rad_s`` (trapezoidal rule, Eq. 15).
+
+    Units: those of ``density`` times rad/s (m^2 for an elevation spectrum in m^2 s).
+    """
+    return float(np.trapezoid(density, omega_rad_s))
+
+
 def significant_height(omega_rad_s, density_m2s) -> float:
-    """4 sqrt(m0) of a spectrum sampled on ``omega_rad_s``, m."""
-    return 4.0 * np.sqrt(np.trapezoid(density_m2s, omega_rad_s))
+    """4 sqrt(m0) of a spectrum sampled on ``omega_rad_s``, m (Eq. 16)."""
+    return 4.0 * np.sqrt(spectral_variance(omega_rad_s, density_m2s))
