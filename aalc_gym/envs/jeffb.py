@@ -208,7 +208,11 @@ class JeffBEnv(gym.Env):
         self._accel_wave = record.bow_accel_m_s2
         self._bow_wave = record.bow_elevation_m
         self._x = record.initial_state.copy()
-        self._inv_sigma_a2, self._inv_sigma_s2 = sigma_a**-2, sigma_s**-2
+        total = self.accel_weight + self.motion_weight
+        self._accel_cost = self.accel_weight / total / sigma_a**2
+        self._motion_cost = self.motion_weight / total / sigma_s**2
+        self._effort_cost = self.effort_weight / self.actuators.n_compartments
+        self.passive_std = (sigma_a, sigma_s)  # passive bow accel (m/s^2) and rel. bow motion (m) std
         self.clearance_m = float(clearance)
         self._bow_x = model.craft.bow_x_m
         self._command = np.zeros(self.actuators.n_compartments)
@@ -261,9 +265,9 @@ class JeffBEnv(gym.Env):
         accel, rel = self._outputs()
         contact = rel > self.clearance_m
         reward = -(
-            (self.accel_weight * accel * accel * self._inv_sigma_a2 + self.motion_weight * rel * rel * self._inv_sigma_s2)
-            / (self.accel_weight + self.motion_weight)
-            + self.effort_weight * float(u @ u) / u.size
+            self._accel_cost * accel * accel
+            + self._motion_cost * rel * rel
+            + self._effort_cost * float(u @ u)
             + self.contact_penalty * contact
         )
         return self._observation(), float(reward), False, k >= self.max_steps, self._info(contact)
