@@ -57,6 +57,15 @@ def test_same_seed_same_waves():
     np.testing.assert_array_equal(first.phase_rad, env.waves.phase_rad)
 
 
+def test_waves_do_not_repeat_within_an_episode():
+    env = JeffBEnv()
+    env.reset(seed=0)
+    eta = env._bow_wave - env._bow_wave.mean()
+    lags = np.arange(int(5 / env.dt_s), eta.size // 2)  # 5 s to half the episode
+    corr = np.array([np.corrcoef(eta[:-lag], eta[lag:])[0, 1] for lag in lags])
+    assert corr.max() < 0.8
+
+
 def test_pickle_round_trip_continues_identically():
     env = gym.make("aalc_gym/JeffB-v0")
     env.reset(seed=0)
@@ -99,6 +108,7 @@ def test_render_rgb_array():
     env = gym.make("aalc_gym/JeffB-v0", render_mode="rgb_array")
     env.reset(seed=0)
     frame = env.render()
+    assert frame.shape == env.render().shape  # the same frame size every call
     assert frame.dtype == np.uint8 and frame.ndim == 3 and frame.shape[2] == 3
     assert frame.std() > 0
 
