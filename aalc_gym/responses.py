@@ -16,6 +16,7 @@ import numpy as np
 
 from .constants import GRAVITY_M_S2, knots_to_m_s
 from .craft import Craft
+from .derivatives import check_speed
 from .equations import MotionEquations, motion_equations
 from .excitation import Excitation, wave_force
 from .frequency_response import check_frequencies, frequency_response
@@ -50,11 +51,14 @@ class WaveFRF:
 
 @dataclass(frozen=True)
 class PassiveModel:
-    """The passive craft at one speed: equations of motion plus the wave-excitation model."""
+    """The passive craft at one speed (knots, 25-50): equations of motion plus the wave-excitation model."""
 
     craft: Craft
     speed_kn: float
     excitation: Excitation = Excitation()
+
+    def __post_init__(self):
+        check_speed(self.speed_kn)
 
     @cached_property
     def equations(self) -> MotionEquations:
