@@ -6,13 +6,20 @@ import pytest
 from aalc_gym.craft import Craft
 from aalc_gym.equations import motion_equations
 from aalc_gym.frequency_response import frequency_response, impulse_response
+from aalc_gym.presets import apply_parameters, calibrated_parameters
 
 OMEGA = np.linspace(0.0, 8.0, 4001)
+CRAFTS = {"MODEL.md defaults": Craft(), "calibrated": apply_parameters(calibrated_parameters())[0]}
+
+
+@pytest.fixture(scope="module", params=list(CRAFTS))
+def craft(request):
+    return CRAFTS[request.param]
 
 
 @pytest.fixture(scope="module")
-def eq40():
-    return motion_equations(Craft(), 40.0)
+def eq40(craft):
+    return motion_equations(craft, 40.0)
 
 
 def normalised(h, i):
@@ -27,22 +34,29 @@ def test_heave_force_response_underdamped_near_3_rad_s(eq40):
     assert r33.max() > 1.0  # underdamped: a resonant peak above the static response
 
 
-def test_pitch_less_damped_than_heave(eq40):
-    h = frequency_response(eq40, OMEGA)
-    assert normalised(h, 1).max() > normalised(h, 0).max()
-
-
 @pytest.mark.parametrize("speed_kn", [25.0, 30.0, 40.0, 50.0])
-def test_natural_frequency_stays_near_3_rad_s(speed_kn):
+def test_natural_frequency_stays_near_3_rad_s(craft, speed_kn):
     """Paper: the natural frequency stays at about 3 rad/s from 25 to 50 kn."""
-    h = frequency_response(motion_equations(Craft(), speed_kn), OMEGA)
+    h = frequency_response(motion_equations(craft, speed_kn), OMEGA)
     assert 2.5 <= OMEGA[np.argmax(normalised(h, 1))] <= 3.7
 
 
-def test_resonant_magnification_grows_with_speed():
-    """Paper Fig. 10: the effective damping decreases with speed."""
-    peaks = [normalised(frequency_response(motion_equations(Craft(), s), OMEGA), 1).max() for s in (25, 35, 45)]
-    assert peaks[0] < peaks[1] < peaks[2]
+def test_heave_magnification_grows_with_speed(craft):
+    """Paper Fig. 10: the effective heave damping decreases with speed; |H33| peak grows over 30-50 kn.
+
+    Pitch does not follow the paper here: with Table 1's derivatives the |H55| peak falls with speed (from 30 to
+    40 kn the pitch stiffness M'_theta + M'_w falls by 35% while the damping M'_q + M'_wdot grows by 10%, so
+    the uncoupled pitch damping ratio rises by about a third); see docs/model.md.
+    """
+    peaks = [normalised(frequency_response(motion_equations(craft, s), OMEGA), 0).max() for s in (30, 35, 40, 45, 50)]
+    assert np.all(np.diff(peaks) > 0)
+
+
+@pytest.mark.parametrize("speed_kn", [25.0, 30.0, 40.0, 50.0])
+def test_pitch_less_damped_than_heave_at_every_speed(craft, speed_kn):
+    """Paper: the pitch motion has less damping than the heave motion for the whole speed range."""
+    h = frequency_response(motion_equations(craft, speed_kn), OMEGA)
+    assert normalised(h, 1).max() > normalised(h, 0).max()
 
 
 def test_zero_frequency_limit_is_inverse_stiffness(eq40):

@@ -1,0 +1,51 @@
+"""``python evaluate.py passive``: the Table 2 report and its figures."""
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from aalc_gym import presets
+
+ROOT = Path(__file__).resolve().parents[1]
+CELL_KEYS = {"measured", "paper", "model"}
+
+
+@pytest.fixture(scope="module")
+def report(tmp_path_factory):
+    out = tmp_path_factory.mktemp("passive")
+    run = subprocess.run([sys.executable, "evaluate.py", "passive", "--out", str(out)], cwd=ROOT,
+                         capture_output=True, text=True, check=True)
+    return out, run.stdout
+
+
+def test_table2_json_schema(report):
+    out, _ = report
+    data = json.loads((out / "table2.json").read_text())
+    assert set(data) == {"rows", "rms_log_error", "loo_rms_log_error", "free_parameters"}
+    assert [r["row"] for r in data["rows"]] == [1, 2, 3, 4, 5]
+    for r in data["rows"]:
+        assert set(r) == {"row", "speed_kn", "sea_state", "condition", "hs_m", "heave_m", "pitch_deg", "bow_accel_g"}
+        for q in ("heave_m", "pitch_deg", "bow_accel_g"):
+            assert set(r[q]) == CELL_KEYS
+    for p in data["free_parameters"].values():
+        assert set(p) == {"value", "lower", "upper"}
+    assert data["loo_rms_log_error"] == presets.calibration()["loo_rms_log_error"]
+
+
+def test_prints_the_table_and_writes_the_figures(report):
+    out, stdout = report
+    assert "| 1 | 30 | 2 | lcg_fwd_5pct |" in stdout and "RMS log error" in stdout
+    assert (out / "table2.md").read_text() in stdout
+    for name in ("fig03_h33.png", "fig04_05_impulse_responses.png", "fig08_09_wave_frfs.png",
+                 "fig10_magnification.png", "fig11_13_spectra.png"):
+        assert (out / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_help_everywhere():
+    for args in (["--help"], ["passive", "--help"]):
+        run = subprocess.run([sys.executable, "evaluate.py", *args], cwd=ROOT, capture_output=True, text=True,
+                             check=True)
+        assert "usage: evaluate.py" in run.stdout

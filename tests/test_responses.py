@@ -1,0 +1,115 @@
+"""Wave FRFs, response spectra and significant values of the passive craft (MODEL.md sections 5 and 7)."""
+
+import numpy as np
+import pytest
+
+from aalc_gym.constants import GRAVITY_M_S2
+from aalc_gym.craft import Craft
+from aalc_gym.excitation import Excitation
+from aalc_gym.presets import passive_model, sea_state
+from aalc_gym.responses import PassiveModel, in_encounter_frequency
+from aalc_gym.waves import Sea, spectral_variance
+
+SPEEDS_KN = [25.0, 30.0, 40.0, 50.0]
+MODELS = {
+    "calibrated": lambda v: passive_model(v),
+    "no attenuation": lambda v: PassiveModel(Craft(), v, Excitation()),
+}
+
+
+def wave_frequency_for(wavelength_ratio: float, length_m: float = Craft().length_m) -> float:
+    """Deep-water wave frequency (rad/s) of a wave lambda = ratio * L long."""
+    return np.sqrt(GRAVITY_M_S2 * 2 * np.pi / (wavelength_ratio * length_m))
+
+
+@pytest.mark.parametrize("speed_kn", SPEEDS_KN)
+@pytest.mark.parametrize("name", MODELS)
+def test_long_waves_are_contoured(name, speed_kn):
+    """lambda/L = 50: heave per amplitude -> 1 (in antiphase: h is down, eta up), pitch per slope -> 1."""
+    frf = MODELS[name](speed_kn).wave_frf([wave_frequency_for(50.0)])
+    assert abs(frf.heave[0]) == pytest.approx(1.0, abs=0.05)
+    assert abs(frf.pitch_per_slope[0]) == pytest.approx(1.0, abs=0.05)
+    assert frf.heave[0].real < 0 and frf.pitch_per_slope[0].real > 0  # moves with the surface
+
+
+@pytest.mark.parametrize("speed_kn", SPEEDS_KN)
+@pytest.mark.parametrize("name", MODELS)
+def test_short_waves_are_attenuated(name, speed_kn):
+    """Heave, pitch per slope and bow motion fall as lambda/L goes 1 -> 0.5 -> 0.25, and are under 0.15 of the
+    wave's at lambda/L = 0.5."""
+    frf = MODELS[name](speed_kn).wave_frf([wave_frequency_for(r) for r in (1.0, 0.5, 0.25)])
+    for response in (frf.heave, frf.pitch_per_slope, frf.bow_motion):
+        amplitude = np.abs(response)
+        assert amplitude[0] > amplitude[1] > amplitude[2]
+        assert amplitude[1] < 0.15
+
+
+def test_very_long_sea_is_contoured():
+    """A sea of 60 s modal period: significant heave -> Hs and the relative bow motion almost vanishes."""
+    sig = passive_model(40.0).significant_values(Sea(1.0, 60.0))
+    assert sig["heave_m"] == pytest.approx(1.0, abs=0.05)
+    assert sig["rel_bow_motion_m"] < 0.1
+
+
+def test_spectral_integration_matches_oscillator_closed_form():
+    """1-DOF oscillator m x'' + c x' + k x = f under one-sided white noise S0: sigma^2 = pi S0 / (2 c k)."""
+    m, c, k, s0 = 147e3, 2 * 0.1 * np.sqrt(147e3 * 1.3e6), 1.3e6, 2.0e6  # zeta = 0.1, omega_n = 3 rad/s
+    omega = np.linspace(0.0, 300.0, 60001)
+    density = s0 / np.abs(k - m * omega**2 + 1j * c * omega) ** 2
+    assert spectral_variance(omega, density) == pytest.approx(np.pi * s0 / (2 * c * k), rel=1e-3)
+
+
+def test_significant_values_use_the_spectral_variance():
+    """Each significant value is 4 sqrt of the variance of its response spectrum."""
+    model, sea = passive_model(40.0), sea_state(2)
+    spectra = model.response_spectra(sea)
+    sig = model.significant_values(sea)
+    omega = spectra["omega_rad_s"]
+    assert sig["heave_m"] == pytest.approx(4 * np.sqrt(spectral_variance(omega, spectra["heave"])), rel=1e-12)
+    assert sig["pitch_deg"] == pytest.approx(np.degrees(4 * np.sqrt(spectral_variance(omega, spectra["pitch"]))))
+    assert sig["wave_m"] == pytest.approx(sea.hs_m, rel=0.01)
+
+
+def test_encounter_spectra_keep_the_variance():
+    model, sea = passive_model(40.0), sea_state(2)
+    spectra = model.response_spectra(sea)
+    enc = in_encounter_frequency(spectra, model.speed_m_s)
+    for name in ("wave", "heave", "pitch", "bow_accel"):
+        assert spectral_variance(enc["omega_e_rad_s"], enc[name]) == pytest.approx(
+            spectral_variance(spectra["omega_rad_s"], spectra[name]), rel=1e-3)
+
+
+def test_significant_values_scale_with_hs():
+    model = passive_model(30.0, "lcg_fwd_5pct")
+    one, two = model.significant_values(Sea(0.5, 7.5)), model.significant_values(Sea(1.0, 7.5))
+    for name, value in one.items():
+        assert two[name] == pytest.approx(2 * value, rel=1e-12)
+
+
+def test_bow_acceleration_is_bow_motion_differentiated_twice():
+    frf = passive_model(40.0).wave_frf(np.linspace(0.3, 2.0, 7))
+    np.testing.assert_allclose(frf.bow_accel, -(frf.omega_e_rad_s**2) * frf.bow_motion, rtol=1e-12)
+
+
+@pytest.mark.parametrize("speed_kn", [24.9, 50.1, float("nan")])
+def test_speed_outside_range_rejected(speed_kn):
+    with pytest.raises(ValueError, match=rf"speed {speed_kn!r} kn.*\[25, 50\] kn"):
+        passive_model(speed_kn)
+    with pytest.raises(ValueError, match=r"\[25, 50\] kn"):
+        PassiveModel(Craft(), speed_kn)
+
+
+def test_unknown_condition_rejected():
+    with pytest.raises(ValueError, match="'heavy'.*design, lcg_fwd_5pct, overweight"):
+        passive_model(40.0, "heavy")
+
+
+@pytest.mark.parametrize("number", [1, 5, "2"])
+def test_unknown_sea_state_rejected(number):
+    with pytest.raises(ValueError, match=rf"sea state {number!r}.*2, 3, 4"):
+        sea_state(number)
+
+
+def test_negative_wave_frequency_rejected():
+    with pytest.raises(ValueError, match=r"-0\.5 rad/s.*>= 0"):
+        passive_model(40.0).wave_frf([1.0, -0.5])
