@@ -153,6 +153,10 @@ def calibrate() -> dict:
     loo = leave_one_row_out()
     loo_model = np.array([[r["model"][q] for q in QUANTITIES] for r in loo])
     max_error_pct = float(np.abs(errors_pct).max())
+    diagnostics = row1_diagnostics(params)
+    others = RUNS[1:]  # the fit that leaves row 1 out, judged on the rows it was fitted to
+    diagnostics["rms_log_error_rows_2_5_without_row1"] = rms(
+        np.log(predict(loo[0]["free_parameters"], others) / measured(others)))
     return {
         "free_parameters": {
             name: {"value": params[name], "lower": b.lower, "upper": b.upper} for name, b in FREE_PARAMETERS.items()
@@ -175,7 +179,7 @@ def calibrate() -> dict:
             "max_grid_difference_pct": float(grid_difference_pct),
             "seas": [{"row": r.row, "spectrum": r.sea.spectrum, "hs_m": r.hs_m, "tp_s": r.sea.tp_s} for r in RUNS],
         },
-        "row1_diagnostics": row1_diagnostics(params),
+        "row1_diagnostics": diagnostics,
     }
 
 
@@ -236,6 +240,9 @@ def report(result: dict) -> str:
     lines += [
         "",
         "## Row 1 (30 kn, sea state 2, LCG forward 5%)",
+        "",
+        f"Fitted without row 1, the model meets rows 2-5 with RMS log error "
+        f"{d['rms_log_error_rows_2_5_without_row1']:.4f} (leave-one-row-out table, held-out row 1).",
         "",
         "Effect of the LCG shift on the row-1 prediction (shifted vs design condition, %): "
         + ", ".join(f"{q} {v:+.1f}" for q, v in d["lcg_shift_effect_pct"].items()) + ".",
