@@ -183,7 +183,7 @@ def calibrate() -> dict:
     }
 
 
-def _pct(ratios: dict[str, float]) -> str:
+def _ratio_cells(ratios: dict[str, float]) -> str:
     return " | ".join(f"{ratios[q]:.3f}" for q in QUANTITIES)
 
 
@@ -251,13 +251,13 @@ def report(result: dict) -> str:
         "",
         "| source | " + " | ".join(QUANTITIES) + " |",
         "|---|---|---|---|",
-        *(f"| {src} | {_pct(ratios[src])} |" for src in ("measured", "paper", "model")),
+        *(f"| {src} | {_ratio_cells(ratios[src])} |" for src in ("measured", "paper", "model")),
         "",
         "The same ratio from the model as the row-1 modal period varies (row 2 at its preset):",
         "",
         "| row-1 Tp s | " + " | ".join(QUANTITIES) + " |",
         "|---|---|---|---|",
-        *(f"| {s['tp_s']:g} | {_pct(s)} |" for s in d["tp_scan"]),
+        *(f"| {s['tp_s']:g} | {_ratio_cells(s)} |" for s in d["tp_scan"]),
         "",
         "Scanned modal periods at which all three model ratios fall below 1: "
         + (", ".join(f"{t:g} s" for t in d["tp_lowering_all_ratios_s"]) or "none") + ".",

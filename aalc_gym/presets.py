@@ -26,7 +26,8 @@ SEA_STATES = {2: (0.67, 7.5), 3: (1.01, 7.5), 4: (1.98, 8.8)}
 
 @lru_cache(maxsize=1)
 def calibration() -> dict:
-    """The stored calibration: ``{"free_parameters": {name: {"value", "lower", "upper"}}, ...}``."""
+    """The stored calibration: ``{"free_parameters": {name: {"value", "lower", "upper"}}, "rms_log_error",
+    "loo_rms_log_error", ...}`` (written by :func:`aalc_gym.calibration.calibrate`)."""
     text = resources.files("aalc_gym").joinpath("data", CALIBRATION_FILE).read_text()
     return json.loads(text)
 
