@@ -16,7 +16,8 @@ def check_frequencies(omega_rad_s) -> np.ndarray:
     omega = np.asarray(omega_rad_s, dtype=float)
     bad = ~np.isfinite(omega) | (omega < 0)
     if bad.any():
-        raise ValueError(f"frequency {float(omega[bad].flat[0])!r} rad/s is invalid: frequencies must be finite and >= 0")
+        value = float(omega[bad].flat[0])
+        raise ValueError(f"frequency {value!r} rad/s is invalid: frequencies must be finite and >= 0")
     return omega
 
 
