@@ -1,0 +1,53 @@
+"""Train a PPO ride-control policy for JEFF(B) and write a run folder.
+
+    python train.py                               # the default run (agents/ppo.yaml), ~10 min on 2 cores
+    python train.py --timesteps 20000 --out runs/quick
+    python train.py --env-id aalc_gym/JeffB-v0 --seed 3
+
+The run folder holds config.yaml, model.zip, vecnormalize.pkl, learning_curve.csv/.png, checkpoints/ and
+the comparison against the classical controllers (comparison.md/.csv/.json and plots).
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib.util
+import time
+
+from agents.compare import DEFAULT_SEA_TIME_S, compare_to_files
+from agents.config import DEFAULT_CONFIG, TrainConfig
+from agents.training import train
+
+
+def parse_args(argv=None) -> argparse.Namespace:
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--config", default=str(DEFAULT_CONFIG), help="hyperparameter YAML (default: %(default)s)")
+    p.add_argument("--timesteps", type=int, help="total training transitions (default: from the config)")
+    p.add_argument("--seed", type=int, default=0, help="training seed (default: %(default)s)")
+    p.add_argument("--env-id", help="Gymnasium id to train on (default: from the config)")
+    p.add_argument("--n-envs", type=int, help="parallel envs (default: from the config)")
+    p.add_argument("--out", default="runs/ppo", help="run folder (default: %(default)s)")
+    p.add_argument("--compare-seconds", type=float, default=DEFAULT_SEA_TIME_S,
+                   help="sea time per condition of the final comparison, s (default: %(default)s; 0 skips it)")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument("--tensorboard", action="store_true", help="log to OUT/tensorboard (needs tensorboard)")
+    return p.parse_args(argv)
+
+
+def main(argv=None) -> None:
+    args = parse_args(argv)
+    if args.tensorboard and importlib.util.find_spec("tensorboard") is None:
+        raise SystemExit("--tensorboard needs the tensorboard package: pip install 'aalc-gym[tensorboard]'")
+    config = TrainConfig.from_yaml(args.config, total_timesteps=args.timesteps, env_id=args.env_id,
+                                   n_envs=args.n_envs)
+    start = time.perf_counter()
+    out = train(config, args.seed, args.out, progress_bar=not args.no_progress, tensorboard=args.tensorboard)
+    print(f"trained {config.total_timesteps} steps in {time.perf_counter() - start:.0f} s -> {out}")
+    if args.compare_seconds > 0:
+        table = compare_to_files(out, [out], sea_time_s=args.compare_seconds)
+        print(table)
+    print(f"total {time.perf_counter() - start:.0f} s")
+
+
+if __name__ == "__main__":
+    main()
