@@ -1,6 +1,7 @@
 """Evaluate aalc-gym: one subcommand per report.
 
     python evaluate.py passive --out reports/passive   # Table 2 comparison and the paper's figures
+    python evaluate.py compare --out reports/compare   # passive vs LQR vs probe LQR vs PPO, Table 2 conditions
 
 Add a subcommand by writing ``add_<name>(subparsers)`` that registers its parser with ``func=<runner>``
 and listing it in ``SUBCOMMANDS``.
@@ -59,7 +60,39 @@ def add_passive(subparsers) -> None:
     p.set_defaults(func=run_passive)
 
 
-SUBCOMMANDS = (add_passive,)
+def run_compare(args: argparse.Namespace) -> str:
+    """Controllers compared over the Table 2 conditions (or ``--condition``s); writes the table and plots."""
+    from agents.compare import compare_to_files, parse_condition
+    from agents.policy import PRETRAINED_DIR
+
+    conditions = [parse_condition(text, i + 1) for i, text in enumerate(args.condition or [])]
+    table = compare_to_files(args.out, args.run or [PRETRAINED_DIR], args.sea_time, conditions or None)
+    print(table)
+    print(f"wrote {args.out}/comparison.md, .csv, .json and plots")
+    return table
+
+
+def add_compare(subparsers) -> None:
+    from agents.compare import DEFAULT_SEA_TIME_S
+
+    p = subparsers.add_parser(
+        "compare", help="passive vs LQR vs probe LQR vs PPO over the Table 2 conditions",
+        description="Significant heave, pitch, bow acceleration and relative bow motion, contact fraction and RMS "
+        "command of each controller, with the change vs passive, on held-out seeds. Writes DIR/comparison.md, "
+        ".csv, .json, bow_accel_spectra.png, bow_clearance.png and reductions.png.",
+        formatter_class=argparse.ArgumentDefaultsHelpFormatter,
+    )
+    p.add_argument("--run", action="append", metavar="DIR",
+                   help="PPO run folder (model.zip + vecnormalize.pkl); repeatable; default: the shipped policy")
+    p.add_argument("--condition", action="append", metavar="SPEED/HS/TP[/LOADING]",
+                   help="a condition in kn/m/s instead of the Table 2 ones, e.g. 35/1.2/8/design; repeatable")
+    p.add_argument("--sea-time", type=float, default=DEFAULT_SEA_TIME_S,
+                   help="sea time per condition and controller, s (episodes of up to 60 s)")
+    p.add_argument("--out", default="reports/compare", help="output directory")
+    p.set_defaults(func=run_compare)
+
+
+SUBCOMMANDS = (add_passive, add_compare)
 
 
 def main(argv=None):

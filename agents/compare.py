@@ -1,0 +1,257 @@
+"""Table 2-style comparison of controllers on held-out seeds (``evaluate.py compare``).
+
+Every controller faces the same wave realisations (episode seeds ``COMPARE_SEED + i``, distinct from the
+training and evaluation seeds), so the % changes vs passive are paired. Significant values are 4 sigma of
+the pooled records (Eq. 16); the contact fraction is the share of steps with the bow in the water; the RMS
+command is the normalised compartment command (1 = dp_max on every compartment all the time).
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+from dataclasses import asdict, dataclass
+from importlib import resources
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+
+import aalc_gym  # noqa: F401  (registers the env ids)
+from aalc_gym.presets import SEA_STATES
+
+from .config import COMPARE_SEED
+from .controller import Controller
+
+DEFAULT_SEA_TIME_S = 600.0
+"""Sea time per condition and controller, s (10 episodes of 60 s)."""
+
+EPISODE_S = 60.0
+"""Length of one comparison episode, s."""
+
+ENV_ID = "aalc_gym/JeffB-v0"
+
+METRICS = {  # JSON key: (table heading, number format)
+    "heave_m": ("Heave (m)", "{:.3f}"),
+    "pitch_deg": ("Pitch (deg)", "{:.2f}"),
+    "bow_accel_g": ("Bow accel. (g)", "{:.3f}"),
+    "rel_bow_motion_m": ("Rel. bow motion (m)", "{:.3f}"),
+    "contact_fraction": ("Contact fraction", "{:.4f}"),
+    "rms_command": ("RMS command", "{:.3f}"),
+}
+
+
+@dataclass(frozen=True)
+class Condition:
+    """One comparison condition: speed (kn), sea (Hs m, Tp s) and loading; ``sea_state`` None if custom."""
+
+    row: int
+    speed_kn: float
+    sea_state: int | None
+    condition: str
+    hs_m: float
+    tp_s: float
+
+    @property
+    def reset_options(self) -> dict:
+        return {"speed_kn": self.speed_kn, "condition": self.condition, "hs_m": self.hs_m, "tp_s": self.tp_s}
+
+    @property
+    def label(self) -> str:
+        ss = f"SS{self.sea_state} " if self.sea_state is not None else ""
+        return f"{self.speed_kn:g} kn {ss}Hs {self.hs_m:g} m Tp {self.tp_s:g} s {self.condition}"
+
+
+def table2_conditions() -> list[Condition]:
+    """The five conditions of Table 2 (speed, sea state, loading, basin Hs), Tp from the sea-state preset."""
+    text = resources.files("aalc_gym").joinpath("data", "table2_jeffb_significant_responses.csv").read_text()
+    lines = [line for line in text.splitlines() if line and not line.startswith("#")]
+    return [
+        Condition(int(r["row"]), float(r["speed_kn"]), int(r["sea_state"]), r["condition"],
+                  float(r["sig_wave_height_m"]), SEA_STATES[int(r["sea_state"])][1])
+        for r in csv.DictReader(lines)
+    ]
+
+
+def parse_condition(text: str, row: int) -> Condition:
+    """A condition from ``"speed_kn/hs_m/tp_s"`` or ``"speed_kn/hs_m/tp_s/loading"``, e.g. ``35/1.2/8``."""
+    parts = text.split("/")
+    if len(parts) not in (3, 4):
+        raise ValueError(f"condition {text!r}: expected speed_kn/hs_m/tp_s[/loading], e.g. 35/1.2/8/design")
+    try:
+        speed, hs, tp = (float(p) for p in parts[:3])
+    except ValueError as err:
+        raise ValueError(f"condition {text!r}: speed, Hs and Tp must be numbers ({err})") from None
+    return Condition(row, speed, None, parts[3] if len(parts) == 4 else "design", hs, tp)
+
+
+@dataclass
+class Records:
+    """Per-step records of one controller in one condition, episodes concatenated: heave (m), pitch (deg),
+    bow acceleration (g), relative bow motion (m), contact flags, and the clipped command (steps, n)."""
+
+    heave_m: np.ndarray
+    pitch_deg: np.ndarray
+    bow_accel_g: np.ndarray
+    rel_bow_motion_m: np.ndarray
+    contact: np.ndarray
+    command: np.ndarray
+    clearance_m: float
+    episode_steps: int
+
+    def significant(self) -> dict[str, float]:
+        return {
+            "heave_m": 4 * float(np.std(self.heave_m)),
+            "pitch_deg": 4 * float(np.std(self.pitch_deg)),
+            "bow_accel_g": 4 * float(np.std(self.bow_accel_g)),
+            "rel_bow_motion_m": 4 * float(np.std(self.rel_bow_motion_m)),
+            "contact_fraction": float(np.mean(self.contact)),
+            "rms_command": float(np.sqrt(np.mean(self.command**2))),
+        }
+
+
+def run_episodes(controller: Controller, condition: Condition, seeds, episode_s: float) -> Records:
+    """Roll ``controller`` out for one episode per seed in ``condition``."""
+    env = gym.make(ENV_ID, max_duration_seconds=episode_s)
+    rows, commands = [], []
+    for seed in seeds:
+        obs, info = env.reset(seed=int(seed), options=condition.reset_options)
+        controller.reset(env)
+        done = False
+        while not done:
+            action = controller.act(obs, env)
+            obs, _, terminated, truncated, info = env.step(action)
+            commands.append(np.clip(action, -1.0, 1.0))
+            rows.append((info["heave_m"], info["pitch_deg"], info["bow_accel_g"], info["rel_bow_motion_m"],
+                         info["contact"]))
+            done = terminated or truncated
+    data = np.array(rows, dtype=float)
+    records = Records(data[:, 0], data[:, 1], data[:, 2], data[:, 3], data[:, 4].astype(bool),
+                      np.array(commands, dtype=float), env.unwrapped.clearance_m, env.unwrapped.max_steps)
+    env.close()
+    return records
+
+
+@dataclass
+class Comparison:
+    conditions: list[Condition]
+    controllers: list[str]
+    results: list[dict[str, dict[str, float]]]  # per condition: controller -> metrics
+    records: list[dict[str, Records]]
+    sea_time_s: float
+    episode_s: float
+    seeds: list[int]
+    dt_s: float
+
+    def change_pct(self, i: int, controller: str) -> dict[str, float]:
+        base = self.results[i]["passive"]
+        return {k: (100 * (v / base[k] - 1) if base[k] > 0 else math.nan)
+                for k, v in self.results[i][controller].items()}
+
+
+def compare(controllers: list[Controller], conditions: list[Condition], sea_time_s: float = DEFAULT_SEA_TIME_S,
+            first_seed: int = COMPARE_SEED) -> Comparison:
+    """Evaluate every controller in every condition on the same seeds; the first must be the passive one."""
+    if not controllers or controllers[0].name != "passive":
+        raise ValueError("the first controller must be the passive one (the % changes are relative to it)")
+    names = [c.name for c in controllers]
+    if len(set(names)) != len(names):
+        raise ValueError(f"controller names must be distinct, got {names}")
+    if not sea_time_s > 0:
+        raise ValueError(f"sea_time_s must be > 0, got {sea_time_s!r}")
+    episode_s = min(EPISODE_S, sea_time_s)
+    seeds = list(range(first_seed, first_seed + math.ceil(sea_time_s / episode_s - 1e-9)))
+    results, records = [], []
+    for condition in conditions:
+        recs = {c.name: run_episodes(c, condition, seeds, episode_s) for c in controllers}
+        records.append(recs)
+        results.append({name: r.significant() for name, r in recs.items()})
+    dt_s = gym.make(ENV_ID).unwrapped.dt_s
+    return Comparison(list(conditions), names, results, records, len(seeds) * episode_s, episode_s, seeds, dt_s)
+
+
+# -- outputs -----------------------------------------------------------------------------------------------
+
+
+def to_json(comp: Comparison) -> dict:
+    """The ``comparison.json`` document (issue 4's schema, plus the loading condition, the % changes and
+    the seeds)."""
+    return {
+        "sea_time_s": comp.sea_time_s,
+        "episode_s": comp.episode_s,
+        "seeds": comp.seeds,
+        "conditions": [
+            {**{k: v for k, v in asdict(c).items() if k != "condition"}, "condition": c.condition,
+             "results": comp.results[i],
+             "change_pct_vs_passive": {name: comp.change_pct(i, name) for name in comp.controllers[1:]}}
+            for i, c in enumerate(comp.conditions)
+        ],
+    }
+
+
+def to_markdown(comp: Comparison) -> str:
+    head = ["Row", "Condition", "Controller", *(h for h, _ in METRICS.values())]
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for i, cond in enumerate(comp.conditions):
+        for name in comp.controllers:
+            values = comp.results[i][name]
+            change = comp.change_pct(i, name) if name != "passive" else {}
+            cells = []
+            for key, (_, fmt) in METRICS.items():
+                cell = fmt.format(values[key])
+                if key in change and math.isfinite(change[key]) and key not in ("contact_fraction", "rms_command"):
+                    cell += f" ({change[key]:+.0f}%)"
+                cells.append(cell)
+            lines.append(f"| {cond.row} | {cond.label} | {name} | " + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def write_csv(comp: Comparison, path: Path) -> None:
+    with open(path, "w", newline="") as f:
+        writer = csv.writer(f)
+        writer.writerow(["row", "speed_kn", "sea_state", "condition", "hs_m", "tp_s", "controller", *METRICS,
+                         *(f"{k}_change_pct" for k in METRICS)])
+        for i, c in enumerate(comp.conditions):
+            for name in comp.controllers:
+                change = comp.change_pct(i, name)
+                writer.writerow([c.row, c.speed_kn, c.sea_state, c.condition, c.hs_m, c.tp_s, name,
+                                 *(f"{comp.results[i][name][k]:.6g}" for k in METRICS),
+                                 *(f"{change[k]:.3f}" for k in METRICS)])
+
+
+def write_outputs(comp: Comparison, out: str | Path) -> str:
+    """comparison.md, comparison.csv, comparison.json and the plots in ``out``; returns the Markdown."""
+    from .plots import clearance_plot, reduction_plot, spectra_plot
+
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    table = to_markdown(comp)
+    note = (f"Significant values (4 sigma) over {comp.sea_time_s:g} s of sea time per condition "
+            f"({len(comp.seeds)} x {comp.episode_s:g} s episodes, seeds {comp.seeds[0]}..{comp.seeds[-1]}); "
+            f"in brackets the change vs passive.\n\n")
+    (out / "comparison.md").write_text(note + table)
+    write_csv(comp, out / "comparison.csv")
+    (out / "comparison.json").write_text(json.dumps(to_json(comp), indent=2) + "\n")
+    spectra_plot(comp, out / "bow_accel_spectra.png")
+    clearance_plot(comp, out / "bow_clearance.png")
+    reduction_plot(comp, out / "reductions.png")
+    return note + table
+
+
+def default_controllers(runs: list[str | Path]) -> list[Controller]:
+    """Passive, LQR, the probe LQR and one PPO policy per run folder."""
+    from .controller import Passive
+    from .lqr import LQR, ProbeLQR
+    from .policy import PPOPolicy
+
+    ppo = [PPOPolicy(run, name="ppo" if len(runs) == 1 else f"ppo:{Path(run).name}") for run in runs]
+    return [Passive(), LQR(), ProbeLQR(), *ppo]
+
+
+def compare_to_files(out: str | Path, runs: list[str | Path], sea_time_s: float = DEFAULT_SEA_TIME_S,
+                     conditions: list[Condition] | None = None) -> str:
+    """Compare the default controllers and the PPO ``runs`` over ``conditions`` (Table 2 by default) and
+    write the outputs to ``out``; returns the Markdown table."""
+    comp = compare(default_controllers(runs), conditions or table2_conditions(), sea_time_s)
+    return write_outputs(comp, out)

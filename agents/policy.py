@@ -1,0 +1,92 @@
+"""A trained PPO policy loaded from a run folder (``model.zip`` + ``vecnormalize.pkl``, see
+:mod:`agents.training`), behind the :class:`~agents.controller.Controller` interface."""
+
+from __future__ import annotations
+
+import pickle
+import zipfile
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+from stable_baselines3 import PPO
+from stable_baselines3.common.vec_env import VecNormalize
+
+from .controller import Controller
+from .training import MODEL_FILE, STATS_FILE
+
+PRETRAINED_DIR = Path(__file__).with_name("pretrained")
+"""The shipped default policy: the run folder of the default ``python train.py``, without checkpoints."""
+
+
+class PPOPolicy(Controller):
+    """The deterministic (mean) action of a trained PPO policy on normalised observations.
+
+    A policy trained on stacked observations (model observation shape (k, n_obs)) is given the last k
+    observations, padded with the reset observation at the start of an episode, as in training."""
+
+    def __init__(self, run_dir: str | Path, name: str = "ppo"):
+        self.run_dir = Path(run_dir)
+        self.name = name
+        self.model = load_model(self.run_dir / MODEL_FILE)
+        self.frames = None
+        self.stats = load_stats(self.run_dir / STATS_FILE)
+        model_shape = self.model.observation_space.shape
+        stats_shape = np.shape(self.stats.obs_rms.mean) if self.stats.norm_obs else model_shape
+        if stats_shape != model_shape:
+            raise ValueError(f"{self.run_dir}: normalisation stats are for observations of shape {stats_shape}, "
+                             f"the model expects {model_shape}: the files come from different runs")
+
+    @property
+    def obs_shape(self) -> tuple[int, ...]:
+        """Shape of one env observation the policy expects."""
+        return self.model.observation_space.shape[-1:]
+
+    def reset(self, env: gym.Env) -> None:
+        if env.observation_space.shape != self.obs_shape:
+            raise ValueError(f"{self.run_dir}: the policy expects observations of shape {self.obs_shape}, "
+                             f"the env gives {env.observation_space.shape}")
+        if env.action_space.shape != self.model.action_space.shape:
+            raise ValueError(f"{self.run_dir}: the policy gives actions of shape {self.model.action_space.shape}, "
+                             f"the env expects {env.action_space.shape}")
+        self.frames = None
+
+    def act(self, obs: np.ndarray, env: gym.Env) -> np.ndarray:
+        obs = np.asarray(obs, dtype=np.float32)
+        if obs.shape != self.obs_shape:
+            raise ValueError(f"observation of shape {obs.shape}; the policy expects {self.obs_shape}")
+        if len(self.model.observation_space.shape) == 1:
+            stacked = obs
+        else:
+            if self.frames is None:
+                self.frames = np.repeat(obs[None], self.model.observation_space.shape[0], axis=0)
+            else:
+                self.frames = np.concatenate([self.frames[1:], obs[None]])
+            stacked = self.frames
+        action, _ = self.model.predict(self.stats.normalize_obs(stacked), deterministic=True)
+        return np.clip(action, -1.0, 1.0)
+
+
+def load_model(path: Path) -> PPO:
+    if not path.is_file():
+        raise FileNotFoundError(f"no PPO model at {path}: a run folder holds {MODEL_FILE} and {STATS_FILE}")
+    try:
+        return PPO.load(path, device="cpu")
+    except (zipfile.BadZipFile, KeyError, EOFError, pickle.UnpicklingError, RuntimeError, ValueError) as err:
+        raise ValueError(f"{path} is not a readable stable-baselines3 PPO model ({type(err).__name__}: {err})") \
+            from err
+
+
+def load_stats(path: Path) -> VecNormalize:
+    """The VecNormalize statistics saved beside a model (unpickled without an env: only used to normalise)."""
+    if not path.is_file():
+        raise FileNotFoundError(f"no normalisation stats at {path}: the policy was trained on normalised "
+                                f"observations and cannot run without {STATS_FILE}")
+    try:
+        with open(path, "rb") as f:
+            stats = pickle.load(f)
+    except (pickle.UnpicklingError, EOFError, AttributeError, ImportError, IndexError) as err:
+        raise ValueError(f"{path} is not a readable VecNormalize file ({type(err).__name__}: {err})") from err
+    if not isinstance(stats, VecNormalize):
+        raise ValueError(f"{path} holds a {type(stats).__name__}, expected VecNormalize statistics")
+    return stats
