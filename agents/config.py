@@ -32,7 +32,6 @@ class TrainConfig:
     n_envs: int = 8
     vec_env: str = "dummy"
     torch_threads: int = 1
-    frame_stack: int = 1
     learning_rate: float = 3e-4
     n_steps: int = 256
     batch_size: int = 256
@@ -53,7 +52,7 @@ class TrainConfig:
     checkpoint_freq_steps: int = 250_000
 
     def __post_init__(self):
-        for name in ("total_timesteps", "n_envs", "n_steps", "batch_size", "n_epochs", "torch_threads", "frame_stack",
+        for name in ("total_timesteps", "n_envs", "n_steps", "batch_size", "n_epochs", "torch_threads",
                      "eval_freq_steps", "n_eval_episodes", "checkpoint_freq_steps"):
             value = getattr(self, name)
             if not (isinstance(value, int) and value >= 1):

@@ -20,16 +20,12 @@ PRETRAINED_DIR = Path(__file__).with_name("pretrained")
 
 
 class PPOPolicy(Controller):
-    """The deterministic (mean) action of a trained PPO policy on normalised observations.
-
-    A policy trained on stacked observations (model observation shape (k, n_obs)) is given the last k
-    observations, padded with the reset observation at the start of an episode, as in training."""
+    """The deterministic (mean) action of a trained PPO policy on normalised observations."""
 
     def __init__(self, run_dir: str | Path, name: str = "ppo"):
         self.run_dir = Path(run_dir)
         self.name = name
         self.model = load_model(self.run_dir / MODEL_FILE)
-        self.frames = None
         self.stats = load_stats(self.run_dir / STATS_FILE)
         model_shape = self.model.observation_space.shape
         stats_shape = np.shape(self.stats.obs_rms.mean) if self.stats.norm_obs else model_shape
@@ -39,8 +35,7 @@ class PPOPolicy(Controller):
 
     @property
     def obs_shape(self) -> tuple[int, ...]:
-        """Shape of one env observation the policy expects."""
-        return self.model.observation_space.shape[-1:]
+        return self.model.observation_space.shape
 
     def reset(self, env: gym.Env) -> None:
         if env.observation_space.shape != self.obs_shape:
@@ -49,21 +44,12 @@ class PPOPolicy(Controller):
         if env.action_space.shape != self.model.action_space.shape:
             raise ValueError(f"{self.run_dir}: the policy gives actions of shape {self.model.action_space.shape}, "
                              f"the env expects {env.action_space.shape}")
-        self.frames = None
 
     def act(self, obs: np.ndarray, env: gym.Env) -> np.ndarray:
         obs = np.asarray(obs, dtype=np.float32)
         if obs.shape != self.obs_shape:
             raise ValueError(f"observation of shape {obs.shape}; the policy expects {self.obs_shape}")
-        if len(self.model.observation_space.shape) == 1:
-            stacked = obs
-        else:
-            if self.frames is None:
-                self.frames = np.repeat(obs[None], self.model.observation_space.shape[0], axis=0)
-            else:
-                self.frames = np.concatenate([self.frames[1:], obs[None]])
-            stacked = self.frames
-        action, _ = self.model.predict(self.stats.normalize_obs(stacked), deterministic=True)
+        action, _ = self.model.predict(self.stats.normalize_obs(obs), deterministic=True)
         return np.clip(action, -1.0, 1.0)
 
 

@@ -9,7 +9,6 @@ total_timesteps: 1_000_000
 n_envs: 8
 vec_env: dummy                    # dummy or subproc (dummy measured faster: the env steps in ~20 us)
 torch_threads: 1                  # a 64x64 MLP is fastest on one thread
-frame_stack: 1                    # observations the policy sees: the last frame_stack steps (1 = current only)
 
 # PPO (stable-baselines3 names)
 learning_rate: 3.0e-4

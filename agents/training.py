@@ -9,14 +9,12 @@ from __future__ import annotations
 
 import csv
 import time
-from functools import partial
 from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
 import torch
 import yaml
-from gymnasium.wrappers import FrameStackObservation
 from stable_baselines3 import PPO
 from stable_baselines3.common.callbacks import CheckpointCallback, EvalCallback
 from stable_baselines3.common.env_util import make_vec_env
@@ -47,12 +45,10 @@ class HeldOutEvalCallback(EvalCallback):
 
 
 def make_env(config: TrainConfig, n_envs: int, seed: int, vec_env: str = "dummy"):
-    """``n_envs`` training envs seeded ``seed + rank``, with the last ``frame_stack`` observations stacked
-    (padded with the reset observation, as :class:`~agents.policy.PPOPolicy` does)."""
+    """``n_envs`` training envs seeded ``seed + rank``."""
     cls = SubprocVecEnv if vec_env == "subproc" else DummyVecEnv
-    wrapper = partial(FrameStackObservation, stack_size=config.frame_stack) if config.frame_stack > 1 else None
     return make_vec_env(config.env_id, n_envs=n_envs, seed=seed, vec_env_cls=cls,
-                        env_kwargs=config.make_env_kwargs(), wrapper_class=wrapper)
+                        env_kwargs=config.make_env_kwargs())
 
 
 def train(config: TrainConfig, seed: int, out: str | Path, progress_bar: bool = True,
