@@ -20,6 +20,7 @@ COMPARE_SEED = 1_000_000
 evaluation seed of runs with ``--seed`` below ``EVAL_SEED_OFFSET``."""
 
 VEC_ENVS = ("dummy", "subproc")
+LR_SCHEDULES = ("constant", "linear")
 
 
 @dataclass(frozen=True)
@@ -33,6 +34,7 @@ class TrainConfig:
     vec_env: str = "dummy"
     torch_threads: int = 1
     learning_rate: float = 3e-4
+    lr_schedule: str = "constant"
     n_steps: int = 256
     batch_size: int = 256
     n_epochs: int = 10
@@ -59,6 +61,8 @@ class TrainConfig:
                 raise ValueError(f"{name} must be an integer >= 1, got {value!r}")
         if self.vec_env not in VEC_ENVS:
             raise ValueError(f"vec_env {self.vec_env!r} is not supported; valid: {', '.join(VEC_ENVS)}")
+        if self.lr_schedule not in LR_SCHEDULES:
+            raise ValueError(f"lr_schedule {self.lr_schedule!r} is not supported; valid: {', '.join(LR_SCHEDULES)}")
         if not 0 < self.gamma <= 1:
             raise ValueError(f"gamma must be in (0, 1], got {self.gamma!r}")
         object.__setattr__(self, "net_arch", tuple(int(n) for n in self.net_arch))
@@ -81,6 +85,12 @@ class TrainConfig:
         data = dataclasses.asdict(self)
         data["net_arch"] = list(self.net_arch)
         return data
+
+    def learning_rate_schedule(self):
+        """The learning rate, or for ``linear`` a function of SB3's remaining progress (1 -> 0)."""
+        if self.lr_schedule == "constant":
+            return self.learning_rate
+        return lambda remaining: self.learning_rate * remaining
 
     def make_env_kwargs(self) -> dict[str, Any]:
         """``env_kwargs`` for ``gym.make``: YAML lists become the tuples the env expects for choices."""

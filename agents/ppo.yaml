@@ -12,6 +12,7 @@ torch_threads: 1                  # a 64x64 MLP is fastest on one thread
 
 # PPO (stable-baselines3 names)
 learning_rate: 3.0e-4
+lr_schedule: constant             # constant, or linear decay to 0 over the run
 n_steps: 256                      # per env and rollout: 8 x 256 = 2048 transitions
 batch_size: 256
 n_epochs: 10

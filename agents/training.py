@@ -71,7 +71,7 @@ def train(config: TrainConfig, seed: int, out: str | Path, progress_bar: bool = 
                            save_vecnormalize=True),
     ]
     model = PPO(
-        "MlpPolicy", env, learning_rate=config.learning_rate, n_steps=config.n_steps,
+        "MlpPolicy", env, learning_rate=config.learning_rate_schedule(), n_steps=config.n_steps,
         batch_size=config.batch_size, n_epochs=config.n_epochs, gamma=config.gamma,
         gae_lambda=config.gae_lambda, clip_range=config.clip_range, ent_coef=config.ent_coef,
         vf_coef=config.vf_coef, max_grad_norm=config.max_grad_norm, seed=seed, verbose=0,
