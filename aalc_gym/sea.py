@@ -1,34 +1,56 @@
 """Wave realisations in the craft's frame and their per-step inputs to the discrete model.
 
 A realisation is a sum of harmonic components; the elevation at x (m, forward of the reference point)
-and time t (s) is eta(x, t) = sum_j a_j cos(omega_e,j t + k_j x + phi_j) (m, up). Irregular seas draw
-jittered frequencies and random phases from the caller's generator, so a record does not repeat within
-an episode and the same seed gives the same waves.
+and time t (s) is eta(x, t) = sum_j a_j cos(omega_e,j t + k_j x + phi_j) (m, up).
+
+An irregular sea's components are the harmonics of a record period T_r (s) in encounter frequency,
+omega_e,j = 2 pi j / T_r, for every j whose wave frequency lies in :data:`BAND`, with amplitude
+a_j = sqrt(2 S_e(omega_e,j) 2 pi / T_r) and a uniform random phase from the caller's generator. T_r covers
+the episode, so a record does not repeat within an episode, and the whole record of every wave input is
+one inverse real FFT per channel: exact at the steps (no interpolation), O(n log n) per episode. A regular
+wave (any frequency) is summed directly.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.fft import next_fast_len
 
 from .constants import GRAVITY_M_S2
 from .responses import PassiveModel
 from .state_space import DiscreteModel
-from .waves import Sea, encounter_frequency, wavenumber
+from .waves import Sea, encounter_density, encounter_frequency, wave_frequency, wavenumber
 
 BAND = (0.5, 5.0)
 """Frequency band of irregular realisations, in multiples of the peak frequency: it holds all but
 about 0.1% of the variance of the wave and of every response (checked in the tests)."""
 
+MIN_RECORD_PERIOD_S = 60.0
+"""Shortest record period T_r (s): its harmonic spacing 2 pi / T_r (0.1 rad/s) resolves every response
+peak, so even a short episode samples the whole spectrum (discretisation error below 0.1%)."""
+
+CHANNELS = ("d_heave_m", "d_pitch_rad", "d_heave_rate_m_s", "d_pitch_rate_rad_s", "bow_accel_m_s2",
+            "bow_elevation_m")
+"""Channels of a wave record: the wave's state increment over a step (the first four states of
+:class:`~aalc_gym.state_space.DiscreteModel`; it does not act on the pressures), the wave part of the
+bow acceleration (m/s^2, down) and the wave elevation at the bow (m, up)."""
+
 
 @dataclass(frozen=True)
 class WaveComponents:
-    """Harmonic wave components: wave frequency (rad/s), amplitude (m) and phase (rad), each (n,)."""
+    """Harmonic wave components: wave frequency (rad/s), amplitude (m) and phase (rad), each (n,).
+
+    ``period_s`` is the record period T_r if the components are harmonics of it in encounter frequency
+    (irregular seas), else None.
+    """
 
     omega_rad_s: np.ndarray
     amplitude_m: np.ndarray
     phase_rad: np.ndarray
+    period_s: float | None = None
 
     @property
     def complex_amplitude_m(self) -> np.ndarray:
@@ -42,14 +64,20 @@ class WaveComponents:
         return np.sum(self.amplitude_m * np.cos(we * t_s + k * x + self.phase_rad), axis=-1)
 
 
-def irregular_components(sea: Sea, rng: np.random.Generator, n: int = 200) -> WaveComponents:
-    """``n`` components of ``sea``: one per equal-width frequency bin of :data:`BAND`, at a uniformly
-    jittered frequency inside its bin, amplitude sqrt(2 S(omega) d omega) and a uniform random phase."""
-    lo, hi = (f * sea.peak_frequency_rad_s for f in BAND)
-    width = (hi - lo) / n
-    omega = lo + width * (np.arange(n) + rng.uniform(size=n))
-    amplitude = np.sqrt(2 * sea.density(omega) * width)
-    return WaveComponents(omega, amplitude, rng.uniform(0, 2 * np.pi, size=n))
+def record_samples(n_steps: int, dt_s: float) -> int:
+    """Samples M of a record period T_r = M dt_s covering steps 0..n_steps (and MIN_RECORD_PERIOD_S),
+    rounded up to a fast FFT length."""
+    return next_fast_len(max(n_steps + 1, math.ceil(MIN_RECORD_PERIOD_S / dt_s)), real=True)
+
+
+def harmonic_grid(sea: Sea, speed_m_s: float, period_s: float) -> tuple[np.ndarray, np.ndarray]:
+    """Wave frequencies (rad/s) and amplitudes (m) of the harmonics of ``period_s`` (s) in encounter
+    frequency whose wave frequency lies in :data:`BAND` of ``sea``, for a craft at ``speed_m_s`` (m/s)."""
+    step = 2 * np.pi / period_s
+    lo, hi = (encounter_frequency(f * sea.peak_frequency_rad_s, speed_m_s) for f in BAND)
+    omega_e = step * np.arange(math.ceil(lo / step), math.floor(hi / step) + 1)
+    amplitude = np.sqrt(2 * encounter_density(sea, omega_e, speed_m_s) * step)
+    return wave_frequency(omega_e, speed_m_s), amplitude
 
 
 def regular_components(wave_height_m: float, wavelength_m: float, phase_rad: float = 0.0) -> WaveComponents:
@@ -62,40 +90,84 @@ def regular_components(wave_height_m: float, wavelength_m: float, phase_rad: flo
 
 
 @dataclass(frozen=True)
-class WaveRecord:
-    """Per-step wave inputs of one episode, k = 0..n_steps.
+class WaveTransfer:
+    """What one metre of complex wave amplitude of each component puts into a record.
 
     Attributes:
-        state_increment: (n_steps + 1, n_x) d_k of :class:`~aalc_gym.state_space.DiscreteModel`.
-        bow_accel_m_s2: (n_steps + 1,) wave part of the bow acceleration at t_k (m/s^2, down).
-        bow_elevation_m: (n_steps + 1,) wave elevation at the bow at t_k (m, up): the bow probe's wave.
-        initial_state: (n_x,) the passive craft's steady-state response at t = 0.
+        omega_e_rad_s: (n,) encounter frequencies, rad/s.
+        channels: (n, 6) complex amplitudes of the :data:`CHANNELS` (units per metre of wave).
+        initial_state: (n, 4) complex amplitudes of the passive steady state [h, theta, dh/dt, dtheta/dt].
     """
 
-    state_increment: np.ndarray
-    bow_accel_m_s2: np.ndarray
-    bow_elevation_m: np.ndarray
+    omega_e_rad_s: np.ndarray
+    channels: np.ndarray
     initial_state: np.ndarray
 
 
-def wave_record(model: PassiveModel, discrete: DiscreteModel, waves: WaveComponents, n_steps: int) -> WaveRecord:
-    """Precompute the episode's wave inputs (vectorised over components and steps)."""
-    frf = model.wave_frf(waves.omega_rad_s)
-    c = waves.complex_amplitude_m
-    force = frf.force * c[:, None]
+def wave_transfer(model: PassiveModel, discrete: DiscreteModel, omega_rad_s) -> WaveTransfer:
+    """:class:`WaveTransfer` of the components at wave frequencies ``omega_rad_s`` (rad/s), from the FRFs."""
+    frf = model.wave_frf(omega_rad_s)
     cont = discrete.continuous
     we = frf.omega_e_rad_s
-    phasor = np.exp(1j * np.outer(discrete.dt_s * np.arange(n_steps + 1), we))
-    increment = discrete.wave_input(we, force)
-    accel = force @ (cont.bow @ cont.accel_w)
-    bow_wave = c * frf.wave_at_bow
-    x0 = np.zeros(cont.n_states)
-    motion = np.stack([frf.heave, frf.pitch], axis=-1) * c[:, None]
-    x0[0:2] = np.sum(motion, axis=0).real
-    x0[2:4] = np.sum(1j * we[:, None] * motion, axis=0).real
-    return WaveRecord(
-        (phasor @ increment).real,
-        (phasor @ accel).real,
-        (phasor @ bow_wave).real,
-        x0,
+    increment = discrete.wave_input(we, frf.force)[:, :4]  # the pressures' rows are exactly zero
+    accel = frf.force @ (cont.bow @ cont.accel_w)
+    motion = np.stack([frf.heave, frf.pitch], axis=-1)
+    return WaveTransfer(
+        we,
+        np.column_stack([increment, accel, frf.wave_at_bow]),
+        np.hstack([motion, 1j * we[:, None] * motion]),
     )
+
+
+SYNTHESIS_CHUNK = 128
+"""Episodes synthesised together: keeps the FFT's working arrays (a few MB) in cache."""
+
+
+def synthesise(transfer: WaveTransfer, amplitude_m: np.ndarray, phase_rad: np.ndarray, dt_s: float,
+               period_s: float | None, out: np.ndarray, scale: np.ndarray) -> np.ndarray:
+    """Write the records of N episodes sharing one ``transfer`` into ``out`` (n_samples, 6, N) (the
+    :data:`CHANNELS` times ``scale`` (6,) at t_k = k dt_s, k = 0..n_samples - 1; time-major, one column per
+    episode) and return their initial states (N, 4): the passive steady state [h (m), theta (rad), dh/dt
+    (m/s), dtheta/dt (rad/s)] at t = 0. The records are computed in float32 (7 significant digits, far
+    finer than the model), whatever the dtype of ``out``.
+
+    The components have amplitudes ``amplitude_m`` (n,) (m) and, per episode, phases ``phase_rad`` (N, n).
+    Harmonics of ``period_s`` (s) take one inverse real FFT per channel (harmonics above the Nyquist
+    frequency fold onto their aliases, as sampling does); other components (``period_s`` None) are summed
+    directly.
+    """
+    gain = amplitude_m[:, None] * transfer.channels * scale  # (n, 6) per unit phasor
+    start = amplitude_m[:, None] * transfer.initial_state  # (n, 4) per unit phasor
+    if period_s is None:
+        phasor = np.exp(1j * (np.outer(dt_s * np.arange(out.shape[0]), transfer.omega_e_rad_s)[:, None]
+                              + phase_rad[None]))  # (n_samples, N, n)
+        out[:] = np.einsum("knj,jc->kcn", phasor, gain).real.astype(np.float32)
+        return (phasor[0] @ start).real
+    m = int(round(period_s / dt_s))
+    harmonic = np.rint(transfer.omega_e_rad_s * period_s / (2 * np.pi)).astype(int) % m
+    folded = harmonic > m // 2
+    bins = np.where(folded, m - harmonic, harmonic)
+    # irfft: x_k = (1/M) [X_0 + 2 Re sum X_b e^{2 pi i b k / M}], the mean and Nyquist bins counted once
+    weight = np.where((bins == 0) | (2 * bins == m), m, m / 2)
+    spectral_gain = (np.where(folded[:, None], gain.conj(), gain) * weight[:, None]).T.astype(np.complex64)
+    sign = np.where(folded, -1, 1).astype(np.float32)  # conj(e^{i phi}) for folded harmonics
+    band = slice(bins[0], bins[-1] + 1)
+    in_band = np.array_equal(bins, np.arange(band.start, band.stop))  # one run of bins: the usual case
+    n_envs = phase_rad.shape[0]
+    spectrum = np.zeros((min(SYNTHESIS_CHUNK, n_envs), len(CHANNELS), m // 2 + 1), np.complex64)
+    x0 = np.empty((n_envs, start.shape[1]))
+    for i in range(0, n_envs, SYNTHESIS_CHUNK):
+        phase = phase_rad[i : i + SYNTHESIS_CHUNK].astype(np.float32)
+        cos, sin = np.cos(phase), np.sin(phase)
+        x0[i : i + SYNTHESIS_CHUNK] = cos @ start.real - sin @ start.imag
+        phasor = np.empty(phase.shape, np.complex64)
+        phasor.real, phasor.imag = cos, sign * sin
+        block = spectrum[: phase.shape[0]]
+        if in_band:
+            np.multiply(phasor[:, None, :], spectral_gain, out=block[:, :, band])
+        else:
+            block[:] = 0
+            np.add.at(block, (slice(None), slice(None), bins), phasor[:, None, :] * spectral_gain)
+        record = np.fft.irfft(block, n=m, axis=-1)[..., : out.shape[0]]
+        out[:, :, i : i + SYNTHESIS_CHUNK] = record.transpose(2, 1, 0)
+    return x0

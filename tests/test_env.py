@@ -60,7 +60,8 @@ def test_same_seed_same_waves():
 def test_waves_do_not_repeat_within_an_episode():
     env = JeffBEnv()
     env.reset(seed=0)
-    eta = env._bow_wave - env._bow_wave.mean()
+    bow = env.wave_record[:, 5]
+    eta = bow - bow.mean()
     lags = np.arange(int(5 / env.dt_s), eta.size // 2)  # 5 s to half the episode
     corr = np.array([np.corrcoef(eta[:-lag], eta[lag:])[0, 1] for lag in lags])
     assert corr.max() < 0.8
@@ -160,8 +161,8 @@ def test_rate_limit_bounds_command_changes():
     previous = np.zeros(4)
     for a in (np.ones(4), -np.ones(4), np.ones(4)):
         env.step(a)
-        assert np.all(np.abs(env._command - previous) <= step_limit + 1e-12)
-        previous = env._command.copy()
+        assert np.all(np.abs(env.command - previous) <= step_limit + 1e-12)
+        previous = env.command.copy()
 
 
 def test_bow_velocity_feedback_reduces_bow_motion():

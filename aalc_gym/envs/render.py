@@ -42,7 +42,7 @@ def side_view(env) -> np.ndarray:
     ax.set_ylim(-3, 4)
     ax.set_xlabel("x forward of LCG (m)")
     ax.set_ylabel("height (m)")
-    title = f"t = {env._k * env.dt_s:5.2f} s   {env.speed_kn:.0f} kn   bow clearance {bow_gap:+.2f} m"
+    title = f"t = {env.time_s:5.2f} s   {env.speed_kn:.0f} kn   bow clearance {bow_gap:+.2f} m"
     ax.set_title(title, fontsize=10)
     canvas.draw()
     return np.asarray(canvas.buffer_rgba())[..., :3].copy()

@@ -1,0 +1,236 @@
+"""N crafts stepped in lock-step by batched numpy: the state update, observation, reward and info of the
+ride-control env, written once for :class:`~aalc_gym.envs.jeffb.JeffBEnv` (N = 1) and
+:class:`~aalc_gym.envs.vector.JeffBVectorEnv`.
+
+The discrete model (:mod:`aalc_gym.state_space`) and the wave record (:mod:`aalc_gym.sea`) give, per craft,
+
+    x_{k+1} = phi x_k + gamma u_k + d_k,   y_{k+1} = [a_B, s]_{k+1} = C x_{k+1} + w_{k+1}
+
+with d the wave's state increment and w = [a_w, eta_B] the wave parts of the bow acceleration and relative
+bow motion. The state is held as it is observed, D x, so that the raw observation o = [D x, Y y, v / v_ref]
+(Y = diag(1/g, 1/s_ref)) is the top of the step's working column z = [o, u]; a step is then two matrix
+products, D x_{k+1} = (D phi D^-1, D gamma) [D x_k, u_k] + D d_k and Y y_{k+1} = Y C D^-1 (D x_{k+1}) + Y w_{k+1}.
+The arrays hold one column per craft, so each product serves the whole batch (one per craft if their
+dynamics differ) and every other operation runs along contiguous rows.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..constants import GRAVITY_M_S2
+from ..sea import CHANNELS, synthesise
+from .dynamics import CraftDynamics
+from .episode import Episode
+
+OBS_BOUND = 10.0
+"""Observations are scaled so that typical values are O(1) and clipped to [-OBS_BOUND, OBS_BOUND]."""
+
+HEAVE_SCALE_M = 0.5
+PITCH_SCALE_RAD = 0.05
+HEAVE_RATE_SCALE_M_S = 1.0
+PITCH_RATE_SCALE_RAD_S = 0.2
+REL_BOW_SCALE_M = 1.0
+REFERENCE_SPEED_KN = 40.0
+
+N_WAVE_STATES = 4
+"""The wave acts on the first four states (h, theta and their rates), not on the pressures."""
+
+INFO_ROWS = {"bow_accel_g": -2, "rel_bow_motion_m": -1, "heave_m": 0, "pitch_deg": 1,
+             "pressures_pa": slice(N_WAVE_STATES, -2)}
+"""Rows of :meth:`Crafts.info_values` holding each info key (the info adds ``contact`` and ``time_s``)."""
+
+
+def observation_scale(dyn: CraftDynamics) -> np.ndarray:
+    """D: the observation's scale of each state [h, theta, dh/dt, dtheta/dt, dp_1..dp_n] (SI units)."""
+    n_u = dyn.actuators.n_compartments
+    return np.concatenate([[1 / HEAVE_SCALE_M, 1 / PITCH_SCALE_RAD, 1 / HEAVE_RATE_SCALE_M_S,
+                            1 / PITCH_RATE_SCALE_RAD_S], np.full(n_u, 1 / dyn.max_pressure_pa)])
+
+
+OUTPUT_SCALE = np.array([[1 / GRAVITY_M_S2], [1 / REL_BOW_SCALE_M]])
+"""Y: the observation's scale of the outputs [a_B (m/s^2), s (m)]."""
+
+RECORD_SCALE = np.array([1 / HEAVE_SCALE_M, 1 / PITCH_SCALE_RAD, 1 / HEAVE_RATE_SCALE_M_S, 1 / PITCH_RATE_SCALE_RAD_S,
+                         *OUTPUT_SCALE[:, 0]])
+"""The records are held in observation units: D d for the increments, Y w for the output waves."""
+
+
+def scaled_transition(dyn: CraftDynamics) -> np.ndarray:
+    """(n_x, n_x + 3 + n): D x_{k+1} - D d_k from the working column [D x_k, Y y_k, v / v_ref, u_k]."""
+    n_x, n_u = dyn.discrete.gamma.shape
+    scale = observation_scale(dyn)
+    m = np.zeros((n_x, n_x + 3 + n_u))
+    m[:, :n_x] = scale[:, None] * dyn.discrete.phi / scale
+    m[:, n_x + 3 :] = scale[:, None] * dyn.discrete.gamma
+    return m
+
+
+def scaled_outputs(dyn: CraftDynamics) -> np.ndarray:
+    """(2, n_x): Y y - Y w from D x, with y = [a_B, s] = C x + w."""
+    c = np.zeros((2, dyn.bow_accel.size))
+    c[0] = dyn.bow_accel
+    c[1, :2] = dyn.discrete.continuous.bow  # s = h - x_B theta + eta_B
+    return OUTPUT_SCALE * c / observation_scale(dyn)
+
+
+class Crafts:
+    """The state and episode data of N crafts, and the arithmetic of one step.
+
+    ``env`` supplies the settings (actuators, dt_s, max_steps and the reward weights of a
+    :class:`~aalc_gym.envs.jeffb.JeffBEnv`); :meth:`start` begins N episodes.
+    """
+
+    def __init__(self, env, n: int):
+        self.n = int(n)
+        self.n_u = env.actuators.n_compartments
+        self.n_x = self.n_u + N_WAVE_STATES
+        self.n_obs = self.n_x + 3
+        self.dt_s = env.dt_s
+        self.max_steps = env.max_steps
+        total = env.accel_weight + env.motion_weight
+        self._output_weight = np.array([[env.accel_weight / total], [env.motion_weight / total]]) / OUTPUT_SCALE**2
+        self._effort_cost = env.effort_weight / self.n_u
+        self._contact_penalty = env.contact_penalty
+        self._rate_limit_pa_s = env.actuators.rate_limit_pa_s
+        # the records are synthesised in float32; a batch keeps them so (half the memory and traffic), a single
+        # craft in float64 (the same values), which spares its tiny per-step additions a cast
+        dtype = np.float64 if self.n == 1 else np.float32
+        self._record = np.empty((self.max_steps + 1, len(CHANNELS), self.n), dtype)
+        self._z = [np.zeros((self.n_obs + self.n_u, self.n)) for _ in range(2)]  # z_k and z_{k+1}, in turn
+        self._current = 0
+        self.k = 0
+
+    @property
+    def nbytes(self) -> int:
+        """Memory of the per-episode arrays (wave record, state, per-craft constants), bytes."""
+        arrays = [a for a in vars(self).values() if isinstance(a, np.ndarray)] + self._z
+        return sum(a.nbytes for a in arrays)
+
+    def start(self, episodes: list[Episode]) -> None:
+        """Begin one episode per craft at its passive steady state, all pressures at their design value."""
+        if len(episodes) != self.n:
+            raise ValueError(f"need {self.n} episodes, got {len(episodes)}")
+        setups = [e.setup for e in episodes]
+        shared = all(s.dynamics is setups[0].dynamics for s in setups)
+        per_craft = [s.dynamics for s in (setups[:1] if shared else setups)]
+        self._transition = _stack([scaled_transition(d) for d in per_craft])
+        self._outputs = _stack([scaled_outputs(d) for d in per_craft])
+        scale = np.stack([observation_scale(d) for d in per_craft], axis=1)  # (n_x, N or 1)
+        self._state_scale = scale
+        # the info from the raw observation's rows: h, theta (deg), rates, dp (Pa), then a_B (g) and s (m)
+        info_scale = 1 / scale
+        info_scale[1] *= 180 / math.pi
+        ones = np.ones_like(scale[:1])
+        self._info_scale = np.vstack([info_scale, ones, REL_BOW_SCALE_M * ones])
+        self._rate_step = self._rate_limit_pa_s * self.dt_s * scale[N_WAVE_STATES:]  # per step, of dp_max
+        sigma = np.array([s.passive_std for s in setups]).T  # (2, N): sigma_a (m/s^2), sigma_s (m)
+        self._output_reward = -self._output_weight / sigma**2  # per (a_B / g)^2 and (s / s_ref)^2
+        self._clearance_obs = np.array([s.clearance_m for s in setups]) * OUTPUT_SCALE[1]
+
+        z = self._z[0]
+        z[:] = 0.0  # no command before the first step
+        groups: dict[int, list[int]] = {}
+        for i, s in enumerate(setups):
+            groups.setdefault(id(s), []).append(i)
+        for members in groups.values():
+            s = setups[members[0]]
+            phases = np.stack([episodes[i].phase_rad for i in members])
+            args = s.transfer, s.components.amplitude_m, phases, self.dt_s, s.components.period_s
+            if members[-1] - members[0] + 1 == len(members):  # contiguous: synthesise in place
+                rows = slice(members[0], members[-1] + 1)
+                z[:N_WAVE_STATES, rows] = synthesise(*args, self._record[:, :, rows], RECORD_SCALE).T
+            else:
+                out = np.empty((self.max_steps + 1, len(CHANNELS), len(members)), self._record.dtype)
+                z[:N_WAVE_STATES, members] = synthesise(*args, out, RECORD_SCALE).T
+                self._record[:, :, members] = out
+        z[:N_WAVE_STATES] *= scale[:N_WAVE_STATES]
+        self._observe_outputs(z, 0)
+        z[self.n_x + 2] = [s.speed_kn / REFERENCE_SPEED_KN for s in setups]
+        self._z[1][:] = z
+        self._current = 0
+        self.k = 0
+
+    def _observe_outputs(self, z: np.ndarray, k: int) -> None:
+        """Fill z's rows Y y from its rows D x and the record at step k."""
+        y = z[self.n_x : self.n_x + 2]
+        _apply(self._outputs, z[: self.n_x], out=y)
+        y += self._record[k, N_WAVE_STATES:]
+
+    def record(self, i: int) -> np.ndarray:
+        """(max_steps + 1, 6) craft ``i``'s wave record (:data:`~aalc_gym.sea.CHANNELS`, SI units)."""
+        return self._record[:, :, i] / RECORD_SCALE
+
+    @property
+    def _o(self) -> np.ndarray:
+        """(n_obs, N) the raw observation now."""
+        return self._z[self._current][: self.n_obs]
+
+    @property
+    def command(self) -> np.ndarray:
+        """(N, n) the command of the last step (fractions of dp_max), clipped and rate-limited."""
+        return self._z[1 - self._current][self.n_obs :].T.copy()
+
+    @property
+    def state(self) -> np.ndarray:
+        """(N, n_x) the states [h (m), theta (rad), dh/dt (m/s), dtheta/dt (rad/s), dp_1..dp_n (Pa)]."""
+        return (self._o[: self.n_x] / self._state_scale).T
+
+    def step(self, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Advance every craft by one step under ``actions`` (N, n) in [-1, 1]; returns the reward (N,) and
+        whether the bow touched the water (N,) bool."""
+        a = np.asarray(actions)
+        if a.shape != (self.n, self.n_u):
+            raise ValueError(f"action shape {a.shape} != expected {(self.n, self.n_u)}")
+        if not math.isfinite(a.sum()) and not np.isfinite(a).all():  # a finite sum: all entries finite
+            raise ValueError(f"action {a} has NaN or infinite entries; actions must be finite in [-1, 1]")
+        z, z_next = self._z[self._current], self._z[1 - self._current]
+        u = z[self.n_obs :]
+        np.maximum(np.minimum(a.T, 1.0, out=u), -1.0, out=u)
+        if self._rate_limit_pa_s != math.inf:
+            previous = z_next[self.n_obs :]  # the last step's command
+            np.clip(u, previous - self._rate_step, previous + self._rate_step, out=u)
+        k = self.k
+        state = z_next[: self.n_x]
+        _apply(self._transition, z, out=state)
+        state[:N_WAVE_STATES] += self._record[k, :N_WAVE_STATES]
+        self._observe_outputs(z_next, k + 1)
+        self._current, self.k = 1 - self._current, k + 1
+        outputs = z_next[self.n_x : self.n_x + 2]  # [a_B / g, s / s_ref]
+        contact = outputs[1] > self._clearance_obs
+        reward = np.add.reduce(self._output_reward * outputs * outputs)
+        reward -= self._effort_cost * np.add.reduce(u * u)
+        return np.subtract(reward, self._contact_penalty, out=reward, where=contact), contact
+
+    def observation(self) -> np.ndarray:
+        """(N, n + 7) float32: the scaled, clipped measurements (see the env's manual); a transposed view of
+        a fresh (n + 7, N) array, so that its making stays row-wise."""
+        obs = self._o.astype(np.float32)
+        return np.maximum(np.minimum(obs, OBS_BOUND, out=obs), -OBS_BOUND, out=obs).T
+
+    def info_values(self) -> np.ndarray:
+        """(n_x + 2, N) fresh: h (m), theta (deg), dh/dt (m/s), dtheta/dt (rad/s), dp_1..dp_n (Pa), a_B (g) and
+        s (m) now; :data:`INFO_ROWS` names them."""
+        return self._o[: self.n_x + 2] * self._info_scale
+
+    def info(self, contact: np.ndarray) -> dict[str, np.ndarray]:
+        """The step info as arrays over the crafts (see the env's manual for the keys)."""
+        values = self.info_values()
+        info = {key: values[row].T for key, row in INFO_ROWS.items()}
+        info["contact"] = contact
+        info["time_s"] = np.full(self.n, self.k * self.dt_s)
+        return info
+
+
+def _stack(matrices: list[np.ndarray]) -> np.ndarray:
+    """The one shared matrix, or the crafts' matrices stacked (N, ., .)."""
+    return matrices[0] if len(matrices) == 1 else np.stack(matrices)
+
+
+def _apply(matrix: np.ndarray, z: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
+    """matrix @ z column by column: one product for a shared matrix (m, n), else each craft's (N, m, n)."""
+    if matrix.ndim == 2:
+        return np.matmul(matrix, z, out=out)
+    return np.einsum("nij,jn->in", matrix, z, out=out)

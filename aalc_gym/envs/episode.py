@@ -1,0 +1,154 @@
+"""One episode's set-up: its speed, loading condition, sea, wave realisation and reward normalisation,
+drawn from an env's settings and a random generator.
+
+:class:`~aalc_gym.envs.jeffb.JeffBEnv` draws one per reset; each sub-env of
+:class:`~aalc_gym.envs.vector.JeffBVectorEnv` draws its own from its own generator, the same way, so sub-env
+i reproduces the single env seeded alike.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+from functools import lru_cache
+from typing import Any
+
+import numpy as np
+
+from ..actuators import Actuators
+from ..craft import CONDITIONS
+from ..derivatives import check_speed
+from ..presets import sea_state
+from ..sea import WaveComponents, WaveTransfer, harmonic_grid, record_samples, regular_components, wave_transfer
+from ..waves import SPECTRA, Sea
+from .dynamics import CraftDynamics, craft_dynamics, passive_sigmas, regular_sigmas
+
+RESET_OPTIONS = ("speed_kn", "sea_state", "hs_m", "tp_s", "spectrum", "condition", "waves", "wave_height_m",
+                 "wavelength_m")
+
+
+@dataclass(frozen=True)
+class Setup:
+    """What an episode's random draws of speed, condition and sea determine (cached and shared).
+
+    Attributes:
+        speed_kn: craft speed, kn.
+        condition: Table 2 loading condition.
+        dynamics: the calibrated model with actuators, discretised at the env's dt.
+        sea: the irregular sea, or None for a regular wave.
+        components: the waves' components with phase 0 (the phases are drawn per episode).
+        transfer: their :class:`~aalc_gym.sea.WaveTransfer`.
+        passive_std: the passive craft's standard deviations of bow acceleration (m/s^2) and relative bow
+            motion (m) in these waves, from the frequency domain.
+        clearance_m: relative bow motion at which the bow's hard structure touches the water, m.
+    """
+
+    speed_kn: float
+    condition: str
+    dynamics: CraftDynamics
+    sea: Sea | None
+    components: WaveComponents
+    transfer: WaveTransfer
+    passive_std: tuple[float, float]
+    clearance_m: float
+
+
+@dataclass(frozen=True)
+class Episode:
+    """An episode: its :class:`Setup` and the phases (rad) of its wave components (see :func:`draw_episode`)."""
+
+    setup: Setup
+    phase_rad: np.ndarray
+
+    @property
+    def waves(self) -> WaveComponents:
+        return replace(self.setup.components, phase_rad=self.phase_rad)
+
+    def reset_info(self) -> dict[str, Any]:
+        """The extra keys of the reset info."""
+        s = self.setup
+        return {
+            "speed_kn": s.speed_kn,
+            "condition": s.condition,
+            "clearance_m": s.clearance_m,
+            "hs_m": None if s.sea is None else s.sea.hs_m,
+            "tp_s": None if s.sea is None else s.sea.tp_s,
+        }
+
+
+def draw_episode(env, rng: np.random.Generator, options: dict[str, Any] | None) -> Episode:
+    """Draw an episode from the settings of ``env`` (a :class:`~aalc_gym.envs.jeffb.JeffBEnv`: speed range,
+    sea states, conditions, spectrum, actuators, dt_s, max_steps) and ``rng``, with the reset ``options``:
+    speed, condition, sea, then the wave phases, in that order."""
+    opts = options or {}
+    unknown = set(opts) - set(RESET_OPTIONS)
+    if unknown:
+        raise ValueError(f"unknown reset option(s) {sorted(unknown)}; valid options: {', '.join(RESET_OPTIONS)}")
+    speed_kn = check_speed(opts.get("speed_kn", rng.uniform(*env.speed_range_kn)))
+    condition = one_of("condition", opts.get("condition", _draw(rng, env.conditions)), CONDITIONS)
+    kind = opts.get("waves", "irregular")
+    if kind == "regular":
+        waves = (float(opts.get("wave_height_m", 0.70)), float(opts.get("wavelength_m", 49.1)))
+    elif kind == "irregular":
+        waves = _sea(env, rng, opts)
+    else:
+        raise ValueError(f"unknown waves {kind!r}; valid: 'irregular', 'regular'")
+    setup = episode_setup(speed_kn, condition, waves, env.actuators, env.dt_s, env.max_steps)
+    phases = np.zeros(1) if setup.sea is None else rng.uniform(0, 2 * np.pi, size=setup.components.phase_rad.size)
+    return Episode(setup, phases)
+
+
+@lru_cache(maxsize=128)
+def episode_setup(speed_kn: float, condition: str, waves: Sea | tuple[float, float], actuators: Actuators,
+                  dt_s: float, max_steps: int) -> Setup:
+    """The :class:`Setup` at ``speed_kn`` (kn) and ``condition`` in ``waves``: an irregular sea, or a regular
+    wave's (height m, length m); for ``max_steps`` steps of ``dt_s`` (s)."""
+    dyn = craft_dynamics(speed_kn, condition, actuators, dt_s)
+    if isinstance(waves, Sea):
+        sea = waves
+        period_s = record_samples(max_steps, dt_s) * dt_s
+        omega, amplitude = harmonic_grid(sea, dyn.model.speed_m_s, period_s)
+        components = WaveComponents(omega, amplitude, np.zeros(omega.size), period_s)
+        sigmas = passive_sigmas(dyn.model, sea)
+        half_height_m = sea.hs_m / 2
+    else:
+        sea = None
+        components = regular_components(*waves)
+        sigmas = regular_sigmas(dyn.model, components.omega_rad_s[0], components.amplitude_m[0])
+        half_height_m = components.amplitude_m[0]
+    cushion_height_m = dyn.model.craft.cushion_height_m
+    clearance_m = cushion_height_m - half_height_m
+    if clearance_m <= 0:
+        raise ValueError(
+            f"waves too high for the cushion: half the wave height must stay below the cushion height "
+            f"{cushion_height_m} m, got {half_height_m:.3f} m"
+        )
+    transfer = wave_transfer(dyn.model, dyn.discrete, components.omega_rad_s)
+    for array in (*vars(transfer).values(), components.phase_rad):
+        array.setflags(write=False)
+    return Setup(speed_kn, condition, dyn, sea, components, transfer, sigmas, float(clearance_m))
+
+
+def _draw(rng: np.random.Generator, choices: tuple):
+    return choices[int(rng.integers(len(choices)))] if len(choices) > 1 else choices[0]
+
+
+def _sea(env, rng: np.random.Generator, opts: dict) -> Sea:
+    spectrum = one_of("spectrum", opts.get("spectrum", env.spectrum), SPECTRA)
+    if "hs_m" in opts or "tp_s" in opts:
+        if "sea_state" in opts:
+            raise ValueError("give either sea_state or hs_m/tp_s, not both")
+        if not ("hs_m" in opts and "tp_s" in opts):
+            raise ValueError("hs_m and tp_s go together")
+        return Sea(opts["hs_m"], opts["tp_s"], spectrum)
+    number = opts.get("sea_state", _draw(rng, env.sea_states))
+    return _sea_state(number, spectrum)
+
+
+_sea_state = lru_cache(maxsize=32)(sea_state)
+
+
+def one_of(name: str, value, valid: tuple):
+    """``value`` if it is in ``valid``, else ValueError naming the valid values."""
+    if value not in valid:
+        raise ValueError(f"unknown {name} {value!r}; valid values: {', '.join(map(str, valid))}")
+    return value
