@@ -1,0 +1,126 @@
+"""N JEFF(B) crafts stepped together in one batched numpy operation: the native vector env of the ids."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from gymnasium.utils import seeding
+from gymnasium.vector import AutoresetMode, VectorEnv
+from gymnasium.vector.utils import batch_space
+
+from .crafts import Crafts
+from .episode import draw_episode
+from .jeffb import JeffBEnv
+
+
+class JeffBVectorEnv(VectorEnv):
+    """``num_envs`` sub-envs of :class:`~aalc_gym.envs.jeffb.JeffBEnv` (same arguments, dynamics, waves,
+    observation, reward and info: see its manual), stepped as one batch.
+
+    ```python
+    import gymnasium as gym
+    import aalc_gym
+
+    envs = gym.make_vec("aalc_gym/JeffB-v0", num_envs=1024, vectorization_mode="vector_entry_point")
+    obs, info = envs.reset(seed=0)  # obs (1024, 11) float32; sub-env i is JeffBEnv reset with seed 0 + i
+    obs, reward, terminated, truncated, info = envs.step(envs.action_space.sample())
+    ```
+
+    * **Seeds**: ``reset(seed=s)`` seeds sub-env i with ``s + i`` (as Gymnasium's ``SyncVectorEnv`` and
+      SB3's ``make_vec_env`` do), or with ``s[i]`` for a list. Sub-env i then reproduces
+      ``JeffBEnv(**kwargs).reset(seed=s + i)`` step by step, and its later episodes continue from the same
+      generator as the single env's later resets.
+    * **Episodes and autoreset** (``AutoresetMode.NEXT_STEP``, Gymnasium's default): episodes never
+      terminate and all last ``max_duration_seconds``, so the sub-envs run in lock-step and truncate on the
+      same step. The step after that resets every sub-env from its own generator (actions ignored;
+      reward 0, terminated and truncated False; the reset info). ``reset(options=...)`` applies the
+      options to every sub-env; autoresets use the constructor's settings, as in ``SyncVectorEnv``.
+    * **Info**: the single env's keys as arrays over the sub-envs (``pressures_pa`` (N, n)), each with its
+      ``_key`` mask (all True); the reset info adds ``speed_kn``, ``condition``, ``clearance_m``, ``hs_m``
+      and ``tp_s``.
+    * **Memory**: the episode's wave record, (max_steps + 1) x 6 float32 per sub-env (28.8 kB for 60 s),
+      reported by :attr:`bytes_per_env`.
+    * No rendering: render a :class:`~aalc_gym.envs.jeffb.JeffBEnv` with the same seed.
+
+    For stable-baselines3, wrap it in :class:`~aalc_gym.envs.sb3.SB3VecEnv`.
+    """
+
+    metadata = {"render_modes": [], "autoreset_mode": AutoresetMode.NEXT_STEP}
+
+    def __init__(self, num_envs: int = 1, render_mode: str | None = None, **kwargs):
+        if int(num_envs) < 1:
+            raise ValueError(f"num_envs must be >= 1, got {num_envs!r}")
+        if render_mode is not None:
+            raise ValueError("JeffBVectorEnv does not render; render a JeffBEnv with the same seed")
+        self.num_envs = int(num_envs)
+        self.settings = JeffBEnv(**kwargs)
+        """A single env with the same arguments: the settings every sub-env shares (never stepped)."""
+        self.render_mode = None
+        self.single_observation_space = self.settings.observation_space
+        self.single_action_space = self.settings.action_space
+        self.observation_space = batch_space(self.single_observation_space, self.num_envs)
+        self.action_space = batch_space(self.single_action_space, self.num_envs)
+        self.max_steps = self.settings.max_steps
+        self._crafts = Crafts(self.settings, self.num_envs)
+        self._generators: list[np.random.Generator] | None = None
+        self._autoreset = False
+        self._masks: dict[str, np.ndarray] = {}
+        self.episodes: list = []
+        """The current episode of each sub-env (:class:`~aalc_gym.envs.episode.Episode`)."""
+
+    def reset(self, *, seed: int | list[int] | None = None, options: dict[str, Any] | None = None):
+        if seed is not None:
+            seeds = [seed + i for i in range(self.num_envs)] if isinstance(seed, int) else list(seed)
+            if len(seeds) != self.num_envs:
+                raise ValueError(f"need {self.num_envs} seeds, got {len(seeds)}")
+            self._generators = [seeding.np_random(s)[0] for s in seeds]
+        elif self._generators is None:
+            self._generators = [seeding.np_random()[0] for _ in range(self.num_envs)]
+        return self._start(options)
+
+    def _start(self, options: dict[str, Any] | None):
+        self.episodes = [draw_episode(self.settings, rng, options) for rng in self._generators]
+        self._crafts.start(self.episodes)
+        self._autoreset = False
+        info = self._info(np.zeros(self.num_envs, bool))
+        extras = [e.reset_info() for e in self.episodes]
+        for key in extras[0]:
+            info[key] = np.array([extra[key] for extra in extras])
+            info["_" + key] = self._mask(key)
+        return self._crafts.observation(), info
+
+    def step(self, actions):
+        if self._generators is None:
+            raise RuntimeError("call reset() before step()")
+        if self._autoreset:
+            obs, info = self._start(None)
+            false = np.zeros(self.num_envs, bool)
+            return obs, np.zeros(self.num_envs), false, false.copy(), info
+        reward, contact = self._crafts.step(actions)
+        self._autoreset = self._crafts.k >= self.max_steps
+        return (self._crafts.observation(), reward, np.zeros(self.num_envs, bool),
+                np.full(self.num_envs, self._autoreset), self._info(contact))
+
+    def _info(self, contact: np.ndarray) -> dict[str, np.ndarray]:
+        info = self._crafts.info(contact)
+        info.update({"_" + key: self._mask(key) for key in list(info)})
+        return info
+
+    def _mask(self, key: str) -> np.ndarray:
+        """The all-True ``_key`` mask of an info key (one read-only array per key)."""
+        if key not in self._masks:
+            mask = np.ones(self.num_envs, bool)
+            mask.setflags(write=False)
+            self._masks[key] = mask
+        return self._masks[key]
+
+    @property
+    def state(self) -> np.ndarray:
+        """(N, n_x) the sub-envs' continuous states (see :attr:`JeffBEnv.state`)."""
+        return self._crafts.state
+
+    @property
+    def bytes_per_env(self) -> float:
+        """Memory of the per-episode arrays (wave record, state, per-craft constants) per sub-env, bytes."""
+        return self._crafts.nbytes / self.num_envs
