@@ -1,0 +1,148 @@
+"""Throughput benchmark: the JEFF(B) env against Gymnasium's own envs, in one run on this machine.
+
+    python benchmarks/throughput.py                       # prints the figures
+    python benchmarks/throughput.py --json throughput.json --repeats 5
+
+Measures, over whole episodes with their resets inside the timed loops (a 60-s JeffB episode is 1200 steps,
+each episode's waves synthesised at its reset):
+
+* single-env steps/s of ``aalc_gym/JeffB-v0`` and of ``Pendulum-v1`` through ``gymnasium.make`` (default
+  wrappers), episodes reset when truncated;
+* native vector env-steps/s of ``aalc_gym/JeffB-v0`` at N = 1, 64, 1024, 4096 and of ``CartPole-v1`` at
+  N = 4096 (``gymnasium.make_vec(..., vectorization_mode="vector_entry_point")``, autoreset). JeffB counts
+  transitions only (its autoreset steps are timed, not counted); CartPole counts N per step, as usual;
+* the memory of a JeffB sub-env's episode arrays (wave record, state, constants), bytes.
+
+Each figure is the best of ``--repeats`` timed runs (each run printed), the usual convention for timings on a
+shared machine: other load only ever slows a run down. The load average is printed with the figures.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import time
+from collections.abc import Callable
+
+import gymnasium as gym
+import numpy as np
+
+import aalc_gym  # noqa: F401  (registers the ids)
+
+JEFFB = "aalc_gym/JeffB-v0"
+VECTOR_SIZES = (1, 64, 1024, 4096)
+CARTPOLE_ENVS = 4096
+
+
+def best_rate(run: Callable[[], tuple[int, float]], repeats: int, label: str) -> float:
+    """Best steps/s of ``repeats`` calls of ``run`` (returning steps and seconds); prints every run."""
+    rates = []
+    for _ in range(repeats):
+        steps, seconds = run()
+        rates.append(steps / seconds)
+    print(f"  {label:32s} " + "  ".join(f"{r:12,.0f}" for r in rates) + "   steps/s")
+    return max(rates)
+
+
+def single_env(env_id: str, steps: int) -> Callable[[], tuple[int, float]]:
+    """Steps of one env through gymnasium.make, resetting at episode ends (inside the timed loop)."""
+    env = gym.make(env_id)
+    action = env.action_space.sample()
+    env.reset(seed=0)
+
+    def run() -> tuple[int, float]:
+        start = time.perf_counter()
+        for _ in range(steps):
+            _, _, terminated, truncated, _ = env.step(action)
+            if terminated or truncated:
+                env.reset()
+        return steps, time.perf_counter() - start
+
+    return run
+
+
+def vector_env(env_id: str, num_envs: int, batch_steps: int, action) -> Callable[[], tuple[int, float]]:
+    """Batch steps of a native vector env (autoreset inside the timed loop); returns env-steps."""
+    envs = gym.make_vec(env_id, num_envs=num_envs, vectorization_mode="vector_entry_point")
+    envs.reset(seed=0)
+
+    def run() -> tuple[int, float]:
+        start = time.perf_counter()
+        for _ in range(batch_steps):
+            envs.step(action)
+        return batch_steps * num_envs, time.perf_counter() - start
+
+    run.envs = envs
+    return run
+
+
+def jeffb_vector(num_envs: int, episodes: int) -> Callable[[], tuple[int, float]]:
+    """JeffB vector env over whole episodes: max_steps transitions + 1 autoreset step each (timed, not
+    counted)."""
+    probe = gym.make(JEFFB).unwrapped
+    action = np.tile(probe.action_space.sample(), (num_envs, 1))
+    max_steps = probe.max_steps
+    run = vector_env(JEFFB, num_envs, episodes * (max_steps + 1), action)
+
+    def transitions() -> tuple[int, float]:
+        _, seconds = run()
+        return episodes * max_steps * num_envs, seconds
+
+    transitions.envs = run.envs
+    return transitions
+
+
+def main(argv=None) -> None:
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--json", metavar="PATH", help="also write the figures to PATH")
+    p.add_argument("--repeats", type=int, default=3, help="timed runs per figure, best kept (default: %(default)s)")
+    p.add_argument("--single-episodes", type=int, default=10, help="JeffB episodes per single-env run")
+    args = p.parse_args(argv)
+
+    load_before = os.getloadavg()
+    print(f"{os.cpu_count()} CPUs, load average {load_before[0]:.2f} (1 min) before the runs")
+    max_steps = gym.make(JEFFB).unwrapped.max_steps
+    single_steps = args.single_episodes * max_steps
+    single = best_rate(single_env(JEFFB, single_steps), args.repeats, "JeffB-v0 single (make)")
+    pendulum = best_rate(single_env("Pendulum-v1", single_steps), args.repeats, "Pendulum-v1 single (make)")
+
+    vector, bytes_per_env = {}, None
+    for n in VECTOR_SIZES:
+        episodes = max(1, min(10, 4096 // (n * 2)))  # about 2-10 episodes: 1.2k-12k batch steps
+        run = jeffb_vector(n, episodes)
+        vector[str(n)] = best_rate(run, args.repeats, f"JeffB-v0 vector N={n}")
+        if n == VECTOR_SIZES[-1]:
+            bytes_per_env = run.envs.unwrapped.bytes_per_env
+    cartpole_action = np.arange(CARTPOLE_ENVS) % 2  # constant pushes: episodes of about ten steps
+    cartpole = best_rate(vector_env("CartPole-v1", CARTPOLE_ENVS, 1000, cartpole_action), args.repeats,
+                         f"CartPole-v1 vector N={CARTPOLE_ENVS}")
+    load_after = os.getloadavg()
+
+    figures = {
+        "single_env_steps_per_s": single,
+        "pendulum_steps_per_s": pendulum,
+        "vector_env_steps_per_s": vector,
+        "cartpole_vector_4096_steps_per_s": cartpole,
+        "bytes_per_env": bytes_per_env,
+        "single_vs_pendulum": single / pendulum,
+        "vector_4096_vs_cartpole_4096": vector["4096"] / cartpole,
+        "load_average_1min": [load_before[0], load_after[0]],
+        "cpus": os.cpu_count(),
+        "repeats": args.repeats,
+    }
+    print()
+    print(f"single env      {single:14,.0f} steps/s = {single / pendulum:.2f} x Pendulum-v1 ({pendulum:,.0f})")
+    for n, rate in vector.items():
+        print(f"vector N={n:<5s}  {rate:14,.0f} env-steps/s")
+    print(f"vector N=4096   {vector['4096'] / cartpole:14.2f} x CartPole-v1 native vector N=4096 ({cartpole:,.0f})")
+    print(f"memory          {bytes_per_env:14,.0f} bytes per env (wave record of a {max_steps}-step episode + state)")
+    print(f"load average    {load_before[0]:.2f} -> {load_after[0]:.2f} (1 min) on {os.cpu_count()} CPUs")
+    if args.json:
+        with open(args.json, "w") as f:
+            json.dump(figures, f, indent=2)
+        print(f"wrote {args.json}")
+
+
+if __name__ == "__main__":
+    main()
