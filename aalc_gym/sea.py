@@ -52,10 +52,6 @@ class WaveComponents:
     phase_rad: np.ndarray
     period_s: float | None = None
 
-    @property
-    def complex_amplitude_m(self) -> np.ndarray:
-        return self.amplitude_m * np.exp(1j * self.phase_rad)
-
     def elevation(self, x_m, t_s: float, speed_m_s: float) -> np.ndarray:
         """Elevation eta (m, up) at positions ``x_m`` (m, forward) and time ``t_s`` (s) in head seas."""
         we = encounter_frequency(self.omega_rad_s, speed_m_s)

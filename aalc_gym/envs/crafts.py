@@ -17,6 +17,7 @@ dynamics differ) and every other operation runs along contiguous rows.
 from __future__ import annotations
 
 import math
+from functools import partial
 
 import numpy as np
 
@@ -38,9 +39,11 @@ REFERENCE_SPEED_KN = 40.0
 N_WAVE_STATES = 4
 """The wave acts on the first four states (h, theta and their rates), not on the pressures."""
 
-INFO_ROWS = {"bow_accel_g": -2, "rel_bow_motion_m": -1, "heave_m": 0, "pitch_deg": 1,
-             "pressures_pa": slice(N_WAVE_STATES, -2)}
-"""Rows of :meth:`Crafts.info_values` holding each info key (the info adds ``contact`` and ``time_s``)."""
+INFO_ROWS = {"bow_accel_g": -2, "rel_bow_motion_m": -1, "heave_m": 0, "pitch_deg": 1}
+"""Rows of :meth:`Crafts.info_values` holding the scalar info keys; ``pressures_pa`` holds the rows
+:data:`PRESSURE_ROWS`, and the info adds ``contact`` and ``time_s``."""
+
+PRESSURE_ROWS = slice(N_WAVE_STATES, -2)
 
 
 def observation_scale(dyn: CraftDynamics) -> np.ndarray:
@@ -92,7 +95,7 @@ class Crafts:
         self.max_steps = env.max_steps
         total = env.accel_weight + env.motion_weight
         self._output_weight = np.array([[env.accel_weight / total], [env.motion_weight / total]]) / OUTPUT_SCALE**2
-        self._effort_cost = env.effort_weight / self.n_u
+        self._effort_row = np.full((1, self.n_u), env.effort_weight / self.n_u)
         self._contact_penalty = env.contact_penalty
         self._rate_limit_pa_s = env.actuators.rate_limit_pa_s
         # the records are synthesised in float32; a batch keeps them so (half the memory and traffic), a single
@@ -116,8 +119,8 @@ class Crafts:
         setups = [e.setup for e in episodes]
         shared = all(s.dynamics is setups[0].dynamics for s in setups)
         per_craft = [s.dynamics for s in (setups[:1] if shared else setups)]
-        self._transition = _stack([scaled_transition(d) for d in per_craft])
-        self._outputs = _stack([scaled_outputs(d) for d in per_craft])
+        self._transition = _product(_stack([scaled_transition(d) for d in per_craft]))
+        self._outputs = _product(_stack([scaled_outputs(d) for d in per_craft]))
         scale = np.stack([observation_scale(d) for d in per_craft], axis=1)  # (n_x, N or 1)
         self._state_scale = scale
         # the info from the raw observation's rows: h, theta (deg), rates, dp (Pa), then a_B (g) and s (m)
@@ -156,7 +159,7 @@ class Crafts:
     def _observe_outputs(self, z: np.ndarray, k: int) -> None:
         """Fill z's rows Y y from its rows D x and the record at step k."""
         y = z[self.n_x : self.n_x + 2]
-        _apply(self._outputs, z[: self.n_x], out=y)
+        self._outputs(z[: self.n_x], out=y)
         y += self._record[k, N_WAVE_STATES:]
 
     def record(self, i: int) -> np.ndarray:
@@ -184,31 +187,32 @@ class Crafts:
         a = np.asarray(actions)
         if a.shape != (self.n, self.n_u):
             raise ValueError(f"action shape {a.shape} != expected {(self.n, self.n_u)}")
-        if not math.isfinite(a.sum()) and not np.isfinite(a).all():  # a finite sum: all entries finite
+        if not math.isfinite(np.add.reduce(a, axis=None)) and not np.isfinite(a).all():  # finite sum: all finite
             raise ValueError(f"action {a} has NaN or infinite entries; actions must be finite in [-1, 1]")
         z, z_next = self._z[self._current], self._z[1 - self._current]
         u = z[self.n_obs :]
-        np.maximum(np.minimum(a.T, 1.0, out=u), -1.0, out=u)
+        u[:] = a.T
+        u.clip(-1.0, 1.0, out=u)
         if self._rate_limit_pa_s != math.inf:
             previous = z_next[self.n_obs :]  # the last step's command
-            np.clip(u, previous - self._rate_step, previous + self._rate_step, out=u)
+            u.clip(previous - self._rate_step, previous + self._rate_step, out=u)
         k = self.k
         state = z_next[: self.n_x]
-        _apply(self._transition, z, out=state)
+        self._transition(z, out=state)
         state[:N_WAVE_STATES] += self._record[k, :N_WAVE_STATES]
         self._observe_outputs(z_next, k + 1)
         self._current, self.k = 1 - self._current, k + 1
         outputs = z_next[self.n_x : self.n_x + 2]  # [a_B / g, s / s_ref]
         contact = outputs[1] > self._clearance_obs
         reward = np.add.reduce(self._output_reward * outputs * outputs)
-        reward -= self._effort_cost * np.add.reduce(u * u)
+        reward -= (self._effort_row @ (u * u))[0]
         return np.subtract(reward, self._contact_penalty, out=reward, where=contact), contact
 
     def observation(self) -> np.ndarray:
         """(N, n + 7) float32: the scaled, clipped measurements (see the env's manual); a transposed view of
         a fresh (n + 7, N) array, so that its making stays row-wise."""
         obs = self._o.astype(np.float32)
-        return np.maximum(np.minimum(obs, OBS_BOUND, out=obs), -OBS_BOUND, out=obs).T
+        return obs.clip(-OBS_BOUND, OBS_BOUND, out=obs).T
 
     def info_values(self) -> np.ndarray:
         """(n_x + 2, N) fresh: h (m), theta (deg), dh/dt (m/s), dtheta/dt (rad/s), dp_1..dp_n (Pa), a_B (g) and
@@ -218,7 +222,8 @@ class Crafts:
     def info(self, contact: np.ndarray) -> dict[str, np.ndarray]:
         """The step info as arrays over the crafts (see the env's manual for the keys)."""
         values = self.info_values()
-        info = {key: values[row].T for key, row in INFO_ROWS.items()}
+        info = {key: values[row] for key, row in INFO_ROWS.items()}
+        info["pressures_pa"] = values[PRESSURE_ROWS].T
         info["contact"] = contact
         info["time_s"] = np.full(self.n, self.k * self.dt_s)
         return info
@@ -229,8 +234,9 @@ def _stack(matrices: list[np.ndarray]) -> np.ndarray:
     return matrices[0] if len(matrices) == 1 else np.stack(matrices)
 
 
-def _apply(matrix: np.ndarray, z: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
-    """matrix @ z column by column: one product for a shared matrix (m, n), else each craft's (N, m, n)."""
+def _product(matrix: np.ndarray):
+    """``f(z, out)`` = matrix @ z column by column: one product for a shared matrix (m, n), else each craft's
+    own (N, m, n)."""
     if matrix.ndim == 2:
-        return np.matmul(matrix, z, out=out)
-    return np.einsum("nij,jn->in", matrix, z, out=out)
+        return partial(np.matmul, matrix)
+    return partial(np.einsum, "nij,jn->in", matrix)

@@ -15,7 +15,7 @@ from ..craft import CONDITIONS
 from ..derivatives import SPEED_RANGE_KN, check_speed
 from ..presets import SEA_STATES
 from ..waves import SPECTRA
-from .crafts import INFO_ROWS, OBS_BOUND, Crafts
+from .crafts import INFO_ROWS, OBS_BOUND, PRESSURE_ROWS, Crafts
 from .episode import draw_episode, one_of
 
 
@@ -185,7 +185,8 @@ class JeffBEnv(gym.Env):
     def _info(self, contact: np.ndarray) -> dict[str, Any]:
         values = self._crafts.info_values()[:, 0]
         scalars = values.tolist()
-        info = {key: values[row].copy() if isinstance(row, slice) else scalars[row] for key, row in INFO_ROWS.items()}
+        info = {key: scalars[row] for key, row in INFO_ROWS.items()}
+        info["pressures_pa"] = values[PRESSURE_ROWS]
         info["contact"] = bool(contact[0])
         info["time_s"] = self.time_s
         return info
