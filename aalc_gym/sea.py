@@ -119,28 +119,25 @@ SYNTHESIS_CHUNK = 128
 """Episodes synthesised together: keeps the FFT's working arrays (a few MB) in cache."""
 
 
-def synthesise(transfer: WaveTransfer, amplitude_m: np.ndarray, phase_rad: np.ndarray, dt_s: float,
-               period_s: float | None, out: np.ndarray, scale: np.ndarray) -> np.ndarray:
-    """Write the records of N episodes sharing one ``transfer`` into ``out`` (n_samples, 6, N) (the
-    :data:`CHANNELS` times ``scale`` (6,) at t_k = k dt_s, k = 0..n_samples - 1; time-major, one column per
-    episode) and return their initial states (N, 4): the passive steady state [h (m), theta (rad), dh/dt
-    (m/s), dtheta/dt (rad/s)] at t = 0. The records are computed in float32 (7 significant digits, far
-    finer than the model), whatever the dtype of ``out``.
+def synthesise(omega_e_rad_s: np.ndarray, gain: np.ndarray, phase_rad: np.ndarray, dt_s: float,
+               period_s: float | None, out: np.ndarray, start: np.ndarray) -> np.ndarray:
+    """Records of N episodes: write x_c(t_k) = Re sum_j g_jc exp(i (omega_j t_k + phi_j)), t_k = k dt_s,
+    k = 0..n_samples - 1, into ``out`` (n_samples, C, N) (time-major, one column per episode) and return
+    Re sum_j s_j exp(i phi_j) (N, S): values at t = 0 of the harmonics ``start`` (n, S).
 
-    The components have amplitudes ``amplitude_m`` (n,) (m) and, per episode, phases ``phase_rad`` (N, n).
-    Harmonics of ``period_s`` (s) take one inverse real FFT per channel (harmonics above the Nyquist
-    frequency fold onto their aliases, as sampling does); other components (``period_s`` None) are summed
-    directly.
+    ``omega_e_rad_s`` (n,) are the encounter frequencies (rad/s), ``gain`` (n, C) the complex amplitudes
+    of the channels per component, ``phase_rad`` (N, n) each episode's phases. Harmonics of ``period_s``
+    (s) take one inverse real FFT per channel (harmonics above the Nyquist frequency fold onto their
+    aliases, as sampling does), in float32 (7 significant digits, far finer than the model), whatever the
+    dtype of ``out``; other components (``period_s`` None) are summed directly.
     """
-    gain = amplitude_m[:, None] * transfer.channels * scale  # (n, 6) per unit phasor
-    start = amplitude_m[:, None] * transfer.initial_state  # (n, 4) per unit phasor
     if period_s is None:
-        phasor = np.exp(1j * (np.outer(dt_s * np.arange(out.shape[0]), transfer.omega_e_rad_s)[:, None]
+        phasor = np.exp(1j * (np.outer(dt_s * np.arange(out.shape[0]), omega_e_rad_s)[:, None]
                               + phase_rad[None]))  # (n_samples, N, n)
         out[:] = np.einsum("knj,jc->kcn", phasor, gain).real.astype(np.float32)
         return (phasor[0] @ start).real
     m = int(round(period_s / dt_s))
-    harmonic = np.rint(transfer.omega_e_rad_s * period_s / (2 * np.pi)).astype(int) % m
+    harmonic = np.rint(omega_e_rad_s * period_s / (2 * np.pi)).astype(int) % m
     folded = harmonic > m // 2
     bins = np.where(folded, m - harmonic, harmonic)
     # irfft: x_k = (1/M) [X_0 + 2 Re sum X_b e^{2 pi i b k / M}], the mean and Nyquist bins counted once
@@ -149,13 +146,13 @@ def synthesise(transfer: WaveTransfer, amplitude_m: np.ndarray, phase_rad: np.nd
     sign = np.where(folded, -1, 1).astype(np.float32)  # conj(e^{i phi}) for folded harmonics
     band = slice(bins[0], bins[-1] + 1)
     in_band = np.array_equal(bins, np.arange(band.start, band.stop))  # one run of bins: the usual case
-    n_envs = phase_rad.shape[0]
-    spectrum = np.zeros((min(SYNTHESIS_CHUNK, n_envs), len(CHANNELS), m // 2 + 1), np.complex64)
-    x0 = np.empty((n_envs, start.shape[1]))
+    n_envs, n_channels = phase_rad.shape[0], gain.shape[1]
+    spectrum = np.zeros((min(SYNTHESIS_CHUNK, n_envs), n_channels, m // 2 + 1), np.complex64)
+    initial = np.empty((n_envs, start.shape[1]))
     for i in range(0, n_envs, SYNTHESIS_CHUNK):
         phase = phase_rad[i : i + SYNTHESIS_CHUNK].astype(np.float32)
         cos, sin = np.cos(phase), np.sin(phase)
-        x0[i : i + SYNTHESIS_CHUNK] = cos @ start.real - sin @ start.imag
+        initial[i : i + SYNTHESIS_CHUNK] = cos @ start.real - sin @ start.imag
         phasor = np.empty(phase.shape, np.complex64)
         phasor.real, phasor.imag = cos, sign * sin
         block = spectrum[: phase.shape[0]]
@@ -166,4 +163,4 @@ def synthesise(transfer: WaveTransfer, amplitude_m: np.ndarray, phase_rad: np.nd
             np.add.at(block, (slice(None), slice(None), bins), phasor[:, None, :] * spectral_gain)
         record = np.fft.irfft(block, n=m, axis=-1)[..., : out.shape[0]]
         out[:, :, i : i + SYNTHESIS_CHUNK] = record.transpose(2, 1, 0)
-    return x0
+    return initial

@@ -60,7 +60,8 @@ def test_same_seed_same_waves():
 def test_waves_do_not_repeat_within_an_episode():
     env = JeffBEnv()
     env.reset(seed=0)
-    bow = env.wave_record[:, 5]
+    bow_x, speed = env.dynamics.model.craft.bow_x_m, env.dynamics.model.speed_m_s
+    bow = np.array([env.waves.elevation(bow_x, k * env.dt_s, speed) for k in range(env.max_steps + 1)])
     eta = bow - bow.mean()
     lags = np.arange(int(5 / env.dt_s), eta.size // 2)  # 5 s to half the episode
     corr = np.array([np.corrcoef(eta[:-lag], eta[lag:])[0, 1] for lag in lags])

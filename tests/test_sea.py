@@ -22,10 +22,10 @@ def test_fft_synthesis_equals_the_direct_sum(speed_kn, sea):
     omega, amplitude = harmonic_grid(sea, model.speed_m_s, period_s)
     transfer = wave_transfer(model, discrete, omega)
     phases = np.random.default_rng(0).uniform(0, 2 * np.pi, (3, omega.size))
-    scale = np.arange(1.0, 7.0)
+    gain, start = amplitude[:, None] * transfer.channels, amplitude[:, None] * transfer.initial_state
     fft, direct = (np.empty((n_steps + 1, len(CHANNELS), 3), np.float32) for _ in range(2))
-    x0_fft = synthesise(transfer, amplitude, phases, DT_S, period_s, fft, scale)
-    x0_direct = synthesise(transfer, amplitude, phases, DT_S, None, direct, scale)
+    x0_fft = synthesise(transfer.omega_e_rad_s, gain, phases, DT_S, period_s, fft, start)
+    x0_direct = synthesise(transfer.omega_e_rad_s, gain, phases, DT_S, None, direct, start)
     for c in range(len(CHANNELS)):
         np.testing.assert_allclose(fft[:, c], direct[:, c], atol=1e-5 * np.abs(direct[:, c]).max(), rtol=0)
     assert np.all(np.abs(x0_fft - x0_direct) <= 1e-5 * np.abs(x0_direct).max(axis=0))

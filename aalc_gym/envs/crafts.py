@@ -2,16 +2,20 @@
 ride-control env, written once for :class:`~aalc_gym.envs.jeffb.JeffBEnv` (N = 1) and
 :class:`~aalc_gym.envs.vector.JeffBVectorEnv`.
 
-The discrete model (:mod:`aalc_gym.state_space`) and the wave record (:mod:`aalc_gym.sea`) give, per craft,
+The discrete model (:mod:`aalc_gym.state_space`) and the waves (:mod:`aalc_gym.sea`) give, per craft,
 
     x_{k+1} = phi x_k + gamma u_k + d_k,   y_{k+1} = [a_B, s]_{k+1} = C x_{k+1} + w_{k+1}
 
 with d the wave's state increment and w = [a_w, eta_B] the wave parts of the bow acceleration and relative
 bow motion. The state is held as it is observed, D x, so that the raw observation o = [D x, Y y, v / v_ref]
-(Y = diag(1/g, 1/s_ref)) is the top of the step's working column z = [o, u]; a step is then two matrix
-products, D x_{k+1} = (D phi D^-1, D gamma) [D x_k, u_k] + D d_k and Y y_{k+1} = Y C D^-1 (D x_{k+1}) + Y w_{k+1}.
-The arrays hold one column per craft, so each product serves the whole batch (one per craft if their
-dynamics differ) and every other operation runs along contiguous rows.
+(Y = diag(1/g, 1/s_ref)) tops the step's working column z = [o, u]. A step is then one matrix product for
+the batch (one per craft if their dynamics differ) and the waves' part of the next observation:
+
+    o_{k+1} = M z_k + r_k,   M = [A; C_o A],  A = [D phi D^-1, 0, D gamma],  C_o = Y C D^-1,
+    r_k = [D d_k; Y (C d_k + w_{k+1})]  (on the rows of h, theta, their rates and the outputs)
+
+The record r, synthesised at the start of the episodes, holds one column per craft, as does every array,
+so that all other operations run along contiguous rows.
 """
 
 from __future__ import annotations
@@ -22,7 +26,7 @@ from functools import partial
 import numpy as np
 
 from ..constants import GRAVITY_M_S2
-from ..sea import CHANNELS, synthesise
+from ..sea import synthesise
 from .dynamics import CraftDynamics
 from .episode import Episode
 
@@ -56,27 +60,42 @@ def observation_scale(dyn: CraftDynamics) -> np.ndarray:
 OUTPUT_SCALE = np.array([[1 / GRAVITY_M_S2], [1 / REL_BOW_SCALE_M]])
 """Y: the observation's scale of the outputs [a_B (m/s^2), s (m)]."""
 
-RECORD_SCALE = np.array([1 / HEAVE_SCALE_M, 1 / PITCH_SCALE_RAD, 1 / HEAVE_RATE_SCALE_M_S, 1 / PITCH_RATE_SCALE_RAD_S,
-                         *OUTPUT_SCALE[:, 0]])
-"""The records are held in observation units: D d for the increments, Y w for the output waves."""
+RECORD_CHANNELS = 6
+"""Channels of the record r_k: the first four states' and the two outputs' rows of the observation."""
 
 
-def scaled_transition(dyn: CraftDynamics) -> np.ndarray:
-    """(n_x, n_x + 3 + n): D x_{k+1} - D d_k from the working column [D x_k, Y y_k, v / v_ref, u_k]."""
-    n_x, n_u = dyn.discrete.gamma.shape
-    scale = observation_scale(dyn)
-    m = np.zeros((n_x, n_x + 3 + n_u))
-    m[:, :n_x] = scale[:, None] * dyn.discrete.phi / scale
-    m[:, n_x + 3 :] = scale[:, None] * dyn.discrete.gamma
-    return m
-
-
-def scaled_outputs(dyn: CraftDynamics) -> np.ndarray:
-    """(2, n_x): Y y - Y w from D x, with y = [a_B, s] = C x + w."""
+def output_matrix(dyn: CraftDynamics) -> np.ndarray:
+    """C (2, n_x): the outputs [a_B (m/s^2), s (m)] = C x + w of the state x (SI)."""
     c = np.zeros((2, dyn.bow_accel.size))
     c[0] = dyn.bow_accel
     c[1, :2] = dyn.discrete.continuous.bow  # s = h - x_B theta + eta_B
-    return OUTPUT_SCALE * c / observation_scale(dyn)
+    return c
+
+
+def scaled_outputs(dyn: CraftDynamics) -> np.ndarray:
+    """C_o = Y C D^-1 (2, n_x): Y y - Y w from D x."""
+    return OUTPUT_SCALE * output_matrix(dyn) / observation_scale(dyn)
+
+
+def step_matrix(dyn: CraftDynamics) -> np.ndarray:
+    """M (n_x + 2, n_x + 3 + n): [D x_{k+1}, Y y_{k+1}] - r_k from the working column z_k = [o_k, u_k]."""
+    n_x, n_u = dyn.discrete.gamma.shape
+    scale = observation_scale(dyn)
+    a = np.zeros((n_x, n_x + 3 + n_u))
+    a[:, :n_x] = scale[:, None] * dyn.discrete.phi / scale
+    a[:, n_x + 3 :] = scale[:, None] * dyn.discrete.gamma
+    return np.vstack([a, scaled_outputs(dyn) @ a])
+
+
+def record_gain(setup) -> np.ndarray:
+    """(n, 6) complex: the record r_k's channels per unit phasor of each wave component of ``setup``
+    (an :class:`~aalc_gym.envs.episode.Setup`): D d_k on h, theta and their rates, then Y (C d_k + w_{k+1})."""
+    transfer, dyn = setup.transfer, setup.dynamics
+    increment, waves = transfer.channels[:, :N_WAVE_STATES], transfer.channels[:, N_WAVE_STATES:]
+    ahead = np.exp(1j * transfer.omega_e_rad_s * dyn.discrete.dt_s)[:, None]  # w at t_{k+1}
+    outputs = increment @ output_matrix(dyn)[:, :N_WAVE_STATES].T + ahead * waves
+    gain = np.hstack([increment * observation_scale(dyn)[:N_WAVE_STATES], outputs * OUTPUT_SCALE[:, 0]])
+    return setup.components.amplitude_m[:, None] * gain
 
 
 class Crafts:
@@ -101,7 +120,7 @@ class Crafts:
         # the records are synthesised in float32; a batch keeps them so (half the memory and traffic), a single
         # craft in float64 (the same values), which spares its tiny per-step additions a cast
         dtype = np.float64 if self.n == 1 else np.float32
-        self._record = np.empty((self.max_steps + 1, len(CHANNELS), self.n), dtype)
+        self._record = np.empty((self.max_steps + 1, RECORD_CHANNELS, self.n), dtype)
         self._z = [np.zeros((self.n_obs + self.n_u, self.n)) for _ in range(2)]  # z_k and z_{k+1}, in turn
         self._current = 0
         self.k = 0
@@ -119,8 +138,8 @@ class Crafts:
         setups = [e.setup for e in episodes]
         shared = all(s.dynamics is setups[0].dynamics for s in setups)
         per_craft = [s.dynamics for s in (setups[:1] if shared else setups)]
-        self._transition = _product(_stack([scaled_transition(d) for d in per_craft]))
-        self._outputs = _product(_stack([scaled_outputs(d) for d in per_craft]))
+        self._step = _product(_stack([step_matrix(d) for d in per_craft]))
+        outputs = _product(_stack([scaled_outputs(d) for d in per_craft]))
         scale = np.stack([observation_scale(d) for d in per_craft], axis=1)  # (n_x, N or 1)
         self._state_scale = scale
         # the info from the raw observation's rows: h, theta (deg), rates, dp (Pa), then a_B (g) and s (m)
@@ -135,36 +154,30 @@ class Crafts:
 
         z = self._z[0]
         z[:] = 0.0  # no command before the first step
+        initial = np.empty((RECORD_CHANNELS, self.n))  # x (first four states) and w at t = 0, SI
         groups: dict[int, list[int]] = {}
         for i, s in enumerate(setups):
             groups.setdefault(id(s), []).append(i)
         for members in groups.values():
             s = setups[members[0]]
             phases = np.stack([episodes[i].phase_rad for i in members])
-            args = s.transfer, s.components.amplitude_m, phases, self.dt_s, s.components.period_s
+            start = s.components.amplitude_m[:, None] * np.hstack([s.transfer.initial_state,
+                                                                   s.transfer.channels[:, N_WAVE_STATES:]])
+            args = s.transfer.omega_e_rad_s, record_gain(s), phases, self.dt_s, s.components.period_s
             if members[-1] - members[0] + 1 == len(members):  # contiguous: synthesise in place
                 rows = slice(members[0], members[-1] + 1)
-                z[:N_WAVE_STATES, rows] = synthesise(*args, self._record[:, :, rows], RECORD_SCALE).T
+                initial[:, rows] = synthesise(*args, self._record[:, :, rows], start).T
             else:
-                out = np.empty((self.max_steps + 1, len(CHANNELS), len(members)), self._record.dtype)
-                z[:N_WAVE_STATES, members] = synthesise(*args, out, RECORD_SCALE).T
+                out = np.empty((self.max_steps + 1, RECORD_CHANNELS, len(members)), self._record.dtype)
+                initial[:, members] = synthesise(*args, out, start).T
                 self._record[:, :, members] = out
-        z[:N_WAVE_STATES] *= scale[:N_WAVE_STATES]
-        self._observe_outputs(z, 0)
+        z[:N_WAVE_STATES] = scale[:N_WAVE_STATES] * initial[:N_WAVE_STATES]
+        outputs(z[: self.n_x], out=z[self.n_x : self.n_x + 2])
+        z[self.n_x : self.n_x + 2] += OUTPUT_SCALE * initial[N_WAVE_STATES:]
         z[self.n_x + 2] = [s.speed_kn / REFERENCE_SPEED_KN for s in setups]
         self._z[1][:] = z
         self._current = 0
         self.k = 0
-
-    def _observe_outputs(self, z: np.ndarray, k: int) -> None:
-        """Fill z's rows Y y from its rows D x and the record at step k."""
-        y = z[self.n_x : self.n_x + 2]
-        self._outputs(z[: self.n_x], out=y)
-        y += self._record[k, N_WAVE_STATES:]
-
-    def record(self, i: int) -> np.ndarray:
-        """(max_steps + 1, 6) craft ``i``'s wave record (:data:`~aalc_gym.sea.CHANNELS`, SI units)."""
-        return self._record[:, :, i] / RECORD_SCALE
 
     @property
     def _o(self) -> np.ndarray:
@@ -196,13 +209,13 @@ class Crafts:
         if self._rate_limit_pa_s != math.inf:
             previous = z_next[self.n_obs :]  # the last step's command
             u.clip(previous - self._rate_step, previous + self._rate_step, out=u)
-        k = self.k
-        state = z_next[: self.n_x]
-        self._transition(z, out=state)
-        state[:N_WAVE_STATES] += self._record[k, :N_WAVE_STATES]
-        self._observe_outputs(z_next, k + 1)
-        self._current, self.k = 1 - self._current, k + 1
-        outputs = z_next[self.n_x : self.n_x + 2]  # [a_B / g, s / s_ref]
+        o = z_next[: self.n_x + 2]
+        self._step(z, out=o)
+        r = self._record[self.k]
+        o[:N_WAVE_STATES] += r[:N_WAVE_STATES]
+        outputs = o[self.n_x :]  # [a_B / g, s / s_ref]
+        outputs += r[N_WAVE_STATES:]
+        self._current, self.k = 1 - self._current, self.k + 1
         contact = outputs[1] > self._clearance_obs
         reward = np.add.reduce(self._output_reward * outputs * outputs)
         reward -= (self._effort_row @ (u * u))[0]

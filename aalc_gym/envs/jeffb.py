@@ -221,11 +221,6 @@ class JeffBEnv(gym.Env):
         """The episode's :class:`~aalc_gym.envs.dynamics.CraftDynamics` (model, actuators, discrete model)."""
         return None if self._episode is None else self._episode.setup.dynamics
 
-    @property
-    def wave_record(self) -> np.ndarray:
-        """(max_steps + 1, 6) float32: the episode's wave inputs at each step (:data:`aalc_gym.sea.CHANNELS`)."""
-        return self._crafts.record(0)
-
     def wave_elevation(self, x_m) -> np.ndarray:
         """Wave elevation (m, up) at positions ``x_m`` (m, forward of the reference point) now."""
         return self.waves.elevation(x_m, self.time_s, knots_to_m_s(self.speed_kn))
