@@ -14,7 +14,8 @@ each episode's waves synthesised at its reset):
 * the memory of a JeffB sub-env's episode arrays (wave record, state, constants), bytes.
 
 Each figure is the best of ``--repeats`` timed runs (each run printed), the usual convention for timings on a
-shared machine: other load only ever slows a run down. The load average is printed with the figures.
+shared machine: other load only ever slows a run down. The runs are interleaved round by round, so that the
+two sides of a ratio meet the same load; the load average is printed with the figures.
 """
 
 from __future__ import annotations
@@ -35,14 +36,17 @@ VECTOR_SIZES = (1, 64, 1024, 4096)
 CARTPOLE_ENVS = 4096
 
 
-def best_rate(run: Callable[[], tuple[int, float]], repeats: int, label: str) -> float:
-    """Best steps/s of ``repeats`` calls of ``run`` (returning steps and seconds); prints every run."""
-    rates = []
+def best_rates(runs: dict[str, Callable[[], tuple[int, float]]], repeats: int) -> dict[str, float]:
+    """Best steps/s of each run (returning steps and seconds) over ``repeats`` rounds; a round calls every
+    run once, so that a comparison's two sides meet the same machine load. Prints every run."""
+    rates: dict[str, list[float]] = {label: [] for label in runs}
     for _ in range(repeats):
-        steps, seconds = run()
-        rates.append(steps / seconds)
-    print(f"  {label:32s} " + "  ".join(f"{r:12,.0f}" for r in rates) + "   steps/s")
-    return max(rates)
+        for label, run in runs.items():
+            steps, seconds = run()
+            rates[label].append(steps / seconds)
+    for label, values in rates.items():
+        print(f"  {label:28s} " + "  ".join(f"{r:12,.0f}" for r in values) + "   steps/s")
+    return {label: max(values) for label, values in rates.items()}
 
 
 def single_env(env_id: str, steps: int) -> Callable[[], tuple[int, float]]:
@@ -104,19 +108,18 @@ def main(argv=None) -> None:
     print(f"{os.cpu_count()} CPUs, load average {load_before[0]:.2f} (1 min) before the runs")
     max_steps = gym.make(JEFFB).unwrapped.max_steps
     single_steps = args.single_episodes * max_steps
-    single = best_rate(single_env(JEFFB, single_steps), args.repeats, "JeffB-v0 single (make)")
-    pendulum = best_rate(single_env("Pendulum-v1", single_steps), args.repeats, "Pendulum-v1 single (make)")
-
-    vector, bytes_per_env = {}, None
+    runs = {"JeffB-v0 single (make)": single_env(JEFFB, single_steps),
+            "Pendulum-v1 single (make)": single_env("Pendulum-v1", single_steps)}
     for n in VECTOR_SIZES:
-        episodes = max(1, min(10, 4096 // (n * 2)))  # about 2-10 episodes: 1.2k-12k batch steps
-        run = jeffb_vector(n, episodes)
-        vector[str(n)] = best_rate(run, args.repeats, f"JeffB-v0 vector N={n}")
-        if n == VECTOR_SIZES[-1]:
-            bytes_per_env = run.envs.unwrapped.bytes_per_env
+        episodes = max(1, min(10, 4096 // (n * 2)))  # about 1.2k-12k batch steps per run
+        runs[f"JeffB-v0 vector N={n}"] = jeffb_vector(n, episodes)
     cartpole_action = np.arange(CARTPOLE_ENVS) % 2  # constant pushes: episodes of about ten steps
-    cartpole = best_rate(vector_env("CartPole-v1", CARTPOLE_ENVS, 1000, cartpole_action), args.repeats,
-                         f"CartPole-v1 vector N={CARTPOLE_ENVS}")
+    runs[f"CartPole-v1 vector N={CARTPOLE_ENVS}"] = vector_env("CartPole-v1", CARTPOLE_ENVS, 1000, cartpole_action)
+    rates = best_rates(runs, args.repeats)
+    single, pendulum = rates["JeffB-v0 single (make)"], rates["Pendulum-v1 single (make)"]
+    vector = {str(n): rates[f"JeffB-v0 vector N={n}"] for n in VECTOR_SIZES}
+    cartpole = rates[f"CartPole-v1 vector N={CARTPOLE_ENVS}"]
+    bytes_per_env = runs[f"JeffB-v0 vector N={VECTOR_SIZES[-1]}"].envs.unwrapped.bytes_per_env
     load_after = os.getloadavg()
 
     figures = {
