@@ -104,6 +104,15 @@ def test_seed_list_and_bad_arguments():
         JeffBVectorEnv(num_envs=2).step(np.zeros((2, 4)))
 
 
+def test_stepping_past_the_episode_end_asks_for_a_reset():
+    env = JeffBEnv(max_duration_seconds=0.1)
+    env.reset(seed=0)
+    for _ in range(2):
+        env.step(np.zeros(4))
+    with pytest.raises(RuntimeError, match="reset"):
+        env.step(np.zeros(4))
+
+
 def test_memory_per_env_is_bounded():
     envs = JeffBVectorEnv(num_envs=8)
     envs.reset(seed=0)

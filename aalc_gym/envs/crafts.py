@@ -120,7 +120,7 @@ class Crafts:
         # the records are synthesised in float32; a batch keeps them so (half the memory and traffic), a single
         # craft in float64 (the same values), which spares its tiny per-step additions a cast
         dtype = np.float64 if self.n == 1 else np.float32
-        self._record = np.empty((self.max_steps + 1, RECORD_CHANNELS, self.n), dtype)
+        self._record = np.empty((self.max_steps, RECORD_CHANNELS, self.n), dtype)  # r_k, k = 0..max_steps - 1
         self._z = [np.zeros((self.n_obs + self.n_u, self.n)) for _ in range(2)]  # z_k and z_{k+1}, in turn
         self._current = 0
         self.k = 0
@@ -168,7 +168,7 @@ class Crafts:
                 rows = slice(members[0], members[-1] + 1)
                 initial[:, rows] = synthesise(*args, self._record[:, :, rows], start).T
             else:
-                out = np.empty((self.max_steps + 1, RECORD_CHANNELS, len(members)), self._record.dtype)
+                out = np.empty(self._record.shape[:2] + (len(members),), self._record.dtype)
                 initial[:, members] = synthesise(*args, out, start).T
                 self._record[:, :, members] = out
         z[:N_WAVE_STATES] = scale[:N_WAVE_STATES] * initial[:N_WAVE_STATES]
@@ -197,6 +197,8 @@ class Crafts:
     def step(self, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Advance every craft by one step under ``actions`` (N, n) in [-1, 1]; returns the reward (N,) and
         whether the bow touched the water (N,) bool."""
+        if self.k >= self.max_steps:
+            raise RuntimeError(f"the episodes ended (truncated after {self.max_steps} steps): reset first")
         a = np.asarray(actions)
         if a.shape != (self.n, self.n_u):
             raise ValueError(f"action shape {a.shape} != expected {(self.n, self.n_u)}")

@@ -123,8 +123,8 @@ def episode_setup(speed_kn: float, condition: str, waves: Sea | tuple[float, flo
             f"{cushion_height_m} m, got {half_height_m:.3f} m"
         )
     transfer = wave_transfer(dyn.model, dyn.discrete, components.omega_rad_s)
-    for array in (*vars(transfer).values(), components.phase_rad):
-        array.setflags(write=False)
+    for array in (*vars(transfer).values(), components.omega_rad_s, components.amplitude_m, components.phase_rad):
+        array.setflags(write=False)  # shared by every episode of this setup
     return Setup(speed_kn, condition, dyn, sea, components, transfer, sigmas, float(clearance_m))
 
 
