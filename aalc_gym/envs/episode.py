@@ -93,7 +93,7 @@ def draw_episode(env, rng: np.random.Generator, options: dict[str, Any] | None) 
     else:
         raise ValueError(f"unknown waves {kind!r}; valid: 'irregular', 'regular'")
     setup = episode_setup(speed_kn, condition, waves, env.actuators, env.dt_s, env.max_steps)
-    phases = np.zeros(1) if setup.sea is None else rng.uniform(0, 2 * np.pi, size=setup.components.phase_rad.size)
+    phases = np.zeros(1) if setup.sea is None else rng.random(setup.components.phase_rad.size) * (2 * np.pi)
     return Episode(setup, phases)
 
 
