@@ -146,7 +146,9 @@ class Crafts:
         info_scale = 1 / scale
         info_scale[1] *= 180 / math.pi
         ones = np.ones_like(scale[:1])
-        self._info_scale = np.vstack([info_scale, ones, REL_BOW_SCALE_M * ones])
+        info_scale = np.vstack([info_scale, ones, REL_BOW_SCALE_M * ones])
+        # full rows, one column per craft: numpy multiplies those faster than a broadcast column
+        self._info_scale = np.ascontiguousarray(np.broadcast_to(info_scale, (len(info_scale), self.n)))
         self._rate_step = self._rate_limit_pa_s * self.dt_s * scale[N_WAVE_STATES:]  # per step, of dp_max
         sigma = np.array([s.passive_std for s in setups]).T  # (2, N): sigma_a (m/s^2), sigma_s (m)
         self._output_reward = -self._output_weight / sigma**2  # per (a_B / g)^2 and (s / s_ref)^2
