@@ -39,8 +39,13 @@ class JeffBVectorEnv(VectorEnv):
     * **Info**: the single env's keys as arrays over the sub-envs (``pressures_pa`` (N, n)), each with its
       ``_key`` mask (all True); the reset info adds ``speed_kn``, ``condition``, ``clearance_m``, ``hs_m``
       and ``tp_s``.
-    * **Memory**: the episode's wave record, (max_steps + 1) x 6 float32 per sub-env (28.8 kB for 60 s),
-      reported by :attr:`bytes_per_env`.
+    * **Observations** are a transposed (Fortran-ordered) view of a fresh (n + 7, N) array.
+    * **Memory**: the episodes' wave record, max_steps x 6 float32 per sub-env (28.8 kB for 60 s of sea
+      time, 4.8 kB per further second), reported by :attr:`bytes_per_env`.
+    * **Cost**: sub-envs that share speed and condition (``JeffB-v0``) share one matrix product per step and
+      one cached episode set-up; each reset synthesises every sub-env's waves by FFT. A speed drawn from a
+      range (``JeffBRandom-v0``) gives every sub-env its own model, discretised with its FRFs and passive
+      variances at each reset (milliseconds per sub-env), so there the resets dominate.
     * No rendering: render a :class:`~aalc_gym.envs.jeffb.JeffBEnv` with the same seed.
 
     For stable-baselines3, wrap it in :class:`~aalc_gym.envs.sb3.SB3VecEnv`.
