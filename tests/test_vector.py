@@ -89,7 +89,7 @@ def test_next_step_autoreset_continues_each_generator_like_the_single_env():
 def test_seed_list_and_bad_arguments():
     envs = JeffBVectorEnv(num_envs=2)
     a, _ = envs.reset(seed=[3, 9])
-    b, _ = JeffBVectorEnv(num_envs=2).reset(seed=3)
+    b, _ = JeffBVectorEnv(num_envs=2).reset(seed=np.int64(3))
     np.testing.assert_array_equal(a[0], b[0])
     assert not np.allclose(a[1], b[1])
     with pytest.raises(ValueError, match="2 seeds"):
