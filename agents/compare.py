@@ -89,7 +89,8 @@ def parse_condition(text: str, row: int) -> Condition:
 @dataclass
 class Records:
     """Per-step records of one controller in one condition, episodes concatenated: heave (m), pitch (deg),
-    bow acceleration (g), relative bow motion (m), contact flags, and the clipped command (steps, n)."""
+    bow acceleration (g), relative bow motion (m), contact flags, the clipped command (steps, n), the bow
+    clearance (m), the steps per episode and the control step (s)."""
 
     heave_m: np.ndarray
     pitch_deg: np.ndarray
@@ -99,6 +100,7 @@ class Records:
     command: np.ndarray
     clearance_m: float
     episode_steps: int
+    dt_s: float
 
     def significant(self) -> dict[str, float]:
         return {
@@ -128,7 +130,8 @@ def run_episodes(controller: Controller, condition: Condition, seeds, episode_s:
             done = terminated or truncated
     data = np.array(rows, dtype=float)
     records = Records(data[:, 0], data[:, 1], data[:, 2], data[:, 3], data[:, 4].astype(bool),
-                      np.array(commands, dtype=float), env.unwrapped.clearance_m, env.unwrapped.max_steps)
+                      np.array(commands, dtype=float), env.unwrapped.clearance_m, env.unwrapped.max_steps,
+                      env.unwrapped.dt_s)
     env.close()
     return records
 
@@ -167,7 +170,7 @@ def compare(controllers: list[Controller], conditions: list[Condition], sea_time
         recs = {c.name: run_episodes(c, condition, seeds, episode_s) for c in controllers}
         records.append(recs)
         results.append({name: r.significant() for name, r in recs.items()})
-    dt_s = gym.make(ENV_ID).unwrapped.dt_s
+    dt_s = records[0]["passive"].dt_s
     return Comparison(list(conditions), names, results, records, len(seeds) * episode_s, episode_s, seeds, dt_s)
 
 
