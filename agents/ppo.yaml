@@ -5,7 +5,7 @@ env_id: aalc_gym/JeffBRandom-v0   # speed 25-50 kn, sea states 2-4
 env_kwargs:
   condition: [design, lcg_fwd_5pct, overweight]   # every Table 2 loading condition
   max_duration_seconds: 30.0      # training episode length, s (600 steps at dt = 0.05 s)
-  motion_weight: 1.5              # w_s (the env's default is 1): relative bow motion was the binding target
+  motion_weight: 2.0              # w_s (the env's default is 1): relative bow motion was the binding target
 total_timesteps: 1_200_000
 n_envs: 8
 vec_env: dummy                    # dummy or subproc (measured: dummy x8 ~3.5k steps/s, subproc x2 ~0.7k)
@@ -17,7 +17,7 @@ lr_schedule: linear               # constant, or linear decay to 0 over the run
 n_steps: 256                      # per env and rollout: 8 x 256 = 2048 transitions
 batch_size: 256
 n_epochs: 10
-gamma: 0.97                       # horizon ~ 1.7 s: the cost is immediate, the craft's period ~ 2 s
+gamma: 0.95                       # horizon ~ 1 s: the cost is immediate, the craft's period ~ 2 s
 gae_lambda: 0.95
 clip_range: 0.2
 ent_coef: 0.0
