@@ -1,6 +1,6 @@
 """Train a PPO ride-control policy for JEFF(B) and write a run folder.
 
-    python train.py                               # the default run (agents/ppo.yaml), ~10 min on 2 cores
+    python train.py                               # the default run (agents/ppo.yaml), about 5 min on 2 cores
     python train.py --timesteps 20000 --out runs/quick
     python train.py --env-id aalc_gym/JeffB-v0 --seed 3
 
