@@ -51,10 +51,10 @@ def main(argv=None) -> None:
     names = comp.controllers[1:]
     print(f"\n% change vs passive, significant bow acceleration / relative bow motion "
           f"({comp.sea_time_s:g} s of sea per condition, seeds {comp.seeds[0]}..{comp.seeds[-1]})\n")
-    print(f"{'condition':<44}" + "".join(f"{n:>18}" for n in names))
+    print(f"{'condition':<50}" + "".join(f"{n:>18}" for n in names))
     for i, c in enumerate(comp.conditions):
         cells = [comp.change_pct(i, n) for n in names]
-        print(f"{f'row {c.row}: {c.label}':<44}"
+        print(f"{f'row {c.row}: {c.label}':<50}"
               + "".join(f"{ch['bow_accel_g']:>+8.0f}% /{ch['rel_bow_motion_m']:>+4.0f}%" for ch in cells))
     print("\nmeets the floors:", ", ".join(f"{n}: {'yes' if meets_floors(comp, n) else 'no'}" for n in names))
 
