@@ -19,7 +19,7 @@ TINY_WAVE = {"waves": "regular", "wave_height_m": 1e-9, "wavelength_m": 50.0}
 def test_checkers_pass_without_warnings(env_id):
     with warnings.catch_warnings():
         warnings.simplefilter("error")
-        check_env(gym.make(env_id).unwrapped, skip_render_check=True)
+        check_env(gym.make(env_id, render_mode="rgb_array").unwrapped)
         sb3_check_env(gym.make(env_id), warn=True)
 
 
