@@ -1,6 +1,7 @@
 """Learning benchmark: the default PPO training run on 3 seeds, each compared with LQR and the probe LQR.
 
     python benchmarks/learning.py                 # ~3 default runs + one comparison (about 45 min of CPU)
+    python benchmarks/learning.py --jobs 3        # the seeds in parallel processes (wall time ~ CPU / cores)
     python benchmarks/learning.py --seeds 0 1 --timesteps 200000 --out runs/bench
 
 Prints, per Table 2 condition, the % change vs passive of significant bow acceleration and relative bow
@@ -12,6 +13,7 @@ from __future__ import annotations
 
 import argparse
 import time
+from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 from agents.compare import DEFAULT_SEA_TIME_S, compare, default_controllers, table2_conditions, write_outputs
@@ -32,20 +34,31 @@ def meets_floors(comp, name: str) -> bool:
     return True
 
 
+def timed_train(config: TrainConfig, seed: int, out: Path) -> tuple[Path, float]:
+    """Train one seed; returns its run folder and the wall time, s."""
+    start = time.perf_counter()
+    return train(config, seed, out, progress_bar=False), time.perf_counter() - start
+
+
 def main(argv=None) -> None:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2], help="training seeds (default: 0 1 2)")
     p.add_argument("--timesteps", type=int, help="training transitions per seed (default: the config's)")
     p.add_argument("--sea-time", type=float, default=DEFAULT_SEA_TIME_S, help="comparison sea time per condition, s")
     p.add_argument("--out", default="runs/benchmark", help="folder of the runs and the comparison")
+    p.add_argument("--jobs", type=int, default=1, help="seeds trained at once, in separate processes (default: 1)")
     args = p.parse_args(argv)
     config = TrainConfig.from_yaml(DEFAULT_CONFIG, total_timesteps=args.timesteps)
     out = Path(args.out)
-    runs = []
-    for seed in args.seeds:
-        start = time.perf_counter()
-        runs.append(train(config, seed, out / f"seed{seed}", progress_bar=False))
-        print(f"seed {seed}: {config.total_timesteps} steps in {time.perf_counter() - start:.0f} s", flush=True)
+    if args.jobs < 1:
+        p.error(f"--jobs must be >= 1, got {args.jobs}")
+    with ProcessPoolExecutor(args.jobs) as pool:
+        jobs = [pool.submit(timed_train, config, seed, out / f"seed{seed}") for seed in args.seeds]
+        runs = []
+        for seed, job in zip(args.seeds, jobs, strict=True):
+            run, seconds = job.result()
+            runs.append(run)
+            print(f"seed {seed}: {config.total_timesteps} steps in {seconds:.0f} s", flush=True)
     comp = compare(default_controllers(runs), table2_conditions(), args.sea_time)
     write_outputs(comp, out)
     names = comp.controllers[1:]
