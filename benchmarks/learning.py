@@ -43,12 +43,13 @@ def timed_train(config: TrainConfig, seed: int, out: Path) -> tuple[Path, float]
 def main(argv=None) -> None:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2], help="training seeds (default: 0 1 2)")
+    p.add_argument("--config", default=str(DEFAULT_CONFIG), help="hyperparameter YAML (default: agents/ppo.yaml)")
     p.add_argument("--timesteps", type=int, help="training transitions per seed (default: the config's)")
     p.add_argument("--sea-time", type=float, default=DEFAULT_SEA_TIME_S, help="comparison sea time per condition, s")
     p.add_argument("--out", default="runs/benchmark", help="folder of the runs and the comparison")
     p.add_argument("--jobs", type=int, default=1, help="seeds trained at once, in separate processes (default: 1)")
     args = p.parse_args(argv)
-    config = TrainConfig.from_yaml(DEFAULT_CONFIG, total_timesteps=args.timesteps)
+    config = TrainConfig.from_yaml(args.config, total_timesteps=args.timesteps)
     out = Path(args.out)
     if args.jobs < 1:
         p.error(f"--jobs must be >= 1, got {args.jobs}")
