@@ -14,7 +14,3 @@ def knots_to_m_s(speed_kn: float) -> float:
     """Convert a speed in knots to m/s."""
     return speed_kn * KNOT_M_S
 
-
-def m_s_to_knots(speed_m_s: float) -> float:
-    """Convert a speed in m/s to knots."""
-    return speed_m_s / KNOT_M_S

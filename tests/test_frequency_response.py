@@ -63,7 +63,7 @@ def test_zero_frequency_limit_is_inverse_stiffness(eq40):
     np.testing.assert_allclose(frequency_response(eq40, 0.0), np.linalg.inv(eq40.stiffness), rtol=1e-12)
 
 
-def test_hermitian_symmetry_and_harmonic_solution(eq40):
+def test_h_solves_the_harmonic_equations_of_motion(eq40):
     """H solves the equations of motion for a harmonic force at every frequency."""
     w = np.array([0.5, 3.0, 6.0])
     h = frequency_response(eq40, w)
