@@ -4,6 +4,12 @@ Every controller faces the same wave realisations (episode seeds ``COMPARE_SEED 
 training and evaluation seeds), so the % changes vs passive are paired. Significant values are 4 sigma of
 the pooled records (Eq. 16); the contact fraction is the share of steps with the bow in the water; the RMS
 command is the normalised compartment command (1 = dp_max on every compartment all the time).
+
+The cost is the env's default reward per step with its sign turned (all its terms: the two normalised motion
+terms, effort and contact), averaged over the episodes and divided by the passive craft's, so passive = 1;
+the quadratic cost leaves out the contact term. The clairvoyant bound (:mod:`agents.clairvoyant`) minimises
+that quadratic part with the whole episode's waves known: the share of the achievable cut,
+(1 - quadratic cost) / (1 - the bound's quadratic cost), is 0 for the passive craft and 1 for the bound.
 """
 
 from __future__ import annotations
@@ -39,7 +45,12 @@ METRICS = {  # JSON key: (table heading, number format)
     "rel_bow_motion_m": ("Rel. bow motion (m)", "{:.3f}"),
     "contact_fraction": ("Contact fraction", "{:.4f}"),
     "rms_command": ("RMS command", "{:.3f}"),
+    "cost": ("Cost", "{:.3f}"),
+    "quadratic_cost": ("Quadratic cost", "{:.3f}"),
 }
+
+PHYSICAL = ("heave_m", "pitch_deg", "bow_accel_g", "rel_bow_motion_m")
+"""The metrics shown with their % change vs passive."""
 
 
 @dataclass(frozen=True)
@@ -89,8 +100,9 @@ def parse_condition(text: str, row: int) -> Condition:
 @dataclass
 class Records:
     """Per-step records of one controller in one condition, episodes concatenated: heave (m), pitch (deg),
-    bow acceleration (g), relative bow motion (m), contact flags, the clipped command (steps, n), the bow
-    clearance (m), the steps per episode and the control step (s)."""
+    bow acceleration (g), relative bow motion (m), contact flags, the clipped command (steps, n), the cost
+    (minus the reward) and its contact part, the bow clearance (m), the steps per episode and the control step
+    (s)."""
 
     heave_m: np.ndarray
     pitch_deg: np.ndarray
@@ -98,6 +110,8 @@ class Records:
     rel_bow_motion_m: np.ndarray
     contact: np.ndarray
     command: np.ndarray
+    cost: np.ndarray
+    contact_cost: np.ndarray
     clearance_m: float
     episode_steps: int
     dt_s: float
@@ -110,12 +124,16 @@ class Records:
             "rel_bow_motion_m": 4 * float(np.std(self.rel_bow_motion_m)),
             "contact_fraction": float(np.mean(self.contact)),
             "rms_command": float(np.sqrt(np.mean(self.command**2))),
+            "cost": float(np.mean(self.cost)),
+            "quadratic_cost": float(np.mean(self.cost - self.contact_cost)),
         }
 
 
 def run_episodes(controller: Controller, condition: Condition, seeds, episode_s: float) -> Records:
-    """Roll ``controller`` out for one episode per seed in ``condition``."""
-    env = gym.make(ENV_ID, max_duration_seconds=episode_s)
+    """Roll ``controller`` out for one episode per seed in ``condition``, in the env made with its
+    ``env_kwargs``."""
+    env = gym.make(ENV_ID, max_duration_seconds=episode_s, **controller.env_kwargs)
+    penalty = env.unwrapped.contact_penalty
     rows, commands = [], []
     for seed in seeds:
         obs, info = env.reset(seed=int(seed), options=condition.reset_options)
@@ -123,14 +141,15 @@ def run_episodes(controller: Controller, condition: Condition, seeds, episode_s:
         done = False
         while not done:
             action = controller.act(obs, env)
-            obs, _, terminated, truncated, info = env.step(action)
+            obs, reward, terminated, truncated, info = env.step(action)
             commands.append(np.clip(action, -1.0, 1.0))
             rows.append((info["heave_m"], info["pitch_deg"], info["bow_accel_g"], info["rel_bow_motion_m"],
-                         info["contact"]))
+                         info["contact"], -reward))
             done = terminated or truncated
     data = np.array(rows, dtype=float)
-    records = Records(data[:, 0], data[:, 1], data[:, 2], data[:, 3], data[:, 4].astype(bool),
-                      np.array(commands, dtype=float), env.unwrapped.clearance_m, env.unwrapped.max_steps,
+    contact = data[:, 4].astype(bool)
+    records = Records(data[:, 0], data[:, 1], data[:, 2], data[:, 3], contact, np.array(commands, dtype=float),
+                      data[:, 5], penalty * contact, env.unwrapped.clearance_m, env.unwrapped.max_steps,
                       env.unwrapped.dt_s)
     env.close()
     return records
@@ -146,11 +165,19 @@ class Comparison:
     episode_s: float
     seeds: list[int]
     dt_s: float
+    bounds: list[str]  # the entries that are bounds (non-causal references), not controllers
 
     def change_pct(self, i: int, controller: str) -> dict[str, float]:
         base = self.results[i]["passive"]
         return {k: (100 * (v / base[k] - 1) if base[k] > 0 else math.nan)
                 for k, v in self.results[i][controller].items()}
+
+    def cut_share(self, i: int, controller: str) -> float | None:
+        """(1 - quadratic cost) / (1 - the clairvoyant bound's), or None without the bound."""
+        if "clairvoyant" not in self.results[i]:
+            return None
+        best = self.results[i]["clairvoyant"]["quadratic_cost"]
+        return (1 - self.results[i][controller]["quadratic_cost"]) / (1 - best)
 
 
 def compare(controllers: list[Controller], conditions: list[Condition], sea_time_s: float = DEFAULT_SEA_TIME_S,
@@ -169,32 +196,42 @@ def compare(controllers: list[Controller], conditions: list[Condition], sea_time
     for condition in conditions:
         recs = {c.name: run_episodes(c, condition, seeds, episode_s) for c in controllers}
         records.append(recs)
-        results.append({name: r.significant() for name, r in recs.items()})
+        metrics = {name: r.significant() for name, r in recs.items()}
+        passive = dict(metrics["passive"])
+        for values in metrics.values():  # costs relative to the passive craft's
+            values["cost"] /= passive["cost"]
+            values["quadratic_cost"] /= passive["quadratic_cost"]
+        results.append(metrics)
     dt_s = records[0]["passive"].dt_s
-    return Comparison(list(conditions), names, results, records, len(seeds) * episode_s, episode_s, seeds, dt_s)
+    bounds = [c.name for c in controllers if c.bound]
+    return Comparison(list(conditions), names, results, records, len(seeds) * episode_s, episode_s, seeds, dt_s,
+                      bounds)
 
 
 # -- outputs -----------------------------------------------------------------------------------------------
 
 
 def to_json(comp: Comparison) -> dict:
-    """The ``comparison.json`` document (issue 4's schema, plus the loading condition, the % changes and
-    the seeds)."""
+    """The ``comparison.json`` document: per condition, each entry's metrics (with the relative costs), % changes
+    vs passive and share of the achievable cut; ``bounds`` names the entries that are not controllers."""
     return {
         "sea_time_s": comp.sea_time_s,
         "episode_s": comp.episode_s,
         "seeds": comp.seeds,
+        "bounds": comp.bounds,
         "conditions": [
             {**{k: v for k, v in asdict(c).items() if k != "condition"}, "condition": c.condition,
              "results": comp.results[i],
-             "change_pct_vs_passive": {name: comp.change_pct(i, name) for name in comp.controllers[1:]}}
+             "change_pct_vs_passive": {name: comp.change_pct(i, name) for name in comp.controllers[1:]},
+             "achievable_cut_share": {name: comp.cut_share(i, name) for name in comp.controllers}}
             for i, c in enumerate(comp.conditions)
         ],
     }
 
 
 def to_markdown(comp: Comparison) -> str:
-    head = ["Row", "Condition", "Controller", *(h for h, _ in METRICS.values())]
+    with_bound = "clairvoyant" in comp.controllers
+    head = ["Row", "Condition", "Controller", *(h for h, _ in METRICS.values()), *(["Cut share"] * with_bound)]
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for i, cond in enumerate(comp.conditions):
         for name in comp.controllers:
@@ -203,10 +240,13 @@ def to_markdown(comp: Comparison) -> str:
             cells = []
             for key, (_, fmt) in METRICS.items():
                 cell = fmt.format(values[key])
-                if key in change and math.isfinite(change[key]) and key not in ("contact_fraction", "rms_command"):
+                if key in change and math.isfinite(change[key]) and key in PHYSICAL:
                     cell += f" ({change[key]:+.0f}%)"
                 cells.append(cell)
-            lines.append(f"| {cond.row} | {cond.label} | {name} | " + " | ".join(cells) + " |")
+            if with_bound:
+                cells.append(f"{comp.cut_share(i, name):.2f}")
+            label = f"{name} (bound)" if name in comp.bounds else name
+            lines.append(f"| {cond.row} | {cond.label} | {label} | " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"
 
 
@@ -232,7 +272,12 @@ def write_outputs(comp: Comparison, out: str | Path) -> str:
     table = to_markdown(comp)
     note = (f"Significant values (4 sigma) over {comp.sea_time_s:g} s of sea time per condition "
             f"({len(comp.seeds)} x {comp.episode_s:g} s episodes, seeds {comp.seeds[0]}..{comp.seeds[-1]}); "
-            f"in brackets the change vs passive.\n\n")
+            f"in brackets the change vs passive. Cost: minus the env's reward per step, passive = 1 (quadratic: "
+            f"without the contact term).")
+    if comp.bounds:
+        note += (" The clairvoyant bound knows each episode's waves in advance (not a controller); the cut share "
+                 "is (1 - quadratic cost) / (1 - the bound's).")
+    note += "\n\n"
     (out / "comparison.md").write_text(note + table)
     write_csv(comp, out / "comparison.csv")
     (out / "comparison.json").write_text(json.dumps(to_json(comp), indent=2) + "\n")
@@ -243,13 +288,14 @@ def write_outputs(comp: Comparison, out: str | Path) -> str:
 
 
 def default_controllers(runs: list[str | Path]) -> list[Controller]:
-    """Passive, LQR, the probe LQR and one PPO policy per run folder."""
+    """Passive, LQR, the probe LQR, one PPO policy per run folder and the clairvoyant bound."""
+    from .clairvoyant import Clairvoyant
     from .controller import Passive
     from .lqr import LQR, ProbeLQR
     from .policy import PPOPolicy
 
     ppo = [PPOPolicy(run, name="ppo" if len(runs) == 1 else f"ppo:{Path(run).name}") for run in runs]
-    return [Passive(), LQR(), ProbeLQR(), *ppo]
+    return [Passive(), LQR(), ProbeLQR(), *ppo, Clairvoyant()]
 
 
 def compare_to_files(out: str | Path, runs: list[str | Path], sea_time_s: float = DEFAULT_SEA_TIME_S,
