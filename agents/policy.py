@@ -9,14 +9,18 @@ from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
+import yaml
 from stable_baselines3 import PPO
 from stable_baselines3.common.vec_env import VecNormalize
 
 from .controller import Controller
-from .training import MODEL_FILE, STATS_FILE
+from .training import CONFIG_FILE, MODEL_FILE, STATS_FILE
 
 PRETRAINED_DIR = Path(__file__).with_name("pretrained")
 """The shipped default policy: the run folder of the default ``python train.py``, without checkpoints."""
+
+LAYOUT_KWARGS = ("n_compartments", "history_steps")
+"""The env arguments that shape the observation and action: a policy runs in an env made with its run's."""
 
 
 class PPOPolicy(Controller):
@@ -26,6 +30,7 @@ class PPOPolicy(Controller):
         self.run_dir = Path(run_dir)
         self.name = name
         self.model = load_model(self.run_dir / MODEL_FILE)
+        self.env_kwargs = env_layout(self.run_dir / CONFIG_FILE)
         self.stats = load_stats(self.run_dir / STATS_FILE)
         model_shape = self.model.observation_space.shape
         stats_shape = np.shape(self.stats.obs_rms.mean) if self.stats.norm_obs else model_shape
@@ -51,6 +56,15 @@ class PPOPolicy(Controller):
             raise ValueError(f"observation of shape {obs.shape}; the policy expects {self.obs_shape}")
         action, _ = self.model.predict(self.stats.normalize_obs(obs), deterministic=True)
         return np.clip(action, -1.0, 1.0)
+
+
+def env_layout(path: Path) -> dict:
+    """The :data:`LAYOUT_KWARGS` among the ``env_kwargs`` of a run's ``config.yaml`` (none without one)."""
+    if not path.is_file():
+        return {}
+    config = yaml.safe_load(path.read_text())
+    kwargs = config.get("env_kwargs") if isinstance(config, dict) else None
+    return {k: v for k, v in (kwargs or {}).items() if k in LAYOUT_KWARGS}
 
 
 def load_model(path: Path) -> PPO:

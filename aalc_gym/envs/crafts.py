@@ -15,7 +15,9 @@ the batch (one per craft if their dynamics differ) and the waves' part of the ne
     r_k = [D d_k; Y (C d_k + w_{k+1})]  (on the rows of h, theta, their rates and the outputs)
 
 The record r, synthesised at the start of the episodes, holds one column per craft, as does every array,
-so that all other operations run along contiguous rows.
+so that all other operations run along contiguous rows. With a sensor history (``history_steps`` H > 0) the
+observation adds the last H samples of the probe's wave elevation eta_B = s - (h - x_B theta) and of the bow
+acceleration, kept in a shift register.
 """
 
 from __future__ import annotations
@@ -110,6 +112,7 @@ class Crafts:
         self.n_u = env.actuators.n_compartments
         self.n_x = self.n_u + N_WAVE_STATES
         self.n_obs = self.n_x + 3
+        self.history_steps = env.history_steps
         self.dt_s = env.dt_s
         self.max_steps = env.max_steps
         total = env.accel_weight + env.motion_weight
@@ -122,6 +125,7 @@ class Crafts:
         dtype = np.float64 if self.n == 1 else np.float32
         self._record = np.empty((self.max_steps, RECORD_CHANNELS, self.n), dtype)  # r_k, k = 0..max_steps - 1
         self._z = [np.zeros((self.n_obs + self.n_u, self.n)) for _ in range(2)]  # z_k and z_{k+1}, in turn
+        self._history = np.zeros((2, self.history_steps, self.n))  # eta_B / s_ref, a_B / g; newest first
         self._current = 0
         self.k = 0
 
@@ -153,6 +157,9 @@ class Crafts:
         sigma = np.array([s.passive_std for s in setups]).T  # (2, N): sigma_a (m/s^2), sigma_s (m)
         self._output_reward = -self._output_weight / sigma**2  # per (a_B / g)^2 and (s / s_ref)^2
         self._clearance_obs = np.array([s.clearance_m for s in setups]) * OUTPUT_SCALE[1]
+        bow_x_m = np.array([s.dynamics.discrete.continuous.bow_x_m for s in setups])
+        # eta_B / s_ref from the raw observation's rows h, theta and s
+        self._wave_rows = (-HEAVE_SCALE_M / REL_BOW_SCALE_M, bow_x_m * PITCH_SCALE_RAD / REL_BOW_SCALE_M)
 
         z = self._z[0]
         z[:] = 0.0  # no command before the first step
@@ -180,6 +187,8 @@ class Crafts:
         self._z[1][:] = z
         self._current = 0
         self.k = 0
+        if self.history_steps:  # before the first step the history holds the first samples
+            self._history[:] = self._sensed()[:, None, :]
 
     @property
     def _o(self) -> np.ndarray:
@@ -221,14 +230,27 @@ class Crafts:
         outputs += r[N_WAVE_STATES:]
         self._current, self.k = 1 - self._current, self.k + 1
         contact = outputs[1] > self._clearance_obs
+        if self.history_steps:
+            self._history[:, 1:] = self._history[:, :-1]
+            self._history[:, 0] = self._sensed()
         reward = np.add.reduce(self._output_reward * outputs * outputs)
         reward -= (self._effort_row @ (u * u))[0]
         return np.subtract(reward, self._contact_penalty, out=reward, where=contact), contact
 
+    def _sensed(self) -> np.ndarray:
+        """(2, N): the probe's wave elevation eta_B / s_ref and the bow acceleration a_B / g now."""
+        o = self._o
+        heave, pitch = self._wave_rows
+        eta = o[self.n_x + 1] + heave * o[0] + pitch * o[1]
+        return np.stack([eta, o[self.n_x]])
+
     def observation(self) -> np.ndarray:
-        """(N, n + 7) float32: the scaled, clipped measurements (see the env's manual); a transposed view of
-        a fresh (n + 7, N) array, so that its making stays row-wise."""
-        obs = self._o.astype(np.float32)
+        """(N, n + 7 + 2 H) float32: the scaled, clipped measurements (see the env's manual); a transposed view
+        of a fresh (n + 7 + 2 H, N) array, so that its making stays row-wise."""
+        if self.history_steps:
+            obs = np.concatenate([self._o, self._history.reshape(-1, self.n)]).astype(np.float32)
+        else:
+            obs = self._o.astype(np.float32)
         return obs.clip(-OBS_BOUND, OBS_BOUND, out=obs).T
 
     def info_values(self) -> np.ndarray:

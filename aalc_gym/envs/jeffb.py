@@ -27,8 +27,9 @@ class JeffBEnv(gym.Env):
     running on cushion in irregular head seas. The craft's pitch-heave dynamics are the linear,
     derivative-based model of the DTNSRDC towing-tank tests (Table 1 of the paper), with the wave
     excitation and calibration of :mod:`aalc_gym.presets`, discretised exactly at `dt_s`. The agent
-    modulates the pressures of the cushion compartments (four on JEFF(B): fore/aft x port/starboard) to
-    keep the bow's hard structure clear of the water and the ride smooth.
+    modulates the pressures of the cushion compartments (four on JEFF(B): fore/aft x port/starboard; by
+    default commanded as a fore and an aft pair) to keep the bow's hard structure clear of the water and the
+    ride smooth.
 
     Each episode's irregular sea is a fresh random-phase realisation on the harmonics of a record period
     of at least the episode (:mod:`aalc_gym.sea`), so it never repeats within an episode; its wave inputs
@@ -39,15 +40,23 @@ class JeffBEnv(gym.Env):
     ## Action Space
 
     `Box(-1, 1, (n_compartments,), float32)`: the pressure command of each compartment as a fraction of
-    `dp_max = max_pressure_ratio * p_0` (p_0 = m g / A_c, about 4.5 kPa). Order: fore-port,
-    fore-starboard, aft-port, aft-starboard (4); fore, aft (2); cushion (1). Each pressure follows its
+    `dp_max = max_pressure_ratio * p_0` (p_0 = m g / A_c, about 4.5 kPa). Order: fore, aft (2, the
+    default); fore-port, fore-starboard, aft-port, aft-starboard (4); cushion (1). Each pressure follows its
     command through a first-order lag of `actuator_time_constant_s`. Out-of-range actions are clipped to
     [-1, 1]; NaN or infinite actions and actions of the wrong shape raise ValueError.
 
+    The default `n_compartments=2` commands JEFF(B)'s four compartments as a fore and an aft pair (port and
+    starboard alike): each pair has half the cushion area at its centroid +-L/4, so the forces, the
+    pressures' lag and the effort term are those of the four compartments with equal port and starboard
+    commands. With `n_compartments=4` the action has a two-dimensional null space: the pitch-heave model
+    does not see port minus starboard (no roll), so those commands move no output and only cost effort
+    and actuator range.
+
     ## Observation Space
 
-    `Box(-10, 10, (n_compartments + 7,), float32)`: what a ride-control system measures, each divided by
-    a fixed scale and clipped to [-10, 10]. Signs: heave and accelerations positive down, pitch bow-up.
+    `Box(-10, 10, (n_compartments + 7 + 2 history_steps,), float32)`: what a ride-control system measures,
+    each divided by a fixed scale and clipped to [-10, 10]. Signs: heave and accelerations positive down,
+    pitch bow-up, wave elevation up.
 
     | Num | Observation | Unit | Scale | Min | Max |
     |-----|-------------|------|-------|-----|-----|
@@ -59,6 +68,13 @@ class JeffBEnv(gym.Env):
     | 4+n | bow vertical acceleration a_B (accelerometer) | m/s^2 | g | -10 | 10 |
     | 5+n | relative bow motion s (bow wave probe) | m | 1.0 | -10 | 10 |
     | 6+n | craft speed | kn | 40 | -10 | 10 |
+    | 7+n .. 6+n+H | bow wave elevation eta_B at steps k, k-1, .., k-H+1 | m | 1.0 | -10 | 10 |
+    | 7+n+H .. 6+n+2H | bow vertical acceleration a_B at steps k, k-1, .., k-H+1 | m/s^2 | g | -10 | 10 |
+
+    The history (`history_steps` H, default 0: none) is what a ride-control computer keeps of its sensors:
+    the wave elevation at the bow is the probe's relative bow motion minus the inertial unit's bow motion,
+    eta_B = s - (h - x_B theta), and the bow acceleration is the accelerometer's; the newest sample (k) comes
+    first. Before the first step the history holds the reset's samples.
 
     ## Rewards
 
@@ -91,7 +107,7 @@ class JeffBEnv(gym.Env):
 
     env = gym.make("aalc_gym/JeffB-v0")  # 40 kn, sea state 2, design condition
     env = gym.make("aalc_gym/JeffBRandom-v0")  # speed 25-50 kn, sea states 2-4
-    env = gym.make("aalc_gym/JeffB-v0", speed_kn=30.0, sea_state=4, n_compartments=2)
+    env = gym.make("aalc_gym/JeffB-v0", speed_kn=30.0, sea_state=4, n_compartments=4)
     obs, info = env.reset(seed=0, options={"speed_kn": 35.0, "hs_m": 1.2, "tp_s": 8.0})
     obs, info = env.reset(options={"waves": "regular", "wave_height_m": 0.7, "wavelength_m": 49.1})
     ```
@@ -100,7 +116,8 @@ class JeffBEnv(gym.Env):
     * `sea_state`: 2, 3 or 4 (presets of :data:`aalc_gym.presets.SEA_STATES`), or a tuple to draw from.
     * `condition`: Table 2 loading condition (`design`, `lcg_fwd_5pct`, `overweight`) or a tuple.
     * `spectrum`: `bretschneider` or `jonswap`.
-    * `n_compartments` (1, 2, 4), `max_pressure_ratio` (dp_max / p_0), `actuator_time_constant_s`,
+    * `history_steps`: samples of bow wave elevation and acceleration history in the observation (0 = none).
+    * `n_compartments` (2 = fore and aft pairs, the default; 4; 1), `max_pressure_ratio` (dp_max / p_0), `actuator_time_constant_s`,
       `rate_limit_pa_s` (limit on the command's rate of change; inf = none).
     * `dt_s`: control step (s); `max_duration_seconds`: episode length (s).
     * `accel_weight`, `motion_weight`, `effort_weight`, `contact_penalty`: reward weights w_a, w_s, w_u, w_c.
@@ -122,7 +139,7 @@ class JeffBEnv(gym.Env):
         sea_state: int | tuple[int, ...] = 2,
         condition: str | tuple[str, ...] = "design",
         spectrum: str = "bretschneider",
-        n_compartments: int = 4,
+        n_compartments: int = 2,
         max_pressure_ratio: float = 0.2,
         actuator_time_constant_s: float = 0.1,
         rate_limit_pa_s: float = math.inf,
@@ -133,6 +150,7 @@ class JeffBEnv(gym.Env):
         effort_weight: float = 0.01,
         contact_penalty: float = 1.0,
         render_mode: str | None = None,
+        history_steps: int = 0,
     ):
         self.speed_range_kn = _speed_range(speed_kn)
         self.sea_states = _choices("sea_state", sea_state, tuple(SEA_STATES))
@@ -151,9 +169,12 @@ class JeffBEnv(gym.Env):
             raise ValueError(f"render_mode {render_mode!r} is not supported; valid: None, 'rgb_array'")
         self.render_mode = render_mode
 
+        if isinstance(history_steps, bool) or not (isinstance(history_steps, (int, np.integer)) and history_steps >= 0):
+            raise ValueError(f"history_steps must be an integer >= 0, got {history_steps!r}")
+        self.history_steps = int(history_steps)
         n = n_compartments
         self.action_space = spaces.Box(-1.0, 1.0, (n,), np.float32)
-        self.observation_space = spaces.Box(-OBS_BOUND, OBS_BOUND, (n + 7,), np.float32)
+        self.observation_space = spaces.Box(-OBS_BOUND, OBS_BOUND, (n + 7 + 2 * self.history_steps,), np.float32)
         self._crafts = Crafts(self, 1)
         self._episode = None
 

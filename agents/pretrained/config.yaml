@@ -6,6 +6,7 @@ env_kwargs:
   - lcg_fwd_5pct
   - overweight
   max_duration_seconds: 30.0
+  n_compartments: 4
   motion_weight: 2.0
 total_timesteps: 1200000
 n_envs: 8
