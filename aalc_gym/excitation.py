@@ -1,15 +1,20 @@
-"""Wave excitation from the stability derivatives (MODEL.md section 5).
+"""Wave excitation from the stability derivatives (docs/model.md section 5).
 
 The JEFF(B) captive-model wave forces are not published. They are modelled as the derivative forces on
 the craft's motion relative to the water surface under the cushion: the cushion-averaged elevation acts
-as a wave heave and the least-squares slope of the surface over the cushion as a wave pitch,
+as a wave heave and the least-squares slope of the surface over the cushion as a wave pitch, and the
+complete derivative operator (stiffness, damping and the hydrodynamic acceleration derivatives) acts on
+that relative motion,
 
-    F_wave(omega_e) = G(omega_e) (C + i omega_e B) x_w,    x_w = [-eta_bar, theta_w],
+    F_wave(omega_e) = L(omega_e) (C + i omega_e B - omega_e^2 A) x_w,    x_w = [-eta_bar, theta_w],
 
 with eta_bar = eta0 sinc(kL/2), theta_w = i 3k (sin u - u cos u) / u^3 eta0 (u = kL/2; the wave
-eta0 cos(omega_e t + k x) is referred to the reference point), and G an attenuation for skirt leakage
-and wave-pumping losses, G = (1 + a x^2) / (1 + x^2) with x = omega_e / omega_c. G -> 1 for long waves,
-so that the craft contours them (heave RAO -> 1, pitch -> wave slope); G -> a for short ones.
+eta0 cos(omega_e t + k x) is referred to the reference point), A the added-mass matrix of Table 1
+(-Z_wdot, -Z_qdot, -M_wdot, -M_qdot; not the rigid-body mass), and L(omega_e) = 1 / (1 + i omega_e tau) a
+first-order lag of the cushion's response to the wave (the time it takes the skirt and cushion to fill).
+L is a causal rational transfer function: it is the steady state of tau dF/dt + F = F_0(t), so a
+time-domain model integrates it exactly, and L -> 1 for long waves, which the craft contours (heave
+RAO -> 1, pitch -> wave slope).
 """
 
 from __future__ import annotations
@@ -23,26 +28,21 @@ from .equations import MotionEquations
 
 @dataclass(frozen=True)
 class Excitation:
-    """Frequency-dependent attenuation of the relative-motion excitation.
+    """First-order lag of the relative-motion excitation.
 
     Attributes:
-        high_frequency_gain: a, the gain as omega_e -> infinity (dimensionless, 1 = no attenuation).
-        corner_frequency_rad_s: omega_c, where the gain is halfway between 1 and a, rad/s.
+        lag_time_constant_s: tau, s (0 = no lag): L(omega_e) = 1 / (1 + i omega_e tau).
     """
 
-    high_frequency_gain: float = 1.0
-    corner_frequency_rad_s: float = 3.0
+    lag_time_constant_s: float = 0.0
 
     def __post_init__(self):
-        if not self.high_frequency_gain >= 0:
-            raise ValueError(f"high_frequency_gain must be >= 0, got {self.high_frequency_gain!r}")
-        if not self.corner_frequency_rad_s > 0:
-            raise ValueError(f"corner_frequency_rad_s must be > 0, got {self.corner_frequency_rad_s!r}")
+        if not (np.isfinite(self.lag_time_constant_s) and self.lag_time_constant_s >= 0):
+            raise ValueError(f"lag_time_constant_s must be a finite value >= 0 s, got {self.lag_time_constant_s!r}")
 
-    def gain(self, omega_e_rad_s) -> np.ndarray:
-        """Attenuation G(omega_e), dimensionless."""
-        x2 = (np.asarray(omega_e_rad_s, dtype=float) / self.corner_frequency_rad_s) ** 2
-        return (1 + self.high_frequency_gain * x2) / (1 + x2)
+    def lag(self, omega_e_rad_s) -> np.ndarray:
+        """L(omega_e) = 1 / (1 + i omega_e tau), dimensionless complex."""
+        return 1 / (1 + 1j * np.asarray(omega_e_rad_s, dtype=float) * self.lag_time_constant_s)
 
 
 def wave_motion(k_rad_m, length_m: float) -> np.ndarray:
@@ -61,7 +61,7 @@ def wave_motion(k_rad_m, length_m: float) -> np.ndarray:
 
 def wave_force(eq: MotionEquations, excitation: Excitation, omega_e_rad_s, k_rad_m, length_m: float) -> np.ndarray:
     """Wave force and moment per metre of amplitude, [Z (N/m), M (N m/m)], shape (..., 2), complex."""
-    we = np.asarray(omega_e_rad_s, dtype=float)
-    relative_stiffness = eq.stiffness + 1j * we[..., None, None] * eq.damping
+    we = np.asarray(omega_e_rad_s, dtype=float)[..., None, None]
+    relative = eq.stiffness + 1j * we * eq.damping - we**2 * eq.added_mass
     x_w = wave_motion(k_rad_m, length_m)
-    return excitation.gain(we)[..., None] * np.einsum("...ij,...j->...i", relative_stiffness, x_w)
+    return excitation.lag(we[..., 0, 0])[..., None] * np.einsum("...ij,...j->...i", relative, x_w)

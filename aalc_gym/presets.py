@@ -1,7 +1,8 @@
 """The package defaults: the calibrated passive craft and the sea-state presets.
 
 The calibrated values of the free parameters live in ``data/calibration.json``, written by
-``python -m aalc_gym.calibration`` (see that module for the fit and its rules).
+``python -m aalc_gym.calibration --out aalc_gym/data`` (see that module for the fit and its rules, and
+docs/model.md section 7).
 """
 
 from __future__ import annotations
@@ -19,9 +20,15 @@ from .waves import Sea
 
 CALIBRATION_FILE = "calibration.json"
 
-SEA_STATES = {2: (0.67, 7.5), 3: (1.01, 7.5), 4: (1.98, 8.8)}
-"""Sea-state presets: (significant wave height m, modal period s). Hs: the paper's Table 2 basin seas
-(sea state 2 as in the 40-kn runs); Tp: most probable North Atlantic modal periods (Bales, 1983)."""
+SIGNIFICANT_HEIGHTS_M = {2: 0.67, 3: 1.01, 4: 1.98}
+"""Preset significant wave height of each sea state, m: the paper's Table 2 basin seas (sea state 2 as in the
+40-kn runs)."""
+
+BALES_MODAL_PERIODS_S = {2: 7.5, 3: 7.5, 4: 8.8}
+"""Most probable North Atlantic modal period of each sea state (Bales, 1983), s."""
+
+BALES_MODAL_PERIOD_RANGES_S = {2: (3.3, 12.8), 3: (5.0, 14.8), 4: (6.1, 15.2)}
+"""Bales's (1983) 5-95% range of the modal period of each sea state, s."""
 
 
 @lru_cache(maxsize=1)
@@ -40,8 +47,8 @@ def calibrated_parameters() -> dict[str, float]:
 def apply_parameters(params: dict[str, float]) -> tuple[Craft, Excitation]:
     """The design craft and the excitation model with the free parameters ``params`` applied.
 
-    Names: ``radius_of_gyration_ratio`` (k_yy / L), ``bow_x_m``, ``high_frequency_gain``,
-    ``corner_frequency_rad_s``.
+    Names: ``radius_of_gyration_ratio`` (k_yy / L), ``bow_x_m`` (m), ``lag_time_constant_s`` (s); the sea's
+    ``tp_scale`` is applied by :func:`modal_period_s`.
     """
     base = Craft()
     craft = replace(
@@ -49,8 +56,26 @@ def apply_parameters(params: dict[str, float]) -> tuple[Craft, Excitation]:
         radius_of_gyration_m=params["radius_of_gyration_ratio"] * base.length_m,
         bow_x_m=params["bow_x_m"],
     )
-    excitation = Excitation(params["high_frequency_gain"], params["corner_frequency_rad_s"])
-    return craft, excitation
+    return craft, Excitation(params["lag_time_constant_s"])
+
+
+def modal_period_s(number: int, tp_scale: float | None = None) -> float:
+    """Preset modal period of sea state ``number``, s: Bales's most probable value times ``tp_scale`` (default:
+    the calibrated scale, which stands for the unpublished basin spectra; docs/model.md section 4)."""
+    _check_sea_state(number)
+    scale = calibrated_parameters()["tp_scale"] if tp_scale is None else tp_scale
+    return scale * BALES_MODAL_PERIODS_S[number]
+
+
+def _check_sea_state(number) -> None:
+    if number not in SIGNIFICANT_HEIGHTS_M:
+        valid = ", ".join(map(str, SIGNIFICANT_HEIGHTS_M))
+        raise ValueError(f"unknown sea state {number!r}; valid sea states: {valid}")
+
+
+SEA_STATES = {n: (hs, modal_period_s(n)) for n, hs in SIGNIFICANT_HEIGHTS_M.items()}
+"""Sea-state presets: (significant wave height m, modal period s), the modal period from the calibrated Tp
+rule (:func:`modal_period_s`)."""
 
 
 def passive_model(speed_kn: float = 40.0, condition: str = "design") -> PassiveModel:
@@ -61,10 +86,10 @@ def passive_model(speed_kn: float = 40.0, condition: str = "design") -> PassiveM
     return PassiveModel(with_condition(craft, condition), check_speed(speed_kn), excitation)
 
 
-def sea_state(number: int, spectrum: str = "bretschneider", hs_m: float | None = None) -> Sea:
+def sea_state(number: int, spectrum: str = "bretschneider", hs_m: float | None = None,
+              tp_scale: float | None = None) -> Sea:
     """The preset sea for sea state ``number`` (2, 3 or 4); ``hs_m`` (m) replaces the preset Hs if given
-    (e.g. a measured basin height), keeping the preset modal period."""
-    if number not in SEA_STATES:
-        raise ValueError(f"unknown sea state {number!r}; valid sea states: {', '.join(map(str, SEA_STATES))}")
-    preset_hs_m, tp_s = SEA_STATES[number]
-    return Sea(preset_hs_m if hs_m is None else hs_m, tp_s, spectrum)
+    (e.g. a measured basin height), and ``tp_scale`` the calibrated scale on the Bales modal period."""
+    _check_sea_state(number)
+    preset_hs_m = SIGNIFICANT_HEIGHTS_M[number]
+    return Sea(preset_hs_m if hs_m is None else hs_m, modal_period_s(number, tp_scale), spectrum)

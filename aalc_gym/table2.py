@@ -1,11 +1,11 @@
 """The paper's Table 2 (significant responses of JEFF(B) in five random head-sea runs) and the model's
 prediction of it.
 
-Each run is modelled with a Bretschneider sea of the measured significant height and the preset modal
-period of its sea state (:data:`aalc_gym.presets.SEA_STATES`; the basin spectra are not published), the
-craft in the run's loading condition, and a given set of free parameters (see
-:func:`aalc_gym.presets.apply_parameters`). Quantities: significant heave (m), pitch (deg) and bow
-acceleration (g), each 4 sigma (Eq. 16).
+Each run is modelled with a Bretschneider sea of the measured significant height and the modal period of
+its sea state under a Tp rule (Bales's most probable period times the free parameter ``tp_scale``,
+:func:`aalc_gym.presets.modal_period_s`; the basin spectra are not published), the craft in the run's
+loading condition, and a given set of free parameters (see :func:`aalc_gym.presets.apply_parameters`).
+Quantities: significant heave (m), pitch (deg) and bow acceleration (g), each 4 sigma (Eq. 16).
 """
 
 from __future__ import annotations
@@ -44,10 +44,10 @@ class Run:
     measured: dict[str, float]
     paper: dict[str, float]
 
-    @property
-    def sea(self) -> Sea:
-        """Bretschneider sea with the run's measured Hs and its sea state's preset modal period."""
-        return sea_state(self.sea_state, hs_m=self.hs_m)
+    def sea(self, tp_scale: float | None = None) -> Sea:
+        """Bretschneider sea with the run's measured Hs and its sea state's modal period under ``tp_scale``
+        (default: the calibrated one)."""
+        return sea_state(self.sea_state, hs_m=self.hs_m, tp_scale=tp_scale)
 
 
 def _read_runs() -> tuple[Run, ...]:
@@ -85,8 +85,9 @@ def predict(params: dict[str, float], runs=RUNS, grid_points: int | None = None)
     out = []
     for run in runs:
         model = PassiveModel(with_condition(craft, run.condition), run.speed_kn, excitation)
-        grid = spectral_grid(run.sea) if grid_points is None else spectral_grid(run.sea, grid_points)
-        sig = model.significant_values(run.sea, grid)
+        sea = run.sea(params["tp_scale"])
+        grid = spectral_grid(sea) if grid_points is None else spectral_grid(sea, grid_points)
+        sig = model.significant_values(sea, grid)
         out.append([sig[q] for q in QUANTITIES])
     return np.array(out)
 

@@ -1,4 +1,4 @@
-"""Wave FRFs, response spectra and significant values of the passive craft (MODEL.md sections 5 and 7)."""
+"""Wave FRFs, response spectra and significant values of the passive craft (docs/model.md sections 5 and 6)."""
 
 import numpy as np
 import pytest
@@ -13,7 +13,7 @@ from aalc_gym.waves import Sea, spectral_variance
 SPEEDS_KN = [25.0, 30.0, 40.0, 50.0]
 MODELS = {
     "calibrated": lambda v: passive_model(v),
-    "no attenuation": lambda v: PassiveModel(Craft(), v, Excitation()),
+    "design craft, no lag": lambda v: PassiveModel(Craft(), v, Excitation()),
 }
 
 
@@ -25,23 +25,26 @@ def wave_frequency_for(wavelength_ratio: float, length_m: float = Craft().length
 @pytest.mark.parametrize("speed_kn", SPEEDS_KN)
 @pytest.mark.parametrize("name", MODELS)
 def test_long_waves_are_contoured(name, speed_kn):
-    """lambda/L = 50: heave per amplitude -> 1 (in antiphase: h is down, eta up), pitch per slope -> 1."""
+    """lambda/L = 50: the craft moves with the surface, in amplitude and phase: heave per amplitude -> -1 (h is
+    down, eta up) and pitch per amplitude -> the wave slope i k (pitch per slope -> i)."""
     frf = MODELS[name](speed_kn).wave_frf([wave_frequency_for(50.0)])
-    assert abs(frf.heave[0]) == pytest.approx(1.0, abs=0.05)
-    assert abs(frf.pitch_per_slope[0]) == pytest.approx(1.0, abs=0.05)
-    assert frf.heave[0].real < 0 and frf.pitch_per_slope[0].real > 0  # moves with the surface
+    assert abs(frf.heave[0] + 1) < 0.08
+    assert abs(frf.pitch_per_slope[0] - 1j) < 0.08
 
 
 @pytest.mark.parametrize("speed_kn", SPEEDS_KN)
 @pytest.mark.parametrize("name", MODELS)
 def test_short_waves_are_attenuated(name, speed_kn):
-    """Heave, pitch per slope and bow motion fall as lambda/L goes 1 -> 0.5 -> 0.25, and are under 0.15 of the
-    wave's at lambda/L = 0.5."""
+    """Heave, pitch per slope and bow motion are under 0.15 of the wave's at lambda/L = 0.5 and fall as lambda/L
+    goes 1 -> 0.5 -> 0.25. Without the lag the acceleration term lets the heave of the design craft at 40 kn rise
+    again from 0.0064 to 0.0067 between lambda/L 0.5 and 0.25 (both under 1% of the wave): there only the first
+    step is required."""
     frf = MODELS[name](speed_kn).wave_frf([wave_frequency_for(r) for r in (1.0, 0.5, 0.25)])
     for response in (frf.heave, frf.pitch_per_slope, frf.bow_motion):
         amplitude = np.abs(response)
-        assert amplitude[0] > amplitude[1] > amplitude[2]
-        assert amplitude[1] < 0.15
+        assert amplitude[0] > amplitude[1] < 0.15
+        if name == "calibrated":
+            assert amplitude[1] > amplitude[2]
 
 
 def test_very_long_sea_is_contoured():
