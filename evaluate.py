@@ -1,6 +1,6 @@
 """Evaluate aalc-gym: one subcommand per report.
 
-    python evaluate.py passive --out reports/passive   # Table 2 comparison and the paper's figures
+    python evaluate.py passive --out reports/passive   # Table 2 comparison, the paper's facts and figures
     python evaluate.py compare --out reports/compare   # passive vs LQR vs probe LQR vs PPO, Table 2 conditions
 
 Add a subcommand by writing ``add_<name>(subparsers)`` that registers its parser with ``func=<runner>``
@@ -13,11 +13,12 @@ import argparse
 import json
 from pathlib import Path
 
-from aalc_gym import plots, presets, table2
+from aalc_gym import facts, plots, presets, table2
 
 
 def run_passive(args: argparse.Namespace) -> dict:
-    """Table 2 for the calibrated defaults (printed and written as table2.md/.json) and the figures."""
+    """Table 2 and the facts scorecard for the calibrated defaults (printed and written as table2.md/.json and
+    facts.md/.json) and the figures."""
     stored = presets.calibration()
     result = table2.comparison(presets.calibrated_parameters())
     result["loo_rms_log_error"] = stored["loo_rms_log_error"]
@@ -39,11 +40,22 @@ def run_passive(args: argparse.Namespace) -> dict:
         + table2.markdown(result["rows"])
         + f"\n{summary}\n\nFree parameters: {params}.\n"
     )
+    model = presets.passive_model()
+    card = facts.scorecard(model.craft, model.excitation)
+    facts_text = (
+        "# The paper's statements about the craft, measured on the model\n\n"
+        "Made by `python evaluate.py passive`; the facts and their bands are specified in docs/model.md section 9. "
+        "Design condition; frequencies are encounter frequencies, rad/s.\n\n" + facts.markdown(card)
+    )
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     (out / "table2.md").write_text(text)
     (out / "table2.json").write_text(json.dumps(result, indent=1) + "\n")
+    (out / "facts.md").write_text(facts_text)
+    (out / "facts.json").write_text(json.dumps({"facts": facts.to_json(card), "held": sum(f.passed for f in card),
+                                                "total": len(card)}, indent=1) + "\n")
     print(text)
+    print(facts_text)
     for path in plots.write_all(out):
         print(f"wrote {path}")
     return result
@@ -51,9 +63,10 @@ def run_passive(args: argparse.Namespace) -> dict:
 
 def add_passive(subparsers) -> None:
     p = subparsers.add_parser(
-        "passive", help="Table 2 comparison and the paper's figures for the calibrated passive craft",
-        description="Print the Table 2 comparison (measured, paper, model, error %) for the calibrated defaults "
-        "and write DIR/table2.md, DIR/table2.json and the figures (paper Figs. 3-5, 8-13) as PNG.",
+        "passive", help="Table 2 comparison, the paper's facts and figures for the calibrated passive craft",
+        description="Print the Table 2 comparison (measured, paper, model, error %) and the scorecard of the "
+        "paper's statements about the craft (F1-F7) for the calibrated defaults, and write DIR/table2.md, "
+        "DIR/table2.json, DIR/facts.md, DIR/facts.json and the figures (paper Figs. 3-5, 8-13) as PNG.",
         formatter_class=argparse.ArgumentDefaultsHelpFormatter,
     )
     p.add_argument("--out", default="reports/passive", help="output directory")

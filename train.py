@@ -2,7 +2,7 @@
 
     python train.py                               # the default run (agents/ppo.yaml), about 5 min on 2 cores
     python train.py --timesteps 20000 --out runs/quick
-    python train.py --env-id aalc_gym/JeffB-v0 --seed 3
+    python train.py --env-id aalc_gym/JeffB-v1 --seed 3
 
 The run folder holds config.yaml, model.zip, vecnormalize.pkl, learning_curve.csv/.png, checkpoints/ and
 the comparison against the classical controllers (comparison.md/.csv/.json and plots).

@@ -1,8 +1,8 @@
 """aalc-gym: active ride control of the JEFF(B) air cushion landing craft.
 
 The physics (craft, waves, excitation, frequency response, state space, actuators) is pure numpy/scipy;
-importing the package also registers the Gymnasium ids ``aalc_gym/JeffB-v0`` and
-``aalc_gym/JeffBRandom-v0``.
+importing the package also registers the Gymnasium ids ``aalc_gym/JeffB-v1`` and
+``aalc_gym/JeffBRandom-v1``.
 """
 
 from .envs import ENV_IDS, register_envs

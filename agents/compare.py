@@ -30,7 +30,7 @@ DEFAULT_SEA_TIME_S = 600.0
 EPISODE_S = 60.0
 """Length of one comparison episode, s."""
 
-ENV_ID = "aalc_gym/JeffB-v0"
+ENV_ID = "aalc_gym/JeffB-v1"
 
 METRICS = {  # JSON key: (table heading, number format)
     "heave_m": ("Heave (m)", "{:.3f}"),

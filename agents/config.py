@@ -27,7 +27,7 @@ LR_SCHEDULES = ("constant", "linear")
 class TrainConfig:
     """Everything a training run needs besides its seed and output folder (see ``ppo.yaml`` for units)."""
 
-    env_id: str = "aalc_gym/JeffBRandom-v0"
+    env_id: str = "aalc_gym/JeffBRandom-v1"
     env_kwargs: dict[str, Any] = field(default_factory=dict)
     total_timesteps: int = 1_000_000
     n_envs: int = 8

@@ -6,9 +6,9 @@
 Measures, over whole episodes with their resets inside the timed loops (a 60-s JeffB episode is 1200 steps,
 each episode's waves synthesised at its reset):
 
-* single-env steps/s of ``aalc_gym/JeffB-v0`` and of ``Pendulum-v1`` through ``gymnasium.make`` (default
+* single-env steps/s of ``aalc_gym/JeffB-v1`` and of ``Pendulum-v1`` through ``gymnasium.make`` (default
   wrappers), episodes reset when truncated;
-* native vector env-steps/s of ``aalc_gym/JeffB-v0`` at N = 1, 64, 1024, 4096 and of ``CartPole-v1`` at
+* native vector env-steps/s of ``aalc_gym/JeffB-v1`` at N = 1, 64, 1024, 4096 and of ``CartPole-v1`` at
   N = 4096 (``gymnasium.make_vec(..., vectorization_mode="vector_entry_point")``, autoreset). JeffB counts
   transitions only (its autoreset steps are timed, not counted); CartPole counts N per step, as usual;
 * the memory of a JeffB sub-env's episode arrays (wave record, state, constants), bytes.
@@ -31,7 +31,7 @@ import numpy as np
 
 import aalc_gym  # noqa: F401  (registers the ids)
 
-JEFFB = "aalc_gym/JeffB-v0"
+JEFFB = "aalc_gym/JeffB-v1"
 VECTOR_SIZES = (1, 64, 1024, 4096)
 CARTPOLE_ENVS = 4096
 
@@ -108,18 +108,18 @@ def main(argv=None) -> None:
     print(f"{os.cpu_count()} CPUs, load average {load_before[0]:.2f} (1 min) before the runs")
     max_steps = gym.make(JEFFB).unwrapped.max_steps
     single_steps = args.single_episodes * max_steps
-    runs = {"JeffB-v0 single (make)": single_env(JEFFB, single_steps),
+    runs = {"JeffB-v1 single (make)": single_env(JEFFB, single_steps),
             "Pendulum-v1 single (make)": single_env("Pendulum-v1", single_steps)}
     for n in VECTOR_SIZES:
         episodes = max(1, min(10, 4096 // (n * 2)))  # about 1.2k-12k batch steps per run
-        runs[f"JeffB-v0 vector N={n}"] = jeffb_vector(n, episodes)
+        runs[f"JeffB-v1 vector N={n}"] = jeffb_vector(n, episodes)
     cartpole_action = np.arange(CARTPOLE_ENVS) % 2  # constant pushes: episodes of about ten steps
     runs[f"CartPole-v1 vector N={CARTPOLE_ENVS}"] = vector_env("CartPole-v1", CARTPOLE_ENVS, 1000, cartpole_action)
     rates = best_rates(runs, args.repeats)
-    single, pendulum = rates["JeffB-v0 single (make)"], rates["Pendulum-v1 single (make)"]
-    vector = {str(n): rates[f"JeffB-v0 vector N={n}"] for n in VECTOR_SIZES}
+    single, pendulum = rates["JeffB-v1 single (make)"], rates["Pendulum-v1 single (make)"]
+    vector = {str(n): rates[f"JeffB-v1 vector N={n}"] for n in VECTOR_SIZES}
     cartpole = rates[f"CartPole-v1 vector N={CARTPOLE_ENVS}"]
-    bytes_per_env = runs[f"JeffB-v0 vector N={VECTOR_SIZES[-1]}"].envs.unwrapped.bytes_per_env
+    bytes_per_env = runs[f"JeffB-v1 vector N={VECTOR_SIZES[-1]}"].envs.unwrapped.bytes_per_env
     load_after = os.getloadavg()
 
     figures = {

@@ -51,7 +51,7 @@ def test_probe_lqr_beats_lqr(short_comparison):
 
 @pytest.mark.parametrize("condition", table2_conditions(), ids=lambda c: f"row{c.row}")
 def test_lqr_closed_loop_is_stable(condition):
-    env = gym.make("aalc_gym/JeffB-v0")
+    env = gym.make("aalc_gym/JeffB-v1")
     env.reset(seed=0, options=condition.reset_options)
     d = env.unwrapped.dynamics.discrete
     for controller in (LQR(), ProbeLQR()):
@@ -63,7 +63,7 @@ def test_lqr_closed_loop_is_stable(condition):
 
 def test_probe_lqr_uses_the_probe_not_the_wave_force():
     """The probe baseline's command depends on the probe reading it is given (costly effort: unsaturated)."""
-    env = gym.make("aalc_gym/JeffB-v0", effort_weight=1.0)
+    env = gym.make("aalc_gym/JeffB-v1", effort_weight=1.0)
     obs, _ = env.reset(seed=3)
     a, b = ProbeLQR(), ProbeLQR()
     a.reset(env)
@@ -109,7 +109,7 @@ def run_copy(tmp_path):
 
 def test_shipped_policy_loads_and_acts():
     policy = PPOPolicy(PRETRAINED_DIR)
-    env = gym.make("aalc_gym/JeffB-v0")
+    env = gym.make("aalc_gym/JeffB-v1")
     obs, _ = env.reset(seed=0)
     policy.reset(env)
     action = policy.act(obs, env)
@@ -136,7 +136,7 @@ def test_missing_stats(run_copy):
 
 def test_wrong_observation_size(run_copy):
     policy = PPOPolicy(run_copy)
-    env = gym.make("aalc_gym/JeffB-v0", n_compartments=2)
+    env = gym.make("aalc_gym/JeffB-v1", n_compartments=2)
     obs, _ = env.reset(seed=0)
     with pytest.raises(ValueError, match=r"expects observations of shape \(11,\), the env gives \(9,\)"):
         policy.reset(env)
@@ -148,7 +148,7 @@ def test_stats_from_another_run(run_copy):
     """Stats of a two-compartment env (9 observations) beside a four-compartment model."""
     from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
-    VecNormalize(DummyVecEnv([lambda: gym.make("aalc_gym/JeffB-v0", n_compartments=2)])).save(run_copy / STATS_FILE)
+    VecNormalize(DummyVecEnv([lambda: gym.make("aalc_gym/JeffB-v1", n_compartments=2)])).save(run_copy / STATS_FILE)
     with pytest.raises(ValueError, match="different runs"):
         PPOPolicy(run_copy)
 

@@ -69,7 +69,7 @@ def test_waves_do_not_repeat_within_an_episode():
 
 
 def test_pickle_round_trip_continues_identically():
-    env = gym.make("aalc_gym/JeffB-v0")
+    env = gym.make("aalc_gym/JeffB-v1")
     env.reset(seed=0)
     for _ in range(10):
         env.step(env.action_space.sample())
@@ -80,7 +80,7 @@ def test_pickle_round_trip_continues_identically():
 
 
 def test_episode_truncates_after_duration_and_never_terminates():
-    env = gym.make("aalc_gym/JeffB-v0", max_duration_seconds=2.0, dt_s=0.05)
+    env = gym.make("aalc_gym/JeffB-v1", max_duration_seconds=2.0, dt_s=0.05)
     env.reset(seed=0)
     for k in range(40):
         _, _, terminated, truncated, info = env.step(np.zeros(4, np.float32))
@@ -90,7 +90,7 @@ def test_episode_truncates_after_duration_and_never_terminates():
 
 
 def test_info_keys_and_units():
-    env = gym.make("aalc_gym/JeffB-v0")
+    env = gym.make("aalc_gym/JeffB-v1")
     _, info = env.reset(seed=0)
     _, _, _, _, info = env.step(np.zeros(4, np.float32))
     for key in ("bow_accel_g", "rel_bow_motion_m", "heave_m", "pitch_deg", "contact", "time_s", "pressures_pa"):
@@ -107,7 +107,7 @@ def test_passive_reward_about_minus_one():
 
 
 def test_render_rgb_array():
-    env = gym.make("aalc_gym/JeffB-v0", render_mode="rgb_array")
+    env = gym.make("aalc_gym/JeffB-v1", render_mode="rgb_array")
     env.reset(seed=0)
     frame = env.render()
     assert frame.shape == env.render().shape  # the same frame size every call

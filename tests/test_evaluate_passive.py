@@ -44,6 +44,31 @@ def test_prints_the_table_and_writes_the_figures(report):
         assert (out / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
+def test_facts_json_and_md(report):
+    out, stdout = report
+    data = json.loads((out / "facts.json").read_text())
+    assert [f["fact"] for f in data["facts"]] == ["F1", "F2", "F3", "F4", "F5", "F6", "F7"]
+    assert data["held"] == data["total"] == 7
+    for f in data["facts"]:
+        assert f["passed"] and f["checks"]
+        for c in f["checks"]:
+            assert c["passed"] and (c["lower"] is None or c["value"] >= c["lower"])
+            assert c["upper"] is None or c["value"] <= c["upper"]
+    assert (out / "facts.md").read_text() in stdout
+    assert "7 of 7 facts hold" in stdout
+
+
+def test_table2_accuracy_in_the_report(report):
+    out, _ = report
+    data = json.loads((out / "table2.json").read_text())
+    assert data["rms_log_error"] <= 0.12
+    for r in data["rows"][1:]:
+        for q in ("heave_m", "pitch_deg", "bow_accel_g"):
+            assert abs(r[q]["model"] / r[q]["measured"] - 1) <= 0.15
+    assert len(data["free_parameters"]) <= 6
+    assert all(p["lower"] <= p["value"] <= p["upper"] for p in data["free_parameters"].values())
+
+
 def test_help_everywhere():
     for args in (["--help"], ["passive", "--help"]):
         run = subprocess.run([sys.executable, "evaluate.py", *args], cwd=ROOT, capture_output=True, text=True,

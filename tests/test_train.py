@@ -48,7 +48,7 @@ def test_run_folder(run):
 
 def test_run_loads_and_acts(run):
     policy = PPOPolicy(run)
-    env = gym.make("aalc_gym/JeffB-v0")
+    env = gym.make("aalc_gym/JeffB-v1")
     obs, _ = env.reset(seed=0)
     policy.reset(env)
     assert np.all(np.abs(policy.act(obs, env)) <= 1)

@@ -57,7 +57,7 @@ def test_heterogeneous_sub_envs_use_their_own_dynamics():
 
 
 def test_spaces_and_autoreset_metadata():
-    envs = gym.make_vec("aalc_gym/JeffB-v0", num_envs=N_ENVS, vectorization_mode="vector_entry_point")
+    envs = gym.make_vec("aalc_gym/JeffB-v1", num_envs=N_ENVS, vectorization_mode="vector_entry_point")
     assert envs.metadata["autoreset_mode"] == AutoresetMode.NEXT_STEP
     assert envs.single_observation_space == JeffBEnv().observation_space
     assert envs.observation_space.shape == (N_ENVS, 11) and envs.action_space.shape == (N_ENVS, 4)

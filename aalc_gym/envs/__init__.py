@@ -9,7 +9,7 @@ from gymnasium.envs.registration import register, registry
 from .jeffb import JeffBEnv
 from .vector import JeffBVectorEnv
 
-ENV_IDS = ("aalc_gym/JeffB-v0", "aalc_gym/JeffBRandom-v0")
+ENV_IDS = ("aalc_gym/JeffB-v1", "aalc_gym/JeffBRandom-v1")
 
 VECTOR_ENTRY_POINT = "aalc_gym.envs.vector:JeffBVectorEnv"
 

@@ -92,16 +92,17 @@ def draw_episode(env, rng: np.random.Generator, options: dict[str, Any] | None) 
         waves = _sea(env, rng, opts)
     else:
         raise ValueError(f"unknown waves {kind!r}; valid: 'irregular', 'regular'")
-    setup = episode_setup(speed_kn, condition, waves, env.actuators, env.dt_s, env.max_steps)
+    setup = episode_setup(speed_kn, condition, waves, env.actuators, env.dt_s, env.max_steps, env.trough_depth_ratio)
     phases = np.zeros(1) if setup.sea is None else rng.random(setup.components.phase_rad.size) * (2 * np.pi)
     return Episode(setup, phases)
 
 
 @lru_cache(maxsize=128)
 def episode_setup(speed_kn: float, condition: str, waves: Sea | tuple[float, float], actuators: Actuators,
-                  dt_s: float, max_steps: int) -> Setup:
+                  dt_s: float, max_steps: int, trough_depth_ratio: float = 0.5) -> Setup:
     """The :class:`Setup` at ``speed_kn`` (kn) and ``condition`` in ``waves``: an irregular sea, or a regular
-    wave's (height m, length m); for ``max_steps`` steps of ``dt_s`` (s)."""
+    wave's (height m, length m); for ``max_steps`` steps of ``dt_s`` (s). The bow clearance is H_c minus the
+    trough depth: ``trough_depth_ratio`` x Hs in an irregular sea, half the height of a regular wave."""
     dyn = craft_dynamics(speed_kn, condition, actuators, dt_s)
     if isinstance(waves, Sea):
         sea = waves
@@ -109,18 +110,18 @@ def episode_setup(speed_kn: float, condition: str, waves: Sea | tuple[float, flo
         omega, amplitude = harmonic_grid(sea, dyn.model.speed_m_s, period_s)
         components = WaveComponents(omega, amplitude, np.zeros(omega.size), period_s)
         sigmas = passive_sigmas(dyn.model, sea)
-        half_height_m = sea.hs_m / 2
+        trough_m = trough_depth_ratio * sea.hs_m
     else:
         sea = None
         components = regular_components(*waves)
         sigmas = regular_sigmas(dyn.model, components.omega_rad_s[0], components.amplitude_m[0])
-        half_height_m = components.amplitude_m[0]
+        trough_m = components.amplitude_m[0]
     cushion_height_m = dyn.model.craft.cushion_height_m
-    clearance_m = cushion_height_m - half_height_m
+    clearance_m = cushion_height_m - trough_m
     if clearance_m <= 0:
         raise ValueError(
-            f"waves too high for the cushion: half the wave height must stay below the cushion height "
-            f"{cushion_height_m} m, got {half_height_m:.3f} m"
+            f"waves too high for the cushion: the trough depth must stay below the cushion height "
+            f"{cushion_height_m} m, got {trough_m:.3f} m"
         )
     transfer = wave_transfer(dyn.model, dyn.discrete, components.omega_rad_s)
     for array in (*vars(transfer).values(), components.omega_rad_s, components.amplitude_m, components.phase_rad):

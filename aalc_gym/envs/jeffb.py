@@ -68,9 +68,10 @@ class JeffBEnv(gym.Env):
         r = -(w_a (a_B / sigma_a)^2 + w_s (s / sigma_s)^2) / (w_a + w_s) - w_u mean(u^2) - w_c contact
 
     so the passive craft scores about -1 per step and -0.5 means half the passive cost. Bow contact
-    occurs when the relative bow motion uses up the clearance: s > H_c - (wave height / 2), the craft
+    occurs when the relative bow motion uses up the clearance: s > H_c - (trough depth), the craft
     settling so that its hard structure rides its cushion height H_c above the wave troughs (paper,
-    Figs. 14-15; the significant trough Hs/2 in irregular seas). Waves with height/2 >= H_c are refused.
+    Figs. 14-15): half the wave height of a regular wave, `trough_depth_ratio` x Hs in an irregular sea
+    (default Hs/2, the trough of the significant wave). Waves whose trough depth reaches H_c are refused.
 
     ## Starting State
 
@@ -89,9 +90,9 @@ class JeffBEnv(gym.Env):
     import gymnasium as gym
     import aalc_gym
 
-    env = gym.make("aalc_gym/JeffB-v0")  # 40 kn, sea state 2, design condition
-    env = gym.make("aalc_gym/JeffBRandom-v0")  # speed 25-50 kn, sea states 2-4
-    env = gym.make("aalc_gym/JeffB-v0", speed_kn=30.0, sea_state=4, n_compartments=2)
+    env = gym.make("aalc_gym/JeffB-v1")  # 40 kn, sea state 2, design condition
+    env = gym.make("aalc_gym/JeffBRandom-v1")  # speed 25-50 kn, sea states 2-4
+    env = gym.make("aalc_gym/JeffB-v1", speed_kn=30.0, sea_state=4, n_compartments=2)
     obs, info = env.reset(seed=0, options={"speed_kn": 35.0, "hs_m": 1.2, "tp_s": 8.0})
     obs, info = env.reset(options={"waves": "regular", "wave_height_m": 0.7, "wavelength_m": 49.1})
     ```
@@ -104,6 +105,9 @@ class JeffBEnv(gym.Env):
       `rate_limit_pa_s` (limit on the command's rate of change; inf = none).
     * `dt_s`: control step (s); `max_duration_seconds`: episode length (s).
     * `accel_weight`, `motion_weight`, `effort_weight`, `contact_penalty`: reward weights w_a, w_s, w_u, w_c.
+    * `trough_depth_ratio`: the irregular-sea trough depth as a fraction of Hs, in [0, 1] (default 0.5: the
+      significant wave's trough, as for the paper's regular waves; docs/environment.md shows how the passive
+      contact fraction depends on it).
     * `render_mode`: `None` or `"rgb_array"` (side view: craft, skirt, wave profile, bow clearance).
 
     `reset(options=...)` overrides for one episode: `speed_kn`, `sea_state` or `hs_m`/`tp_s`, `spectrum`,
@@ -111,6 +115,13 @@ class JeffBEnv(gym.Env):
 
     ## Version History
 
+    * v1: passive model v1 (docs/model.md): the wave excitation is the complete relative-motion force
+      (C + i omega_e B - omega_e^2 A) x_w through a causal first-order lag (the real-valued attenuation of v0
+      is gone); k_yy, x_B, the lag and a scale on the sea-state presets' modal periods are calibrated against
+      Table 2 with the paper's statements about the craft held (lightly damped mode at about 3 rad/s, 2 s
+      impulse-response period, regular-wave contact onset 0.63-0.77 m at 40 kn, long waves contoured); the
+      sea-state presets' Tp follow that calibrated scale (about 6.0 / 6.0 / 7.0 s instead of 7.5 / 7.5 /
+      8.8 s); the trough depth of the irregular-sea bow clearance is an argument (`trough_depth_ratio`).
     * v0: initial release.
     """
 
@@ -132,6 +143,7 @@ class JeffBEnv(gym.Env):
         motion_weight: float = 1.0,
         effort_weight: float = 0.01,
         contact_penalty: float = 1.0,
+        trough_depth_ratio: float = 0.5,
         render_mode: str | None = None,
     ):
         self.speed_range_kn = _speed_range(speed_kn)
@@ -147,6 +159,9 @@ class JeffBEnv(gym.Env):
         if min(weights) < 0 or accel_weight + motion_weight <= 0:
             raise ValueError(f"reward weights must be >= 0 with accel_weight + motion_weight > 0, got {weights}")
         self.accel_weight, self.motion_weight, self.effort_weight, self.contact_penalty = map(float, weights)
+        if not 0 <= trough_depth_ratio <= 1:  # also rejects NaN
+            raise ValueError(f"trough_depth_ratio must be in [0, 1] (trough depth / Hs), got {trough_depth_ratio!r}")
+        self.trough_depth_ratio = float(trough_depth_ratio)
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode {render_mode!r} is not supported; valid: None, 'rgb_array'")
         self.render_mode = render_mode

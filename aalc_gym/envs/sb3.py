@@ -8,7 +8,7 @@ from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
 import aalc_gym
 from aalc_gym.envs.sb3 import SB3VecEnv
 
-envs = gym.make_vec("aalc_gym/JeffB-v0", num_envs=64, vectorization_mode="vector_entry_point")
+envs = gym.make_vec("aalc_gym/JeffB-v1", num_envs=64, vectorization_mode="vector_entry_point")
 venv = VecNormalize(VecMonitor(SB3VecEnv(envs)))
 venv.seed(0)  # sub-env i: seed 0 + i, as make_vec_env seeds its envs
 model = PPO("MlpPolicy", venv).learn(100_000)

@@ -22,7 +22,7 @@ class JeffBVectorEnv(VectorEnv):
     import gymnasium as gym
     import aalc_gym
 
-    envs = gym.make_vec("aalc_gym/JeffB-v0", num_envs=1024, vectorization_mode="vector_entry_point")
+    envs = gym.make_vec("aalc_gym/JeffB-v1", num_envs=1024, vectorization_mode="vector_entry_point")
     obs, info = envs.reset(seed=0)  # obs (1024, 11) float32; sub-env i is JeffBEnv reset with seed 0 + i
     obs, reward, terminated, truncated, info = envs.step(envs.action_space.sample())
     ```
@@ -42,9 +42,9 @@ class JeffBVectorEnv(VectorEnv):
     * **Observations** are a transposed (Fortran-ordered) view of a fresh (n + 7, N) array.
     * **Memory**: the episodes' wave record, max_steps x 6 float32 per sub-env (28.8 kB for 60 s of sea
       time, 4.8 kB per further second), reported by :attr:`bytes_per_env`.
-    * **Cost**: sub-envs that share speed and condition (``JeffB-v0``) share one matrix product per step and
+    * **Cost**: sub-envs that share speed and condition (``JeffB-v1``) share one matrix product per step and
       one cached episode set-up; each reset synthesises every sub-env's waves by FFT. A speed drawn from a
-      range (``JeffBRandom-v0``) gives every sub-env its own model, discretised with its FRFs and passive
+      range (``JeffBRandom-v1``) gives every sub-env its own model, discretised with its FRFs and passive
       variances at each reset (milliseconds per sub-env), so there the resets dominate.
     * No rendering: render a :class:`~aalc_gym.envs.jeffb.JeffBEnv` with the same seed.
 

@@ -1,5 +1,5 @@
 seed: 0
-env_id: aalc_gym/JeffBRandom-v0
+env_id: aalc_gym/JeffBRandom-v1
 env_kwargs:
   condition:
   - design
