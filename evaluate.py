@@ -25,9 +25,11 @@ def run_passive(args: argparse.Namespace) -> dict:
     result["free_parameters"] = {
         name: {key: p[key] for key in ("value", "lower", "upper")} for name, p in stored["free_parameters"].items()
     }
-    worst = max(abs(r[q]["model"] / r[q]["measured"] - 1) for r in result["rows"] for q in table2.QUANTITIES)
+    errors = [[abs(r[q]["model"] / r[q]["measured"] - 1) for q in table2.QUANTITIES] for r in result["rows"]]
+    worst, worst_2_5 = max(map(max, errors)), max(map(max, errors[1:]))
     summary = (
-        f"RMS log error {result['rms_log_error']:.4f} over 15 cells, largest cell error {100 * worst:.1f}%; "
+        f"RMS log error {result['rms_log_error']:.4f} over 15 cells, largest cell error {100 * worst:.1f}% "
+        f"(rows 2-5: {100 * worst_2_5:.1f}%); "
         f"leave-one-row-out RMS log error "
         f"{result['loo_rms_log_error']:.4f} (from the stored calibration)."
     )
@@ -45,7 +47,7 @@ def run_passive(args: argparse.Namespace) -> dict:
     facts_text = (
         "# The paper's statements about the craft, measured on the model\n\n"
         "Made by `python evaluate.py passive`; the facts and their bands are specified in docs/model.md section 9. "
-        "Design condition; frequencies are encounter frequencies, rad/s.\n\n" + facts.markdown(card)
+        "Design condition; frequencies in rad/s (encounter frequencies for the wave FRFs).\n\n" + facts.markdown(card)
     )
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)

@@ -1,4 +1,4 @@
-"""Cushion compartment pressure actuators (MODEL.md section 8).
+"""Cushion compartment pressure actuators (docs/model.md section 8).
 
 JEFF(B)'s cushion is divided by a longitudinal keel and a transverse stability skirt into four
 compartments (fore-port, fore-starboard, aft-port, aft-starboard). In the vertical plane the port and

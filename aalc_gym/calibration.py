@@ -321,8 +321,9 @@ def report(result: dict) -> str:
     ]
     for f in result["facts"]:
         closest = min(f["checks"], key=_edge_distance)
+        name = closest["name"].replace("|", "\\|")
         lines.append(f"| {f['fact']}: {f['statement']} | {len(f['checks'])} | {'yes' if f['passed'] else 'NO'} | "
-                     f"{closest['name']}: {closest['value']:.3f} ({_band(closest)}) |")
+                     f"{name}: {closest['value']:.3f} ({_band(closest)}) |")
     lines += [
         "",
         "## Trade-off between Table 2 and the facts",
@@ -337,7 +338,8 @@ def report(result: dict) -> str:
     for r in result["trade_off"]:
         label = "no" if r["fact_margin"] is None else f"margin {r['fact_margin']:g}"
         values = " | ".join(f"{r['free_parameters'][n]:.4g}" for n in FREE_PARAMETERS)
-        failed = "; ".join(f"{k} {v['value']:.3f} ({v['band']})" for k, v in r["failed_checks"].items()) or "none"
+        failed = "; ".join(f"{k} {v['value']:.3f} ({v['band']})".replace("|", "\\|")
+                           for k, v in r["failed_checks"].items()) or "none"
         lines.append(f"| {label} | {values} | {r['rms_log_error']:.4f} | {r['max_abs_error_rows_2_5_pct']:.1f} | "
                      f"{r['facts_held']} | {failed} |")
     lines += [

@@ -4,7 +4,7 @@ GRAVITY_M_S2 = 9.80665
 """Standard gravity, m/s^2 (also the unit 'g' used in reports)."""
 
 SEA_WATER_DENSITY_KG_M3 = 1025.0
-"""Sea-water density used by the prime system (MODEL.md section 2), kg/m^3."""
+"""Sea-water density used by the prime system (docs/model.md section 1), kg/m^3."""
 
 KNOT_M_S = 1852.0 / 3600.0
 """One knot in m/s."""

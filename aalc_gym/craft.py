@@ -1,6 +1,6 @@
 """JEFF(B) craft parameters (SI) and the loading conditions of the paper's Table 2.
 
-Defaults and their sources are in MODEL.md section 3; the calibrated values of the free parameters
+Defaults and their sources are in docs/model.md section 3; the calibrated values of the free parameters
 (pitch radius of gyration, bow point) are applied by :func:`aalc_gym.presets.apply_parameters`.
 """
 

@@ -19,7 +19,7 @@ TABLE1_SPEEDS_KN = (30.0, 40.0)
 
 @dataclass(frozen=True)
 class Derivatives:
-    """Prime-system stability derivatives (dimensionless, MODEL.md section 2).
+    """Prime-system stability derivatives (dimensionless, docs/model.md section 1).
 
     Force derivatives are scaled by (rho/2) U^a L^b so that Z_h = Z'_h q U^2 L, Z_w = Z'_w q U L^2,
     Z_wdot = Z'_wdot q L^3, Z_theta = Z'_theta q U^2 L^2, Z_q = Z'_q q U L^3, Z_qdot = Z'_qdot q L^4;

@@ -241,7 +241,8 @@ def markdown(facts: list[Fact]) -> str:
         for i, c in enumerate(f.checks):
             head = f"{f.key}: {f.statement} ({f.source})" if i == 0 else ""
             paper = f.paper if i == 0 else ""
-            lines.append(f"| {head} | {paper} | {c.name} | {c.value:.3f}{' ' + c.unit if c.unit else ''} | "
+            name = c.name.replace("|", "\\|")
+            lines.append(f"| {head} | {paper} | {name} | {c.value:.3f}{' ' + c.unit if c.unit else ''} | "
                          f"{c.band} | {'pass' if c.passed else 'FAIL'} |")
     passed = sum(f.passed for f in facts)
     return "\n".join(lines) + f"\n\n{passed} of {len(facts)} facts hold.\n"

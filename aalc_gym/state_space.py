@@ -1,4 +1,4 @@
-"""Continuous and exactly discretised state-space form of the controlled craft (MODEL.md section 9).
+"""Continuous and exactly discretised state-space form of the controlled craft (docs/model.md section 10).
 
 State x = [h (m), theta (rad), dh/dt (m/s), dtheta/dt (rad/s), dp_1..dp_n (Pa)]; inputs: the normalised
 compartment command u in [-1, 1]^n (held over a step) and the wave force F = [Z (N), M (N m)]. The wave

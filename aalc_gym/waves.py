@@ -1,4 +1,4 @@
-"""Head-sea wave spectra, the encounter-frequency transform and sea-state presets (MODEL.md section 4).
+"""Head-sea wave spectra, the encounter-frequency transform and sea-state presets (docs/model.md section 4).
 
 Frequencies are rad/s, elevations m, spectral densities m^2 s (per rad/s). Deep water: k = omega^2 / g.
 """

@@ -1,4 +1,4 @@
-"""The validation triangle of MODEL.md section 9: discrete time vs frequency domain vs impulse response."""
+"""The validation triangle of docs/model.md section 10: discrete time vs frequency domain vs impulse response."""
 
 import numpy as np
 import pytest

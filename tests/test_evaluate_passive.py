@@ -69,6 +69,15 @@ def test_table2_accuracy_in_the_report(report):
     assert all(p["lower"] <= p["value"] <= p["upper"] for p in data["free_parameters"].values())
 
 
+def test_docs_results_is_the_current_output(report):
+    """docs/results.md holds this command's table2.md and facts.md verbatim (below their titles)."""
+    out, _ = report
+    results = (ROOT / "docs" / "results.md").read_text()
+    for name in ("table2.md", "facts.md"):
+        body = (out / name).read_text().split("\n", 2)[2]
+        assert body in results, f"docs/results.md is stale: rerun python evaluate.py passive and paste {name}"
+
+
 def test_help_everywhere():
     for args in (["--help"], ["passive", "--help"]):
         run = subprocess.run([sys.executable, "evaluate.py", *args], cwd=ROOT, capture_output=True, text=True,

@@ -1,4 +1,4 @@
-"""Wave spectra, the head-sea encounter transform and their input checks (MODEL.md section 4)."""
+"""Wave spectra, the head-sea encounter transform and their input checks (docs/model.md section 4)."""
 
 import numpy as np
 import pytest
