@@ -116,3 +116,35 @@ def test_unknown_sea_state_rejected(number):
 def test_negative_wave_frequency_rejected():
     with pytest.raises(ValueError, match=r"-0\.5 rad/s.*>= 0"):
         passive_model(40.0).wave_frf([1.0, -0.5])
+
+
+def test_excitation_is_the_full_relative_motion_force():
+    """With no lag, F = (C + i w B - w^2 A) x_w with A the hydrodynamic added mass only (not the rigid body)."""
+    from aalc_gym.excitation import wave_force, wave_motion
+
+    model = PassiveModel(Craft(), 40.0, Excitation())
+    eq = model.equations
+    rigid = eq.mass - eq.added_mass
+    np.testing.assert_allclose(rigid, np.diag([Craft().mass_kg, Craft().pitch_inertia_kg_m2]), rtol=1e-12)
+    we, k = np.array([1.0, 3.0, 6.0]), np.array([0.05, 0.2, 0.6])
+    x_w = wave_motion(k, Craft().length_m)
+    expected = [(eq.stiffness + 1j * w * eq.damping - w**2 * eq.added_mass) @ x for w, x in zip(we, x_w, strict=True)]
+    np.testing.assert_allclose(wave_force(eq, Excitation(), we, k, Craft().length_m), expected, rtol=1e-12)
+
+
+def test_excitation_lag_is_the_steady_state_of_a_first_order_filter():
+    """L(w) = 1 / (1 + i w tau) is what tau dF/dt + F = cos(w t), integrated in time, settles to."""
+    from scipy.signal import lsim
+
+    tau, w = 0.17, 3.0
+    t = np.linspace(0.0, 20.0, 20001)
+    _, y, _ = lsim(([1.0], [tau, 1.0]), np.cos(w * t), t)
+    expected = (Excitation(tau).lag(w) * np.exp(1j * w * t)).real
+    late = t > 5.0  # 30 time constants: the start-up transient has died out
+    np.testing.assert_allclose(y[late], expected[late], atol=1e-4)
+
+
+@pytest.mark.parametrize("tau", [-0.1, float("nan"), float("inf")])
+def test_bad_lag_rejected(tau):
+    with pytest.raises(ValueError, match=r"lag_time_constant_s must be a finite value >= 0 s"):
+        Excitation(tau)
