@@ -344,7 +344,12 @@ def report(result: dict) -> str:
                      f"{r['facts_held']} | {failed} |")
     lines += [
         "",
-        f"The package default is the fit with margin {FACT_MARGIN:g}.",
+        f"The package default is the fit with margin {FACT_MARGIN:g}. Fits at which every fact holds and every cell "
+        f"of rows 2-5 is within {TARGET_ROWS_2_5_ERROR_PCT:g}%: margin "
+        + (", ".join(f"{r['fact_margin']:g}" for r in result["trade_off"] if r["fact_margin"] is not None
+                     and r["facts_held"] == len(result["facts"])
+                     and r["max_abs_error_rows_2_5_pct"] <= TARGET_ROWS_2_5_ERROR_PCT) or "none")
+        + "; larger margins keep the facts further inside their bands at the cost of Table 2 accuracy.",
         "",
         "## Leave one row out",
         "",
