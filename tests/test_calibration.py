@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from aalc_gym import calibration, presets, table2
+from aalc_gym.calibration import cli
 
 STORED = presets.calibration()
 PARAMS = presets.calibrated_parameters()
@@ -89,7 +90,7 @@ def test_calibration_command_reproduces_the_package_default(tmp_path):
 
 def test_default_output_is_a_relative_reports_folder():
     """Without --out the command writes under ./reports/calibration, never into the installed package."""
-    assert calibration.DEFAULT_OUT.as_posix() == "reports/calibration"
+    assert cli.DEFAULT_OUT.as_posix() == "reports/calibration"
 
 
 def test_table2_accuracy_with_every_fact(fresh):
