@@ -86,7 +86,11 @@ def miss(check: Check, margin: float = 0.0) -> float:
     0 inside; in units of the band width for two-sided bands and of the bound (or 1 for a zero bound) for
     one-sided ones."""
     lo, hi = check.lower, check.upper
-    scale = (hi - lo) if lo is not None and hi is not None else abs(lo if lo is not None else hi) or 1.0
+    if lo is not None and hi is not None:
+        scale = hi - lo
+    else:
+        bound = lo if lo is not None else hi
+        scale = abs(bound) if bound else 1.0
     below = 0.0 if lo is None else max(0.0, lo + margin - check.value)
     above = 0.0 if hi is None else max(0.0, check.value - (hi - margin))
     return (below + above) / scale
@@ -214,14 +218,14 @@ def scorecard(craft: Craft, excitation: Excitation) -> list[Fact]:
 
     checks = [Check(f"heave RAO, lambda/L {r:g}, {v:g} kn", heave_rao(models[v], r), 0.95, None)
               for v in (30.0, 40.0) for r in (5.0, 10.0)]
-    short = {name: [] for name in ("heave", "pitch_per_slope", "bow_motion")}
+    successive: dict[str, list[float]] = {name: [] for name in ("heave", "pitch_per_slope", "bow_motion")}
     for m in models.values():
         frf = m.wave_frf(wave_frequency_for(ATTENUATION_RATIOS, craft.length_m))
-        for name, ratios in short.items():
+        for name, steps in successive.items():
             a = np.abs(getattr(frf, name))
-            ratios.extend(a[1:] / a[:-1])
+            steps.extend(a[1:] / a[:-1])
     checks += [Check(f"{name.replace('_', ' ')}: largest ratio of successive lambda/L 1, 0.5, 0.25, 25-50 kn",
-                     float(max(ratios)), None, 1.0) for name, ratios in short.items()]
+                     float(max(steps)), None, 1.0) for name, steps in successive.items()]
     facts.append(Fact("F7", "long waves contoured, short waves increasingly attenuated", "text",
                       "contoured / attenuated", tuple(checks)))
     return facts

@@ -126,14 +126,14 @@ def magnification(path: Path) -> Path:
     |H55|/|H55(0)| (force responses) and of the wave FRFs heave per amplitude and pitch per slope."""
     speeds = np.linspace(25.0, 50.0, 11)
     omega_e = np.linspace(1.5, 6.0, 901)  # the resonance band, away from the long-wave limit
-    rows = []
+    peaks = []
     for v in speeds:
         model = passive_model(v)
         h = np.abs(frequency_response(model.equations, _OMEGA))
         frf = model.wave_frf(wave_frequency(omega_e, model.speed_m_s))
-        rows.append([(h[:, 0, 0] / h[0, 0, 0]).max(), (h[:, 1, 1] / h[0, 1, 1]).max(),
-                     np.abs(frf.heave).max(), np.abs(frf.pitch_per_slope).max()])
-    rows = np.array(rows)
+        peaks.append([(h[:, 0, 0] / h[0, 0, 0]).max(), (h[:, 1, 1] / h[0, 1, 1]).max(),
+                      np.abs(frf.heave).max(), np.abs(frf.pitch_per_slope).max()])
+    rows = np.array(peaks)
     fig, ax = _subplots(1, 1, (7, 4.5))
     labels = ("force response |H33|/|H33(0)|", "force response |H55|/|H55(0)|",
               "heave in waves |h/eta0| (omega_e 1.5-6 rad/s)", "pitch per slope in waves (omega_e 1.5-6 rad/s)")

@@ -160,7 +160,7 @@ def synthesise(omega_e_rad_s: np.ndarray, gain: np.ndarray, phase_rad: np.ndarra
             np.multiply(phasor[:, None, :], spectral_gain, out=block[:, :, band])
         else:
             block[:] = 0
-            np.add.at(block, (slice(None), slice(None), bins), phasor[:, None, :] * spectral_gain)
+            np.add.at(block, (slice(None), slice(None), bins), phasor[:, None, :] * spectral_gain)  # type: ignore[arg-type]
         record = np.fft.irfft(block, n=m, axis=-1)[..., : out.shape[0]]
         out[:, :, i : i + SYNTHESIS_CHUNK] = record.transpose(2, 1, 0)
     return initial
