@@ -129,9 +129,9 @@ def run_episodes(controller: Controller, condition: Condition, seeds, episode_s:
                          info["contact"]))
             done = terminated or truncated
     data = np.array(rows, dtype=float)
+    model = env.unwrapped.control_model()
     records = Records(data[:, 0], data[:, 1], data[:, 2], data[:, 3], data[:, 4].astype(bool),
-                      np.array(commands, dtype=float), env.unwrapped.clearance_m, env.unwrapped.max_steps,
-                      env.unwrapped.dt_s)
+                      np.array(commands, dtype=float), model.clearance_m, model.max_steps, model.dt_s)
     env.close()
     return records
 

@@ -26,7 +26,10 @@ import gymnasium as gym
 import numpy as np
 from scipy.linalg import solve_discrete_are, solve_toeplitz
 
+from aalc_gym.responses import PassiveModel
 from aalc_gym.sea import BAND
+from aalc_gym.state_space import DiscreteModel
+from aalc_gym.waves import Sea
 
 from .controller import Controller
 
@@ -48,22 +51,6 @@ a band-limited probe signal are nearly collinear, and an unregularised fit has l
 amplify the difference between a realisation and the spectrum."""
 
 
-def reward_weights(env: gym.Env) -> tuple[np.ndarray, np.ndarray, float]:
-    """The reward's quadratic part for the current episode: the output rows (2, n_x) giving
-    [sqrt(w_a / W) a_B / sigma_a, sqrt(w_s / W) s / sigma_s] from the state (W = w_a + w_s), the same two
-    scale factors (2,) for the wave parts of a_B (m/s^2) and s (m), and the effort weight per compartment."""
-    e = env.unwrapped
-    dyn = e.dynamics
-    if dyn is None:
-        raise RuntimeError("reset the env before resetting a controller on it")
-    sigma_a, sigma_s = e.passive_std
-    total = e.accel_weight + e.motion_weight
-    scale = np.array([np.sqrt(e.accel_weight / total) / sigma_a, np.sqrt(e.motion_weight / total) / sigma_s])
-    c_s = np.zeros_like(dyn.bow_accel)
-    c_s[0:2] = [1.0, -dyn.model.craft.bow_x_m]
-    return np.stack([scale[0] * dyn.bow_accel, scale[1] * c_s]), scale, e.effort_weight / e.action_space.shape[0]
-
-
 def lqr_gain(phi: np.ndarray, gamma: np.ndarray, rows: np.ndarray, effort: float) -> np.ndarray:
     """Gain K of u = -K x minimising sum |rows x|^2 + effort |u|^2 for x+ = phi x + gamma u."""
     q = rows.T @ rows
@@ -78,9 +65,9 @@ class LQR(Controller):
     name = "lqr"
 
     def reset(self, env: gym.Env) -> None:
-        rows, _, effort = reward_weights(env)
-        d = env.unwrapped.dynamics.discrete
-        self.gain = lqr_gain(d.phi, d.gamma, rows, effort)
+        model = env.unwrapped.control_model()
+        rows, _, effort = model.cost_rows()
+        self.gain = lqr_gain(model.discrete.phi, model.discrete.gamma, rows, effort)
 
     def act(self, obs: np.ndarray, env: gym.Env) -> np.ndarray:
         u = -self.gain @ env.unwrapped.state
@@ -98,34 +85,36 @@ class ProbeLQR(Controller):
         self.taps = int(taps)
 
     def reset(self, env: gym.Env) -> None:
-        e = env.unwrapped
-        if e.sea is None:
+        model = env.unwrapped.control_model()
+        if model.sea is None:
             raise ValueError("ProbeLQR designs its wave model from the sea spectrum: it needs irregular waves")
-        dyn = e.dynamics
-        fir, ar = wave_model(dyn, e.sea, self.taps)
-        n_x, p = dyn.discrete.phi.shape[0], self.taps
+        d = model.discrete
+        fir, ar = wave_model(model.passive, d, model.sea, self.taps)
+        n_x, p = d.phi.shape[0], self.taps
         companion = np.zeros((p, p))
         companion[0] = ar
         companion[1:, :-1] = np.eye(p - 1)
-        phi = np.block([[dyn.discrete.phi, fir[:n_x]], [np.zeros((p, n_x)), companion]])
-        gamma = np.vstack([dyn.discrete.gamma, np.zeros((p, dyn.discrete.gamma.shape[1]))])
-        rows, scale, effort = reward_weights(env)
+        phi = np.block([[d.phi, fir[:n_x]], [np.zeros((p, n_x)), companion]])
+        gamma = np.vstack([d.gamma, np.zeros((p, d.gamma.shape[1]))])
+        rows, scale, effort = model.cost_rows()
         wave_rows = np.stack([scale[0] * fir[n_x], scale[1] * np.eye(p)[0]])
         self.gain = lqr_gain(phi, gamma, np.hstack([rows, wave_rows]), effort)
         self.history = np.zeros(p)
-        self.bow_x_m = dyn.model.craft.bow_x_m
-        self.rel_index = dyn.actuators.n_compartments + 5
+        self.bow_row = model.output_rows[1]
+        index = model.observation_index["rel_bow_motion"]
+        self.probe = (index, model.observation_scale[index])
 
     def act(self, obs: np.ndarray, env: gym.Env) -> np.ndarray:
         x = env.unwrapped.state
-        eta_bow = float(obs[self.rel_index]) - (x[0] - self.bow_x_m * x[1])  # probe minus inertial bow motion
+        index, scale = self.probe
+        eta_bow = float(obs[index]) / scale - self.bow_row @ x  # probe minus the inertial unit's bow motion
         self.history = np.roll(self.history, 1)
         self.history[0] = eta_bow
         u = -self.gain @ np.concatenate([x, self.history])
         return np.clip(u, -1.0, 1.0).astype(np.float32)
 
 
-def wave_model(dyn, sea, taps: int) -> tuple[np.ndarray, np.ndarray]:
+def wave_model(passive: PassiveModel, discrete: DiscreteModel, sea: Sea, taps: int) -> tuple[np.ndarray, np.ndarray]:
     """Disturbance model of the probe's wave elevation eta_B (m) at steps k, k-1, .., k-taps+1.
 
     Returns ``fir`` (n_x + 1, taps): the wave's state increment d_k (first n_x rows) and bow acceleration
@@ -135,8 +124,7 @@ def wave_model(dyn, sea, taps: int) -> tuple[np.ndarray, np.ndarray]:
     lo, hi = (f * sea.peak_frequency_rad_s for f in BAND)
     omega = np.linspace(lo, hi, SPECTRUM_POINTS)
     weight = sea.density(omega) * (omega[1] - omega[0])
-    frf = dyn.model.wave_frf(omega)
-    discrete = dyn.discrete
+    frf = passive.wave_frf(omega)
     cont = discrete.continuous
     increment = discrete.wave_input(frf.omega_e_rad_s, frf.force)
     accel = frf.force @ (cont.bow @ cont.accel_w)

@@ -15,6 +15,7 @@ from ..craft import CONDITIONS
 from ..derivatives import SPEED_RANGE_KN, check_speed
 from ..presets import SEA_STATES
 from ..waves import SPECTRA
+from .control import ControlModel, RewardWeights, control_model
 from .crafts import INFO_ROWS, OBS_BOUND, PRESSURE_ROWS, Crafts
 from .episode import draw_episode, one_of
 
@@ -112,6 +113,15 @@ class JeffBEnv(gym.Env):
 
     `reset(options=...)` overrides for one episode: `speed_kn`, `sea_state` or `hs_m`/`tp_s`, `spectrum`,
     `condition`, and `waves="regular"` with `wave_height_m` and `wavelength_m`.
+
+    ## Control interface
+
+    `env.unwrapped.control_model()` declares what a ride-control designer is given for the current
+    episode (:class:`~aalc_gym.envs.control.ControlModel`): the exactly discretised model (phi, gamma), the
+    output rows of the bow acceleration and bow motion, the reward's weights and passive sigmas, the sea,
+    the clearance and the observation layout by name. `env.unwrapped.state` is the full state (SI), which
+    a real craft estimates from its inertial unit and pressure transducers. The classical controllers of
+    `agents/` use only these two.
 
     ## Version History
 
@@ -230,6 +240,14 @@ class JeffBEnv(gym.Env):
     def time_s(self) -> float:
         """Sea time since the reset, s."""
         return self._crafts.k * self.dt_s
+
+    def control_model(self) -> ControlModel:
+        """What a ride-control designer is given for the current episode: the discrete model, the output rows,
+        the reward's weights and sigmas, the sea and the observation layout (:mod:`aalc_gym.envs.control`)."""
+        if self._episode is None:
+            raise RuntimeError("call reset() before control_model()")
+        weights = RewardWeights(self.accel_weight, self.motion_weight, self.effort_weight, self.contact_penalty)
+        return control_model(self._episode.setup, weights, self.max_steps)
 
     @property
     def dynamics(self):

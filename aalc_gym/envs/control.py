@@ -1,0 +1,105 @@
+"""What the environment declares to a ride-control designer: :class:`ControlModel`.
+
+A classical controller is designed from the craft model and the cost, not from the simulator's internals.
+:meth:`JeffBEnv.control_model() <aalc_gym.envs.jeffb.JeffBEnv.control_model>` returns, for the episode the
+env was last reset to, the exactly discretised model, the output rows of the bow quantities, the reward's
+weights and normalising sigmas, the sea the episode was drawn from and the observation layout by name.
+The full state, which a real craft would estimate from its inertial unit and pressure transducers, is the
+documented property :attr:`JeffBEnv.state <aalc_gym.envs.jeffb.JeffBEnv.state>`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..responses import PassiveModel
+from ..state_space import DiscreteModel
+from ..waves import Sea
+from .crafts import OUTPUT_SCALE, REFERENCE_SPEED_KN, observation_scale, output_matrix
+from .episode import Setup
+
+
+@dataclass(frozen=True)
+class RewardWeights:
+    """The reward's weights (dimensionless): bow acceleration w_a, relative bow motion w_s, effort w_u and the
+    contact penalty w_c (the env's manual gives the reward)."""
+
+    accel: float
+    motion: float
+    effort: float
+    contact: float
+
+
+@dataclass(frozen=True)
+class ControlModel:
+    """The design model of one episode.
+
+    Attributes:
+        discrete: x_{k+1} = phi x_k + gamma u_k + d_k at the control step, x = [h (m), theta (rad), dh/dt (m/s),
+            dtheta/dt (rad/s), dp_1..dp_n (Pa)], u the command in [-1, 1]^n, d_k the waves' increment.
+        passive: the passive craft at the episode's speed and condition (its wave FRFs, for wave models).
+        sea: the irregular sea of the episode, or None for a regular wave.
+        output_rows: (2, n_x): bow acceleration a_B (m/s^2, down) and bow motion h_B = h - x_B theta (m, down)
+            from the state; the measured a_B adds a wave part, and the relative bow motion is s = h_B + eta_B
+            with eta_B the wave elevation at the bow (m, up).
+        weights: the reward's weights.
+        passive_std: the passive craft's standard deviations of a_B (m/s^2) and s (m) in the episode's waves,
+            which normalise the reward's motion terms.
+        clearance_m: relative bow motion at which the bow's hard structure touches the water, m.
+        max_steps: steps before the episode is truncated.
+        observation_index: index of each named channel in the observation.
+        observation_scale: (n_obs,) the observation is the measured value (SI, speed in kn) times this,
+            clipped to the observation bounds.
+    """
+
+    discrete: DiscreteModel
+    passive: PassiveModel
+    sea: Sea | None
+    output_rows: np.ndarray
+    weights: RewardWeights
+    passive_std: tuple[float, float]
+    clearance_m: float
+    max_steps: int
+    observation_index: dict[str, int]
+    observation_scale: np.ndarray
+
+    @property
+    def dt_s(self) -> float:
+        """Control step, s."""
+        return self.discrete.dt_s
+
+    @property
+    def n_compartments(self) -> int:
+        return self.discrete.gamma.shape[1]
+
+    def cost_rows(self) -> tuple[np.ndarray, np.ndarray, float]:
+        """The reward's quadratic part as least-squares rows.
+
+        Returns the rows (2, n_x) giving [sqrt(w_a / W) a_B / sigma_a, sqrt(w_s / W) h_B / sigma_s] from the
+        state (W = w_a + w_s), the two scale factors (2,) that apply to the wave parts of a_B (m/s^2) and s (m),
+        and the effort weight per compartment, w_u / n: per step, the cost is |rows x + scale * wave|^2 +
+        (w_u / n) |u|^2.
+        """
+        w, (sigma_a, sigma_s) = self.weights, self.passive_std
+        total = w.accel + w.motion
+        scale = np.array([np.sqrt(w.accel / total) / sigma_a, np.sqrt(w.motion / total) / sigma_s])
+        return scale[:, None] * self.output_rows, scale, w.effort / self.n_compartments
+
+
+def observation_index(n_compartments: int) -> dict[str, int]:
+    """Index of each observation channel by name (the env's manual has the table)."""
+    names = ["heave", "pitch", "heave_rate", "pitch_rate"]
+    names += [f"pressure_{i + 1}" for i in range(n_compartments)]
+    names += ["bow_accel", "rel_bow_motion", "speed"]
+    return {name: i for i, name in enumerate(names)}
+
+
+def control_model(setup: Setup, weights: RewardWeights, max_steps: int) -> ControlModel:
+    """The :class:`ControlModel` of an episode's ``setup``."""
+    dyn = setup.dynamics
+    rows = output_matrix(dyn)
+    scale = np.concatenate([observation_scale(dyn), OUTPUT_SCALE[:, 0], [1 / REFERENCE_SPEED_KN]])
+    return ControlModel(dyn.discrete, dyn.model, setup.sea, rows, weights, setup.passive_std, setup.clearance_m,
+                        max_steps, observation_index(dyn.actuators.n_compartments), scale)

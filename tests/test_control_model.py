@@ -1,0 +1,49 @@
+"""The env's declared control interface (aalc_gym.envs.control) against what the env actually does."""
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import aalc_gym
+from aalc_gym.constants import GRAVITY_M_S2
+
+
+@pytest.fixture
+def env():
+    env = gym.make(aalc_gym.ENV_IDS[0], effort_weight=0.05, motion_weight=2.0)
+    env.reset(seed=7, options={"speed_kn": 35.0, "sea_state": 3})
+    return env
+
+
+def test_needs_a_reset():
+    with pytest.raises(RuntimeError, match="reset"):
+        gym.make(aalc_gym.ENV_IDS[0]).unwrapped.control_model()
+
+
+def test_cost_rows_reproduce_the_reward(env):
+    """Per step, reward = -(|scale * [a_B, s]|^2 + effort |u|^2) - contact: the declared weights are the env's."""
+    model = env.unwrapped.control_model()
+    _, scale, effort = model.cost_rows()
+    rng = np.random.default_rng(0)
+    for _ in range(50):
+        u = rng.uniform(-1, 1, env.action_space.shape).astype(np.float32)
+        _, reward, _, _, info = env.step(u)
+        outputs = np.array([info["bow_accel_g"] * GRAVITY_M_S2, info["rel_bow_motion_m"]])
+        cost = np.sum((scale * outputs) ** 2) + effort * np.sum(u.astype(float) ** 2)
+        assert reward == pytest.approx(-cost - model.weights.contact * info["contact"], rel=1e-9, abs=1e-12)
+
+
+def test_rows_and_layout_match_the_state_and_observation(env):
+    model = env.unwrapped.control_model()
+    obs, _, _, _, info = env.step(np.zeros(env.action_space.shape, np.float32))
+    x = env.unwrapped.state
+    assert model.output_rows[1] @ x == pytest.approx(info["heave_m"] - model.passive.craft.bow_x_m * x[1])
+    index, scale = model.observation_index, model.observation_scale
+    assert obs[index["rel_bow_motion"]] / scale[index["rel_bow_motion"]] == pytest.approx(
+        info["rel_bow_motion_m"], rel=1e-6)
+    assert obs[index["bow_accel"]] / scale[index["bow_accel"]] == pytest.approx(
+        info["bow_accel_g"] * GRAVITY_M_S2, rel=1e-6)
+    assert obs[index["speed"]] / scale[index["speed"]] == pytest.approx(35.0)
+    assert len(index) == env.observation_space.shape[0] == scale.size
+    d = model.discrete
+    assert d.phi.shape[0] == x.size and d.gamma.shape[1] == model.n_compartments == env.action_space.shape[0]
