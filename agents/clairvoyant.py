@@ -34,7 +34,6 @@ from scipy.optimize import lsq_linear
 from aalc_gym.constants import GRAVITY_M_S2
 
 from .controller import Controller
-from .lqr import reward_weights
 
 MAX_ITERATIONS = 500
 """Pivoting iterations before falling back to ``lsq_linear``."""
@@ -84,11 +83,11 @@ def plan_episode(env: gym.Env, cache: dict | None = None) -> Plan:
         raise RuntimeError("plan_episode needs an env just reset (the plan covers the whole episode)")
     if e.actuators.rate_limit_pa_s != math.inf:
         raise ValueError("the clairvoyant bound does not model the rate limit: use an env without one")
-    n_u, steps = e.action_space.shape[0], e.max_steps
+    model = e.control_model()
+    d, n_u, steps = model.discrete, model.n_compartments, model.max_steps
     passive = passive_outputs(e, steps)
-    rows, scale, effort = reward_weights(env)
-    lifted = lifted_map(e.dynamics.discrete, rows, steps)  # (2 N, N n), rows output-major
-    d = e.dynamics.discrete
+    rows, scale, effort = model.cost_rows()
+    lifted = lifted_map(d, rows, steps)  # (2 N, N n), rows output-major
     key = (d.phi.tobytes(), d.gamma.tobytes(), rows.tobytes(), effort, steps)
     cache = {} if cache is None else cache
     if key not in cache:

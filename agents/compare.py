@@ -36,7 +36,7 @@ DEFAULT_SEA_TIME_S = 600.0
 EPISODE_S = 60.0
 """Length of one comparison episode, s."""
 
-ENV_ID = "aalc_gym/JeffB-v0"
+ENV_ID = "aalc_gym/JeffB-v1"
 
 METRICS = {  # JSON key: (table heading, number format)
     "heave_m": ("Heave (m)", "{:.3f}"),
@@ -147,10 +147,10 @@ def run_episodes(controller: Controller, condition: Condition, seeds, episode_s:
                          info["contact"], -reward))
             done = terminated or truncated
     data = np.array(rows, dtype=float)
+    model = env.unwrapped.control_model()
     contact = data[:, 4].astype(bool)
     records = Records(data[:, 0], data[:, 1], data[:, 2], data[:, 3], contact, np.array(commands, dtype=float),
-                      data[:, 5], penalty * contact, env.unwrapped.clearance_m, env.unwrapped.max_steps,
-                      env.unwrapped.dt_s)
+                      data[:, 5], penalty * contact, model.clearance_m, model.max_steps, model.dt_s)
     env.close()
     return records
 

@@ -10,15 +10,17 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
+from aalc_gym.presets import SEA_STATES
 from agents.compare import Condition, compare, parse_condition, table2_conditions, to_json
 from agents.controller import Passive
 from agents.lqr import LQR, ProbeLQR
 from agents.policy import PRETRAINED_DIR, PPOPolicy
-from agents.training import MODEL_FILE, STATS_FILE
+from agents.training import CONFIG_FILE, MODEL_FILE, STATS_FILE
 
 ROOT = Path(__file__).resolve().parents[1]
 FORTY_KNOTS = Condition(4, 40.0, 2, "design", 0.67, 7.5)
-SCHEMA = {"heave_m", "pitch_deg", "bow_accel_g", "rel_bow_motion_m", "contact_fraction", "rms_command"}
+SCHEMA = {"heave_m", "pitch_deg", "bow_accel_g", "rel_bow_motion_m", "contact_fraction", "rms_command", "cost",
+          "quadratic_cost"}
 
 
 @pytest.fixture(scope="module")
@@ -32,7 +34,7 @@ def test_table2_conditions_match_the_paper():
     assert [(c.row, c.speed_kn, c.sea_state, c.condition, c.hs_m) for c in rows] == [
         (1, 30.0, 2, "lcg_fwd_5pct", 0.75), (2, 30.0, 3, "design", 1.01), (3, 30.0, 4, "design", 1.98),
         (4, 40.0, 2, "design", 0.67), (5, 40.0, 2, "overweight", 0.67)]
-    assert [c.tp_s for c in rows] == [7.5, 7.5, 8.8, 7.5, 7.5]
+    assert [c.tp_s for c in rows] == [SEA_STATES[c.sea_state][1] for c in rows]  # the calibrated Tp rule
 
 
 def test_lqr_beats_passive_on_bow_acceleration(short_comparison):
@@ -50,7 +52,7 @@ def test_probe_lqr_beats_lqr(short_comparison):
 
 @pytest.mark.parametrize("condition", table2_conditions(), ids=lambda c: f"row{c.row}")
 def test_lqr_closed_loop_is_stable(condition):
-    env = gym.make("aalc_gym/JeffB-v0")
+    env = gym.make("aalc_gym/JeffB-v1")
     env.reset(seed=0, options=condition.reset_options)
     d = env.unwrapped.dynamics.discrete
     for controller in (LQR(), ProbeLQR()):
@@ -62,7 +64,7 @@ def test_lqr_closed_loop_is_stable(condition):
 
 def test_probe_lqr_uses_the_probe_not_the_wave_force():
     """The probe baseline's command depends on the probe reading it is given (costly effort: unsaturated)."""
-    env = gym.make("aalc_gym/JeffB-v0", effort_weight=1.0)
+    env = gym.make("aalc_gym/JeffB-v1", effort_weight=1.0)
     obs, _ = env.reset(seed=3)
     a, b = ProbeLQR(), ProbeLQR()
     a.reset(env)
@@ -101,14 +103,14 @@ def test_condition_text():
 
 @pytest.fixture
 def run_copy(tmp_path):
-    for name in (MODEL_FILE, STATS_FILE):
+    for name in (MODEL_FILE, STATS_FILE, CONFIG_FILE):
         (tmp_path / name).write_bytes((PRETRAINED_DIR / name).read_bytes())
     return tmp_path
 
 
 def test_shipped_policy_loads_and_acts():
     policy = PPOPolicy(PRETRAINED_DIR)
-    env = gym.make("aalc_gym/JeffB-v0")
+    env = gym.make("aalc_gym/JeffB-v1", **policy.env_kwargs)
     obs, _ = env.reset(seed=0)
     policy.reset(env)
     action = policy.act(obs, env)
@@ -133,21 +135,28 @@ def test_missing_stats(run_copy):
         PPOPolicy(run_copy)
 
 
+def other_layout(policy: PPOPolicy) -> dict:
+    """Env arguments giving two observations more than the policy's env."""
+    return {**policy.env_kwargs, "history_steps": policy.env_kwargs.get("history_steps", 0) + 1}
+
+
 def test_wrong_observation_size(run_copy):
     policy = PPOPolicy(run_copy)
-    env = gym.make("aalc_gym/JeffB-v0", n_compartments=2)
+    n = policy.obs_shape[0]
+    env = gym.make("aalc_gym/JeffB-v1", **other_layout(policy))
     obs, _ = env.reset(seed=0)
-    with pytest.raises(ValueError, match=r"expects observations of shape \(11,\), the env gives \(9,\)"):
+    with pytest.raises(ValueError, match=rf"expects observations of shape \({n},\), the env gives \({n + 2},\)"):
         policy.reset(env)
-    with pytest.raises(ValueError, match=r"observation of shape \(9,\)"):
+    with pytest.raises(ValueError, match=rf"observation of shape \({n + 2},\)"):
         policy.act(obs, env)
 
 
 def test_stats_from_another_run(run_copy):
-    """Stats of a two-compartment env (9 observations) beside a four-compartment model."""
+    """Normalisation stats of an env with two observations more beside the model."""
     from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
-    VecNormalize(DummyVecEnv([lambda: gym.make("aalc_gym/JeffB-v0", n_compartments=2)])).save(run_copy / STATS_FILE)
+    kwargs = other_layout(PPOPolicy(run_copy))
+    VecNormalize(DummyVecEnv([lambda: gym.make("aalc_gym/JeffB-v1", **kwargs)])).save(run_copy / STATS_FILE)
     with pytest.raises(ValueError, match="different runs"):
         PPOPolicy(run_copy)
 
@@ -159,7 +168,10 @@ def test_evaluate_compare_on_the_shipped_policy(tmp_path):
     assert [c["row"] for c in data["conditions"]] == [1, 2, 3, 4, 5]
     for c in data["conditions"]:
         assert {"row", "speed_kn", "sea_state", "hs_m", "tp_s", "results"} <= set(c)
-        assert list(c["results"]) == ["passive", "lqr", "probe_lqr", "ppo"]
+        assert list(c["results"]) == ["passive", "lqr", "probe_lqr", "ppo", "clairvoyant"]
         assert all(set(r) == SCHEMA for r in c["results"].values())
+        assert c["achievable_cut_share"]["clairvoyant"] == 1.0 and c["achievable_cut_share"]["passive"] == 0.0
+        assert c["results"]["passive"]["cost"] == 1.0
+    assert data["bounds"] == ["clairvoyant"]
     for name in ("comparison.md", "comparison.csv", "bow_accel_spectra.png", "bow_clearance.png", "reductions.png"):
         assert (tmp_path / name).stat().st_size > 0

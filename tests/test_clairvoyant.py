@@ -16,7 +16,7 @@ SEA_STATE_4 = {"speed_kn": 30.0, "condition": "design", "hs_m": 1.98, "tp_s": 8.
 
 
 def short_env(n_compartments=2):
-    env = gym.make("aalc_gym/JeffB-v0", max_duration_seconds=6.0, n_compartments=n_compartments)
+    env = gym.make("aalc_gym/JeffB-v1", max_duration_seconds=6.0, n_compartments=n_compartments)
     env.reset(seed=7, options=SEA_STATE_4)
     return env
 
@@ -73,7 +73,7 @@ def test_the_bound_needs_a_fresh_episode_and_no_rate_limit():
     env.step(np.zeros(2, np.float32))
     with pytest.raises(RuntimeError, match="just reset"):
         plan_episode(env)
-    limited = gym.make("aalc_gym/JeffB-v0", rate_limit_pa_s=1e4)
+    limited = gym.make("aalc_gym/JeffB-v1", rate_limit_pa_s=1e4)
     limited.reset(seed=0)
     with pytest.raises(ValueError, match="rate limit"):
         plan_episode(limited)

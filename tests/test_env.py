@@ -26,7 +26,7 @@ def test_checkers_pass_without_warnings(env_id):
 @pytest.mark.parametrize("env_id", aalc_gym.ENV_IDS)
 def test_spaces(env_id):
     env = gym.make(env_id)
-    assert env.action_space == gym.spaces.Box(-1, 1, (4,), np.float32)
+    assert env.action_space == gym.spaces.Box(-1, 1, (2,), np.float32)
     assert env.observation_space.dtype == np.float32
     assert np.isfinite(env.observation_space.low).all() and np.isfinite(env.observation_space.high).all()
 
@@ -69,45 +69,45 @@ def test_waves_do_not_repeat_within_an_episode():
 
 
 def test_pickle_round_trip_continues_identically():
-    env = gym.make("aalc_gym/JeffB-v0")
+    env = gym.make("aalc_gym/JeffB-v1")
     env.reset(seed=0)
     for _ in range(10):
         env.step(env.action_space.sample())
     clone = pickle.loads(pickle.dumps(env))
-    a = np.full(4, 0.3, np.float32)
+    a = np.full(2, 0.3, np.float32)
     for _ in range(20):
         np.testing.assert_array_equal(env.step(a)[0], clone.step(a)[0])
 
 
 def test_episode_truncates_after_duration_and_never_terminates():
-    env = gym.make("aalc_gym/JeffB-v0", max_duration_seconds=2.0, dt_s=0.05)
+    env = gym.make("aalc_gym/JeffB-v1", max_duration_seconds=2.0, dt_s=0.05)
     env.reset(seed=0)
     for k in range(40):
-        _, _, terminated, truncated, info = env.step(np.zeros(4, np.float32))
+        _, _, terminated, truncated, info = env.step(np.zeros(2, np.float32))
         assert not terminated
         assert truncated == (k == 39)
     assert info["time_s"] == pytest.approx(2.0)
 
 
 def test_info_keys_and_units():
-    env = gym.make("aalc_gym/JeffB-v0")
+    env = gym.make("aalc_gym/JeffB-v1")
     _, info = env.reset(seed=0)
-    _, _, _, _, info = env.step(np.zeros(4, np.float32))
+    _, _, _, _, info = env.step(np.zeros(2, np.float32))
     for key in ("bow_accel_g", "rel_bow_motion_m", "heave_m", "pitch_deg", "contact", "time_s", "pressures_pa"):
         assert key in info
-    assert info["pressures_pa"].shape == (4,)
+    assert info["pressures_pa"].shape == (2,)
     assert isinstance(info["contact"], bool)
 
 
 def test_passive_reward_about_minus_one():
     env = JeffBEnv(max_duration_seconds=600.0)
     env.reset(seed=0)
-    rewards = [env.step(np.zeros(4))[1] for _ in range(env.max_steps)]
+    rewards = [env.step(np.zeros(2))[1] for _ in range(env.max_steps)]
     assert -1.1 < np.mean(rewards) < -0.9
 
 
 def test_render_rgb_array():
-    env = gym.make("aalc_gym/JeffB-v0", render_mode="rgb_array")
+    env = gym.make("aalc_gym/JeffB-v1", render_mode="rgb_array")
     env.reset(seed=0)
     frame = env.render()
     assert frame.shape == env.render().shape  # the same frame size every call
@@ -122,14 +122,14 @@ def test_step_command_reaches_63_percent_in_tau():
     env.reset(seed=0, options=TINY_WAVE)
     dp_max = env.dynamics.max_pressure_pa
     for _ in range(2):  # 2 x 0.05 s = tau
-        _, _, _, _, info = env.step(np.ones(4))
+        _, _, _, _, info = env.step(np.ones(2))
     np.testing.assert_allclose(info["pressures_pa"] / dp_max, 1 - np.exp(-1), rtol=1e-9)
 
 
 def test_fore_pressure_rise_pitches_bow_up_and_lifts():
     env = JeffBEnv()
     env.reset(seed=0, options=TINY_WAVE)
-    fore = np.array([1.0, 1.0, 0.0, 0.0])
+    fore = np.array([1.0, 0.0])
     for _ in range(10):
         _, _, _, _, info = env.step(fore)
     assert info["pitch_deg"] > 0.01  # bow-up
@@ -151,7 +151,7 @@ def test_out_of_range_action_is_clipped():
     a, b = JeffBEnv(), JeffBEnv()
     a.reset(seed=1)
     b.reset(seed=1)
-    np.testing.assert_array_equal(a.step(np.full(4, 5.0))[0], b.step(np.ones(4))[0])
+    np.testing.assert_array_equal(a.step(np.full(2, 5.0))[0], b.step(np.ones(2))[0])
 
 
 def test_rate_limit_bounds_command_changes():
@@ -159,8 +159,8 @@ def test_rate_limit_bounds_command_changes():
     env = JeffBEnv(rate_limit_pa_s=rate)
     env.reset(seed=0, options=TINY_WAVE)
     step_limit = rate * env.dt_s / env.dynamics.max_pressure_pa
-    previous = np.zeros(4)
-    for a in (np.ones(4), -np.ones(4), np.ones(4)):
+    previous = np.zeros(2)
+    for a in (np.ones(2), -np.ones(2), np.ones(2)):
         env.step(a)
         assert np.all(np.abs(env.command - previous) <= step_limit + 1e-12)
         previous = env.command.copy()
@@ -177,7 +177,7 @@ def test_bow_velocity_feedback_reduces_bow_motion():
         for _ in range(env.max_steps):
             x = env.state
             bow_velocity = x[2] - x_b * x[3]  # m/s, down
-            _, _, _, _, info = env.step(np.array([1, 1, 0, 0]) * gain * bow_velocity)
+            _, _, _, _, info = env.step(np.array([1, 0]) * gain * bow_velocity)
             accel.append(info["bow_accel_g"])
             rel.append(info["rel_bow_motion_m"])
         return 4 * np.std(accel), 4 * np.std(rel)
@@ -189,7 +189,7 @@ def test_bow_velocity_feedback_reduces_bow_motion():
 
 # -- bad input ---------------------------------------------------------------------------------------
 
-@pytest.mark.parametrize("action", [np.array([np.nan, 0, 0, 0]), np.array([0, np.inf, 0, 0])])
+@pytest.mark.parametrize("action", [np.array([np.nan, 0]), np.array([0, np.inf])])
 def test_non_finite_action_raises(action):
     env = JeffBEnv()
     env.reset(seed=0)
@@ -239,4 +239,4 @@ def test_bad_constructor_arguments_raise(kwargs):
 
 def test_step_before_reset_raises():
     with pytest.raises(RuntimeError, match="reset"):
-        JeffBEnv().step(np.zeros(4))
+        JeffBEnv().step(np.zeros(2))

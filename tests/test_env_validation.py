@@ -1,4 +1,4 @@
-"""The validation triangle of MODEL.md section 9: discrete time vs frequency domain vs impulse response."""
+"""The validation triangle of docs/model.md section 10: discrete time vs frequency domain vs impulse response."""
 
 import numpy as np
 import pytest
@@ -58,7 +58,7 @@ def test_regular_wave_steady_state_matches_wave_frf(omega_e):
     env.reset(seed=0, options={"waves": "regular", "wave_height_m": height, "wavelength_m": wavelength})
     records = {"heave_m": [], "pitch_deg": [], "bow_accel_g": [], "rel_bow_motion_m": []}
     for _ in range(env.max_steps):
-        _, _, _, _, info = env.step(np.zeros(4))
+        _, _, _, _, info = env.step(np.zeros(2))
         for key in records:
             records[key].append(info[key])
     t = env.dt_s * np.arange(1, env.max_steps + 1)
@@ -81,7 +81,7 @@ def test_regular_wave_of_figs_14_15_nearly_touches():
     _, info = env.reset(seed=0, options={"waves": "regular", "wave_height_m": 0.70, "wavelength_m": 2.02 * 24.3})
     gaps = []
     for _ in range(env.max_steps):
-        _, _, _, _, info = env.step(np.zeros(4))
+        _, _, _, _, info = env.step(np.zeros(2))
         gaps.append(env.clearance_m - info["rel_bow_motion_m"])
     assert min(gaps) > 0
     assert min(gaps) < 0.5 * env.clearance_m
@@ -97,7 +97,7 @@ def test_long_irregular_records_match_frequency_domain(speed_kn, condition, hs_m
         env.reset(seed=seed, options={"hs_m": sea.hs_m, "tp_s": sea.tp_s})
         heave, pitch, accel = (np.empty(env.max_steps) for _ in range(3))
         for k in range(env.max_steps):
-            _, _, _, _, info = env.step(np.zeros(4))
+            _, _, _, _, info = env.step(np.zeros(2))
             heave[k], pitch[k], accel[k] = info["heave_m"], info["pitch_deg"], info["bow_accel_g"]
         for name, record in (("heave_m", heave), ("pitch_deg", pitch), ("bow_accel_g", accel)):
             assert 4 * record.std() == pytest.approx(expected[name], rel=0.05), (name, seed)

@@ -25,7 +25,7 @@ def single_rollout(env_id, seed, actions, options=None):
 @pytest.mark.parametrize("options", [None, {"waves": "regular", "wave_height_m": 0.5, "wavelength_m": 40.0}])
 def test_sub_env_i_reproduces_single_env_seeded_seed_plus_i(env_id, options):
     seed, n_steps = 11, 60
-    actions = np.random.default_rng(0).uniform(-1.2, 1.2, (n_steps, N_ENVS, 4)).astype(np.float32)
+    actions = np.random.default_rng(0).uniform(-1.2, 1.2, (n_steps, N_ENVS, 2)).astype(np.float32)
     envs = gym.make_vec(env_id, num_envs=N_ENVS, vectorization_mode="vector_entry_point")
     assert isinstance(envs.unwrapped, JeffBVectorEnv)
     obs, info = envs.reset(seed=seed, options=options)
@@ -57,10 +57,10 @@ def test_heterogeneous_sub_envs_use_their_own_dynamics():
 
 
 def test_spaces_and_autoreset_metadata():
-    envs = gym.make_vec("aalc_gym/JeffB-v0", num_envs=N_ENVS, vectorization_mode="vector_entry_point")
+    envs = gym.make_vec("aalc_gym/JeffB-v1", num_envs=N_ENVS, vectorization_mode="vector_entry_point")
     assert envs.metadata["autoreset_mode"] == AutoresetMode.NEXT_STEP
     assert envs.single_observation_space == JeffBEnv().observation_space
-    assert envs.observation_space.shape == (N_ENVS, 11) and envs.action_space.shape == (N_ENVS, 4)
+    assert envs.observation_space.shape == (N_ENVS, 9) and envs.action_space.shape == (N_ENVS, 2)
     obs, _ = envs.reset(seed=0)
     assert obs.dtype == np.float32 and obs in envs.observation_space
     obs, reward, terminated, truncated, _ = envs.step(envs.action_space.sample())
@@ -72,7 +72,7 @@ def test_next_step_autoreset_continues_each_generator_like_the_single_env():
     kwargs = {"max_duration_seconds": 1.0}  # 20 steps
     envs = JeffBVectorEnv(num_envs=2, **kwargs)
     envs.reset(seed=5)
-    zeros = np.zeros((2, 4), np.float32)
+    zeros = np.zeros((2, 2), np.float32)
     for k in range(20):
         _, _, terminated, truncated, info = envs.step(zeros)
         assert not terminated.any() and truncated.all() == (k == 19)
@@ -95,22 +95,22 @@ def test_seed_list_and_bad_arguments():
     with pytest.raises(ValueError, match="2 seeds"):
         envs.reset(seed=[1, 2, 3])
     with pytest.raises(ValueError, match="shape"):
-        envs.step(np.zeros((3, 4)))
+        envs.step(np.zeros((3, 2)))
     with pytest.raises(ValueError, match="finite"):
-        envs.step(np.full((2, 4), np.nan))
+        envs.step(np.full((2, 2), np.nan))
     with pytest.raises(ValueError, match="num_envs"):
         JeffBVectorEnv(num_envs=0)
     with pytest.raises(RuntimeError, match="reset"):
-        JeffBVectorEnv(num_envs=2).step(np.zeros((2, 4)))
+        JeffBVectorEnv(num_envs=2).step(np.zeros((2, 2)))
 
 
 def test_stepping_past_the_episode_end_asks_for_a_reset():
     env = JeffBEnv(max_duration_seconds=0.1)
     env.reset(seed=0)
     for _ in range(2):
-        env.step(np.zeros(4))
+        env.step(np.zeros(2))
     with pytest.raises(RuntimeError, match="reset"):
-        env.step(np.zeros(4))
+        env.step(np.zeros(2))
 
 
 def test_memory_per_env_is_bounded():
@@ -131,10 +131,10 @@ def test_sb3_adapter_resets_in_the_ending_step_and_trains():
     single = JeffBEnv(max_duration_seconds=1.0)
     np.testing.assert_allclose(first[1], single.reset(seed=5)[0], rtol=1e-6)
     for k in range(20):
-        venv.step_async(np.zeros((2, 4), np.float32))
+        venv.step_async(np.zeros((2, 2), np.float32))
         obs, reward, done, infos = venv.step_wait()
         assert reward.dtype == np.float32 and done.all() == (k == 19)
-    assert infos[0]["TimeLimit.truncated"] and infos[0]["terminal_observation"].shape == (11,)
+    assert infos[0]["TimeLimit.truncated"] and infos[0]["terminal_observation"].shape == (9,)
     np.testing.assert_allclose(obs[1], single.reset()[0], rtol=1e-6)  # already the next episode
     assert venv.last_info["time_s"][0] == pytest.approx(1.0)  # the last transition's info
 
