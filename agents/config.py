@@ -19,7 +19,7 @@ COMPARE_SEED = 1_000_000
 """First seed of the comparison episodes (``evaluate.py compare``): distinct from every training and
 evaluation seed of runs with ``--seed`` below ``EVAL_SEED_OFFSET``."""
 
-VEC_ENVS = ("dummy", "subproc")
+VEC_ENVS = ("batched", "dummy", "subproc")
 LR_SCHEDULES = ("constant", "linear")
 
 
@@ -45,6 +45,7 @@ class TrainConfig:
     vf_coef: float = 0.5
     max_grad_norm: float = 0.5
     net_arch: tuple[int, ...] = (64, 64)
+    pi_net_arch: tuple[int, ...] | None = None
     log_std_init: float = -1.0
     norm_obs: bool = True
     norm_reward: bool = True
@@ -66,6 +67,8 @@ class TrainConfig:
         if not 0 < self.gamma <= 1:
             raise ValueError(f"gamma must be in (0, 1], got {self.gamma!r}")
         object.__setattr__(self, "net_arch", tuple(int(n) for n in self.net_arch))
+        if self.pi_net_arch is not None:
+            object.__setattr__(self, "pi_net_arch", tuple(int(n) for n in self.pi_net_arch))
         object.__setattr__(self, "env_kwargs", dict(self.env_kwargs))
 
     @classmethod
@@ -84,7 +87,17 @@ class TrainConfig:
     def to_dict(self) -> dict[str, Any]:
         data = dataclasses.asdict(self)
         data["net_arch"] = list(self.net_arch)
+        if self.pi_net_arch is not None:
+            data["pi_net_arch"] = list(self.pi_net_arch)
         return data
+
+    def policy_kwargs(self) -> dict[str, Any]:
+        """SB3's ``policy_kwargs``: the critic's hidden layers ``net_arch`` and the actor's, ``pi_net_arch``
+        (the same if None; () is a policy linear in the normalised observation)."""
+        arch = list(self.net_arch)
+        if self.pi_net_arch is not None:
+            arch = {"pi": list(self.pi_net_arch), "vf": arch}
+        return {"net_arch": arch, "log_std_init": self.log_std_init}
 
     def learning_rate_schedule(self):
         """The learning rate, or for ``linear`` a function of SB3's remaining progress (1 -> 0)."""

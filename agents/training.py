@@ -18,9 +18,10 @@ import yaml
 from stable_baselines3 import PPO
 from stable_baselines3.common.callbacks import CheckpointCallback, EvalCallback
 from stable_baselines3.common.env_util import make_vec_env
-from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecNormalize
+from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecMonitor, VecNormalize
 
 import aalc_gym  # noqa: F401  (registers the env ids)
+from aalc_gym.envs.sb3 import SB3VecEnv
 
 from .config import EVAL_SEED_OFFSET, TrainConfig
 
@@ -45,7 +46,14 @@ class HeldOutEvalCallback(EvalCallback):
 
 
 def make_env(config: TrainConfig, n_envs: int, seed: int, vec_env: str = "dummy"):
-    """``n_envs`` training envs seeded ``seed + rank``."""
+    """``n_envs`` training envs seeded ``seed + rank``: one batched :class:`~aalc_gym.envs.vector.JeffBVectorEnv`
+    behind the SB3 adapter (``batched``), or SB3's DummyVecEnv / SubprocVecEnv of single envs."""
+    if vec_env == "batched":
+        envs = gym.make_vec(config.env_id, num_envs=n_envs, vectorization_mode="vector_entry_point",
+                            **config.make_env_kwargs())
+        venv = VecMonitor(SB3VecEnv(envs))
+        venv.seed(seed)
+        return venv
     cls = SubprocVecEnv if vec_env == "subproc" else DummyVecEnv
     return make_vec_env(config.env_id, n_envs=n_envs, seed=seed, vec_env_cls=cls,
                         env_kwargs=config.make_env_kwargs())
@@ -75,7 +83,7 @@ def train(config: TrainConfig, seed: int, out: str | Path, progress_bar: bool = 
         batch_size=config.batch_size, n_epochs=config.n_epochs, gamma=config.gamma,
         gae_lambda=config.gae_lambda, clip_range=config.clip_range, ent_coef=config.ent_coef,
         vf_coef=config.vf_coef, max_grad_norm=config.max_grad_norm, seed=seed, verbose=0,
-        policy_kwargs={"net_arch": list(config.net_arch), "log_std_init": config.log_std_init},
+        policy_kwargs=config.policy_kwargs(),
         tensorboard_log=str(out / "tensorboard") if tensorboard else None,
     )
     start = time.perf_counter()
@@ -87,7 +95,7 @@ def train(config: TrainConfig, seed: int, out: str | Path, progress_bar: bool = 
     eval_env.close()
     write_learning_curve(out, episode_steps(config))
     with open(out / CONFIG_FILE, "a") as f:
-        f.write(f"# trained {config.total_timesteps} steps in {elapsed:.0f} s\n")
+        f.write(f"# trained {config.total_timesteps} steps in {elapsed:.0f} s ({config.total_timesteps / elapsed:.0f} steps/s)\n")
     return out
 
 

@@ -1,12 +1,16 @@
-"""Learning benchmark: the default PPO training run on 3 seeds, each compared with LQR and the probe LQR.
+"""Learning benchmark: the default PPO training run on 3 seeds, each compared with LQR, the probe LQR and the
+clairvoyant bound.
 
     python benchmarks/learning.py                 # ~3 default runs + one comparison (about 45 min of CPU)
     python benchmarks/learning.py --jobs 3        # the seeds in parallel processes (wall time ~ CPU / cores)
     python benchmarks/learning.py --seeds 0 1 --timesteps 200000 --out runs/bench
 
 Prints, per Table 2 condition, the % change vs passive of significant bow acceleration and relative bow
-motion for LQR, the probe LQR and each seed's PPO policy, with the issue's floors (-60%/-35% at 40 kn sea
-state 2, -40%/-20% everywhere) checked per seed. The full tables are written to OUT/comparison.*.
+motion, then the cost (minus the env's default reward per step, passive = 1) and the share of the achievable
+cut (on the cost's quadratic part, up to the clairvoyant bound) of LQR, the probe LQR and each seed's PPO
+policy. Each seed is checked against two acceptance tests: a cost at most 5% above the probe LQR's at every
+condition, and the floors (-60% / -35% bow acceleration / relative bow motion at 40 kn sea state 2,
+-40% / -20% everywhere). The full tables are written to OUT/comparison.*.
 """
 
 from __future__ import annotations
@@ -23,6 +27,9 @@ from agents.training import train
 FLOORS = {"bow_accel_g": (-60.0, -40.0), "rel_bow_motion_m": (-35.0, -20.0)}
 """% change floors: (40 kn sea state 2, every Table 2 condition)."""
 
+COST_MARGIN = 0.05
+"""A learned policy's cost may exceed the probe LQR's by at most this fraction at every condition."""
+
 
 def meets_floors(comp, name: str) -> bool:
     for i, c in enumerate(comp.conditions):
@@ -32,6 +39,13 @@ def meets_floors(comp, name: str) -> bool:
             if change[key] > (strict if headline else loose):
                 return False
     return True
+
+
+def worst_cost_excess(comp, name: str, reference: str = "probe_lqr") -> tuple[float, int]:
+    """The largest cost of ``name`` relative to ``reference``'s, minus 1, over the conditions, and its row."""
+    excess = [(comp.results[i][name]["cost"] / comp.results[i][reference]["cost"] - 1, c.row)
+              for i, c in enumerate(comp.conditions)]
+    return max(excess)
 
 
 def timed_train(config: TrainConfig, seed: int, out: Path) -> tuple[Path, float]:
@@ -71,6 +85,18 @@ def main(argv=None) -> None:
         print(f"{f'row {c.row}: {c.label}':<50}"
               + "".join(f"{ch['bow_accel_g']:>+8.0f}% /{ch['rel_bow_motion_m']:>+4.0f}%" for ch in cells))
     print("\nmeets the floors:", ", ".join(f"{n}: {'yes' if meets_floors(comp, n) else 'no'}" for n in names))
+
+    print("\ncost per step (passive = 1) and share of the achievable cut (quadratic part, clairvoyant bound = 1)\n")
+    print(f"{'condition':<50}" + "".join(f"{n:>18}" for n in names))
+    for i, c in enumerate(comp.conditions):
+        print(f"{f'row {c.row}: {c.label}':<50}" + "".join(
+            f"{comp.results[i][n]['cost']:>10.3f} /{comp.cut_share(i, n):>5.2f}" for n in names))
+    print(f"\nper seed: cost at most {100 * COST_MARGIN:g}% above probe_lqr's at every row, and the floors")
+    for n in (n for n in names if n.startswith("ppo")):
+        excess, row = worst_cost_excess(comp, n)
+        cost_ok = excess <= COST_MARGIN
+        print(f"  {n}: worst cost {100 * excess:+.1f}% vs probe_lqr (row {row}): {'pass' if cost_ok else 'FAIL'}; "
+              f"floors: {'pass' if meets_floors(comp, n) else 'FAIL'}")
 
 
 if __name__ == "__main__":

@@ -6,11 +6,11 @@ import numpy as np
 import pytest
 from scipy.optimize import lsq_linear
 
+from aalc_gym.constants import GRAVITY_M_S2
 from agents.clairvoyant import Clairvoyant, box_qp, kkt_violation, normal_matrices, plan_episode
 from agents.compare import Condition, compare
 from agents.controller import Passive
 from agents.lqr import ProbeLQR
-from aalc_gym.constants import GRAVITY_M_S2
 
 SEA_STATE_4 = {"speed_kn": 30.0, "condition": "design", "hs_m": 1.98, "tp_s": 8.8}  # saturates the actuators
 

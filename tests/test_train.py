@@ -2,6 +2,7 @@
 
 import csv
 import json
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -26,9 +27,10 @@ def run(tmp_path_factory):
                   n_epochs=2, eval_freq_steps=256, n_eval_episodes=1, checkpoint_freq_steps=256)
     (tmp / "tiny.yaml").write_text(yaml.safe_dump(config))
     out = tmp / "run"
-    subprocess.run([sys.executable, "train.py", "--config", str(tmp / "tiny.yaml"), "--timesteps", "512",
-                    "--n-envs", "2", "--seed", "3", "--out", str(out), "--compare-seconds", "3", "--no-progress"],
-                   cwd=ROOT, check=True, capture_output=True, text=True)
+    done = subprocess.run([sys.executable, "train.py", "--config", str(tmp / "tiny.yaml"), "--timesteps", "512",
+                           "--n-envs", "2", "--seed", "3", "--out", str(out), "--compare-seconds", "3",
+                           "--no-progress"], cwd=ROOT, check=True, capture_output=True, text=True)
+    (out / "stdout.txt").write_text(done.stdout)
     return out
 
 
@@ -43,12 +45,13 @@ def test_run_folder(run):
     assert [int(r["timesteps"]) for r in rows] == [256, 512]
     assert all(float(r["mean_cost_per_step"]) > 0 for r in rows)
     assert list(json.loads((run / "comparison.json").read_text())["conditions"][0]["results"]) == [
-        "passive", "lqr", "probe_lqr", "ppo"]
+        "passive", "lqr", "probe_lqr", "ppo", "clairvoyant"]
+    assert re.search(r"trained 512 steps in \d+ s \(\d+ steps/s\)", (run / "stdout.txt").read_text())
 
 
 def test_run_loads_and_acts(run):
     policy = PPOPolicy(run)
-    env = gym.make("aalc_gym/JeffB-v1")
+    env = gym.make("aalc_gym/JeffB-v1", **policy.env_kwargs)
     obs, _ = env.reset(seed=0)
     policy.reset(env)
     assert np.all(np.abs(policy.act(obs, env)) <= 1)

@@ -119,8 +119,8 @@ class JeffBEnv(gym.Env):
     * `condition`: Table 2 loading condition (`design`, `lcg_fwd_5pct`, `overweight`) or a tuple.
     * `spectrum`: `bretschneider` or `jonswap`.
     * `history_steps`: samples of bow wave elevation and acceleration history in the observation (0 = none).
-    * `n_compartments` (2 = fore and aft pairs, the default; 4; 1), `max_pressure_ratio` (dp_max / p_0), `actuator_time_constant_s`,
-      `rate_limit_pa_s` (limit on the command's rate of change; inf = none).
+    * `n_compartments` (2 = fore and aft pairs, the default; 4; 1), `max_pressure_ratio` (dp_max / p_0),
+      `actuator_time_constant_s`, `rate_limit_pa_s` (limit on the command's rate of change; inf = none).
     * `dt_s`: control step (s); `max_duration_seconds`: episode length (s).
     * `accel_weight`, `motion_weight`, `effort_weight`, `contact_penalty`: reward weights w_a, w_s, w_u, w_c.
     * `trough_depth_ratio`: the irregular-sea trough depth as a fraction of Hs, in [0, 1] (default 0.5: the
