@@ -43,7 +43,8 @@ def main(argv=None) -> None:
     start = time.perf_counter()
     out = train(config, args.seed, args.out, progress_bar=not args.no_progress, tensorboard=args.tensorboard)
     seconds = time.perf_counter() - start
-    print(f"trained {config.total_timesteps} steps in {seconds:.0f} s ({config.total_timesteps / seconds:.0f} steps/s) -> {out}")
+    rate = config.total_timesteps / seconds
+    print(f"trained {config.total_timesteps} steps in {seconds:.0f} s ({rate:.0f} steps/s) -> {out}")
     if args.compare_seconds > 0:
         table = compare_to_files(out, [out], sea_time_s=args.compare_seconds)
         print(table)

@@ -95,7 +95,8 @@ def train(config: TrainConfig, seed: int, out: str | Path, progress_bar: bool = 
     eval_env.close()
     write_learning_curve(out, episode_steps(config))
     with open(out / CONFIG_FILE, "a") as f:
-        f.write(f"# trained {config.total_timesteps} steps in {elapsed:.0f} s ({config.total_timesteps / elapsed:.0f} steps/s)\n")
+        rate = config.total_timesteps / elapsed
+        f.write(f"# trained {config.total_timesteps} steps in {elapsed:.0f} s ({rate:.0f} steps/s)\n")
     return out
 
 
