@@ -1,7 +1,7 @@
 """Evaluate aalc-gym: one subcommand per report.
 
     python evaluate.py passive --out reports/passive   # Table 2 comparison, the paper's facts and figures
-    python evaluate.py compare --out reports/compare   # passive vs LQR vs probe LQR vs PPO, Table 2 conditions
+    python evaluate.py compare --out reports/compare   # passive, LQR, probe LQR, PPO and the clairvoyant bound
 
 Add a subcommand by writing ``add_<name>(subparsers)`` that registers its parser with ``func=<runner>``
 and listing it in ``SUBCOMMANDS``.
@@ -91,10 +91,12 @@ def add_compare(subparsers) -> None:
     from agents.compare import DEFAULT_SEA_TIME_S
 
     p = subparsers.add_parser(
-        "compare", help="passive vs LQR vs probe LQR vs PPO over the Table 2 conditions",
-        description="Significant heave, pitch, bow acceleration and relative bow motion, contact fraction and RMS "
-        "command of each controller, with the change vs passive, on held-out seeds. Writes DIR/comparison.md, "
-        ".csv, .json, bow_accel_spectra.png, bow_clearance.png and reductions.png.",
+        "compare", help="passive vs LQR vs probe LQR vs PPO (and the clairvoyant bound) over the Table 2 conditions",
+        description="Significant heave, pitch, bow acceleration and relative bow motion, contact fraction, RMS "
+        "command and cost (minus the reward per step, passive = 1) of each controller, with the change vs passive, "
+        "on held-out seeds; the clairvoyant bound (the best bounded commands with each episode's waves known) and "
+        "each controller's share of the achievable cut. Writes DIR/comparison.md, .csv, .json, "
+        "bow_accel_spectra.png, bow_clearance.png and reductions.png.",
         formatter_class=argparse.ArgumentDefaultsHelpFormatter,
     )
     p.add_argument("--run", action="append", metavar="DIR",

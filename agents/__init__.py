@@ -1,7 +1,9 @@
 """Ride-control agents for aalc-gym behind one interface (:class:`Controller`): the passive craft, LQR,
-LQR with the bow wave probe, and trained PPO policies; plus PPO training and the Table 2 comparison."""
+LQR with the bow wave probe, and trained PPO policies; the clairvoyant bound; plus PPO training and the Table 2
+comparison."""
 
+from .clairvoyant import Clairvoyant
 from .controller import Controller, Passive
 from .lqr import LQR, ProbeLQR
 
-__all__ = ["LQR", "Controller", "Passive", "ProbeLQR"]
+__all__ = ["LQR", "Clairvoyant", "Controller", "Passive", "ProbeLQR"]
