@@ -13,11 +13,13 @@ import argparse
 import json
 from pathlib import Path
 
-from aalc_gym import plots, presets, table2
+from aalc_gym import extras, presets, table2
 
 
 def run_passive(args: argparse.Namespace) -> dict:
     """Table 2 for the calibrated defaults (printed and written as table2.md/.json) and the figures."""
+    from aalc_gym import plots  # the plots extra
+
     stored = presets.calibration()
     result = table2.comparison(presets.calibrated_parameters())
     result["loo_rms_log_error"] = stored["loo_rms_log_error"]
@@ -98,10 +100,11 @@ SUBCOMMANDS = (add_passive, add_compare)
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     subparsers = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
-    for add in SUBCOMMANDS:
-        add(subparsers)
-    args = parser.parse_args(argv)
-    return args.func(args)
+    with extras.hint(exit=True):  # a missing extra: one line naming it
+        for add in SUBCOMMANDS:
+            add(subparsers)
+        args = parser.parse_args(argv)
+        return args.func(args)
 
 
 if __name__ == "__main__":

@@ -14,9 +14,12 @@ import argparse
 import importlib.util
 import time
 
-from agents.compare import DEFAULT_SEA_TIME_S, compare_to_files
-from agents.config import DEFAULT_CONFIG, TrainConfig
-from agents.training import train
+from aalc_gym import extras
+
+with extras.hint(exit=True):  # without the train extra: one line naming it
+    from agents.compare import DEFAULT_SEA_TIME_S, compare_to_files
+    from agents.config import DEFAULT_CONFIG, TrainConfig
+    from agents.training import train
 
 
 def parse_args(argv=None) -> argparse.Namespace:

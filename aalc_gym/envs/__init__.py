@@ -1,27 +1,50 @@
 """Gymnasium environments of aalc-gym, registered under the ``aalc_gym/`` namespace.
 
 Each id has the single env :class:`JeffBEnv` (``gymnasium.make``) and the batched :class:`JeffBVectorEnv`
-as its ``vector_entry_point`` (``gymnasium.make_vec``).
+as its ``vector_entry_point`` (``gymnasium.make_vec``), and ``max_episode_steps`` equal to its episode length
+(``max_duration_seconds / dt_s``), so time-aware wrappers (Gymnasium's ``TimeAwareObservation``, sb3-contrib's
+``TimeFeatureWrapper``) read the true horizon from ``env.spec``. Gymnasium's ``make`` takes the ``TimeLimit``
+from the registration alone: a ``max_duration_seconds`` or ``dt_s`` override that changes the episode length
+goes with the matching ``max_episode_steps``, e.g. ``gym.make(id, max_duration_seconds=30,
+max_episode_steps=600)``.
 """
+
+import inspect
 
 from gymnasium.envs.registration import register, registry
 
 from .jeffb import JeffBEnv
 from .vector import JeffBVectorEnv
 
-ENV_IDS = ("aalc_gym/JeffB-v0", "aalc_gym/JeffBRandom-v0")
+ENV_IDS = ("aalc_gym/JeffB-v0", "aalc_gym/JeffBRandom-v0", "aalc_gym/JeffBTrain-v0")
 
+ENV_KWARGS = {
+    ENV_IDS[0]: {"speed_kn": 40.0, "sea_state": 2},
+    ENV_IDS[1]: {"speed_kn": (25.0, 50.0), "sea_state": (2, 3, 4)},
+    # The shipped policy's training variant (agents/pretrained/config.yaml): every loading condition, 30 s
+    # episodes, relative bow motion weighted twice.
+    ENV_IDS[2]: {"speed_kn": (25.0, 50.0), "sea_state": (2, 3, 4),
+                 "condition": ("design", "lcg_fwd_5pct", "overweight"), "max_duration_seconds": 30.0,
+                 "motion_weight": 2.0},
+}
+"""Each id's constructor arguments of :class:`JeffBEnv` (its manual lists them)."""
+
+ENTRY_POINT = "aalc_gym.envs.jeffb:JeffBEnv"
 VECTOR_ENTRY_POINT = "aalc_gym.envs.vector:JeffBVectorEnv"
 
 
 def register_envs() -> None:
     """Register every aalc-gym id (idempotent)."""
-    if ENV_IDS[0] not in registry:
-        register(id=ENV_IDS[0], entry_point="aalc_gym.envs.jeffb:JeffBEnv", vector_entry_point=VECTOR_ENTRY_POINT,
-                 kwargs={"speed_kn": 40.0, "sea_state": 2})
-    if ENV_IDS[1] not in registry:
-        register(id=ENV_IDS[1], entry_point="aalc_gym.envs.jeffb:JeffBEnv", vector_entry_point=VECTOR_ENTRY_POINT,
-                 kwargs={"speed_kn": (25.0, 50.0), "sea_state": (2, 3, 4)})
+    for env_id, kwargs in ENV_KWARGS.items():
+        if env_id not in registry:
+            register(id=env_id, entry_point=ENTRY_POINT, vector_entry_point=VECTOR_ENTRY_POINT, kwargs=kwargs,
+                     max_episode_steps=episode_steps(kwargs))
 
 
-__all__ = ["ENV_IDS", "JeffBEnv", "JeffBVectorEnv", "register_envs"]
+def episode_steps(kwargs: dict) -> int:
+    """Steps per episode of ``JeffBEnv(**kwargs)`` (its defaults where ``kwargs`` has none), without building it."""
+    settings = {name: p.default for name, p in inspect.signature(JeffBEnv).parameters.items()} | kwargs
+    return int(round(settings["max_duration_seconds"] / settings["dt_s"]))
+
+
+__all__ = ["ENV_IDS", "ENV_KWARGS", "JeffBEnv", "JeffBVectorEnv", "episode_steps", "register_envs"]

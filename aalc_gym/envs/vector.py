@@ -36,6 +36,8 @@ class JeffBVectorEnv(VectorEnv):
       same step. The step after that resets every sub-env from its own generator (actions ignored;
       reward 0, terminated and truncated False; the reset info). ``reset(options=...)`` applies the
       options to every sub-env; autoresets use the constructor's settings, as in ``SyncVectorEnv``.
+    * **Episode length**: ``max_duration_seconds``, cut to ``max_episode_steps`` if that is shorter (the
+      registered value is the id's episode length), as ``gymnasium.make``'s ``TimeLimit`` cuts the single env.
     * **Info**: the single env's keys as arrays over the sub-envs (``pressures_pa`` (N, n)), each with its
       ``_key`` mask (all True); the reset info adds ``speed_kn``, ``condition``, ``clearance_m``, ``hs_m``
       and ``tp_s``.
@@ -53,7 +55,8 @@ class JeffBVectorEnv(VectorEnv):
 
     metadata = {"render_modes": [], "autoreset_mode": AutoresetMode.NEXT_STEP}
 
-    def __init__(self, num_envs: int = 1, render_mode: str | None = None, **kwargs):
+    def __init__(self, num_envs: int = 1, render_mode: str | None = None, max_episode_steps: int | None = None,
+                 **kwargs):
         if int(num_envs) < 1:
             raise ValueError(f"num_envs must be >= 1, got {num_envs!r}")
         if render_mode is not None:
@@ -67,6 +70,10 @@ class JeffBVectorEnv(VectorEnv):
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self.action_space = batch_space(self.single_action_space, self.num_envs)
         self.max_steps = self.settings.max_steps
+        if max_episode_steps is not None:  # gymnasium.make_vec passes the id's, as gymnasium.make adds a TimeLimit
+            if int(max_episode_steps) < 1:
+                raise ValueError(f"max_episode_steps must be >= 1, got {max_episode_steps!r}")
+            self.max_steps = min(self.max_steps, int(max_episode_steps))
         self._crafts = Crafts(self.settings, self.num_envs)
         self._generators: list[np.random.Generator] | None = None
         self._autoreset = False

@@ -1,0 +1,89 @@
+"""``python -m aalc_gym demo``: the passive craft and a trained policy in the same waves, in about a minute.
+
+One episode of one Table 2 condition (30 kn, sea state 3 by default), the same seed for both controllers:
+prints and writes the table of significant values (``demo.md``) and an animation with the passive craft
+above and the policy below (``demo.gif``, every fourth step, played at sea-time speed).
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+from pathlib import Path
+
+import numpy as np
+
+DEMO_SEED = 2_000_000
+"""Seed of the demo episode (apart from training, evaluation and comparison seeds)."""
+FRAME_EVERY = 4
+"""Steps between animation frames."""
+
+
+def add_demo(subparsers) -> None:
+    p = subparsers.add_parser(
+        "demo", help="passive craft vs the shipped policy in one episode: a table and an animated GIF",
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--run", metavar="DIR", help="run folder of the policy (default: the shipped policy)")
+    p.add_argument("--row", type=int, default=2, choices=range(1, 6), help="Table 2 row of the condition (default: 2)")
+    p.add_argument("--seconds", type=float, default=20.0, help="episode length, s of sea time (default: 20)")
+    p.add_argument("--seed", type=int, default=DEMO_SEED, help="episode seed (default: %(default)s)")
+    p.add_argument("--out", default="reports/demo", help="output folder (default: %(default)s)")
+    p.set_defaults(func=run_demo)
+
+
+def run_demo(args: argparse.Namespace) -> str:
+    from .compare import compare, table2_conditions, to_markdown
+    from .controller import Passive
+    from .policy import PRETRAINED_DIR, PPOPolicy
+
+    start = time.perf_counter()
+    if not args.seconds > 0:
+        raise SystemExit(f"--seconds must be > 0, got {args.seconds}")
+    condition = table2_conditions()[args.row - 1]
+    controllers = [Passive(), PPOPolicy(args.run or PRETRAINED_DIR, name="ppo")]
+    comp = compare(controllers, [condition], sea_time_s=args.seconds, first_seed=args.seed)
+    table = (f"One {args.seconds:g} s episode (seed {args.seed}), {condition.label}: significant values (4 sigma), "
+             f"in brackets the change vs passive.\n\n" + to_markdown(comp))
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "demo.md").write_text(table)
+    frames = [np.concatenate(pair, axis=0) for pair in zip(*(episode_frames(c, condition, args.seconds, args.seed)
+                                                               for c in controllers), strict=True)]
+    gif = write_gif(frames, out / "demo.gif", FRAME_EVERY * comp.dt_s)
+    print(table)
+    print(f"wrote {out / 'demo.md'} and {gif} ({len(frames)} frames) in {time.perf_counter() - start:.0f} s")
+    return table
+
+
+def episode_frames(controller, condition, seconds: float, seed: int) -> list[np.ndarray]:
+    """Rendered frames (every FRAME_EVERY steps) of ``controller``'s episode, labelled with its name."""
+    import gymnasium as gym
+
+    from aalc_gym.envs.render import draw_text
+
+    from .compare import ENV_ID
+
+    env = gym.make(ENV_ID, max_duration_seconds=seconds, render_mode="rgb_array")
+    obs, _ = env.reset(seed=seed, options=condition.reset_options)
+    controller.reset(env)
+    frames, step, done = [], 0, False
+    while not done:
+        if step % FRAME_EVERY == 0:
+            frame = env.render()
+            label_px = 4 * 3 * len(controller.name)  # the font's 4-column advance at scale 3
+            draw_text(frame, controller.name, top=frame.shape[0] - 22, left=frame.shape[1] - label_px - 8)
+            frames.append(frame)
+        obs, _, terminated, truncated, _ = env.step(controller.act(obs, env))
+        done, step = terminated or truncated, step + 1
+    env.close()
+    return frames
+
+
+def write_gif(frames: list[np.ndarray], path: Path, frame_s: float) -> Path:
+    """An animated GIF of ``frames`` (RGB uint8), ``frame_s`` seconds each, looping (needs Pillow)."""
+    from PIL import Image
+
+    images = [Image.fromarray(f).quantize(colors=16, method=Image.Quantize.MEDIANCUT) for f in frames]
+    images[0].save(path, save_all=True, append_images=images[1:], duration=int(round(1000 * frame_s)), loop=0,
+                   optimize=True)
+    return path

@@ -1,0 +1,67 @@
+"""The registered ids: episode lengths Gymnasium's wrappers can read, and the shipped policy's variant."""
+
+import gymnasium as gym
+import numpy as np
+import pytest
+import yaml
+from gymnasium.wrappers import TimeAwareObservation
+
+import aalc_gym
+from aalc_gym.envs import ENV_IDS, ENV_KWARGS
+from agents.policy import PRETRAINED_DIR
+
+
+def episode_length(env) -> int:
+    env.reset(seed=0)
+    zero = np.zeros(env.action_space.shape, np.float32)
+    for step in range(1, 100_000):
+        _, _, terminated, truncated, _ = env.step(zero)
+        if terminated or truncated:
+            return step
+    raise AssertionError("the episode did not end")
+
+
+@pytest.mark.parametrize("env_id", ENV_IDS)
+def test_max_episode_steps_is_the_episode_length(env_id):
+    steps = gym.spec(env_id).max_episode_steps
+    env = gym.make(env_id)
+    assert steps == env.unwrapped.max_steps == env.spec.max_episode_steps
+    timed = TimeAwareObservation(env, normalize_time=True)
+    assert timed.max_timesteps == steps
+    assert timed.observation_space.shape == (env.observation_space.shape[0] + 1,)
+
+
+def test_time_feature_reaches_one_at_the_truncation():
+    env = TimeAwareObservation(gym.make("aalc_gym/JeffBTrain-v0", speed_kn=40.0), normalize_time=True)
+    env.reset(seed=0)
+    for _ in range(env.max_timesteps):
+        obs, _, terminated, truncated, _ = env.step(np.zeros(4, np.float32))
+    assert truncated and not terminated and obs[-1] == 1.0
+
+
+def test_an_override_with_its_max_episode_steps_is_consistent():
+    env = gym.make("aalc_gym/JeffB-v0", max_duration_seconds=5.0, max_episode_steps=100)
+    assert env.unwrapped.max_steps == env.spec.max_episode_steps == 100 == episode_length(env)
+    assert aalc_gym.envs.episode_steps({"max_duration_seconds": 5.0}) == 100
+
+
+def test_make_vec_takes_the_registered_length_and_a_shorter_one():
+    envs = gym.make_vec("aalc_gym/JeffBTrain-v0", num_envs=2, vectorization_mode="vector_entry_point")
+    assert envs.max_steps == 600
+    short = gym.make_vec("aalc_gym/JeffB-v0", num_envs=2, vectorization_mode="vector_entry_point",
+                         max_episode_steps=50)
+    short.reset(seed=0)
+    for step in range(1, 51):
+        *_, truncated, _ = short.step(np.zeros((2, 4), np.float32))
+        assert truncated.all() == (step == 50)
+    with pytest.raises(ValueError, match="max_episode_steps"):
+        gym.make_vec("aalc_gym/JeffB-v0", num_envs=2, vectorization_mode="vector_entry_point", max_episode_steps=0)
+
+
+def test_train_id_is_the_shipped_policy_variant():
+    config = yaml.safe_load((PRETRAINED_DIR / "config.yaml").read_text())
+    variant = {"speed_kn": (25.0, 50.0), "sea_state": (2, 3, 4)}  # aalc_gym/JeffBRandom-v0's ranges
+    assert config["env_id"] == ENV_IDS[1]
+    shipped = {**variant, **{k: tuple(v) if isinstance(v, list) else v for k, v in config["env_kwargs"].items()}}
+    assert ENV_KWARGS[ENV_IDS[1]] == variant
+    assert ENV_KWARGS[ENV_IDS[2]] == shipped
