@@ -68,7 +68,7 @@ def run_compare(args: argparse.Namespace) -> str:
     from agents.policy import PRETRAINED_DIR
 
     conditions = [parse_condition(text, i + 1) for i, text in enumerate(args.condition or [])]
-    table = compare_to_files(args.out, args.run or [PRETRAINED_DIR], args.sea_time, conditions or None)
+    table = compare_to_files(args.out, args.run or [PRETRAINED_DIR], args.sea_time, conditions or None, args.algo)
     print(table)
     print(f"wrote {args.out}/comparison.md, .csv, .json and plots")
     return table
@@ -78,14 +78,16 @@ def add_compare(subparsers) -> None:
     from agents.compare import DEFAULT_SEA_TIME_S
 
     p = subparsers.add_parser(
-        "compare", help="passive vs LQR vs probe LQR vs PPO over the Table 2 conditions",
+        "compare", help="passive vs LQR vs probe LQR vs learned policies over the Table 2 conditions",
         description="Significant heave, pitch, bow acceleration and relative bow motion, contact fraction and RMS "
         "command of each controller, with the change vs passive, on held-out seeds. Writes DIR/comparison.md, "
         ".csv, .json, bow_accel_spectra.png, bow_clearance.png and reductions.png.",
         formatter_class=argparse.ArgumentDefaultsHelpFormatter,
     )
     p.add_argument("--run", action="append", metavar="DIR",
-                   help="PPO run folder (model.zip + vecnormalize.pkl); repeatable; default: the shipped policy")
+                   help="run folder of any SB3 / sb3-contrib algorithm, train.py's or rl-zoo3's layout "
+                   "(logs/ALGO/ENV_N); repeatable; default: the shipped policy")
+    p.add_argument("--algo", help="the runs' algorithm (ppo, sac, tqc, ppo_lstm, ...; default: read from the folder)")
     p.add_argument("--condition", action="append", metavar="SPEED/HS/TP[/LOADING]",
                    help="a condition in kn/m/s instead of the Table 2 ones, e.g. 35/1.2/8/design; repeatable")
     p.add_argument("--sea-time", type=float, default=DEFAULT_SEA_TIME_S,

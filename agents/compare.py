@@ -242,19 +242,25 @@ def write_outputs(comp: Comparison, out: str | Path) -> str:
     return note + table
 
 
-def default_controllers(runs: list[str | Path]) -> list[Controller]:
-    """Passive, LQR, the probe LQR and one PPO policy per run folder."""
+def default_controllers(runs: list[str | Path], algo: str | None = None) -> list[Controller]:
+    """Passive, LQR, the probe LQR and one learned policy per run folder (train.py's or rl-zoo3's layout, any
+    SB3 / sb3-contrib algorithm: ``algo`` or the folder's own, see :mod:`agents.run_folders`), named after
+    its algorithm (``ppo``, ``sac``, ...), with the folder's name if there are several."""
     from .controller import Passive
     from .lqr import LQR, ProbeLQR
-    from .policy import PPOPolicy
+    from .run_folders import SB3Policy, locate
 
-    ppo = [PPOPolicy(run, name="ppo" if len(runs) == 1 else f"ppo:{Path(run).name}") for run in runs]
-    return [Passive(), LQR(), ProbeLQR(), *ppo]
+    learned = []
+    for run in runs:
+        name = locate(run, algo).algo if len(runs) == 1 else f"{locate(run, algo).algo}:{Path(run).name}"
+        learned.append(SB3Policy.from_run(run, algo, name=name))
+    return [Passive(), LQR(), ProbeLQR(), *learned]
 
 
 def compare_to_files(out: str | Path, runs: list[str | Path], sea_time_s: float = DEFAULT_SEA_TIME_S,
-                     conditions: list[Condition] | None = None) -> str:
-    """Compare the default controllers and the PPO ``runs`` over ``conditions`` (Table 2 by default) and
-    write the outputs to ``out``; returns the Markdown table."""
-    comp = compare(default_controllers(runs), conditions or table2_conditions(), sea_time_s)
+                     conditions: list[Condition] | None = None, algo: str | None = None) -> str:
+    """Compare the default controllers and the learned ``runs`` (``algo``: their algorithm if not the
+    folders' own) over ``conditions`` (Table 2 by default) and write the outputs to ``out``; returns the
+    Markdown table."""
+    comp = compare(default_controllers(runs, algo), conditions or table2_conditions(), sea_time_s)
     return write_outputs(comp, out)

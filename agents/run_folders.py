@@ -1,0 +1,196 @@
+"""Run folders of any stable-baselines3 or sb3-contrib algorithm: where the model, the optional VecNormalize
+statistics and the algorithm's name are, in ``train.py``'s layout and in rl-zoo3's, and a controller that
+runs the policy (recurrent ones included).
+
+* ``train.py``: ``DIR/model.zip``, ``DIR/vecnormalize.pkl``, ``DIR/config.yaml`` (``algo`` if not PPO).
+* rl-zoo3 (``python -m rl_zoo3.train ... -f logs``; ``DIR`` = ``logs/<algo>/<env>_<n>``): ``DIR/<env>.zip``
+  (or ``best_model.zip``), ``DIR/<env>/vecnormalize.pkl`` if it normalised, ``DIR/<env>/args.yml`` (``algo``)
+  and ``DIR/<env>/config.yml`` (its hyperparameters), ``<env>`` being the id with ``/`` as ``-``.
+
+The algorithm is ``--algo`` if given, else the folder's record of it, else read from the model's ``data``
+(JSON, no unpickling). Reading the names is safe; loading the model and statistics unpickles them
+(stable-baselines3's ``load`` and ``VecNormalize``): only for folders from a trusted source.
+"""
+
+from __future__ import annotations
+
+import importlib
+import json
+import zipfile
+from dataclasses import dataclass
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+import yaml
+
+from .controller import Controller
+
+ALGOS = {  # name (rl-zoo3's) -> (module, class)
+    "a2c": ("stable_baselines3", "A2C"),
+    "ddpg": ("stable_baselines3", "DDPG"),
+    "ppo": ("stable_baselines3", "PPO"),
+    "sac": ("stable_baselines3", "SAC"),
+    "td3": ("stable_baselines3", "TD3"),
+    "ars": ("sb3_contrib", "ARS"),
+    "crossq": ("sb3_contrib", "CrossQ"),
+    "ppo_lstm": ("sb3_contrib", "RecurrentPPO"),
+    "tqc": ("sb3_contrib", "TQC"),
+    "trpo": ("sb3_contrib", "TRPO"),
+}
+"""The continuous-action algorithms a run folder may hold (rl-zoo3's names; ``recurrentppo`` = ``ppo_lstm``)."""
+
+ALIASES = {"recurrentppo": "ppo_lstm", "recurrent_ppo": "ppo_lstm"}
+POLICY_MODULES = {  # the policy class's module in the model's data -> algorithm (PPO vs A2C: by their keys)
+    "stable_baselines3.sac.policies": "sac",
+    "sb3_contrib.tqc.policies": "tqc",
+    "sb3_contrib.crossq.policies": "crossq",
+    "sb3_contrib.common.recurrent.policies": "ppo_lstm",
+    "sb3_contrib.ars.policies": "ars",
+}
+
+TRAIN_MODEL, TRAIN_STATS, TRAIN_CONFIG = "model.zip", "vecnormalize.pkl", "config.yaml"
+
+
+@dataclass(frozen=True)
+class RunFiles:
+    """Where a run folder keeps its parts: ``layout`` ``"train.py"`` or ``"rl-zoo3"``, the model, the
+    VecNormalize statistics (None if it did not normalise) and the algorithm (a key of :data:`ALGOS`)."""
+
+    folder: Path
+    layout: str
+    model: Path
+    stats: Path | None
+    algo: str
+
+
+def algo_name(name: str) -> str:
+    """The key of :data:`ALGOS` for ``name`` (case-insensitive), or ValueError naming the valid ones."""
+    key = ALIASES.get(name.lower(), name.lower())
+    if key not in ALGOS:
+        raise ValueError(f"unknown algorithm {name!r}; valid: {', '.join(ALGOS)} (recurrentppo = ppo_lstm)")
+    return key
+
+
+def algo_class(name: str) -> type:
+    """The stable-baselines3 / sb3-contrib class of algorithm ``name``."""
+    module, cls = ALGOS[algo_name(name)]
+    return getattr(importlib.import_module(module), cls)
+
+
+def locate(folder: str | Path, algo: str | None = None) -> RunFiles:
+    """The :class:`RunFiles` of ``folder`` (either layout); ``algo`` overrides the folder's algorithm."""
+    folder = Path(folder)
+    if not folder.is_dir():
+        raise FileNotFoundError(f"no run folder at {folder}")
+    if (folder / TRAIN_MODEL).is_file():
+        config = _yaml(folder / TRAIN_CONFIG)
+        stats = folder / TRAIN_STATS
+        if config.get("norm_obs", False) and not stats.is_file():
+            raise FileNotFoundError(f"{folder}: trained on normalised observations but {TRAIN_STATS} is missing")
+        recorded = config.get("algo")
+        return RunFiles(folder, "train.py", folder / TRAIN_MODEL, stats if stats.is_file() else None,
+                        _choose(algo, recorded, folder / TRAIN_MODEL))
+    zoo = [d for d in folder.iterdir() if d.is_dir() and (d / "args.yml").is_file()]
+    if len(zoo) == 1:
+        sub = zoo[0]
+        model = next((m for m in (folder / f"{sub.name}.zip", folder / "best_model.zip") if m.is_file()), None)
+        if model is None:
+            raise FileNotFoundError(f"{folder}: an rl-zoo3 run without {sub.name}.zip or best_model.zip")
+        stats = sub / "vecnormalize.pkl"
+        if _zoo_yaml(sub / "config.yml").get("normalize") not in (None, False, "False") and not stats.is_file():
+            raise FileNotFoundError(f"{folder}: the run normalised its observations but {stats} is missing")
+        recorded = _zoo_yaml(sub / "args.yml").get("algo")
+        return RunFiles(folder, "rl-zoo3", model, stats if stats.is_file() else None, _choose(algo, recorded, model))
+    raise FileNotFoundError(f"{folder} is not a run folder: expected {TRAIN_MODEL} (train.py) or one "
+                            f"<env>/args.yml subfolder with <env>.zip (rl-zoo3)")
+
+
+def _choose(given: str | None, recorded: str | None, model: Path) -> str:
+    if given is not None:
+        return algo_name(given)
+    if recorded is not None:
+        return algo_name(str(recorded))
+    return algo_from_model(model)
+
+
+def algo_from_model(path: Path) -> str:
+    """The algorithm of a saved model, from its ``data`` JSON: the policy class's module, then the keys and
+    settings that tell apart the algorithms sharing a policy (PPO / TRPO / A2C, TD3 / DDPG)."""
+    try:
+        with zipfile.ZipFile(path) as z:
+            data = json.loads(z.read("data"))
+    except (zipfile.BadZipFile, KeyError, json.JSONDecodeError) as err:
+        raise ValueError(f"{path} is not a stable-baselines3 model ({type(err).__name__}: {err})") from err
+    module = data.get("policy_class", {}).get("__module__", "")
+    if module in POLICY_MODULES:
+        return POLICY_MODULES[module]
+    if module == "stable_baselines3.common.policies":
+        return "ppo" if "clip_range" in data else "trpo" if "cg_max_steps" in data else "a2c"
+    if module == "stable_baselines3.td3.policies":  # DDPG = TD3 without delay or target smoothing
+        return "ddpg" if data.get("policy_delay") == 1 and data.get("target_noise_clip") == 0 else "td3"
+    raise ValueError(f"{path}: cannot tell the algorithm from its policy class ({module or 'none'}); pass --algo")
+
+
+def _yaml(path: Path) -> dict:
+    return (yaml.safe_load(path.read_text()) or {}) if path.is_file() else {}
+
+
+class _ZooLoader(yaml.SafeLoader):
+    """Safe YAML plus the one Python tag rl-zoo3 writes (an OrderedDict of its arguments), read as a dict."""
+
+
+_ZooLoader.add_constructor("tag:yaml.org,2002:python/object/apply:collections.OrderedDict",
+                           lambda loader, node: dict(loader.construct_sequence(node.value[0], deep=True)))
+
+
+def _zoo_yaml(path: Path) -> dict:
+    return (yaml.load(path.read_text(), Loader=_ZooLoader) or {}) if path.is_file() else {}  # noqa: S506
+
+
+class SB3Policy(Controller):
+    """The deterministic action of a trained SB3 / sb3-contrib policy, on observations normalised by its
+    VecNormalize statistics if it has them; a recurrent policy's state starts afresh at each ``reset``."""
+
+    def __init__(self, model, stats=None, name: str = "policy", source: str = "policy"):
+        self.model, self.stats, self.name, self.source = model, stats, name, source
+        if stats is not None and stats.norm_obs and np.shape(stats.obs_rms.mean) != model.observation_space.shape:
+            raise ValueError(f"{source}: normalisation stats are for observations of shape "
+                             f"{np.shape(stats.obs_rms.mean)}, the model expects {model.observation_space.shape}")
+        self._state, self._start = None, True
+
+    @classmethod
+    def from_run(cls, folder: str | Path, algo: str | None = None, name: str = "policy") -> SB3Policy:
+        """The policy of a run folder of either layout (unpickles: trusted folders only, see the module)."""
+        from .policy import load_stats
+
+        files = locate(folder, algo)
+        model = algo_class(files.algo).load(files.model, device="cpu")
+        stats = load_stats(files.stats) if files.stats is not None else None
+        return cls(model, stats, name, f"{files.folder} ({files.algo}, {files.layout})")
+
+    @property
+    def recurrent(self) -> bool:
+        return type(self.model).__name__ == "RecurrentPPO"
+
+    def reset(self, env: gym.Env) -> None:
+        for what, ours, theirs in (("observations", self.model.observation_space, env.observation_space),
+                                   ("actions", self.model.action_space, env.action_space)):
+            if ours.shape != theirs.shape:
+                raise ValueError(f"{self.source}: the policy has {what} of shape {ours.shape}, the env {theirs.shape}")
+        self._state, self._start = None, True
+
+    def act(self, obs: np.ndarray, env: gym.Env) -> np.ndarray:
+        obs = np.asarray(obs, dtype=np.float32)
+        if obs.shape != self.model.observation_space.shape:
+            raise ValueError(f"observation of shape {obs.shape}; the policy expects "
+                             f"{self.model.observation_space.shape}")
+        if self.stats is not None:
+            obs = self.stats.normalize_obs(obs)
+        if self.recurrent:
+            action, self._state = self.model.predict(obs, state=self._state, episode_start=np.array([self._start]),
+                                                     deterministic=True)
+        else:
+            action, _ = self.model.predict(obs, deterministic=True)
+        self._start = False
+        return np.clip(action, -1.0, 1.0)

@@ -1,0 +1,19 @@
+# rl-zoo3 hyperparameters: PPO on the shipped policy's training variant (the settings of agents/ppo.yaml).
+#   python -m rl_zoo3.train --algo ppo --env aalc_gym/JeffBTrain-v0 --gym-packages aalc_gym \
+#       -conf agents/zoo/ppo.yml --num-threads 1 --vec-env dummy
+aalc_gym/JeffBTrain-v0:
+  n_timesteps: !!float 1.2e6
+  policy: MlpPolicy
+  n_envs: 8
+  normalize: "{'norm_obs': True, 'norm_reward': True, 'clip_obs': 10.0}"
+  learning_rate: lin_3e-4
+  n_steps: 256
+  batch_size: 256
+  n_epochs: 10
+  gamma: 0.95
+  gae_lambda: 0.95
+  clip_range: 0.2
+  ent_coef: 0.0
+  vf_coef: 0.5
+  max_grad_norm: 0.5
+  policy_kwargs: "dict(net_arch=[64, 64], log_std_init=-1.0)"
