@@ -19,6 +19,7 @@ from aalc_gym import extras
 with extras.hint(exit=True):  # without the train extra: one line naming it
     from agents.compare import DEFAULT_SEA_TIME_S, compare_to_files
     from agents.config import DEFAULT_CONFIG, TrainConfig
+    from agents.sweep import grid_item, sweep
     from agents.training import train
 
 
@@ -34,6 +35,10 @@ def parse_args(argv=None) -> argparse.Namespace:
                    help="sea time per condition of the final comparison, s (default: %(default)s; 0 skips it)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument("--tensorboard", action="store_true", help="log to OUT/tensorboard (needs tensorboard)")
+    p.add_argument("--seeds", type=int, nargs="+", help="sweep on Ray Tune: a run per seed in OUT/seed_K")
+    p.add_argument("--grid", action="append", type=grid_item, metavar="KEY=[V1,...]", help="sweep also over a "
+                   "setting, e.g. 'gamma=[0.9, 0.95]' or 'env_kwargs.motion_weight=[1, 2]'; repeatable")
+    p.add_argument("--ray-address", help="Ray cluster to sweep on, e.g. auto (default: a local Ray)")
     return p.parse_args(argv)
 
 
@@ -43,6 +48,11 @@ def main(argv=None) -> None:
         raise SystemExit("--tensorboard needs the tensorboard package: pip install 'aalc-gym[tensorboard]'")
     config = TrainConfig.from_yaml(args.config, total_timesteps=args.timesteps, env_id=args.env_id,
                                    n_envs=args.n_envs)
+    if args.seeds or args.grid:
+        with extras.hint(exit=True):  # the sweep extra
+            results = sweep(config, args.seeds or [args.seed], args.out, dict(args.grid or []), args.ray_address,
+                            compare_seconds=args.compare_seconds)
+        raise SystemExit(any(r["status"] in ("failed", "not run") for r in results))
     start = time.perf_counter()
     out = train(config, args.seed, args.out, progress_bar=not args.no_progress, tensorboard=args.tensorboard)
     print(f"trained {config.total_timesteps} steps in {time.perf_counter() - start:.0f} s -> {out}")

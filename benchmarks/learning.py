@@ -1,24 +1,25 @@
 """Learning benchmark: the default PPO training run on 3 seeds, each compared with LQR and the probe LQR.
 
     python benchmarks/learning.py                 # ~3 default runs + one comparison (about 45 min of CPU)
-    python benchmarks/learning.py --jobs 3        # the seeds in parallel processes (wall time ~ CPU / cores)
+    python benchmarks/learning.py --jobs 3        # the seeds at once (wall time ~ CPU / cores)
     python benchmarks/learning.py --seeds 0 1 --timesteps 200000 --out runs/bench
+    python benchmarks/learning.py --jobs 0 --ray-address auto   # on a Ray cluster, as many at once as it has CPUs
+
+The seeds train as one sweep on Ray Tune (agents/sweep.py: OUT/seed_K, finished seeds kept on a rerun).
 
 Prints, per Table 2 condition, the % change vs passive of significant bow acceleration and relative bow
-motion for LQR, the probe LQR and each seed's PPO policy, with the issue's floors (-60%/-35% at 40 kn sea
-state 2, -40%/-20% everywhere) checked per seed. The full tables are written to OUT/comparison.*.
+motion for LQR, the probe LQR and each seed's PPO policy, with the floors (-60%/-35% at 40 kn sea state 2,
+-40%/-20% everywhere) checked per seed. The full tables are written to OUT/comparison.*.
 """
 
 from __future__ import annotations
 
 import argparse
-import time
-from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 from agents.compare import DEFAULT_SEA_TIME_S, compare, default_controllers, table2_conditions, write_outputs
 from agents.config import DEFAULT_CONFIG, TrainConfig
-from agents.training import train
+from agents.sweep import sweep
 
 FLOORS = {"bow_accel_g": (-60.0, -40.0), "rel_bow_motion_m": (-35.0, -20.0)}
 """% change floors: (40 kn sea state 2, every Table 2 condition)."""
@@ -34,12 +35,6 @@ def meets_floors(comp, name: str) -> bool:
     return True
 
 
-def timed_train(config: TrainConfig, seed: int, out: Path) -> tuple[Path, float]:
-    """Train one seed; returns its run folder and the wall time, s."""
-    start = time.perf_counter()
-    return train(config, seed, out, progress_bar=False), time.perf_counter() - start
-
-
 def main(argv=None) -> None:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2], help="training seeds (default: 0 1 2)")
@@ -47,19 +42,23 @@ def main(argv=None) -> None:
     p.add_argument("--timesteps", type=int, help="training transitions per seed (default: the config's)")
     p.add_argument("--sea-time", type=float, default=DEFAULT_SEA_TIME_S, help="comparison sea time per condition, s")
     p.add_argument("--out", default="runs/benchmark", help="folder of the runs and the comparison")
-    p.add_argument("--jobs", type=int, default=1, help="seeds trained at once, in separate processes (default: 1)")
+    p.add_argument("--jobs", type=int, default=1, help="seeds trained at once (default: 1; 0: one per CPU)")
+    p.add_argument("--ray-address", help="Ray cluster to train on, e.g. auto (default: a local Ray)")
     args = p.parse_args(argv)
     config = TrainConfig.from_yaml(args.config, total_timesteps=args.timesteps)
     out = Path(args.out)
-    if args.jobs < 1:
-        p.error(f"--jobs must be >= 1, got {args.jobs}")
-    with ProcessPoolExecutor(args.jobs) as pool:
-        jobs = [pool.submit(timed_train, config, seed, out / f"seed{seed}") for seed in args.seeds]
-        runs = []
-        for seed, job in zip(args.seeds, jobs, strict=True):
-            run, seconds = job.result()
-            runs.append(run)
-            print(f"seed {seed}: {config.total_timesteps} steps in {seconds:.0f} s", flush=True)
+    if args.jobs < 0:
+        p.error(f"--jobs must be >= 0, got {args.jobs}")
+    results = sweep(config, args.seeds, out, ray_address=args.ray_address, max_concurrent=args.jobs or None)
+    runs = []
+    for r in results:
+        if r["status"] in ("trained", "kept"):
+            runs.append(out / r["trial"])
+            print(f"seed {r['seed']}: {config.total_timesteps} steps in {r['train_seconds']:.0f} s ({r['status']})")
+        else:
+            print(f"seed {r['seed']}: {r['status']} {r.get('error', '')}")
+    if not runs:
+        raise SystemExit("no seed trained")
     comp = compare(default_controllers(runs), table2_conditions(), args.sea_time)
     write_outputs(comp, out)
     names = comp.controllers[1:]

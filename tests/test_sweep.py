@@ -1,0 +1,78 @@
+"""Sweeps on Ray Tune: one run folder per seed and grid point, failures reported, finished runs kept."""
+
+import argparse
+import csv
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import yaml
+
+from agents.config import DEFAULT_CONFIG, TrainConfig
+from agents.sweep import RESULT_FILE, SUMMARY_FILE, Trial, apply, grid_item, trials
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def test_trials_cover_the_grid_for_every_seed():
+    grid = dict([grid_item("gamma=[0.9, 0.95]"), grid_item("env_kwargs.motion_weight=[1, 2]")])
+    names = [t.name for t in trials([0, 1], grid)]
+    assert len(names) == len(set(names)) == 8
+    assert names[:2] == ["gamma=0.9,motion_weight=1/seed_0", "gamma=0.9,motion_weight=1/seed_1"]
+    assert [t.name for t in trials([3])] == ["seed_3"]
+    with pytest.raises(ValueError, match="distinct"):
+        trials([1, 1])
+
+
+def test_apply_sets_training_and_env_settings():
+    config = TrainConfig.from_yaml(DEFAULT_CONFIG)
+    trial = Trial("x", 0, (("gamma", 0.9), ("env_kwargs.motion_weight", 1.0), ("net_arch", [32, 32])))
+    changed = apply(config, trial.overrides)
+    assert changed.gamma == 0.9 and changed.net_arch == (32, 32)
+    assert changed.env_kwargs == {**config.env_kwargs, "motion_weight": 1.0}
+    assert config.env_kwargs["motion_weight"] == 2.0  # the original is untouched
+
+
+@pytest.mark.parametrize("bad", ["gama=[0.9]", "gamma=0.9", "gamma=[]", "gamma", "env_kwargs.=[1]"])
+def test_bad_grid_items_are_refused(bad):
+    with pytest.raises(argparse.ArgumentTypeError):
+        grid_item(bad)
+
+
+def train_sweep(out: Path, *args: str) -> subprocess.CompletedProcess:
+    config = yaml.safe_load(DEFAULT_CONFIG.read_text())
+    config.update(n_steps=128, batch_size=128, n_epochs=1, eval_freq_steps=1024, n_eval_episodes=1,
+                  env_kwargs={**config["env_kwargs"], "max_duration_seconds": 5.0})
+    (out.parent / "tiny.yaml").write_text(yaml.safe_dump(config))
+    return subprocess.run([sys.executable, "train.py", "--config", str(out.parent / "tiny.yaml"), "--timesteps",
+                           "2048", "--compare-seconds", "0", "--out", str(out), *args],
+                          cwd=ROOT, capture_output=True, text=True, timeout=600)
+
+
+@pytest.mark.slow  # about 30 s, most of it Ray's start-up
+def test_seed_sweep_makes_run_folders_reports_failures_and_resumes(tmp_path):
+    out = tmp_path / "sweep"
+    out.mkdir()
+    (out / "seed_1").write_text("a file where the run folder should go")  # makes seed 1's trial fail
+    first = train_sweep(out, "--seeds", "0", "1")
+    assert first.returncode == 1, first.stderr
+    with open(out / SUMMARY_FILE) as f:
+        status = {row["trial"]: (row["status"], row["error"]) for row in csv.DictReader(f)}
+    assert status["seed_0"] == ("trained", "")
+    assert status["seed_1"][0] == "failed" and "Error" in status["seed_1"][1]
+    run = out / "seed_0"
+    assert yaml.safe_load((run / "config.yaml").read_text())["seed"] == 0
+    assert (run / "model.zip").is_file() and (run / "learning_curve.csv").is_file()
+    result = json.loads((run / RESULT_FILE).read_text())
+    assert result["seed"] == 0 and result["settings"] == {} and 0 < result["final_cost_per_step"]
+    model = (run / "model.zip").stat().st_mtime_ns
+
+    (out / "seed_1").unlink()
+    again = train_sweep(out, "--seeds", "0", "1")  # the rerun keeps seed 0 and trains seed 1
+    assert again.returncode == 0, again.stderr
+    with open(out / SUMMARY_FILE) as f:
+        assert [(r["trial"], r["status"]) for r in csv.DictReader(f)] == [("seed_0", "kept"), ("seed_1", "trained")]
+    assert (run / "model.zip").stat().st_mtime_ns == model
+    assert yaml.safe_load((out / "seed_1" / "config.yaml").read_text())["seed"] == 1
