@@ -178,8 +178,8 @@ def compare(controllers: list[Controller], conditions: list[Condition], sea_time
 
 
 def to_json(comp: Comparison) -> dict:
-    """The ``comparison.json`` document (issue 4's schema, plus the loading condition, the % changes and
-    the seeds)."""
+    """The ``comparison.json`` document: per condition its settings, every controller's results and the %
+    changes vs passive, with the sea time and the seeds."""
     return {
         "sea_time_s": comp.sea_time_s,
         "episode_s": comp.episode_s,
