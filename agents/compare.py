@@ -244,11 +244,11 @@ def write_outputs(comp: Comparison, out: str | Path) -> str:
 
 def default_controllers(runs: list[str | Path], algo: str | None = None) -> list[Controller]:
     """Passive, LQR, the probe LQR and one learned policy per run folder (train.py's or rl-zoo3's layout, any
-    SB3 / sb3-contrib algorithm: ``algo`` or the folder's own, see :mod:`agents.run_folders`), named after
+    SB3 / sb3-contrib algorithm: ``algo`` or the folder's own, see :mod:`agents.run_layouts`), named after
     its algorithm (``ppo``, ``sac``, ...), with the folder's name if there are several."""
     from .controller import Passive
     from .lqr import LQR, ProbeLQR
-    from .run_folders import SB3Policy, locate
+    from .run_layouts import SB3Policy, locate
 
     learned = []
     for run in runs:

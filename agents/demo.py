@@ -1,4 +1,4 @@
-"""``python -m aalc_gym demo``: the passive craft and a trained policy in the same waves, in about a minute.
+"""``python -m aalc_gym demo``: the passive craft and a trained policy in the same waves, within a minute.
 
 One episode of one Table 2 condition (30 kn, sea state 3 by default), the same seed for both controllers:
 prints and writes the table of significant values (``demo.md``) and an animation with the passive craft
@@ -23,7 +23,9 @@ def add_demo(subparsers) -> None:
     p = subparsers.add_parser(
         "demo", help="passive craft vs the shipped policy in one episode: a table and an animated GIF",
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("--run", metavar="DIR", help="run folder of the policy (default: the shipped policy)")
+    p.add_argument("--run", metavar="DIR", help="run folder of the policy, any algorithm, train.py's or rl-zoo3's "
+                   "layout (default: the shipped policy)")
+    p.add_argument("--algo", help="the run's algorithm (default: read from the folder)")
     p.add_argument("--row", type=int, default=2, choices=range(1, 6), help="Table 2 row of the condition (default: 2)")
     p.add_argument("--seconds", type=float, default=20.0, help="episode length, s of sea time (default: 20)")
     p.add_argument("--seed", type=int, default=DEMO_SEED, help="episode seed (default: %(default)s)")
@@ -34,13 +36,15 @@ def add_demo(subparsers) -> None:
 def run_demo(args: argparse.Namespace) -> str:
     from .compare import compare, table2_conditions, to_markdown
     from .controller import Passive
-    from .policy import PRETRAINED_DIR, PPOPolicy
+    from .policy import PRETRAINED_DIR
+    from .run_layouts import SB3Policy, locate
 
     start = time.perf_counter()
     if not args.seconds > 0:
         raise SystemExit(f"--seconds must be > 0, got {args.seconds}")
     condition = table2_conditions()[args.row - 1]
-    controllers = [Passive(), PPOPolicy(args.run or PRETRAINED_DIR, name="ppo")]
+    run = args.run or PRETRAINED_DIR
+    controllers = [Passive(), SB3Policy.from_run(run, args.algo, name=locate(run, args.algo).algo)]
     comp = compare(controllers, [condition], sea_time_s=args.seconds, first_seed=args.seed)
     table = (f"One {args.seconds:g} s episode (seed {args.seed}), {condition.label}: significant values (4 sigma), "
              f"in brackets the change vs passive.\n\n" + to_markdown(comp))

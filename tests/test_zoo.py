@@ -11,8 +11,8 @@ import pytest
 import yaml
 
 import aalc_gym
-from agents import run_folders
-from agents.run_folders import SB3Policy, algo_from_model, locate
+from agents import run_layouts
+from agents.run_layouts import SB3Policy, algo_from_model, locate
 
 ROOT = Path(__file__).resolve().parents[1]
 ZOO = ROOT / "agents" / "zoo"
@@ -75,10 +75,10 @@ def test_evaluate_compare_opens_zoo_runs(zoo_runs, tmp_path):
         assert results[name]["rms_command"] > 0  # the policy acts
 
 
-@pytest.mark.parametrize("algo", sorted(run_folders.ALGOS))
+@pytest.mark.parametrize("algo", sorted(run_layouts.ALGOS))
 def test_algorithm_read_from_the_model_alone(algo, tmp_path):
     env = gym.make("aalc_gym/JeffB-v0")
-    cls = run_folders.algo_class(algo)
+    cls = run_layouts.algo_class(algo)
     policy = "MlpLstmPolicy" if algo == "ppo_lstm" else "MlpPolicy"
     kwargs = {"learning_starts": 0, "buffer_size": 100} if algo in ("sac", "td3", "ddpg", "tqc", "crossq") else {}
     cls(policy, env, device="cpu", **kwargs).save(tmp_path / "model.zip")
