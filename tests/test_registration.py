@@ -31,6 +31,13 @@ def test_max_episode_steps_is_the_episode_length(env_id):
     assert timed.observation_space.shape == (env.observation_space.shape[0] + 1,)
 
 
+@pytest.mark.parametrize("env_id", ENV_IDS)
+def test_sb3_contrib_time_feature_reads_the_horizon(env_id):
+    from sb3_contrib.common.wrappers import TimeFeatureWrapper
+
+    assert TimeFeatureWrapper(gym.make(env_id))._max_steps == gym.spec(env_id).max_episode_steps
+
+
 def test_time_feature_reaches_one_at_the_truncation():
     env = TimeAwareObservation(gym.make("aalc_gym/JeffBTrain-v0", speed_kn=40.0), normalize_time=True)
     env.reset(seed=0)
