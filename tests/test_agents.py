@@ -10,6 +10,7 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
+from aalc_gym.presets import SEA_STATES
 from agents.compare import Condition, compare, parse_condition, table2_conditions, to_json
 from agents.controller import Passive
 from agents.lqr import LQR, ProbeLQR
@@ -32,7 +33,7 @@ def test_table2_conditions_match_the_paper():
     assert [(c.row, c.speed_kn, c.sea_state, c.condition, c.hs_m) for c in rows] == [
         (1, 30.0, 2, "lcg_fwd_5pct", 0.75), (2, 30.0, 3, "design", 1.01), (3, 30.0, 4, "design", 1.98),
         (4, 40.0, 2, "design", 0.67), (5, 40.0, 2, "overweight", 0.67)]
-    assert [c.tp_s for c in rows] == [7.5, 7.5, 8.8, 7.5, 7.5]
+    assert [c.tp_s for c in rows] == [SEA_STATES[c.sea_state][1] for c in rows]  # the calibrated Tp rule
 
 
 def test_lqr_beats_passive_on_bow_acceleration(short_comparison):
@@ -50,7 +51,7 @@ def test_probe_lqr_beats_lqr(short_comparison):
 
 @pytest.mark.parametrize("condition", table2_conditions(), ids=lambda c: f"row{c.row}")
 def test_lqr_closed_loop_is_stable(condition):
-    env = gym.make("aalc_gym/JeffB-v0")
+    env = gym.make("aalc_gym/JeffB-v1")
     env.reset(seed=0, options=condition.reset_options)
     d = env.unwrapped.dynamics.discrete
     for controller in (LQR(), ProbeLQR()):
@@ -62,7 +63,7 @@ def test_lqr_closed_loop_is_stable(condition):
 
 def test_probe_lqr_uses_the_probe_not_the_wave_force():
     """The probe baseline's command depends on the probe reading it is given (costly effort: unsaturated)."""
-    env = gym.make("aalc_gym/JeffB-v0", effort_weight=1.0)
+    env = gym.make("aalc_gym/JeffB-v1", effort_weight=1.0)
     obs, _ = env.reset(seed=3)
     a, b = ProbeLQR(), ProbeLQR()
     a.reset(env)
@@ -108,7 +109,7 @@ def run_copy(tmp_path):
 
 def test_shipped_policy_loads_and_acts():
     policy = PPOPolicy(PRETRAINED_DIR)
-    env = gym.make("aalc_gym/JeffB-v0")
+    env = gym.make("aalc_gym/JeffB-v1")
     obs, _ = env.reset(seed=0)
     policy.reset(env)
     action = policy.act(obs, env)
@@ -135,7 +136,7 @@ def test_missing_stats(run_copy):
 
 def test_wrong_observation_size(run_copy):
     policy = PPOPolicy(run_copy)
-    env = gym.make("aalc_gym/JeffB-v0", n_compartments=2)
+    env = gym.make("aalc_gym/JeffB-v1", n_compartments=2)
     obs, _ = env.reset(seed=0)
     with pytest.raises(ValueError, match=r"expects observations of shape \(11,\), the env gives \(9,\)"):
         policy.reset(env)
@@ -147,7 +148,7 @@ def test_stats_from_another_run(run_copy):
     """Stats of a two-compartment env (9 observations) beside a four-compartment model."""
     from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
-    VecNormalize(DummyVecEnv([lambda: gym.make("aalc_gym/JeffB-v0", n_compartments=2)])).save(run_copy / STATS_FILE)
+    VecNormalize(DummyVecEnv([lambda: gym.make("aalc_gym/JeffB-v1", n_compartments=2)])).save(run_copy / STATS_FILE)
     with pytest.raises(ValueError, match="different runs"):
         PPOPolicy(run_copy)
 

@@ -20,7 +20,7 @@ ZOO = ROOT / "agents" / "zoo"
 
 def zoo_train(algo: str, steps: int, out: Path, *params: str) -> Path:
     """A short ``python -m rl_zoo3.train`` with the shipped file; returns the run folder."""
-    command = [sys.executable, "-m", "rl_zoo3.train", "--algo", algo, "--env", "aalc_gym/JeffBTrain-v0",
+    command = [sys.executable, "-m", "rl_zoo3.train", "--algo", algo, "--env", "aalc_gym/JeffBTrain-v1",
                "--gym-packages", "aalc_gym", "-conf", str(ZOO / f"{algo}.yml"), "-n", str(steps),
                "--num-threads", "1", "--vec-env", "dummy", "--eval-freq", "-1", "-f", str(out), "--seed", "0"]
     if params:
@@ -46,7 +46,7 @@ def test_zoo_files_name_the_ids_and_the_project_gamma():
 
 
 def test_zoo_ppo_matches_the_shipped_settings():
-    hyper = yaml.safe_load((ZOO / "ppo.yml").read_text())["aalc_gym/JeffBTrain-v0"]
+    hyper = yaml.safe_load((ZOO / "ppo.yml").read_text())["aalc_gym/JeffBTrain-v1"]
     shipped = yaml.safe_load((ROOT / "agents" / "pretrained" / "config.yaml").read_text())
     for key in ("n_envs", "n_steps", "batch_size", "n_epochs", "gamma", "gae_lambda", "clip_range", "ent_coef",
                 "vf_coef", "max_grad_norm"):
@@ -59,7 +59,7 @@ def test_zoo_run_folders_are_located(zoo_runs):
     for algo, run in zoo_runs.items():
         files = locate(run)
         assert (files.layout, files.algo) == ("rl-zoo3", algo)
-        assert files.model.name == "aalc_gym-JeffBTrain-v0.zip" and files.stats.name == "vecnormalize.pkl"
+        assert files.model.name == "aalc_gym-JeffBTrain-v1.zip" and files.stats.name == "vecnormalize.pkl"
     assert locate(zoo_runs["ppo"], algo="A2C").algo == "a2c"  # --algo wins
 
 
@@ -77,7 +77,7 @@ def test_evaluate_compare_opens_zoo_runs(zoo_runs, tmp_path):
 
 @pytest.mark.parametrize("algo", sorted(run_layouts.ALGOS))
 def test_algorithm_read_from_the_model_alone(algo, tmp_path):
-    env = gym.make("aalc_gym/JeffB-v0")
+    env = gym.make("aalc_gym/JeffB-v1")
     cls = run_layouts.algo_class(algo)
     policy = "MlpLstmPolicy" if algo == "ppo_lstm" else "MlpPolicy"
     kwargs = {"learning_starts": 0, "buffer_size": 100} if algo in ("sac", "td3", "ddpg", "tqc", "crossq") else {}
@@ -89,7 +89,7 @@ def test_algorithm_read_from_the_model_alone(algo, tmp_path):
 def test_recurrent_state_carries_over_steps_and_restarts_at_reset():
     from sb3_contrib import RecurrentPPO
 
-    env = gym.make("aalc_gym/JeffB-v0")
+    env = gym.make("aalc_gym/JeffB-v1")
     policy = SB3Policy(RecurrentPPO("MlpLstmPolicy", env, device="cpu", seed=0), name="ppo_lstm")
     obs, _ = env.reset(seed=0)
     policy.reset(env)

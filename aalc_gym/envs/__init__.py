@@ -16,7 +16,7 @@ from gymnasium.envs.registration import register, registry
 from .jeffb import JeffBEnv
 from .vector import JeffBVectorEnv
 
-ENV_IDS = ("aalc_gym/JeffB-v0", "aalc_gym/JeffBRandom-v0", "aalc_gym/JeffBTrain-v0")
+ENV_IDS = ("aalc_gym/JeffB-v1", "aalc_gym/JeffBRandom-v1", "aalc_gym/JeffBTrain-v1")
 
 ENV_KWARGS = {
     ENV_IDS[0]: {"speed_kn": 40.0, "sea_state": 2},

@@ -1,7 +1,7 @@
 # rl-zoo3 hyperparameters: PPO on the shipped policy's training variant (the settings of agents/ppo.yaml).
-#   python -m rl_zoo3.train --algo ppo --env aalc_gym/JeffBTrain-v0 --gym-packages aalc_gym \
+#   python -m rl_zoo3.train --algo ppo --env aalc_gym/JeffBTrain-v1 --gym-packages aalc_gym \
 #       -conf agents/zoo/ppo.yml --num-threads 1 --vec-env dummy
-aalc_gym/JeffBTrain-v0:
+aalc_gym/JeffBTrain-v1:
   n_timesteps: !!float 1.2e6
   policy: MlpPolicy
   n_envs: 8

@@ -1,9 +1,9 @@
 # rl-zoo3 hyperparameters: RecurrentPPO (sb3-contrib, rl-zoo3's "ppo_lstm") on the shipped policy's training
 # variant: the PPO settings (agents/zoo/ppo.yml) with an LSTM, which can carry the wave history a memoryless
 # policy lacks. A starting point, not tuned.
-#   python -m rl_zoo3.train --algo ppo_lstm --env aalc_gym/JeffBTrain-v0 --gym-packages aalc_gym \
+#   python -m rl_zoo3.train --algo ppo_lstm --env aalc_gym/JeffBTrain-v1 --gym-packages aalc_gym \
 #       -conf agents/zoo/ppo_lstm.yml --num-threads 1 --vec-env dummy
-aalc_gym/JeffBTrain-v0:
+aalc_gym/JeffBTrain-v1:
   n_timesteps: !!float 1.2e6
   policy: MlpLstmPolicy
   n_envs: 8

@@ -1,9 +1,9 @@
 # rl-zoo3 hyperparameters: SAC on the shipped policy's training variant. A starting point (not tuned
 # like the PPO file): gamma 0.95 as for PPO (the cost is immediate, the craft's period ~2 s).
-#   python -m rl_zoo3.train --algo sac --env aalc_gym/JeffBTrain-v0 --gym-packages aalc_gym \
+#   python -m rl_zoo3.train --algo sac --env aalc_gym/JeffBTrain-v1 --gym-packages aalc_gym \
 #       -conf agents/zoo/sac.yml --num-threads 1 --vec-env dummy
 # --num-threads 1 matters: torch's default threads make each gradient step on a 64x64 network slower.
-aalc_gym/JeffBTrain-v0:
+aalc_gym/JeffBTrain-v1:
   n_timesteps: !!float 3e5
   policy: MlpPolicy
   n_envs: 8

@@ -1,8 +1,8 @@
 # rl-zoo3 hyperparameters: TQC (sb3-contrib) on the shipped policy's training variant; the SAC settings
 # (agents/zoo/sac.yml) with TQC's quantile critics. A starting point, not tuned.
-#   python -m rl_zoo3.train --algo tqc --env aalc_gym/JeffBTrain-v0 --gym-packages aalc_gym \
+#   python -m rl_zoo3.train --algo tqc --env aalc_gym/JeffBTrain-v1 --gym-packages aalc_gym \
 #       -conf agents/zoo/tqc.yml --num-threads 1 --vec-env dummy
-aalc_gym/JeffBTrain-v0:
+aalc_gym/JeffBTrain-v1:
   n_timesteps: !!float 3e5
   policy: MlpPolicy
   n_envs: 8
