@@ -73,7 +73,7 @@ def episode_frames(controller, condition, seconds: float, seed: int) -> list[np.
     frames, step, done = [], 0, False
     while not done:
         if step % FRAME_EVERY == 0:
-            frame = env.render()
+            frame = np.asarray(env.render())
             label_px = 4 * 3 * len(controller.name)  # the font's 4-column advance at scale 3
             draw_text(frame, controller.name, top=frame.shape[0] - 22, left=frame.shape[1] - label_px - 8)
             frames.append(frame)

@@ -19,6 +19,7 @@ import json
 import zipfile
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import gymnasium as gym
 import numpy as np
@@ -72,7 +73,7 @@ def algo_name(name: str) -> str:
     return key
 
 
-def algo_class(name: str) -> type:
+def algo_class(name: str) -> Any:
     """The stable-baselines3 / sb3-contrib class of algorithm ``name``."""
     module, cls = ALGOS[algo_name(name)]
     return getattr(importlib.import_module(module), cls)

@@ -158,13 +158,15 @@ def sweep(config: TrainConfig, seeds: list[int], out: str | Path, grid: dict[str
     )
     grid_results = tuner.fit()
     by_name: dict[str, dict] = {}
-    for r in grid_results:
-        name = r.config["trial"]["name"]
+    for i in range(len(grid_results)):
+        r = grid_results[i]
+        params, metrics = r.config or {}, r.metrics or {}
+        name = params["trial"]["name"]
         if r.error is not None:
-            by_name[name] = {"trial": name, "seed": r.config["trial"]["seed"], "status": "failed",
+            by_name[name] = {"trial": name, "seed": params["trial"]["seed"], "status": "failed",
                              "error": _one_line(r.error)}
         else:
-            by_name[name] = dict(r.metrics)
+            by_name[name] = dict(metrics)
     results = [by_name.get(t.name, {"trial": t.name, "seed": t.seed, "status": "not run"}) for t in todo]
     _write_summary(results, out / SUMMARY_FILE)
     return results
@@ -172,8 +174,8 @@ def sweep(config: TrainConfig, seeds: list[int], out: str | Path, grid: dict[str
 
 def _one_line(error: BaseException) -> str:
     cause = error
-    while getattr(cause, "cause", None) is not None:  # Ray wraps the trial's exception
-        cause = cause.cause
+    while (inner := getattr(cause, "cause", None)) is not None:  # Ray wraps the trial's exception
+        cause = inner
     lines = [line for line in str(cause).strip().splitlines() if line.strip()]
     return f"{type(cause).__name__}: {lines[-1] if lines else ''}"
 

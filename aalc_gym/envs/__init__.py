@@ -10,6 +10,7 @@ max_episode_steps=600)``.
 """
 
 import inspect
+from typing import Any
 
 from gymnasium.envs.registration import register, registry
 
@@ -18,7 +19,7 @@ from .vector import JeffBVectorEnv
 
 ENV_IDS = ("aalc_gym/JeffB-v1", "aalc_gym/JeffBRandom-v1", "aalc_gym/JeffBTrain-v1")
 
-ENV_KWARGS = {
+ENV_KWARGS: dict[str, dict[str, Any]] = {
     ENV_IDS[0]: {"speed_kn": 40.0, "sea_state": 2},
     ENV_IDS[1]: {"speed_kn": (25.0, 50.0), "sea_state": (2, 3, 4)},
     # The shipped policy's training variant (agents/pretrained/config.yaml): every loading condition, 30 s
