@@ -150,14 +150,14 @@ def _zoo_yaml(path: Path) -> dict:
 
 
 class SB3Policy(Controller):
-    """The deterministic action of a trained SB3 / sb3-contrib policy, on observations normalised by its
-    VecNormalize statistics if it has them; a recurrent policy's state starts afresh at each ``reset``."""
+    """The deterministic action of a trained SB3 / sb3-contrib policy (its ``BasePolicy``: ``model.policy``)
+    on observations normalised by ``stats`` (anything with ``normalize_obs``: VecNormalize statistics) if
+    given; a recurrent policy (sb3-contrib's LSTM policies) carries its state from step to step and starts
+    afresh at each ``reset``."""
 
-    def __init__(self, model, stats=None, name: str = "policy", source: str = "policy"):
-        self.model, self.stats, self.name, self.source = model, stats, name, source
-        if stats is not None and stats.norm_obs and np.shape(stats.obs_rms.mean) != model.observation_space.shape:
-            raise ValueError(f"{source}: normalisation stats are for observations of shape "
-                             f"{np.shape(stats.obs_rms.mean)}, the model expects {model.observation_space.shape}")
+    def __init__(self, policy, stats=None, name: str = "policy", source: str = "policy"):
+        self.policy, self.stats, self.name, self.source = policy, stats, name, source
+        self.recurrent = getattr(policy, "lstm_actor", None) is not None
         self._state, self._start = None, True
 
     @classmethod
@@ -166,32 +166,31 @@ class SB3Policy(Controller):
         from .policy import load_stats
 
         files = locate(folder, algo)
-        model = algo_class(files.algo).load(files.model, device="cpu")
+        policy = algo_class(files.algo).load(files.model, device="cpu").policy
         stats = load_stats(files.stats) if files.stats is not None else None
-        return cls(model, stats, name, f"{files.folder} ({files.algo}, {files.layout})")
-
-    @property
-    def recurrent(self) -> bool:
-        return type(self.model).__name__ == "RecurrentPPO"
+        if stats is not None and stats.norm_obs and np.shape(stats.obs_rms.mean) != policy.observation_space.shape:
+            raise ValueError(f"{folder}: normalisation stats are for observations of shape "
+                             f"{np.shape(stats.obs_rms.mean)}, the model expects {policy.observation_space.shape}")
+        return cls(policy, stats, name, f"{files.folder} ({files.algo}, {files.layout})")
 
     def reset(self, env: gym.Env) -> None:
-        for what, ours, theirs in (("observations", self.model.observation_space, env.observation_space),
-                                   ("actions", self.model.action_space, env.action_space)):
+        for what, ours, theirs in (("observations", self.policy.observation_space, env.observation_space),
+                                   ("actions", self.policy.action_space, env.action_space)):
             if ours.shape != theirs.shape:
                 raise ValueError(f"{self.source}: the policy has {what} of shape {ours.shape}, the env {theirs.shape}")
         self._state, self._start = None, True
 
     def act(self, obs: np.ndarray, env: gym.Env) -> np.ndarray:
         obs = np.asarray(obs, dtype=np.float32)
-        if obs.shape != self.model.observation_space.shape:
+        if obs.shape != self.policy.observation_space.shape:
             raise ValueError(f"observation of shape {obs.shape}; the policy expects "
-                             f"{self.model.observation_space.shape}")
+                             f"{self.policy.observation_space.shape}")
         if self.stats is not None:
             obs = self.stats.normalize_obs(obs)
         if self.recurrent:
-            action, self._state = self.model.predict(obs, state=self._state, episode_start=np.array([self._start]),
-                                                     deterministic=True)
+            action, self._state = self.policy.predict(obs, state=self._state, episode_start=np.array([self._start]),
+                                                      deterministic=True)
         else:
-            action, _ = self.model.predict(obs, deterministic=True)
+            action, _ = self.policy.predict(obs, deterministic=True)
         self._start = False
         return np.clip(action, -1.0, 1.0)

@@ -88,9 +88,12 @@ def test_algorithm_read_from_the_model_alone(algo, tmp_path):
 
 def test_recurrent_state_carries_over_steps_and_restarts_at_reset():
     from sb3_contrib import RecurrentPPO
+    from stable_baselines3 import PPO
 
     env = gym.make("aalc_gym/JeffB-v1")
-    policy = SB3Policy(RecurrentPPO("MlpLstmPolicy", env, device="cpu", seed=0), name="ppo_lstm")
+    assert not SB3Policy(PPO("MlpPolicy", env, device="cpu").policy).recurrent
+    policy = SB3Policy(RecurrentPPO("MlpLstmPolicy", env, device="cpu", seed=0).policy, name="ppo_lstm")
+    assert policy.recurrent
     obs, _ = env.reset(seed=0)
     policy.reset(env)
     first, second = policy.act(obs, env), policy.act(obs, env)
