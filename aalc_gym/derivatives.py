@@ -41,7 +41,7 @@ class Derivatives:
 
 
 def _read_table1() -> dict[str, tuple[float, float]]:
-    text = resources.files("aalc_gym").joinpath("data", "table1_jeffb_derivatives.csv").read_text()
+    text = (resources.files("aalc_gym") / "data" / "table1_jeffb_derivatives.csv").read_text()
     rows = csv.DictReader(line for line in text.splitlines() if line and not line.startswith("#"))
     return {r["derivative"]: (float(r["speed_30kn"]), float(r["speed_40kn"])) for r in rows}
 

@@ -35,7 +35,7 @@ BALES_MODAL_PERIOD_RANGES_S = {2: (3.3, 12.8), 3: (5.0, 14.8), 4: (6.1, 15.2)}
 def calibration() -> dict:
     """The stored calibration: ``{"free_parameters": {name: {"value", "lower", "upper"}}, "rms_log_error",
     "loo_rms_log_error", ...}`` (written by :func:`aalc_gym.calibration.calibrate`)."""
-    text = resources.files("aalc_gym").joinpath("data", CALIBRATION_FILE).read_text()
+    text = (resources.files("aalc_gym") / "data" / CALIBRATION_FILE).read_text()
     return json.loads(text)
 
 

@@ -51,7 +51,7 @@ class Run:
 
 
 def _read_runs() -> tuple[Run, ...]:
-    text = resources.files("aalc_gym").joinpath("data", "table2_jeffb_significant_responses.csv").read_text()
+    text = (resources.files("aalc_gym") / "data" / "table2_jeffb_significant_responses.csv").read_text()
     lines = (line for line in text.splitlines() if line and not line.startswith("#"))
     return tuple(
         Run(
