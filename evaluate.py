@@ -13,12 +13,14 @@ import argparse
 import json
 from pathlib import Path
 
-from aalc_gym import facts, plots, presets, table2
+from aalc_gym import extras, facts, presets, table2
 
 
 def run_passive(args: argparse.Namespace) -> dict:
     """Table 2 and the facts scorecard for the calibrated defaults (printed and written as table2.md/.json and
     facts.md/.json) and the figures."""
+    from aalc_gym import plots  # the plots extra
+
     stored = presets.calibration()
     result = table2.comparison(presets.calibrated_parameters())
     result["loo_rms_log_error"] = stored["loo_rms_log_error"]
@@ -81,7 +83,7 @@ def run_compare(args: argparse.Namespace) -> str:
     from agents.policy import PRETRAINED_DIR
 
     conditions = [parse_condition(text, i + 1) for i, text in enumerate(args.condition or [])]
-    table = compare_to_files(args.out, args.run or [PRETRAINED_DIR], args.sea_time, conditions or None)
+    table = compare_to_files(args.out, args.run or [PRETRAINED_DIR], args.sea_time, conditions or None, args.algo)
     print(table)
     print(f"wrote {args.out}/comparison.md, .csv, .json and plots")
     return table
@@ -91,7 +93,7 @@ def add_compare(subparsers) -> None:
     from agents.compare import DEFAULT_SEA_TIME_S
 
     p = subparsers.add_parser(
-        "compare", help="passive vs LQR vs probe LQR vs PPO (and the clairvoyant bound) over the Table 2 conditions",
+        "compare", help="passive, LQR, probe LQR, learned policies and the clairvoyant bound, Table 2 conditions",
         description="Significant heave, pitch, bow acceleration and relative bow motion, contact fraction, RMS "
         "command and cost (minus the reward per step, passive = 1) of each controller, with the change vs passive, "
         "on held-out seeds; the clairvoyant bound (the best bounded commands with each episode's waves known) and "
@@ -100,7 +102,9 @@ def add_compare(subparsers) -> None:
         formatter_class=argparse.ArgumentDefaultsHelpFormatter,
     )
     p.add_argument("--run", action="append", metavar="DIR",
-                   help="PPO run folder (model.zip + vecnormalize.pkl); repeatable; default: the shipped policy")
+                   help="run folder of any SB3 / sb3-contrib algorithm, train.py's or rl-zoo3's layout "
+                   "(logs/ALGO/ENV_N); repeatable; default: the shipped policy")
+    p.add_argument("--algo", help="the runs' algorithm (ppo, sac, tqc, ppo_lstm, ...; default: read from the folder)")
     p.add_argument("--condition", action="append", metavar="SPEED/HS/TP[/LOADING]",
                    help="a condition in kn/m/s instead of the Table 2 ones, e.g. 35/1.2/8/design; repeatable")
     p.add_argument("--sea-time", type=float, default=DEFAULT_SEA_TIME_S,
@@ -115,10 +119,11 @@ SUBCOMMANDS = (add_passive, add_compare)
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     subparsers = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
-    for add in SUBCOMMANDS:
-        add(subparsers)
-    args = parser.parse_args(argv)
-    return args.func(args)
+    with extras.hint(exit=True):  # a missing extra: one line naming it
+        for add in SUBCOMMANDS:
+            add(subparsers)
+        args = parser.parse_args(argv)
+        return args.func(args)
 
 
 if __name__ == "__main__":
