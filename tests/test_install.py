@@ -29,11 +29,11 @@ import numpy as np
 import aalc_gym
 env = gym.make("aalc_gym/JeffB-v1", render_mode="rgb_array")
 env.reset(seed=0)
-env.step(np.zeros(4, np.float32))
+env.step(np.zeros(env.action_space.shape, np.float32))
 frame = env.render()
 envs = gym.make_vec("aalc_gym/JeffBRandom-v1", num_envs=3, vectorization_mode="vector_entry_point")
 envs.reset(seed=0)
-envs.step(np.zeros((3, 4), np.float32))
+envs.step(np.zeros(envs.action_space.shape, np.float32))
 print(frame.shape, [name for name, module in sys.modules.items() if module is not None
                     and name.split(".")[0] in ("torch", "matplotlib", "stable_baselines3", "PIL")])
 """)

@@ -42,7 +42,7 @@ def test_time_feature_reaches_one_at_the_truncation():
     env = TimeAwareObservation(gym.make("aalc_gym/JeffBTrain-v1", speed_kn=40.0), normalize_time=True)
     env.reset(seed=0)
     for _ in range(env.max_timesteps):
-        obs, _, terminated, truncated, _ = env.step(np.zeros(4, np.float32))
+        obs, _, terminated, truncated, _ = env.step(np.zeros(env.action_space.shape, np.float32))
     assert truncated and not terminated and obs[-1] == 1.0
 
 
@@ -59,7 +59,7 @@ def test_make_vec_takes_the_registered_length_and_a_shorter_one():
                          max_episode_steps=50)
     short.reset(seed=0)
     for step in range(1, 51):
-        *_, truncated, _ = short.step(np.zeros((2, 4), np.float32))
+        *_, truncated, _ = short.step(np.zeros(short.action_space.shape, np.float32))
         assert truncated.all() == (step == 50)
     with pytest.raises(ValueError, match="max_episode_steps"):
         gym.make_vec("aalc_gym/JeffB-v1", num_envs=2, vectorization_mode="vector_entry_point", max_episode_steps=0)
