@@ -62,18 +62,23 @@ def add_passive(subparsers) -> None:
 
 def run_compare(args: argparse.Namespace) -> str:
     """Controllers compared over the Table 2 conditions (or ``--condition``s); writes the table and plots."""
-    from agents.compare import compare_to_files, parse_condition
+    from agents.compare import compare, default_controllers, parse_condition, table2_conditions, write_outputs
     from agents.policy import PRETRAINED_DIR
 
-    conditions = [parse_condition(text, i + 1) for i, text in enumerate(args.condition or [])]
-    table = compare_to_files(args.out, args.run or [PRETRAINED_DIR], args.sea_time, conditions or None)
+    try:
+        conditions = [parse_condition(text, i + 1) for i, text in enumerate(args.condition or [])]
+        controllers = default_controllers(args.run or [PRETRAINED_DIR], trust_pickle=args.trust_pickle)
+    except (OSError, ValueError) as err:  # a bad --condition, a run folder that cannot be opened
+        args.parser.error(str(err))
+    comp = compare(controllers, conditions or table2_conditions(), args.sea_time)
+    table = write_outputs(comp, args.out)
     print(table)
     print(f"wrote {args.out}/comparison.md, .csv, .json and plots")
     return table
 
 
 def add_compare(subparsers) -> None:
-    from agents.compare import DEFAULT_SEA_TIME_S
+    from agents.compare import DEFAULT_SEA_TIME_S, MAX_SEA_TIME_S
 
     p = subparsers.add_parser(
         "compare", help="passive vs LQR vs probe LQR vs PPO over the Table 2 conditions",
@@ -83,13 +88,31 @@ def add_compare(subparsers) -> None:
         formatter_class=argparse.ArgumentDefaultsHelpFormatter,
     )
     p.add_argument("--run", action="append", metavar="DIR",
-                   help="PPO run folder (model.zip + vecnormalize.pkl); repeatable; default: the shipped policy")
+                   help="PPO run folder (policy.json + policy.safetensors + vecnormalize.json); repeatable; "
+                   "default: the shipped policy")
+    p.add_argument("--trust-pickle", action="store_true",
+                   help="also open run folders of pickles (model.zip, vecnormalize.pkl): unpickling runs any code "
+                   "a file carries, so only for files whose source you trust")
     p.add_argument("--condition", action="append", metavar="SPEED/HS/TP[/LOADING]",
                    help="a condition in kn/m/s instead of the Table 2 ones, e.g. 35/1.2/8/design; repeatable")
-    p.add_argument("--sea-time", type=float, default=DEFAULT_SEA_TIME_S,
+    p.add_argument("--sea-time", type=checked_real("--sea-time", 0, MAX_SEA_TIME_S, unit="s", low_open=True),
+                   default=DEFAULT_SEA_TIME_S,
                    help="sea time per condition and controller, s (episodes of up to 60 s)")
     p.add_argument("--out", default="reports/compare", help="output directory")
-    p.set_defaults(func=run_compare)
+    p.set_defaults(func=run_compare, parser=p)
+
+
+def checked_real(name: str, low: float, high: float, **options):
+    """An argparse type: a number checked by :func:`aalc_gym.validation.real` (its message becomes argparse's)."""
+    from aalc_gym.validation import real
+
+    def parse(text: str) -> float:
+        try:
+            return real(name, float(text), low, high, **options)
+        except (TypeError, ValueError) as err:
+            raise argparse.ArgumentTypeError(str(err)) from None
+
+    return parse
 
 
 SUBCOMMANDS = (add_passive, add_compare)

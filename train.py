@@ -3,45 +3,98 @@
     python train.py                               # the default run (agents/ppo.yaml), about 5 min on 2 cores
     python train.py --timesteps 20000 --out runs/quick
     python train.py --env-id aalc_gym/JeffB-v0 --seed 3
+    python train.py --resume --out runs/quick     # continue an interrupted run (Ctrl-C saves it)
 
-The run folder holds config.yaml, model.zip, vecnormalize.pkl, learning_curve.csv/.png, checkpoints/ and
-the comparison against the classical controllers (comparison.md/.csv/.json and plots).
+The run folder holds config.yaml, the policy (policy.json, policy.safetensors, vecnormalize.json: opened
+without unpickling), status.json, learning_curve.csv/.png, checkpoints/ and the comparison against the
+classical controllers (comparison.md/.csv/.json and plots). A non-empty --out is refused unless --overwrite
+(clears it) or --resume (continues its run) is given.
 """
 
 from __future__ import annotations
 
 import argparse
 import importlib.util
+import sys
 import time
+from pathlib import Path
 
-from agents.compare import DEFAULT_SEA_TIME_S, compare_to_files
+from aalc_gym.validation import integer, real
+from agents.compare import DEFAULT_SEA_TIME_S, MAX_SEA_TIME_S, compare_to_files
 from agents.config import DEFAULT_CONFIG, TrainConfig
-from agents.training import train
+from agents.training import read_run_config, train
 
 
-def parse_args(argv=None) -> argparse.Namespace:
+def _checked(check):
+    """An argparse type from a check of :mod:`aalc_gym.validation` (its message becomes argparse's)."""
+    def parse(text: str):
+        for convert in (int, float):
+            try:
+                value = convert(text)
+                break
+            except ValueError:
+                continue
+        else:
+            raise argparse.ArgumentTypeError(f"not a number: {text!r}")
+        try:
+            return check(value)
+        except (TypeError, ValueError) as err:
+            raise argparse.ArgumentTypeError(str(err)) from None
+
+    return parse
+
+
+def parse_args(argv=None) -> tuple[argparse.ArgumentParser, argparse.Namespace]:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("--config", default=str(DEFAULT_CONFIG), help="hyperparameter YAML (default: %(default)s)")
-    p.add_argument("--timesteps", type=int, help="total training transitions (default: from the config)")
-    p.add_argument("--seed", type=int, default=0, help="training seed (default: %(default)s)")
+    p.add_argument("--config", help=f"hyperparameter YAML (default: {DEFAULT_CONFIG})")
+    p.add_argument("--timesteps", type=_checked(lambda v: integer("--timesteps", v, 1, 10**10)),
+                   help="total training transitions (default: from the config)")
+    p.add_argument("--seed", type=_checked(lambda v: integer("--seed", v, 0, 2**31 - 1)),
+                   help="training seed (default: 0)")
     p.add_argument("--env-id", help="Gymnasium id to train on (default: from the config)")
-    p.add_argument("--n-envs", type=int, help="parallel envs (default: from the config)")
+    p.add_argument("--n-envs", type=_checked(lambda v: integer("--n-envs", v, 1, 1024)),
+                   help="parallel envs (default: from the config)")
     p.add_argument("--out", default="runs/ppo", help="run folder (default: %(default)s)")
-    p.add_argument("--compare-seconds", type=float, default=DEFAULT_SEA_TIME_S,
+    mode = p.add_mutually_exclusive_group()
+    mode.add_argument("--overwrite", action="store_true", help="clear a non-empty --out first")
+    mode.add_argument("--resume", action="store_true",
+                      help="continue the run in --out (interrupted, or complete with a larger --timesteps)")
+    p.add_argument("--compare-seconds", type=_checked(lambda v: real("--compare-seconds", v, 0, MAX_SEA_TIME_S,
+                                                                      unit="s")),
+                   default=DEFAULT_SEA_TIME_S,
                    help="sea time per condition of the final comparison, s (default: %(default)s; 0 skips it)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument("--tensorboard", action="store_true", help="log to OUT/tensorboard (needs tensorboard)")
-    return p.parse_args(argv)
+    return p, p.parse_args(argv)
 
 
 def main(argv=None) -> None:
-    args = parse_args(argv)
+    parser, args = parse_args(argv)
     if args.tensorboard and importlib.util.find_spec("tensorboard") is None:
-        raise SystemExit("--tensorboard needs the tensorboard package: pip install 'aalc-gym[tensorboard]'")
-    config = TrainConfig.from_yaml(args.config, total_timesteps=args.timesteps, env_id=args.env_id,
-                                   n_envs=args.n_envs)
+        parser.error("--tensorboard needs the tensorboard package: pip install 'aalc-gym[tensorboard]'")
+    try:
+        if args.resume:
+            fixed = [name for name in ("config", "seed", "env_id", "n_envs") if getattr(args, name) is not None]
+            if fixed:
+                parser.error(f"--resume continues the run in --out with its own config.yaml: "
+                             f"{', '.join('--' + n.replace('_', '-') for n in fixed)} cannot be changed")
+            config, seed = read_run_config(Path(args.out), total_timesteps=args.timesteps)
+        else:
+            config = TrainConfig.from_yaml(args.config or DEFAULT_CONFIG, total_timesteps=args.timesteps,
+                                           env_id=args.env_id, n_envs=args.n_envs)
+            seed = 0 if args.seed is None else args.seed
+    except (OSError, TypeError, ValueError) as err:
+        parser.error(str(err))
     start = time.perf_counter()
-    out = train(config, args.seed, args.out, progress_bar=not args.no_progress, tensorboard=args.tensorboard)
+    try:
+        out = train(config, seed, args.out, progress_bar=not args.no_progress, tensorboard=args.tensorboard,
+                    overwrite=args.overwrite, resume=args.resume)
+    except KeyboardInterrupt as err:
+        print(err or "interrupted", file=sys.stderr)
+        print(f"continue with: python train.py --resume --out {args.out}", file=sys.stderr)
+        raise SystemExit(130) from None
+    except (OSError, ValueError) as err:  # the folder: not empty, links out, nothing to resume
+        parser.error(str(err))
     print(f"trained {config.total_timesteps} steps in {time.perf_counter() - start:.0f} s -> {out}")
     if args.compare_seconds > 0:
         table = compare_to_files(out, [out], sea_time_s=args.compare_seconds)

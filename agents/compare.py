@@ -19,13 +19,19 @@ import gymnasium as gym
 import numpy as np
 
 import aalc_gym  # noqa: F401  (registers the env ids)
+from aalc_gym.craft import CONDITIONS, Craft
+from aalc_gym.envs.bounds import TP_RANGE_S, speed
 from aalc_gym.presets import SEA_STATES
+from aalc_gym.validation import one_of, real
 
 from .config import COMPARE_SEED
 from .controller import Controller
 
 DEFAULT_SEA_TIME_S = 600.0
 """Sea time per condition and controller, s (10 episodes of 60 s)."""
+
+MAX_SEA_TIME_S = 7200.0
+"""Most sea time per condition and controller, s: the records of 4 controllers, about 150 MB."""
 
 EPISODE_S = 60.0
 """Length of one comparison episode, s."""
@@ -80,10 +86,14 @@ def parse_condition(text: str, row: int) -> Condition:
     if len(parts) not in (3, 4):
         raise ValueError(f"condition {text!r}: expected speed_kn/hs_m/tp_s[/loading], e.g. 35/1.2/8/design")
     try:
-        speed, hs, tp = (float(p) for p in parts[:3])
+        speed_kn, hs, tp = (float(p) for p in parts[:3])
+        checked = (speed("speed", speed_kn), real("Hs", hs, 0, 2 * Craft().cushion_height_m, unit="m",
+                                                     low_open=True, high_open=True),
+                   real("Tp", tp, *TP_RANGE_S, unit="s"))
+        loading = one_of("loading", parts[3] if len(parts) == 4 else "design", CONDITIONS)
     except ValueError as err:
-        raise ValueError(f"condition {text!r}: speed, Hs and Tp must be numbers ({err})") from None
-    return Condition(row, speed, None, parts[3] if len(parts) == 4 else "design", hs, tp)
+        raise ValueError(f"condition {text!r}: {err}") from None
+    return Condition(row, checked[0], None, loading, checked[1], checked[2])
 
 
 @dataclass
@@ -161,8 +171,7 @@ def compare(controllers: list[Controller], conditions: list[Condition], sea_time
     names = [c.name for c in controllers]
     if len(set(names)) != len(names):
         raise ValueError(f"controller names must be distinct, got {names}")
-    if not sea_time_s > 0:
-        raise ValueError(f"sea_time_s must be > 0, got {sea_time_s!r}")
+    sea_time_s = real("sea_time_s", sea_time_s, 0, MAX_SEA_TIME_S, unit="s", low_open=True)
     episode_s = min(EPISODE_S, sea_time_s)
     seeds = list(range(first_seed, first_seed + math.ceil(sea_time_s / episode_s - 1e-9)))
     results, records = [], []
@@ -242,19 +251,20 @@ def write_outputs(comp: Comparison, out: str | Path) -> str:
     return note + table
 
 
-def default_controllers(runs: list[str | Path]) -> list[Controller]:
-    """Passive, LQR, the probe LQR and one PPO policy per run folder."""
+def default_controllers(runs: list[str | Path], trust_pickle: bool = False) -> list[Controller]:
+    """Passive, LQR, the probe LQR and one PPO policy per run folder (pickled folders only if trusted)."""
     from .controller import Passive
     from .lqr import LQR, ProbeLQR
     from .policy import PPOPolicy
 
-    ppo = [PPOPolicy(run, name="ppo" if len(runs) == 1 else f"ppo:{Path(run).name}") for run in runs]
+    ppo = [PPOPolicy(run, name="ppo" if len(runs) == 1 else f"ppo:{Path(run).name}", trust_pickle=trust_pickle)
+           for run in runs]
     return [Passive(), LQR(), ProbeLQR(), *ppo]
 
 
 def compare_to_files(out: str | Path, runs: list[str | Path], sea_time_s: float = DEFAULT_SEA_TIME_S,
-                     conditions: list[Condition] | None = None) -> str:
+                     conditions: list[Condition] | None = None, trust_pickle: bool = False) -> str:
     """Compare the default controllers and the PPO ``runs`` over ``conditions`` (Table 2 by default) and
     write the outputs to ``out``; returns the Markdown table."""
-    comp = compare(default_controllers(runs), conditions or table2_conditions(), sea_time_s)
+    comp = compare(default_controllers(runs, trust_pickle), conditions or table2_conditions(), sea_time_s)
     return write_outputs(comp, out)

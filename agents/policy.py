@@ -1,78 +1,59 @@
-"""A trained PPO policy loaded from a run folder (``model.zip`` + ``vecnormalize.pkl``, see
-:mod:`agents.training`), behind the :class:`~agents.controller.Controller` interface."""
+"""A trained policy loaded from a run folder (:mod:`agents.run_folder`), behind the
+:class:`~agents.controller.Controller` interface."""
 
 from __future__ import annotations
 
-import pickle
-import zipfile
+import warnings
 from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
-from stable_baselines3 import PPO
-from stable_baselines3.common.vec_env import VecNormalize
 
 from .controller import Controller
-from .training import MODEL_FILE, STATS_FILE
+from .run_folder import load_run
 
 PRETRAINED_DIR = Path(__file__).with_name("pretrained")
 """The shipped default policy: the run folder of the default ``python train.py``, without checkpoints."""
 
 
 class PPOPolicy(Controller):
-    """The deterministic (mean) action of a trained PPO policy on normalised observations."""
+    """The deterministic (mean) action of a trained policy on normalised observations.
 
-    def __init__(self, run_dir: str | Path, name: str = "ppo"):
+    ``trust_pickle=True`` also opens a folder of stable-baselines3 pickles (``model.zip``,
+    ``vecnormalize.pkl``), which runs any code they carry: only for files whose source you trust."""
+
+    def __init__(self, run_dir: str | Path, name: str = "ppo", trust_pickle: bool = False):
         self.run_dir = Path(run_dir)
         self.name = name
-        self.model = load_model(self.run_dir / MODEL_FILE)
-        self.stats = load_stats(self.run_dir / STATS_FILE)
-        model_shape = self.model.observation_space.shape
-        stats_shape = np.shape(self.stats.obs_rms.mean) if self.stats.norm_obs else model_shape
-        if stats_shape != model_shape:
-            raise ValueError(f"{self.run_dir}: normalisation stats are for observations of shape {stats_shape}, "
-                             f"the model expects {model_shape}: the files come from different runs")
+        self.run = load_run(self.run_dir, trust_pickle=trust_pickle)
+        self.policy, self.stats = self.run.policy, self.run.normalization
+        if self.stats is not None and self.stats.obs_mean.shape != self.obs_shape:
+            raise ValueError(f"{self.run_dir}: normalisation stats are for observations of shape "
+                             f"{self.stats.obs_mean.shape}, the model expects {self.obs_shape}: the files come "
+                             f"from different runs")
+        if self.run.interrupted:
+            status = self.run.status
+            warnings.warn(f"{self.run_dir} is an unfinished run ({status['status']} after "
+                          f"{status.get('timesteps', '?')} of {status.get('total_timesteps', '?')} steps)",
+                          stacklevel=2)
 
     @property
     def obs_shape(self) -> tuple[int, ...]:
-        return self.model.observation_space.shape
+        return self.policy.observation_space.shape
 
     def reset(self, env: gym.Env) -> None:
         if env.observation_space.shape != self.obs_shape:
             raise ValueError(f"{self.run_dir}: the policy expects observations of shape {self.obs_shape}, "
                              f"the env gives {env.observation_space.shape}")
-        if env.action_space.shape != self.model.action_space.shape:
-            raise ValueError(f"{self.run_dir}: the policy gives actions of shape {self.model.action_space.shape}, "
+        if env.action_space.shape != self.policy.action_space.shape:
+            raise ValueError(f"{self.run_dir}: the policy gives actions of shape {self.policy.action_space.shape}, "
                              f"the env expects {env.action_space.shape}")
 
     def act(self, obs: np.ndarray, env: gym.Env) -> np.ndarray:
         obs = np.asarray(obs, dtype=np.float32)
         if obs.shape != self.obs_shape:
             raise ValueError(f"observation of shape {obs.shape}; the policy expects {self.obs_shape}")
-        action, _ = self.model.predict(self.stats.normalize_obs(obs), deterministic=True)
+        if self.stats is not None:
+            obs = self.stats.normalize_obs(obs)
+        action, _ = self.policy.predict(obs, deterministic=True)
         return np.clip(action, -1.0, 1.0)
-
-
-def load_model(path: Path) -> PPO:
-    if not path.is_file():
-        raise FileNotFoundError(f"no PPO model at {path}: a run folder holds {MODEL_FILE} and {STATS_FILE}")
-    try:
-        return PPO.load(path, device="cpu")
-    except (zipfile.BadZipFile, KeyError, EOFError, pickle.UnpicklingError, RuntimeError, ValueError) as err:
-        raise ValueError(f"{path} is not a readable stable-baselines3 PPO model ({type(err).__name__}: {err})") \
-            from err
-
-
-def load_stats(path: Path) -> VecNormalize:
-    """The VecNormalize statistics saved beside a model (unpickled without an env: only used to normalise)."""
-    if not path.is_file():
-        raise FileNotFoundError(f"no normalisation stats at {path}: the policy was trained on normalised "
-                                f"observations and cannot run without {STATS_FILE}")
-    try:
-        with open(path, "rb") as f:
-            stats = pickle.load(f)
-    except (pickle.UnpicklingError, EOFError, AttributeError, ImportError, IndexError) as err:
-        raise ValueError(f"{path} is not a readable VecNormalize file ({type(err).__name__}: {err})") from err
-    if not isinstance(stats, VecNormalize):
-        raise ValueError(f"{path} holds a {type(stats).__name__}, expected VecNormalize statistics")
-    return stats

@@ -1,13 +1,22 @@
 """PPO training of a ride-control policy (stable-baselines3), writing a self-contained run folder.
 
-A run folder holds ``config.yaml`` (hyperparameters, seed, env), ``model.zip``, ``vecnormalize.pkl``
-(observation and reward normalisation, needed to run the policy), ``learning_curve.csv``/``.png``
-(evaluation on held-out seeds during training), ``checkpoints/`` and, if asked, the comparison table.
+A run folder (:mod:`agents.run_folder`) holds ``config.yaml`` (hyperparameters, seed, env), the policy
+(``policy.json``, ``policy.safetensors``) and its observation normalisation (``vecnormalize.json``), opened
+without unpickling, ``optimizer.pt`` (to resume), ``status.json`` (``running``, ``interrupted`` or
+``complete``, with the steps done), ``evaluations.npz`` and ``learning_curve.csv``/``.png`` (evaluation on
+held-out seeds during training), ``checkpoints/`` (each a run folder) and, if asked, the comparison table.
+
+Training refuses a non-empty folder unless told to clear it (``overwrite``) or to continue its run
+(``resume``), writes every file atomically and never through a symbolic link that leads out of the folder.
+SIGINT or SIGTERM stops it at the next step and saves the run marked ``interrupted``; a second signal stops
+it at once without saving.
 """
 
 from __future__ import annotations
 
+import contextlib
 import csv
+import signal
 import time
 from pathlib import Path
 
@@ -16,32 +25,90 @@ import numpy as np
 import torch
 import yaml
 from stable_baselines3 import PPO
-from stable_baselines3.common.callbacks import CheckpointCallback, EvalCallback
+from stable_baselines3.common.callbacks import BaseCallback, EvalCallback
 from stable_baselines3.common.env_util import make_vec_env
+from stable_baselines3.common.logger import Logger, configure
 from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecNormalize
 
 import aalc_gym  # noqa: F401  (registers the env ids)
 
+from . import run_folder
 from .config import EVAL_SEED_OFFSET, TrainConfig
+from .files import atomic_path, check_no_escaping_links, clear_folder, write_text
+from .run_folder import CONFIG_FILE
 
-MODEL_FILE = "model.zip"
-STATS_FILE = "vecnormalize.pkl"
-CONFIG_FILE = "config.yaml"
 CURVE_FILE = "learning_curve.csv"
+EVALUATIONS_FILE = "evaluations.npz"
+CHECKPOINTS_DIR = "checkpoints"
 
 
 class HeldOutEvalCallback(EvalCallback):
     """EvalCallback that replays the same held-out seeds at every evaluation, so the curve compares like
-    with like."""
+    with like, and continues the evaluations of a resumed run."""
 
     def __init__(self, eval_env, eval_seed: int, **kwargs):
         super().__init__(eval_env, **kwargs)
         self.eval_seed = eval_seed
 
+    def continue_from(self, path: Path) -> None:
+        """Start from the evaluations already in ``path`` (an ``evaluations.npz``)."""
+        with np.load(path) as data:
+            self.evaluations_timesteps = data["timesteps"].tolist()
+            self.evaluations_results = data["results"].tolist()
+            self.evaluations_length = data["ep_lengths"].tolist()
+
     def _on_step(self) -> bool:
         if self.eval_freq > 0 and self.n_calls % self.eval_freq == 0:
             self.eval_env.seed(self.eval_seed)
+            if self.log_path is not None:  # EvalCallback's np.savez, made atomic
+                with atomic_path(self.log_path + ".npz") as tmp:
+                    self.log_path, final = str(tmp), self.log_path
+                    try:
+                        return super()._on_step()
+                    finally:
+                        self.log_path = final
         return super()._on_step()
+
+
+class Checkpoints(BaseCallback):
+    """Every ``freq`` calls, the run so far as a run folder ``checkpoints/<steps>`` (each opens like a run)."""
+
+    def __init__(self, freq: int, folder: Path, total_timesteps: int):
+        super().__init__()
+        self.freq, self.folder, self.total_timesteps = freq, folder, total_timesteps
+
+    def _on_step(self) -> bool:
+        if self.n_calls % self.freq == 0:
+            run_folder.save_run(self.folder / f"{self.num_timesteps:09d}", self.model, self.model.get_env(),
+                                "checkpoint", total_timesteps=self.total_timesteps)
+        return True
+
+
+class StopOnSignal(BaseCallback):
+    """Stops training at the next step after SIGINT or SIGTERM (a second signal interrupts at once)."""
+
+    def __init__(self):
+        super().__init__()
+        self.signal: int | None = None
+
+    def _on_step(self) -> bool:
+        return self.signal is None
+
+    @contextlib.contextmanager
+    def installed(self):
+        def handler(signum, frame):
+            if self.signal is not None:
+                raise KeyboardInterrupt
+            self.signal = signum
+            print(f"\n{signal.Signals(signum).name}: saving the run at the next step (again to stop now)",
+                  flush=True)
+
+        previous = {s: signal.signal(s, handler) for s in (signal.SIGINT, signal.SIGTERM)}
+        try:
+            yield self
+        finally:
+            for s, h in previous.items():
+                signal.signal(s, h)
 
 
 def make_env(config: TrainConfig, n_envs: int, seed: int, vec_env: str = "dummy"):
@@ -51,44 +118,122 @@ def make_env(config: TrainConfig, n_envs: int, seed: int, vec_env: str = "dummy"
                         env_kwargs=config.make_env_kwargs())
 
 
-def train(config: TrainConfig, seed: int, out: str | Path, progress_bar: bool = True,
-          tensorboard: bool = False) -> Path:
-    """Train PPO with ``config`` from ``seed`` into the run folder ``out``; returns the folder."""
+def prepare_folder(out: str | Path, overwrite: bool = False, resume: bool = False) -> Path:
+    """The run folder ``out``, created; a non-empty one only to be cleared (``overwrite``) or continued
+    (``resume``). Refuses folders with symbolic links that lead out of them."""
     out = Path(out)
+    if overwrite and resume:
+        raise ValueError("overwrite and resume exclude each other")
+    if out.exists() and not out.is_dir():
+        raise NotADirectoryError(f"--out {out} is a file, not a folder")
+    if resume:
+        if not out.is_dir() or run_folder.read_status(out) is None:
+            raise FileNotFoundError(f"--resume: {out} holds no run to continue (no {run_folder.STATUS_FILE})")
+    elif out.is_dir() and any(out.iterdir()):
+        if not overwrite:
+            raise FileExistsError(f"--out {out} is not empty: pass --overwrite to replace what it holds or "
+                                  f"--resume to continue its run")
+        clear_folder(out)
     out.mkdir(parents=True, exist_ok=True)
-    torch.set_num_threads(config.torch_threads)
-    (out / CONFIG_FILE).write_text(yaml.safe_dump({"seed": seed, **config.to_dict()}, sort_keys=False))
+    check_no_escaping_links(out)
+    return out
 
-    env = VecNormalize(make_env(config, config.n_envs, seed, config.vec_env), norm_obs=config.norm_obs,
+
+def resume_point(out: Path) -> Path:
+    """The run folder to continue from: ``out`` itself if it was saved (interrupted or complete), else the
+    latest checkpoint (a run killed without saving)."""
+    status = run_folder.read_status(out)
+    if status["status"] in ("interrupted", "complete") and (out / run_folder.OPTIMIZER_FILE).exists():
+        return out
+    checkpoints = sorted((out / CHECKPOINTS_DIR).glob("[0-9]" * 9))
+    if not checkpoints:
+        raise FileNotFoundError(f"--resume: {out} was not saved ({status['status']}) and has no checkpoints")
+    return checkpoints[-1]
+
+
+def read_run_config(out: Path, **overrides) -> tuple[TrainConfig, int]:
+    """The configuration and seed of the run in ``out`` (``config.yaml``), with ``overrides`` applied."""
+    data = run_folder.read_config(out)
+    if "seed" not in data:
+        raise ValueError(f"{out / CONFIG_FILE}: no seed")
+    seed = data.pop("seed")
+    return TrainConfig.from_mapping(data, out / CONFIG_FILE, **overrides), seed
+
+
+def train(config: TrainConfig, seed: int, out: str | Path, progress_bar: bool = True, tensorboard: bool = False,
+          overwrite: bool = False, resume: bool = False) -> Path:
+    """Train PPO with ``config`` from ``seed`` into the run folder ``out`` (see the module docstring; with
+    ``resume`` the folder's own run continues to ``config.total_timesteps``); returns the folder."""
+    out = prepare_folder(out, overwrite, resume)
+    start_from = resume_point(out) if resume else None
+    torch.set_num_threads(config.torch_threads)
+    write_text(out / CONFIG_FILE, yaml.safe_dump({"seed": seed, **config.to_dict()}, sort_keys=False))
+
+    done, seconds = 0, 0.0
+    if start_from is not None:
+        saved = run_folder.read_status(start_from)
+        done, seconds = saved["timesteps"], float(saved.get("train_seconds", 0.0))
+        if done >= config.total_timesteps:
+            raise ValueError(f"--resume: {out} has trained {done} of {config.total_timesteps} steps already; "
+                             f"give --timesteps above {done} to train on")
+    # a resumed run's training envs start from fresh seeds drawn from (seed, steps done)
+    env_seed = seed if done == 0 else int(np.random.SeedSequence([seed, done]).generate_state(1)[0] >> 1)
+    env = VecNormalize(make_env(config, config.n_envs, env_seed, config.vec_env), norm_obs=config.norm_obs,
                        norm_reward=config.norm_reward, clip_obs=config.clip_obs, gamma=config.gamma)
     eval_env = VecNormalize(make_env(config, 1, seed + EVAL_SEED_OFFSET), norm_obs=config.norm_obs,
                             norm_reward=False, clip_obs=config.clip_obs, training=False)
     per_env = lambda steps: max(steps // config.n_envs, 1)  # noqa: E731  (callbacks count vector steps)
-    callbacks = [
-        HeldOutEvalCallback(eval_env, seed + EVAL_SEED_OFFSET, n_eval_episodes=config.n_eval_episodes,
-                            eval_freq=per_env(config.eval_freq_steps), log_path=str(out), verbose=0),
-        CheckpointCallback(per_env(config.checkpoint_freq_steps), str(out / "checkpoints"), name_prefix="ppo",
-                           save_vecnormalize=True),
-    ]
+    evaluation = HeldOutEvalCallback(eval_env, seed + EVAL_SEED_OFFSET, n_eval_episodes=config.n_eval_episodes,
+                                     eval_freq=per_env(config.eval_freq_steps), log_path=str(out), verbose=0)
+    stop = StopOnSignal()
+    callbacks = [evaluation, Checkpoints(per_env(config.checkpoint_freq_steps), out / CHECKPOINTS_DIR,
+                                         config.total_timesteps), stop]
     model = PPO(
         "MlpPolicy", env, learning_rate=config.learning_rate_schedule(), n_steps=config.n_steps,
         batch_size=config.batch_size, n_epochs=config.n_epochs, gamma=config.gamma,
         gae_lambda=config.gae_lambda, clip_range=config.clip_range, ent_coef=config.ent_coef,
         vf_coef=config.vf_coef, max_grad_norm=config.max_grad_norm, seed=seed, verbose=0,
         policy_kwargs={"net_arch": list(config.net_arch), "log_std_init": config.log_std_init},
-        tensorboard_log=str(out / "tensorboard") if tensorboard else None,
     )
-    start = time.perf_counter()
-    model.learn(config.total_timesteps, callback=callbacks, progress_bar=progress_bar)
-    elapsed = time.perf_counter() - start
-    model.save(out / MODEL_FILE)
-    env.save(str(out / STATS_FILE))
+    # SB3's default logger makes a folder in the system's temp directory: log into the run folder or nowhere
+    model.set_logger(configure(str(out / "tensorboard"), ["tensorboard"]) if tensorboard
+                     else Logger(folder=None, output_formats=[]))
+    if start_from is not None:
+        restore(model, env, start_from)
+        for callback in callbacks:  # the evaluation and checkpoint steps of an uninterrupted run
+            callback.n_calls = done // config.n_envs
+        if (out / EVALUATIONS_FILE).exists():
+            evaluation.continue_from(out / EVALUATIONS_FILE)
+    run_folder.write_status(out, "running", timesteps=done, total_timesteps=config.total_timesteps)
+
+    started = time.perf_counter()
+    with stop.installed():
+        try:
+            model.learn(config.total_timesteps - done, callback=callbacks, progress_bar=progress_bar,
+                        reset_num_timesteps=start_from is None)
+        except Exception:
+            if stop.signal is None:  # a subprocess env dying of the same signal is an interruption
+                raise
+    status = "complete" if stop.signal is None else "interrupted"
+    run_folder.save_run(out, model, env, status, total_timesteps=config.total_timesteps,
+                        train_seconds=round(seconds + time.perf_counter() - started, 1))
     env.close()
     eval_env.close()
     write_learning_curve(out, episode_steps(config))
-    with open(out / CONFIG_FILE, "a") as f:
-        f.write(f"# trained {config.total_timesteps} steps in {elapsed:.0f} s\n")
+    if stop.signal is not None:
+        raise KeyboardInterrupt(f"interrupted by {signal.Signals(stop.signal).name}: {out} saved after "
+                                f"{model.num_timesteps} steps, marked interrupted")
     return out
+
+
+def restore(model: PPO, env: VecNormalize, folder: Path) -> None:
+    """Set ``model`` and ``env`` to the saved run in ``folder``: weights, optimizer, steps, statistics."""
+    saved = run_folder.load_run(folder)
+    model.policy.load_state_dict(saved.policy.state_dict())
+    run_folder.restore_optimizers(model.policy, folder)
+    model.num_timesteps = saved.status["timesteps"]
+    if saved.normalization is not None:
+        saved.normalization.apply_to(env)
 
 
 def episode_steps(config: TrainConfig) -> int:
@@ -102,16 +247,17 @@ def episode_steps(config: TrainConfig) -> int:
 def write_learning_curve(out: Path, steps_per_episode: int) -> None:
     """``learning_curve.csv`` and ``.png`` from EvalCallback's ``evaluations.npz``: mean cost per step on
     the held-out episodes (the passive craft scores about 1, lower is better)."""
-    path = out / "evaluations.npz"
+    path = out / EVALUATIONS_FILE
     if not path.exists():
         return
-    data = np.load(path)
-    cost = -data["results"] / steps_per_episode
-    rows = [(int(t), float(c.mean()), float(c.std())) for t, c in zip(data["timesteps"], cost, strict=True)]
-    with open(out / CURVE_FILE, "w", newline="") as f:
+    with np.load(path) as data:
+        cost = -data["results"] / steps_per_episode
+        rows = [(int(t), float(c.mean()), float(c.std())) for t, c in zip(data["timesteps"], cost, strict=True)]
+    with atomic_path(out / CURVE_FILE) as tmp, open(tmp, "w", newline="") as f:
         writer = csv.writer(f)
         writer.writerow(["timesteps", "mean_cost_per_step", "std_cost_per_step"])
         writer.writerows(rows)
     from .plots import learning_curve_plot
 
-    learning_curve_plot(rows, out / "learning_curve.png")
+    with atomic_path(out / "learning_curve.png") as tmp:
+        learning_curve_plot(rows, tmp)

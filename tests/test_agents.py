@@ -14,7 +14,7 @@ from agents.compare import Condition, compare, parse_condition, table2_condition
 from agents.controller import Passive
 from agents.lqr import LQR, ProbeLQR
 from agents.policy import PRETRAINED_DIR, PPOPolicy
-from agents.training import MODEL_FILE, STATS_FILE
+from agents.run_folder import STATS_FILE, WEIGHTS_FILE, Normalization, save_normalization
 
 ROOT = Path(__file__).resolve().parents[1]
 FORTY_KNOTS = Condition(4, 40.0, 2, "design", 0.67, 7.5)
@@ -101,35 +101,44 @@ def test_condition_text():
 
 @pytest.fixture
 def run_copy(tmp_path):
-    for name in (MODEL_FILE, STATS_FILE):
-        (tmp_path / name).write_bytes((PRETRAINED_DIR / name).read_bytes())
+    for path in PRETRAINED_DIR.iterdir():
+        (tmp_path / path.name).write_bytes(path.read_bytes())
     return tmp_path
 
 
 def test_shipped_policy_loads_and_acts():
+    """It halves the passive cost per step over a 60-s episode at 40 kn, sea state 2 (same waves)."""
     policy = PPOPolicy(PRETRAINED_DIR)
-    env = gym.make("aalc_gym/JeffB-v0")
-    obs, _ = env.reset(seed=0)
-    policy.reset(env)
-    action = policy.act(obs, env)
-    assert action.shape == env.action_space.shape and np.all(np.abs(action) <= 1)
+    costs = {}
+    for controller in (Passive(), policy):
+        env = gym.make("aalc_gym/JeffB-v0", max_duration_seconds=60.0)
+        obs, _ = env.reset(seed=0)
+        controller.reset(env)
+        rewards, done = [], False
+        while not done:
+            obs, reward, terminated, truncated, _ = env.step(controller.act(obs, env))
+            rewards.append(reward)
+            done = terminated or truncated
+        costs[controller.name] = -np.mean(rewards)
+    assert costs["passive"] > 0.5
+    assert costs["ppo"] < 0.5 * costs["passive"], costs
 
 
-def test_corrupt_model_file(run_copy):
-    (run_copy / MODEL_FILE).write_bytes(b"not a zip file")
-    with pytest.raises(ValueError, match="model.zip.*not a readable"):
+def test_corrupt_weights_file(run_copy):
+    (run_copy / WEIGHTS_FILE).write_bytes(b"not a safetensors file")
+    with pytest.raises(ValueError, match="policy.safetensors is not a readable weights file"):
         PPOPolicy(run_copy)
 
 
 def test_corrupt_stats_file(run_copy):
     (run_copy / STATS_FILE).write_bytes(b"garbage")
-    with pytest.raises(ValueError, match="vecnormalize.pkl.*not a readable"):
+    with pytest.raises(ValueError, match="vecnormalize.json is not readable JSON"):
         PPOPolicy(run_copy)
 
 
 def test_missing_stats(run_copy):
     (run_copy / STATS_FILE).unlink()
-    with pytest.raises(FileNotFoundError, match="vecnormalize.pkl"):
+    with pytest.raises(FileNotFoundError, match="no normalisation statistics at .*vecnormalize.json"):
         PPOPolicy(run_copy)
 
 
@@ -145,9 +154,7 @@ def test_wrong_observation_size(run_copy):
 
 def test_stats_from_another_run(run_copy):
     """Stats of a two-compartment env (9 observations) beside a four-compartment model."""
-    from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
-
-    VecNormalize(DummyVecEnv([lambda: gym.make("aalc_gym/JeffB-v0", n_compartments=2)])).save(run_copy / STATS_FILE)
+    save_normalization(run_copy, Normalization(np.zeros(9), np.ones(9), 10.0))
     with pytest.raises(ValueError, match="different runs"):
         PPOPolicy(run_copy)
 

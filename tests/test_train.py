@@ -2,8 +2,11 @@
 
 import csv
 import json
+import os
+import signal
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import gymnasium as gym
@@ -26,16 +29,27 @@ def run(tmp_path_factory):
                   n_epochs=2, eval_freq_steps=256, n_eval_episodes=1, checkpoint_freq_steps=256)
     (tmp / "tiny.yaml").write_text(yaml.safe_dump(config))
     out = tmp / "run"
+    (tmp / "tmp").mkdir()
     subprocess.run([sys.executable, "train.py", "--config", str(tmp / "tiny.yaml"), "--timesteps", "512",
                     "--n-envs", "2", "--seed", "3", "--out", str(out), "--compare-seconds", "3", "--no-progress"],
-                   cwd=ROOT, check=True, capture_output=True, text=True)
+                   cwd=ROOT, check=True, capture_output=True, text=True, env={**os.environ, "TMPDIR": str(tmp / "tmp")})
     return out
 
 
+def train(*args, **kwargs):
+    return subprocess.run([sys.executable, "train.py", "--no-progress", "--compare-seconds", "0", *map(str, args)],
+                          cwd=ROOT, capture_output=True, text=True, **kwargs)
+
+
 def test_run_folder(run):
-    for name in ("config.yaml", "model.zip", "vecnormalize.pkl", "learning_curve.csv", "learning_curve.png",
-                 "comparison.md", "comparison.csv", "comparison.json", "reductions.png"):
+    for name in ("config.yaml", "policy.json", "policy.safetensors", "vecnormalize.json", "optimizer.pt",
+                 "learning_curve.csv", "learning_curve.png", "comparison.md", "comparison.csv", "comparison.json",
+                 "reductions.png"):
         assert (run / name).stat().st_size > 0, name
+    assert not list(run.rglob("*.pkl")) and not list(run.rglob("*.zip")) and not list(run.rglob(".*.tmp*"))
+    assert json.loads((run / "status.json").read_text())["status"] == "complete"
+    assert sorted(p.name for p in (run / "checkpoints").iterdir()) == ["000000256", "000000512"]
+    assert not list((run.parent / "tmp").glob("SB3-*"))  # SB3's logger left no folder in the temp directory
     config = yaml.safe_load((run / "config.yaml").read_text())
     assert config["seed"] == 3 and config["total_timesteps"] == 512 and config["n_envs"] == 2
     with open(run / "learning_curve.csv") as f:
@@ -47,11 +61,20 @@ def test_run_folder(run):
 
 
 def test_run_loads_and_acts(run):
-    policy = PPOPolicy(run)
+    """The folder's policy is the trained one: the last checkpoint's, not the first's."""
+    final = PPOPolicy(run)
+    with pytest.warns(UserWarning, match="unfinished run"):
+        last, first = (PPOPolicy(run / "checkpoints" / name) for name in ("000000512", "000000256"))
     env = gym.make("aalc_gym/JeffB-v0")
     obs, _ = env.reset(seed=0)
-    policy.reset(env)
-    assert np.all(np.abs(policy.act(obs, env)) <= 1)
+    final.reset(env)
+    observations = [obs]
+    for _ in range(50):
+        observations.append(env.step(final.act(observations[-1], env))[0])
+    actions = np.array([final.act(o, env) for o in observations])
+    np.testing.assert_array_equal(actions, [last.act(o, env) for o in observations])
+    assert not np.array_equal(actions, [first.act(o, env) for o in observations])
+    assert np.ptp(actions, axis=0).min() > 0  # it responds to the observations
 
 
 def test_evaluate_compare_on_the_run(run, tmp_path):
@@ -82,3 +105,56 @@ def test_learning_rate_schedules():
     assert TrainConfig(learning_rate=1e-3).learning_rate_schedule() == 1e-3
     linear = TrainConfig(learning_rate=1e-3, lr_schedule="linear").learning_rate_schedule()
     assert linear(1.0) == 1e-3 and linear(0.25) == 2.5e-4
+
+
+def test_output_folder_is_never_mixed_or_escaped(run, tmp_path):
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "stale.txt").write_text("an older run")
+    refused = train("--config", run.parent / "tiny.yaml", "--out", out)
+    assert refused.returncode == 2 and "Traceback" not in refused.stderr
+    assert "is not empty: pass --overwrite" in refused.stderr.splitlines()[-1]
+    outside = tmp_path / "outside"
+    outside.mkdir()
+    (out / "checkpoints").symlink_to(outside)
+    refused = train("--config", run.parent / "tiny.yaml", "--timesteps", 256, "--out", out, "--overwrite")
+    assert refused.returncode == 0, refused.stderr  # --overwrite removes the link itself, never its target
+    assert not (out / "stale.txt").exists() and not (out / "checkpoints").is_symlink()
+    assert not list(outside.iterdir())
+    (out / "evaluations.npz").unlink()
+    (out / "evaluations.npz").symlink_to(outside / "victim.npz")
+    refused = train("--out", out, "--resume", "--timesteps", 512)
+    assert refused.returncode == 2 and "symbolic links that lead out of it" in refused.stderr
+    assert not list(outside.iterdir())
+
+
+def test_interrupted_run_opens_and_resumes(run, tmp_path):
+    """SIGINT saves the run marked interrupted; compare opens it; --resume completes it."""
+    out = tmp_path / "run"
+    proc = subprocess.Popen([sys.executable, "train.py", "--config", run.parent / "tiny.yaml",
+                             "--timesteps", str(10**6), "--out", str(out), "--no-progress", "--compare-seconds", "0"],
+                            cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    status = out / "status.json"
+    deadline = time.monotonic() + 120
+    while not (status.exists() and (out / "evaluations.npz").exists()):  # training is under way
+        assert proc.poll() is None and time.monotonic() < deadline, proc.communicate()
+        time.sleep(0.1)
+    proc.send_signal(signal.SIGINT)
+    _, stderr = proc.communicate(timeout=120)
+    assert proc.returncode == 130, stderr
+    saved = json.loads(status.read_text())
+    assert saved["status"] == "interrupted" and 256 <= saved["timesteps"] < 10**6
+    assert "continue with: python train.py --resume" in stderr
+    compared = subprocess.run([sys.executable, "evaluate.py", "compare", "--run", str(out), "--condition", "35/1.2/8",
+                               "--sea-time", "1", "--out", str(tmp_path / "cmp")], cwd=ROOT, capture_output=True,
+                              text=True, check=True)
+    assert "unfinished run (interrupted after" in compared.stderr and "| ppo |" in compared.stdout
+    resumed = train("--resume", "--out", out, "--timesteps", saved["timesteps"] + 512)
+    assert resumed.returncode == 0, resumed.stderr
+    done = json.loads(status.read_text())
+    assert done["status"] == "complete" and done["timesteps"] >= saved["timesteps"] + 512
+    with open(out / "learning_curve.csv") as f:
+        steps = [int(r["timesteps"]) for r in csv.DictReader(f)]
+    assert steps == list(range(256, steps[-1] + 1, 256)) and steps[-1] >= saved["timesteps"] + 512
+    again = train("--resume", "--out", out)
+    assert again.returncode == 2 and "already" in again.stderr

@@ -1,0 +1,541 @@
+"""The run folder: a trained stable-baselines3 policy stored so that opening it never unpickles.
+
+- ``policy.json``: the algorithm (``PPO``, ``SAC``, ``RecurrentPPO``, ...), the policy class, its constructor
+  arguments and the observation and action spaces (JSON);
+- ``policy.safetensors``: the policy's weights (safetensors: tensors only);
+- ``vecnormalize.json``: the VecNormalize statistics (observation mean, variance and count, clips, epsilon,
+  gamma, flags);
+- ``status.json``: ``running``, ``interrupted``, ``checkpoint`` or ``complete``, and the steps done and asked for;
+- ``config.yaml``: the training configuration (read with ``yaml.safe_load``);
+- ``optimizer.pt``: the optimizers' state, read only to resume training (``torch.load(weights_only=True)``).
+
+:func:`load_run` rebuilds the policy from ``policy.json``: classes are named there, and only library classes
+(stable-baselines3, sb3-contrib, torch.nn, torch.optim) are accepted, each checked to be a policy, a network
+module or an optimizer. Sizes are bounded before anything is built. Every file is written atomically.
+
+**Trust boundary.** A folder of stable-baselines3's own format (``model.zip``, ``vecnormalize.pkl``, as
+rl-zoo3 and ``model.save`` write them) is a pickle: loading it runs whatever code the file carries.
+:func:`load_run` refuses such a folder with :class:`PickledRunError` unless ``trust_pickle=True``; only pass it
+for files whose source you trust. :func:`convert_pickled_run` turns a trusted one into this format.
+"""
+
+from __future__ import annotations
+
+import importlib
+import json
+import math
+import pickle
+import zipfile
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import safetensors
+import safetensors.torch
+import torch
+import yaml
+from gymnasium import spaces
+from stable_baselines3.common.policies import BasePolicy
+from stable_baselines3.common.running_mean_std import RunningMeanStd
+from stable_baselines3.common.vec_env import VecNormalize
+
+from .files import atomic_path, write_text
+
+POLICY_SPEC_FILE = "policy.json"
+WEIGHTS_FILE = "policy.safetensors"
+STATS_FILE = "vecnormalize.json"
+STATUS_FILE = "status.json"
+CONFIG_FILE = "config.yaml"
+OPTIMIZER_FILE = "optimizer.pt"
+PICKLED_MODEL_FILE = "model.zip"
+PICKLED_STATS_FILE = "vecnormalize.pkl"
+
+FORMAT = "aalc-gym run folder"
+VERSION = 1
+STATUSES = ("running", "interrupted", "checkpoint", "complete")
+
+MAX_JSON_BYTES = 16 * 2**20
+MAX_WEIGHTS_BYTES = 256 * 2**20
+"""Largest weights file opened, bytes (a 64x64 MLP policy is 40 kB)."""
+MAX_SPACE_SIZE = 65_536
+"""Largest number of elements of an observation or action space."""
+MAX_PARAMETERS = 50_000_000
+"""Bound on the parameters a ``policy.json`` may ask to build (200 MB in float32), all networks counted."""
+
+ALGORITHM_PACKAGES = ("stable_baselines3", "sb3_contrib")
+CLASS_PACKAGES = ("stable_baselines3.", "sb3_contrib.", "torch.nn.modules.", "torch.optim.")
+
+
+class PickledRunError(ValueError):
+    """A run folder that only a pickle can open, refused because it was not trusted."""
+
+
+@dataclass(frozen=True)
+class Normalization:
+    """VecNormalize's statistics: observations normalised as ``clip((obs - mean) / sqrt(var + epsilon),
+    -clip_obs, clip_obs)`` exactly as VecNormalize does, and the reward statistics (kept to resume training).
+
+    Attributes:
+        obs_mean, obs_var: running mean and variance of each observation entry (units of the observation).
+        obs_count: the number of observations they summarise.
+        ret_mean, ret_var, ret_count: the same of the discounted return (reward units).
+        clip_obs, clip_reward: clip of the normalised observation and reward.
+        epsilon: added to the variances. gamma: discount of the return.
+        norm_obs, norm_reward: whether observations and rewards are normalised.
+    """
+
+    obs_mean: np.ndarray
+    obs_var: np.ndarray
+    obs_count: float
+    ret_mean: float = 0.0
+    ret_var: float = 1.0
+    ret_count: float = 1e-4
+    clip_obs: float = 10.0
+    clip_reward: float = 10.0
+    epsilon: float = 1e-8
+    gamma: float = 0.99
+    norm_obs: bool = True
+    norm_reward: bool = True
+
+    @classmethod
+    def from_vecnormalize(cls, venv: VecNormalize) -> Normalization:
+        if not isinstance(venv.obs_rms, RunningMeanStd):
+            raise ValueError("dict observations are not supported by the run folder format")
+        obs, ret = venv.obs_rms, venv.ret_rms
+        return cls(np.array(obs.mean, float), np.array(obs.var, float), float(obs.count), float(ret.mean),
+                   float(ret.var), float(ret.count), float(venv.clip_obs), float(venv.clip_reward),
+                   float(venv.epsilon), float(venv.gamma), bool(venv.norm_obs), bool(venv.norm_reward))
+
+    def apply_to(self, venv: VecNormalize) -> None:
+        """Set the running statistics of ``venv`` (to resume training)."""
+        if venv.obs_rms.mean.shape != self.obs_mean.shape:
+            raise ValueError(f"statistics of observations of shape {self.obs_mean.shape}, the env gives "
+                             f"{venv.obs_rms.mean.shape}")
+        venv.obs_rms.mean, venv.obs_rms.var, venv.obs_rms.count = self.obs_mean.copy(), self.obs_var.copy(), \
+            self.obs_count
+        venv.ret_rms.mean, venv.ret_rms.var, venv.ret_rms.count = self.ret_mean, self.ret_var, self.ret_count
+
+    def normalize_obs(self, obs: np.ndarray) -> np.ndarray:
+        """``obs`` as the policy saw it in training (float32), as ``VecNormalize.normalize_obs``."""
+        if not self.norm_obs:
+            return np.array(obs)
+        z = np.clip((obs - self.obs_mean) / np.sqrt(self.obs_var + self.epsilon), -self.clip_obs, self.clip_obs)
+        return z.astype(np.float32)
+
+    def to_json(self) -> dict[str, Any]:
+        data = dict(vars(self))
+        data["obs_mean"], data["obs_var"] = self.obs_mean.tolist(), self.obs_var.tolist()
+        return data
+
+    @classmethod
+    def from_json(cls, data: Any, source: Path) -> Normalization:
+        """Checked: every field present, finite, of its type, variances >= 0, counts and clips > 0."""
+        names = list(cls.__dataclass_fields__)
+        if not isinstance(data, dict) or set(data) != set(names):
+            got = sorted(data) if isinstance(data, dict) else type(data).__name__
+            raise ValueError(f"{source}: expected the fields {names}, got {got}")
+        values = {}
+        for name in ("norm_obs", "norm_reward"):
+            if not isinstance(data[name], bool):
+                raise ValueError(f"{source}: {name} must be true or false, got {data[name]!r}")
+            values[name] = data[name]
+        for name in ("obs_mean", "obs_var"):
+            values[name] = _finite_array(data[name], f"{source}: {name}")
+        for name in ("obs_count", "ret_mean", "ret_var", "ret_count", "clip_obs", "clip_reward", "epsilon", "gamma"):
+            value = data[name]
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+                raise ValueError(f"{source}: {name} must be a finite number, got {value!r}")
+            values[name] = float(value)
+        if values["obs_mean"].shape != values["obs_var"].shape or values["obs_mean"].ndim != 1:
+            raise ValueError(f"{source}: obs_mean and obs_var must be lists of the same length")
+        if (values["obs_var"] < 0).any() or values["ret_var"] < 0:
+            raise ValueError(f"{source}: variances must be >= 0")
+        for name in ("obs_count", "ret_count", "clip_obs", "clip_reward", "epsilon"):
+            if not values[name] > 0:
+                raise ValueError(f"{source}: {name} must be > 0, got {values[name]!r}")
+        if not 0 < values["gamma"] <= 1:
+            raise ValueError(f"{source}: gamma must be in (0, 1], got {values['gamma']!r}")
+        return cls(**values)
+
+
+@dataclass
+class Run:
+    """A loaded run folder: ``policy`` (an SB3 ``BasePolicy`` on the CPU, in evaluation mode; ``predict``
+    gives actions), its observation ``normalization`` (None if the policy takes raw observations), the
+    ``status`` (None for a folder without ``status.json``) and the training ``config``."""
+
+    path: Path
+    algorithm: str
+    policy: BasePolicy
+    normalization: Normalization | None
+    status: dict[str, Any] | None = None
+    config: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def interrupted(self) -> bool:
+        return self.status is not None and self.status.get("status") != "complete"
+
+
+# -- saving ------------------------------------------------------------------------------------------------
+
+
+def save_policy(folder: str | Path, algorithm: str, policy: BasePolicy, normalized: bool) -> None:
+    """``policy.json`` and ``policy.safetensors`` of ``policy``, trained by ``algorithm`` (e.g. ``"PPO"``) on
+    observations normalised by VecNormalize (``normalized``) or raw."""
+    folder = Path(folder)
+    kwargs = {k: v for k, v in policy._get_constructor_parameters().items()
+              if k not in ("observation_space", "action_space", "lr_schedule")}
+    spec = {"format": FORMAT, "version": VERSION, "algorithm": algorithm, "policy_class": _class_name(type(policy)),
+            "policy_kwargs": _encode(kwargs), "observation_space": _encode_space(policy.observation_space),
+            "action_space": _encode_space(policy.action_space), "normalized": bool(normalized)}
+    with atomic_path(folder / WEIGHTS_FILE) as tmp:
+        safetensors.torch.save_model(policy, str(tmp))
+    write_json(folder / POLICY_SPEC_FILE, spec)
+
+
+def save_normalization(folder: str | Path, stats: Normalization | VecNormalize) -> None:
+    if isinstance(stats, VecNormalize):
+        stats = Normalization.from_vecnormalize(stats)
+    write_json(Path(folder) / STATS_FILE, stats.to_json())
+
+
+def save_run(folder: str | Path, model, venv: VecNormalize | None, status: str, optimizer: bool = True,
+             **status_fields) -> None:
+    """The policy of ``model`` (an SB3 algorithm), the statistics of ``venv``, the optimizer's state (to resume)
+    and ``status.json`` (written last: a folder marked ``status`` holds everything it says)."""
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    save_policy(folder, type(model).__name__, model.policy, normalized=venv is not None and venv.norm_obs)
+    if venv is not None:
+        save_normalization(folder, venv)
+    if optimizer:
+        with atomic_path(folder / OPTIMIZER_FILE) as tmp:
+            torch.save({name: opt.state_dict() for name, opt in optimizers(model.policy).items()}, tmp)
+    write_status(folder, status, timesteps=int(model.num_timesteps), **status_fields)
+
+
+def write_status(folder: str | Path, status: str, **fields) -> None:
+    if status not in STATUSES:
+        raise ValueError(f"unknown status {status!r}; valid: {', '.join(STATUSES)}")
+    write_json(Path(folder) / STATUS_FILE, {"status": status, **fields})
+
+
+def write_json(path: Path, data: Any) -> None:
+    write_text(path, json.dumps(data, indent=1) + "\n")
+
+
+# -- loading -----------------------------------------------------------------------------------------------
+
+
+def load_run(folder: str | Path, trust_pickle: bool = False, algorithm: str = "PPO") -> Run:
+    """Open the run folder ``folder`` (see the module docstring); a folder of pickles (``model.zip`` of
+    ``algorithm``, ``vecnormalize.pkl``) only with ``trust_pickle=True``."""
+    folder = Path(folder)
+    if not folder.is_dir():
+        raise FileNotFoundError(f"no run folder at {folder}")
+    status = read_status(folder)
+    config = read_config(folder)
+    if (folder / POLICY_SPEC_FILE).exists() or (folder / WEIGHTS_FILE).exists():
+        algorithm, policy, normalized = load_policy(folder)
+        stats = load_normalization(folder / STATS_FILE) if normalized else None
+        return Run(folder, algorithm, policy, stats, status, config)
+    if (folder / PICKLED_MODEL_FILE).exists() or (folder / PICKLED_STATS_FILE).exists():
+        if not trust_pickle:
+            raise PickledRunError(
+                f"{folder} holds pickles ({PICKLED_MODEL_FILE}, {PICKLED_STATS_FILE}), not a safe run folder: "
+                f"unpickling runs any code a file carries, so it is refused. Only if you trust its source, open "
+                f"it with --trust-pickle (trust_pickle=True), or convert it once with "
+                f"agents.run_folder.convert_pickled_run")
+        stats_path = folder / PICKLED_STATS_FILE
+        run = load_pickled_run(folder / PICKLED_MODEL_FILE, stats_path if stats_path.exists() else None,
+                               algorithm)
+        run.status, run.config = status, config
+        return run
+    state = f" (status: {status['status']})" if status else ""
+    raise FileNotFoundError(f"no policy in {folder}{state}: a run folder holds {POLICY_SPEC_FILE} and "
+                            f"{WEIGHTS_FILE}; an unfinished run's checkpoints/ holds run folders too")
+
+
+def load_policy(folder: Path) -> tuple[str, BasePolicy, bool]:
+    """The algorithm's name, the policy rebuilt from ``policy.json`` with the weights of ``policy.safetensors``
+    (on the CPU, evaluation mode), and whether ``policy.json`` says it takes normalised observations."""
+    spec_path, weights_path = folder / POLICY_SPEC_FILE, folder / WEIGHTS_FILE
+    spec = read_json(spec_path)
+    expected = {"format", "version", "algorithm", "policy_class", "policy_kwargs", "observation_space",
+                "action_space", "normalized"}
+    if not isinstance(spec, dict) or not expected <= set(spec) or spec["format"] != FORMAT:
+        raise ValueError(f"{spec_path} is not a run folder's policy spec (expected format {FORMAT!r} with "
+                         f"{sorted(expected)})")
+    if spec["version"] != VERSION:
+        raise ValueError(f"{spec_path}: format version {spec['version']!r}; this aalc-gym reads {VERSION}")
+    algorithm = algorithm_class(spec["algorithm"], spec_path).__name__
+    if not isinstance(spec["normalized"], bool):
+        raise ValueError(f"{spec_path}: normalized must be true or false, got {spec['normalized']!r}")
+    try:
+        policy_cls = _resolve_class(spec["policy_class"], (BasePolicy,))
+        obs_space, action_space = _decode_space(spec["observation_space"]), _decode_space(spec["action_space"])
+        kwargs = _decode(spec["policy_kwargs"])
+        if not isinstance(kwargs, dict):
+            raise ValueError("policy_kwargs must be a mapping")
+        _check_size(kwargs, obs_space, action_space)
+    except (ValueError, TypeError, KeyError) as err:
+        raise ValueError(f"{spec_path}: {err}") from None
+    if not weights_path.is_file():
+        raise FileNotFoundError(f"no weights at {weights_path}: {spec_path} needs them")
+    size = weights_path.stat().st_size
+    if size > MAX_WEIGHTS_BYTES:
+        raise ValueError(f"{weights_path} is {size} bytes, more than the {MAX_WEIGHTS_BYTES} a policy may have")
+    try:
+        policy = policy_cls(obs_space, action_space, lr_schedule=lambda _: 0.0, **kwargs)
+    except Exception as err:  # noqa: BLE001  (any library error: the spec does not describe a policy)
+        raise ValueError(f"{spec_path}: cannot build {spec['policy_class']} from it "
+                         f"({type(err).__name__}: {err})") from None
+    try:
+        missing, unexpected = safetensors.torch.load_model(policy, str(weights_path), strict=False, device="cpu")
+    except (safetensors.SafetensorError, RuntimeError, ValueError, OSError) as err:
+        raise ValueError(f"{weights_path} is not a readable weights file for {spec_path} "
+                         f"({type(err).__name__}: {err})") from None
+    if missing or unexpected:
+        raise ValueError(f"{weights_path} does not fit the policy of {spec_path}: missing {sorted(missing)}, "
+                         f"unexpected {sorted(unexpected)}")
+    policy.set_training_mode(False)
+    return algorithm, policy, spec["normalized"]
+
+
+def load_normalization(path: Path) -> Normalization:
+    if not path.is_file():
+        raise FileNotFoundError(f"no normalisation statistics at {path}: the policy was trained on normalised "
+                                f"observations and cannot run without them")
+    return Normalization.from_json(read_json(path), path)
+
+
+def optimizers(policy: BasePolicy) -> dict[str, torch.optim.Optimizer]:
+    """The optimizers of ``policy`` by module name ("" for the policy's own; SAC: "actor", "critic")."""
+    return {name: m.optimizer for name, m in policy.named_modules()
+            if isinstance(getattr(m, "optimizer", None), torch.optim.Optimizer)}
+
+
+def restore_optimizers(policy: BasePolicy, folder: Path) -> None:
+    """Load the optimizer states saved by :func:`save_run` (tensors and numbers only: ``weights_only``)."""
+    path = Path(folder) / OPTIMIZER_FILE
+    try:
+        states = torch.load(path, map_location="cpu", weights_only=True)
+        for name, opt in optimizers(policy).items():
+            opt.load_state_dict(states[name])
+    except (pickle.UnpicklingError, RuntimeError, EOFError, OSError, KeyError, ValueError, TypeError) as err:
+        raise ValueError(f"{path} is not a readable optimizer state of this policy "
+                         f"({type(err).__name__}: {err})") from None
+
+
+def read_status(folder: str | Path) -> dict[str, Any] | None:
+    """``status.json`` of ``folder``, checked, or None if there is none."""
+    path = Path(folder) / STATUS_FILE
+    if not path.exists():
+        return None
+    data = read_json(path)
+    if not isinstance(data, dict) or data.get("status") not in STATUSES:
+        raise ValueError(f"{path}: expected {{\"status\": one of {', '.join(STATUSES)}, ...}}, got {data!r:.200}")
+    for key in ("timesteps", "total_timesteps"):
+        if key in data and not (isinstance(data[key], int) and not isinstance(data[key], bool) and data[key] >= 0):
+            raise ValueError(f"{path}: {key} must be an integer >= 0, got {data[key]!r}")
+    return data
+
+
+def read_config(folder: Path) -> dict[str, Any]:
+    path = folder / CONFIG_FILE
+    if not path.exists():
+        return {}
+    data = yaml.safe_load(_read_text(path))
+    if not isinstance(data, dict):
+        raise ValueError(f"{path}: expected a mapping, got {type(data).__name__}")
+    return data
+
+
+def read_json(path: Path) -> Any:
+    try:
+        return json.loads(_read_text(path))
+    except (json.JSONDecodeError, UnicodeDecodeError, RecursionError) as err:
+        raise ValueError(f"{path} is not readable JSON ({type(err).__name__}: {err})"[:500]) from None
+
+
+def _read_text(path: Path) -> str:
+    size = path.stat().st_size
+    if size > MAX_JSON_BYTES:
+        raise ValueError(f"{path} is {size} bytes, more than the {MAX_JSON_BYTES} it may have")
+    return path.read_text()
+
+
+# -- pickled (stable-baselines3) folders -------------------------------------------------------------------
+
+
+def load_pickled_run(model_path: Path, stats_path: Path | None, algorithm: str = "PPO") -> Run:
+    """A model saved by SB3 (``model.save``) and its ``VecNormalize.save`` statistics. UNPICKLES BOTH: only
+    for files whose source you trust."""
+    cls = algorithm_class(algorithm, model_path)
+    try:
+        model = cls.load(model_path, device="cpu")
+    except (zipfile.BadZipFile, KeyError, EOFError, pickle.UnpicklingError, RuntimeError, ValueError) as err:
+        raise ValueError(f"{model_path} is not a readable stable-baselines3 {algorithm} model "
+                         f"({type(err).__name__}: {err})") from err
+    stats = None
+    if stats_path is not None:
+        try:
+            with open(stats_path, "rb") as f:
+                venv = pickle.load(f)
+        except (pickle.UnpicklingError, EOFError, AttributeError, ImportError, IndexError) as err:
+            raise ValueError(f"{stats_path} is not a readable VecNormalize file ({type(err).__name__}: {err})") \
+                from err
+        if not isinstance(venv, VecNormalize):
+            raise ValueError(f"{stats_path} holds a {type(venv).__name__}, expected VecNormalize statistics")
+        stats = Normalization.from_vecnormalize(venv)
+    model.policy.set_training_mode(False)
+    return Run(Path(model_path).parent, cls.__name__, model.policy, stats)
+
+
+def convert_pickled_run(source: str | Path, dest: str | Path, algorithm: str = "PPO") -> None:
+    """Write the pickled run folder ``source`` (trusted: it is unpickled) into ``dest`` in the safe format."""
+    run = load_run(source, trust_pickle=True, algorithm=algorithm)
+    dest = Path(dest)
+    dest.mkdir(parents=True, exist_ok=True)
+    save_policy(dest, run.algorithm, run.policy, normalized=run.normalization is not None)
+    if run.normalization is not None:
+        save_normalization(dest, run.normalization)
+
+
+# -- classes and spaces in JSON ----------------------------------------------------------------------------
+
+
+def algorithm_class(name: Any, source: Path | str):
+    """The SB3 or sb3-contrib algorithm class called ``name`` (e.g. ``"PPO"``, ``"RecurrentPPO"``)."""
+    from stable_baselines3.common.base_class import BaseAlgorithm
+
+    for package in ALGORITHM_PACKAGES:
+        try:
+            module = importlib.import_module(package)
+        except ImportError:
+            continue
+        cls = getattr(module, name, None) if isinstance(name, str) and name in getattr(module, "__all__", ()) \
+            else None
+        if isinstance(cls, type) and issubclass(cls, BaseAlgorithm):
+            return cls
+    raise ValueError(f"{source}: unknown algorithm {name!r}; valid: the algorithms of stable-baselines3 and "
+                     f"sb3-contrib (e.g. PPO, SAC, TD3, RecurrentPPO)")
+
+
+def _class_name(cls: type) -> str:
+    return f"{cls.__module__}.{cls.__qualname__}"
+
+
+def _resolve_class(name: Any, base: tuple[type, ...]) -> type:
+    """The class at the dotted ``name``: only in :data:`CLASS_PACKAGES`, only a subclass of ``base``."""
+    if not (isinstance(name, str) and name.startswith(CLASS_PACKAGES) and "." in name):
+        raise ValueError(f"class {name!r:.100} is not allowed (only classes of {', '.join(CLASS_PACKAGES)})")
+    module_name, _, attr = name.rpartition(".")
+    try:
+        cls = getattr(importlib.import_module(module_name), attr)
+    except (ImportError, AttributeError, ValueError):
+        raise ValueError(f"no class {name!r}") from None
+    if not (isinstance(cls, type) and issubclass(cls, base)):
+        raise ValueError(f"{name} is not a {' or '.join(b.__name__ for b in base)}")
+    return cls
+
+
+def _encode(value: Any) -> Any:
+    if isinstance(value, type):
+        return {"class": _class_name(value)}
+    if isinstance(value, dict):
+        return {str(k): _encode(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_encode(v) for v in value]
+    if value is None or isinstance(value, (bool, int, float, str)):
+        return value
+    raise ValueError(f"policy argument {value!r} cannot be stored in a run folder (not a number, string, list, "
+                     f"mapping or class)")
+
+
+def _decode(value: Any) -> Any:
+    if isinstance(value, dict):
+        if set(value) == {"class"}:
+            return _resolve_class(value["class"], (torch.nn.Module, torch.optim.Optimizer))
+        return {k: _decode(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return [_decode(v) for v in value]
+    if isinstance(value, (float, int)) and not isinstance(value, bool) and not math.isfinite(value):
+        raise ValueError(f"policy argument {value!r} is not finite")
+    return value
+
+
+def _encode_space(space: spaces.Space) -> dict[str, Any]:
+    if isinstance(space, spaces.Box):
+        return {"type": "Box", "low": space.low.tolist(), "high": space.high.tolist(), "shape": list(space.shape),
+                "dtype": str(space.dtype)}
+    if isinstance(space, spaces.Discrete):
+        return {"type": "Discrete", "n": int(space.n), "start": int(space.start)}
+    raise ValueError(f"{type(space).__name__} spaces are not supported by the run folder format (Box, Discrete)")
+
+
+def _decode_space(data: Any) -> spaces.Space:
+    if not isinstance(data, dict) or data.get("type") not in ("Box", "Discrete"):
+        raise ValueError(f"a space must be a Box or a Discrete, got {data!r:.100}")
+    if data["type"] == "Discrete":
+        n, start = data.get("n"), data.get("start", 0)
+        if not (_is_int(n) and 1 <= n <= MAX_SPACE_SIZE and _is_int(start)):
+            raise ValueError(f"Discrete space needs 1 <= n <= {MAX_SPACE_SIZE}, got {n!r}")
+        return spaces.Discrete(n, start=start)
+    shape, dtype = data.get("shape"), data.get("dtype")
+    if not (isinstance(shape, list) and all(_is_int(s) and s >= 1 for s in shape)
+            and math.prod(shape) <= MAX_SPACE_SIZE):
+        raise ValueError(f"Box shape must be a list of positive sizes of at most {MAX_SPACE_SIZE} elements, "
+                         f"got {shape!r:.100}")
+    if dtype not in ("float32", "float64"):
+        raise ValueError(f"Box dtype must be float32 or float64, got {dtype!r}")
+    low = np.array(data.get("low"), dtype=dtype)
+    high = np.array(data.get("high"), dtype=dtype)
+    if low.shape != tuple(shape) or high.shape != tuple(shape) or np.isnan(low).any() or not (low <= high).all():
+        raise ValueError(f"Box bounds must be arrays of shape {shape} with low <= high")
+    return spaces.Box(low, high, tuple(shape), dtype)
+
+
+def _is_int(value: Any) -> bool:
+    return isinstance(value, int) and not isinstance(value, bool)
+
+
+def _check_size(kwargs: dict, obs_space: spaces.Space, action_space: spaces.Space) -> None:
+    """Refuse arguments that would build more than :data:`MAX_PARAMETERS` parameters (estimated from the
+    layer widths of ``net_arch``, for the actor, the critics and their targets) or absurd sizes."""
+    def ints(value):
+        if isinstance(value, dict):
+            for v in value.values():
+                yield from ints(v)
+        elif isinstance(value, list):
+            for v in value:
+                yield from ints(v)
+        elif _is_int(value):
+            yield value
+
+    if any(abs(n) > MAX_SPACE_SIZE for n in ints(kwargs)):
+        raise ValueError(f"policy arguments hold integers outside [-{MAX_SPACE_SIZE}, {MAX_SPACE_SIZE}]")
+    net_arch = kwargs.get("net_arch") or []
+    nets = list(net_arch.values()) if isinstance(net_arch, dict) else [net_arch]
+    n_in = int(np.prod(obs_space.shape or (1,))) + int(np.prod(action_space.shape or (1,)))
+    per_net = 0
+    for widths in nets:
+        if not (isinstance(widths, list) and all(_is_int(w) and w >= 1 for w in widths)):
+            raise ValueError(f"net_arch must be lists of positive layer widths, got {net_arch!r:.100}")
+        sizes = [n_in, *widths, n_in]
+        per_net += sum((a + 1) * b for a, b in zip(sizes[:-1], sizes[1:], strict=True))
+    copies = 2 + 2 * int(kwargs.get("n_critics", 2))
+    if per_net * copies > MAX_PARAMETERS:
+        raise ValueError(f"net_arch {net_arch!r:.100} asks for about {per_net * copies:.3g} parameters, more than "
+                         f"the {MAX_PARAMETERS:.3g} a policy may have")
+
+
+def _finite_array(value: Any, name: str) -> np.ndarray:
+    if not (isinstance(value, list) and 0 < len(value) <= MAX_SPACE_SIZE
+            and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in value)):
+        raise ValueError(f"{name} must be a list of at most {MAX_SPACE_SIZE} numbers")
+    array = np.array(value, float)
+    if not np.isfinite(array).all():
+        raise ValueError(f"{name} must be finite")
+    return array

@@ -1,0 +1,38 @@
+"""Write ``pretrained_reference.npz``: observations from rollouts of the shipped policy and the actions the
+original pickled run folder (SB3 ``model.zip`` + ``vecnormalize.pkl``, trusted: it is unpickled) gives for
+them, so that the converted safe folder can be checked to act identically.
+
+    python tests/data/pretrained_reference.py LEGACY_DIR
+"""
+
+import sys
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+
+import aalc_gym
+from agents.policy import PPOPolicy
+
+
+def main(legacy_dir: str) -> None:
+    policy = PPOPolicy(legacy_dir, trust_pickle=True)
+    env = gym.make(aalc_gym.ENV_IDS[1])
+    observations, actions = [], []
+    for seed in range(4):
+        obs, _ = env.reset(seed=seed)
+        for _ in range(100):
+            action = policy.act(obs, env)
+            observations.append(obs)
+            actions.append(action)
+            obs, *_ = env.step(action)
+    # and observations far from the training data, where the normalisation clips
+    rng = np.random.default_rng(0)
+    for obs in rng.uniform(-10, 10, (100, env.observation_space.shape[0])).astype(np.float32):
+        observations.append(obs)
+        actions.append(policy.act(obs, env))
+    np.savez(Path(__file__).with_suffix(".npz"), observations=np.array(observations), actions=np.array(actions))
+
+
+if __name__ == "__main__":
+    main(sys.argv[1])
