@@ -10,6 +10,9 @@ from typing import Any
 
 import yaml
 
+import aalc_gym
+from aalc_gym.validation import boolean, integer, one_of, real
+
 DEFAULT_CONFIG = Path(__file__).with_name("ppo.yaml")
 
 EVAL_SEED_OFFSET = 100_000
@@ -21,6 +24,9 @@ evaluation seed of runs with ``--seed`` below ``EVAL_SEED_OFFSET``."""
 
 VEC_ENVS = ("dummy", "subproc")
 LR_SCHEDULES = ("constant", "linear")
+MAX_ROLLOUT = 2_000_000
+"""Most transitions per rollout (n_steps x n_envs): a rollout buffer of about 200 MB."""
+MAX_CONFIG_BYTES = 1_000_000
 
 
 @dataclass(frozen=True)
@@ -54,32 +60,46 @@ class TrainConfig:
     checkpoint_freq_steps: int = 250_000
 
     def __post_init__(self):
-        for name in ("total_timesteps", "n_envs", "n_steps", "batch_size", "n_epochs", "torch_threads",
-                     "eval_freq_steps", "n_eval_episodes", "checkpoint_freq_steps"):
-            value = getattr(self, name)
-            if not (isinstance(value, int) and value >= 1):
-                raise ValueError(f"{name} must be an integer >= 1, got {value!r}")
-        if self.vec_env not in VEC_ENVS:
-            raise ValueError(f"vec_env {self.vec_env!r} is not supported; valid: {', '.join(VEC_ENVS)}")
-        if self.lr_schedule not in LR_SCHEDULES:
-            raise ValueError(f"lr_schedule {self.lr_schedule!r} is not supported; valid: {', '.join(LR_SCHEDULES)}")
-        if not 0 < self.gamma <= 1:
-            raise ValueError(f"gamma must be in (0, 1], got {self.gamma!r}")
-        object.__setattr__(self, "net_arch", tuple(int(n) for n in self.net_arch))
-        object.__setattr__(self, "env_kwargs", dict(self.env_kwargs))
+        for name, check in FIELD_CHECKS.items():
+            object.__setattr__(self, name, check(name, getattr(self, name)))
+        if self.batch_size > self.n_steps * self.n_envs:
+            raise ValueError(f"batch_size {self.batch_size} is larger than a rollout (n_steps x n_envs = "
+                             f"{self.n_steps * self.n_envs} transitions)")
+        if self.n_steps * self.n_envs > MAX_ROLLOUT:
+            raise ValueError(f"n_steps x n_envs = {self.n_steps * self.n_envs} transitions per rollout: more than "
+                             f"the {MAX_ROLLOUT} a rollout buffer may hold")
+        _check_env(self.env_id, self.make_env_kwargs())
 
     @classmethod
     def from_yaml(cls, path: str | Path = DEFAULT_CONFIG, **overrides) -> TrainConfig:
-        """The configuration in ``path`` with ``overrides`` (non-None values) applied."""
-        data = yaml.safe_load(Path(path).read_text())
+        """The configuration in ``path`` with ``overrides`` (non-None values) applied, every field checked."""
+        path = Path(path)
+        if not path.is_file():
+            raise FileNotFoundError(f"no configuration file {path}")
+        if path.stat().st_size > MAX_CONFIG_BYTES:
+            raise ValueError(f"{path} is larger than {MAX_CONFIG_BYTES} bytes: not a hyperparameter file")
+        try:
+            data = yaml.safe_load(path.read_text())
+        except (yaml.YAMLError, UnicodeDecodeError) as err:
+            raise ValueError(f"{path} is not readable YAML ({type(err).__name__}: {err})") from None
+        return cls.from_mapping(data, path, **overrides)
+
+    @classmethod
+    def from_mapping(cls, data, source: str | Path, **overrides) -> TrainConfig:
+        """The configuration of the mapping ``data`` (read from ``source``, named in the errors), with
+        ``overrides`` (non-None values) applied."""
         if not isinstance(data, dict):
-            raise ValueError(f"{path}: expected a mapping of hyperparameters, got {type(data).__name__}")
+            raise ValueError(f"{source}: expected a mapping of hyperparameters, got {type(data).__name__}")
         names = {f.name for f in dataclasses.fields(cls)}
         unknown = set(data) - names
         if unknown:
-            raise ValueError(f"{path}: unknown hyperparameter(s) {sorted(unknown)}; valid: {', '.join(sorted(names))}")
-        data.update({k: v for k, v in overrides.items() if v is not None})
-        return cls(**data)
+            raise ValueError(f"{source}: unknown hyperparameter(s) {sorted(map(str, unknown))}; valid: "
+                             f"{', '.join(sorted(names))}")
+        data = {**data, **{k: v for k, v in overrides.items() if v is not None}}
+        try:
+            return cls(**data)
+        except (TypeError, ValueError) as err:
+            raise type(err)(f"{source}: {err}") from None
 
     def to_dict(self) -> dict[str, Any]:
         data = dataclasses.asdict(self)
@@ -95,3 +115,72 @@ class TrainConfig:
     def make_env_kwargs(self) -> dict[str, Any]:
         """``env_kwargs`` for ``gym.make``: YAML lists become the tuples the env expects for choices."""
         return {k: tuple(v) if isinstance(v, list) else v for k, v in self.env_kwargs.items()}
+
+
+def _net_arch(name: str, value) -> tuple[int, ...]:
+    if not isinstance(value, (list, tuple)) or len(value) > 16:
+        raise TypeError(f"{name} must be a list of at most 16 layer widths, got {value!r:.80}")
+    return tuple(integer(f"{name}[{i}]", w, 1, 4096) for i, w in enumerate(value))
+
+
+def _env_kwargs(name: str, value) -> dict[str, Any]:
+    if not isinstance(value, dict) or not all(isinstance(k, str) for k in value):
+        raise TypeError(f"{name} must be a mapping of the env's arguments, got {value!r:.80}")
+    return dict(value)
+
+
+def _check_env(env_id: str, kwargs: dict[str, Any]) -> None:
+    """The env's own checks of ``kwargs`` (its constructor checks everything before it allocates)."""
+    import gymnasium as gym
+
+    from aalc_gym.envs import JeffBEnv
+
+    spec = gym.spec(env_id)
+    try:
+        JeffBEnv(**{**spec.kwargs, **kwargs})
+    except TypeError as err:
+        raise TypeError(f"env_kwargs: {err}") from None
+    except ValueError as err:
+        raise ValueError(f"env_kwargs: {err}") from None
+
+
+def _between(low, high, **options):
+    return lambda name, value: real(name, value, low, high, **options)
+
+
+def _count(low, high=None):
+    return lambda name, value: integer(name, value, low, high)
+
+
+def _choice(valid):
+    return lambda name, value: one_of(name, value, tuple(valid))
+
+
+FIELD_CHECKS = {
+    "env_id": lambda name, value: one_of(name, value, aalc_gym.ENV_IDS),
+    "env_kwargs": _env_kwargs,
+    "total_timesteps": _count(1, 10**10),
+    "n_envs": _count(1, 1024),
+    "vec_env": _choice(VEC_ENVS),
+    "torch_threads": _count(1, 256),
+    "learning_rate": _between(0, 1, low_open=True),
+    "lr_schedule": _choice(LR_SCHEDULES),
+    "n_steps": _count(1, MAX_ROLLOUT),
+    "batch_size": _count(2, MAX_ROLLOUT),
+    "n_epochs": _count(1, 1000),
+    "gamma": _between(0, 1, low_open=True),
+    "gae_lambda": _between(0, 1),
+    "clip_range": _between(0, 1, low_open=True),
+    "ent_coef": _between(0, 10),
+    "vf_coef": _between(0, 10),
+    "max_grad_norm": _between(0, 1e6, low_open=True),
+    "net_arch": _net_arch,
+    "log_std_init": _between(-20, 5),
+    "norm_obs": boolean,
+    "norm_reward": boolean,
+    "clip_obs": _between(0, 1e6, low_open=True),
+    "eval_freq_steps": _count(1),
+    "n_eval_episodes": _count(1, 10_000),
+    "checkpoint_freq_steps": _count(1),
+}
+"""The check of each field: type and range (a check returns the value, normalised)."""

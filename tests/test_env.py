@@ -207,17 +207,17 @@ def test_wrong_action_shape_raises():
 @pytest.mark.parametrize(
     ("options", "match"),
     [
-        ({"speed_kn": 60.0}, r"60.0 kn.*\[25, 50\]"),
-        ({"speed_kn": 24.0}, r"24.0 kn.*\[25, 50\]"),
-        ({"sea_state": 7}, "sea state 7.*2, 3, 4"),
-        ({"hs_m": -1.0, "tp_s": 7.0}, "hs_m.*-1.0"),
-        ({"hs_m": 1.0, "tp_s": 0.0}, "tp_s.*0.0"),
-        ({"hs_m": 1.0}, "together"),
-        ({"condition": "heavy"}, "heavy.*design"),
-        ({"spectrum": "pm"}, "pm.*bretschneider"),
-        ({"waves": "tsunami"}, "tsunami"),
-        ({"waves": "regular", "wave_height_m": -0.5}, "wave_height_m.*-0.5"),
-        ({"speed": 40}, "unknown reset option.*speed_kn"),
+        ({"speed_kn": 60.0}, r"speed_kn must be in \[25, 50\] kn, got 60.0"),
+        ({"speed_kn": 24.0}, r"speed_kn must be in \[25, 50\] kn, got 24.0"),
+        ({"sea_state": 7}, "unknown sea_state 7; valid values: 2, 3, 4"),
+        ({"hs_m": -1.0, "tp_s": 7.0}, r"hs_m must be in \(0, inf\] m, got -1.0"),
+        ({"hs_m": 1.0, "tp_s": 0.0}, r"tp_s must be in \[3, 20\] s, got 0.0"),
+        ({"hs_m": 1.0}, "hs_m and tp_s go together"),
+        ({"condition": "heavy"}, "unknown condition 'heavy'; valid values: design"),
+        ({"spectrum": "pm"}, "unknown spectrum 'pm'; valid values: bretschneider"),
+        ({"waves": "tsunami"}, "unknown waves 'tsunami'; valid values: irregular, regular"),
+        ({"waves": "regular", "wave_height_m": -0.5}, r"wave_height_m must be in \(0, inf\] m, got -0.5"),
+        ({"speed": 40}, r"unknown reset option\(s\) \['speed'\]; valid options: speed_kn"),
         ({"hs_m": 3.2, "tp_s": 9.0}, "too high.*1.524 m"),
     ],
 )
@@ -228,12 +228,18 @@ def test_bad_reset_options_raise(options, match):
 
 
 @pytest.mark.parametrize(
-    "kwargs",
-    [{"speed_kn": 51.0}, {"speed_kn": (30.0, 20.0)}, {"sea_state": 5}, {"n_compartments": 3},
-     {"max_pressure_ratio": 0.0}, {"actuator_time_constant_s": -1.0}, {"dt_s": 0.0}, {"render_mode": "human"}],
+    ("kwargs", "match"),
+    [({"speed_kn": 51.0}, r"speed_kn must be in \[25, 50\] kn, got 51.0"),
+     ({"speed_kn": (40.0, 30.0)}, r"speed range \(40.0, 30.0\) kn is empty"),
+     ({"sea_state": 5}, "unknown sea_state 5; valid values: 2, 3, 4"),
+     ({"n_compartments": 3}, "unknown n_compartments 3; valid values: 1, 2, 4"),
+     ({"max_pressure_ratio": 0.0}, r"max_pressure_ratio must be in \(0, 1\], got 0.0"),
+     ({"actuator_time_constant_s": -1.0}, r"actuator_time_constant_s must be in \[0.001, 10\] s, got -1.0"),
+     ({"dt_s": 0.0}, r"dt_s must be in \[0.001, 0.5\] s, got 0.0"),
+     ({"render_mode": "human"}, "render_mode 'human' is not supported")],
 )
-def test_bad_constructor_arguments_raise(kwargs):
-    with pytest.raises(ValueError):
+def test_bad_constructor_arguments_raise(kwargs, match):
+    with pytest.raises(ValueError, match=match):
         JeffBEnv(**kwargs)
 
 

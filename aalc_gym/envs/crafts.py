@@ -204,6 +204,8 @@ class Crafts:
         a = np.asarray(actions)
         if a.shape != (self.n, self.n_u):
             raise ValueError(f"action shape {a.shape} != expected {(self.n, self.n_u)}")
+        if a.dtype.kind not in "iuf":
+            raise TypeError(f"actions must be real numbers in [-1, 1], got an array of dtype {a.dtype}")
         if not math.isfinite(np.add.reduce(a, axis=None)) and not np.isfinite(a).all():  # finite sum: all finite
             raise ValueError(f"action {a} has NaN or infinite entries; actions must be finite in [-1, 1]")
         z, z_next = self._z[self._current], self._z[1 - self._current]

@@ -17,13 +17,12 @@ import numpy as np
 from ..actuators import Actuators
 from ..craft import CONDITIONS
 from ..derivatives import check_speed
-from ..presets import sea_state
+from ..presets import SEA_STATES, sea_state
 from ..sea import WaveComponents, WaveTransfer, harmonic_grid, record_samples, regular_components, wave_transfer
+from ..validation import one_of
 from ..waves import SPECTRA, Sea
+from . import bounds
 from .dynamics import CraftDynamics, craft_dynamics, passive_sigmas, regular_sigmas
-
-RESET_OPTIONS = ("speed_kn", "sea_state", "hs_m", "tp_s", "spectrum", "condition", "waves", "wave_height_m",
-                 "wavelength_m")
 
 
 @dataclass(frozen=True)
@@ -79,19 +78,13 @@ def draw_episode(env, rng: np.random.Generator, options: dict[str, Any] | None) 
     """Draw an episode from the settings of ``env`` (a :class:`~aalc_gym.envs.jeffb.JeffBEnv`: speed range,
     sea states, conditions, spectrum, actuators, dt_s, max_steps) and ``rng``, with the reset ``options``:
     speed, condition, sea, then the wave phases, in that order."""
-    opts = options or {}
-    unknown = set(opts) - set(RESET_OPTIONS)
-    if unknown:
-        raise ValueError(f"unknown reset option(s) {sorted(unknown)}; valid options: {', '.join(RESET_OPTIONS)}")
+    opts = bounds.reset_options(options, tuple(SEA_STATES), CONDITIONS, SPECTRA)
     speed_kn = check_speed(opts.get("speed_kn", rng.uniform(*env.speed_range_kn)))
     condition = one_of("condition", opts.get("condition", _draw(rng, env.conditions)), CONDITIONS)
-    kind = opts.get("waves", "irregular")
-    if kind == "regular":
-        waves = (float(opts.get("wave_height_m", 0.70)), float(opts.get("wavelength_m", 49.1)))
-    elif kind == "irregular":
-        waves = _sea(env, rng, opts)
+    if opts.get("waves") == "regular":
+        waves = (opts["wave_height_m"], opts["wavelength_m"])
     else:
-        raise ValueError(f"unknown waves {kind!r}; valid: 'irregular', 'regular'")
+        waves = _sea(env, rng, opts)
     setup = episode_setup(speed_kn, condition, waves, env.actuators, env.dt_s, env.max_steps)
     phases = np.zeros(1) if setup.sea is None else rng.random(setup.components.phase_rad.size) * (2 * np.pi)
     return Episode(setup, phases)
@@ -145,10 +138,3 @@ def _sea(env, rng: np.random.Generator, opts: dict) -> Sea:
 
 
 _sea_state = lru_cache(maxsize=32)(sea_state)
-
-
-def one_of(name: str, value, valid: tuple):
-    """``value`` if it is in ``valid``, else ValueError naming the valid values."""
-    if value not in valid:
-        raise ValueError(f"unknown {name} {value!r}; valid values: {', '.join(map(str, valid))}")
-    return value

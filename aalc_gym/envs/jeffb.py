@@ -12,11 +12,13 @@ from gymnasium import spaces
 from ..actuators import Actuators
 from ..constants import knots_to_m_s
 from ..craft import CONDITIONS
-from ..derivatives import SPEED_RANGE_KN, check_speed
+from ..derivatives import SPEED_RANGE_KN
 from ..presets import SEA_STATES
+from ..validation import one_of
 from ..waves import SPECTRA
+from . import bounds
 from .crafts import INFO_ROWS, OBS_BOUND, PRESSURE_ROWS, Crafts
-from .episode import draw_episode, one_of
+from .episode import draw_episode
 
 
 class JeffBEnv(gym.Env):
@@ -138,20 +140,16 @@ class JeffBEnv(gym.Env):
         self.sea_states = _choices("sea_state", sea_state, tuple(SEA_STATES))
         self.conditions = _choices("condition", condition, CONDITIONS)
         self.spectrum = one_of("spectrum", spectrum, SPECTRA)
-        self.actuators = Actuators(n_compartments, max_pressure_ratio, actuator_time_constant_s, rate_limit_pa_s)
-        if not (dt_s > 0 and max_duration_seconds >= dt_s):
-            raise ValueError(f"need dt_s > 0 and max_duration_seconds >= dt_s, got {dt_s!r}, {max_duration_seconds!r}")
-        self.dt_s = float(dt_s)
-        self.max_steps = int(round(max_duration_seconds / dt_s))
-        weights = (accel_weight, motion_weight, effort_weight, contact_penalty)
-        if min(weights) < 0 or accel_weight + motion_weight <= 0:
-            raise ValueError(f"reward weights must be >= 0 with accel_weight + motion_weight > 0, got {weights}")
-        self.accel_weight, self.motion_weight, self.effort_weight, self.contact_penalty = map(float, weights)
+        self.actuators = Actuators(*bounds.actuators(n_compartments, max_pressure_ratio, actuator_time_constant_s,
+                                                     rate_limit_pa_s))
+        self.dt_s, self.max_steps = bounds.timing(dt_s, max_duration_seconds)
+        self.accel_weight, self.motion_weight, self.effort_weight, self.contact_penalty = bounds.weights(
+            accel_weight, motion_weight, effort_weight, contact_penalty)
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode {render_mode!r} is not supported; valid: None, 'rgb_array'")
         self.render_mode = render_mode
 
-        n = n_compartments
+        n = self.actuators.n_compartments
         self.action_space = spaces.Box(-1.0, 1.0, (n,), np.float32)
         self.observation_space = spaces.Box(-OBS_BOUND, OBS_BOUND, (n + 7,), np.float32)
         self._crafts = Crafts(self, 1)
@@ -227,8 +225,12 @@ class JeffBEnv(gym.Env):
 
 
 def _speed_range(speed_kn) -> tuple[float, float]:
-    lo, hi = (speed_kn, speed_kn) if np.isscalar(speed_kn) else tuple(speed_kn)
-    lo, hi = check_speed(lo), check_speed(hi)
+    if isinstance(speed_kn, (tuple, list)):
+        if len(speed_kn) != 2:
+            raise ValueError(f"speed_kn must be a speed or a (low, high) range, got {speed_kn!r}")
+        lo, hi = (bounds.speed(f"speed_kn[{i}]", v) for i, v in enumerate(speed_kn))
+    else:
+        lo = hi = bounds.speed("speed_kn", speed_kn)
     if lo > hi:
         raise ValueError(f"speed range ({lo}, {hi}) kn is empty; valid speeds: {SPEED_RANGE_KN} kn")
     return lo, hi
@@ -238,9 +240,7 @@ def _choices(name: str, value, valid: tuple) -> tuple:
     values = tuple(value) if isinstance(value, (tuple, list)) else (value,)
     if not values:
         raise ValueError(f"{name} needs at least one value from {valid}")
-    for v in values:
-        one_of(name, v, valid)
-    return values
+    return tuple(one_of(name, v, valid) for v in values)
 
 
 

@@ -9,6 +9,8 @@ from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
+from ..validation import integer
+from . import bounds
 from .crafts import Crafts
 from .episode import draw_episode
 from .jeffb import JeffBEnv
@@ -54,13 +56,11 @@ class JeffBVectorEnv(VectorEnv):
     metadata = {"render_modes": [], "autoreset_mode": AutoresetMode.NEXT_STEP}
 
     def __init__(self, num_envs: int = 1, render_mode: str | None = None, **kwargs):
-        if int(num_envs) < 1:
-            raise ValueError(f"num_envs must be >= 1, got {num_envs!r}")
         if render_mode is not None:
             raise ValueError("JeffBVectorEnv does not render; render a JeffBEnv with the same seed")
-        self.num_envs = int(num_envs)
         self.settings = JeffBEnv(**kwargs)
         """A single env with the same arguments: the settings every sub-env shares (never stepped)."""
+        self.num_envs = bounds.num_envs(num_envs, self.settings.max_steps)
         self.render_mode = None
         self.single_observation_space = self.settings.observation_space
         self.single_action_space = self.settings.action_space
@@ -76,7 +76,10 @@ class JeffBVectorEnv(VectorEnv):
 
     def reset(self, *, seed: int | list[int] | None = None, options: dict[str, Any] | None = None):
         if seed is not None:
-            seeds = [int(seed) + i for i in range(self.num_envs)] if np.isscalar(seed) else list(seed)
+            if isinstance(seed, (list, tuple, np.ndarray)):
+                seeds = [integer(f"seed[{i}]", s, 0) for i, s in enumerate(seed)]
+            else:
+                seeds = [integer("seed", seed, 0) + i for i in range(self.num_envs)]
             if len(seeds) != self.num_envs:
                 raise ValueError(f"need {self.num_envs} seeds, got {len(seeds)}")
             self._generators = [seeding.np_random(s)[0] for s in seeds]

@@ -1,0 +1,141 @@
+"""The valid ranges of the env's arguments and reset options, and their checks (documented in the manual of
+:class:`~aalc_gym.envs.jeffb.JeffBEnv` and in docs/environment.md).
+
+The bounds come from the physics (the linear model's speed range, seas and waves a 24-m craft meets, a
+control step that resolves the craft's motions) and from memory: an episode's wave record holds
+``max_steps x 6`` numbers per craft, and an irregular sea has about ``T_r x (omega_e,max - omega_e,min) / 2 pi``
+wave components (T_r the record period, at least the episode), most at a short modal period and high speed.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+from ..derivatives import SPEED_RANGE_KN
+from ..validation import integer, one_of, real
+
+TP_RANGE_S = (3.0, 20.0)
+"""Modal period of an irregular sea, s: from a short wind sea (14-m waves) to a long swell (625 m). At 3 s,
+50 kn and a 3600-s episode an irregular sea has about 170 000 wave components (about 70 MB to set up)."""
+
+WAVELENGTH_RANGE_M = (10.0, 1000.0)
+"""Length of a regular wave, m: 0.4 to 40 craft lengths (wave periods 2.5 s to 25 s)."""
+
+MAX_STEEPNESS = 1 / 7
+"""Largest height / length of a regular wave: the limit at which deep-water waves break."""
+
+DT_RANGE_S = (0.001, 0.5)
+"""Control step, s: 0.5 s still resolves the craft's motions (natural periods of 1.5-3 s) at two steps per
+half period; below 1 ms the step is far shorter than the actuators' lag."""
+
+MAX_DURATION_S = 3600.0
+"""Longest episode, s (an hour of sea)."""
+
+MAX_STEPS = 200_000
+"""Most steps per episode: the wave record of one craft, 200 000 x 6 float64 = 9.6 MB."""
+
+MAX_RECORD_BYTES = 2**30
+"""Largest wave record of a vector env, bytes: num_envs x max_steps x 6 float32 (e.g. 9300 sub-envs of 60 s)."""
+
+MAX_NUM_ENVS = 65_536
+
+MAX_WEIGHT = 1e6
+"""Largest reward weight or contact penalty (dimensionless: the passive craft's cost per step is 1)."""
+
+TIME_CONSTANT_RANGE_S = (0.001, 10.0)
+"""Actuator time constant, s."""
+
+RESET_OPTIONS = ("speed_kn", "sea_state", "hs_m", "tp_s", "spectrum", "condition", "waves", "wave_height_m",
+                 "wavelength_m")
+WAVE_KINDS = ("irregular", "regular")
+KIND_OPTIONS = {"irregular": ("sea_state", "hs_m", "tp_s", "spectrum"),
+                "regular": ("wave_height_m", "wavelength_m")}
+"""The reset options that apply to each kind of waves."""
+
+REGULAR_DEFAULTS = {"wave_height_m": 0.70, "wavelength_m": 49.1}
+"""The regular wave of the paper's Figs. 14-15 (40 kn, lambda / L = 2.02), m."""
+
+
+def speed(name: str, value: Any) -> float:
+    return real(name, value, *SPEED_RANGE_KN, unit="kn")
+
+
+def timing(dt_s: Any, max_duration_seconds: Any) -> tuple[float, int]:
+    """The control step (s) and the number of steps per episode."""
+    dt = real("dt_s", dt_s, *DT_RANGE_S, unit="s")
+    duration = real("max_duration_seconds", max_duration_seconds, dt, MAX_DURATION_S, unit="s")
+    steps = int(round(duration / dt))
+    if steps > MAX_STEPS:
+        raise ValueError(f"max_duration_seconds / dt_s = {duration:g} s / {dt:g} s gives {steps} steps per "
+                         f"episode, more than {MAX_STEPS}: use a longer dt_s or a shorter episode")
+    return dt, steps
+
+
+def weights(accel_weight: Any, motion_weight: Any, effort_weight: Any, contact_penalty: Any) -> tuple[float, ...]:
+    values = tuple(real(name, value, 0.0, MAX_WEIGHT) for name, value in (
+        ("accel_weight", accel_weight), ("motion_weight", motion_weight), ("effort_weight", effort_weight),
+        ("contact_penalty", contact_penalty)))
+    if values[0] + values[1] <= 0:
+        raise ValueError(f"accel_weight + motion_weight must be > 0, got {values[0]!r} + {values[1]!r}")
+    return values
+
+
+def actuators(n_compartments: Any, max_pressure_ratio: Any, actuator_time_constant_s: Any,
+              rate_limit_pa_s: Any) -> tuple[int, float, float, float]:
+    """The :class:`~aalc_gym.actuators.Actuators` arguments, checked."""
+    n = integer("n_compartments", n_compartments, 1, 4)
+    one_of("n_compartments", n, (1, 2, 4))
+    return (n, real("max_pressure_ratio", max_pressure_ratio, 0.0, 1.0, low_open=True),
+            real("actuator_time_constant_s", actuator_time_constant_s, *TIME_CONSTANT_RANGE_S, unit="s"),
+            real("rate_limit_pa_s", rate_limit_pa_s, 0.0, math.inf, unit="Pa/s", low_open=True, allow_inf=True))
+
+
+def num_envs(value: Any, max_steps: int) -> int:
+    """The number of sub-envs of a vector env whose episodes last ``max_steps`` steps, checked against memory."""
+    n = integer("num_envs", value, 1, MAX_NUM_ENVS)
+    record_bytes = n * max_steps * 6 * 4
+    if record_bytes > MAX_RECORD_BYTES:
+        raise ValueError(f"num_envs {n} with {max_steps}-step episodes needs {record_bytes / 2**30:.1f} GiB of "
+                         f"wave records, more than {MAX_RECORD_BYTES / 2**30:g} GiB: use fewer envs or shorter "
+                         f"episodes (max_duration_seconds)")
+    return n
+
+
+def reset_options(options: Any, sea_states: tuple, conditions: tuple, spectra: tuple) -> dict[str, Any]:
+    """The reset ``options``, checked: known names, values of the right type and range, and only the options
+    of the chosen kind of waves (``waves``, default irregular)."""
+    if options is None:
+        return {}
+    if not isinstance(options, dict):
+        raise TypeError(f"reset options must be a dict, got {type(options).__name__}")
+    unknown = set(options) - set(RESET_OPTIONS)
+    if unknown:
+        raise ValueError(f"unknown reset option(s) {sorted(map(str, unknown))}; valid options: "
+                         f"{', '.join(RESET_OPTIONS)}")
+    opts = dict(options)
+    kind = one_of("waves", opts.get("waves", "irregular"), WAVE_KINDS)
+    other = next(k for k in WAVE_KINDS if k != kind)
+    misplaced = [name for name in KIND_OPTIONS[other] if name in opts]
+    if misplaced:
+        raise ValueError(f"reset option(s) {misplaced} do not apply to {kind} waves (waves={kind!r}); "
+                         f"{kind} waves take {', '.join(KIND_OPTIONS[kind])}")
+    checks = {
+        "speed_kn": speed,
+        "sea_state": lambda name, v: one_of(name, v, sea_states),
+        "condition": lambda name, v: one_of(name, v, conditions),
+        "spectrum": lambda name, v: one_of(name, v, spectra),
+        "hs_m": lambda name, v: real(name, v, 0.0, math.inf, unit="m", low_open=True),
+        "tp_s": lambda name, v: real(name, v, *TP_RANGE_S, unit="s"),
+        "wave_height_m": lambda name, v: real(name, v, 0.0, math.inf, unit="m", low_open=True),
+        "wavelength_m": lambda name, v: real(name, v, *WAVELENGTH_RANGE_M, unit="m"),
+    }
+    for name, check in checks.items():
+        if name in opts:
+            opts[name] = check(name, opts[name])
+    if kind == "regular":
+        opts = {**REGULAR_DEFAULTS, **opts}
+        steepness = opts["wave_height_m"] / opts["wavelength_m"]
+        if steepness > MAX_STEEPNESS:
+            raise ValueError(f"wave_height_m / wavelength_m = {steepness:.3f}: a wave steeper than 1/7 breaks")
+    return opts

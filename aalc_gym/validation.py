@@ -1,0 +1,61 @@
+"""Checks of user input, raised early with a message that names the argument, the value and what is valid.
+
+Wrong types raise TypeError (a bool, string or complex number where a real number belongs, a float where an
+integer belongs); wrong values of the right type raise ValueError (NaN, infinity, out of range, not one of
+the choices).
+"""
+
+from __future__ import annotations
+
+import math
+import numbers
+from typing import Any
+
+
+def _show(value: Any) -> str:
+    text = repr(value)
+    return text if len(text) <= 80 else text[:77] + "..."
+
+
+def real(name: str, value: Any, low: float = -math.inf, high: float = math.inf, unit: str = "",
+         low_open: bool = False, high_open: bool = False, allow_inf: bool = False) -> float:
+    """``value`` as a float if it is a real number (not a bool) in the interval from ``low`` to ``high`` (open
+    at an end if ``low_open`` / ``high_open``), finite unless ``allow_inf``; ``unit`` is for the message."""
+    interval = f"{'(' if low_open else '['}{low:g}, {high:g}{')' if high_open else ']'}{' ' + unit if unit else ''}"
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise TypeError(f"{name} must be a real number in {interval}, got {_show(value)} "
+                        f"({type(value).__name__})")
+    x = float(value)
+    if math.isnan(x) or (math.isinf(x) and not allow_inf):
+        raise ValueError(f"{name} must be a finite number in {interval}, got {_show(value)}")
+    if x < low or x > high or (low_open and x == low) or (high_open and x == high):
+        raise ValueError(f"{name} must be in {interval}, got {_show(value)}")
+    return x
+
+
+def integer(name: str, value: Any, low: int = 1, high: int | None = None) -> int:
+    """``value`` as an int if it is an integer (not a bool, not a float) in [low, high]."""
+    interval = f"[{low}, {high}]" if high is not None else f">= {low}"
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral):
+        raise TypeError(f"{name} must be an integer {interval}, got {_show(value)} ({type(value).__name__})")
+    n = int(value)
+    if n < low or (high is not None and n > high):
+        raise ValueError(f"{name} must be an integer {interval}, got {n}")
+    return n
+
+
+def boolean(name: str, value: Any) -> bool:
+    """``value`` if it is a bool."""
+    if not isinstance(value, bool):
+        raise TypeError(f"{name} must be true or false, got {_show(value)} ({type(value).__name__})")
+    return value
+
+
+def one_of(name: str, value: Any, valid: tuple) -> Any:
+    """``value`` if it is one of ``valid`` and of the same type (``True`` is not ``1``, ``2.0`` is not ``2``)."""
+    for v in valid:
+        if type(v) is type(value) or (isinstance(v, numbers.Integral) and isinstance(value, numbers.Integral)
+                                       and not isinstance(value, bool)):
+            if v == value:
+                return v
+    raise ValueError(f"unknown {name} {_show(value)}; valid values: {', '.join(map(str, valid))}")
