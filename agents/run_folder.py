@@ -346,7 +346,10 @@ def read_config(folder: Path) -> dict[str, Any]:
     path = folder / CONFIG_FILE
     if not path.exists():
         return {}
-    data = yaml.safe_load(_read_text(path))
+    try:
+        data = yaml.safe_load(_read_text(path))
+    except (yaml.YAMLError, UnicodeDecodeError) as err:
+        raise ValueError(f"{path} is not readable YAML ({type(err).__name__}: {err})"[:500]) from None
     if not isinstance(data, dict):
         raise ValueError(f"{path}: expected a mapping, got {type(data).__name__}")
     return data

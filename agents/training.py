@@ -153,6 +153,8 @@ def resume_point(out: Path) -> Path:
 
 def read_run_config(out: Path, **overrides) -> tuple[TrainConfig, int]:
     """The configuration and seed of the run in ``out`` (``config.yaml``), with ``overrides`` applied."""
+    if not out.is_dir() or run_folder.read_status(out) is None:
+        raise FileNotFoundError(f"--resume: {out} holds no run to continue (no {run_folder.STATUS_FILE})")
     data = run_folder.read_config(out)
     if "seed" not in data:
         raise ValueError(f"{out / CONFIG_FILE}: no seed")

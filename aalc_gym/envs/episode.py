@@ -112,8 +112,8 @@ def episode_setup(speed_kn: float, condition: str, waves: Sea | tuple[float, flo
     clearance_m = cushion_height_m - half_height_m
     if clearance_m <= 0:
         raise ValueError(
-            f"waves too high for the cushion: half the wave height must stay below the cushion height "
-            f"{cushion_height_m} m, got {half_height_m:.3f} m"
+            f"waves too high for the cushion: half the wave height (hs_m / 2, or wave_height_m / 2 of a regular "
+            f"wave) must stay below the cushion height {cushion_height_m} m, got {half_height_m:.3f} m"
         )
     transfer = wave_transfer(dyn.model, dyn.discrete, components.omega_rad_s)
     for array in (*vars(transfer).values(), components.omega_rad_s, components.amplitude_m, components.phase_rad):

@@ -1,0 +1,554 @@
+"""Bad input over the public surface, one table: env arguments, reset options, actions, make_vec, YAML fields,
+train.py and evaluate.py arguments and run-folder files. Each case asserts the error's type, that its message
+names the argument, and that it is raised within seconds and a bounded allocation.
+
+``python tests/test_bad_inputs.py`` writes the summary, docs/bad-inputs.md (a test checks that it is current).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import signal
+import sys
+import tracemalloc
+from collections import Counter
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import aalc_gym
+from aalc_gym.envs import JeffBEnv, JeffBVectorEnv
+from aalc_gym.envs.bounds import DT_RANGE_S, TP_RANGE_S, WAVELENGTH_RANGE_M
+
+ROOT = Path(__file__).resolve().parents[1]
+SUMMARY = ROOT / "docs" / "bad-inputs.md"
+PRETRAINED = ROOT / "agents" / "pretrained"
+MAX_BYTES = 200 * 2**20
+"""Most memory a refused input may allocate (traced by tracemalloc: Python and numpy)."""
+MAX_SECONDS = 20
+
+
+@dataclass(frozen=True)
+class Case:
+    """``call(tmp_path)`` must raise ``error`` with ``names`` in its message (``stderr`` of a CLI)."""
+
+    surface: str
+    label: str
+    call: Any
+    error: type
+    names: str
+
+
+CASES: list[Case] = []
+
+
+def case(surface: str, label: str, call, error: type, names: str) -> None:
+    CASES.append(Case(surface, label, call, error, names))
+
+
+# -- env constructor arguments ---------------------------------------------------------------------------------
+
+NUMERIC_KWARGS = {  # name: (below the range, above it), all finite
+    "speed_kn": (24.9, 50.1),
+    "max_pressure_ratio": (0.0, 1.5),
+    "actuator_time_constant_s": (0.0, 11.0),
+    "dt_s": (0.0, 0.6),
+    "max_duration_seconds": (0.01, 3601.0),
+    "accel_weight": (-1.0, 1e7),
+    "motion_weight": (-1.0, 1e7),
+    "effort_weight": (-0.5, 1e7),
+    "contact_penalty": (-2.0, 1e7),
+    "rate_limit_pa_s": (0.0, -5.0),
+}
+for name, (low, high) in NUMERIC_KWARGS.items():
+    for label, value, error in [("NaN", math.nan, ValueError), ("-inf", -math.inf, ValueError),
+                                ("bool", True, TypeError), ("str", "1", TypeError), ("complex", 1 + 0j, TypeError),
+                                ("None", None, TypeError), ("below range", low, ValueError),
+                                ("above range", high, ValueError)]:
+        case("env argument", f"{name}={label}", lambda tmp, n=name, v=value: JeffBEnv(**{n: v}), error, name)
+    if name != "rate_limit_pa_s":
+        case("env argument", f"{name}=inf", lambda tmp, n=name: JeffBEnv(**{n: math.inf}), ValueError, name)
+
+for label, kwargs, error, names in [
+    ("max_duration_seconds=1e9", {"max_duration_seconds": 1e9}, ValueError, "max_duration_seconds"),
+    ("3.6M steps (1 h at 1 ms)", {"dt_s": 0.001, "max_duration_seconds": 3600.0}, ValueError, "max_duration_seconds"),
+    ("accel_weight=motion_weight=0", {"accel_weight": 0.0, "motion_weight": 0.0}, ValueError, "accel_weight"),
+    ("speed_kn=(30,)", {"speed_kn": (30.0,)}, ValueError, "speed_kn"),
+    ("speed_kn=(30, 40, 45)", {"speed_kn": (30.0, 40.0, 45.0)}, ValueError, "speed_kn"),
+    ("speed_kn=(40, 30)", {"speed_kn": (40.0, 30.0)}, ValueError, "speed range"),
+    ("speed_kn=(30, NaN)", {"speed_kn": (30.0, math.nan)}, ValueError, "speed_kn[1]"),
+    ("speed_kn=(True, 40)", {"speed_kn": (True, 40.0)}, TypeError, "speed_kn[0]"),
+    ("speed_kn=('30', 40)", {"speed_kn": ("30", 40.0)}, TypeError, "speed_kn[0]"),
+    ("speed_kn=array", {"speed_kn": np.array([30.0, 40.0])}, TypeError, "speed_kn"),
+    ("sea_state=5", {"sea_state": 5}, ValueError, "sea_state"),
+    ("sea_state=2.0", {"sea_state": 2.0}, ValueError, "sea_state"),
+    ("sea_state=True", {"sea_state": True}, ValueError, "sea_state"),
+    ("sea_state='2'", {"sea_state": "2"}, ValueError, "sea_state"),
+    ("sea_state=()", {"sea_state": ()}, ValueError, "sea_state"),
+    ("sea_state=(2, 9)", {"sea_state": (2, 9)}, ValueError, "sea_state"),
+    ("condition='heavy'", {"condition": "heavy"}, ValueError, "condition"),
+    ("condition=1", {"condition": 1}, ValueError, "condition"),
+    ("condition=('design', 'x')", {"condition": ("design", "x")}, ValueError, "condition"),
+    ("condition=None", {"condition": None}, ValueError, "condition"),
+    ("spectrum='pm'", {"spectrum": "pm"}, ValueError, "spectrum"),
+    ("spectrum=None", {"spectrum": None}, ValueError, "spectrum"),
+    ("n_compartments=3", {"n_compartments": 3}, ValueError, "n_compartments"),
+    ("n_compartments=0", {"n_compartments": 0}, ValueError, "n_compartments"),
+    ("n_compartments=8", {"n_compartments": 8}, ValueError, "n_compartments"),
+    ("n_compartments=2.0", {"n_compartments": 2.0}, TypeError, "n_compartments"),
+    ("n_compartments=True", {"n_compartments": True}, TypeError, "n_compartments"),
+    ("n_compartments='4'", {"n_compartments": "4"}, TypeError, "n_compartments"),
+    ("render_mode='human'", {"render_mode": "human"}, ValueError, "render_mode"),
+    ("unknown argument", {"speed": 40.0}, TypeError, "speed"),
+]:
+    case("env argument", label, lambda tmp, kw=kwargs: JeffBEnv(**kw), error, names)
+
+# -- reset options ---------------------------------------------------------------------------------------------
+
+for label, options, error, names in [
+    ("speed_kn=60", {"speed_kn": 60.0}, ValueError, "speed_kn"),
+    ("speed_kn=NaN", {"speed_kn": math.nan}, ValueError, "speed_kn"),
+    ("speed_kn=True", {"speed_kn": True}, TypeError, "speed_kn"),
+    ("speed_kn='40'", {"speed_kn": "40"}, TypeError, "speed_kn"),
+    ("speed_kn=40j", {"speed_kn": 40j}, TypeError, "speed_kn"),
+    ("sea_state=7", {"sea_state": 7}, ValueError, "sea_state"),
+    ("sea_state=2.0", {"sea_state": 2.0}, ValueError, "sea_state"),
+    ("sea_state=True", {"sea_state": True}, ValueError, "sea_state"),
+    ("hs_m=-1", {"hs_m": -1.0, "tp_s": 7.0}, ValueError, "hs_m"),
+    ("hs_m=0", {"hs_m": 0.0, "tp_s": 7.0}, ValueError, "hs_m"),
+    ("hs_m=NaN", {"hs_m": math.nan, "tp_s": 7.0}, ValueError, "hs_m"),
+    ("hs_m=inf", {"hs_m": math.inf, "tp_s": 7.0}, ValueError, "hs_m"),
+    ("hs_m=True", {"hs_m": True, "tp_s": 7.0}, TypeError, "hs_m"),
+    ("hs_m='1'", {"hs_m": "1", "tp_s": 7.0}, TypeError, "hs_m"),
+    ("hs_m=3.2 (above the cushion)", {"hs_m": 3.2, "tp_s": 9.0}, ValueError, "hs_m"),
+    ("tp_s=0.1 (2M wave components)", {"hs_m": 1.0, "tp_s": 0.1}, ValueError, "tp_s"),
+    ("tp_s=0", {"hs_m": 1.0, "tp_s": 0.0}, ValueError, "tp_s"),
+    ("tp_s=25", {"hs_m": 1.0, "tp_s": 25.0}, ValueError, "tp_s"),
+    ("tp_s=NaN", {"hs_m": 1.0, "tp_s": math.nan}, ValueError, "tp_s"),
+    ("tp_s=inf", {"hs_m": 1.0, "tp_s": math.inf}, ValueError, "tp_s"),
+    ("tp_s=1+2j", {"hs_m": 1.0, "tp_s": 1 + 2j}, TypeError, "tp_s"),
+    ("hs_m alone", {"hs_m": 1.0}, ValueError, "tp_s"),
+    ("tp_s alone", {"tp_s": 8.0}, ValueError, "hs_m"),
+    ("sea_state with hs_m/tp_s", {"sea_state": 3, "hs_m": 1.0, "tp_s": 8.0}, ValueError, "sea_state"),
+    ("spectrum='pm'", {"spectrum": "pm"}, ValueError, "spectrum"),
+    ("spectrum=1", {"spectrum": 1}, ValueError, "spectrum"),
+    ("condition='heavy'", {"condition": "heavy"}, ValueError, "condition"),
+    ("condition=0", {"condition": 0}, ValueError, "condition"),
+    ("waves='tsunami'", {"waves": "tsunami"}, ValueError, "waves"),
+    ("waves=None", {"waves": None}, ValueError, "waves"),
+    ("regular wave_height_m=-0.5", {"waves": "regular", "wave_height_m": -0.5}, ValueError, "wave_height_m"),
+    ("regular wave_height_m=0", {"waves": "regular", "wave_height_m": 0.0}, ValueError, "wave_height_m"),
+    ("regular wave_height_m=NaN", {"waves": "regular", "wave_height_m": math.nan}, ValueError, "wave_height_m"),
+    ("regular wave_height_m='1'", {"waves": "regular", "wave_height_m": "1"}, TypeError, "wave_height_m"),
+    ("regular wave_height_m=3.1 (above the cushion)", {"waves": "regular", "wave_height_m": 3.1,
+                                                        "wavelength_m": 100.0}, ValueError, "wave_height_m"),
+    ("regular wavelength_m=1e12", {"waves": "regular", "wavelength_m": 1e12}, ValueError, "wavelength_m"),
+    ("regular wavelength_m=5", {"waves": "regular", "wavelength_m": 5.0}, ValueError, "wavelength_m"),
+    ("regular wavelength_m=-1", {"waves": "regular", "wavelength_m": -1.0}, ValueError, "wavelength_m"),
+    ("regular wavelength_m=NaN", {"waves": "regular", "wavelength_m": math.nan}, ValueError, "wavelength_m"),
+    ("regular wavelength_m=True", {"waves": "regular", "wavelength_m": True}, TypeError, "wavelength_m"),
+    ("regular wave steeper than 1/7", {"waves": "regular", "wave_height_m": 2.5, "wavelength_m": 12.0},
+     ValueError, "wave_height_m / wavelength_m"),
+    ("regular with hs_m", {"waves": "regular", "hs_m": 1.0}, ValueError, "hs_m"),
+    ("regular with tp_s", {"waves": "regular", "tp_s": 8.0}, ValueError, "tp_s"),
+    ("regular with sea_state", {"waves": "regular", "sea_state": 3}, ValueError, "sea_state"),
+    ("regular with spectrum", {"waves": "regular", "spectrum": "jonswap"}, ValueError, "spectrum"),
+    ("irregular with wave_height_m", {"wave_height_m": 0.5}, ValueError, "wave_height_m"),
+    ("irregular with wavelength_m", {"waves": "irregular", "wavelength_m": 50.0}, ValueError, "wavelength_m"),
+    ("unknown option", {"speed": 40.0}, ValueError, "speed"),
+    ("options a list", [("speed_kn", 40.0)], TypeError, "options"),
+]:
+    case("reset option", label, lambda tmp, o=options: JeffBEnv().reset(seed=0, options=o), error, names)
+
+for label, seed, error in [("seed=-1", -1, gym.error.Error), ("seed=1.5", 1.5, gym.error.Error)]:
+    case("reset option", label, lambda tmp, s=seed: JeffBEnv().reset(seed=s), error, "Seed")
+
+# -- actions ---------------------------------------------------------------------------------------------------
+
+
+def step(action):
+    env = JeffBEnv()
+    env.reset(seed=0)
+    return env.step(action)
+
+
+for label, action, error in [
+    ("NaN", [math.nan, 0, 0, 0], ValueError), ("inf", [0, math.inf, 0, 0], ValueError),
+    ("-inf", [0, 0, -math.inf, 0], ValueError), ("shape (3,)", np.zeros(3), ValueError),
+    ("shape (4, 1)", np.zeros((4, 1)), ValueError), ("scalar", 0.0, ValueError),
+    ("complex", np.zeros(4, complex), TypeError), ("strings", ["0", "0", "0", "0"], TypeError),
+    ("bools", np.ones(4, bool), TypeError), ("objects", [None] * 4, TypeError),
+    ("a dict", {"u": 0}, ValueError),
+]:
+    case("action", label, lambda tmp, a=action: step(a), error, "action")
+
+
+def vector_step(actions):
+    envs = JeffBVectorEnv(num_envs=2)
+    envs.reset(seed=0)
+    return envs.step(actions)
+
+
+for label, actions, error in [("vector NaN", np.full((2, 4), math.nan), ValueError),
+                              ("vector shape (3, 4)", np.zeros((3, 4)), ValueError),
+                              ("vector complex", np.zeros((2, 4), complex), TypeError)]:
+    case("action", label, lambda tmp, a=actions: vector_step(a), error, "action")
+
+# -- make_vec and the vector env -------------------------------------------------------------------------------
+
+
+def make_vec(num_envs=2, **kwargs):
+    return gym.make_vec(aalc_gym.ENV_IDS[0], num_envs=num_envs, vectorization_mode="vector_entry_point", **kwargs)
+
+
+for label, num_envs, error in [("num_envs=0", 0, ValueError), ("num_envs=-1", -1, ValueError),
+                               ("num_envs=2.7", 2.7, TypeError), ("num_envs=True", True, TypeError),
+                               ("num_envs='4'", "4", TypeError), ("num_envs=1e9", 1e9, TypeError),
+                               ("num_envs=10**9", 10**9, ValueError), ("num_envs=100000", 100_000, ValueError)]:
+    case("make_vec", label, lambda tmp, n=num_envs: make_vec(n), error, "num_envs")
+case("make_vec", "num_envs=60000 x 1 h episodes (21 GB of records)",
+     lambda tmp: make_vec(60_000, max_duration_seconds=3600.0), ValueError, "num_envs")
+case("make_vec", "dt_s=NaN", lambda tmp: make_vec(dt_s=math.nan), ValueError, "dt_s")
+case("make_vec", "render_mode='rgb_array'", lambda tmp: JeffBVectorEnv(2, render_mode="rgb_array"), ValueError,
+     "render")
+for label, seed, error in [("seed list too long", [1, 2, 3], ValueError), ("seed=2.5", 2.5, TypeError),
+                           ("seed=[-1, 0]", [-1, 0], ValueError), ("seed='0'", "0", TypeError)]:
+    case("make_vec", label, lambda tmp, s=seed: JeffBVectorEnv(num_envs=2).reset(seed=s), error, "seed")
+
+# -- YAML fields of a training configuration -------------------------------------------------------------------
+
+
+def config(**fields):
+    from agents.config import TrainConfig
+
+    return TrainConfig.from_mapping(fields, "ppo.yaml")
+
+
+for field, values in {
+    "total_timesteps": [("true", True, TypeError), ("0", 0, ValueError), ("-5", -5, ValueError),
+                        ("2.5", 2.5, TypeError), ("'100'", "100", TypeError), ("1e20", 1e20, TypeError),
+                        ("10**11", 10**11, ValueError)],
+    "n_envs": [("0", 0, ValueError), ("2.7", 2.7, TypeError), ("true", True, TypeError), ("2000", 2000, ValueError)],
+    "vec_env": [("ray", "ray", ValueError), ("1", 1, ValueError)],
+    "torch_threads": [("0", 0, ValueError), ("1.5", 1.5, TypeError)],
+    "learning_rate": [("0", 0.0, ValueError), ("-1", -1.0, ValueError), ("NaN", math.nan, ValueError),
+                      ("'3e-4' (YAML reads a string)", "3e-4", TypeError), ("2", 2.0, ValueError)],
+    "lr_schedule": [("cosine", "cosine", ValueError)],
+    "n_steps": [("0", 0, ValueError), ("1.5", 1.5, TypeError)],
+    "batch_size": [("1", 1, ValueError), ("0", 0, ValueError), ("larger than a rollout", 10**6, ValueError)],
+    "n_epochs": [("0", 0, ValueError), ("10001", 10001, ValueError)],
+    "gamma": [("0", 0.0, ValueError), ("1.5", 1.5, ValueError), ("NaN", math.nan, ValueError),
+              ("true", True, TypeError)],
+    "gae_lambda": [("-0.1", -0.1, ValueError), ("1.1", 1.1, ValueError)],
+    "clip_range": [("0", 0.0, ValueError), ("-0.2", -0.2, ValueError)],
+    "ent_coef": [("-1", -1.0, ValueError), ("NaN", math.nan, ValueError)],
+    "vf_coef": [("-1", -1.0, ValueError)],
+    "max_grad_norm": [("0", 0.0, ValueError), ("inf", math.inf, ValueError)],
+    "net_arch": [("[0]", [0], ValueError), ("[64, -1]", [64, -1], ValueError), ("'64'", "64", TypeError),
+                 ("[64.5]", [64.5], TypeError), ("[true]", [True], TypeError), ("[100000]", [10**5], ValueError),
+                 ("20 layers", [8] * 20, TypeError)],
+    "log_std_init": [("100", 100.0, ValueError), ("NaN", math.nan, ValueError)],
+    "norm_obs": [("'yes'", "yes", TypeError), ("1", 1, TypeError)],
+    "norm_reward": [("0", 0, TypeError)],
+    "clip_obs": [("-1", -1.0, ValueError), ("0", 0.0, ValueError), ("NaN", math.nan, ValueError)],
+    "eval_freq_steps": [("0", 0, ValueError)],
+    "n_eval_episodes": [("0", 0, ValueError)],
+    "checkpoint_freq_steps": [("-1", -1, ValueError)],
+    "env_id": [("CartPole-v1", "CartPole-v1", ValueError), ("3", 3, ValueError)],
+    "env_kwargs": [("a list", [1, 2], TypeError), ("speed_kn: 60", {"speed_kn": 60.0}, ValueError),
+                   ("dt_s: NaN", {"dt_s": math.nan}, ValueError), ("max_duration_seconds: 1e9",
+                                                                  {"max_duration_seconds": 1e9}, ValueError),
+                   ("motion_weight: NaN", {"motion_weight": math.nan}, ValueError)],
+}.items():
+    for label, value, error in values:
+        case("YAML field", f"{field}: {label}", lambda tmp, f=field, v=value: config(**{f: v}), error, field)
+case("YAML field", "env_kwargs: {foo: 1}", lambda tmp: config(env_kwargs={"foo": 1}), TypeError, "foo")
+case("YAML field", "learning_rat (unknown)", lambda tmp: config(learning_rat=1e-3), ValueError, "learning_rat")
+case("YAML field", "n_steps x n_envs above the rollout bound", lambda tmp: config(n_steps=10**6, n_envs=8),
+     ValueError, "n_steps x n_envs")
+case("YAML field", "file: a list, not a mapping", lambda tmp: yaml_file(tmp, "- 1\n- 2\n"), ValueError, "ppo.yaml")
+
+
+def yaml_file(tmp: Path, text: str):
+    from agents.config import TrainConfig
+
+    path = tmp / "ppo.yaml"
+    path.write_text(text)
+    return TrainConfig.from_yaml(path)
+
+
+for label, text in [("YAML syntax error", "n_envs: [1, 2\n"),
+                    ("python tag", "n_envs: !!python/object/apply:os.getpid []\n")]:
+    case("YAML field", f"file: {label}", lambda tmp, t=text: yaml_file(tmp, t), ValueError, "ppo.yaml")
+
+# -- train.py and evaluate.py arguments ------------------------------------------------------------------------
+
+
+def cli(module: str, argv: list[str], tmp: Path):
+    """Run ``module.main(argv)`` in-process; its errors are argparse's: SystemExit(2), one line on stderr."""
+    import importlib
+
+    main = importlib.import_module(module).main
+    argv = [a.replace("TMP", str(tmp)) for a in argv]
+    main(argv)
+
+
+for label, argv, names in [
+    ("--timesteps 0", ["--timesteps", "0"], "--timesteps"), ("--timesteps -1", ["--timesteps", "-1"], "--timesteps"),
+    ("--timesteps 2.5", ["--timesteps", "2.5"], "--timesteps"),
+    ("--timesteps abc", ["--timesteps", "abc"], "--timesteps"),
+    ("--timesteps nan", ["--timesteps", "nan"], "--timesteps"),
+    ("--timesteps 1e20", ["--timesteps", "1e20"], "--timesteps"),
+    ("--n-envs 0", ["--n-envs", "0"], "--n-envs"), ("--n-envs 2.7", ["--n-envs", "2.7"], "--n-envs"),
+    ("--seed -1", ["--seed", "-1"], "--seed"), ("--seed 1.5", ["--seed", "1.5"], "--seed"),
+    ("--compare-seconds nan", ["--compare-seconds", "nan"], "--compare-seconds"),
+    ("--compare-seconds -1", ["--compare-seconds", "-1"], "--compare-seconds"),
+    ("--compare-seconds inf", ["--compare-seconds", "inf"], "--compare-seconds"),
+    ("--compare-seconds 1e12", ["--compare-seconds", "1e12"], "--compare-seconds"),
+    ("--env-id Foo-v0", ["--env-id", "Foo-v0", "--out", "TMP/run"], "env_id"),
+    ("--config missing", ["--config", "TMP/missing.yaml"], "missing.yaml"),
+    ("--resume on an empty folder", ["--resume", "--out", "TMP"], "--resume"),
+    ("--resume with --overwrite", ["--resume", "--overwrite"], "--overwrite"),
+    ("--resume with --seed", ["--resume", "--seed", "3", "--out", "TMP"], "--seed"),
+    ("--out a file", ["--out", "TMP/file", "--timesteps", "8"], "--out"),
+    ("--out not empty", ["--out", "TMP", "--timesteps", "8"], "--overwrite"),
+]:
+    case("train.py argument", label, lambda tmp, a=argv: cli("train", a, tmp), SystemExit, names)
+
+for label, argv, names in [
+    ("--sea-time 0", ["--sea-time", "0"], "--sea-time"), ("--sea-time -1", ["--sea-time", "-1"], "--sea-time"),
+    ("--sea-time nan", ["--sea-time", "nan"], "--sea-time"), ("--sea-time inf", ["--sea-time", "inf"], "--sea-time"),
+    ("--sea-time 1e12", ["--sea-time", "1e12"], "--sea-time"), ("--sea-time abc", ["--sea-time", "abc"], "--sea-time"),
+    ("--condition 35/1.2/0.1", ["--condition", "35/1.2/0.1"], "Tp"),
+    ("--condition 35/1.2", ["--condition", "35/1.2"], "condition"),
+    ("--condition 35/x/8", ["--condition", "35/x/8"], "condition"),
+    ("--condition 60/1.2/8", ["--condition", "60/1.2/8"], "speed"),
+    ("--condition 35/-1/8", ["--condition", "35/-1/8"], "Hs"),
+    ("--condition 35/4/8", ["--condition", "35/4/8"], "Hs"),
+    ("--condition 35/nan/8", ["--condition", "35/nan/8"], "Hs"),
+    ("--condition 35/1.2/8/heavy", ["--condition", "35/1.2/8/heavy"], "loading"),
+    ("--run missing", ["--run", "TMP/missing"], "missing"),
+    ("--run a file", ["--run", "TMP/file"], "file"),
+    ("--run of pickles", ["--run", "TMP/pickled"], "--trust-pickle"),
+    ("unknown subcommand", ["tables"], "tables"),
+]:
+    argv = argv if label == "unknown subcommand" else ["compare", *argv, "--out", "TMP/out"]
+    case("evaluate.py argument", label, lambda tmp, a=argv: cli("evaluate", a, tmp), SystemExit, names)
+
+# -- run-folder files ------------------------------------------------------------------------------------------
+
+
+def run_folder(tmp: Path, name: str, edit) -> None:
+    """The shipped run folder with ``name`` edited by ``edit`` (a JSON document to change, or bytes)."""
+    from agents.run_folder import load_run
+
+    folder = tmp / "run"
+    folder.mkdir()
+    for path in PRETRAINED.iterdir():
+        (folder / path.name).write_bytes(path.read_bytes())
+    path = folder / name
+    if isinstance(edit, bytes):
+        path.write_bytes(edit)
+    elif edit is None:
+        path.unlink()
+    else:
+        data = json.loads(path.read_text())
+        edit(data)
+        path.write_text(json.dumps(data))
+    load_run(folder)
+
+
+def setter(*keys_value):
+    *keys, value = keys_value
+
+    def edit(data):
+        for key in keys[:-1]:
+            data = data[key]
+        data[keys[-1]] = value
+
+    return edit
+
+
+for name, label, edit, error, names in [
+    ("policy.json", "not JSON", b"{", ValueError, "policy.json"),
+    ("policy.json", "a list", b"[]", ValueError, "policy.json"),
+    ("policy.json", "format", setter("format", "other"), ValueError, "policy.json"),
+    ("policy.json", "version 2", setter("version", 2), ValueError, "version"),
+    ("policy.json", "algorithm 'Evil'", setter("algorithm", "Evil"), ValueError, "algorithm"),
+    ("policy.json", "algorithm 3", setter("algorithm", 3), ValueError, "algorithm"),
+    ("policy.json", "policy_class os.system", setter("policy_class", "os.system"), ValueError, "os.system"),
+    ("policy.json", "policy_class builtins.eval", setter("policy_class", "builtins.eval"), ValueError, "builtins"),
+    ("policy.json", "policy_class a torch layer", setter("policy_class", "torch.nn.modules.linear.Linear"),
+     ValueError, "BasePolicy"),
+    ("policy.json", "activation_fn subprocess.Popen", setter("policy_kwargs", "activation_fn",
+                                                             {"class": "subprocess.Popen"}), ValueError, "subprocess"),
+    ("policy.json", "net_arch [60000, 60000] (29 GB)", setter("policy_kwargs", "net_arch", [60000, 60000]),
+     ValueError, "net_arch"),
+    ("policy.json", "net_arch [10**6]", setter("policy_kwargs", "net_arch", [10**6]), ValueError, "integers"),
+    ("policy.json", "net_arch [-3]", setter("policy_kwargs", "net_arch", [-3]), ValueError, "net_arch"),
+    ("policy.json", "log_std_init NaN", setter("policy_kwargs", "log_std_init", math.nan), ValueError, "nan"),
+    ("policy.json", "observation shape [0]", setter("observation_space", "shape", [0]), ValueError, "shape"),
+    ("policy.json", "observation shape 10**9", setter("observation_space", "shape", [10**9]), ValueError, "shape"),
+    ("policy.json", "observation dtype int8", setter("observation_space", "dtype", "int8"), ValueError, "dtype"),
+    ("policy.json", "observation low > high", setter("observation_space", "low", [11.0] * 11), ValueError, "low"),
+    ("policy.json", "action space Dict", setter("action_space", {"type": "Dict"}), ValueError, "space"),
+    ("policy.json", "normalized 'yes'", setter("normalized", "yes"), ValueError, "normalized"),
+    ("policy.json", "missing field", lambda d: d.pop("policy_kwargs"), ValueError, "policy.json"),
+    ("policy.safetensors", "missing", None, FileNotFoundError, "policy.safetensors"),
+    ("policy.safetensors", "truncated", (PRETRAINED / "policy.safetensors").read_bytes()[:1000], ValueError,
+     "policy.safetensors"),
+    ("policy.safetensors", "garbage", b"\x00" * 64, ValueError, "policy.safetensors"),
+    ("policy.json", "another network than the weights", setter("policy_kwargs", "net_arch", [32]), ValueError,
+     "policy.safetensors"),
+    ("vecnormalize.json", "not JSON", b"garbage", ValueError, "vecnormalize.json"),
+    ("vecnormalize.json", "missing", None, FileNotFoundError, "vecnormalize.json"),
+    ("vecnormalize.json", "missing field", lambda d: d.pop("epsilon"), ValueError, "epsilon"),
+    ("vecnormalize.json", "obs_var < 0", lambda d: d["obs_var"].__setitem__(0, -1.0), ValueError, "variances"),
+    ("vecnormalize.json", "obs_mean NaN", lambda d: d["obs_mean"].__setitem__(0, math.nan), ValueError, "obs_mean"),
+    ("vecnormalize.json", "obs_mean of strings", setter("obs_mean", ["0"] * 11), ValueError, "obs_mean"),
+    ("vecnormalize.json", "clip_obs -1", setter("clip_obs", -1.0), ValueError, "clip_obs"),
+    ("vecnormalize.json", "epsilon 0", setter("epsilon", 0.0), ValueError, "epsilon"),
+    ("vecnormalize.json", "gamma 2", setter("gamma", 2.0), ValueError, "gamma"),
+    ("vecnormalize.json", "norm_obs 'true'", setter("norm_obs", "true"), ValueError, "norm_obs"),
+    ("vecnormalize.json", "obs_mean and obs_var lengths differ", setter("obs_var", [1.0] * 3), ValueError, "obs_var"),
+    ("vecnormalize.json", "larger than 16 MB", b" " * (17 * 2**20), ValueError, "vecnormalize.json"),
+    ("status.json", "status 'weird'", setter("status", "weird"), ValueError, "status"),
+    ("status.json", "timesteps -1", setter("timesteps", -1), ValueError, "timesteps"),
+    ("status.json", "not JSON", b"{", ValueError, "status.json"),
+    ("config.yaml", "a python tag", b"seed: !!python/object/apply:os.getpid []\n", ValueError, "config.yaml"),
+    ("config.yaml", "a list", b"- 1\n", ValueError, "config.yaml"),
+]:
+    case("run-folder file", f"{name}: {label}", lambda tmp, n=name, e=edit: run_folder(tmp, n, e), error, names)
+
+
+# -- the tests -------------------------------------------------------------------------------------------------
+
+def _alarm(signum, frame):
+    raise TimeoutError(f"no answer within {MAX_SECONDS} s")
+
+
+@pytest.fixture
+def cli_files(tmp_path):
+    """What the CLI cases refer to: a file, a non-empty folder, a pickled run folder."""
+    (tmp_path / "file").write_text("not a folder")
+    (tmp_path / "pickled").mkdir()
+    (tmp_path / "pickled" / "vecnormalize.pkl").write_bytes(b"\x80\x04K\x01.")
+    return tmp_path
+
+
+def test_enough_distinct_bad_inputs():
+    labels = [(c.surface, c.label) for c in CASES]
+    assert len(set(labels)) == len(labels) >= 150
+
+
+@pytest.mark.parametrize("bad", CASES, ids=lambda c: f"{c.surface}: {c.label}")
+def test_bad_input_is_refused_clearly(bad, cli_files, capsys):
+    previous = signal.signal(signal.SIGALRM, _alarm)
+    signal.alarm(MAX_SECONDS)
+    tracemalloc.start()
+    try:
+        with pytest.raises(bad.error) as raised:
+            bad.call(cli_files)
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+        signal.alarm(0)
+        signal.signal(signal.SIGALRM, previous)
+    assert peak < MAX_BYTES, f"allocated {peak / 2**20:.0f} MB"
+    if bad.error is SystemExit:
+        assert raised.value.code == 2
+        err = capsys.readouterr().err
+        assert "Traceback" not in err
+        message = err.strip().splitlines()[-1]
+        assert ": error: " in message  # argparse's one line (after the usage)
+    else:
+        message = str(raised.value)
+    assert bad.names in message, message
+
+
+# -- properties ------------------------------------------------------------------------------------------------
+
+@settings(max_examples=60, deadline=None)
+@given(st.one_of(st.floats(max_value=TP_RANGE_S[0], exclude_max=True), st.floats(min_value=TP_RANGE_S[1],
+                                                                                  exclude_min=True)))
+def test_any_modal_period_outside_its_range_is_refused(tp_s):
+    with pytest.raises(ValueError, match="tp_s"):
+        JeffBEnv().reset(seed=0, options={"hs_m": 1.0, "tp_s": tp_s})
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.floats(min_value=WAVELENGTH_RANGE_M[0], max_value=WAVELENGTH_RANGE_M[1]), st.floats(0.01, 3.0))
+def test_regular_waves_in_range_reset_or_are_refused_by_name(wavelength_m, height_m):
+    env = JeffBEnv(max_duration_seconds=1.0)
+    try:
+        obs, _ = env.reset(seed=0, options={"waves": "regular", "wavelength_m": wavelength_m,
+                                            "wave_height_m": height_m})
+    except ValueError as err:
+        assert "wave_height_m" in str(err)
+        assert height_m / wavelength_m > 1 / 7 or height_m / 2 >= 1.524
+    else:
+        assert np.isfinite(obs).all()
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.sampled_from(sorted(set(NUMERIC_KWARGS) - {"rate_limit_pa_s"})),
+       st.one_of(st.just(math.nan), st.just(math.inf), st.booleans(), st.text(max_size=3), st.complex_numbers()))
+def test_no_numeric_argument_takes_a_non_finite_or_non_real_value(name, value):
+    with pytest.raises((TypeError, ValueError), match=name):
+        JeffBEnv(**{name: value})
+
+
+@settings(max_examples=30, deadline=None)
+@given(st.floats(min_value=DT_RANGE_S[0], max_value=DT_RANGE_S[1]), st.floats(min_value=1.0, max_value=3600.0))
+def test_timing_is_accepted_or_refused_by_the_step_bound(dt_s, duration_s):
+    try:
+        env = JeffBEnv(dt_s=dt_s, max_duration_seconds=duration_s)
+    except ValueError as err:
+        assert "max_duration_seconds" in str(err) and duration_s / dt_s > 199_999
+    else:
+        assert 1 <= env.max_steps <= 200_000
+
+
+# -- the summary in docs/ --------------------------------------------------------------------------------------
+
+def summary() -> str:
+    surfaces = list(dict.fromkeys(c.surface for c in CASES))
+    lines = [
+        "# Bad input: what is refused, and how",
+        "",
+        "Generated by `python tests/test_bad_inputs.py` from the table of `tests/test_bad_inputs.py`, which checks",
+        "every case: the error's type, that its message names the argument, at most 20 s and 200 MB traced.",
+        "Command-line errors are argparse's: exit status 2 and one line `PROG: error: ...` on stderr.",
+        "Bounds are documented in the manual of `aalc_gym.envs.JeffBEnv` and in `docs/environment.md`.",
+        "",
+        f"{len(CASES)} distinct bad inputs.",
+        "",
+        "| input class | inputs | errors | examples |",
+        "|---|---|---|---|",
+    ]
+    for surface in surfaces:
+        cases = [c for c in CASES if c.surface == surface]
+        errors = Counter("exit 2 (argparse)" if c.error is SystemExit else c.error.__name__
+                         if c.error.__module__ == "builtins" else f"{c.error.__module__}.{c.error.__name__}"
+                         for c in cases)
+        examples = "; ".join(f"`{c.label}`" for c in cases[:: max(1, len(cases) // 4)][:4])
+        lines.append(f"| {surface} | {len(cases)} | "
+                     + ", ".join(f"{name} {n}" for name, n in errors.most_common()) + f" | {examples} |")
+    return "\n".join(lines) + "\n"
+
+
+def test_summary_is_current():
+    assert SUMMARY.read_text() == summary(), "run python tests/test_bad_inputs.py"
+
+
+if __name__ == "__main__":
+    SUMMARY.write_text(summary())
+    print(f"wrote {SUMMARY}: {len(CASES)} cases")
+    sys.exit(0)
