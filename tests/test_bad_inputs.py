@@ -130,6 +130,8 @@ for label, options, error, names in [
     ("hs_m=3.2 (above the cushion)", {"hs_m": 3.2, "tp_s": 9.0}, ValueError, "hs_m"),
     ("tp_s=0.1 (2M wave components)", {"hs_m": 1.0, "tp_s": 0.1}, ValueError, "tp_s"),
     ("tp_s=0", {"hs_m": 1.0, "tp_s": 0.0}, ValueError, "tp_s"),
+    ("tp_s=3 at 50 kn over 3600 s (171 000 components)", {"hs_m": 1.0, "tp_s": 3.0, "speed_kn": 50.0}, ValueError,
+     "tp_s"),
     ("tp_s=25", {"hs_m": 1.0, "tp_s": 25.0}, ValueError, "tp_s"),
     ("tp_s=NaN", {"hs_m": 1.0, "tp_s": math.nan}, ValueError, "tp_s"),
     ("tp_s=inf", {"hs_m": 1.0, "tp_s": math.inf}, ValueError, "tp_s"),
@@ -165,7 +167,9 @@ for label, options, error, names in [
     ("unknown option", {"speed": 40.0}, ValueError, "speed"),
     ("options a list", [("speed_kn", 40.0)], TypeError, "options"),
 ]:
-    case("reset option", label, lambda tmp, o=options: JeffBEnv().reset(seed=0, options=o), error, names)
+    long = "3600" in label
+    case("reset option", label, lambda tmp, o=options, d=3600.0 if long else 60.0:
+         JeffBEnv(max_duration_seconds=d).reset(seed=0, options=o), error, names)
 
 for label, seed, error in [("seed=-1", -1, gym.error.Error), ("seed=1.5", 1.5, gym.error.Error)]:
     case("reset option", label, lambda tmp, s=seed: JeffBEnv().reset(seed=s), error, "Seed")

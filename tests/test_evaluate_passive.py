@@ -44,8 +44,18 @@ def test_prints_the_table_and_writes_the_figures(report):
         assert (out / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
-def test_help_everywhere():
-    for args in (["--help"], ["passive", "--help"]):
-        run = subprocess.run([sys.executable, "evaluate.py", *args], cwd=ROOT, capture_output=True, text=True,
-                             check=True)
-        assert "usage: evaluate.py" in run.stdout
+@pytest.mark.parametrize(("args", "options"), [
+    (["evaluate.py", "--help"], ["passive", "compare"]),
+    (["evaluate.py", "passive", "--help"], ["--out"]),
+    (["evaluate.py", "compare", "--help"], ["--run", "--trust-pickle", "--condition", "--sea-time", "--out"]),
+    (["train.py", "--help"], ["--config", "--timesteps", "--seed", "--env-id", "--n-envs", "--out", "--overwrite",
+                              "--resume", "--compare-seconds", "--no-progress", "--tensorboard"]),
+])
+def test_help_everywhere(args, options):
+    """Each command's help names the command and documents each of its options."""
+    run = subprocess.run([sys.executable, *args], cwd=ROOT, capture_output=True, text=True, check=True)
+    prog = " ".join(a for a in args if a != "--help")
+    assert run.stdout.startswith(f"usage: {prog}")
+    body = run.stdout.split("\n\n", 1)[1]  # after the usage block
+    for option in options:
+        assert option in body, option

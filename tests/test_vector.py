@@ -1,8 +1,12 @@
 """The batched vector env: Gymnasium conformance, reproduction of the single env, autoreset, SB3 adapter."""
 
+import gc
+import tracemalloc
+
 import gymnasium as gym
 import numpy as np
 import pytest
+import torch
 from gymnasium.vector import AutoresetMode
 
 import aalc_gym
@@ -113,10 +117,30 @@ def test_stepping_past_the_episode_end_asks_for_a_reset():
         env.step(np.zeros(4))
 
 
-def test_memory_per_env_is_bounded():
-    envs = JeffBVectorEnv(num_envs=8)
-    envs.reset(seed=0)
-    assert envs.bytes_per_env <= 200_000  # a 60-s episode's waves: 1201 x 6 float32 and the state
+def retained_bytes_per_env(num_envs, duration_s):
+    """(traced bytes a reset vector env holds per sub-env, its own bytes_per_env); tracemalloc sees numpy."""
+    JeffBVectorEnv(num_envs=2, max_duration_seconds=duration_s).reset(seed=0)  # warm the set-up caches
+    gc.collect()
+    tracemalloc.start()
+    try:
+        base = tracemalloc.get_traced_memory()[0]
+        envs = JeffBVectorEnv(num_envs=num_envs, max_duration_seconds=duration_s)
+        envs.reset(seed=0)
+        gc.collect()
+        held = tracemalloc.get_traced_memory()[0] - base
+    finally:
+        tracemalloc.stop()
+    return held / num_envs, envs.bytes_per_env
+
+
+def test_memory_per_env_is_what_the_env_reports():
+    """The memory a sub-env holds is its wave record (max_steps x 6 float32) and little else: measured."""
+    held, reported = retained_bytes_per_env(64, 60.0)
+    assert reported == pytest.approx(1200 * 6 * 4, rel=0.02)
+    assert reported < held < 1.3 * reported  # the rest: each episode's wave phases
+    held_long, reported_long = retained_bytes_per_env(64, 300.0)
+    assert reported_long == pytest.approx(5 * reported, rel=0.02)
+    assert held_long < 1.3 * reported_long
 
 
 def test_sb3_adapter_resets_in_the_ending_step_and_trains():
@@ -139,4 +163,9 @@ def test_sb3_adapter_resets_in_the_ending_step_and_trains():
     assert venv.last_info["time_s"][0] == pytest.approx(1.0)  # the last transition's info
 
     model = PPO("MlpPolicy", VecMonitor(venv), n_steps=16, batch_size=32, n_epochs=1, seed=0)
+    before = [p.detach().clone() for p in model.policy.parameters()]
     model.learn(64)
+    assert model.num_timesteps == 64
+    episodes = list(model.ep_info_buffer)  # VecMonitor saw the adapter's 20-step episodes end
+    assert [e["l"] for e in episodes] == [20] * 2 and all(np.isfinite(e["r"]) and e["r"] < 0 for e in episodes)
+    assert any(not torch.equal(a, b) for a, b in zip(before, model.policy.parameters(), strict=True))

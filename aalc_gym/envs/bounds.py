@@ -16,8 +16,11 @@ from ..derivatives import SPEED_RANGE_KN
 from ..validation import integer, one_of, real
 
 TP_RANGE_S = (3.0, 20.0)
-"""Modal period of an irregular sea, s: from a short wind sea (14-m waves) to a long swell (625 m). At 3 s,
-50 kn and a 3600-s episode an irregular sea has about 170 000 wave components (about 70 MB to set up)."""
+"""Modal period of an irregular sea, s: from a short wind sea (14-m waves) to a long swell (625 m)."""
+
+MAX_WAVE_COMPONENTS = 50_000
+"""Most wave components of an irregular sea (about 3 kB each while an episode is set up: 150 MB). A 60-s
+episode at 50 kn has 480 at tp_s = 7.5 s and 2 800 at 3 s; a 3600-s episode 28 600 at 7.5 s."""
 
 WAVELENGTH_RANGE_M = (10.0, 1000.0)
 """Length of a regular wave, m: 0.4 to 40 craft lengths (wave periods 2.5 s to 25 s)."""

@@ -100,6 +100,11 @@ def episode_setup(speed_kn: float, condition: str, waves: Sea | tuple[float, flo
         sea = waves
         period_s = record_samples(max_steps, dt_s) * dt_s
         omega, amplitude = harmonic_grid(sea, dyn.model.speed_m_s, period_s)
+        if omega.size > bounds.MAX_WAVE_COMPONENTS:
+            raise ValueError(
+                f"a sea of tp_s = {sea.tp_s:g} s at {speed_kn:g} kn over a {period_s:g}-s record needs {omega.size} "
+                f"wave components, more than {bounds.MAX_WAVE_COMPONENTS}: use a longer tp_s or a shorter "
+                f"episode (max_duration_seconds)")
         components = WaveComponents(omega, amplitude, np.zeros(omega.size), period_s)
         sigmas = passive_sigmas(dyn.model, sea)
         half_height_m = sea.hs_m / 2

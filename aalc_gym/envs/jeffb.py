@@ -102,14 +102,22 @@ class JeffBEnv(gym.Env):
     * `sea_state`: 2, 3 or 4 (presets of :data:`aalc_gym.presets.SEA_STATES`), or a tuple to draw from.
     * `condition`: Table 2 loading condition (`design`, `lcg_fwd_5pct`, `overweight`) or a tuple.
     * `spectrum`: `bretschneider` or `jonswap`.
-    * `n_compartments` (1, 2, 4), `max_pressure_ratio` (dp_max / p_0), `actuator_time_constant_s`,
-      `rate_limit_pa_s` (limit on the command's rate of change; inf = none).
-    * `dt_s`: control step (s); `max_duration_seconds`: episode length (s).
-    * `accel_weight`, `motion_weight`, `effort_weight`, `contact_penalty`: reward weights w_a, w_s, w_u, w_c.
+    * `n_compartments` (1, 2, 4), `max_pressure_ratio` (dp_max / p_0, (0, 1]), `actuator_time_constant_s`
+      (0.001-10 s), `rate_limit_pa_s` (limit on the command's rate of change, > 0; inf = none).
+    * `dt_s`: control step (0.001-0.5 s); `max_duration_seconds`: episode length (dt_s to 3600 s, at most
+      200 000 steps).
+    * `accel_weight`, `motion_weight`, `effort_weight`, `contact_penalty`: reward weights w_a, w_s, w_u, w_c
+      (0 to 1e6, w_a + w_s > 0).
     * `render_mode`: `None` or `"rgb_array"` (side view: craft, skirt, wave profile, bow clearance).
 
-    `reset(options=...)` overrides for one episode: `speed_kn`, `sea_state` or `hs_m`/`tp_s`, `spectrum`,
-    `condition`, and `waves="regular"` with `wave_height_m` and `wavelength_m`.
+    `reset(options=...)` overrides for one episode: `speed_kn`, `condition`, and either irregular waves
+    (the default, `waves="irregular"`) with `sea_state` or `hs_m` (> 0 m) and `tp_s` (3-20 s), and
+    `spectrum`; or `waves="regular"` with `wave_height_m` (> 0 m, default 0.70) and `wavelength_m`
+    (10-1000 m, default 49.1; height / length at most 1/7). Options of the other kind of waves are refused.
+
+    Every numeric argument and option must be a finite real number (not a bool, string or complex) in its
+    range, else TypeError or ValueError names it, its value and the range (bounds and their reasons:
+    :mod:`aalc_gym.envs.bounds`, docs/environment.md).
 
     ## Version History
 
