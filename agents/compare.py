@@ -263,8 +263,8 @@ def default_controllers(runs: list[str | Path], trust_pickle: bool = False) -> l
 
 
 def compare_to_files(out: str | Path, runs: list[str | Path], sea_time_s: float = DEFAULT_SEA_TIME_S,
-                     conditions: list[Condition] | None = None, trust_pickle: bool = False) -> str:
+                     conditions: list[Condition] | None = None) -> str:
     """Compare the default controllers and the PPO ``runs`` over ``conditions`` (Table 2 by default) and
     write the outputs to ``out``; returns the Markdown table."""
-    comp = compare(default_controllers(runs, trust_pickle), conditions or table2_conditions(), sea_time_s)
+    comp = compare(default_controllers(runs), conditions or table2_conditions(), sea_time_s)
     return write_outputs(comp, out)

@@ -33,7 +33,7 @@ MAX_CONFIG_BYTES = 1_000_000
 class TrainConfig:
     """Everything a training run needs besides its seed and output folder (see ``ppo.yaml`` for units)."""
 
-    env_id: str = "aalc_gym/JeffBRandom-v0"
+    env_id: str = aalc_gym.ENV_IDS[1]
     env_kwargs: dict[str, Any] = field(default_factory=dict)
     total_timesteps: int = 1_000_000
     n_envs: int = 8
