@@ -2,7 +2,7 @@
 
     python train.py                               # the default run (agents/ppo.yaml), about 5 min on 2 cores
     python train.py --timesteps 20000 --out runs/quick
-    python train.py --env-id aalc_gym/JeffB-v0 --seed 3
+    python train.py --env-id aalc_gym/JeffB-v1 --seed 3
     python train.py --resume --out runs/quick     # continue an interrupted run (Ctrl-C saves it)
 
 The run folder holds config.yaml, the policy (policy.json, policy.safetensors, vecnormalize.json: opened

@@ -36,7 +36,7 @@ MAX_SEA_TIME_S = 7200.0
 EPISODE_S = 60.0
 """Length of one comparison episode, s."""
 
-ENV_ID = "aalc_gym/JeffB-v0"
+ENV_ID = "aalc_gym/JeffB-v1"
 
 METRICS = {  # JSON key: (table heading, number format)
     "heave_m": ("Heave (m)", "{:.3f}"),
@@ -187,8 +187,8 @@ def compare(controllers: list[Controller], conditions: list[Condition], sea_time
 
 
 def to_json(comp: Comparison) -> dict:
-    """The ``comparison.json`` document (issue 4's schema, plus the loading condition, the % changes and
-    the seeds)."""
+    """The ``comparison.json`` document (the figures per controller and condition, the loading condition, the %
+    changes and the seeds)."""
     return {
         "sea_time_s": comp.sea_time_s,
         "episode_s": comp.episode_s,

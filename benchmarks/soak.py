@@ -1,7 +1,7 @@
 """Soak benchmark: long random-action runs of the vector env and the single env, checked as they go.
 
     python benchmarks/soak.py                                 # 1e7 vector env-steps, 1e6 single-env steps
-    python benchmarks/soak.py --vector-steps 1e6 --single-steps 1e5 --env-id aalc_gym/JeffB-v0
+    python benchmarks/soak.py --vector-steps 1e6 --single-steps 1e5 --env-id aalc_gym/JeffB-v1
 
 Each run steps uniformly random actions in [-1, 1] through whole episodes (autoreset in the vector env,
 reset at truncation in the single env, so that every episode's waves are synthesised anew) and checks at

@@ -66,6 +66,7 @@ NUMERIC_KWARGS = {  # name: (below the range, above it), all finite
     "effort_weight": (-0.5, 1e7),
     "contact_penalty": (-2.0, 1e7),
     "rate_limit_pa_s": (0.0, -5.0),
+    "trough_depth_ratio": (-0.1, 1.1),
 }
 for name, (low, high) in NUMERIC_KWARGS.items():
     for label, value, error in [("NaN", math.nan, ValueError), ("-inf", -math.inf, ValueError),

@@ -44,6 +44,40 @@ def test_prints_the_table_and_writes_the_figures(report):
         assert (out / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
+def test_facts_json_and_md(report):
+    out, stdout = report
+    data = json.loads((out / "facts.json").read_text())
+    assert [f["fact"] for f in data["facts"]] == ["F1", "F2", "F3", "F4", "F5", "F6", "F7"]
+    assert data["held"] == data["total"] == 7
+    for f in data["facts"]:
+        assert f["passed"] and f["checks"]
+        for c in f["checks"]:
+            assert c["passed"] and (c["lower"] is None or c["value"] >= c["lower"])
+            assert c["upper"] is None or c["value"] <= c["upper"]
+    assert (out / "facts.md").read_text() in stdout
+    assert "7 of 7 facts hold" in stdout
+
+
+def test_table2_accuracy_in_the_report(report):
+    out, _ = report
+    data = json.loads((out / "table2.json").read_text())
+    assert data["rms_log_error"] <= 0.12
+    for r in data["rows"][1:]:
+        for q in ("heave_m", "pitch_deg", "bow_accel_g"):
+            assert abs(r[q]["model"] / r[q]["measured"] - 1) <= 0.15
+    assert len(data["free_parameters"]) <= 6
+    assert all(p["lower"] <= p["value"] <= p["upper"] for p in data["free_parameters"].values())
+
+
+def test_docs_results_is_the_current_output(report):
+    """docs/results.md holds this command's table2.md and facts.md verbatim (below their titles)."""
+    out, _ = report
+    results = (ROOT / "docs" / "results.md").read_text()
+    for name in ("table2.md", "facts.md"):
+        body = (out / name).read_text().split("\n", 2)[2]
+        assert body in results, f"docs/results.md is stale: rerun python evaluate.py passive and paste {name}"
+
+
 @pytest.mark.parametrize(("args", "options"), [
     (["evaluate.py", "--help"], ["passive", "compare"]),
     (["evaluate.py", "passive", "--help"], ["--out"]),

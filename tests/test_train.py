@@ -65,7 +65,7 @@ def test_run_loads_and_acts(run):
     final = PPOPolicy(run)
     with pytest.warns(UserWarning, match="unfinished run"):
         last, first = (PPOPolicy(run / "checkpoints" / name) for name in ("000000512", "000000256"))
-    env = gym.make("aalc_gym/JeffB-v0")
+    env = gym.make("aalc_gym/JeffB-v1")
     obs, _ = env.reset(seed=0)
     final.reset(env)
     observations = [obs]
