@@ -378,7 +378,8 @@ def load_pickled_run(model_path: Path, stats_path: Path | None, algorithm: str =
     cls = algorithm_class(algorithm, model_path)
     try:
         model = cls.load(model_path, device="cpu")
-    except (zipfile.BadZipFile, KeyError, EOFError, pickle.UnpicklingError, RuntimeError, ValueError) as err:
+    except (zipfile.BadZipFile, KeyError, EOFError, pickle.UnpicklingError, RuntimeError, ValueError,
+            AssertionError) as err:
         raise ValueError(f"{model_path} is not a readable stable-baselines3 {algorithm} model "
                          f"({type(err).__name__}: {err})") from err
     stats = None

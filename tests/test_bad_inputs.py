@@ -433,6 +433,31 @@ for name, label, edit, error, names in [
     case("run-folder file", f"{name}: {label}", lambda tmp, n=name, e=edit: run_folder(tmp, n, e), error, names)
 
 
+
+
+def trusted_pickled_model(tmp: Path, cut: bool) -> None:
+    """A trusted folder whose model.zip is a zip without a model, or such a zip cut in half."""
+    import io
+    import zipfile
+
+    from agents.run_folder import load_run
+
+    folder = tmp / "zipped"
+    folder.mkdir()
+    buffer = io.BytesIO()
+    with zipfile.ZipFile(buffer, "w") as z:
+        z.writestr("policy.pth", b"\0" * 4096)
+    data = buffer.getvalue()
+    (folder / "model.zip").write_bytes(data[: len(data) // 2] if cut else data)
+    load_run(folder, trust_pickle=True)
+
+
+case("run-folder file", "model.zip (trusted): a zip without a model", lambda tmp: trusted_pickled_model(tmp, False),
+     ValueError, "model.zip")
+case("run-folder file", "model.zip (trusted): truncated", lambda tmp: trusted_pickled_model(tmp, True), ValueError,
+     "model.zip")
+
+
 # -- the tests -------------------------------------------------------------------------------------------------
 
 def _alarm(signum, frame):

@@ -38,11 +38,12 @@ def test_shallower_trough_gives_fewer_contacts():
 
 @pytest.mark.parametrize("ratio", [-0.1, 1.5, float("nan")])
 def test_bad_trough_depth_ratio_raises(ratio):
-    with pytest.raises(ValueError, match=r"trough_depth_ratio must be in \[0, 1\].*" + str(ratio)[:3]):
+    pattern = r"trough_depth_ratio must be (a finite number )?in \[0, 1\].*" + str(ratio)[:3]
+    with pytest.raises(ValueError, match=pattern):
         JeffBEnv(trough_depth_ratio=ratio)
 
 
 def test_trough_reaching_the_cushion_is_refused():
     env = JeffBEnv(trough_depth_ratio=1.0)
-    with pytest.raises(ValueError, match="trough depth must stay below the cushion height 1.524 m, got 1.980"):
+    with pytest.raises(ValueError, match=r"trough depth \(.*\) must stay below the cushion height 1.524 m, got 1.980"):
         env.reset(seed=0, options={"sea_state": 4})
