@@ -7,14 +7,16 @@ Each run steps uniformly random actions in [-1, 1] through whole episodes (autor
 reset at truncation in the single env, so that every episode's waves are synthesised anew) and checks at
 every step that observations, rewards and infos are finite and that observations stay within the
 observation space's bounds. The process's resident memory (RSS) is sampled throughout; after a warm-up
-(the first 10% of the steps: caches of episode set-ups fill, allocator pools settle) it must stay flat,
-growing by less than ``--max-growth-mb``. Prints the figures of each run and exits with status 1 if a
+(the first 10% of the steps, at least three episodes of every sub-env and enough episodes to fill the cache
+of episode set-ups: a reset holds the old and the new episodes' records at once, allocator pools settle) it
+must stay flat, growing by less than ``--max-growth-mb``. Prints the figures of each run and exits with status 1 if a
 check fails.
 """
 
 from __future__ import annotations
 
 import argparse
+import math
 import os
 import sys
 import time
@@ -23,9 +25,12 @@ import gymnasium as gym
 import numpy as np
 
 import aalc_gym
+from aalc_gym.envs.episode import episode_setup
 
 WARM_UP = 0.1
-"""Fraction of each run before the memory baseline is taken."""
+"""Fraction of each run before the memory baseline is taken..."""
+WARM_UP_EPISODES = 3
+"""... and episodes of every sub-env, and enough episodes to fill the cache of episode set-ups."""
 
 
 def rss_mb() -> float:
@@ -38,8 +43,13 @@ def rss_mb() -> float:
 class Soak:
     """Running checks and figures of one run."""
 
-    def __init__(self, name: str, total: int, bound: float):
+    def __init__(self, name: str, total: int, bound: float, num_envs: int, max_steps: int):
         self.name, self.total, self.bound = name, total, bound
+        cached = episode_setup.cache_info().maxsize  # episode set-ups: one per sub-env and episode until full
+        episodes = max(WARM_UP_EPISODES, math.ceil(cached / num_envs) + 1)
+        self.warm_up = max(WARM_UP * total, episodes * num_envs * max_steps)
+        if self.warm_up >= 0.5 * total:
+            raise ValueError(f"{name}: {total} steps leave too little after the warm-up ({self.warm_up:.0f} steps)")
         self.steps = 0
         self.failures: list[str] = []
         self.max_abs_obs = 0.0
@@ -73,7 +83,7 @@ class Soak:
 
     def sample_memory(self) -> None:
         self.rss.append((self.steps, rss_mb()))
-        if self.baseline_mb is None and self.steps >= WARM_UP * self.total:
+        if self.baseline_mb is None and self.steps >= self.warm_up:
             self.baseline_mb = self.rss[-1][1]
 
     def fail(self, message: str) -> None:
@@ -83,7 +93,7 @@ class Soak:
     def report(self, max_growth_mb: float) -> bool:
         seconds = time.perf_counter() - self.start
         final = self.rss[-1][1]
-        after = [mb for steps, mb in self.rss if steps >= WARM_UP * self.total]
+        after = [mb for steps, mb in self.rss if steps >= self.warm_up]
         growth = max(after) - self.baseline_mb
         if growth > max_growth_mb:
             self.fail(f"memory grew by {growth:.1f} MB after the warm-up (limit {max_growth_mb:g} MB)")
@@ -95,8 +105,8 @@ class Soak:
         print(f"  reward per step     min {self.reward_min:.3f}, mean {self.reward_sum / self.steps:.4f}, "
               f"max {self.reward_max:.3f}; contact fraction {self.contacts / self.steps:.5f}")
         print(f"  memory (RSS)        {self.rss[0][1]:.1f} MB at the start, {self.baseline_mb:.1f} MB after the "
-              f"warm-up, {final:.1f} MB at the end; largest growth after the warm-up {growth:+.1f} MB "
-              f"({len(after)} samples)")
+              f"warm-up ({self.warm_up:,.0f} steps), {final:.1f} MB at the end; largest growth after the warm-up "
+              f"{growth:+.1f} MB ({len(after)} samples)")
         print(f"  checks              {'passed' if not self.failures else 'FAILED'}")
         for message in self.failures:
             print(f"    {message}")
@@ -107,7 +117,7 @@ def soak_vector(env_id: str, num_envs: int, total: int, seed: int) -> Soak:
     envs = gym.make_vec(env_id, num_envs=num_envs, vectorization_mode="vector_entry_point")
     rng = np.random.default_rng(seed)
     run = Soak(f"vector env {env_id}, {num_envs} sub-envs, random actions", total,
-               float(envs.single_observation_space.high.max()))
+               float(envs.single_observation_space.high.max()), num_envs, envs.unwrapped.max_steps)
     obs, info = envs.reset(seed=seed)
     run.check(obs, np.zeros(num_envs), info, 0)
     run.sample_memory()
@@ -131,7 +141,7 @@ def soak_single(env_id: str, total: int, seed: int) -> Soak:
     env = gym.make(env_id)
     rng = np.random.default_rng(seed)
     run = Soak(f"single env {env_id} (gymnasium.make), random actions", total,
-               float(env.observation_space.high.max()))
+               float(env.observation_space.high.max()), 1, env.unwrapped.max_steps)
     obs, info = env.reset(seed=seed)
     run.sample_memory()
     samples = max(total // 100, 1)
