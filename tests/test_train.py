@@ -3,6 +3,7 @@
 import csv
 import json
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -128,21 +129,33 @@ def test_output_folder_is_never_mixed_or_escaped(run, tmp_path):
     assert not list(outside.iterdir())
 
 
-def test_interrupted_run_opens_and_resumes(run, tmp_path):
-    """SIGINT saves the run marked interrupted; compare opens it; --resume completes it."""
-    out = tmp_path / "run"
+def interrupted_run(run, out, signum):
+    """Start a long tiny-config run into ``out``, send ``signum`` once it is training; its stderr and status."""
     proc = subprocess.Popen([sys.executable, "train.py", "--config", run.parent / "tiny.yaml",
                              "--timesteps", str(10**6), "--out", str(out), "--no-progress", "--compare-seconds", "0"],
                             cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    status = out / "status.json"
     deadline = time.monotonic() + 120
-    while not (status.exists() and (out / "evaluations.npz").exists()):  # training is under way
+    while not ((out / "status.json").exists() and (out / "evaluations.npz").exists()):  # training is under way
         assert proc.poll() is None and time.monotonic() < deadline, proc.communicate()
         time.sleep(0.1)
-    proc.send_signal(signal.SIGINT)
+    proc.send_signal(signum)
     _, stderr = proc.communicate(timeout=120)
     assert proc.returncode == 130, stderr
-    saved = json.loads(status.read_text())
+    return stderr, json.loads((out / "status.json").read_text())
+
+
+def test_sigterm_saves_the_run_marked_interrupted(run, tmp_path):
+    stderr, saved = interrupted_run(run, tmp_path / "run", signal.SIGTERM)
+    assert "SIGTERM" in stderr and saved["status"] == "interrupted" and 256 <= saved["timesteps"] < 10**6
+    with pytest.warns(UserWarning, match="interrupted after"):
+        PPOPolicy(tmp_path / "run")
+
+
+def test_interrupted_run_opens_and_resumes(run, tmp_path):
+    """SIGINT saves the run marked interrupted; compare opens it; --resume completes it."""
+    out = tmp_path / "run"
+    stderr, saved = interrupted_run(run, out, signal.SIGINT)
+    status = out / "status.json"
     assert saved["status"] == "interrupted" and 256 <= saved["timesteps"] < 10**6
     assert "continue with: python train.py --resume" in stderr
     compared = subprocess.run([sys.executable, "evaluate.py", "compare", "--run", str(out), "--condition", "35/1.2/8",
@@ -158,3 +171,16 @@ def test_interrupted_run_opens_and_resumes(run, tmp_path):
     assert steps == list(range(256, steps[-1] + 1, 256)) and steps[-1] >= saved["timesteps"] + 512
     again = train("--resume", "--out", out)
     assert again.returncode == 2 and "already" in again.stderr
+
+
+def test_a_run_killed_without_saving_resumes_from_its_last_checkpoint(run, tmp_path):
+    out = tmp_path / "run"
+    shutil.copytree(run, out)
+    (out / "status.json").write_text(json.dumps({"status": "running", "timesteps": 700, "total_timesteps": 1024}))
+    (out / "optimizer.pt").unlink()  # as if killed (SIGKILL, power cut) before the final save
+    resumed = train("--resume", "--out", out, "--timesteps", 1024)
+    assert resumed.returncode == 0, resumed.stderr
+    done = json.loads((out / "status.json").read_text())
+    assert done["status"] == "complete" and done["timesteps"] == 1024
+    with open(out / "learning_curve.csv") as f:
+        assert [int(r["timesteps"]) for r in csv.DictReader(f)] == [256, 512, 768, 1024]
