@@ -13,12 +13,14 @@ import argparse
 import json
 from pathlib import Path
 
-from aalc_gym import facts, plots, presets, table2
+from aalc_gym import extras, facts, presets, table2
 
 
 def run_passive(args: argparse.Namespace) -> dict:
     """Table 2 and the facts scorecard for the calibrated defaults (printed and written as table2.md/.json and
     facts.md/.json) and the figures."""
+    from aalc_gym import plots  # the plots extra
+
     stored = presets.calibration()
     result = table2.comparison(presets.calibrated_parameters())
     result["loo_rms_log_error"] = stored["loo_rms_log_error"]
@@ -82,7 +84,8 @@ def run_compare(args: argparse.Namespace) -> str:
 
     try:
         conditions = [parse_condition(text, i + 1) for i, text in enumerate(args.condition or [])]
-        controllers = default_controllers(args.run or [PRETRAINED_DIR], trust_pickle=args.trust_pickle)
+        controllers = default_controllers(args.run or [PRETRAINED_DIR], trust_pickle=args.trust_pickle,
+                                          algo=args.algo)
     except (OSError, ValueError) as err:  # a bad --condition, a run folder that cannot be opened
         args.parser.error(str(err))
     comp = compare(controllers, conditions or table2_conditions(), args.sea_time)
@@ -96,15 +99,17 @@ def add_compare(subparsers) -> None:
     from agents.compare import DEFAULT_SEA_TIME_S, MAX_SEA_TIME_S
 
     p = subparsers.add_parser(
-        "compare", help="passive vs LQR vs probe LQR vs PPO over the Table 2 conditions",
+        "compare", help="passive vs LQR vs probe LQR vs learned policies over the Table 2 conditions",
         description="Significant heave, pitch, bow acceleration and relative bow motion, contact fraction and RMS "
         "command of each controller, with the change vs passive, on held-out seeds. Writes DIR/comparison.md, "
         ".csv, .json, bow_accel_spectra.png, bow_clearance.png and reductions.png.",
         formatter_class=argparse.ArgumentDefaultsHelpFormatter,
     )
     p.add_argument("--run", action="append", metavar="DIR",
-                   help="PPO run folder (policy.json + policy.safetensors + vecnormalize.json); repeatable; "
-                   "default: the shipped policy")
+                   help="run folder of any SB3 / sb3-contrib algorithm (policy.json + policy.safetensors + "
+                   "vecnormalize.json, as train.py writes it; with --trust-pickle also SB3's pickles, rl-zoo3's "
+                   "layout logs/ALGO/ENV_N); repeatable; default: the shipped policy")
+    p.add_argument("--algo", help="the runs' algorithm (ppo, sac, tqc, ppo_lstm, ...; default: read from the folder)")
     p.add_argument("--trust-pickle", action="store_true",
                    help="also open run folders of pickles (model.zip, vecnormalize.pkl): unpickling runs any code "
                    "a file carries, so only for files whose source you trust")
@@ -136,10 +141,11 @@ SUBCOMMANDS = (add_passive, add_compare)
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     subparsers = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
-    for add in SUBCOMMANDS:
-        add(subparsers)
-    args = parser.parse_args(argv)
-    return args.func(args)
+    with extras.hint(exit=True):  # a missing extra: one line naming it
+        for add in SUBCOMMANDS:
+            add(subparsers)
+        args = parser.parse_args(argv)
+        return args.func(args)
 
 
 if __name__ == "__main__":

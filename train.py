@@ -19,10 +19,14 @@ import sys
 import time
 from pathlib import Path
 
+from aalc_gym import extras
 from aalc_gym.validation import integer, real
-from agents.compare import DEFAULT_SEA_TIME_S, MAX_SEA_TIME_S, compare_to_files
-from agents.config import DEFAULT_CONFIG, TrainConfig
-from agents.training import read_run_config, train
+
+with extras.hint(exit=True):  # without the train extra: one line naming it
+    from agents.compare import DEFAULT_SEA_TIME_S, MAX_SEA_TIME_S, compare_to_files
+    from agents.config import DEFAULT_CONFIG, TrainConfig
+    from agents.sweep import grid_item, sweep
+    from agents.training import read_run_config, train
 
 
 def _checked(check):
@@ -65,6 +69,10 @@ def parse_args(argv=None) -> tuple[argparse.ArgumentParser, argparse.Namespace]:
                    help="sea time per condition of the final comparison, s (default: %(default)s; 0 skips it)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument("--tensorboard", action="store_true", help="log to OUT/tensorboard (needs tensorboard)")
+    p.add_argument("--seeds", type=int, nargs="+", help="sweep on Ray Tune: a run per seed in OUT/seed_K")
+    p.add_argument("--grid", action="append", type=grid_item, metavar="KEY=[V1,...]", help="sweep also over a "
+                   "setting, e.g. 'gamma=[0.9, 0.95]' or 'env_kwargs.motion_weight=[1, 2]'; repeatable")
+    p.add_argument("--ray-address", help="Ray cluster to sweep on, e.g. auto (default: a local Ray)")
     return p, p.parse_args(argv)
 
 
@@ -85,6 +93,14 @@ def main(argv=None) -> None:
             seed = 0 if args.seed is None else args.seed
     except (OSError, TypeError, ValueError) as err:
         parser.error(str(err))
+    if args.seeds or args.grid:
+        if args.resume or args.overwrite:
+            parser.error("--resume and --overwrite apply to one run: a sweep keeps its finished trials and resumes "
+                         "or restarts the others")
+        with extras.hint(exit=True):  # the sweep extra
+            results = sweep(config, args.seeds or [seed], args.out, dict(args.grid or []), args.ray_address,
+                            compare_seconds=args.compare_seconds)
+        raise SystemExit(any(r["status"] in ("failed", "not run") for r in results))
     start = time.perf_counter()
     try:
         out = train(config, seed, args.out, progress_bar=not args.no_progress, tensorboard=args.tensorboard,

@@ -187,8 +187,8 @@ def compare(controllers: list[Controller], conditions: list[Condition], sea_time
 
 
 def to_json(comp: Comparison) -> dict:
-    """The ``comparison.json`` document (the figures per controller and condition, the loading condition, the %
-    changes and the seeds)."""
+    """The ``comparison.json`` document: per condition its settings, every controller's results and the %
+    changes vs passive, with the sea time and the seeds."""
     return {
         "sea_time_s": comp.sea_time_s,
         "episode_s": comp.episode_s,
@@ -251,20 +251,29 @@ def write_outputs(comp: Comparison, out: str | Path) -> str:
     return note + table
 
 
-def default_controllers(runs: list[str | Path], trust_pickle: bool = False) -> list[Controller]:
-    """Passive, LQR, the probe LQR and one PPO policy per run folder (pickled folders only if trusted)."""
+def default_controllers(runs: list[str | Path], trust_pickle: bool = False,
+                        algo: str | None = None) -> list[Controller]:
+    """Passive, LQR, the probe LQR and one learned policy per run folder (:func:`agents.run_folder.load_run`:
+    any SB3 / sb3-contrib algorithm; folders of pickles, e.g. rl-zoo3's, only if ``trust_pickle``), named
+    after its algorithm (``ppo``, ``sac``, ...), with the folder's name if there are several."""
     from .controller import Passive
     from .lqr import LQR, ProbeLQR
-    from .policy import PPOPolicy
+    from .policy import SB3Policy
+    from .run_layouts import algo_key
 
-    ppo = [PPOPolicy(run, name="ppo" if len(runs) == 1 else f"ppo:{Path(run).name}", trust_pickle=trust_pickle)
-           for run in runs]
-    return [Passive(), LQR(), ProbeLQR(), *ppo]
+    learned = []
+    for run in runs:
+        policy = SB3Policy.from_run(run, algo, trust_pickle=trust_pickle)
+        key = algo_key(policy.algorithm)
+        policy.name = key if len(runs) == 1 else f"{key}:{Path(run).name}"
+        learned.append(policy)
+    return [Passive(), LQR(), ProbeLQR(), *learned]
 
 
 def compare_to_files(out: str | Path, runs: list[str | Path], sea_time_s: float = DEFAULT_SEA_TIME_S,
-                     conditions: list[Condition] | None = None) -> str:
-    """Compare the default controllers and the PPO ``runs`` over ``conditions`` (Table 2 by default) and
-    write the outputs to ``out``; returns the Markdown table."""
-    comp = compare(default_controllers(runs), conditions or table2_conditions(), sea_time_s)
+                     conditions: list[Condition] | None = None, algo: str | None = None) -> str:
+    """Compare the default controllers and the learned ``runs`` (``algo``: their algorithm if not the
+    folders' own) over ``conditions`` (Table 2 by default) and write the outputs to ``out``; returns the
+    Markdown table."""
+    comp = compare(default_controllers(runs, algo=algo), conditions or table2_conditions(), sea_time_s)
     return write_outputs(comp, out)

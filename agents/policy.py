@@ -1,5 +1,5 @@
-"""A trained policy loaded from a run folder (:mod:`agents.run_folder`), behind the
-:class:`~agents.controller.Controller` interface."""
+"""A trained stable-baselines3 / sb3-contrib policy behind the :class:`~agents.controller.Controller`
+interface, loaded from a run folder (:mod:`agents.run_folder`; the layouts of :mod:`agents.run_layouts`)."""
 
 from __future__ import annotations
 
@@ -10,50 +10,60 @@ import gymnasium as gym
 import numpy as np
 
 from .controller import Controller
-from .run_folder import load_run
 
 PRETRAINED_DIR = Path(__file__).with_name("pretrained")
 """The shipped default policy: the run folder of the default ``python train.py``, without checkpoints."""
 
 
-class PPOPolicy(Controller):
-    """The deterministic (mean) action of a trained policy on normalised observations.
+class SB3Policy(Controller):
+    """The deterministic action of a trained SB3 / sb3-contrib policy (its ``BasePolicy``: ``model.policy``)
+    on observations normalised by ``stats`` (anything with ``normalize_obs``, e.g. a
+    :class:`~agents.run_folder.Normalization`) if given; a recurrent policy (sb3-contrib's LSTM policies)
+    carries its state from step to step and starts afresh at each ``reset``."""
 
-    ``trust_pickle=True`` also opens a folder of stable-baselines3 pickles (``model.zip``,
-    ``vecnormalize.pkl``), which runs any code they carry: only for files whose source you trust."""
+    def __init__(self, policy, stats=None, name: str = "policy", source: str = "policy", algorithm: str = ""):
+        self.policy, self.stats, self.name, self.source, self.algorithm = policy, stats, name, source, algorithm
+        self.recurrent = getattr(policy, "lstm_actor", None) is not None
+        self._state, self._start = None, True
 
-    def __init__(self, run_dir: str | Path, name: str = "ppo", trust_pickle: bool = False):
-        self.run_dir = Path(run_dir)
-        self.name = name
-        self.run = load_run(self.run_dir, trust_pickle=trust_pickle)
-        self.policy, self.stats = self.run.policy, self.run.normalization
-        if self.stats is not None and self.stats.obs_mean.shape != self.obs_shape:
-            raise ValueError(f"{self.run_dir}: normalisation stats are for observations of shape "
-                             f"{self.stats.obs_mean.shape}, the model expects {self.obs_shape}: the files come "
-                             f"from different runs")
-        if self.run.interrupted:
-            status = self.run.status
-            warnings.warn(f"{self.run_dir} is an unfinished run ({status['status']} after "
-                          f"{status.get('timesteps', '?')} of {status.get('total_timesteps', '?')} steps)",
-                          stacklevel=2)
+    @classmethod
+    def from_run(cls, folder: str | Path, algo: str | None = None, name: str = "policy",
+                 trust_pickle: bool = False) -> SB3Policy:
+        """The policy of the run folder ``folder`` (:func:`agents.run_folder.load_run`): a folder of pickles
+        (SB3's ``model.zip``, ``vecnormalize.pkl``; rl-zoo3's layout) only with ``trust_pickle=True``, which
+        runs any code they carry: only for files whose source you trust. Warns if the run is unfinished."""
+        from .run_folder import load_run
 
-    @property
-    def obs_shape(self) -> tuple[int, ...]:
-        return self.policy.observation_space.shape
+        run = load_run(folder, trust_pickle=trust_pickle, algorithm=algo)
+        shape = run.policy.observation_space.shape
+        if run.normalization is not None and run.normalization.obs_mean.shape != shape:
+            raise ValueError(f"{folder}: normalisation stats are for observations of shape "
+                             f"{run.normalization.obs_mean.shape}, the model expects {shape}: the files come from "
+                             f"different runs")
+        if run.interrupted:
+            status = run.status
+            warnings.warn(f"{folder} is an unfinished run ({status['status']} after {status.get('timesteps', '?')} "
+                          f"of {status.get('total_timesteps', '?')} steps)", stacklevel=2)
+        return cls(run.policy, run.normalization, name, f"{folder} ({run.algorithm})", run.algorithm)
 
     def reset(self, env: gym.Env) -> None:
-        if env.observation_space.shape != self.obs_shape:
-            raise ValueError(f"{self.run_dir}: the policy expects observations of shape {self.obs_shape}, "
-                             f"the env gives {env.observation_space.shape}")
-        if env.action_space.shape != self.policy.action_space.shape:
-            raise ValueError(f"{self.run_dir}: the policy gives actions of shape {self.policy.action_space.shape}, "
-                             f"the env expects {env.action_space.shape}")
+        for what, ours, theirs in (("observations", self.policy.observation_space, env.observation_space),
+                                   ("actions", self.policy.action_space, env.action_space)):
+            if ours.shape != theirs.shape:
+                raise ValueError(f"{self.source}: the policy has {what} of shape {ours.shape}, the env {theirs.shape}")
+        self._state, self._start = None, True
 
     def act(self, obs: np.ndarray, env: gym.Env) -> np.ndarray:
         obs = np.asarray(obs, dtype=np.float32)
-        if obs.shape != self.obs_shape:
-            raise ValueError(f"observation of shape {obs.shape}; the policy expects {self.obs_shape}")
+        if obs.shape != self.policy.observation_space.shape:
+            raise ValueError(f"observation of shape {obs.shape}; the policy expects "
+                             f"{self.policy.observation_space.shape}")
         if self.stats is not None:
             obs = self.stats.normalize_obs(obs)
-        action, _ = self.policy.predict(obs, deterministic=True)
+        if self.recurrent:
+            action, self._state = self.policy.predict(obs, state=self._state, episode_start=np.array([self._start]),
+                                                      deterministic=True)
+        else:
+            action, _ = self.policy.predict(obs, deterministic=True)
+        self._start = False
         return np.clip(action, -1.0, 1.0)

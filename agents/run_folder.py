@@ -14,9 +14,10 @@
 module or an optimizer. Sizes are bounded before anything is built. Every file is written atomically.
 
 **Trust boundary.** A folder of stable-baselines3's own format (``model.zip``, ``vecnormalize.pkl``, as
-rl-zoo3 and ``model.save`` write them) is a pickle: loading it runs whatever code the file carries.
-:func:`load_run` refuses such a folder with :class:`PickledRunError` unless ``trust_pickle=True``; only pass it
-for files whose source you trust. :func:`convert_pickled_run` turns a trusted one into this format.
+``model.save`` and rl-zoo3 write them: :mod:`agents.run_layouts` finds them) is a pickle: loading it runs
+whatever code the file carries. :func:`load_run` refuses such a folder with :class:`PickledRunError` unless
+``trust_pickle=True``; only pass it for files whose source you trust. :func:`convert_pickled_run` turns a
+trusted one into this format.
 """
 
 from __future__ import annotations
@@ -228,29 +229,34 @@ def write_json(path: Path, data: Any) -> None:
 # -- loading -----------------------------------------------------------------------------------------------
 
 
-def load_run(folder: str | Path, trust_pickle: bool = False, algorithm: str = "PPO") -> Run:
-    """Open the run folder ``folder`` (see the module docstring); a folder of pickles (``model.zip`` of
-    ``algorithm``, ``vecnormalize.pkl``) only with ``trust_pickle=True``."""
+def load_run(folder: str | Path, trust_pickle: bool = False, algorithm: str | None = None) -> Run:
+    """Open the run folder ``folder`` (see the module docstring). A folder of pickles (SB3's ``model.zip``
+    and ``vecnormalize.pkl``, in ``train.py``'s old layout or rl-zoo3's: :mod:`agents.run_layouts`) opens
+    only with ``trust_pickle=True``; ``algorithm`` (e.g. ``"ppo"``, ``"sac"``) overrides the one it records."""
+    from . import run_layouts
+
     folder = Path(folder)
     if not folder.is_dir():
         raise FileNotFoundError(f"no run folder at {folder}")
     status = read_status(folder)
     config = read_config(folder)
     if (folder / POLICY_SPEC_FILE).exists() or (folder / WEIGHTS_FILE).exists():
-        algorithm, policy, normalized = load_policy(folder)
+        name, policy, normalized = load_policy(folder)
+        if algorithm is not None and run_layouts.algo_class(algorithm).__name__ != name:
+            raise ValueError(f"{folder} holds a {name} policy, not {algorithm}")
         stats = load_normalization(folder / STATS_FILE) if normalized else None
-        return Run(folder, algorithm, policy, stats, status, config)
-    if (folder / PICKLED_MODEL_FILE).exists() or (folder / PICKLED_STATS_FILE).exists():
+        return Run(folder, name, policy, stats, status, config)
+    pickles = sorted(p.name for p in folder.iterdir() if p.suffix in (".zip", ".pkl"))
+    pickles += sorted(f"{d.name}/" for d in folder.iterdir() if (d / "args.yml").is_file())  # rl-zoo3's layout
+    if pickles:
         if not trust_pickle:
             raise PickledRunError(
-                f"{folder} holds pickles ({PICKLED_MODEL_FILE}, {PICKLED_STATS_FILE}), not a safe run folder: "
-                f"unpickling runs any code a file carries, so it is refused. Only if you trust its source, open "
-                f"it with --trust-pickle (trust_pickle=True), or convert it once with "
-                f"agents.run_folder.convert_pickled_run")
-        stats_path = folder / PICKLED_STATS_FILE
-        run = load_pickled_run(folder / PICKLED_MODEL_FILE, stats_path if stats_path.exists() else None,
-                               algorithm)
-        run.status, run.config = status, config
+                f"{folder} holds pickles ({', '.join(pickles)}), not a safe run folder: unpickling runs any code a "
+                f"file carries, so it is refused. Only if you trust its source, open it with --trust-pickle "
+                f"(trust_pickle=True), or convert it once with agents.run_folder.convert_pickled_run")
+        files = run_layouts.locate(folder, algorithm)
+        run = load_pickled_run(files.model, files.stats, run_layouts.algo_class(files.algo).__name__)
+        run.path, run.status, run.config = folder, status, config
         return run
     state = f" (status: {status['status']})" if status else ""
     raise FileNotFoundError(f"no policy in {folder}{state}: a run folder holds {POLICY_SPEC_FILE} and "
@@ -397,7 +403,7 @@ def load_pickled_run(model_path: Path, stats_path: Path | None, algorithm: str =
     return Run(Path(model_path).parent, cls.__name__, model.policy, stats)
 
 
-def convert_pickled_run(source: str | Path, dest: str | Path, algorithm: str = "PPO") -> None:
+def convert_pickled_run(source: str | Path, dest: str | Path, algorithm: str | None = None) -> None:
     """Write the pickled run folder ``source`` (trusted: it is unpickled) into ``dest`` in the safe format."""
     run = load_run(source, trust_pickle=True, algorithm=algorithm)
     dest = Path(dest)

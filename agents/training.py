@@ -17,6 +17,7 @@ from __future__ import annotations
 import contextlib
 import csv
 import signal
+import threading
 import time
 from pathlib import Path
 
@@ -103,6 +104,9 @@ class StopOnSignal(BaseCallback):
             print(f"\n{signal.Signals(signum).name}: saving the run at the next step (again to stop now)",
                   flush=True)
 
+        if threading.current_thread() is not threading.main_thread():  # e.g. a Ray Tune trial: no handlers
+            yield self
+            return
         previous = {s: signal.signal(s, handler) for s in (signal.SIGINT, signal.SIGTERM)}
         try:
             yield self

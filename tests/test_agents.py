@@ -14,7 +14,7 @@ from aalc_gym.presets import SEA_STATES
 from agents.compare import Condition, compare, parse_condition, table2_conditions, to_json
 from agents.controller import Passive
 from agents.lqr import LQR, ProbeLQR
-from agents.policy import PRETRAINED_DIR, PPOPolicy
+from agents.policy import PRETRAINED_DIR, SB3Policy
 from agents.run_folder import STATS_FILE, WEIGHTS_FILE, Normalization, save_normalization
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -109,7 +109,7 @@ def run_copy(tmp_path):
 
 def test_shipped_policy_loads_and_acts():
     """It halves the passive cost per step over a 60-s episode at 40 kn, sea state 2 (same waves)."""
-    policy = PPOPolicy(PRETRAINED_DIR)
+    policy = SB3Policy.from_run(PRETRAINED_DIR, name="ppo")
     costs = {}
     for controller in (Passive(), policy):
         env = gym.make("aalc_gym/JeffB-v1", max_duration_seconds=60.0)
@@ -128,26 +128,26 @@ def test_shipped_policy_loads_and_acts():
 def test_corrupt_weights_file(run_copy):
     (run_copy / WEIGHTS_FILE).write_bytes(b"not a safetensors file")
     with pytest.raises(ValueError, match="policy.safetensors is not a readable weights file"):
-        PPOPolicy(run_copy)
+        SB3Policy.from_run(run_copy)
 
 
 def test_corrupt_stats_file(run_copy):
     (run_copy / STATS_FILE).write_bytes(b"garbage")
     with pytest.raises(ValueError, match="vecnormalize.json is not readable JSON"):
-        PPOPolicy(run_copy)
+        SB3Policy.from_run(run_copy)
 
 
 def test_missing_stats(run_copy):
     (run_copy / STATS_FILE).unlink()
     with pytest.raises(FileNotFoundError, match="no normalisation statistics at .*vecnormalize.json"):
-        PPOPolicy(run_copy)
+        SB3Policy.from_run(run_copy)
 
 
 def test_wrong_observation_size(run_copy):
-    policy = PPOPolicy(run_copy)
+    policy = SB3Policy.from_run(run_copy)
     env = gym.make("aalc_gym/JeffB-v1", n_compartments=2)
     obs, _ = env.reset(seed=0)
-    with pytest.raises(ValueError, match=r"expects observations of shape \(11,\), the env gives \(9,\)"):
+    with pytest.raises(ValueError, match=r"has observations of shape \(11,\), the env \(9,\)"):
         policy.reset(env)
     with pytest.raises(ValueError, match=r"observation of shape \(9,\)"):
         policy.act(obs, env)
@@ -157,7 +157,7 @@ def test_stats_from_another_run(run_copy):
     """Stats of a two-compartment env (9 observations) beside a four-compartment model."""
     save_normalization(run_copy, Normalization(np.zeros(9), np.ones(9), 10.0))
     with pytest.raises(ValueError, match="different runs"):
-        PPOPolicy(run_copy)
+        SB3Policy.from_run(run_copy)
 
 
 def test_evaluate_compare_on_the_shipped_policy(tmp_path):

@@ -20,7 +20,7 @@ from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
 import aalc_gym
 from agents import run_folder
-from agents.policy import PRETRAINED_DIR, PPOPolicy
+from agents.policy import PRETRAINED_DIR, SB3Policy
 from agents.run_folder import PickledRunError, convert_pickled_run, load_run, save_run
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -105,7 +105,7 @@ def test_pickles_beside_a_safe_folder_are_never_opened(tmp_path):
     marker = tmp_path / "payload-ran"
     poisoned_stats(folder, marker)
     (folder / "model.zip").write_bytes(pickle.dumps(Payload(marker)))
-    PPOPolicy(folder, trust_pickle=True)
+    SB3Policy.from_run(folder, trust_pickle=True)
     assert not marker.exists()
 
 
@@ -117,7 +117,7 @@ def test_shipped_policy_loads_without_unpickling_and_acts_as_the_pickled_origina
     for name in ("load", "loads", "Unpickler"):
         monkeypatch.setattr(pickle, name, refuse)
     monkeypatch.setattr(torch, "load", refuse)
-    policy = PPOPolicy(PRETRAINED_DIR)
+    policy = SB3Policy.from_run(PRETRAINED_DIR)
     assert not any(PRETRAINED_DIR.glob("*.pkl")) and not any(PRETRAINED_DIR.glob("*.zip"))
     reference = np.load(REFERENCE)
     env = gym.make(aalc_gym.ENV_IDS[1])
@@ -127,11 +127,11 @@ def test_shipped_policy_loads_without_unpickling_and_acts_as_the_pickled_origina
 
 
 def test_trusted_pickled_folder_loads_and_converts_to_identical_actions(pickled_run, tmp_path):
-    legacy = PPOPolicy(pickled_run, trust_pickle=True)
+    legacy = SB3Policy.from_run(pickled_run, trust_pickle=True)
     convert_pickled_run(pickled_run, tmp_path / "safe")
     assert {p.name for p in (tmp_path / "safe").iterdir()} == {"policy.json", "policy.safetensors",
                                                                "vecnormalize.json"}
-    safe = PPOPolicy(tmp_path / "safe")
+    safe = SB3Policy.from_run(tmp_path / "safe")
     model = PPO.load(pickled_run / "model.zip", device="cpu")
     stats = VecNormalize.load(pickled_run / "vecnormalize.pkl", DummyVecEnv([lambda: gym.make(aalc_gym.ENV_IDS[0])]))
     env = gym.make(aalc_gym.ENV_IDS[0])
@@ -160,7 +160,7 @@ def test_an_interrupted_run_opens_with_a_warning(tmp_path):
     model, venv = tiny_model()
     save_run(tmp_path, model, venv, "interrupted", total_timesteps=1000)
     with pytest.warns(UserWarning, match=r"unfinished run \(interrupted after 32 of 1000 steps\)"):
-        PPOPolicy(tmp_path)
+        SB3Policy.from_run(tmp_path)
 
 
 def test_saves_are_atomic(tmp_path, monkeypatch):

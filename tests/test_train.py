@@ -16,7 +16,7 @@ import pytest
 import yaml
 
 from agents.config import DEFAULT_CONFIG, TrainConfig
-from agents.policy import PPOPolicy
+from agents.policy import SB3Policy
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -63,9 +63,9 @@ def test_run_folder(run):
 
 def test_run_loads_and_acts(run):
     """The folder's policy is the trained one: the last checkpoint's, not the first's."""
-    final = PPOPolicy(run)
+    final = SB3Policy.from_run(run)
     with pytest.warns(UserWarning, match="unfinished run"):
-        last, first = (PPOPolicy(run / "checkpoints" / name) for name in ("000000512", "000000256"))
+        last, first = (SB3Policy.from_run(run / "checkpoints" / name) for name in ("000000512", "000000256"))
     env = gym.make("aalc_gym/JeffB-v1")
     obs, _ = env.reset(seed=0)
     final.reset(env)
@@ -148,7 +148,7 @@ def test_sigterm_saves_the_run_marked_interrupted(run, tmp_path):
     stderr, saved = interrupted_run(run, tmp_path / "run", signal.SIGTERM)
     assert "SIGTERM" in stderr and saved["status"] == "interrupted" and 256 <= saved["timesteps"] < 10**6
     with pytest.warns(UserWarning, match="interrupted after"):
-        PPOPolicy(tmp_path / "run")
+        SB3Policy.from_run(tmp_path / "run")
 
 
 def test_interrupted_run_opens_and_resumes(run, tmp_path):

@@ -12,11 +12,11 @@ import gymnasium as gym
 import numpy as np
 
 import aalc_gym
-from agents.policy import PPOPolicy
+from agents.policy import SB3Policy
 
 
 def main(legacy_dir: str) -> None:
-    policy = PPOPolicy(legacy_dir, trust_pickle=True)
+    policy = SB3Policy.from_run(legacy_dir, trust_pickle=True)
     env = gym.make(aalc_gym.ENV_IDS[1])
     observations, actions = [], []
     for seed in range(4):
