@@ -81,6 +81,7 @@ def draw_episode(env, rng: np.random.Generator, options: dict[str, Any] | None) 
     opts = bounds.reset_options(options, tuple(SEA_STATES), CONDITIONS, SPECTRA)
     speed_kn = check_speed(opts.get("speed_kn", rng.uniform(*env.speed_range_kn)))
     condition = one_of("condition", opts.get("condition", _draw(rng, env.conditions)), CONDITIONS)
+    waves: Sea | tuple[float, float]
     if opts.get("waves") == "regular":
         waves = (opts["wave_height_m"], opts["wavelength_m"])
     else:
