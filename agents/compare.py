@@ -25,13 +25,19 @@ import gymnasium as gym
 import numpy as np
 
 import aalc_gym  # noqa: F401  (registers the env ids)
+from aalc_gym.craft import CONDITIONS, Craft
+from aalc_gym.envs.bounds import TP_RANGE_S, speed
 from aalc_gym.presets import SEA_STATES
+from aalc_gym.validation import one_of, real
 
 from .config import COMPARE_SEED
 from .controller import Controller
 
 DEFAULT_SEA_TIME_S = 600.0
 """Sea time per condition and controller, s (10 episodes of 60 s)."""
+
+MAX_SEA_TIME_S = 7200.0
+"""Most sea time per condition and controller, s: the records of 4 controllers, about 150 MB."""
 
 EPISODE_S = 60.0
 """Length of one comparison episode, s."""
@@ -91,10 +97,14 @@ def parse_condition(text: str, row: int) -> Condition:
     if len(parts) not in (3, 4):
         raise ValueError(f"condition {text!r}: expected speed_kn/hs_m/tp_s[/loading], e.g. 35/1.2/8/design")
     try:
-        speed, hs, tp = (float(p) for p in parts[:3])
+        speed_kn, hs, tp = (float(p) for p in parts[:3])
+        checked = (speed("speed", speed_kn), real("Hs", hs, 0, 2 * Craft().cushion_height_m, unit="m",
+                                                     low_open=True, high_open=True),
+                   real("Tp", tp, *TP_RANGE_S, unit="s"))
+        loading = one_of("loading", parts[3] if len(parts) == 4 else "design", CONDITIONS)
     except ValueError as err:
-        raise ValueError(f"condition {text!r}: speed, Hs and Tp must be numbers ({err})") from None
-    return Condition(row, speed, None, parts[3] if len(parts) == 4 else "design", hs, tp)
+        raise ValueError(f"condition {text!r}: {err}") from None
+    return Condition(row, checked[0], None, loading, checked[1], checked[2])
 
 
 @dataclass
@@ -188,8 +198,7 @@ def compare(controllers: list[Controller], conditions: list[Condition], sea_time
     names = [c.name for c in controllers]
     if len(set(names)) != len(names):
         raise ValueError(f"controller names must be distinct, got {names}")
-    if not sea_time_s > 0:
-        raise ValueError(f"sea_time_s must be > 0, got {sea_time_s!r}")
+    sea_time_s = real("sea_time_s", sea_time_s, 0, MAX_SEA_TIME_S, unit="s", low_open=True)
     episode_s = min(EPISODE_S, sea_time_s)
     seeds = list(range(first_seed, first_seed + math.ceil(sea_time_s / episode_s - 1e-9)))
     results, records = [], []
@@ -287,20 +296,24 @@ def write_outputs(comp: Comparison, out: str | Path) -> str:
     return note + table
 
 
-def default_controllers(runs: list[str | Path], algo: str | None = None) -> list[Controller]:
-    """Passive, LQR, the probe LQR and one learned policy per run folder (train.py's or rl-zoo3's layout, any
-    SB3 / sb3-contrib algorithm: ``algo`` or the folder's own, see :mod:`agents.run_layouts`), named after
-    its algorithm (``ppo``, ``sac``, ...), with the folder's name if there are several; and the clairvoyant
-    bound."""
+def default_controllers(runs: list[str | Path], trust_pickle: bool = False,
+                        algo: str | None = None) -> list[Controller]:
+    """Passive, LQR, the probe LQR and one learned policy per run folder (:func:`agents.run_folder.load_run`:
+    any SB3 / sb3-contrib algorithm; folders of pickles, e.g. rl-zoo3's, only if ``trust_pickle``), named
+    after its algorithm (``ppo``, ``sac``, ...), with the folder's name if there are several; and the
+    clairvoyant bound."""
     from .clairvoyant import Clairvoyant
     from .controller import Passive
     from .lqr import LQR, ProbeLQR
-    from .run_layouts import SB3Policy, locate
+    from .policy import SB3Policy
+    from .run_layouts import algo_key
 
     learned = []
     for run in runs:
-        name = locate(run, algo).algo if len(runs) == 1 else f"{locate(run, algo).algo}:{Path(run).name}"
-        learned.append(SB3Policy.from_run(run, algo, name=name))
+        policy = SB3Policy.from_run(run, algo, trust_pickle=trust_pickle)
+        key = algo_key(policy.algorithm)
+        policy.name = key if len(runs) == 1 else f"{key}:{Path(run).name}"
+        learned.append(policy)
     return [Passive(), LQR(), ProbeLQR(), *learned, Clairvoyant()]
 
 
@@ -309,5 +322,5 @@ def compare_to_files(out: str | Path, runs: list[str | Path], sea_time_s: float 
     """Compare the default controllers and the learned ``runs`` (``algo``: their algorithm if not the
     folders' own) over ``conditions`` (Table 2 by default) and write the outputs to ``out``; returns the
     Markdown table."""
-    comp = compare(default_controllers(runs, algo), conditions or table2_conditions(), sea_time_s)
+    comp = compare(default_controllers(runs, algo=algo), conditions or table2_conditions(), sea_time_s)
     return write_outputs(comp, out)

@@ -26,6 +26,9 @@ def add_demo(subparsers) -> None:
     p.add_argument("--run", metavar="DIR", help="run folder of the policy, any algorithm, train.py's or rl-zoo3's "
                    "layout (default: the shipped policy)")
     p.add_argument("--algo", help="the run's algorithm (default: read from the folder)")
+    p.add_argument("--trust-pickle", action="store_true",
+                   help="also open a run folder of pickles (SB3's model.zip, rl-zoo3's): unpickling runs any code a "
+                   "file carries, so only for files whose source you trust")
     p.add_argument("--row", type=int, default=2, choices=range(1, 6), help="Table 2 row of the condition (default: 2)")
     p.add_argument("--seconds", type=float, default=20.0, help="episode length, s of sea time (default: 20)")
     p.add_argument("--seed", type=int, default=DEMO_SEED, help="episode seed (default: %(default)s)")
@@ -36,15 +39,20 @@ def add_demo(subparsers) -> None:
 def run_demo(args: argparse.Namespace) -> str:
     from .compare import compare, table2_conditions, to_markdown
     from .controller import Passive
-    from .policy import PRETRAINED_DIR
-    from .run_layouts import SB3Policy, locate
+    from .policy import PRETRAINED_DIR, SB3Policy
+    from .run_layouts import algo_key
 
     start = time.perf_counter()
     if not args.seconds > 0:
         raise SystemExit(f"--seconds must be > 0, got {args.seconds}")
     condition = table2_conditions()[args.row - 1]
     run = args.run or PRETRAINED_DIR
-    controllers = [Passive(), SB3Policy.from_run(run, args.algo, name=locate(run, args.algo).algo)]
+    try:
+        policy = SB3Policy.from_run(run, args.algo, trust_pickle=args.trust_pickle)
+    except (OSError, ValueError) as err:  # a folder that cannot be opened, or pickles not trusted
+        raise SystemExit(f"demo: error: {err}") from None
+    policy.name = algo_key(policy.algorithm)
+    controllers = [Passive(), policy]
     comp = compare(controllers, [condition], sea_time_s=args.seconds, first_seed=args.seed)
     table = (f"One {args.seconds:g} s episode (seed {args.seed}), {condition.label}: significant values (4 sigma), "
              f"in brackets the change vs passive.\n\n" + to_markdown(comp))

@@ -1,20 +1,15 @@
-"""A trained PPO policy loaded from a run folder (``model.zip`` + ``vecnormalize.pkl``, see
-:mod:`agents.training`), behind the :class:`~agents.controller.Controller` interface."""
+"""A trained stable-baselines3 / sb3-contrib policy behind the :class:`~agents.controller.Controller`
+interface, loaded from a run folder (:mod:`agents.run_folder`; the layouts of :mod:`agents.run_layouts`)."""
 
 from __future__ import annotations
 
-import pickle
-import zipfile
+import warnings
 from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
-import yaml
-from stable_baselines3 import PPO
-from stable_baselines3.common.vec_env import VecNormalize
 
 from .controller import Controller
-from .training import CONFIG_FILE, MODEL_FILE, STATS_FILE
 
 PRETRAINED_DIR = Path(__file__).with_name("pretrained")
 """The shipped default policy: the run folder of the default ``python train.py``, without checkpoints."""
@@ -23,70 +18,63 @@ LAYOUT_KWARGS = ("n_compartments", "history_steps")
 """The env arguments that shape the observation and action: a policy runs in an env made with its run's."""
 
 
-class PPOPolicy(Controller):
-    """The deterministic (mean) action of a trained PPO policy on normalised observations."""
+class SB3Policy(Controller):
+    """The deterministic action of a trained SB3 / sb3-contrib policy (its ``BasePolicy``: ``model.policy``)
+    on observations normalised by ``stats`` (anything with ``normalize_obs``, e.g. a
+    :class:`~agents.run_folder.Normalization`) if given; a recurrent policy (sb3-contrib's LSTM policies)
+    carries its state from step to step and starts afresh at each ``reset``."""
 
-    def __init__(self, run_dir: str | Path, name: str = "ppo"):
-        self.run_dir = Path(run_dir)
-        self.name = name
-        self.model = load_model(self.run_dir / MODEL_FILE)
-        self.env_kwargs = env_layout(self.run_dir / CONFIG_FILE)
-        self.stats = load_stats(self.run_dir / STATS_FILE)
-        model_shape = self.model.observation_space.shape
-        stats_shape = np.shape(self.stats.obs_rms.mean) if self.stats.norm_obs else model_shape
-        if stats_shape != model_shape:
-            raise ValueError(f"{self.run_dir}: normalisation stats are for observations of shape {stats_shape}, "
-                             f"the model expects {model_shape}: the files come from different runs")
+    def __init__(self, policy, stats=None, name: str = "policy", source: str = "policy", algorithm: str = ""):
+        self.policy, self.stats, self.name, self.source, self.algorithm = policy, stats, name, source, algorithm
+        self.recurrent = getattr(policy, "lstm_actor", None) is not None
+        self._state, self._start = None, True
 
-    @property
-    def obs_shape(self) -> tuple[int, ...]:
-        return self.model.observation_space.shape
+    @classmethod
+    def from_run(cls, folder: str | Path, algo: str | None = None, name: str = "policy",
+                 trust_pickle: bool = False) -> SB3Policy:
+        """The policy of the run folder ``folder`` (:func:`agents.run_folder.load_run`): a folder of pickles
+        (SB3's ``model.zip``, ``vecnormalize.pkl``; rl-zoo3's layout) only with ``trust_pickle=True``, which
+        runs any code they carry: only for files whose source you trust. Warns if the run is unfinished."""
+        from .run_folder import load_run
+
+        run = load_run(folder, trust_pickle=trust_pickle, algorithm=algo)
+        shape = run.policy.observation_space.shape
+        if run.normalization is not None and run.normalization.obs_mean.shape != shape:
+            raise ValueError(f"{folder}: normalisation stats are for observations of shape "
+                             f"{run.normalization.obs_mean.shape}, the model expects {shape}: the files come from "
+                             f"different runs")
+        if run.interrupted:
+            status = run.status
+            warnings.warn(f"{folder} is an unfinished run ({status['status']} after {status.get('timesteps', '?')} "
+                          f"of {status.get('total_timesteps', '?')} steps)", stacklevel=2)
+        policy = cls(run.policy, run.normalization, name, f"{folder} ({run.algorithm})", run.algorithm)
+        policy.env_kwargs = env_layout(run.config)
+        return policy
 
     def reset(self, env: gym.Env) -> None:
-        if env.observation_space.shape != self.obs_shape:
-            raise ValueError(f"{self.run_dir}: the policy expects observations of shape {self.obs_shape}, "
-                             f"the env gives {env.observation_space.shape}")
-        if env.action_space.shape != self.model.action_space.shape:
-            raise ValueError(f"{self.run_dir}: the policy gives actions of shape {self.model.action_space.shape}, "
-                             f"the env expects {env.action_space.shape}")
+        for what, ours, theirs in (("observations", self.policy.observation_space, env.observation_space),
+                                   ("actions", self.policy.action_space, env.action_space)):
+            if ours.shape != theirs.shape:
+                raise ValueError(f"{self.source}: the policy has {what} of shape {ours.shape}, the env {theirs.shape}")
+        self._state, self._start = None, True
 
     def act(self, obs: np.ndarray, env: gym.Env) -> np.ndarray:
         obs = np.asarray(obs, dtype=np.float32)
-        if obs.shape != self.obs_shape:
-            raise ValueError(f"observation of shape {obs.shape}; the policy expects {self.obs_shape}")
-        action, _ = self.model.predict(self.stats.normalize_obs(obs), deterministic=True)
+        if obs.shape != self.policy.observation_space.shape:
+            raise ValueError(f"observation of shape {obs.shape}; the policy expects "
+                             f"{self.policy.observation_space.shape}")
+        if self.stats is not None:
+            obs = self.stats.normalize_obs(obs)
+        if self.recurrent:
+            action, self._state = self.policy.predict(obs, state=self._state, episode_start=np.array([self._start]),
+                                                      deterministic=True)
+        else:
+            action, _ = self.policy.predict(obs, deterministic=True)
+        self._start = False
         return np.clip(action, -1.0, 1.0)
 
 
-def env_layout(path: Path) -> dict:
-    """The :data:`LAYOUT_KWARGS` among the ``env_kwargs`` of a run's ``config.yaml`` (none without one)."""
-    if not path.is_file():
-        return {}
-    config = yaml.safe_load(path.read_text())
+def env_layout(config: dict) -> dict:
+    """The :data:`LAYOUT_KWARGS` among the ``env_kwargs`` of a run's training configuration."""
     kwargs = config.get("env_kwargs") if isinstance(config, dict) else None
-    return {k: v for k, v in (kwargs or {}).items() if k in LAYOUT_KWARGS}
-
-
-def load_model(path: Path) -> PPO:
-    if not path.is_file():
-        raise FileNotFoundError(f"no PPO model at {path}: a run folder holds {MODEL_FILE} and {STATS_FILE}")
-    try:
-        return PPO.load(path, device="cpu")
-    except (zipfile.BadZipFile, KeyError, EOFError, pickle.UnpicklingError, RuntimeError, ValueError) as err:
-        raise ValueError(f"{path} is not a readable stable-baselines3 PPO model ({type(err).__name__}: {err})") \
-            from err
-
-
-def load_stats(path: Path) -> VecNormalize:
-    """The VecNormalize statistics saved beside a model (unpickled without an env: only used to normalise)."""
-    if not path.is_file():
-        raise FileNotFoundError(f"no normalisation stats at {path}: the policy was trained on normalised "
-                                f"observations and cannot run without {STATS_FILE}")
-    try:
-        with open(path, "rb") as f:
-            stats = pickle.load(f)
-    except (pickle.UnpicklingError, EOFError, AttributeError, ImportError, IndexError) as err:
-        raise ValueError(f"{path} is not a readable VecNormalize file ({type(err).__name__}: {err})") from err
-    if not isinstance(stats, VecNormalize):
-        raise ValueError(f"{path} holds a {type(stats).__name__}, expected VecNormalize statistics")
-    return stats
+    return {k: v for k, v in (kwargs or {}).items() if k in LAYOUT_KWARGS} if isinstance(kwargs, dict) else {}

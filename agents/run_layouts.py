@@ -1,15 +1,17 @@
-"""Run folders of any stable-baselines3 or sb3-contrib algorithm: where the model, the optional VecNormalize
-statistics and the algorithm's name are, in ``train.py``'s layout and in rl-zoo3's, and a controller that
-runs the policy (recurrent ones included).
+"""Folders of stable-baselines3's pickled files, of any SB3 or sb3-contrib algorithm: where the model, the
+optional VecNormalize statistics and the algorithm's name are, in ``train.py``'s old layout and in rl-zoo3's
+(the controller that runs a policy is :class:`agents.policy.SB3Policy`).
 
-* ``train.py``: ``DIR/model.zip``, ``DIR/vecnormalize.pkl``, ``DIR/config.yaml`` (``algo`` if not PPO).
+* ``train.py`` before the safe format: ``DIR/model.zip``, ``DIR/vecnormalize.pkl``, ``DIR/config.yaml``
+  (``algo`` if not PPO).
 * rl-zoo3 (``python -m rl_zoo3.train ... -f logs``; ``DIR`` = ``logs/<algo>/<env>_<n>``): ``DIR/<env>.zip``
   (or ``best_model.zip``), ``DIR/<env>/vecnormalize.pkl`` if it normalised, ``DIR/<env>/args.yml`` (``algo``)
   and ``DIR/<env>/config.yml`` (its hyperparameters), ``<env>`` being the id with ``/`` as ``-``.
 
 The algorithm is ``--algo`` if given, else the folder's record of it, else read from the model's ``data``
 (JSON, no unpickling). Reading the names is safe; loading the model and statistics unpickles them
-(stable-baselines3's ``load`` and ``VecNormalize``): only for folders from a trusted source.
+(stable-baselines3's ``load`` and ``VecNormalize``), so :func:`agents.run_folder.load_run` does it only for
+folders it is told to trust. ``train.py`` itself writes the safe format of :mod:`agents.run_folder`.
 """
 
 from __future__ import annotations
@@ -21,11 +23,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-import gymnasium as gym
-import numpy as np
 import yaml
-
-from .controller import Controller
 
 ALGOS = {  # name (rl-zoo3's) -> (module, class)
     "a2c": ("stable_baselines3", "A2C"),
@@ -71,6 +69,12 @@ def algo_name(name: str) -> str:
     if key not in ALGOS:
         raise ValueError(f"unknown algorithm {name!r}; valid: {', '.join(ALGOS)} (recurrentppo = ppo_lstm)")
     return key
+
+
+def algo_key(class_name: str) -> str:
+    """The key of :data:`ALGOS` of an algorithm class's name (``"PPO"`` -> ``"ppo"``, ``"RecurrentPPO"`` ->
+    ``"ppo_lstm"``), or the lower-cased name for an algorithm outside :data:`ALGOS`."""
+    return next((key for key, (_, cls) in ALGOS.items() if cls == class_name), class_name.lower())
 
 
 def algo_class(name: str) -> Any:
@@ -147,53 +151,3 @@ _ZooLoader.add_constructor("tag:yaml.org,2002:python/object/apply:collections.Or
 
 def _zoo_yaml(path: Path) -> dict:
     return (yaml.load(path.read_text(), Loader=_ZooLoader) or {}) if path.is_file() else {}  # noqa: S506
-
-
-class SB3Policy(Controller):
-    """The deterministic action of a trained SB3 / sb3-contrib policy (its ``BasePolicy``: ``model.policy``)
-    on observations normalised by ``stats`` (anything with ``normalize_obs``: VecNormalize statistics) if
-    given; a recurrent policy (sb3-contrib's LSTM policies) carries its state from step to step and starts
-    afresh at each ``reset``."""
-
-    def __init__(self, policy, stats=None, name: str = "policy", source: str = "policy"):
-        self.policy, self.stats, self.name, self.source = policy, stats, name, source
-        self.recurrent = getattr(policy, "lstm_actor", None) is not None
-        self._state, self._start = None, True
-
-    @classmethod
-    def from_run(cls, folder: str | Path, algo: str | None = None, name: str = "policy") -> SB3Policy:
-        """The policy of a run folder of either layout (unpickles: trusted folders only, see the module)."""
-        from .policy import env_layout, load_stats
-
-        files = locate(folder, algo)
-        policy = algo_class(files.algo).load(files.model, device="cpu").policy
-        stats = load_stats(files.stats) if files.stats is not None else None
-        if stats is not None and stats.norm_obs and np.shape(stats.obs_rms.mean) != policy.observation_space.shape:
-            raise ValueError(f"{folder}: normalisation stats are for observations of shape "
-                             f"{np.shape(stats.obs_rms.mean)}, the model expects {policy.observation_space.shape}")
-        controller = cls(policy, stats, name, f"{files.folder} ({files.algo}, {files.layout})")
-        if files.layout == "train.py":  # the observation and action layout it was trained with
-            controller.env_kwargs = env_layout(files.folder / TRAIN_CONFIG)
-        return controller
-
-    def reset(self, env: gym.Env) -> None:
-        for what, ours, theirs in (("observations", self.policy.observation_space, env.observation_space),
-                                   ("actions", self.policy.action_space, env.action_space)):
-            if ours.shape != theirs.shape:
-                raise ValueError(f"{self.source}: the policy has {what} of shape {ours.shape}, the env {theirs.shape}")
-        self._state, self._start = None, True
-
-    def act(self, obs: np.ndarray, env: gym.Env) -> np.ndarray:
-        obs = np.asarray(obs, dtype=np.float32)
-        if obs.shape != self.policy.observation_space.shape:
-            raise ValueError(f"observation of shape {obs.shape}; the policy expects "
-                             f"{self.policy.observation_space.shape}")
-        if self.stats is not None:
-            obs = self.stats.normalize_obs(obs)
-        if self.recurrent:
-            action, self._state = self.policy.predict(obs, state=self._state, episode_start=np.array([self._start]),
-                                                      deterministic=True)
-        else:
-            action, _ = self.policy.predict(obs, deterministic=True)
-        self._start = False
-        return np.clip(action, -1.0, 1.0)

@@ -7,7 +7,8 @@
 Each trial trains one run folder exactly as ``python train.py`` does (the same files) and writes
 ``sweep_result.json`` into it when it finishes; ``DIR/sweep.csv`` lists every trial's status. A trial that
 fails is reported with its error and the others carry on; running the same command again keeps the
-finished run folders and trains only the rest, so an interrupted sweep resumes. On a cluster, ``DIR``
+finished run folders, resumes the interrupted ones (``train.py --resume``) and restarts the rest, so an
+interrupted sweep resumes. On a cluster, ``DIR``
 must be on storage every node sees (e.g. NFS) and aalc-gym installed on every node (``pip install
 "aalc-gym[sweep]"``); Ray's own bookkeeping goes to ``DIR/.ray`` and its logs to Ray's temp folder.
 
@@ -101,6 +102,7 @@ def run_trial(config: TrainConfig, trial: Trial, out: str | Path, compare_second
     """Train ``trial`` into ``out / trial.name`` (and compare it, if ``compare_seconds`` > 0) unless that
     folder already holds a finished trial; returns its result (also ``sweep_result.json``)."""
     from .compare import compare_to_files
+    from .run_folder import read_status
     from .training import train
 
     folder = Path(out) / trial.name
@@ -108,7 +110,11 @@ def run_trial(config: TrainConfig, trial: Trial, out: str | Path, compare_second
     if done.is_file():
         return {**json.loads(done.read_text()), "status": "kept"}
     start = time.perf_counter()
-    train(apply(config, trial.overrides), trial.seed, folder, progress_bar=False)
+    status = read_status(folder) if folder.is_dir() else None
+    if status is None or status["status"] != "complete":  # an interrupted trial resumes, any other restarts
+        resume = status is not None and status["status"] == "interrupted"
+        train(apply(config, trial.overrides), trial.seed, folder, progress_bar=False, resume=resume,
+              overwrite=not resume)
     seconds = time.perf_counter() - start
     if compare_seconds > 0:
         compare_to_files(folder, [folder], sea_time_s=compare_seconds)

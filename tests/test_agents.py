@@ -14,8 +14,8 @@ from aalc_gym.presets import SEA_STATES
 from agents.compare import Condition, compare, parse_condition, table2_conditions, to_json
 from agents.controller import Passive
 from agents.lqr import LQR, ProbeLQR
-from agents.policy import PRETRAINED_DIR, PPOPolicy
-from agents.training import CONFIG_FILE, MODEL_FILE, STATS_FILE
+from agents.policy import PRETRAINED_DIR, SB3Policy
+from agents.run_folder import STATS_FILE, WEIGHTS_FILE, Normalization, save_normalization
 
 ROOT = Path(__file__).resolve().parents[1]
 FORTY_KNOTS = Condition(4, 40.0, 2, "design", 0.67, 7.5)
@@ -103,62 +103,72 @@ def test_condition_text():
 
 @pytest.fixture
 def run_copy(tmp_path):
-    for name in (MODEL_FILE, STATS_FILE, CONFIG_FILE):
-        (tmp_path / name).write_bytes((PRETRAINED_DIR / name).read_bytes())
+    for path in PRETRAINED_DIR.iterdir():
+        (tmp_path / path.name).write_bytes(path.read_bytes())
     return tmp_path
 
 
 def test_shipped_policy_loads_and_acts():
-    policy = PPOPolicy(PRETRAINED_DIR)
-    env = gym.make("aalc_gym/JeffB-v1", **policy.env_kwargs)
-    obs, _ = env.reset(seed=0)
-    policy.reset(env)
-    action = policy.act(obs, env)
-    assert action.shape == env.action_space.shape and np.all(np.abs(action) <= 1)
+    """It halves the passive cost per step over a 60-s episode at 40 kn, sea state 2 (same waves)."""
+    policy = SB3Policy.from_run(PRETRAINED_DIR, name="ppo")
+    costs = {}
+    for controller in (Passive(), policy):
+        env = gym.make("aalc_gym/JeffB-v1", max_duration_seconds=60.0, **controller.env_kwargs)
+        obs, _ = env.reset(seed=0)
+        controller.reset(env)
+        rewards, done = [], False
+        while not done:
+            obs, reward, terminated, truncated, _ = env.step(controller.act(obs, env))
+            rewards.append(reward)
+            done = terminated or truncated
+        costs[controller.name] = -np.mean(rewards)
+    assert costs["passive"] > 0.5
+    assert costs["ppo"] < 0.5 * costs["passive"], costs
 
 
-def test_corrupt_model_file(run_copy):
-    (run_copy / MODEL_FILE).write_bytes(b"not a zip file")
-    with pytest.raises(ValueError, match="model.zip.*not a readable"):
-        PPOPolicy(run_copy)
+def test_corrupt_weights_file(run_copy):
+    (run_copy / WEIGHTS_FILE).write_bytes(b"not a safetensors file")
+    with pytest.raises(ValueError, match="policy.safetensors is not a readable weights file"):
+        SB3Policy.from_run(run_copy)
 
 
 def test_corrupt_stats_file(run_copy):
     (run_copy / STATS_FILE).write_bytes(b"garbage")
-    with pytest.raises(ValueError, match="vecnormalize.pkl.*not a readable"):
-        PPOPolicy(run_copy)
+    with pytest.raises(ValueError, match="vecnormalize.json is not readable JSON"):
+        SB3Policy.from_run(run_copy)
 
 
 def test_missing_stats(run_copy):
     (run_copy / STATS_FILE).unlink()
-    with pytest.raises(FileNotFoundError, match="vecnormalize.pkl"):
-        PPOPolicy(run_copy)
+    with pytest.raises(FileNotFoundError, match="no normalisation statistics at .*vecnormalize.json"):
+        SB3Policy.from_run(run_copy)
 
 
-def other_layout(policy: PPOPolicy) -> dict:
-    """Env arguments giving two observations more than the policy's env."""
-    return {**policy.env_kwargs, "history_steps": policy.env_kwargs.get("history_steps", 0) + 1}
+def test_policy_runs_in_its_runs_layout():
+    policy = SB3Policy.from_run(PRETRAINED_DIR)
+    env = gym.make("aalc_gym/JeffB-v1", **policy.env_kwargs)
+    assert env.observation_space.shape == policy.policy.observation_space.shape
+    assert env.action_space.shape == policy.policy.action_space.shape
 
 
 def test_wrong_observation_size(run_copy):
-    policy = PPOPolicy(run_copy)
-    n = policy.obs_shape[0]
-    env = gym.make("aalc_gym/JeffB-v1", **other_layout(policy))
+    policy = SB3Policy.from_run(run_copy)
+    n = policy.policy.observation_space.shape[0]
+    layout = {**policy.env_kwargs, "history_steps": policy.env_kwargs.get("history_steps", 0) + 1}
+    env = gym.make("aalc_gym/JeffB-v1", **layout)  # two observations more
     obs, _ = env.reset(seed=0)
-    with pytest.raises(ValueError, match=rf"expects observations of shape \({n},\), the env gives \({n + 2},\)"):
+    with pytest.raises(ValueError, match=rf"has observations of shape \({n},\), the env \({n + 2},\)"):
         policy.reset(env)
     with pytest.raises(ValueError, match=rf"observation of shape \({n + 2},\)"):
         policy.act(obs, env)
 
 
 def test_stats_from_another_run(run_copy):
-    """Normalisation stats of an env with two observations more beside the model."""
-    from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
-
-    kwargs = other_layout(PPOPolicy(run_copy))
-    VecNormalize(DummyVecEnv([lambda: gym.make("aalc_gym/JeffB-v1", **kwargs)])).save(run_copy / STATS_FILE)
+    """Stats of observations one longer than the model's."""
+    n = SB3Policy.from_run(run_copy).policy.observation_space.shape[0] + 1
+    save_normalization(run_copy, Normalization(np.zeros(n), np.ones(n), 10.0))
     with pytest.raises(ValueError, match="different runs"):
-        PPOPolicy(run_copy)
+        SB3Policy.from_run(run_copy)
 
 
 def test_evaluate_compare_on_the_shipped_policy(tmp_path):

@@ -78,8 +78,18 @@ def test_docs_results_is_the_current_output(report):
         assert body in results, f"docs/results.md is stale: rerun python evaluate.py passive and paste {name}"
 
 
-def test_help_everywhere():
-    for args in (["--help"], ["passive", "--help"]):
-        run = subprocess.run([sys.executable, "evaluate.py", *args], cwd=ROOT, capture_output=True, text=True,
-                             check=True)
-        assert "usage: evaluate.py" in run.stdout
+@pytest.mark.parametrize(("args", "options"), [
+    (["evaluate.py", "--help"], ["passive", "compare"]),
+    (["evaluate.py", "passive", "--help"], ["--out"]),
+    (["evaluate.py", "compare", "--help"], ["--run", "--trust-pickle", "--condition", "--sea-time", "--out"]),
+    (["train.py", "--help"], ["--config", "--timesteps", "--seed", "--env-id", "--n-envs", "--out", "--overwrite",
+                              "--resume", "--compare-seconds", "--no-progress", "--tensorboard"]),
+])
+def test_help_everywhere(args, options):
+    """Each command's help names the command and documents each of its options."""
+    run = subprocess.run([sys.executable, *args], cwd=ROOT, capture_output=True, text=True, check=True)
+    prog = " ".join(a for a in args if a != "--help")
+    assert run.stdout.startswith(f"usage: {prog}")
+    body = run.stdout.split("\n\n", 1)[1]  # after the usage block
+    for option in options:
+        assert option in body, option

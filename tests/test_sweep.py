@@ -2,6 +2,7 @@
 
 import argparse
 import csv
+import dataclasses
 import json
 import subprocess
 import sys
@@ -11,7 +12,7 @@ import pytest
 import yaml
 
 from agents.config import DEFAULT_CONFIG, TrainConfig
-from agents.sweep import RESULT_FILE, SUMMARY_FILE, Trial, apply, grid_item, trials
+from agents.sweep import RESULT_FILE, SUMMARY_FILE, Trial, apply, grid_item, run_trial, trials
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -64,15 +65,37 @@ def test_seed_sweep_makes_run_folders_reports_failures_and_resumes(tmp_path):
     assert status["seed_1"][0] == "failed" and "Error" in status["seed_1"][1]
     run = out / "seed_0"
     assert yaml.safe_load((run / "config.yaml").read_text())["seed"] == 0
-    assert (run / "model.zip").is_file() and (run / "learning_curve.csv").is_file()
+    assert (run / "policy.safetensors").is_file() and (run / "learning_curve.csv").is_file()
+    assert json.loads((run / "status.json").read_text())["status"] == "complete"
     result = json.loads((run / RESULT_FILE).read_text())
     assert result["seed"] == 0 and result["settings"] == {} and 0 < result["final_cost_per_step"]
-    model = (run / "model.zip").stat().st_mtime_ns
+    model = (run / "policy.safetensors").stat().st_mtime_ns
 
     (out / "seed_1").unlink()
     again = train_sweep(out, "--seeds", "0", "1")  # the rerun keeps seed 0 and trains seed 1
     assert again.returncode == 0, again.stderr
     with open(out / SUMMARY_FILE) as f:
         assert [(r["trial"], r["status"]) for r in csv.DictReader(f)] == [("seed_0", "kept"), ("seed_1", "trained")]
-    assert (run / "model.zip").stat().st_mtime_ns == model
+    assert (run / "policy.safetensors").stat().st_mtime_ns == model
     assert yaml.safe_load((out / "seed_1" / "config.yaml").read_text())["seed"] == 1
+
+
+def test_an_interrupted_trial_resumes_and_a_stray_folder_restarts(tmp_path):
+    """Without Ray: run_trial continues an interrupted trial's run folder and clears one that holds no run."""
+    config = TrainConfig.from_yaml(DEFAULT_CONFIG, total_timesteps=256, n_envs=2, n_steps=64, batch_size=64,
+                                   n_epochs=1, eval_freq_steps=128, n_eval_episodes=1, checkpoint_freq_steps=10**6,
+                                   env_kwargs={"max_duration_seconds": 2.0})
+    (tmp_path / "seed_0").mkdir()
+    (tmp_path / "seed_0" / "stale.txt").write_text("not a run")
+    assert run_trial(config, Trial("seed_0", 0), tmp_path)["status"] == "trained"
+    folder = tmp_path / "seed_0"
+    assert not (folder / "stale.txt").exists()
+    (folder / RESULT_FILE).unlink()
+    saved = json.loads((folder / "status.json").read_text())
+    (folder / "status.json").write_text(json.dumps({**saved, "status": "interrupted"}))
+    longer = dataclasses.replace(config, total_timesteps=512)
+    assert run_trial(longer, Trial("seed_0", 0), tmp_path)["status"] == "trained"
+    done = json.loads((folder / "status.json").read_text())
+    assert done["status"] == "complete" and done["timesteps"] == 512
+    with open(folder / "learning_curve.csv") as f:
+        assert [int(r["timesteps"]) for r in csv.DictReader(f)] == [128, 256, 384, 512]  # continued, not restarted

@@ -12,7 +12,8 @@ import yaml
 
 import aalc_gym
 from agents import run_layouts
-from agents.run_layouts import SB3Policy, algo_from_model, locate
+from agents.policy import SB3Policy
+from agents.run_layouts import algo_from_model, locate
 
 ROOT = Path(__file__).resolve().parents[1]
 ZOO = ROOT / "agents" / "zoo"
@@ -65,9 +66,14 @@ def test_zoo_run_folders_are_located(zoo_runs):
 
 @pytest.mark.slow
 def test_evaluate_compare_opens_zoo_runs(zoo_runs, tmp_path):
-    subprocess.run([sys.executable, "evaluate.py", "compare", "--run", str(zoo_runs["ppo"]), "--run",
-                    str(zoo_runs["sac"]), "--condition", "40/0.67/7.5", "--sea-time", "2", "--out", str(tmp_path)],
-                   cwd=ROOT, check=True, capture_output=True, text=True, timeout=600)
+    """rl-zoo3's runs are pickles: refused in one line, opened with --trust-pickle."""
+    command = [sys.executable, "evaluate.py", "compare", "--run", str(zoo_runs["ppo"]), "--run", str(zoo_runs["sac"]),
+               "--condition", "40/0.67/7.5", "--sea-time", "2", "--out", str(tmp_path)]
+    refused = subprocess.run(command, cwd=ROOT, capture_output=True, text=True, timeout=600)
+    assert refused.returncode == 2 and "Traceback" not in refused.stderr
+    assert "holds pickles" in refused.stderr.strip().splitlines()[-1] and "--trust-pickle" in refused.stderr
+    assert not (tmp_path / "comparison.json").exists()
+    subprocess.run([*command, "--trust-pickle"], cwd=ROOT, check=True, capture_output=True, text=True, timeout=600)
     results = json.loads((tmp_path / "comparison.json").read_text())["conditions"][0]["results"]
     names = [f"ppo:{zoo_runs['ppo'].name}", f"sac:{zoo_runs['sac'].name}"]
     assert list(results) == ["passive", "lqr", "probe_lqr", *names]

@@ -17,13 +17,12 @@ import numpy as np
 from ..actuators import Actuators
 from ..craft import CONDITIONS
 from ..derivatives import check_speed
-from ..presets import sea_state
+from ..presets import SEA_STATES, sea_state
 from ..sea import WaveComponents, WaveTransfer, harmonic_grid, record_samples, regular_components, wave_transfer
+from ..validation import one_of
 from ..waves import SPECTRA, Sea
+from . import bounds
 from .dynamics import CraftDynamics, craft_dynamics, passive_sigmas, regular_sigmas
-
-RESET_OPTIONS = ("speed_kn", "sea_state", "hs_m", "tp_s", "spectrum", "condition", "waves", "wave_height_m",
-                 "wavelength_m")
 
 
 @dataclass(frozen=True)
@@ -79,20 +78,16 @@ def draw_episode(env, rng: np.random.Generator, options: dict[str, Any] | None) 
     """Draw an episode from the settings of ``env`` (a :class:`~aalc_gym.envs.jeffb.JeffBEnv`: speed range,
     sea states, conditions, spectrum, actuators, dt_s, max_steps) and ``rng``, with the reset ``options``:
     speed, condition, sea, then the wave phases, in that order."""
-    opts = options or {}
-    unknown = set(opts) - set(RESET_OPTIONS)
-    if unknown:
-        raise ValueError(f"unknown reset option(s) {sorted(unknown)}; valid options: {', '.join(RESET_OPTIONS)}")
+    opts = bounds.reset_options(options, tuple(SEA_STATES), CONDITIONS, SPECTRA)
     speed_kn = check_speed(opts.get("speed_kn", rng.uniform(*env.speed_range_kn)))
     condition = one_of("condition", opts.get("condition", _draw(rng, env.conditions)), CONDITIONS)
-    kind = opts.get("waves", "irregular")
-    if kind == "regular":
-        waves = (float(opts.get("wave_height_m", 0.70)), float(opts.get("wavelength_m", 49.1)))
-    elif kind == "irregular":
-        waves = _sea(env, rng, opts)
+    waves: Sea | tuple[float, float]
+    if opts.get("waves") == "regular":
+        waves = (opts["wave_height_m"], opts["wavelength_m"])
     else:
-        raise ValueError(f"unknown waves {kind!r}; valid: 'irregular', 'regular'")
-    setup = episode_setup(speed_kn, condition, waves, env.actuators, env.dt_s, env.max_steps, env.trough_depth_ratio)
+        waves = _sea(env, rng, opts)
+    setup = episode_setup(speed_kn, condition, waves, env.actuators, env.dt_s, env.max_steps,
+                          env.trough_depth_ratio)
     phases = np.zeros(1) if setup.sea is None else rng.random(setup.components.phase_rad.size) * (2 * np.pi)
     return Episode(setup, phases)
 
@@ -108,6 +103,11 @@ def episode_setup(speed_kn: float, condition: str, waves: Sea | tuple[float, flo
         sea = waves
         period_s = record_samples(max_steps, dt_s) * dt_s
         omega, amplitude = harmonic_grid(sea, dyn.model.speed_m_s, period_s)
+        if omega.size > bounds.MAX_WAVE_COMPONENTS:
+            raise ValueError(
+                f"a sea of tp_s = {sea.tp_s:g} s at {speed_kn:g} kn over a {period_s:g}-s record needs {omega.size} "
+                f"wave components, more than {bounds.MAX_WAVE_COMPONENTS}: use a longer tp_s or a shorter "
+                f"episode (max_duration_seconds)")
         components = WaveComponents(omega, amplitude, np.zeros(omega.size), period_s)
         sigmas = passive_sigmas(dyn.model, sea)
         trough_m = trough_depth_ratio * sea.hs_m
@@ -120,8 +120,8 @@ def episode_setup(speed_kn: float, condition: str, waves: Sea | tuple[float, flo
     clearance_m = cushion_height_m - trough_m
     if clearance_m <= 0:
         raise ValueError(
-            f"waves too high for the cushion: the trough depth must stay below the cushion height "
-            f"{cushion_height_m} m, got {trough_m:.3f} m"
+            f"waves too high for the cushion: the trough depth (trough_depth_ratio x hs_m, or wave_height_m / 2 "
+            f"of a regular wave) must stay below the cushion height {cushion_height_m} m, got {trough_m:.3f} m"
         )
     transfer = wave_transfer(dyn.model, dyn.discrete, components.omega_rad_s)
     for array in (*vars(transfer).values(), components.omega_rad_s, components.amplitude_m, components.phase_rad):
@@ -146,10 +146,3 @@ def _sea(env, rng: np.random.Generator, opts: dict) -> Sea:
 
 
 _sea_state = lru_cache(maxsize=32)(sea_state)
-
-
-def one_of(name: str, value, valid: tuple):
-    """``value`` if it is in ``valid``, else ValueError naming the valid values."""
-    if value not in valid:
-        raise ValueError(f"unknown {name} {value!r}; valid values: {', '.join(map(str, valid))}")
-    return value

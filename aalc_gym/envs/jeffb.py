@@ -12,12 +12,14 @@ from gymnasium import spaces
 from ..actuators import Actuators
 from ..constants import knots_to_m_s
 from ..craft import CONDITIONS
-from ..derivatives import SPEED_RANGE_KN, check_speed
+from ..derivatives import SPEED_RANGE_KN
 from ..presets import SEA_STATES
+from ..validation import one_of, real
 from ..waves import SPECTRA
+from . import bounds
 from .control import ControlModel, RewardWeights, control_model
 from .crafts import INFO_ROWS, OBS_BOUND, PRESSURE_ROWS, Crafts
-from .episode import draw_episode, one_of
+from .episode import draw_episode
 
 
 class JeffBEnv(gym.Env):
@@ -119,17 +121,26 @@ class JeffBEnv(gym.Env):
     * `condition`: Table 2 loading condition (`design`, `lcg_fwd_5pct`, `overweight`) or a tuple.
     * `spectrum`: `bretschneider` or `jonswap`.
     * `history_steps`: samples of bow wave elevation and acceleration history in the observation (0 = none).
-    * `n_compartments` (2 = fore and aft pairs, the default; 4; 1), `max_pressure_ratio` (dp_max / p_0),
-      `actuator_time_constant_s`, `rate_limit_pa_s` (limit on the command's rate of change; inf = none).
-    * `dt_s`: control step (s); `max_duration_seconds`: episode length (s).
-    * `accel_weight`, `motion_weight`, `effort_weight`, `contact_penalty`: reward weights w_a, w_s, w_u, w_c.
+    * `n_compartments` (2 = fore and aft pairs, the default; 4; 1), `max_pressure_ratio` (dp_max / p_0,
+      (0, 1]), `actuator_time_constant_s` (0.001-10 s), `rate_limit_pa_s` (limit on the command's rate of
+      change, > 0; inf = none).
+    * `dt_s`: control step (0.001-0.5 s); `max_duration_seconds`: episode length (dt_s to 3600 s, at most
+      200 000 steps).
+    * `accel_weight`, `motion_weight`, `effort_weight`, `contact_penalty`: reward weights w_a, w_s, w_u, w_c
+      (0 to 1e6, w_a + w_s > 0).
     * `trough_depth_ratio`: the irregular-sea trough depth as a fraction of Hs, in [0, 1] (default 0.5: the
       significant wave's trough, as for the paper's regular waves; docs/environment.md shows how the passive
       contact fraction depends on it).
     * `render_mode`: `None` or `"rgb_array"` (side view: craft, skirt, wave profile, bow clearance).
 
-    `reset(options=...)` overrides for one episode: `speed_kn`, `sea_state` or `hs_m`/`tp_s`, `spectrum`,
-    `condition`, and `waves="regular"` with `wave_height_m` and `wavelength_m`.
+    `reset(options=...)` overrides for one episode: `speed_kn`, `condition`, and either irregular waves
+    (the default, `waves="irregular"`) with `sea_state` or `hs_m` (> 0 m) and `tp_s` (3-20 s), and
+    `spectrum`; or `waves="regular"` with `wave_height_m` (> 0 m, default 0.70) and `wavelength_m`
+    (10-1000 m, default 49.1; height / length at most 1/7). Options of the other kind of waves are refused.
+
+    Every numeric argument and option must be a finite real number (not a bool, string or complex) in its
+    range, else TypeError or ValueError names it, its value and the range (bounds and their reasons:
+    :mod:`aalc_gym.envs.bounds`, docs/environment.md).
 
     ## Control interface
 
@@ -178,18 +189,12 @@ class JeffBEnv(gym.Env):
         self.sea_states = _choices("sea_state", sea_state, tuple(SEA_STATES))
         self.conditions = _choices("condition", condition, CONDITIONS)
         self.spectrum = one_of("spectrum", spectrum, SPECTRA)
-        self.actuators = Actuators(n_compartments, max_pressure_ratio, actuator_time_constant_s, rate_limit_pa_s)
-        if not (dt_s > 0 and max_duration_seconds >= dt_s):
-            raise ValueError(f"need dt_s > 0 and max_duration_seconds >= dt_s, got {dt_s!r}, {max_duration_seconds!r}")
-        self.dt_s = float(dt_s)
-        self.max_steps = int(round(max_duration_seconds / dt_s))
-        weights = (accel_weight, motion_weight, effort_weight, contact_penalty)
-        if min(weights) < 0 or accel_weight + motion_weight <= 0:
-            raise ValueError(f"reward weights must be >= 0 with accel_weight + motion_weight > 0, got {weights}")
-        self.accel_weight, self.motion_weight, self.effort_weight, self.contact_penalty = map(float, weights)
-        if not 0 <= trough_depth_ratio <= 1:  # also rejects NaN
-            raise ValueError(f"trough_depth_ratio must be in [0, 1] (trough depth / Hs), got {trough_depth_ratio!r}")
-        self.trough_depth_ratio = float(trough_depth_ratio)
+        self.actuators = Actuators(*bounds.actuators(n_compartments, max_pressure_ratio, actuator_time_constant_s,
+                                                     rate_limit_pa_s))
+        self.dt_s, self.max_steps = bounds.timing(dt_s, max_duration_seconds)
+        self.accel_weight, self.motion_weight, self.effort_weight, self.contact_penalty = bounds.weights(
+            accel_weight, motion_weight, effort_weight, contact_penalty)
+        self.trough_depth_ratio = real("trough_depth_ratio", trough_depth_ratio, 0.0, 1.0)
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode {render_mode!r} is not supported; valid: None, 'rgb_array'")
         self.render_mode = render_mode
@@ -197,7 +202,7 @@ class JeffBEnv(gym.Env):
         if isinstance(history_steps, bool) or not (isinstance(history_steps, (int, np.integer)) and history_steps >= 0):
             raise ValueError(f"history_steps must be an integer >= 0, got {history_steps!r}")
         self.history_steps = int(history_steps)
-        n = n_compartments
+        n = self.actuators.n_compartments
         self.action_space = spaces.Box(-1.0, 1.0, (n,), np.float32)
         self.observation_space = spaces.Box(-OBS_BOUND, OBS_BOUND, (n + 7 + 2 * self.history_steps,), np.float32)
         self._crafts = Crafts(self, 1)
@@ -281,8 +286,12 @@ class JeffBEnv(gym.Env):
 
 
 def _speed_range(speed_kn) -> tuple[float, float]:
-    lo, hi = (speed_kn, speed_kn) if np.isscalar(speed_kn) else tuple(speed_kn)
-    lo, hi = check_speed(lo), check_speed(hi)
+    if isinstance(speed_kn, (tuple, list)):
+        if len(speed_kn) != 2:
+            raise ValueError(f"speed_kn must be a speed or a (low, high) range, got {speed_kn!r}")
+        lo, hi = (bounds.speed(f"speed_kn[{i}]", v) for i, v in enumerate(speed_kn))
+    else:
+        lo = hi = bounds.speed("speed_kn", speed_kn)
     if lo > hi:
         raise ValueError(f"speed range ({lo}, {hi}) kn is empty; valid speeds: {SPEED_RANGE_KN} kn")
     return lo, hi
@@ -292,9 +301,7 @@ def _choices(name: str, value, valid: tuple) -> tuple:
     values = tuple(value) if isinstance(value, (tuple, list)) else (value,)
     if not values:
         raise ValueError(f"{name} needs at least one value from {valid}")
-    for v in values:
-        one_of(name, v, valid)
-    return values
+    return tuple(one_of(name, v, valid) for v in values)
 
 
 
