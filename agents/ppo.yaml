@@ -5,19 +5,21 @@ env_id: aalc_gym/JeffBRandom-v1   # speed 25-50 kn, sea states 2-4
 env_kwargs:
   condition: [design, lcg_fwd_5pct, overweight]   # every Table 2 loading condition
   max_duration_seconds: 30.0      # training episode length, s (600 steps at dt = 0.05 s)
-  motion_weight: 2.0              # w_s (the env's default is 1): relative bow motion was the binding target
-total_timesteps: 1_200_000
-n_envs: 8
-vec_env: dummy                    # dummy or subproc (measured: dummy x8 ~3.5k steps/s, subproc x2 ~0.7k)
+  history_steps: 10               # 0.5 s of bow wave elevation and acceleration history (0: +85% cost, 30: +47%)
+# The fore/aft pair action (the env's default, n_compartments 2) and the env's default reward weights: the
+# cost the comparison reports is the one trained on (motion_weight 2 gave +26% vs +14% cost at 1.2M steps).
+total_timesteps: 2_400_000
+n_envs: 16
+vec_env: batched                  # one JeffBVectorEnv behind the SB3 adapter (dummy x8: ~3k steps/s)
 torch_threads: 1                  # a 64x64 MLP is fastest on one thread
 
 # PPO (stable-baselines3 names)
 learning_rate: 3.0e-4
 lr_schedule: linear               # constant, or linear decay to 0 over the run
-n_steps: 256                      # per env and rollout: 8 x 256 = 2048 transitions
-batch_size: 256
+n_steps: 128                      # per env and rollout: 16 x 128 = 2048 transitions
+batch_size: 256                   # 32 envs, batch 512, 5 epochs: 14k steps/s but worse at equal wall time
 n_epochs: 10
-gamma: 0.95                       # horizon ~ 1 s: the cost is immediate, the craft's period ~ 2 s
+gamma: 0.99                       # horizon ~ 5 s; 0.95 caps the achievable cost (a discounted LQR is worse)
 gae_lambda: 0.95
 clip_range: 0.2
 ent_coef: 0.0

@@ -42,7 +42,7 @@ def test_zoo_files_name_the_ids_and_the_project_gamma():
         config = yaml.safe_load(path.read_text())
         assert set(config) <= set(aalc_gym.ENV_IDS), path.name
         for hyper in config.values():
-            assert hyper["gamma"] == 0.95 and "normalize" in hyper, path.name
+            assert hyper["gamma"] == 0.99 and "normalize" in hyper, path.name
     assert {p.stem for p in ZOO.glob("*.yml")} == {"ppo", "sac", "tqc", "ppo_lstm"}
 
 

@@ -23,10 +23,10 @@ ENV_KWARGS: dict[str, dict[str, Any]] = {
     ENV_IDS[0]: {"speed_kn": 40.0, "sea_state": 2},
     ENV_IDS[1]: {"speed_kn": (25.0, 50.0), "sea_state": (2, 3, 4)},
     # The shipped policy's training variant (agents/pretrained/config.yaml): every loading condition, 30 s
-    # episodes, relative bow motion weighted twice.
+    # episodes, 0.5 s of bow wave elevation and acceleration history.
     ENV_IDS[2]: {"speed_kn": (25.0, 50.0), "sea_state": (2, 3, 4),
                  "condition": ("design", "lcg_fwd_5pct", "overweight"), "max_duration_seconds": 30.0,
-                 "motion_weight": 2.0},
+                 "history_steps": 10},
 }
 """Each id's constructor arguments of :class:`JeffBEnv` (its manual lists them)."""
 

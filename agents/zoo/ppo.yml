@@ -2,15 +2,15 @@
 #   python -m rl_zoo3.train --algo ppo --env aalc_gym/JeffBTrain-v1 --gym-packages aalc_gym \
 #       -conf agents/zoo/ppo.yml --num-threads 1 --vec-env dummy
 aalc_gym/JeffBTrain-v1:
-  n_timesteps: !!float 1.2e6
+  n_timesteps: !!float 2.4e6
   policy: MlpPolicy
-  n_envs: 8
+  n_envs: 16
   normalize: "{'norm_obs': True, 'norm_reward': True, 'clip_obs': 10.0}"
   learning_rate: lin_3e-4
-  n_steps: 256
+  n_steps: 128
   batch_size: 256
   n_epochs: 10
-  gamma: 0.95
+  gamma: 0.99
   gae_lambda: 0.95
   clip_range: 0.2
   ent_coef: 0.0

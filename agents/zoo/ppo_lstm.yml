@@ -12,7 +12,7 @@ aalc_gym/JeffBTrain-v1:
   n_steps: 256
   batch_size: 256
   n_epochs: 10
-  gamma: 0.95
+  gamma: 0.99
   gae_lambda: 0.95
   clip_range: 0.2
   ent_coef: 0.0

@@ -11,7 +11,7 @@ aalc_gym/JeffBTrain-v1:
   buffer_size: 300000
   learning_starts: 10000
   batch_size: 256
-  gamma: 0.95
+  gamma: 0.99
   tau: 0.02
   train_freq: 1
   gradient_steps: 2
