@@ -194,7 +194,8 @@ def train(config: TrainConfig, seed: int, out: str | Path, progress_bar: bool = 
     env_seed = seed if done == 0 else int(np.random.SeedSequence([seed, done]).generate_state(1)[0] >> 1)
     env = VecNormalize(make_env(config, config.n_envs, env_seed, config.vec_env), norm_obs=config.norm_obs,
                        norm_reward=config.norm_reward, clip_obs=config.clip_obs, gamma=config.gamma)
-    eval_env = VecNormalize(make_env(config, 1, seed + EVAL_SEED_OFFSET), norm_obs=config.norm_obs,
+    eval_vec_env = "batched" if config.vec_env == "batched" else "dummy"  # wrapped as the training env
+    eval_env = VecNormalize(make_env(config, 1, seed + EVAL_SEED_OFFSET, eval_vec_env), norm_obs=config.norm_obs,
                             norm_reward=False, clip_obs=config.clip_obs, training=False)
     per_env = lambda steps: max(steps // config.n_envs, 1)  # noqa: E731  (callbacks count vector steps)
     evaluation = HeldOutEvalCallback(eval_env, seed + EVAL_SEED_OFFSET, n_eval_episodes=config.n_eval_episodes,
