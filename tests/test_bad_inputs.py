@@ -179,7 +179,7 @@ for label, seed, error in [("seed=-1", -1, gym.error.Error), ("seed=1.5", 1.5, g
 
 
 def step(action):
-    env = JeffBEnv()
+    env = JeffBEnv(n_compartments=4)
     env.reset(seed=0)
     return env.step(action)
 
@@ -196,7 +196,7 @@ for label, action, error in [
 
 
 def vector_step(actions):
-    envs = JeffBVectorEnv(num_envs=2)
+    envs = JeffBVectorEnv(num_envs=2, n_compartments=4)
     envs.reset(seed=0)
     return envs.step(actions)
 
