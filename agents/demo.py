@@ -75,7 +75,7 @@ def episode_frames(controller, condition, seconds: float, seed: int) -> list[np.
 
     from .compare import ENV_ID
 
-    env = gym.make(ENV_ID, max_duration_seconds=seconds, render_mode="rgb_array")
+    env = gym.make(ENV_ID, max_duration_seconds=seconds, render_mode="rgb_array", **controller.env_kwargs)
     obs, _ = env.reset(seed=seed, options=condition.reset_options)
     controller.reset(env)
     frames, step, done = [], 0, False

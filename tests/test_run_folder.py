@@ -109,8 +109,8 @@ def test_pickles_beside_a_safe_folder_are_never_opened(tmp_path):
     assert not marker.exists()
 
 
-def test_shipped_policy_loads_without_unpickling_and_acts_as_the_pickled_original(monkeypatch):
-    """The reference actions come from the original pickled folder (tests/data/pretrained_reference.py)."""
+def test_shipped_policy_loads_without_unpickling_and_acts_as_its_run(monkeypatch):
+    """The reference actions come from the run folder it was shipped from (tests/data/pretrained_reference.py)."""
     def refuse(*args, **kwargs):
         raise AssertionError("unpickled")
 
@@ -120,7 +120,7 @@ def test_shipped_policy_loads_without_unpickling_and_acts_as_the_pickled_origina
     policy = SB3Policy.from_run(PRETRAINED_DIR)
     assert not any(PRETRAINED_DIR.glob("*.pkl")) and not any(PRETRAINED_DIR.glob("*.zip"))
     reference = np.load(REFERENCE)
-    env = gym.make(aalc_gym.ENV_IDS[1])
+    env = gym.make(aalc_gym.ENV_IDS[1], **policy.env_kwargs)
     actions = np.array([policy.act(obs, env) for obs in reference["observations"]])
     np.testing.assert_array_equal(actions, reference["actions"])
     assert np.abs(actions).max() > 0.5  # a policy that acts, not a constant
@@ -136,7 +136,7 @@ def test_trusted_pickled_folder_loads_and_converts_to_identical_actions(pickled_
     stats = VecNormalize.load(pickled_run / "vecnormalize.pkl", DummyVecEnv([lambda: gym.make(aalc_gym.ENV_IDS[0])]))
     env = gym.make(aalc_gym.ENV_IDS[0])
     rng = np.random.default_rng(1)
-    for obs in rng.uniform(-10, 10, (50, 11)).astype(np.float32):
+    for obs in rng.uniform(-10, 10, (50,) + env.observation_space.shape).astype(np.float32):
         expected, _ = model.predict(stats.normalize_obs(obs), deterministic=True)
         np.testing.assert_array_equal(legacy.act(obs, env), np.clip(expected, -1, 1))
         np.testing.assert_array_equal(safe.act(obs, env), legacy.act(obs, env))
@@ -149,7 +149,7 @@ def test_round_trip_of_any_sb3_algorithm(algorithm, tmp_path):
     run = load_run(tmp_path)
     assert run.algorithm == algorithm.__name__ and type(run.policy) is type(model.policy)
     assert run.status == {"status": "complete", "timesteps": model.num_timesteps, "total_timesteps": 32}
-    obs = np.random.default_rng(0).normal(size=(20, 11)).astype(np.float32)
+    obs = np.random.default_rng(0).normal(size=(20,) + venv.observation_space.shape).astype(np.float32)
     np.testing.assert_array_equal(run.normalization.normalize_obs(obs), venv.normalize_obs(obs))
     for o in run.normalization.normalize_obs(obs):
         np.testing.assert_array_equal(run.policy.predict(o, deterministic=True)[0],

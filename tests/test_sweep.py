@@ -33,7 +33,7 @@ def test_apply_sets_training_and_env_settings():
     changed = apply(config, trial.overrides)
     assert changed.gamma == 0.9 and changed.net_arch == (32, 32)
     assert changed.env_kwargs == {**config.env_kwargs, "motion_weight": 1.0}
-    assert config.env_kwargs["motion_weight"] == 2.0  # the original is untouched
+    assert "motion_weight" not in config.env_kwargs  # the original is untouched
 
 
 @pytest.mark.parametrize("bad", ["gama=[0.9]", "gamma=0.9", "gamma=[]", "gamma", "env_kwargs.=[1]"])

@@ -1,8 +1,9 @@
 """Write ``pretrained_reference.npz``: observations from rollouts of the shipped policy and the actions the
-original pickled run folder (SB3 ``model.zip`` + ``vecnormalize.pkl``, trusted: it is unpickled) gives for
-them, so that the converted safe folder can be checked to act identically.
+run folder it was shipped from gives for them (the training run's folder as train.py wrote it, or an
+original pickled folder, SB3 ``model.zip`` + ``vecnormalize.pkl``, trusted: it is unpickled), so that the
+shipped folder can be checked to act identically.
 
-    python tests/data/pretrained_reference.py LEGACY_DIR
+    python tests/data/pretrained_reference.py RUN_DIR
 """
 
 import sys
@@ -15,9 +16,9 @@ import aalc_gym
 from agents.policy import SB3Policy
 
 
-def main(legacy_dir: str) -> None:
-    policy = SB3Policy.from_run(legacy_dir, trust_pickle=True)
-    env = gym.make(aalc_gym.ENV_IDS[1])
+def main(run_dir: str) -> None:
+    policy = SB3Policy.from_run(run_dir, trust_pickle=True)
+    env = gym.make(aalc_gym.ENV_IDS[1], **policy.env_kwargs)
     observations, actions = [], []
     for seed in range(4):
         obs, _ = env.reset(seed=seed)
