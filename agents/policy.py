@@ -48,7 +48,7 @@ class SB3Policy(Controller):
             warnings.warn(f"{folder} is an unfinished run ({status['status']} after {status.get('timesteps', '?')} "
                           f"of {status.get('total_timesteps', '?')} steps)", stacklevel=2)
         policy = cls(run.policy, run.normalization, name, f"{folder} ({run.algorithm})", run.algorithm)
-        policy.env_kwargs = env_layout(run.config)
+        policy.env_kwargs = env_layout(run.config) or zoo_env_layout(Path(folder))
         return policy
 
     def reset(self, env: gym.Env) -> None:
@@ -78,3 +78,18 @@ def env_layout(config: dict) -> dict:
     """The :data:`LAYOUT_KWARGS` among the ``env_kwargs`` of a run's training configuration."""
     kwargs = config.get("env_kwargs") if isinstance(config, dict) else None
     return {k: v for k, v in (kwargs or {}).items() if k in LAYOUT_KWARGS} if isinstance(kwargs, dict) else {}
+
+
+def zoo_env_layout(folder: Path) -> dict:
+    """The :data:`LAYOUT_KWARGS` of the registered id an rl-zoo3 run folder was trained on (its
+    ``<env>/args.yml``), none for any other folder."""
+    from aalc_gym.envs import ENV_KWARGS
+
+    from .run_layouts import _zoo_yaml
+
+    if not folder.is_dir():
+        return {}
+    for sub in (d for d in folder.iterdir() if d.is_dir() and (d / "args.yml").is_file()):
+        kwargs = ENV_KWARGS.get(str(_zoo_yaml(sub / "args.yml").get("env")), {})
+        return {k: v for k, v in kwargs.items() if k in LAYOUT_KWARGS}
+    return {}
