@@ -19,7 +19,8 @@ from ..waves import SPECTRA
 from . import bounds
 from .control import ControlModel, RewardWeights, control_model
 from .crafts import INFO_ROWS, OBS_BOUND, PRESSURE_ROWS, Crafts
-from .episode import draw_episode
+from .dynamics import CraftDynamics
+from .episode import Episode, draw_episode
 
 
 class JeffBEnv(gym.Env):
@@ -184,11 +185,13 @@ class JeffBEnv(gym.Env):
         self.action_space = spaces.Box(-1.0, 1.0, (n,), np.float32)
         self.observation_space = spaces.Box(-OBS_BOUND, OBS_BOUND, (n + 7,), np.float32)
         self._crafts = Crafts(self, 1)
-        self._episode = None
+        self._episode: Episode | None = None
 
     # -- episode set-up -------------------------------------------------------------------------------
 
-    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[np.ndarray, dict[str, Any]]:
         super().reset(seed=seed)
         e = draw_episode(self, self.np_random, options)
         self._episode, s = e, e.setup
@@ -201,7 +204,7 @@ class JeffBEnv(gym.Env):
 
     # -- dynamics ------------------------------------------------------------------------------------
 
-    def step(self, action):
+    def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         if self._episode is None:
             raise RuntimeError("call reset() before step()")
         u = np.asarray(action)
@@ -222,7 +225,7 @@ class JeffBEnv(gym.Env):
 
     # -- rendering -----------------------------------------------------------------------------------
 
-    def render(self):
+    def render(self) -> np.ndarray | None:
         if self.render_mode is None:
             gym.logger.warn("render() called without a render_mode; pass render_mode='rgb_array'")
             return None
@@ -254,16 +257,16 @@ class JeffBEnv(gym.Env):
         return control_model(self._episode.setup, weights, self.max_steps)
 
     @property
-    def dynamics(self):
+    def dynamics(self) -> CraftDynamics | None:
         """The episode's :class:`~aalc_gym.envs.dynamics.CraftDynamics` (model, actuators, discrete model)."""
         return None if self._episode is None else self._episode.setup.dynamics
 
-    def wave_elevation(self, x_m) -> np.ndarray:
+    def wave_elevation(self, x_m: float | np.ndarray) -> np.ndarray:
         """Wave elevation (m, up) at positions ``x_m`` (m, forward of the reference point) now."""
         return self.waves.elevation(x_m, self.time_s, knots_to_m_s(self.speed_kn))
 
 
-def _speed_range(speed_kn) -> tuple[float, float]:
+def _speed_range(speed_kn: float | tuple[float, float]) -> tuple[float, float]:
     if isinstance(speed_kn, (tuple, list)):
         if len(speed_kn) != 2:
             raise ValueError(f"speed_kn must be a speed or a (low, high) range, got {speed_kn!r}")
@@ -275,7 +278,7 @@ def _speed_range(speed_kn) -> tuple[float, float]:
     return lo, hi
 
 
-def _choices(name: str, value, valid: tuple) -> tuple:
+def _choices(name: str, value: Any, valid: tuple) -> tuple:
     values = tuple(value) if isinstance(value, (tuple, list)) else (value,)
     if not values:
         raise ValueError(f"{name} needs at least one value from {valid}")

@@ -42,7 +42,7 @@ class SB3VecEnv(VecEnv):
         self.last_info: dict[str, np.ndarray] = {}
         """The Gymnasium info arrays of the last transition (or reset): a step that ends the episodes keeps
         its own, not the next episodes' reset info."""
-        self._actions = None
+        self._actions: np.ndarray | None = None
 
     def reset(self):
         seeds = None if all(s is None for s in self._seeds) else self._seeds
@@ -73,7 +73,7 @@ class SB3VecEnv(VecEnv):
 
     def get_attr(self, attr_name: str, indices: VecEnvIndices = None) -> list[Any]:
         """The vector env's attribute, once per sub-env in ``indices``."""
-        return [getattr(self.envs, attr_name)] * len(self._get_indices(indices))
+        return [getattr(self.envs, attr_name)] * len(list(self._get_indices(indices)))
 
     def set_attr(self, attr_name: str, value: Any, indices: VecEnvIndices = None) -> None:
         raise NotImplementedError("the sub-envs share their settings: make a new JeffBVectorEnv instead")
@@ -82,4 +82,4 @@ class SB3VecEnv(VecEnv):
         raise NotImplementedError("the sub-envs are one batched env: call SB3VecEnv.envs directly")
 
     def env_is_wrapped(self, wrapper_class, indices: VecEnvIndices = None) -> list[bool]:
-        return [False] * len(self._get_indices(indices))
+        return [False] * len(list(self._get_indices(indices)))

@@ -79,7 +79,9 @@ class JeffBVectorEnv(VectorEnv):
         self.episodes: list = []
         """The current episode of each sub-env (:class:`~aalc_gym.envs.episode.Episode`)."""
 
-    def reset(self, *, seed: int | list[int] | None = None, options: dict[str, Any] | None = None):
+    def reset(
+        self, *, seed: int | list[int] | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[np.ndarray, dict[str, Any]]:
         if seed is not None:
             if isinstance(seed, (list, tuple, np.ndarray)):
                 seeds = [integer(f"seed[{i}]", s, 0) for i, s in enumerate(seed)]
@@ -92,7 +94,8 @@ class JeffBVectorEnv(VectorEnv):
             self._generators = [seeding.np_random()[0] for _ in range(self.num_envs)]
         return self._start(options)
 
-    def _start(self, options: dict[str, Any] | None):
+    def _start(self, options: dict[str, Any] | None) -> tuple[np.ndarray, dict[str, Any]]:
+        assert self._generators is not None  # made by reset
         self.episodes = [draw_episode(self.settings, rng, options) for rng in self._generators]
         self._crafts.start(self.episodes)
         self._autoreset = False
@@ -103,7 +106,7 @@ class JeffBVectorEnv(VectorEnv):
             info["_" + key] = self._mask(key)
         return self._crafts.observation(), info
 
-    def step(self, actions):
+    def step(self, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
         if self._generators is None:
             raise RuntimeError("call reset() before step()")
         if self._autoreset:
