@@ -8,7 +8,7 @@ import pytest
 
 from aalc_gym import extras
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 
 BLOCK_EXTRAS = f"""
 import sys

@@ -17,7 +17,7 @@ from agents.lqr import LQR, ProbeLQR
 from agents.policy import PRETRAINED_DIR, SB3Policy
 from agents.run_folder import STATS_FILE, WEIGHTS_FILE, Normalization, save_normalization
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 FORTY_KNOTS = Condition(4, 40.0, 2, "design", 0.67, 7.5)
 SCHEMA = {"heave_m", "pitch_deg", "bow_accel_g", "rel_bow_motion_m", "contact_fraction", "rms_command"}
 

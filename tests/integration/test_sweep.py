@@ -14,7 +14,7 @@ import yaml
 from agents.config import DEFAULT_CONFIG, TrainConfig
 from agents.sweep import RESULT_FILE, SUMMARY_FILE, Trial, apply, grid_item, run_trial, trials
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def test_trials_cover_the_grid_for_every_seed():

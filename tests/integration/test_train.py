@@ -18,7 +18,7 @@ import yaml
 from agents.config import DEFAULT_CONFIG, TrainConfig
 from agents.policy import SB3Policy
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 
 
 @pytest.fixture(scope="module")

@@ -23,8 +23,8 @@ from agents import run_folder
 from agents.policy import PRETRAINED_DIR, SB3Policy
 from agents.run_folder import PickledRunError, convert_pickled_run, load_run, save_run
 
-ROOT = Path(__file__).resolve().parents[1]
-REFERENCE = Path(__file__).with_name("data") / "pretrained_reference.npz"
+ROOT = Path(__file__).resolve().parents[2]
+REFERENCE = ROOT / "tests" / "data" / "pretrained_reference.npz"
 
 
 class Payload:

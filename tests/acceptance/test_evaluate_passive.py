@@ -9,7 +9,7 @@ import pytest
 
 from aalc_gym import presets
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 CELL_KEYS = {"measured", "paper", "model"}
 
 

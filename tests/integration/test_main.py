@@ -6,7 +6,7 @@ from pathlib import Path
 
 from PIL import Image
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def aalc_gym(*args: str) -> subprocess.CompletedProcess:

@@ -15,7 +15,7 @@ from agents import run_layouts
 from agents.policy import SB3Policy
 from agents.run_layouts import algo_from_model, locate
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 ZOO = ROOT / "agents" / "zoo"
 
 
