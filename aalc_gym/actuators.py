@@ -16,6 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .craft import Craft
+from .validation import one_of
 
 LAYOUTS = {
     1: ("cushion",),
@@ -42,8 +43,7 @@ class Actuators:
     rate_limit_pa_s: float = math.inf
 
     def __post_init__(self):
-        if self.n_compartments not in LAYOUTS:
-            raise ValueError(f"n_compartments {self.n_compartments!r} is not supported; valid: 1, 2 or 4")
+        one_of("n_compartments", self.n_compartments, tuple(LAYOUTS))
         if not 0 < self.max_pressure_ratio <= 1:
             raise ValueError(f"max_pressure_ratio {self.max_pressure_ratio!r} must be in (0, 1]")
         if not self.time_constant_s > 0:

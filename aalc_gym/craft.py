@@ -9,6 +9,7 @@ from __future__ import annotations
 from dataclasses import dataclass, replace
 
 from .constants import GRAVITY_M_S2
+from .validation import one_of
 
 REFERENCE_LENGTH_M = 24.3
 """Cushion (reference) length L of the prime system, m: Fn = U/sqrt(g L) = 1.0 at 30 kn."""
@@ -70,10 +71,9 @@ def with_condition(craft: Craft, condition: str) -> Craft:
     ``design``: as given; ``lcg_fwd_5pct``: centre of gravity 5% of the craft length (1.32 m) forward;
     ``overweight``: 15 t more mass at the same radius of gyration.
     """
-    if condition == "design":
-        return craft
+    one_of("condition", condition, CONDITIONS)
     if condition == "lcg_fwd_5pct":
         return replace(craft, lcg_shift_m=0.05 * CRAFT_LENGTH_M)
     if condition == "overweight":
         return replace(craft, mass_kg=craft.mass_kg + OVERWEIGHT_MASS_KG)
-    raise ValueError(f"unknown condition {condition!r}; valid conditions: {', '.join(CONDITIONS)}")
+    return craft

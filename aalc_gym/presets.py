@@ -16,6 +16,7 @@ from .craft import CONDITIONS, Craft, with_condition
 from .derivatives import check_speed
 from .excitation import Excitation
 from .responses import PassiveModel
+from .validation import one_of
 from .waves import Sea
 
 CALIBRATION_FILE = "calibration.json"
@@ -67,10 +68,8 @@ def modal_period_s(number: int, tp_scale: float | None = None) -> float:
     return scale * BALES_MODAL_PERIODS_S[number]
 
 
-def _check_sea_state(number) -> None:
-    if number not in SIGNIFICANT_HEIGHTS_M:
-        valid = ", ".join(map(str, SIGNIFICANT_HEIGHTS_M))
-        raise ValueError(f"unknown sea state {number!r}; valid sea states: {valid}")
+def _check_sea_state(number: int) -> None:
+    one_of("sea state", number, tuple(SIGNIFICANT_HEIGHTS_M))
 
 
 SEA_STATES = {n: (hs, modal_period_s(n)) for n, hs in SIGNIFICANT_HEIGHTS_M.items()}
@@ -80,8 +79,7 @@ rule (:func:`modal_period_s`)."""
 
 def passive_model(speed_kn: float = 40.0, condition: str = "design") -> PassiveModel:
     """The calibrated passive craft at ``speed_kn`` (knots, 25-50) in a Table 2 ``condition``."""
-    if condition not in CONDITIONS:
-        raise ValueError(f"unknown condition {condition!r}; valid conditions: {', '.join(CONDITIONS)}")
+    one_of("condition", condition, CONDITIONS)
     craft, excitation = apply_parameters(calibrated_parameters())
     return PassiveModel(with_condition(craft, condition), check_speed(speed_kn), excitation)
 

@@ -11,6 +11,7 @@ from functools import lru_cache
 import numpy as np
 
 from .constants import GRAVITY_M_S2
+from .validation import one_of
 
 SPECTRA = ("bretschneider", "jonswap")
 
@@ -39,8 +40,7 @@ class Sea:
         _check_positive("significant wave height hs_m", self.hs_m)
         _check_positive("modal period tp_s", self.tp_s)
         _check_positive("JONSWAP gamma", self.gamma)
-        if self.spectrum not in SPECTRA:
-            raise ValueError(f"unknown spectrum {self.spectrum!r}; valid spectra: {', '.join(SPECTRA)}")
+        one_of("spectrum", self.spectrum, SPECTRA)
 
     @property
     def peak_frequency_rad_s(self) -> float:
