@@ -1,4 +1,5 @@
-"""Head-sea wave spectra, the encounter-frequency transform and sea-state presets (docs/model.md section 4).
+"""Head-sea wave spectra and the encounter-frequency transform (docs/model.md section 4); the sea-state presets are in
+:mod:`aalc_gym.presets`, realisations of a sea in :mod:`aalc_gym.realisations`.
 
 Frequencies are rad/s, elevations m, spectral densities m^2 s (per rad/s). Deep water: k = omega^2 / g.
 """

@@ -26,8 +26,8 @@ import gymnasium as gym
 import numpy as np
 from scipy.linalg import solve_discrete_are, solve_toeplitz
 
+from aalc_gym.realisations import BAND
 from aalc_gym.responses import PassiveModel
-from aalc_gym.sea import BAND
 from aalc_gym.state_space import DiscreteModel
 from aalc_gym.waves import Sea
 

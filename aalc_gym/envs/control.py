@@ -17,8 +17,8 @@ import numpy as np
 from ..responses import PassiveModel
 from ..state_space import DiscreteModel
 from ..waves import Sea
-from .crafts import OUTPUT_SCALE, REFERENCE_SPEED_KN, observation_scale, output_matrix
-from .episode import Setup
+from .episode import EpisodeSetup
+from .stepper import OUTPUT_SCALE, REFERENCE_SPEED_KN, observation_scale, output_matrix
 
 
 @dataclass(frozen=True)
@@ -96,7 +96,7 @@ def observation_index(n_compartments: int) -> dict[str, int]:
     return {name: i for i, name in enumerate(names)}
 
 
-def control_model(setup: Setup, weights: RewardWeights, max_steps: int) -> ControlModel:
+def control_model(setup: EpisodeSetup, weights: RewardWeights, max_steps: int) -> ControlModel:
     """The :class:`ControlModel` of an episode's ``setup``."""
     dyn = setup.dynamics
     rows = output_matrix(dyn)

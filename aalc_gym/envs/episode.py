@@ -18,7 +18,14 @@ from ..actuators import Actuators
 from ..craft import CONDITIONS
 from ..derivatives import check_speed
 from ..presets import SEA_STATES, sea_state
-from ..sea import WaveComponents, WaveTransfer, harmonic_grid, record_samples, regular_components, wave_transfer
+from ..realisations import (
+    WaveComponents,
+    WaveTransfer,
+    harmonic_grid,
+    record_samples,
+    regular_components,
+    wave_transfer,
+)
 from ..validation import one_of
 from ..waves import SPECTRA, Sea
 from . import bounds
@@ -26,7 +33,7 @@ from .dynamics import CraftDynamics, craft_dynamics, passive_sigmas, regular_sig
 
 
 @dataclass(frozen=True)
-class Setup:
+class EpisodeSetup:
     """What an episode's random draws of speed, condition and sea determine (cached and shared).
 
     Attributes:
@@ -35,7 +42,7 @@ class Setup:
         dynamics: the calibrated model with actuators, discretised at the env's dt.
         sea: the irregular sea, or None for a regular wave.
         components: the waves' components with phase 0 (the phases are drawn per episode).
-        transfer: their :class:`~aalc_gym.sea.WaveTransfer`.
+        transfer: their :class:`~aalc_gym.realisations.WaveTransfer`.
         passive_std: the passive craft's standard deviations of bow acceleration (m/s^2) and relative bow
             motion (m) in these waves, from the frequency domain.
         clearance_m: relative bow motion at which the bow's hard structure touches the water, m.
@@ -53,9 +60,9 @@ class Setup:
 
 @dataclass(frozen=True)
 class Episode:
-    """An episode: its :class:`Setup` and the phases (rad) of its wave components (see :func:`draw_episode`)."""
+    """An episode: its :class:`EpisodeSetup` and the phases (rad) of its wave components (see :func:`draw_episode`)."""
 
-    setup: Setup
+    setup: EpisodeSetup
     phase_rad: np.ndarray
 
     @property
@@ -94,8 +101,8 @@ def draw_episode(env, rng: np.random.Generator, options: dict[str, Any] | None) 
 
 @lru_cache(maxsize=128)
 def episode_setup(speed_kn: float, condition: str, waves: Sea | tuple[float, float], actuators: Actuators,
-                  dt_s: float, max_steps: int, trough_depth_ratio: float = 0.5) -> Setup:
-    """The :class:`Setup` at ``speed_kn`` (kn) and ``condition`` in ``waves``: an irregular sea, or a regular
+                  dt_s: float, max_steps: int, trough_depth_ratio: float = 0.5) -> EpisodeSetup:
+    """The :class:`EpisodeSetup` at ``speed_kn`` (kn) and ``condition`` in ``waves``: an irregular sea, or a regular
     wave's (height m, length m); for ``max_steps`` steps of ``dt_s`` (s). The bow clearance is H_c minus the
     trough depth: ``trough_depth_ratio`` x Hs in an irregular sea, half the height of a regular wave."""
     dyn = craft_dynamics(speed_kn, condition, actuators, dt_s)
@@ -126,7 +133,7 @@ def episode_setup(speed_kn: float, condition: str, waves: Sea | tuple[float, flo
     transfer = wave_transfer(dyn.model, dyn.discrete, components.omega_rad_s)
     for array in (*vars(transfer).values(), components.omega_rad_s, components.amplitude_m, components.phase_rad):
         array.setflags(write=False)  # shared by every episode of this setup
-    return Setup(speed_kn, condition, dyn, sea, components, transfer, sigmas, float(clearance_m))
+    return EpisodeSetup(speed_kn, condition, dyn, sea, components, transfer, sigmas, float(clearance_m))
 
 
 def _draw(rng: np.random.Generator, choices: tuple):

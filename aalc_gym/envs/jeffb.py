@@ -18,9 +18,9 @@ from ..validation import one_of, real
 from ..waves import SPECTRA
 from . import bounds
 from .control import ControlModel, RewardWeights, control_model
-from .crafts import INFO_ROWS, OBS_BOUND, PRESSURE_ROWS, Crafts
 from .dynamics import CraftDynamics
 from .episode import Episode, draw_episode
+from .stepper import INFO_ROWS, OBS_BOUND, PRESSURE_ROWS, BatchStepper
 
 
 class JeffBEnv(gym.Env):
@@ -35,7 +35,7 @@ class JeffBEnv(gym.Env):
     keep the bow's hard structure clear of the water and the ride smooth.
 
     Each episode's irregular sea is a fresh random-phase realisation on the harmonics of a record period
-    of at least the episode (:mod:`aalc_gym.sea`), so it never repeats within an episode; its wave inputs
+    of at least the episode (:mod:`aalc_gym.realisations`), so it never repeats within an episode; its wave inputs
     are synthesised once at the reset by FFT, exactly at the steps. The same seed gives the same waves.
     `gymnasium.make_vec(id, num_envs, vectorization_mode="vector_entry_point")` steps many crafts as one
     batch (:class:`~aalc_gym.envs.vector.JeffBVectorEnv`; sub-env i reproduces this env seeded seed + i).
@@ -184,7 +184,7 @@ class JeffBEnv(gym.Env):
         n = self.actuators.n_compartments
         self.action_space = spaces.Box(-1.0, 1.0, (n,), np.float32)
         self.observation_space = spaces.Box(-OBS_BOUND, OBS_BOUND, (n + 7,), np.float32)
-        self._crafts = Crafts(self, 1)
+        self._stepper = BatchStepper(self, 1)
         self._episode: Episode | None = None
 
     # -- episode set-up -------------------------------------------------------------------------------
@@ -197,10 +197,10 @@ class JeffBEnv(gym.Env):
         self._episode, s = e, e.setup
         self.speed_kn, self.condition, self.sea, self.waves = s.speed_kn, s.condition, s.sea, e.waves
         self.passive_std, self.clearance_m = s.passive_std, s.clearance_m  # (m/s^2, m) and m
-        self._crafts.start([e])
+        self._stepper.start([e])
         info = self._info(np.zeros(1, bool))
         info.update(e.reset_info())
-        return self._crafts.observation()[0], info
+        return self._stepper.observation()[0], info
 
     # -- dynamics ------------------------------------------------------------------------------------
 
@@ -210,12 +210,12 @@ class JeffBEnv(gym.Env):
         u = np.asarray(action)
         if u.shape != self.action_space.shape:
             raise ValueError(f"action shape {u.shape} != expected {self.action_space.shape}")
-        reward, contact = self._crafts.step(u[None])
-        truncated = self._crafts.k >= self.max_steps
-        return self._crafts.observation()[0], float(reward[0]), False, truncated, self._info(contact)
+        reward, contact = self._stepper.step(u[None])
+        truncated = self._stepper.k >= self.max_steps
+        return self._stepper.observation()[0], float(reward[0]), False, truncated, self._info(contact)
 
     def _info(self, contact: np.ndarray) -> dict[str, Any]:
-        values = self._crafts.info_values()[:, 0]
+        values = self._stepper.info_values()[:, 0]
         scalars = values.tolist()
         info = {key: scalars[row] for key, row in INFO_ROWS.items()}
         info["pressures_pa"] = values[PRESSURE_ROWS]
@@ -236,17 +236,17 @@ class JeffBEnv(gym.Env):
     @property
     def state(self) -> np.ndarray:
         """The continuous state [h (m), theta (rad), dh/dt (m/s), dtheta/dt (rad/s), dp_1..dp_n (Pa)]."""
-        return self._crafts.state[0]
+        return self._stepper.state[0]
 
     @property
     def command(self) -> np.ndarray:
         """The pressure command applied in the last step, clipped and rate-limited (fractions of dp_max)."""
-        return self._crafts.command[0]
+        return self._stepper.command[0]
 
     @property
     def time_s(self) -> float:
         """Sea time since the reset, s."""
-        return self._crafts.k * self.dt_s
+        return self._stepper.k * self.dt_s
 
     def control_model(self) -> ControlModel:
         """What a ride-control designer is given for the current episode: the discrete model, the output rows,

@@ -11,9 +11,9 @@ from gymnasium.vector.utils import batch_space
 
 from ..validation import integer
 from . import bounds
-from .crafts import Crafts
 from .episode import draw_episode
 from .jeffb import JeffBEnv
+from .stepper import BatchStepper
 
 
 class JeffBVectorEnv(VectorEnv):
@@ -72,7 +72,7 @@ class JeffBVectorEnv(VectorEnv):
         self.max_steps = self.settings.max_steps
         if max_episode_steps is not None:  # gymnasium.make_vec passes the id's, as gymnasium.make adds a TimeLimit
             self.max_steps = min(self.max_steps, integer("max_episode_steps", max_episode_steps, 1))
-        self._crafts = Crafts(self.settings, self.num_envs)
+        self._stepper = BatchStepper(self.settings, self.num_envs)
         self._generators: list[np.random.Generator] | None = None
         self._autoreset = False
         self._masks: dict[str, np.ndarray] = {}
@@ -97,14 +97,14 @@ class JeffBVectorEnv(VectorEnv):
     def _start(self, options: dict[str, Any] | None) -> tuple[np.ndarray, dict[str, Any]]:
         assert self._generators is not None  # made by reset
         self.episodes = [draw_episode(self.settings, rng, options) for rng in self._generators]
-        self._crafts.start(self.episodes)
+        self._stepper.start(self.episodes)
         self._autoreset = False
         info = self._info(np.zeros(self.num_envs, bool))
         extras = [e.reset_info() for e in self.episodes]
         for key in extras[0]:
             info[key] = np.array([extra[key] for extra in extras])
             info["_" + key] = self._mask(key)
-        return self._crafts.observation(), info
+        return self._stepper.observation(), info
 
     def step(self, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
         if self._generators is None:
@@ -113,13 +113,13 @@ class JeffBVectorEnv(VectorEnv):
             obs, info = self._start(None)
             false = np.zeros(self.num_envs, bool)
             return obs, np.zeros(self.num_envs), false, false.copy(), info
-        reward, contact = self._crafts.step(actions)
-        self._autoreset = self._crafts.k >= self.max_steps
-        return (self._crafts.observation(), reward, np.zeros(self.num_envs, bool),
+        reward, contact = self._stepper.step(actions)
+        self._autoreset = self._stepper.k >= self.max_steps
+        return (self._stepper.observation(), reward, np.zeros(self.num_envs, bool),
                 np.full(self.num_envs, self._autoreset), self._info(contact))
 
     def _info(self, contact: np.ndarray) -> dict[str, np.ndarray]:
-        info = self._crafts.info(contact)
+        info = self._stepper.info(contact)
         info.update({"_" + key: self._mask(key) for key in list(info)})
         return info
 
@@ -134,9 +134,9 @@ class JeffBVectorEnv(VectorEnv):
     @property
     def state(self) -> np.ndarray:
         """(N, n_x) the sub-envs' continuous states (see :attr:`JeffBEnv.state`)."""
-        return self._crafts.state
+        return self._stepper.state
 
     @property
     def bytes_per_env(self) -> float:
         """Memory of the per-episode arrays (wave record, state, per-craft constants) per sub-env, bytes."""
-        return self._crafts.nbytes / self.num_envs
+        return self._stepper.nbytes / self.num_envs

@@ -1,11 +1,11 @@
-"""Wave realisations on the record period's harmonics and their FFT synthesis (aalc_gym.sea)."""
+"""Wave realisations on the record period's harmonics and their FFT synthesis (aalc_gym.realisations)."""
 
 import numpy as np
 import pytest
 
 from aalc_gym.actuators import Actuators
 from aalc_gym.presets import passive_model
-from aalc_gym.sea import CHANNELS, harmonic_grid, record_samples, synthesise, wave_transfer
+from aalc_gym.realisations import CHANNELS, harmonic_grid, record_samples, synthesise, wave_transfer
 from aalc_gym.state_space import continuous_model, discretise
 from aalc_gym.waves import Sea, encounter_frequency, spectral_variance
 

@@ -2,7 +2,7 @@
 ride-control env, written once for :class:`~aalc_gym.envs.jeffb.JeffBEnv` (N = 1) and
 :class:`~aalc_gym.envs.vector.JeffBVectorEnv`.
 
-The discrete model (:mod:`aalc_gym.state_space`) and the waves (:mod:`aalc_gym.sea`) give, per craft,
+The discrete model (:mod:`aalc_gym.state_space`) and the waves (:mod:`aalc_gym.realisations`) give, per craft,
 
     x_{k+1} = phi x_k + gamma u_k + d_k,   y_{k+1} = [a_B, s]_{k+1} = C x_{k+1} + w_{k+1}
 
@@ -26,7 +26,7 @@ from functools import partial
 import numpy as np
 
 from ..constants import GRAVITY_M_S2
-from ..sea import synthesise
+from ..realisations import synthesise
 from .dynamics import CraftDynamics
 from .episode import Episode
 
@@ -44,7 +44,7 @@ N_WAVE_STATES = 4
 """The wave acts on the first four states (h, theta and their rates), not on the pressures."""
 
 INFO_ROWS = {"bow_accel_g": -2, "rel_bow_motion_m": -1, "heave_m": 0, "pitch_deg": 1}
-"""Rows of :meth:`Crafts.info_values` holding the scalar info keys; ``pressures_pa`` holds the rows
+"""Rows of :meth:`BatchStepper.info_values` holding the scalar info keys; ``pressures_pa`` holds the rows
 :data:`PRESSURE_ROWS`, and the info adds ``contact`` and ``time_s``."""
 
 PRESSURE_ROWS = slice(N_WAVE_STATES, -2)
@@ -89,7 +89,7 @@ def step_matrix(dyn: CraftDynamics) -> np.ndarray:
 
 def record_gain(setup) -> np.ndarray:
     """(n, 6) complex: the record r_k's channels per unit phasor of each wave component of ``setup``
-    (an :class:`~aalc_gym.envs.episode.Setup`): D d_k on h, theta and their rates, then Y (C d_k + w_{k+1})."""
+    (an :class:`~aalc_gym.envs.episode.EpisodeSetup`): D d_k on h, theta and their rates, then Y (C d_k + w_{k+1})."""
     transfer, dyn = setup.transfer, setup.dynamics
     increment, waves = transfer.channels[:, :N_WAVE_STATES], transfer.channels[:, N_WAVE_STATES:]
     ahead = np.exp(1j * transfer.omega_e_rad_s * dyn.discrete.dt_s)[:, None]  # w at t_{k+1}
@@ -98,7 +98,7 @@ def record_gain(setup) -> np.ndarray:
     return setup.components.amplitude_m[:, None] * gain
 
 
-class Crafts:
+class BatchStepper:
     """The state and episode data of N crafts, and the arithmetic of one step.
 
     ``env`` supplies the settings (actuators, dt_s, max_steps and the reward weights of a
@@ -121,14 +121,14 @@ class Crafts:
         # craft in float64 (the same values), which spares its tiny per-step additions a cast
         dtype = np.float64 if self.n == 1 else np.float32
         self._record = np.empty((self.max_steps, RECORD_CHANNELS, self.n), dtype)  # r_k, k = 0..max_steps - 1
-        self._z = [np.zeros((self.n_obs + self.n_u, self.n)) for _ in range(2)]  # z_k and z_{k+1}, in turn
+        self._columns = [np.zeros((self.n_obs + self.n_u, self.n)) for _ in range(2)]  # z_k and z_{k+1}, in turn
         self._current = 0
         self.k = 0
 
     @property
     def nbytes(self) -> int:
         """Memory of the per-episode arrays (wave record, state, per-craft constants), bytes."""
-        arrays = [a for a in vars(self).values() if isinstance(a, np.ndarray)] + self._z
+        arrays = [a for a in vars(self).values() if isinstance(a, np.ndarray)] + self._columns
         return sum(a.nbytes for a in arrays)
 
     def start(self, episodes: list[Episode]) -> None:
@@ -154,7 +154,7 @@ class Crafts:
         self._output_reward = -self._output_weight / sigma**2  # per (a_B / g)^2 and (s / s_ref)^2
         self._clearance_obs = np.array([s.clearance_m for s in setups]) * OUTPUT_SCALE[1]
 
-        z = self._z[0]
+        z = self._columns[0]
         z[:] = 0.0  # no command before the first step
         initial = np.empty((RECORD_CHANNELS, self.n))  # x (first four states) and w at t = 0, SI
         groups: dict[int, list[int]] = {}
@@ -177,24 +177,24 @@ class Crafts:
         outputs(z[: self.n_x], out=z[self.n_x : self.n_x + 2])
         z[self.n_x : self.n_x + 2] += OUTPUT_SCALE * initial[N_WAVE_STATES:]
         z[self.n_x + 2] = [s.speed_kn / REFERENCE_SPEED_KN for s in setups]
-        self._z[1][:] = z
+        self._columns[1][:] = z
         self._current = 0
         self.k = 0
 
     @property
-    def _o(self) -> np.ndarray:
+    def _raw_observation(self) -> np.ndarray:
         """(n_obs, N) the raw observation now."""
-        return self._z[self._current][: self.n_obs]
+        return self._columns[self._current][: self.n_obs]
 
     @property
     def command(self) -> np.ndarray:
         """(N, n) the command of the last step (fractions of dp_max), clipped and rate-limited."""
-        return self._z[1 - self._current][self.n_obs :].T.copy()
+        return self._columns[1 - self._current][self.n_obs :].T.copy()
 
     @property
     def state(self) -> np.ndarray:
         """(N, n_x) the states [h (m), theta (rad), dh/dt (m/s), dtheta/dt (rad/s), dp_1..dp_n (Pa)]."""
-        return (self._o[: self.n_x] / self._state_scale).T
+        return (self._raw_observation[: self.n_x] / self._state_scale).T
 
     def step(self, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Advance every craft by one step under ``actions`` (N, n) in [-1, 1]; returns the reward (N,) and
@@ -208,7 +208,7 @@ class Crafts:
             raise TypeError(f"actions must be real numbers in [-1, 1], got an array of dtype {a.dtype}")
         if not math.isfinite(np.add.reduce(a, axis=None)) and not np.isfinite(a).all():  # finite sum: all finite
             raise ValueError(f"action {a} has NaN or infinite entries; actions must be finite in [-1, 1]")
-        z, z_next = self._z[self._current], self._z[1 - self._current]
+        z, z_next = self._columns[self._current], self._columns[1 - self._current]
         u = z[self.n_obs :]
         u[:] = a.T
         u.clip(-1.0, 1.0, out=u)
@@ -230,13 +230,13 @@ class Crafts:
     def observation(self) -> np.ndarray:
         """(N, n + 7) float32: the scaled, clipped measurements (see the env's manual); a transposed view of
         a fresh (n + 7, N) array, so that its making stays row-wise."""
-        obs = self._o.astype(np.float32)
+        obs = self._raw_observation.astype(np.float32)
         return obs.clip(-OBS_BOUND, OBS_BOUND, out=obs).T
 
     def info_values(self) -> np.ndarray:
         """(n_x + 2, N) fresh: h (m), theta (deg), dh/dt (m/s), dtheta/dt (rad/s), dp_1..dp_n (Pa), a_B (g) and
         s (m) now; :data:`INFO_ROWS` names them."""
-        return self._o[: self.n_x + 2] * self._info_scale
+        return self._raw_observation[: self.n_x + 2] * self._info_scale
 
     def info(self, contact: np.ndarray) -> dict[str, np.ndarray]:
         """The step info as arrays over the crafts (see the env's manual for the keys)."""
