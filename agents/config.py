@@ -35,6 +35,7 @@ class TrainConfig:
 
     env_id: str = aalc_gym.ENV_IDS[1]
     env_kwargs: dict[str, Any] = field(default_factory=dict)
+    """The env's arguments over its id's registered ones, checked as an :class:`~aalc_gym.envs.settings.EnvSettings`."""
     total_timesteps: int = 1_000_000
     n_envs: int = 8
     vec_env: str = "dummy"
@@ -130,14 +131,15 @@ def _env_kwargs(name: str, value) -> dict[str, Any]:
 
 
 def _check_env(env_id: str, kwargs: dict[str, Any]) -> None:
-    """The env's own checks of ``kwargs`` (its constructor checks everything before it allocates)."""
+    """The env's own checks of ``kwargs``: they, over the id's registered ones, must make an
+    :class:`~aalc_gym.envs.settings.EnvSettings` (nothing is allocated)."""
     import gymnasium as gym
 
-    from aalc_gym.envs import JeffBEnv
+    from aalc_gym.envs.settings import EnvSettings
 
     spec = gym.spec(env_id)
     try:
-        JeffBEnv(**{**spec.kwargs, **kwargs})
+        EnvSettings(**{**spec.kwargs, **kwargs})
     except TypeError as err:
         raise TypeError(f"env_kwargs: {err}") from None
     except ValueError as err:

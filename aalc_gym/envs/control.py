@@ -31,6 +31,11 @@ class RewardWeights:
     effort: float
     contact: float
 
+    def output_shares(self) -> tuple[float, float]:
+        """w_a / W and w_s / W (W = w_a + w_s): the weights of the two normalised motion terms."""
+        total = self.accel + self.motion
+        return self.accel / total, self.motion / total
+
 
 @dataclass(frozen=True)
 class ControlModel:
@@ -82,10 +87,8 @@ class ControlModel:
         and the effort weight per compartment, w_u / n: per step, the cost is |rows x + scale * wave|^2 +
         (w_u / n) |u|^2.
         """
-        w, (sigma_a, sigma_s) = self.weights, self.passive_std
-        total = w.accel + w.motion
-        scale = np.array([np.sqrt(w.accel / total) / sigma_a, np.sqrt(w.motion / total) / sigma_s])
-        return scale[:, None] * self.output_rows, scale, w.effort / self.n_compartments
+        scale = np.sqrt(self.weights.output_shares()) / np.array(self.passive_std)
+        return scale[:, None] * self.output_rows, scale, self.weights.effort / self.n_compartments
 
 
 def observation_index(n_compartments: int) -> dict[str, int]:

@@ -1,5 +1,5 @@
 """One episode's set-up: its speed, loading condition, sea, wave realisation and reward normalisation,
-drawn from an env's settings and a random generator.
+drawn from the env's settings (:class:`~aalc_gym.envs.settings.EnvSettings`) and a random generator.
 
 :class:`~aalc_gym.envs.jeffb.JeffBEnv` draws one per reset; each sub-env of
 :class:`~aalc_gym.envs.vector.JeffBVectorEnv` draws its own from its own generator, the same way, so sub-env
@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, replace
 from functools import lru_cache
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -30,6 +30,9 @@ from ..validation import one_of
 from ..waves import SPECTRA, Sea
 from . import bounds
 from .dynamics import CraftDynamics, craft_dynamics, passive_sigmas, regular_sigmas
+
+if TYPE_CHECKING:  # the settings import the stepper and the episode draw
+    from .settings import EnvSettings
 
 
 @dataclass(frozen=True)
@@ -81,20 +84,20 @@ class Episode:
         }
 
 
-def draw_episode(env, rng: np.random.Generator, options: dict[str, Any] | None) -> Episode:
-    """Draw an episode from the settings of ``env`` (a :class:`~aalc_gym.envs.jeffb.JeffBEnv`: speed range,
+def draw_episode(settings: EnvSettings, rng: np.random.Generator, options: dict[str, Any] | None) -> Episode:
+    """Draw an episode from ``settings`` (speed range,
     sea states, conditions, spectrum, actuators, dt_s, max_steps) and ``rng``, with the reset ``options``:
     speed, condition, sea, then the wave phases, in that order."""
     opts = bounds.reset_options(options, tuple(SEA_STATES), CONDITIONS, SPECTRA)
-    speed_kn = check_speed(opts.get("speed_kn", rng.uniform(*env.speed_range_kn)))
-    condition = one_of("condition", opts.get("condition", _draw(rng, env.conditions)), CONDITIONS)
+    speed_kn = check_speed(opts.get("speed_kn", rng.uniform(*settings.speed_range_kn)))
+    condition = one_of("condition", opts.get("condition", _draw(rng, settings.conditions)), CONDITIONS)
     waves: Sea | tuple[float, float]
     if opts.get("waves") == "regular":
         waves = (opts["wave_height_m"], opts["wavelength_m"])
     else:
-        waves = _sea(env, rng, opts)
-    setup = episode_setup(speed_kn, condition, waves, env.actuators, env.dt_s, env.max_steps,
-                          env.trough_depth_ratio)
+        waves = _sea(settings, rng, opts)
+    setup = episode_setup(speed_kn, condition, waves, settings.actuators, settings.dt_s, settings.max_steps,
+                          settings.trough_depth_ratio)
     phases = np.zeros(1) if setup.sea is None else rng.random(setup.components.phase_rad.size) * (2 * np.pi)
     return Episode(setup, phases)
 
@@ -140,15 +143,15 @@ def _draw(rng: np.random.Generator, choices: tuple):
     return choices[int(rng.integers(len(choices)))] if len(choices) > 1 else choices[0]
 
 
-def _sea(env, rng: np.random.Generator, opts: dict) -> Sea:
-    spectrum = one_of("spectrum", opts.get("spectrum", env.spectrum), SPECTRA)
+def _sea(settings: EnvSettings, rng: np.random.Generator, opts: dict) -> Sea:
+    spectrum = one_of("spectrum", opts.get("spectrum", settings.spectrum), SPECTRA)
     if "hs_m" in opts or "tp_s" in opts:
         if "sea_state" in opts:
             raise ValueError("give either sea_state or hs_m/tp_s, not both")
         if not ("hs_m" in opts and "tp_s" in opts):
             raise ValueError("hs_m and tp_s go together")
         return Sea(opts["hs_m"], opts["tp_s"], spectrum)
-    number = opts.get("sea_state", _draw(rng, env.sea_states))
+    number = opts.get("sea_state", _draw(rng, settings.sea_states))
     return _sea_state(number, spectrum)
 
 

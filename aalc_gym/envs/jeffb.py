@@ -9,17 +9,13 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from ..actuators import Actuators
 from ..constants import knots_to_m_s
-from ..craft import CONDITIONS
-from ..derivatives import SPEED_RANGE_KN
-from ..presets import SEA_STATES
-from ..validation import one_of, real
-from ..waves import SPECTRA
-from . import bounds
-from .control import ControlModel, RewardWeights, control_model
+from ..realisations import WaveComponents
+from ..waves import Sea
+from .control import ControlModel, control_model
 from .dynamics import CraftDynamics
 from .episode import Episode, draw_episode
+from .settings import EnvSettings
 from .stepper import INFO_ROWS, OBS_BOUND, PRESSURE_ROWS, BatchStepper
 
 
@@ -167,24 +163,17 @@ class JeffBEnv(gym.Env):
         trough_depth_ratio: float = 0.5,
         render_mode: str | None = None,
     ):
-        self.speed_range_kn = _speed_range(speed_kn)
-        self.sea_states = _choices("sea_state", sea_state, tuple(SEA_STATES))
-        self.conditions = _choices("condition", condition, CONDITIONS)
-        self.spectrum = one_of("spectrum", spectrum, SPECTRA)
-        self.actuators = Actuators(*bounds.actuators(n_compartments, max_pressure_ratio, actuator_time_constant_s,
-                                                     rate_limit_pa_s))
-        self.dt_s, self.max_steps = bounds.timing(dt_s, max_duration_seconds)
-        self.accel_weight, self.motion_weight, self.effort_weight, self.contact_penalty = bounds.weights(
-            accel_weight, motion_weight, effort_weight, contact_penalty)
-        self.trough_depth_ratio = real("trough_depth_ratio", trough_depth_ratio, 0.0, 1.0)
+        self.settings = EnvSettings(
+            speed_kn, sea_state, condition, spectrum, n_compartments, max_pressure_ratio, actuator_time_constant_s,
+            rate_limit_pa_s, dt_s, max_duration_seconds, accel_weight, motion_weight, effort_weight, contact_penalty,
+            trough_depth_ratio)
+        """The validated settings (:class:`~aalc_gym.envs.settings.EnvSettings`)."""
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode {render_mode!r} is not supported; valid: None, 'rgb_array'")
         self.render_mode = render_mode
 
-        n = self.actuators.n_compartments
-        self.action_space = spaces.Box(-1.0, 1.0, (n,), np.float32)
-        self.observation_space = spaces.Box(-OBS_BOUND, OBS_BOUND, (n + 7,), np.float32)
-        self._stepper = BatchStepper(self, 1)
+        self.action_space, self.observation_space = env_spaces(self.settings)
+        self._stepper = BatchStepper(self.settings, 1)
         self._episode: Episode | None = None
 
     # -- episode set-up -------------------------------------------------------------------------------
@@ -193,10 +182,7 @@ class JeffBEnv(gym.Env):
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[np.ndarray, dict[str, Any]]:
         super().reset(seed=seed)
-        e = draw_episode(self, self.np_random, options)
-        self._episode, s = e, e.setup
-        self.speed_kn, self.condition, self.sea, self.waves = s.speed_kn, s.condition, s.sea, e.waves
-        self.passive_std, self.clearance_m = s.passive_std, s.clearance_m  # (m/s^2, m) and m
+        e = self._episode = draw_episode(self.settings, self.np_random, options)
         self._stepper.start([e])
         info = self._info(np.zeros(1, bool))
         info.update(e.reset_info())
@@ -211,7 +197,7 @@ class JeffBEnv(gym.Env):
         if u.shape != self.action_space.shape:
             raise ValueError(f"action shape {u.shape} != expected {self.action_space.shape}")
         reward, contact = self._stepper.step(u[None])
-        truncated = self._stepper.k >= self.max_steps
+        truncated = self._stepper.k >= self.settings.max_steps
         return self._stepper.observation()[0], float(reward[0]), False, truncated, self._info(contact)
 
     def _info(self, contact: np.ndarray) -> dict[str, Any]:
@@ -244,45 +230,66 @@ class JeffBEnv(gym.Env):
         return self._stepper.command[0]
 
     @property
+    def dt_s(self) -> float:
+        """Control step, s."""
+        return self.settings.dt_s
+
+    @property
+    def max_steps(self) -> int:
+        """Steps before the episode is truncated."""
+        return self.settings.max_steps
+
+    @property
     def time_s(self) -> float:
         """Sea time since the reset, s."""
-        return self._stepper.k * self.dt_s
+        return self._stepper.k * self.settings.dt_s
 
     def control_model(self) -> ControlModel:
         """What a ride-control designer is given for the current episode: the discrete model, the output rows,
         the reward's weights and sigmas, the sea and the observation layout (:mod:`aalc_gym.envs.control`)."""
         if self._episode is None:
             raise RuntimeError("call reset() before control_model()")
-        weights = RewardWeights(self.accel_weight, self.motion_weight, self.effort_weight, self.contact_penalty)
-        return control_model(self._episode.setup, weights, self.max_steps)
+        return control_model(self._episode.setup, self.settings.weights, self.settings.max_steps)
 
     @property
     def dynamics(self) -> CraftDynamics | None:
         """The episode's :class:`~aalc_gym.envs.dynamics.CraftDynamics` (model, actuators, discrete model)."""
         return None if self._episode is None else self._episode.setup.dynamics
 
+    @property
+    def episode(self) -> Episode:
+        """The current episode (:class:`~aalc_gym.envs.episode.Episode`): its set-up and wave phases."""
+        if self._episode is None:
+            raise RuntimeError("call reset() first: there is no episode yet")
+        return self._episode
+
+    @property
+    def speed_kn(self) -> float:
+        """The episode's craft speed, kn."""
+        return self.episode.setup.speed_kn
+
+    @property
+    def sea(self) -> Sea | None:
+        """The episode's irregular sea, or None for a regular wave."""
+        return self.episode.setup.sea
+
+    @property
+    def waves(self) -> WaveComponents:
+        """The episode's wave components, with their phases."""
+        return self.episode.waves
+
+    @property
+    def clearance_m(self) -> float:
+        """Relative bow motion at which the bow's hard structure touches the water in this episode, m."""
+        return self.episode.setup.clearance_m
+
     def wave_elevation(self, x_m: float | np.ndarray) -> np.ndarray:
         """Wave elevation (m, up) at positions ``x_m`` (m, forward of the reference point) now."""
         return self.waves.elevation(x_m, self.time_s, knots_to_m_s(self.speed_kn))
 
 
-def _speed_range(speed_kn: float | tuple[float, float]) -> tuple[float, float]:
-    if isinstance(speed_kn, (tuple, list)):
-        if len(speed_kn) != 2:
-            raise ValueError(f"speed_kn must be a speed or a (low, high) range, got {speed_kn!r}")
-        lo, hi = (bounds.speed(f"speed_kn[{i}]", v) for i, v in enumerate(speed_kn))
-    else:
-        lo = hi = bounds.speed("speed_kn", speed_kn)
-    if lo > hi:
-        raise ValueError(f"speed range ({lo}, {hi}) kn is empty; valid speeds: {SPEED_RANGE_KN} kn")
-    return lo, hi
-
-
-def _choices(name: str, value: Any, valid: tuple) -> tuple:
-    values = tuple(value) if isinstance(value, (tuple, list)) else (value,)
-    if not values:
-        raise ValueError(f"{name} needs at least one value from {valid}")
-    return tuple(one_of(name, v, valid) for v in values)
-
-
-
+def env_spaces(settings: EnvSettings) -> tuple[spaces.Box, spaces.Box]:
+    """The action and observation spaces of an env with ``settings``."""
+    n = settings.n_compartments
+    return (spaces.Box(-1.0, 1.0, (n,), np.float32),
+            spaces.Box(-OBS_BOUND, OBS_BOUND, (n + 7,), np.float32))

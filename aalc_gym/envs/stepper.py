@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import math
 from functools import partial
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -29,6 +30,9 @@ from ..constants import GRAVITY_M_S2
 from ..realisations import synthesise
 from .dynamics import CraftDynamics
 from .episode import Episode
+
+if TYPE_CHECKING:  # the settings import the stepper and the episode draw
+    from .settings import EnvSettings
 
 OBS_BOUND = 10.0
 """Observations are scaled so that typical values are O(1) and clipped to [-OBS_BOUND, OBS_BOUND]."""
@@ -101,22 +105,21 @@ def record_gain(setup) -> np.ndarray:
 class BatchStepper:
     """The state and episode data of N crafts, and the arithmetic of one step.
 
-    ``env`` supplies the settings (actuators, dt_s, max_steps and the reward weights of a
-    :class:`~aalc_gym.envs.jeffb.JeffBEnv`); :meth:`start` begins N episodes.
+    ``settings`` (:class:`~aalc_gym.envs.settings.EnvSettings`) give the actuators, dt_s, max_steps and the
+    reward weights; :meth:`start` begins N episodes.
     """
 
-    def __init__(self, env, n: int):
+    def __init__(self, settings: EnvSettings, n: int):
         self.n = int(n)
-        self.n_u = env.actuators.n_compartments
+        self.n_u = settings.actuators.n_compartments
         self.n_x = self.n_u + N_WAVE_STATES
         self.n_obs = self.n_x + 3
-        self.dt_s = env.dt_s
-        self.max_steps = env.max_steps
-        total = env.accel_weight + env.motion_weight
-        self._output_weight = np.array([[env.accel_weight / total], [env.motion_weight / total]]) / OUTPUT_SCALE**2
-        self._effort_row = np.full((1, self.n_u), env.effort_weight / self.n_u)
-        self._contact_penalty = env.contact_penalty
-        self._rate_limit_pa_s = env.actuators.rate_limit_pa_s
+        self.dt_s = settings.dt_s
+        self.max_steps = settings.max_steps
+        self._output_weight = np.array(settings.weights.output_shares())[:, None] / OUTPUT_SCALE**2
+        self._effort_row = np.full((1, self.n_u), settings.effort_weight / self.n_u)
+        self._contact_penalty = settings.contact_penalty
+        self._rate_limit_pa_s = settings.actuators.rate_limit_pa_s
         # the records are synthesised in float32; a batch keeps them so (half the memory and traffic), a single
         # craft in float64 (the same values), which spares its tiny per-step additions a cast
         dtype = np.float64 if self.n == 1 else np.float32

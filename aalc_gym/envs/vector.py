@@ -12,7 +12,8 @@ from gymnasium.vector.utils import batch_space
 from ..validation import integer
 from . import bounds
 from .episode import draw_episode
-from .jeffb import JeffBEnv
+from .jeffb import env_spaces
+from .settings import EnvSettings
 from .stepper import BatchStepper
 
 
@@ -61,12 +62,11 @@ class JeffBVectorEnv(VectorEnv):
                  **kwargs):
         if render_mode is not None:
             raise ValueError("JeffBVectorEnv does not render; render a JeffBEnv with the same seed")
-        self.settings = JeffBEnv(**kwargs)
-        """A single env with the same arguments: the settings every sub-env shares (never stepped)."""
+        self.settings = EnvSettings(**kwargs)
+        """The settings every sub-env shares (:class:`~aalc_gym.envs.settings.EnvSettings`)."""
         self.num_envs = bounds.num_envs(num_envs, self.settings.max_steps)
         self.render_mode = None
-        self.single_observation_space = self.settings.observation_space
-        self.single_action_space = self.settings.action_space
+        self.single_action_space, self.single_observation_space = env_spaces(self.settings)
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self.action_space = batch_space(self.single_action_space, self.num_envs)
         self.max_steps = self.settings.max_steps

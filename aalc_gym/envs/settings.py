@@ -1,0 +1,111 @@
+"""The environment's settings: one frozen, validated object (:class:`EnvSettings`).
+
+:class:`~aalc_gym.envs.jeffb.JeffBEnv` and :class:`~aalc_gym.envs.vector.JeffBVectorEnv` take the same keyword
+arguments and turn them into one :class:`EnvSettings`, the only place where they are checked; the stepper and
+the episode draw read it, never the env. A training configuration's ``env_kwargs`` are checked by building
+one.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+from ..actuators import Actuators
+from ..craft import CONDITIONS
+from ..derivatives import SPEED_RANGE_KN
+from ..presets import SEA_STATES
+from ..validation import one_of, real
+from ..waves import SPECTRA
+from . import bounds
+from .control import RewardWeights
+
+
+@dataclass(frozen=True)
+class EnvSettings:
+    """Validated settings of the ride-control env (the arguments of :class:`~aalc_gym.envs.jeffb.JeffBEnv`,
+    whose manual says what each means and its valid range).
+
+    Choices are held as tuples (``speed_kn`` as its ``(low, high)`` range, a single speed as ``(v, v)``) and
+    numbers as floats, whatever form they were given in.
+    """
+
+    speed_kn: float | tuple[float, float] = 40.0
+    sea_state: int | tuple[int, ...] = 2
+    condition: str | tuple[str, ...] = "design"
+    spectrum: str = "bretschneider"
+    n_compartments: int = 4
+    max_pressure_ratio: float = 0.2
+    actuator_time_constant_s: float = 0.1
+    rate_limit_pa_s: float = math.inf
+    dt_s: float = 0.05
+    max_duration_seconds: float = 60.0
+    accel_weight: float = 1.0
+    motion_weight: float = 1.0
+    effort_weight: float = 0.01
+    contact_penalty: float = 1.0
+    trough_depth_ratio: float = 0.5
+    max_steps: int = field(init=False, default=0)
+    """Steps per episode, from dt_s and max_duration_seconds."""
+
+    def __post_init__(self) -> None:
+        speed_kn = _speed_range(self.speed_kn)
+        sea_state = _choices("sea_state", self.sea_state, tuple(SEA_STATES))
+        condition = _choices("condition", self.condition, CONDITIONS)
+        spectrum = one_of("spectrum", self.spectrum, SPECTRA)
+        n, ratio, tau, rate = bounds.actuators(self.n_compartments, self.max_pressure_ratio,
+                                               self.actuator_time_constant_s, self.rate_limit_pa_s)
+        dt_s, max_steps = bounds.timing(self.dt_s, self.max_duration_seconds)
+        weights = bounds.weights(self.accel_weight, self.motion_weight, self.effort_weight, self.contact_penalty)
+        canonical = {
+            "speed_kn": speed_kn, "sea_state": sea_state, "condition": condition, "spectrum": spectrum,
+            "n_compartments": n, "max_pressure_ratio": ratio, "actuator_time_constant_s": tau, "rate_limit_pa_s": rate,
+            "dt_s": dt_s, "max_duration_seconds": float(self.max_duration_seconds),
+            **dict(zip(("accel_weight", "motion_weight", "effort_weight", "contact_penalty"), weights, strict=True)),
+            "trough_depth_ratio": real("trough_depth_ratio", self.trough_depth_ratio, 0.0, 1.0),
+        }
+        canonical["max_steps"] = max_steps
+        for name, value in canonical.items():
+            object.__setattr__(self, name, value)
+
+    @property
+    def speed_range_kn(self) -> tuple[float, float]:
+        """The (low, high) speeds drawn from at each reset, kn."""
+        return self.speed_kn  # type: ignore[return-value]  # canonical after __post_init__
+
+    @property
+    def sea_states(self) -> tuple[int, ...]:
+        return self.sea_state  # type: ignore[return-value]
+
+    @property
+    def conditions(self) -> tuple[str, ...]:
+        return self.condition  # type: ignore[return-value]
+
+    @property
+    def actuators(self) -> Actuators:
+        return Actuators(self.n_compartments, self.max_pressure_ratio, self.actuator_time_constant_s,
+                         self.rate_limit_pa_s)
+
+    @property
+    def weights(self) -> RewardWeights:
+        return RewardWeights(self.accel_weight, self.motion_weight, self.effort_weight, self.contact_penalty)
+
+
+def _speed_range(speed_kn: Any) -> tuple[float, float]:
+    if isinstance(speed_kn, (tuple, list)):
+        if len(speed_kn) != 2:
+            raise ValueError(f"speed_kn must be a speed or a (low, high) range, got {speed_kn!r}")
+        lo, hi = (bounds.speed(f"speed_kn[{i}]", v) for i, v in enumerate(speed_kn))
+    else:
+        lo = hi = bounds.speed("speed_kn", speed_kn)
+    if lo > hi:
+        raise ValueError(f"speed range ({lo}, {hi}) kn is empty; valid speeds: {SPEED_RANGE_KN} kn")
+    return lo, hi
+
+
+def _choices(name: str, value: Any, valid: tuple) -> tuple:
+    values = tuple(value) if isinstance(value, (tuple, list)) else (value,)
+    if not values:
+        raise ValueError(f"{name} needs at least one value from {valid}")
+    return tuple(one_of(name, v, valid) for v in values)
