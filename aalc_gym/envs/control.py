@@ -18,23 +18,7 @@ from ..responses import PassiveModel
 from ..state_space import DiscreteModel
 from ..waves import Sea
 from .episode import EpisodeSetup
-from .stepper import OUTPUT_SCALE, REFERENCE_SPEED_KN, observation_scale, output_matrix
-
-
-@dataclass(frozen=True)
-class RewardWeights:
-    """The reward's weights (dimensionless): bow acceleration w_a, relative bow motion w_s, effort w_u and the
-    contact penalty w_c (the env's manual gives the reward)."""
-
-    accel: float
-    motion: float
-    effort: float
-    contact: float
-
-    def output_shares(self) -> tuple[float, float]:
-        """w_a / W and w_s / W (W = w_a + w_s): the weights of the two normalised motion terms."""
-        total = self.accel + self.motion
-        return self.accel / total, self.motion / total
+from .task import OUTPUT_SCALE, REFERENCE_SPEED_KN, RewardWeights, observation_index, observation_scale, output_matrix
 
 
 @dataclass(frozen=True)
@@ -89,14 +73,6 @@ class ControlModel:
         """
         scale = np.sqrt(self.weights.output_shares()) / np.array(self.passive_std)
         return scale[:, None] * self.output_rows, scale, self.weights.effort / self.n_compartments
-
-
-def observation_index(n_compartments: int) -> dict[str, int]:
-    """Index of each observation channel by name (the env's manual has the table)."""
-    names = ["heave", "pitch", "heave_rate", "pitch_rate"]
-    names += [f"pressure_{i + 1}" for i in range(n_compartments)]
-    names += ["bow_accel", "rel_bow_motion", "speed"]
-    return {name: i for i, name in enumerate(names)}
 
 
 def control_model(setup: EpisodeSetup, weights: RewardWeights, max_steps: int) -> ControlModel:

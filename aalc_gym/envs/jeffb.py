@@ -16,7 +16,8 @@ from .control import ControlModel, control_model
 from .dynamics import CraftDynamics
 from .episode import Episode, draw_episode
 from .settings import EnvSettings
-from .stepper import INFO_ROWS, OBS_BOUND, PRESSURE_ROWS, BatchStepper
+from .stepper import BatchStepper
+from .task import INFO_ROWS, OBS_BOUND, PRESSURE_ROWS
 
 
 class JeffBEnv(gym.Env):
@@ -72,6 +73,15 @@ class JeffBEnv(gym.Env):
     settling so that its hard structure rides its cushion height H_c above the wave troughs (paper,
     Figs. 14-15): half the wave height of a regular wave, `trough_depth_ratio` x Hs in an irregular sea
     (default Hs/2, the trough of the significant wave). Waves whose trough depth reaches H_c are refused.
+
+    ## Info
+
+    Every info: `heave_m` (m, down), `pitch_deg` (deg, bow-up), `bow_accel_g` (g, down), `rel_bow_motion_m`
+    (m), `pressures_pa` (the compartments' pressure changes, Pa), `contact` (bool) and `time_s` (s). After a
+    step, `reward_terms`: the reward's terms `accel`, `motion` (the two normalised motion terms, weighted),
+    `effort` and `contact` (-w_c or 0), which add up to the reward. The reset info adds `speed_kn`,
+    `condition`, `clearance_m`, `hs_m` and `tp_s` (None for a regular wave). The vector env gives the same
+    keys as arrays over its sub-envs, with Gymnasium's `_key` masks.
 
     ## Starting State
 
@@ -198,7 +208,9 @@ class JeffBEnv(gym.Env):
             raise ValueError(f"action shape {u.shape} != expected {self.action_space.shape}")
         reward, contact = self._stepper.step(u[None])
         truncated = self._stepper.k >= self.settings.max_steps
-        return self._stepper.observation()[0], float(reward[0]), False, truncated, self._info(contact)
+        info = self._info(contact)
+        info["reward_terms"] = {name: float(v[0]) for name, v in self._stepper.reward_terms(contact).items()}
+        return self._stepper.observation()[0], float(reward[0]), False, truncated, info
 
     def _info(self, contact: np.ndarray) -> dict[str, Any]:
         values = self._stepper.info_values()[:, 0]

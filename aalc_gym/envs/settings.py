@@ -19,7 +19,7 @@ from ..presets import SEA_STATES
 from ..validation import one_of, real
 from ..waves import SPECTRA
 from . import bounds
-from .control import RewardWeights
+from .task import RewardWeights
 
 
 @dataclass(frozen=True)

@@ -1,6 +1,7 @@
-"""N crafts stepped in lock-step by batched numpy: the state update, observation, reward and info of the
-ride-control env, written once for :class:`~aalc_gym.envs.jeffb.JeffBEnv` (N = 1) and
-:class:`~aalc_gym.envs.vector.JeffBVectorEnv`.
+"""N crafts stepped in lock-step by batched numpy: the matrix product and the wave record of the ride-control
+env, written once for :class:`~aalc_gym.envs.jeffb.JeffBEnv` (N = 1) and
+:class:`~aalc_gym.envs.vector.JeffBVectorEnv`; what is observed and rewarded is the task's
+(:mod:`aalc_gym.envs.task`).
 
 The discrete model (:mod:`aalc_gym.state_space`) and the waves (:mod:`aalc_gym.realisations`) give, per craft,
 
@@ -26,54 +27,31 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..constants import GRAVITY_M_S2
 from ..realisations import synthesise
 from .dynamics import CraftDynamics
 from .episode import Episode
+from .task import (
+    INFO_ROWS,
+    N_MOTION_STATES,
+    OBS_BOUND,
+    OUTPUT_SCALE,
+    PRESSURE_ROWS,
+    REFERENCE_SPEED_KN,
+    REL_BOW_SCALE_M,
+    observation_scale,
+    output_matrix,
+    reward_coefficients,
+    reward_terms,
+)
 
 if TYPE_CHECKING:  # the settings import the stepper and the episode draw
     from .settings import EnvSettings
 
-OBS_BOUND = 10.0
-"""Observations are scaled so that typical values are O(1) and clipped to [-OBS_BOUND, OBS_BOUND]."""
-
-HEAVE_SCALE_M = 0.5
-PITCH_SCALE_RAD = 0.05
-HEAVE_RATE_SCALE_M_S = 1.0
-PITCH_RATE_SCALE_RAD_S = 0.2
-REL_BOW_SCALE_M = 1.0
-REFERENCE_SPEED_KN = 40.0
-
-N_WAVE_STATES = 4
+N_WAVE_STATES = N_MOTION_STATES
 """The wave acts on the first four states (h, theta and their rates), not on the pressures."""
-
-INFO_ROWS = {"bow_accel_g": -2, "rel_bow_motion_m": -1, "heave_m": 0, "pitch_deg": 1}
-"""Rows of :meth:`BatchStepper.info_values` holding the scalar info keys; ``pressures_pa`` holds the rows
-:data:`PRESSURE_ROWS`, and the info adds ``contact`` and ``time_s``."""
-
-PRESSURE_ROWS = slice(N_WAVE_STATES, -2)
-
-
-def observation_scale(dyn: CraftDynamics) -> np.ndarray:
-    """D: the observation's scale of each state [h, theta, dh/dt, dtheta/dt, dp_1..dp_n] (SI units)."""
-    n_u = dyn.actuators.n_compartments
-    return np.concatenate([[1 / HEAVE_SCALE_M, 1 / PITCH_SCALE_RAD, 1 / HEAVE_RATE_SCALE_M_S,
-                            1 / PITCH_RATE_SCALE_RAD_S], np.full(n_u, 1 / dyn.max_pressure_pa)])
-
-
-OUTPUT_SCALE = np.array([[1 / GRAVITY_M_S2], [1 / REL_BOW_SCALE_M]])
-"""Y: the observation's scale of the outputs [a_B (m/s^2), s (m)]."""
 
 RECORD_CHANNELS = 6
 """Channels of the record r_k: the first four states' and the two outputs' rows of the observation."""
-
-
-def output_matrix(dyn: CraftDynamics) -> np.ndarray:
-    """C (2, n_x): the outputs [a_B (m/s^2), s (m)] = C x + w of the state x (SI)."""
-    c = np.zeros((2, dyn.bow_accel.size))
-    c[0] = dyn.bow_accel
-    c[1, :2] = dyn.discrete.continuous.bow  # s = h - x_B theta + eta_B
-    return c
 
 
 def scaled_outputs(dyn: CraftDynamics) -> np.ndarray:
@@ -116,9 +94,7 @@ class BatchStepper:
         self.n_obs = self.n_x + 3
         self.dt_s = settings.dt_s
         self.max_steps = settings.max_steps
-        self._output_weight = np.array(settings.weights.output_shares())[:, None] / OUTPUT_SCALE**2
-        self._effort_row = np.full((1, self.n_u), settings.effort_weight / self.n_u)
-        self._contact_penalty = settings.contact_penalty
+        self._weights = settings.weights
         self._rate_limit_pa_s = settings.actuators.rate_limit_pa_s
         # the records are synthesised in float32; a batch keeps them so (half the memory and traffic), a single
         # craft in float64 (the same values), which spares its tiny per-step additions a cast
@@ -154,7 +130,7 @@ class BatchStepper:
         self._info_scale = np.ascontiguousarray(np.broadcast_to(info_scale, (len(info_scale), self.n)))
         self._rate_step = self._rate_limit_pa_s * self.dt_s * scale[N_WAVE_STATES:]  # per step, of dp_max
         sigma = np.array([s.passive_std for s in setups]).T  # (2, N): sigma_a (m/s^2), sigma_s (m)
-        self._output_reward = -self._output_weight / sigma**2  # per (a_B / g)^2 and (s / s_ref)^2
+        self._reward = reward_coefficients(self._weights, sigma, self.n_u)
         self._clearance_obs = np.array([s.clearance_m for s in setups]) * OUTPUT_SCALE[1]
 
         z = self._columns[0]
@@ -226,9 +202,10 @@ class BatchStepper:
         outputs += r[N_WAVE_STATES:]
         self._current, self.k = 1 - self._current, self.k + 1
         contact = outputs[1] > self._clearance_obs
-        reward = np.add.reduce(self._output_reward * outputs * outputs)
-        reward -= (self._effort_row @ (u * u))[0]
-        return np.subtract(reward, self._contact_penalty, out=reward, where=contact), contact
+        c = self._reward
+        reward = np.add.reduce(c.output * outputs * outputs)
+        reward -= (c.effort @ (u * u))[0]
+        return np.subtract(reward, c.contact, out=reward, where=contact), contact
 
     def observation(self) -> np.ndarray:
         """(N, n + 7) float32: the scaled, clipped measurements (see the env's manual); a transposed view of
@@ -249,6 +226,12 @@ class BatchStepper:
         info["contact"] = contact
         info["time_s"] = np.full(self.n, self.k * self.dt_s)
         return info
+
+    def reward_terms(self, contact: np.ndarray) -> dict[str, np.ndarray]:
+        """The last step's reward by term, each (N,), adding up to the reward (:func:`.task.reward_terms`)."""
+        o = self._raw_observation
+        return reward_terms(self._reward, o[self.n_x : self.n_x + 2], self._columns[1 - self._current][self.n_obs :],
+                            contact)
 
 
 def _stack(matrices: list[np.ndarray]) -> np.ndarray:

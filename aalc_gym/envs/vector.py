@@ -110,13 +110,17 @@ class JeffBVectorEnv(VectorEnv):
         if self._generators is None:
             raise RuntimeError("call reset() before step()")
         if self._autoreset:
-            obs, info = self._start(None)
+            obs, reset_info = self._start(None)
             false = np.zeros(self.num_envs, bool)
-            return obs, np.zeros(self.num_envs), false, false.copy(), info
+            return obs, np.zeros(self.num_envs), false, false.copy(), reset_info
         reward, contact = self._stepper.step(actions)
         self._autoreset = self._stepper.k >= self.max_steps
+        info: dict[str, Any] = self._info(contact)
+        terms: dict[str, Any] = self._stepper.reward_terms(contact)
+        terms.update({"_" + key: self._mask(key) for key in list(terms)})
+        info["reward_terms"], info["_reward_terms"] = terms, self._mask("reward_terms")
         return (self._stepper.observation(), reward, np.zeros(self.num_envs, bool),
-                np.full(self.num_envs, self._autoreset), self._info(contact))
+                np.full(self.num_envs, self._autoreset), info)
 
     def _info(self, contact: np.ndarray) -> dict[str, np.ndarray]:
         info = self._stepper.info(contact)

@@ -42,12 +42,19 @@ def test_sub_env_i_reproduces_single_env_seeded_seed_plus_i(env_id, options):
         for (obs_s, reward_s, info_s), (obs_v, reward_v, info_v) in zip(single, vector, strict=True):
             np.testing.assert_allclose(obs_v[i], obs_s, rtol=1e-6, atol=1e-9)
             assert reward_v[i] == pytest.approx(reward_s, rel=1e-9, abs=1e-12)
-            for key, value in info_s.items():
-                if isinstance(value, str) or value is None:
-                    assert info_v[key][i] == value, key
-                else:
-                    np.testing.assert_allclose(info_v[key][i], value, rtol=1e-9, atol=1e-12, err_msg=key)
-                assert info_v["_" + key][i]
+            assert_same_info(info_s, info_v, i)
+
+
+def assert_same_info(info_s: dict, info_v: dict, i: int) -> None:
+    """Sub-env i's entries of the vector info equal the single env's info (nested dicts key by key)."""
+    for key, value in info_s.items():
+        if isinstance(value, dict):
+            assert_same_info(value, info_v[key], i)
+        elif isinstance(value, str) or value is None:
+            assert info_v[key][i] == value, key
+        else:
+            np.testing.assert_allclose(info_v[key][i], value, rtol=1e-9, atol=1e-12, err_msg=key)
+        assert info_v["_" + key][i]
 
 
 def test_heterogeneous_sub_envs_use_their_own_dynamics():

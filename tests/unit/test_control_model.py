@@ -47,3 +47,20 @@ def test_rows_and_layout_match_the_state_and_observation(env):
     assert len(index) == env.observation_space.shape[0] == scale.size
     d = model.discrete
     assert d.phi.shape[0] == x.size and d.gamma.shape[1] == model.n_compartments == env.action_space.shape[0]
+
+
+def test_reward_terms_add_up_to_the_reward(env):
+    """info["reward_terms"] names each term of the reward; the terms add up to it, in the single and vector env."""
+    rng = np.random.default_rng(1)
+    for _ in range(30):
+        _, reward, _, _, info = env.step(rng.uniform(-1, 1, env.action_space.shape).astype(np.float32))
+        terms = info["reward_terms"]
+        assert set(terms) == {"accel", "motion", "effort", "contact"}
+        assert terms["contact"] == (-env.unwrapped.settings.contact_penalty if info["contact"] else 0.0)
+        assert sum(terms.values()) == pytest.approx(reward, rel=1e-12, abs=1e-12)
+    envs = gym.make_vec(aalc_gym.ENV_IDS[1], num_envs=3, vectorization_mode="vector_entry_point")
+    envs.reset(seed=0)
+    _, rewards, _, _, info = envs.step(rng.uniform(-1, 1, envs.action_space.shape).astype(np.float32))
+    total = sum(info["reward_terms"][k] for k in ("accel", "motion", "effort", "contact"))
+    np.testing.assert_allclose(total, rewards, rtol=1e-5)
+    assert info["_reward_terms"].all() and info["reward_terms"]["_accel"].all()
