@@ -1,4 +1,5 @@
-"""Head-sea wave spectra, the encounter-frequency transform and sea-state presets (docs/model.md section 4).
+"""Head-sea wave spectra and the encounter-frequency transform (docs/model.md section 4); the sea-state presets are in
+:mod:`aalc_gym.presets`, realisations of a sea in :mod:`aalc_gym.realisations`.
 
 Frequencies are rad/s, elevations m, spectral densities m^2 s (per rad/s). Deep water: k = omega^2 / g.
 """
@@ -11,6 +12,7 @@ from functools import lru_cache
 import numpy as np
 
 from .constants import GRAVITY_M_S2
+from .validation import one_of
 
 SPECTRA = ("bretschneider", "jonswap")
 
@@ -39,8 +41,7 @@ class Sea:
         _check_positive("significant wave height hs_m", self.hs_m)
         _check_positive("modal period tp_s", self.tp_s)
         _check_positive("JONSWAP gamma", self.gamma)
-        if self.spectrum not in SPECTRA:
-            raise ValueError(f"unknown spectrum {self.spectrum!r}; valid spectra: {', '.join(SPECTRA)}")
+        one_of("spectrum", self.spectrum, SPECTRA)
 
     @property
     def peak_frequency_rad_s(self) -> float:

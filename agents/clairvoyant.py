@@ -81,7 +81,7 @@ def plan_episode(env: gym.Env, cache: dict | None = None) -> Plan:
     e = env.unwrapped
     if e.dynamics is None or e.time_s != 0:
         raise RuntimeError("plan_episode needs an env just reset (the plan covers the whole episode)")
-    if e.actuators.rate_limit_pa_s != math.inf:
+    if e.settings.rate_limit_pa_s != math.inf:
         raise ValueError("the clairvoyant bound does not model the rate limit: use an env without one")
     model = e.control_model()
     d, n_u, steps = model.discrete, model.n_compartments, model.max_steps

@@ -143,7 +143,7 @@ def run_episodes(controller: Controller, condition: Condition, seeds, episode_s:
     """Roll ``controller`` out for one episode per seed in ``condition``, in the env made with its
     ``env_kwargs``."""
     env = gym.make(ENV_ID, max_duration_seconds=episode_s, **controller.env_kwargs)
-    penalty = env.unwrapped.contact_penalty
+    penalty = env.unwrapped.settings.contact_penalty
     rows, commands = [], []
     for seed in seeds:
         obs, info = env.reset(seed=int(seed), options=condition.reset_options)

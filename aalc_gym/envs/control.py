@@ -17,19 +17,16 @@ import numpy as np
 from ..responses import PassiveModel
 from ..state_space import DiscreteModel
 from ..waves import Sea
-from .crafts import OUTPUT_SCALE, REFERENCE_SPEED_KN, REL_BOW_SCALE_M, observation_scale, output_matrix
-from .episode import Setup
-
-
-@dataclass(frozen=True)
-class RewardWeights:
-    """The reward's weights (dimensionless): bow acceleration w_a, relative bow motion w_s, effort w_u and the
-    contact penalty w_c (the env's manual gives the reward)."""
-
-    accel: float
-    motion: float
-    effort: float
-    contact: float
+from .episode import EpisodeSetup
+from .task import (
+    OUTPUT_SCALE,
+    REFERENCE_SPEED_KN,
+    REL_BOW_SCALE_M,
+    RewardWeights,
+    observation_index,
+    observation_scale,
+    output_matrix,
+)
 
 
 @dataclass(frozen=True)
@@ -82,24 +79,11 @@ class ControlModel:
         and the effort weight per compartment, w_u / n: per step, the cost is |rows x + scale * wave|^2 +
         (w_u / n) |u|^2.
         """
-        w, (sigma_a, sigma_s) = self.weights, self.passive_std
-        total = w.accel + w.motion
-        scale = np.array([np.sqrt(w.accel / total) / sigma_a, np.sqrt(w.motion / total) / sigma_s])
-        return scale[:, None] * self.output_rows, scale, w.effort / self.n_compartments
+        scale = np.sqrt(self.weights.output_shares()) / np.array(self.passive_std)
+        return scale[:, None] * self.output_rows, scale, self.weights.effort / self.n_compartments
 
 
-def observation_index(n_compartments: int, history_steps: int = 0) -> dict[str, int]:
-    """Index of each observation channel by name (the env's manual has the table); the history's samples j
-    steps ago are ``wave_elevation_j`` and ``bow_accel_j``, j = 0..history_steps-1."""
-    names = ["heave", "pitch", "heave_rate", "pitch_rate"]
-    names += [f"pressure_{i + 1}" for i in range(n_compartments)]
-    names += ["bow_accel", "rel_bow_motion", "speed"]
-    names += [f"wave_elevation_{j}" for j in range(history_steps)]
-    names += [f"bow_accel_{j}" for j in range(history_steps)]
-    return {name: i for i, name in enumerate(names)}
-
-
-def control_model(setup: Setup, weights: RewardWeights, max_steps: int, history_steps: int = 0) -> ControlModel:
+def control_model(setup: EpisodeSetup, weights: RewardWeights, max_steps: int, history_steps: int = 0) -> ControlModel:
     """The :class:`ControlModel` of an episode's ``setup``, with ``history_steps`` samples of sensor history in
     the observation."""
     dyn = setup.dynamics

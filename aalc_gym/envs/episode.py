@@ -1,5 +1,5 @@
 """One episode's set-up: its speed, loading condition, sea, wave realisation and reward normalisation,
-drawn from an env's settings and a random generator.
+drawn from the env's settings (:class:`~aalc_gym.envs.settings.EnvSettings`) and a random generator.
 
 :class:`~aalc_gym.envs.jeffb.JeffBEnv` draws one per reset; each sub-env of
 :class:`~aalc_gym.envs.vector.JeffBVectorEnv` draws its own from its own generator, the same way, so sub-env
@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, replace
 from functools import lru_cache
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -18,15 +18,25 @@ from ..actuators import Actuators
 from ..craft import CONDITIONS
 from ..derivatives import check_speed
 from ..presets import SEA_STATES, sea_state
-from ..sea import WaveComponents, WaveTransfer, harmonic_grid, record_samples, regular_components, wave_transfer
+from ..realisations import (
+    WaveComponents,
+    WaveTransfer,
+    harmonic_grid,
+    record_samples,
+    regular_components,
+    wave_transfer,
+)
 from ..validation import one_of
 from ..waves import SPECTRA, Sea
 from . import bounds
 from .dynamics import CraftDynamics, craft_dynamics, passive_sigmas, regular_sigmas
 
+if TYPE_CHECKING:  # the settings import the stepper and the episode draw
+    from .settings import EnvSettings
+
 
 @dataclass(frozen=True)
-class Setup:
+class EpisodeSetup:
     """What an episode's random draws of speed, condition and sea determine (cached and shared).
 
     Attributes:
@@ -35,7 +45,7 @@ class Setup:
         dynamics: the calibrated model with actuators, discretised at the env's dt.
         sea: the irregular sea, or None for a regular wave.
         components: the waves' components with phase 0 (the phases are drawn per episode).
-        transfer: their :class:`~aalc_gym.sea.WaveTransfer`.
+        transfer: their :class:`~aalc_gym.realisations.WaveTransfer`.
         passive_std: the passive craft's standard deviations of bow acceleration (m/s^2) and relative bow
             motion (m) in these waves, from the frequency domain.
         clearance_m: relative bow motion at which the bow's hard structure touches the water, m.
@@ -53,9 +63,9 @@ class Setup:
 
 @dataclass(frozen=True)
 class Episode:
-    """An episode: its :class:`Setup` and the phases (rad) of its wave components (see :func:`draw_episode`)."""
+    """An episode: its :class:`EpisodeSetup` and the phases (rad) of its wave components (see :func:`draw_episode`)."""
 
-    setup: Setup
+    setup: EpisodeSetup
     phase_rad: np.ndarray
 
     @property
@@ -74,28 +84,28 @@ class Episode:
         }
 
 
-def draw_episode(env, rng: np.random.Generator, options: dict[str, Any] | None) -> Episode:
-    """Draw an episode from the settings of ``env`` (a :class:`~aalc_gym.envs.jeffb.JeffBEnv`: speed range,
+def draw_episode(settings: EnvSettings, rng: np.random.Generator, options: dict[str, Any] | None) -> Episode:
+    """Draw an episode from ``settings`` (speed range,
     sea states, conditions, spectrum, actuators, dt_s, max_steps) and ``rng``, with the reset ``options``:
     speed, condition, sea, then the wave phases, in that order."""
     opts = bounds.reset_options(options, tuple(SEA_STATES), CONDITIONS, SPECTRA)
-    speed_kn = check_speed(opts.get("speed_kn", rng.uniform(*env.speed_range_kn)))
-    condition = one_of("condition", opts.get("condition", _draw(rng, env.conditions)), CONDITIONS)
+    speed_kn = check_speed(opts.get("speed_kn", rng.uniform(*settings.speed_range_kn)))
+    condition = one_of("condition", opts.get("condition", _draw(rng, settings.conditions)), CONDITIONS)
     waves: Sea | tuple[float, float]
     if opts.get("waves") == "regular":
         waves = (opts["wave_height_m"], opts["wavelength_m"])
     else:
-        waves = _sea(env, rng, opts)
-    setup = episode_setup(speed_kn, condition, waves, env.actuators, env.dt_s, env.max_steps,
-                          env.trough_depth_ratio)
+        waves = _sea(settings, rng, opts)
+    setup = episode_setup(speed_kn, condition, waves, settings.actuators, settings.dt_s, settings.max_steps,
+                          settings.trough_depth_ratio)
     phases = np.zeros(1) if setup.sea is None else rng.random(setup.components.phase_rad.size) * (2 * np.pi)
     return Episode(setup, phases)
 
 
 @lru_cache(maxsize=128)
 def episode_setup(speed_kn: float, condition: str, waves: Sea | tuple[float, float], actuators: Actuators,
-                  dt_s: float, max_steps: int, trough_depth_ratio: float = 0.5) -> Setup:
-    """The :class:`Setup` at ``speed_kn`` (kn) and ``condition`` in ``waves``: an irregular sea, or a regular
+                  dt_s: float, max_steps: int, trough_depth_ratio: float = 0.5) -> EpisodeSetup:
+    """The :class:`EpisodeSetup` at ``speed_kn`` (kn) and ``condition`` in ``waves``: an irregular sea, or a regular
     wave's (height m, length m); for ``max_steps`` steps of ``dt_s`` (s). The bow clearance is H_c minus the
     trough depth: ``trough_depth_ratio`` x Hs in an irregular sea, half the height of a regular wave."""
     dyn = craft_dynamics(speed_kn, condition, actuators, dt_s)
@@ -126,22 +136,22 @@ def episode_setup(speed_kn: float, condition: str, waves: Sea | tuple[float, flo
     transfer = wave_transfer(dyn.model, dyn.discrete, components.omega_rad_s)
     for array in (*vars(transfer).values(), components.omega_rad_s, components.amplitude_m, components.phase_rad):
         array.setflags(write=False)  # shared by every episode of this setup
-    return Setup(speed_kn, condition, dyn, sea, components, transfer, sigmas, float(clearance_m))
+    return EpisodeSetup(speed_kn, condition, dyn, sea, components, transfer, sigmas, float(clearance_m))
 
 
 def _draw(rng: np.random.Generator, choices: tuple):
     return choices[int(rng.integers(len(choices)))] if len(choices) > 1 else choices[0]
 
 
-def _sea(env, rng: np.random.Generator, opts: dict) -> Sea:
-    spectrum = one_of("spectrum", opts.get("spectrum", env.spectrum), SPECTRA)
+def _sea(settings: EnvSettings, rng: np.random.Generator, opts: dict) -> Sea:
+    spectrum = one_of("spectrum", opts.get("spectrum", settings.spectrum), SPECTRA)
     if "hs_m" in opts or "tp_s" in opts:
         if "sea_state" in opts:
             raise ValueError("give either sea_state or hs_m/tp_s, not both")
         if not ("hs_m" in opts and "tp_s" in opts):
             raise ValueError("hs_m and tp_s go together")
         return Sea(opts["hs_m"], opts["tp_s"], spectrum)
-    number = opts.get("sea_state", _draw(rng, env.sea_states))
+    number = opts.get("sea_state", _draw(rng, settings.sea_states))
     return _sea_state(number, spectrum)
 
 

@@ -9,17 +9,15 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from ..actuators import Actuators
 from ..constants import knots_to_m_s
-from ..craft import CONDITIONS
-from ..derivatives import SPEED_RANGE_KN
-from ..presets import SEA_STATES
-from ..validation import one_of, real
-from ..waves import SPECTRA
-from . import bounds
-from .control import ControlModel, RewardWeights, control_model
-from .crafts import INFO_ROWS, OBS_BOUND, PRESSURE_ROWS, Crafts
-from .episode import draw_episode
+from ..realisations import WaveComponents
+from ..waves import Sea
+from .control import ControlModel, control_model
+from .dynamics import CraftDynamics
+from .episode import Episode, draw_episode
+from .settings import EnvSettings
+from .stepper import BatchStepper
+from .task import INFO_ROWS, OBS_BOUND, PRESSURE_ROWS
 
 
 class JeffBEnv(gym.Env):
@@ -35,7 +33,7 @@ class JeffBEnv(gym.Env):
     ride smooth.
 
     Each episode's irregular sea is a fresh random-phase realisation on the harmonics of a record period
-    of at least the episode (:mod:`aalc_gym.sea`), so it never repeats within an episode; its wave inputs
+    of at least the episode (:mod:`aalc_gym.realisations`), so it never repeats within an episode; its wave inputs
     are synthesised once at the reset by FFT, exactly at the steps. The same seed gives the same waves.
     `gymnasium.make_vec(id, num_envs, vectorization_mode="vector_entry_point")` steps many crafts as one
     batch (:class:`~aalc_gym.envs.vector.JeffBVectorEnv`; sub-env i reproduces this env seeded seed + i).
@@ -91,6 +89,15 @@ class JeffBEnv(gym.Env):
     settling so that its hard structure rides its cushion height H_c above the wave troughs (paper,
     Figs. 14-15): half the wave height of a regular wave, `trough_depth_ratio` x Hs in an irregular sea
     (default Hs/2, the trough of the significant wave). Waves whose trough depth reaches H_c are refused.
+
+    ## Info
+
+    Every info: `heave_m` (m, down), `pitch_deg` (deg, bow-up), `bow_accel_g` (g, down), `rel_bow_motion_m`
+    (m), `pressures_pa` (the compartments' pressure changes, Pa), `contact` (bool) and `time_s` (s). After a
+    step, `reward_terms`: the reward's terms `accel`, `motion` (the two normalised motion terms, weighted),
+    `effort` and `contact` (-w_c or 0), which add up to the reward. The reset info adds `speed_kn`,
+    `condition`, `clearance_m`, `hs_m` and `tp_s` (None for a regular wave). The vector env gives the same
+    keys as arrays over its sub-envs, with Gymnasium's `_key` masks.
 
     ## Starting State
 
@@ -187,56 +194,47 @@ class JeffBEnv(gym.Env):
         render_mode: str | None = None,
         history_steps: int = 0,
     ):
-        self.speed_range_kn = _speed_range(speed_kn)
-        self.sea_states = _choices("sea_state", sea_state, tuple(SEA_STATES))
-        self.conditions = _choices("condition", condition, CONDITIONS)
-        self.spectrum = one_of("spectrum", spectrum, SPECTRA)
-        self.actuators = Actuators(*bounds.actuators(n_compartments, max_pressure_ratio, actuator_time_constant_s,
-                                                     rate_limit_pa_s))
-        self.dt_s, self.max_steps = bounds.timing(dt_s, max_duration_seconds)
-        self.accel_weight, self.motion_weight, self.effort_weight, self.contact_penalty = bounds.weights(
-            accel_weight, motion_weight, effort_weight, contact_penalty)
-        self.trough_depth_ratio = real("trough_depth_ratio", trough_depth_ratio, 0.0, 1.0)
+        self.settings = EnvSettings(
+            speed_kn, sea_state, condition, spectrum, n_compartments, max_pressure_ratio, actuator_time_constant_s,
+            rate_limit_pa_s, dt_s, max_duration_seconds, accel_weight, motion_weight, effort_weight, contact_penalty,
+            trough_depth_ratio, history_steps)
+        """The validated settings (:class:`~aalc_gym.envs.settings.EnvSettings`)."""
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode {render_mode!r} is not supported; valid: None, 'rgb_array'")
         self.render_mode = render_mode
 
-        if isinstance(history_steps, bool) or not (isinstance(history_steps, (int, np.integer)) and history_steps >= 0):
-            raise ValueError(f"history_steps must be an integer >= 0, got {history_steps!r}")
-        self.history_steps = int(history_steps)
-        n = self.actuators.n_compartments
-        self.action_space = spaces.Box(-1.0, 1.0, (n,), np.float32)
-        self.observation_space = spaces.Box(-OBS_BOUND, OBS_BOUND, (n + 7 + 2 * self.history_steps,), np.float32)
-        self._crafts = Crafts(self, 1)
-        self._episode = None
+        self.action_space, self.observation_space = env_spaces(self.settings)
+        self._stepper = BatchStepper(self.settings, 1)
+        self._episode: Episode | None = None
 
     # -- episode set-up -------------------------------------------------------------------------------
 
-    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[np.ndarray, dict[str, Any]]:
         super().reset(seed=seed)
-        e = draw_episode(self, self.np_random, options)
-        self._episode, s = e, e.setup
-        self.speed_kn, self.condition, self.sea, self.waves = s.speed_kn, s.condition, s.sea, e.waves
-        self.passive_std, self.clearance_m = s.passive_std, s.clearance_m  # (m/s^2, m) and m
-        self._crafts.start([e])
+        e = self._episode = draw_episode(self.settings, self.np_random, options)
+        self._stepper.start([e])
         info = self._info(np.zeros(1, bool))
         info.update(e.reset_info())
-        return self._crafts.observation()[0], info
+        return self._stepper.observation()[0], info
 
     # -- dynamics ------------------------------------------------------------------------------------
 
-    def step(self, action):
+    def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         if self._episode is None:
             raise RuntimeError("call reset() before step()")
         u = np.asarray(action)
         if u.shape != self.action_space.shape:
             raise ValueError(f"action shape {u.shape} != expected {self.action_space.shape}")
-        reward, contact = self._crafts.step(u[None])
-        truncated = self._crafts.k >= self.max_steps
-        return self._crafts.observation()[0], float(reward[0]), False, truncated, self._info(contact)
+        reward, contact = self._stepper.step(u[None])
+        truncated = self._stepper.k >= self.settings.max_steps
+        info = self._info(contact)
+        info["reward_terms"] = {name: float(v[0]) for name, v in self._stepper.reward_terms(contact).items()}
+        return self._stepper.observation()[0], float(reward[0]), False, truncated, info
 
     def _info(self, contact: np.ndarray) -> dict[str, Any]:
-        values = self._crafts.info_values()[:, 0]
+        values = self._stepper.info_values()[:, 0]
         scalars = values.tolist()
         info = {key: scalars[row] for key, row in INFO_ROWS.items()}
         info["pressures_pa"] = values[PRESSURE_ROWS]
@@ -246,7 +244,7 @@ class JeffBEnv(gym.Env):
 
     # -- rendering -----------------------------------------------------------------------------------
 
-    def render(self):
+    def render(self) -> np.ndarray | None:
         if self.render_mode is None:
             gym.logger.warn("render() called without a render_mode; pass render_mode='rgb_array'")
             return None
@@ -257,53 +255,75 @@ class JeffBEnv(gym.Env):
     @property
     def state(self) -> np.ndarray:
         """The continuous state [h (m), theta (rad), dh/dt (m/s), dtheta/dt (rad/s), dp_1..dp_n (Pa)]."""
-        return self._crafts.state[0]
+        return self._stepper.state[0]
 
     @property
     def command(self) -> np.ndarray:
         """The pressure command applied in the last step, clipped and rate-limited (fractions of dp_max)."""
-        return self._crafts.command[0]
+        return self._stepper.command[0]
+
+    @property
+    def dt_s(self) -> float:
+        """Control step, s."""
+        return self.settings.dt_s
+
+    @property
+    def max_steps(self) -> int:
+        """Steps before the episode is truncated."""
+        return self.settings.max_steps
 
     @property
     def time_s(self) -> float:
         """Sea time since the reset, s."""
-        return self._crafts.k * self.dt_s
+        return self._stepper.k * self.settings.dt_s
 
     def control_model(self) -> ControlModel:
         """What a ride-control designer is given for the current episode: the discrete model, the output rows,
         the reward's weights and sigmas, the sea and the observation layout (:mod:`aalc_gym.envs.control`)."""
         if self._episode is None:
             raise RuntimeError("call reset() before control_model()")
-        weights = RewardWeights(self.accel_weight, self.motion_weight, self.effort_weight, self.contact_penalty)
-        return control_model(self._episode.setup, weights, self.max_steps, self.history_steps)
+        return control_model(self._episode.setup, self.settings.weights, self.settings.max_steps,
+                             self.settings.history_steps)
 
     @property
-    def dynamics(self):
+    def dynamics(self) -> CraftDynamics | None:
         """The episode's :class:`~aalc_gym.envs.dynamics.CraftDynamics` (model, actuators, discrete model)."""
         return None if self._episode is None else self._episode.setup.dynamics
 
-    def wave_elevation(self, x_m) -> np.ndarray:
+    @property
+    def episode(self) -> Episode:
+        """The current episode (:class:`~aalc_gym.envs.episode.Episode`): its set-up and wave phases."""
+        if self._episode is None:
+            raise RuntimeError("call reset() first: there is no episode yet")
+        return self._episode
+
+    @property
+    def speed_kn(self) -> float:
+        """The episode's craft speed, kn."""
+        return self.episode.setup.speed_kn
+
+    @property
+    def sea(self) -> Sea | None:
+        """The episode's irregular sea, or None for a regular wave."""
+        return self.episode.setup.sea
+
+    @property
+    def waves(self) -> WaveComponents:
+        """The episode's wave components, with their phases."""
+        return self.episode.waves
+
+    @property
+    def clearance_m(self) -> float:
+        """Relative bow motion at which the bow's hard structure touches the water in this episode, m."""
+        return self.episode.setup.clearance_m
+
+    def wave_elevation(self, x_m: float | np.ndarray) -> np.ndarray:
         """Wave elevation (m, up) at positions ``x_m`` (m, forward of the reference point) now."""
         return self.waves.elevation(x_m, self.time_s, knots_to_m_s(self.speed_kn))
 
 
-def _speed_range(speed_kn) -> tuple[float, float]:
-    if isinstance(speed_kn, (tuple, list)):
-        if len(speed_kn) != 2:
-            raise ValueError(f"speed_kn must be a speed or a (low, high) range, got {speed_kn!r}")
-        lo, hi = (bounds.speed(f"speed_kn[{i}]", v) for i, v in enumerate(speed_kn))
-    else:
-        lo = hi = bounds.speed("speed_kn", speed_kn)
-    if lo > hi:
-        raise ValueError(f"speed range ({lo}, {hi}) kn is empty; valid speeds: {SPEED_RANGE_KN} kn")
-    return lo, hi
-
-
-def _choices(name: str, value, valid: tuple) -> tuple:
-    values = tuple(value) if isinstance(value, (tuple, list)) else (value,)
-    if not values:
-        raise ValueError(f"{name} needs at least one value from {valid}")
-    return tuple(one_of(name, v, valid) for v in values)
-
-
-
+def env_spaces(settings: EnvSettings) -> tuple[spaces.Box, spaces.Box]:
+    """The action and observation spaces of an env with ``settings``."""
+    n = settings.n_compartments
+    return (spaces.Box(-1.0, 1.0, (n,), np.float32),
+            spaces.Box(-OBS_BOUND, OBS_BOUND, (n + 7 + 2 * settings.history_steps,), np.float32))

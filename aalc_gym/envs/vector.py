@@ -11,9 +11,10 @@ from gymnasium.vector.utils import batch_space
 
 from ..validation import integer
 from . import bounds
-from .crafts import Crafts
 from .episode import draw_episode
-from .jeffb import JeffBEnv
+from .jeffb import env_spaces
+from .settings import EnvSettings
+from .stepper import BatchStepper
 
 
 class JeffBVectorEnv(VectorEnv):
@@ -61,25 +62,26 @@ class JeffBVectorEnv(VectorEnv):
                  **kwargs):
         if render_mode is not None:
             raise ValueError("JeffBVectorEnv does not render; render a JeffBEnv with the same seed")
-        self.settings = JeffBEnv(**kwargs)
-        """A single env with the same arguments: the settings every sub-env shares (never stepped)."""
+        self.settings = EnvSettings(**kwargs)
+        """The settings every sub-env shares (:class:`~aalc_gym.envs.settings.EnvSettings`)."""
         self.num_envs = bounds.num_envs(num_envs, self.settings.max_steps)
         self.render_mode = None
-        self.single_observation_space = self.settings.observation_space
-        self.single_action_space = self.settings.action_space
+        self.single_action_space, self.single_observation_space = env_spaces(self.settings)
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self.action_space = batch_space(self.single_action_space, self.num_envs)
         self.max_steps = self.settings.max_steps
         if max_episode_steps is not None:  # gymnasium.make_vec passes the id's, as gymnasium.make adds a TimeLimit
             self.max_steps = min(self.max_steps, integer("max_episode_steps", max_episode_steps, 1))
-        self._crafts = Crafts(self.settings, self.num_envs)
+        self._stepper = BatchStepper(self.settings, self.num_envs)
         self._generators: list[np.random.Generator] | None = None
         self._autoreset = False
         self._masks: dict[str, np.ndarray] = {}
         self.episodes: list = []
         """The current episode of each sub-env (:class:`~aalc_gym.envs.episode.Episode`)."""
 
-    def reset(self, *, seed: int | list[int] | None = None, options: dict[str, Any] | None = None):
+    def reset(
+        self, *, seed: int | list[int] | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[np.ndarray, dict[str, Any]]:
         if seed is not None:
             if isinstance(seed, (list, tuple, np.ndarray)):
                 seeds = [integer(f"seed[{i}]", s, 0) for i, s in enumerate(seed)]
@@ -92,31 +94,36 @@ class JeffBVectorEnv(VectorEnv):
             self._generators = [seeding.np_random()[0] for _ in range(self.num_envs)]
         return self._start(options)
 
-    def _start(self, options: dict[str, Any] | None):
+    def _start(self, options: dict[str, Any] | None) -> tuple[np.ndarray, dict[str, Any]]:
+        assert self._generators is not None  # made by reset
         self.episodes = [draw_episode(self.settings, rng, options) for rng in self._generators]
-        self._crafts.start(self.episodes)
+        self._stepper.start(self.episodes)
         self._autoreset = False
         info = self._info(np.zeros(self.num_envs, bool))
         extras = [e.reset_info() for e in self.episodes]
         for key in extras[0]:
             info[key] = np.array([extra[key] for extra in extras])
             info["_" + key] = self._mask(key)
-        return self._crafts.observation(), info
+        return self._stepper.observation(), info
 
-    def step(self, actions):
+    def step(self, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
         if self._generators is None:
             raise RuntimeError("call reset() before step()")
         if self._autoreset:
-            obs, info = self._start(None)
+            obs, reset_info = self._start(None)
             false = np.zeros(self.num_envs, bool)
-            return obs, np.zeros(self.num_envs), false, false.copy(), info
-        reward, contact = self._crafts.step(actions)
-        self._autoreset = self._crafts.k >= self.max_steps
-        return (self._crafts.observation(), reward, np.zeros(self.num_envs, bool),
-                np.full(self.num_envs, self._autoreset), self._info(contact))
+            return obs, np.zeros(self.num_envs), false, false.copy(), reset_info
+        reward, contact = self._stepper.step(actions)
+        self._autoreset = self._stepper.k >= self.max_steps
+        info: dict[str, Any] = self._info(contact)
+        terms: dict[str, Any] = self._stepper.reward_terms(contact)
+        terms.update({"_" + key: self._mask(key) for key in list(terms)})
+        info["reward_terms"], info["_reward_terms"] = terms, self._mask("reward_terms")
+        return (self._stepper.observation(), reward, np.zeros(self.num_envs, bool),
+                np.full(self.num_envs, self._autoreset), info)
 
     def _info(self, contact: np.ndarray) -> dict[str, np.ndarray]:
-        info = self._crafts.info(contact)
+        info = self._stepper.info(contact)
         info.update({"_" + key: self._mask(key) for key in list(info)})
         return info
 
@@ -131,9 +138,9 @@ class JeffBVectorEnv(VectorEnv):
     @property
     def state(self) -> np.ndarray:
         """(N, n_x) the sub-envs' continuous states (see :attr:`JeffBEnv.state`)."""
-        return self._crafts.state
+        return self._stepper.state
 
     @property
     def bytes_per_env(self) -> float:
         """Memory of the per-episode arrays (wave record, state, per-craft constants) per sub-env, bytes."""
-        return self._crafts.nbytes / self.num_envs
+        return self._stepper.nbytes / self.num_envs

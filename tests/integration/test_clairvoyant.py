@@ -35,7 +35,7 @@ def test_plan_is_bounded_and_its_replay_reproduces_the_prediction(n_compartments
         cost.append(-reward)
         contact.append(info["contact"])
     np.testing.assert_allclose(outputs, plan.outputs, rtol=0, atol=1e-9 * np.abs(plan.outputs).max())
-    quadratic = np.mean(cost) - env.unwrapped.contact_penalty * np.mean(contact)
+    quadratic = np.mean(cost) - env.unwrapped.settings.contact_penalty * np.mean(contact)
     assert quadratic == pytest.approx(plan.quadratic_cost, rel=1e-9)
     assert plan.quadratic_cost < 0.5  # passive is about 1
 

@@ -1,8 +1,9 @@
-"""N crafts stepped in lock-step by batched numpy: the state update, observation, reward and info of the
-ride-control env, written once for :class:`~aalc_gym.envs.jeffb.JeffBEnv` (N = 1) and
-:class:`~aalc_gym.envs.vector.JeffBVectorEnv`.
+"""N crafts stepped in lock-step by batched numpy: the matrix product and the wave record of the ride-control
+env, written once for :class:`~aalc_gym.envs.jeffb.JeffBEnv` (N = 1) and
+:class:`~aalc_gym.envs.vector.JeffBVectorEnv`; what is observed and rewarded is the task's
+(:mod:`aalc_gym.envs.task`).
 
-The discrete model (:mod:`aalc_gym.state_space`) and the waves (:mod:`aalc_gym.sea`) give, per craft,
+The discrete model (:mod:`aalc_gym.state_space`) and the waves (:mod:`aalc_gym.realisations`) give, per craft,
 
     x_{k+1} = phi x_k + gamma u_k + d_k,   y_{k+1} = [a_B, s]_{k+1} = C x_{k+1} + w_{k+1}
 
@@ -24,54 +25,37 @@ from __future__ import annotations
 
 import math
 from functools import partial
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..constants import GRAVITY_M_S2
-from ..sea import synthesise
+from ..realisations import synthesise
 from .dynamics import CraftDynamics
 from .episode import Episode
+from .task import (
+    HEAVE_SCALE_M,
+    INFO_ROWS,
+    N_MOTION_STATES,
+    OBS_BOUND,
+    OUTPUT_SCALE,
+    PITCH_SCALE_RAD,
+    PRESSURE_ROWS,
+    REFERENCE_SPEED_KN,
+    REL_BOW_SCALE_M,
+    observation_scale,
+    output_matrix,
+    reward_coefficients,
+    reward_terms,
+)
 
-OBS_BOUND = 10.0
-"""Observations are scaled so that typical values are O(1) and clipped to [-OBS_BOUND, OBS_BOUND]."""
+if TYPE_CHECKING:  # the settings import the stepper and the episode draw
+    from .settings import EnvSettings
 
-HEAVE_SCALE_M = 0.5
-PITCH_SCALE_RAD = 0.05
-HEAVE_RATE_SCALE_M_S = 1.0
-PITCH_RATE_SCALE_RAD_S = 0.2
-REL_BOW_SCALE_M = 1.0
-REFERENCE_SPEED_KN = 40.0
-
-N_WAVE_STATES = 4
+N_WAVE_STATES = N_MOTION_STATES
 """The wave acts on the first four states (h, theta and their rates), not on the pressures."""
-
-INFO_ROWS = {"bow_accel_g": -2, "rel_bow_motion_m": -1, "heave_m": 0, "pitch_deg": 1}
-"""Rows of :meth:`Crafts.info_values` holding the scalar info keys; ``pressures_pa`` holds the rows
-:data:`PRESSURE_ROWS`, and the info adds ``contact`` and ``time_s``."""
-
-PRESSURE_ROWS = slice(N_WAVE_STATES, -2)
-
-
-def observation_scale(dyn: CraftDynamics) -> np.ndarray:
-    """D: the observation's scale of each state [h, theta, dh/dt, dtheta/dt, dp_1..dp_n] (SI units)."""
-    n_u = dyn.actuators.n_compartments
-    return np.concatenate([[1 / HEAVE_SCALE_M, 1 / PITCH_SCALE_RAD, 1 / HEAVE_RATE_SCALE_M_S,
-                            1 / PITCH_RATE_SCALE_RAD_S], np.full(n_u, 1 / dyn.max_pressure_pa)])
-
-
-OUTPUT_SCALE = np.array([[1 / GRAVITY_M_S2], [1 / REL_BOW_SCALE_M]])
-"""Y: the observation's scale of the outputs [a_B (m/s^2), s (m)]."""
 
 RECORD_CHANNELS = 6
 """Channels of the record r_k: the first four states' and the two outputs' rows of the observation."""
-
-
-def output_matrix(dyn: CraftDynamics) -> np.ndarray:
-    """C (2, n_x): the outputs [a_B (m/s^2), s (m)] = C x + w of the state x (SI)."""
-    c = np.zeros((2, dyn.bow_accel.size))
-    c[0] = dyn.bow_accel
-    c[1, :2] = dyn.discrete.continuous.bow  # s = h - x_B theta + eta_B
-    return c
 
 
 def scaled_outputs(dyn: CraftDynamics) -> np.ndarray:
@@ -91,7 +75,7 @@ def step_matrix(dyn: CraftDynamics) -> np.ndarray:
 
 def record_gain(setup) -> np.ndarray:
     """(n, 6) complex: the record r_k's channels per unit phasor of each wave component of ``setup``
-    (an :class:`~aalc_gym.envs.episode.Setup`): D d_k on h, theta and their rates, then Y (C d_k + w_{k+1})."""
+    (an :class:`~aalc_gym.envs.episode.EpisodeSetup`): D d_k on h, theta and their rates, then Y (C d_k + w_{k+1})."""
     transfer, dyn = setup.transfer, setup.dynamics
     increment, waves = transfer.channels[:, :N_WAVE_STATES], transfer.channels[:, N_WAVE_STATES:]
     ahead = np.exp(1j * transfer.omega_e_rad_s * dyn.discrete.dt_s)[:, None]  # w at t_{k+1}
@@ -100,31 +84,28 @@ def record_gain(setup) -> np.ndarray:
     return setup.components.amplitude_m[:, None] * gain
 
 
-class Crafts:
+class BatchStepper:
     """The state and episode data of N crafts, and the arithmetic of one step.
 
-    ``env`` supplies the settings (actuators, dt_s, max_steps and the reward weights of a
-    :class:`~aalc_gym.envs.jeffb.JeffBEnv`); :meth:`start` begins N episodes.
+    ``settings`` (:class:`~aalc_gym.envs.settings.EnvSettings`) give the actuators, dt_s, max_steps and the
+    reward weights; :meth:`start` begins N episodes.
     """
 
-    def __init__(self, env, n: int):
+    def __init__(self, settings: EnvSettings, n: int):
         self.n = int(n)
-        self.n_u = env.actuators.n_compartments
+        self.n_u = settings.actuators.n_compartments
         self.n_x = self.n_u + N_WAVE_STATES
         self.n_obs = self.n_x + 3
-        self.history_steps = env.history_steps
-        self.dt_s = env.dt_s
-        self.max_steps = env.max_steps
-        total = env.accel_weight + env.motion_weight
-        self._output_weight = np.array([[env.accel_weight / total], [env.motion_weight / total]]) / OUTPUT_SCALE**2
-        self._effort_row = np.full((1, self.n_u), env.effort_weight / self.n_u)
-        self._contact_penalty = env.contact_penalty
-        self._rate_limit_pa_s = env.actuators.rate_limit_pa_s
+        self.history_steps = settings.history_steps
+        self.dt_s = settings.dt_s
+        self.max_steps = settings.max_steps
+        self._weights = settings.weights
+        self._rate_limit_pa_s = settings.actuators.rate_limit_pa_s
         # the records are synthesised in float32; a batch keeps them so (half the memory and traffic), a single
         # craft in float64 (the same values), which spares its tiny per-step additions a cast
         dtype = np.float64 if self.n == 1 else np.float32
         self._record = np.empty((self.max_steps, RECORD_CHANNELS, self.n), dtype)  # r_k, k = 0..max_steps - 1
-        self._z = [np.zeros((self.n_obs + self.n_u, self.n)) for _ in range(2)]  # z_k and z_{k+1}, in turn
+        self._columns = [np.zeros((self.n_obs + self.n_u, self.n)) for _ in range(2)]  # z_k and z_{k+1}, in turn
         self._history = np.zeros((2, self.history_steps, self.n))  # eta_B / s_ref, a_B / g; newest first
         self._current = 0
         self.k = 0
@@ -132,7 +113,7 @@ class Crafts:
     @property
     def nbytes(self) -> int:
         """Memory of the per-episode arrays (wave record, state, per-craft constants), bytes."""
-        arrays = [a for a in vars(self).values() if isinstance(a, np.ndarray)] + self._z
+        arrays = [a for a in vars(self).values() if isinstance(a, np.ndarray)] + self._columns
         return sum(a.nbytes for a in arrays)
 
     def start(self, episodes: list[Episode]) -> None:
@@ -155,13 +136,13 @@ class Crafts:
         self._info_scale = np.ascontiguousarray(np.broadcast_to(info_scale, (len(info_scale), self.n)))
         self._rate_step = self._rate_limit_pa_s * self.dt_s * scale[N_WAVE_STATES:]  # per step, of dp_max
         sigma = np.array([s.passive_std for s in setups]).T  # (2, N): sigma_a (m/s^2), sigma_s (m)
-        self._output_reward = -self._output_weight / sigma**2  # per (a_B / g)^2 and (s / s_ref)^2
+        self._reward = reward_coefficients(self._weights, sigma, self.n_u)
         self._clearance_obs = np.array([s.clearance_m for s in setups]) * OUTPUT_SCALE[1]
         bow_x_m = np.array([s.dynamics.discrete.continuous.bow_x_m for s in setups])
         # eta_B / s_ref from the raw observation's rows h, theta and s
         self._wave_rows = (-HEAVE_SCALE_M / REL_BOW_SCALE_M, bow_x_m * PITCH_SCALE_RAD / REL_BOW_SCALE_M)
 
-        z = self._z[0]
+        z = self._columns[0]
         z[:] = 0.0  # no command before the first step
         initial = np.empty((RECORD_CHANNELS, self.n))  # x (first four states) and w at t = 0, SI
         groups: dict[int, list[int]] = {}
@@ -184,26 +165,26 @@ class Crafts:
         outputs(z[: self.n_x], out=z[self.n_x : self.n_x + 2])
         z[self.n_x : self.n_x + 2] += OUTPUT_SCALE * initial[N_WAVE_STATES:]
         z[self.n_x + 2] = [s.speed_kn / REFERENCE_SPEED_KN for s in setups]
-        self._z[1][:] = z
+        self._columns[1][:] = z
         self._current = 0
         self.k = 0
         if self.history_steps:  # before the first step the history holds the first samples
             self._history[:] = self._sensed()[:, None, :]
 
     @property
-    def _o(self) -> np.ndarray:
+    def _raw_observation(self) -> np.ndarray:
         """(n_obs, N) the raw observation now."""
-        return self._z[self._current][: self.n_obs]
+        return self._columns[self._current][: self.n_obs]
 
     @property
     def command(self) -> np.ndarray:
         """(N, n) the command of the last step (fractions of dp_max), clipped and rate-limited."""
-        return self._z[1 - self._current][self.n_obs :].T.copy()
+        return self._columns[1 - self._current][self.n_obs :].T.copy()
 
     @property
     def state(self) -> np.ndarray:
         """(N, n_x) the states [h (m), theta (rad), dh/dt (m/s), dtheta/dt (rad/s), dp_1..dp_n (Pa)]."""
-        return (self._o[: self.n_x] / self._state_scale).T
+        return (self._raw_observation[: self.n_x] / self._state_scale).T
 
     def step(self, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Advance every craft by one step under ``actions`` (N, n) in [-1, 1]; returns the reward (N,) and
@@ -217,7 +198,7 @@ class Crafts:
             raise TypeError(f"actions must be real numbers in [-1, 1], got an array of dtype {a.dtype}")
         if not math.isfinite(np.add.reduce(a, axis=None)) and not np.isfinite(a).all():  # finite sum: all finite
             raise ValueError(f"action {a} has NaN or infinite entries; actions must be finite in [-1, 1]")
-        z, z_next = self._z[self._current], self._z[1 - self._current]
+        z, z_next = self._columns[self._current], self._columns[1 - self._current]
         u = z[self.n_obs :]
         u[:] = a.T
         u.clip(-1.0, 1.0, out=u)
@@ -235,13 +216,14 @@ class Crafts:
         if self.history_steps:
             self._history[:, 1:] = self._history[:, :-1]
             self._history[:, 0] = self._sensed()
-        reward = np.add.reduce(self._output_reward * outputs * outputs)
-        reward -= (self._effort_row @ (u * u))[0]
-        return np.subtract(reward, self._contact_penalty, out=reward, where=contact), contact
+        c = self._reward
+        reward = np.add.reduce(c.output * outputs * outputs)
+        reward -= (c.effort @ (u * u))[0]
+        return np.subtract(reward, c.contact, out=reward, where=contact), contact
 
     def _sensed(self) -> np.ndarray:
         """(2, N): the probe's wave elevation eta_B / s_ref and the bow acceleration a_B / g now."""
-        o = self._o
+        o = self._raw_observation
         heave, pitch = self._wave_rows
         eta = o[self.n_x + 1] + heave * o[0] + pitch * o[1]
         return np.stack([eta, o[self.n_x]])
@@ -250,15 +232,15 @@ class Crafts:
         """(N, n + 7 + 2 H) float32: the scaled, clipped measurements (see the env's manual); a transposed view
         of a fresh (n + 7 + 2 H, N) array, so that its making stays row-wise."""
         if self.history_steps:
-            obs = np.concatenate([self._o, self._history.reshape(-1, self.n)]).astype(np.float32)
+            obs = np.concatenate([self._raw_observation, self._history.reshape(-1, self.n)]).astype(np.float32)
         else:
-            obs = self._o.astype(np.float32)
+            obs = self._raw_observation.astype(np.float32)
         return obs.clip(-OBS_BOUND, OBS_BOUND, out=obs).T
 
     def info_values(self) -> np.ndarray:
         """(n_x + 2, N) fresh: h (m), theta (deg), dh/dt (m/s), dtheta/dt (rad/s), dp_1..dp_n (Pa), a_B (g) and
         s (m) now; :data:`INFO_ROWS` names them."""
-        return self._o[: self.n_x + 2] * self._info_scale
+        return self._raw_observation[: self.n_x + 2] * self._info_scale
 
     def info(self, contact: np.ndarray) -> dict[str, np.ndarray]:
         """The step info as arrays over the crafts (see the env's manual for the keys)."""
@@ -268,6 +250,12 @@ class Crafts:
         info["contact"] = contact
         info["time_s"] = np.full(self.n, self.k * self.dt_s)
         return info
+
+    def reward_terms(self, contact: np.ndarray) -> dict[str, np.ndarray]:
+        """The last step's reward by term, each (N,), adding up to the reward (:func:`.task.reward_terms`)."""
+        o = self._raw_observation
+        return reward_terms(self._reward, o[self.n_x : self.n_x + 2], self._columns[1 - self._current][self.n_obs :],
+                            contact)
 
 
 def _stack(matrices: list[np.ndarray]) -> np.ndarray:

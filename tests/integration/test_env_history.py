@@ -83,7 +83,8 @@ def test_vector_env_history_matches_the_single_env():
     assert envs.single_observation_space.shape == (9 + 2 * H,)
 
 
-@pytest.mark.parametrize("bad", [-1, 1.5, True, "3"])
-def test_bad_history_steps_are_refused(bad):
-    with pytest.raises(ValueError, match="history_steps"):
+@pytest.mark.parametrize("bad, error", [(-1, ValueError), (1001, ValueError), (1.5, TypeError), (True, TypeError),
+                                        ("3", TypeError)])
+def test_bad_history_steps_are_refused(bad, error):
+    with pytest.raises(error, match="history_steps"):
         JeffBEnv(history_steps=bad)
