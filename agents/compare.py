@@ -77,7 +77,7 @@ class Condition:
     @property
     def label(self) -> str:
         ss = f"SS{self.sea_state} " if self.sea_state is not None else ""
-        return f"{self.speed_kn:g} kn {ss}Hs {self.hs_m:g} m Tp {self.tp_s:g} s {self.condition}"
+        return f"{self.speed_kn:g} kn {ss}Hs {self.hs_m:g} m Tp {self.tp_s:.2f} s {self.condition}"
 
 
 def table2_conditions() -> list[Condition]:

@@ -87,7 +87,7 @@ def test_evaluate_compare_on_the_run(run, tmp_path):
             "--sea-time", "2", "--out"]
     first = subprocess.run([*args, str(tmp_path / "a")], cwd=ROOT, check=True, capture_output=True, text=True)
     subprocess.run([*args, str(tmp_path / "b")], cwd=ROOT, check=True, capture_output=True, text=True)
-    assert "35 kn Hs 1.2 m Tp 8 s design" in first.stdout
+    assert "35 kn Hs 1.2 m Tp 8.00 s design" in first.stdout
     assert (tmp_path / "a" / "comparison.json").read_text() == (tmp_path / "b" / "comparison.json").read_text()
 
 
