@@ -18,7 +18,6 @@ import csv
 import json
 import math
 from dataclasses import asdict, dataclass
-from importlib import resources
 from pathlib import Path
 
 import gymnasium as gym
@@ -28,6 +27,7 @@ import aalc_gym  # noqa: F401  (registers the env ids)
 from aalc_gym.craft import CONDITIONS, Craft
 from aalc_gym.envs.bounds import TP_RANGE_S, speed
 from aalc_gym.presets import SEA_STATES
+from aalc_gym.table2 import RUNS
 from aalc_gym.validation import one_of, real
 
 from .config import COMPARE_SEED
@@ -82,13 +82,8 @@ class Condition:
 
 def table2_conditions() -> list[Condition]:
     """The five conditions of Table 2 (speed, sea state, loading, basin Hs), Tp from the sea-state preset."""
-    text = resources.files("aalc_gym").joinpath("data", "table2_jeffb_significant_responses.csv").read_text()
-    lines = [line for line in text.splitlines() if line and not line.startswith("#")]
-    return [
-        Condition(int(r["row"]), float(r["speed_kn"]), int(r["sea_state"]), r["condition"],
-                  float(r["sig_wave_height_m"]), SEA_STATES[int(r["sea_state"])][1])
-        for r in csv.DictReader(lines)
-    ]
+    return [Condition(run.row, run.speed_kn, run.sea_state, run.condition, run.hs_m, SEA_STATES[run.sea_state][1])
+            for run in RUNS]
 
 
 def parse_condition(text: str, row: int) -> Condition:
