@@ -137,6 +137,7 @@ class BatchStepper:
         self._rate_step = self._rate_limit_pa_s * self.dt_s * scale[N_WAVE_STATES:]  # per step, of dp_max
         sigma = np.array([s.passive_std for s in setups]).T  # (2, N): sigma_a (m/s^2), sigma_s (m)
         self._reward = reward_coefficients(self._weights, sigma, self.n_u)
+        self._terms = (np.zeros((2, self.n)), np.zeros(self.n), np.zeros(self.n, bool))  # until the first step
         self._clearance_obs = np.array([s.clearance_m for s in setups]) * OUTPUT_SCALE[1]
         bow_x_m = np.array([s.dynamics.discrete.continuous.bow_x_m for s in setups])
         # eta_B / s_ref from the raw observation's rows h, theta and s
@@ -217,8 +218,11 @@ class BatchStepper:
             self._history[:, 1:] = self._history[:, :-1]
             self._history[:, 0] = self._sensed()
         c = self._reward
-        reward = np.add.reduce(c.output * outputs * outputs)
-        reward -= (c.effort @ (u * u))[0]
+        motion = c.output * outputs * outputs  # the two motion terms, kept for the info's reward terms
+        effort = (c.effort @ (u * u))[0]
+        self._terms = motion, effort, contact
+        reward = np.add.reduce(motion)
+        reward -= effort
         return np.subtract(reward, c.contact, out=reward, where=contact), contact
 
     def _sensed(self) -> np.ndarray:
@@ -251,12 +255,9 @@ class BatchStepper:
         info["time_s"] = np.full(self.n, self.k * self.dt_s)
         return info
 
-    def reward_terms(self, contact: np.ndarray) -> dict[str, np.ndarray]:
+    def reward_terms(self) -> dict[str, np.ndarray]:
         """The last step's reward by term, each (N,), adding up to the reward (:func:`.task.reward_terms`)."""
-        o = self._raw_observation
-        return reward_terms(self._reward, o[self.n_x : self.n_x + 2], self._columns[1 - self._current][self.n_obs :],
-                            contact)
-
+        return reward_terms(self._reward.contact, *self._terms)
 
 def _stack(matrices: list[np.ndarray]) -> np.ndarray:
     """The one shared matrix, or the crafts' matrices stacked (N, ., .)."""

@@ -107,10 +107,9 @@ def reward_coefficients(weights: RewardWeights, passive_std: np.ndarray, n_u: in
                               weights.contact)
 
 
-def reward_terms(c: RewardCoefficients, outputs: np.ndarray, command: np.ndarray,
+def reward_terms(contact_penalty: float, motion: np.ndarray, effort: np.ndarray,
                  contact: np.ndarray) -> dict[str, np.ndarray]:
-    """The reward's :data:`REWARD_TERMS` (each (N,)) for the observed ``outputs`` (2, N), the clipped
-    ``command`` (n_u, N) and the ``contact`` flags (N,)."""
-    motion = c.output * outputs * outputs
-    return {"accel": motion[0], "motion": motion[1], "effort": -(c.effort @ (command * command))[0],
-            "contact": np.where(contact, -c.contact, 0.0)}
+    """The reward's :data:`REWARD_TERMS`, each (N,), from a step's weighted motion terms ``motion`` (2, N)
+    (:attr:`RewardCoefficients.output` times the squared outputs), its ``effort`` (N,) and ``contact`` flags."""
+    return {"accel": motion[0], "motion": motion[1], "effort": -effort,
+            "contact": contact * -contact_penalty}

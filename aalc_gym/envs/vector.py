@@ -116,7 +116,7 @@ class JeffBVectorEnv(VectorEnv):
         reward, contact = self._stepper.step(actions)
         self._autoreset = self._stepper.k >= self.max_steps
         info: dict[str, Any] = self._info(contact)
-        terms: dict[str, Any] = self._stepper.reward_terms(contact)
+        terms: dict[str, Any] = self._stepper.reward_terms()
         terms.update({"_" + key: self._mask(key) for key in list(terms)})
         info["reward_terms"], info["_reward_terms"] = terms, self._mask("reward_terms")
         return (self._stepper.observation(), reward, np.zeros(self.num_envs, bool),
