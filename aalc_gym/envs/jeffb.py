@@ -168,7 +168,8 @@ class JeffBEnv(gym.Env):
       sea-state presets' Tp follow that calibrated scale (about 6.0 / 6.0 / 7.0 s instead of 7.5 / 7.5 /
       8.8 s); the trough depth of the irregular-sea bow clearance is an argument (`trough_depth_ratio`).
       The default action is the fore and aft pair commands (`n_compartments=2`; v0: the four compartments,
-      with a null space); the observation can carry a sensor history (`history_steps`).
+      with a null space); the observation can carry a sensor history (`history_steps`); step infos carry the
+      reward's terms (`reward_terms`).
     * v0: initial release.
     """
 
