@@ -26,7 +26,7 @@ class JeffBVectorEnv(VectorEnv):
     import aalc_gym
 
     envs = gym.make_vec("aalc_gym/JeffB-v1", num_envs=1024, vectorization_mode="vector_entry_point")
-    obs, info = envs.reset(seed=0)  # obs (1024, 11) float32; sub-env i is JeffBEnv reset with seed 0 + i
+    obs, info = envs.reset(seed=0)  # obs (1024, 9) float32; sub-env i is JeffBEnv reset with seed 0 + i
     obs, reward, terminated, truncated, info = envs.step(envs.action_space.sample())
     ```
 
@@ -44,7 +44,7 @@ class JeffBVectorEnv(VectorEnv):
     * **Info**: the single env's keys as arrays over the sub-envs (``pressures_pa`` (N, n)), each with its
       ``_key`` mask (all True); the reset info adds ``speed_kn``, ``condition``, ``clearance_m``, ``hs_m``
       and ``tp_s``.
-    * **Observations** are a transposed (Fortran-ordered) view of a fresh (n + 7, N) array.
+    * **Observations** are a transposed (Fortran-ordered) view of a fresh (n + 7 + 2 H, N) array.
     * **Memory**: the episodes' wave record, max_steps x 6 float32 per sub-env (28.8 kB for 60 s of sea
       time, 4.8 kB per further second), reported by :attr:`bytes_per_env`.
     * **Cost**: sub-envs that share speed and condition (``JeffB-v1``) share one matrix product per step and
