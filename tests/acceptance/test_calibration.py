@@ -1,6 +1,7 @@
 """The stored calibration against Table 2, held to the paper's facts (docs/model.md section 7)."""
 
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -88,9 +89,18 @@ def test_calibration_command_reproduces_the_package_default(tmp_path):
     assert (tmp_path / "calibration.md").read_text().startswith("# Calibration")
 
 
-def test_default_output_is_a_relative_reports_folder():
-    """Without --out the command writes under ./reports/calibration, never into the installed package."""
-    assert cli.DEFAULT_OUT.as_posix() == "reports/calibration"
+def test_default_output_is_a_relative_reports_folder(tmp_path, monkeypatch):
+    """Without --out the command writes under ./reports/calibration, never into the installed package (the fit
+    itself is replaced by the stored result: this checks where the files go)."""
+    package_data = Path(presets.__file__).parent / "data" / "calibration.json"
+    before = package_data.read_bytes()
+    monkeypatch.setattr(cli, "calibrate", lambda: STORED)
+    monkeypatch.chdir(tmp_path)
+    cli.main([])
+    written = tmp_path / "reports" / "calibration"
+    assert json.loads((written / "calibration.json").read_text()) == STORED
+    assert (written / "calibration.md").read_text().startswith("# Calibration")
+    assert package_data.read_bytes() == before
 
 
 def test_table2_accuracy_with_every_fact(fresh):
