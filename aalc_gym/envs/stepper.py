@@ -170,7 +170,8 @@ class BatchStepper:
         self._current = 0
         self.k = 0
         if self.history_steps:  # before the first step the history holds the first samples
-            self._history[:] = self._sensed()[:, None, :]
+            self._sense(self._history[:, 0])
+            self._history[:, 1:] = self._history[:, :1]
 
     @property
     def _raw_observation(self) -> np.ndarray:
@@ -216,7 +217,7 @@ class BatchStepper:
         contact = outputs[1] > self._clearance_obs
         if self.history_steps:
             self._history[:, 1:] = self._history[:, :-1]
-            self._history[:, 0] = self._sensed()
+            self._sense(self._history[:, 0])
         c = self._reward
         motion = c.output * outputs * outputs  # the two motion terms, kept for the info's reward terms
         effort = (c.effort @ (u * u))[0]
@@ -225,12 +226,14 @@ class BatchStepper:
         reward -= effort
         return np.subtract(reward, c.contact, out=reward, where=contact), contact
 
-    def _sensed(self) -> np.ndarray:
-        """(2, N): the probe's wave elevation eta_B / s_ref and the bow acceleration a_B / g now."""
+    def _sense(self, out: np.ndarray) -> None:
+        """Write the probe's wave elevation eta_B / s_ref and the bow acceleration a_B / g now into ``out`` (2, N)."""
         o = self._raw_observation
         heave, pitch = self._wave_rows
-        eta = o[self.n_x + 1] + heave * o[0] + pitch * o[1]
-        return np.stack([eta, o[self.n_x]])
+        np.multiply(o[0], heave, out=out[0])
+        out[0] += o[self.n_x + 1]
+        out[0] += pitch * o[1]
+        out[1] = o[self.n_x]
 
     def observation(self) -> np.ndarray:
         """(N, n + 7 + 2 H) float32: the scaled, clipped measurements (see the env's manual); a transposed view
@@ -258,6 +261,7 @@ class BatchStepper:
     def reward_terms(self) -> dict[str, np.ndarray]:
         """The last step's reward by term, each (N,), adding up to the reward (:func:`.task.reward_terms`)."""
         return reward_terms(self._reward.contact, *self._terms)
+
 
 def _stack(matrices: list[np.ndarray]) -> np.ndarray:
     """The one shared matrix, or the crafts' matrices stacked (N, ., .)."""
