@@ -80,12 +80,10 @@ def add_passive(subparsers) -> None:
 def run_compare(args: argparse.Namespace) -> str:
     """Controllers compared over the Table 2 conditions (or ``--condition``s); writes the table and plots."""
     from agents.compare import compare, default_controllers, parse_condition, table2_conditions, write_outputs
-    from agents.policy import PRETRAINED_DIR
 
     try:
         conditions = [parse_condition(text, i + 1) for i, text in enumerate(args.condition or [])]
-        controllers = default_controllers(args.run or [PRETRAINED_DIR], trust_pickle=args.trust_pickle,
-                                          algo=args.algo)
+        controllers = default_controllers(args.run, trust_pickle=args.trust_pickle, algo=args.algo)
     except (OSError, ValueError) as err:  # a bad --condition, a run folder that cannot be opened
         args.parser.error(str(err))
     comp = compare(controllers, conditions or table2_conditions(), args.sea_time)
@@ -110,7 +108,7 @@ def add_compare(subparsers) -> None:
     p.add_argument("--run", action="append", metavar="DIR",
                    help="run folder of any SB3 / sb3-contrib algorithm (policy.json + policy.safetensors + "
                    "vecnormalize.json, as train.py writes it; with --trust-pickle also SB3's pickles, rl-zoo3's "
-                   "layout logs/ALGO/ENV_N); repeatable; default: the shipped policy")
+                   "layout logs/ALGO/ENV_N); repeatable; default: the shipped policies (ppo, imitation_ppo)")
     p.add_argument("--algo", help="the runs' algorithm (ppo, sac, tqc, ppo_lstm, ...; default: read from the folder)")
     p.add_argument("--trust-pickle", action="store_true",
                    help="also open run folders of pickles (model.zip, vecnormalize.pkl): unpickling runs any code "

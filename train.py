@@ -63,6 +63,8 @@ def parse_args(argv=None) -> tuple[argparse.ArgumentParser, argparse.Namespace]:
     mode.add_argument("--overwrite", action="store_true", help="clear a non-empty --out first")
     mode.add_argument("--resume", action="store_true",
                       help="continue the run in --out (interrupted, or complete with a larger --timesteps)")
+    p.add_argument("--init-from", metavar="RUN", help="start from the policy of a run folder, e.g. one made by "
+                   "python -m agents.imitation (its weights and fixed observation statistics)")
     p.add_argument("--compare-seconds", type=_checked(lambda v: real("--compare-seconds", v, 0, MAX_SEA_TIME_S,
                                                                       unit="s")),
                    default=DEFAULT_SEA_TIME_S,
@@ -80,6 +82,8 @@ def main(argv=None) -> None:
     parser, args = parse_args(argv)
     if args.tensorboard and importlib.util.find_spec("tensorboard") is None:
         parser.error("--tensorboard needs the tensorboard package: pip install 'aalc-gym[tensorboard]'")
+    if args.init_from and args.resume:
+        parser.error("--init-from starts a new run: --resume continues a run from its own weights")
     try:
         if args.resume:
             fixed = [name for name in ("config", "seed", "env_id", "n_envs") if getattr(args, name) is not None]
@@ -97,6 +101,8 @@ def main(argv=None) -> None:
         if args.resume or args.overwrite:
             parser.error("--resume and --overwrite apply to one run: a sweep keeps its finished trials and resumes "
                          "or restarts the others")
+        if args.init_from:
+            parser.error("--init-from applies to one run, not to a sweep")
         with extras.hint(exit=True):  # the sweep extra
             results = sweep(config, args.seeds or [seed], args.out, dict(args.grid or []), args.ray_address,
                             compare_seconds=args.compare_seconds)
@@ -104,7 +110,7 @@ def main(argv=None) -> None:
     start = time.perf_counter()
     try:
         out = train(config, seed, args.out, progress_bar=not args.no_progress, tensorboard=args.tensorboard,
-                    overwrite=args.overwrite, resume=args.resume)
+                    overwrite=args.overwrite, resume=args.resume, init_from=args.init_from)
     except KeyboardInterrupt as err:
         print(err or "interrupted", file=sys.stderr)
         print(f"continue with: python train.py --resume --out {args.out}", file=sys.stderr)

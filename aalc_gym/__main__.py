@@ -2,7 +2,7 @@
 
     python -m aalc_gym demo                # one minute: passive craft vs the shipped policy, a table and a GIF
     python -m aalc_gym passive             # = python evaluate.py passive (Table 2 and the paper's figures)
-    python -m aalc_gym compare             # = python evaluate.py compare (passive, LQR, probe LQR, PPO)
+    python -m aalc_gym compare             # = python evaluate.py compare (passive, LQR, probe LQR, learned)
     python -m aalc_gym train --timesteps 20000 --out runs/quick   # = python train.py ...
 
 ``passive``, ``compare`` and ``train`` run the repository's ``evaluate.py`` and ``train.py`` with the

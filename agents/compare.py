@@ -291,24 +291,32 @@ def write_outputs(comp: Comparison, out: str | Path) -> str:
     return note + table
 
 
-def default_controllers(runs: list[str | Path], trust_pickle: bool = False,
+def default_controllers(runs: list[str | Path] | None = None, trust_pickle: bool = False,
                         algo: str | None = None) -> list[Controller]:
-    """Passive, LQR, the probe LQR and one learned policy per run folder (:func:`agents.run_folder.load_run`:
-    any SB3 / sb3-contrib algorithm; folders of pickles, e.g. rl-zoo3's, only if ``trust_pickle``), named
-    after its algorithm (``ppo``, ``sac``, ...), with the folder's name if there are several; and the
-    clairvoyant bound."""
+    """Passive, LQR, the probe LQR, the learned policies and the clairvoyant bound.
+
+    The learned policies are one per run folder in ``runs`` (:func:`agents.run_folder.load_run`: any SB3 /
+    sb3-contrib algorithm; folders of pickles, e.g. rl-zoo3's, only if ``trust_pickle``), named after its
+    algorithm (``ppo``, ``sac``, ...; ``imitation`` for a policy learned by :mod:`agents.imitation`), with the
+    folder's name if there are several; without ``runs``, the shipped ones: ``ppo`` (the default training
+    run) and ``imitation_ppo`` (PPO from the imitated probe LQR, a model-informed agent)."""
+    from . import run_folder
     from .clairvoyant import Clairvoyant
     from .controller import Passive
     from .lqr import LQR, ProbeLQR
-    from .policy import SB3Policy
+    from .policy import PRETRAINED_DIR, PRETRAINED_IMITATION_PPO_DIR, SB3Policy
     from .run_layouts import algo_key
 
-    learned = []
-    for run in runs:
-        policy = SB3Policy.from_run(run, algo, trust_pickle=trust_pickle)
-        key = algo_key(policy.algorithm)
-        policy.name = key if len(runs) == 1 else f"{key}:{Path(run).name}"
-        learned.append(policy)
+    if runs is None:
+        learned = [SB3Policy.from_run(PRETRAINED_DIR, name="ppo"),
+                   SB3Policy.from_run(PRETRAINED_IMITATION_PPO_DIR, name="imitation_ppo")]
+    else:
+        learned = []
+        for run in runs:
+            policy = SB3Policy.from_run(run, algo, trust_pickle=trust_pickle)
+            key = "imitation" if (Path(run) / run_folder.IMITATION_FILE).is_file() else algo_key(policy.algorithm)
+            policy.name = key if len(runs) == 1 else f"{key}:{Path(run).name}"
+            learned.append(policy)
     return [Passive(), LQR(), ProbeLQR(), *learned, Clairvoyant()]
 
 

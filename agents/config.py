@@ -24,6 +24,7 @@ evaluation seed of runs with ``--seed`` below ``EVAL_SEED_OFFSET``."""
 
 VEC_ENVS = ("batched", "dummy", "subproc")
 LR_SCHEDULES = ("constant", "linear")
+ACTIVATIONS = ("tanh", "relu")
 MAX_ROLLOUT = 2_000_000
 """Most transitions per rollout (n_steps x n_envs): a rollout buffer of about 200 MB."""
 MAX_CONFIG_BYTES = 1_000_000
@@ -54,12 +55,18 @@ class TrainConfig:
     net_arch: tuple[int, ...] = (64, 64)
     pi_net_arch: tuple[int, ...] | None = None
     log_std_init: float = -1.0
+    activation: str = "tanh"
+    use_sde: bool = False
+    sde_sample_freq: int = -1
     norm_obs: bool = True
     norm_reward: bool = True
     clip_obs: float = 10.0
     eval_freq_steps: int = 100_000
     n_eval_episodes: int = 8
     checkpoint_freq_steps: int = 250_000
+    critic_warmup_steps: int = 0
+    """Transitions at the start during which only the critic learns (the actor frozen): for a run that starts
+    from a learned policy (``train.py --init-from``), so that a fresh critic does not steer it."""
 
     def __post_init__(self):
         for name, check in FIELD_CHECKS.items():
@@ -116,7 +123,10 @@ class TrainConfig:
         arch = list(self.net_arch)
         if self.pi_net_arch is not None:
             arch = {"pi": list(self.pi_net_arch), "vf": arch}
-        return {"net_arch": arch, "log_std_init": self.log_std_init}
+        import torch
+
+        activation = {"tanh": torch.nn.Tanh, "relu": torch.nn.ReLU}[self.activation]
+        return {"net_arch": arch, "log_std_init": self.log_std_init, "activation_fn": activation}
 
     def learning_rate_schedule(self):
         """The learning rate, or for ``linear`` a function of SB3's remaining progress (1 -> 0)."""
@@ -190,11 +200,15 @@ FIELD_CHECKS = {
     "net_arch": _net_arch,
     "pi_net_arch": lambda name, value: None if value is None else _net_arch(name, value),
     "log_std_init": _between(-20, 5),
+    "activation": _choice(ACTIVATIONS),
+    "use_sde": boolean,
+    "sde_sample_freq": lambda name, value: integer(name, value, -1, 10**6),
     "norm_obs": boolean,
     "norm_reward": boolean,
     "clip_obs": _between(0, 1e6, low_open=True),
     "eval_freq_steps": _count(1),
     "n_eval_episodes": _count(1, 10_000),
     "checkpoint_freq_steps": _count(1),
+    "critic_warmup_steps": _count(0),
 }
 """The check of each field: type and range (a check returns the value, normalised)."""

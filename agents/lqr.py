@@ -105,13 +105,16 @@ class ProbeLQR(Controller):
         self.probe = (index, model.observation_scale[index])
 
     def act(self, obs: np.ndarray, env: gym.Env) -> np.ndarray:
+        return np.clip(self.law(obs, env), -1.0, 1.0).astype(np.float32)
+
+    def law(self, obs: np.ndarray, env: gym.Env) -> np.ndarray:
+        """The linear control law's command before clipping (it updates the probe history: once per step)."""
         x = env.unwrapped.state
         index, scale = self.probe
         eta_bow = float(obs[index]) / scale - self.bow_row @ x  # probe minus the inertial unit's bow motion
         self.history = np.roll(self.history, 1)
         self.history[0] = eta_bow
-        u = -self.gain @ np.concatenate([x, self.history])
-        return np.clip(u, -1.0, 1.0).astype(np.float32)
+        return -self.gain @ np.concatenate([x, self.history])
 
 
 def wave_model(passive: PassiveModel, discrete: DiscreteModel, sea: Sea, taps: int) -> tuple[np.ndarray, np.ndarray]:

@@ -13,6 +13,9 @@ from .controller import Controller
 
 PRETRAINED_DIR = Path(__file__).with_name("pretrained")
 """The shipped default policy: the run folder of the default ``python train.py``, without checkpoints."""
+PRETRAINED_IMITATION_PPO_DIR = Path(__file__).with_name("pretrained_imitation_ppo")
+"""The shipped model-informed policy: PPO started from the imitated probe LQR (``python -m agents.imitation``,
+then ``train.py --config agents/finetune.yaml --init-from``), the run folder without checkpoints."""
 
 LAYOUT_KWARGS = ("n_compartments", "history_steps")
 """The env arguments that shape the observation and action: a policy runs in an env made with its run's."""

@@ -27,6 +27,10 @@ vf_coef: 0.5
 max_grad_norm: 0.5
 net_arch: [64, 64]
 log_std_init: -1.0                # initial exploration std ~ 0.37 of the action range
+activation: tanh                  # of the hidden layers: tanh or relu (relu learned slower: docs/lab-notes.md)
+use_sde: false                    # gSDE exploration (sde_sample_freq -1: new noise each rollout); far worse here
+sde_sample_freq: -1
+critic_warmup_steps: 0            # transitions with the actor frozen at the start (for train.py --init-from)
 
 # VecNormalize
 norm_obs: true

@@ -49,6 +49,8 @@ STATS_FILE = "vecnormalize.json"
 STATUS_FILE = "status.json"
 CONFIG_FILE = "config.yaml"
 OPTIMIZER_FILE = "optimizer.pt"
+IMITATION_FILE = "imitation.json"
+"""Written by :mod:`agents.imitation`: the folder's policy was learned by imitation, not by its algorithm."""
 PICKLED_MODEL_FILE = "model.zip"
 PICKLED_STATS_FILE = "vecnormalize.pkl"
 
@@ -101,20 +103,26 @@ class Normalization:
 
     @classmethod
     def from_vecnormalize(cls, venv: VecNormalize) -> Normalization:
-        if not isinstance(venv.obs_rms, RunningMeanStd):
-            raise ValueError("dict observations are not supported by the run folder format")
-        obs, ret = venv.obs_rms, venv.ret_rms
+        """The statistics of ``venv`` (without observation normalisation, those of no observation yet)."""
+        if venv.norm_obs:
+            obs = venv.obs_rms
+            if not isinstance(obs, RunningMeanStd):
+                raise ValueError("dict observations are not supported by the run folder format")
+        else:
+            obs = RunningMeanStd(shape=venv.observation_space.shape)
+        ret = venv.ret_rms
         return cls(np.array(obs.mean, float), np.array(obs.var, float), float(obs.count), float(ret.mean),
                    float(ret.var), float(ret.count), float(venv.clip_obs), float(venv.clip_reward),
                    float(venv.epsilon), float(venv.gamma), bool(venv.norm_obs), bool(venv.norm_reward))
 
     def apply_to(self, venv: VecNormalize) -> None:
         """Set the running statistics of ``venv`` (to resume training)."""
-        if venv.obs_rms.mean.shape != self.obs_mean.shape:
+        if venv.observation_space.shape != self.obs_mean.shape:
             raise ValueError(f"statistics of observations of shape {self.obs_mean.shape}, the env gives "
-                             f"{venv.obs_rms.mean.shape}")
-        venv.obs_rms.mean, venv.obs_rms.var, venv.obs_rms.count = self.obs_mean.copy(), self.obs_var.copy(), \
-            self.obs_count
+                             f"{venv.observation_space.shape}")
+        if venv.norm_obs:
+            venv.obs_rms.mean, venv.obs_rms.var, venv.obs_rms.count = self.obs_mean.copy(), self.obs_var.copy(), \
+                self.obs_count
         venv.ret_rms.mean, venv.ret_rms.var, venv.ret_rms.count = self.ret_mean, self.ret_var, self.ret_count
 
     def normalize_obs(self, obs: np.ndarray) -> np.ndarray:

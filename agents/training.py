@@ -29,6 +29,7 @@ from stable_baselines3 import PPO
 from stable_baselines3.common.callbacks import BaseCallback, EvalCallback
 from stable_baselines3.common.env_util import make_vec_env
 from stable_baselines3.common.logger import Logger, configure
+from stable_baselines3.common.running_mean_std import RunningMeanStd
 from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecMonitor, VecNormalize
 
 import aalc_gym  # noqa: F401  (registers the env ids)
@@ -73,17 +74,45 @@ class HeldOutEvalCallback(EvalCallback):
 
 
 class Checkpoints(BaseCallback):
-    """Every ``freq`` calls, the run so far as a run folder ``checkpoints/<steps>`` (each opens like a run)."""
+    """Every ``freq`` calls, the run so far as a run folder ``checkpoints/<steps>`` with the run's
+    ``config.yaml`` text ``config`` (each opens like a run, in an env of the run's layout)."""
 
-    def __init__(self, freq: int, folder: Path, total_timesteps: int):
+    def __init__(self, freq: int, folder: Path, total_timesteps: int, config: str):
         super().__init__()
-        self.freq, self.folder, self.total_timesteps = freq, folder, total_timesteps
+        self.freq, self.folder, self.total_timesteps, self.config = freq, folder, total_timesteps, config
 
     def _on_step(self) -> bool:
         if self.n_calls % self.freq == 0:
-            run_folder.save_run(self.folder / f"{self.num_timesteps:09d}", self.model, self.model.get_env(),
-                                "checkpoint", total_timesteps=self.total_timesteps)
+            checkpoint = self.folder / f"{self.num_timesteps:09d}"
+            run_folder.save_run(checkpoint, self.model, self.model.get_env(), "checkpoint",
+                                total_timesteps=self.total_timesteps)
+            write_text(checkpoint / CONFIG_FILE, self.config)
         return True
+
+
+class CriticWarmup(BaseCallback):
+    """Freezes the actor (its network, action layer and log std) for the rollouts that start before ``steps``
+    transitions: only the critic learns from them."""
+
+    def __init__(self, steps: int):
+        super().__init__()
+        self.steps = steps
+
+    def _on_rollout_start(self) -> None:
+        policy = self.model.policy
+        frozen = self.model.num_timesteps < self.steps
+        for p in [*policy.mlp_extractor.policy_net.parameters(), *policy.action_net.parameters(), policy.log_std]:
+            p.requires_grad_(not frozen)
+
+    def _on_step(self) -> bool:
+        return True
+
+
+class FixedStats(RunningMeanStd):
+    """Observation statistics that training does not update (those a policy was fitted with)."""
+
+    def update(self, arr: np.ndarray) -> None:
+        pass
 
 
 class StopOnSignal(BaseCallback):
@@ -175,13 +204,21 @@ def read_run_config(out: Path, **overrides) -> tuple[TrainConfig, int]:
 
 
 def train(config: TrainConfig, seed: int, out: str | Path, progress_bar: bool = True, tensorboard: bool = False,
-          overwrite: bool = False, resume: bool = False) -> Path:
+          overwrite: bool = False, resume: bool = False, init_from: str | Path | None = None) -> Path:
     """Train PPO with ``config`` from ``seed`` into the run folder ``out`` (see the module docstring; with
-    ``resume`` the folder's own run continues to ``config.total_timesteps``); returns the folder."""
+    ``resume`` the folder's own run continues to ``config.total_timesteps``); returns the folder.
+
+    ``init_from``: a run folder whose policy (e.g. one of :mod:`agents.imitation`) PPO starts from, with its
+    weights and observation statistics, which stay fixed; the exploration std restarts at ``log_std_init``.
+    """
+    if init_from is not None and resume:
+        raise ValueError("--init-from starts a new run: a resumed run continues from its own weights")
+    init = run_folder.load_run(init_from) if init_from is not None else None
     out = prepare_folder(out, overwrite, resume)
     start_from = resume_point(out) if resume else None
     torch.set_num_threads(config.torch_threads)
-    write_text(out / CONFIG_FILE, yaml.safe_dump({"seed": seed, **config.to_dict()}, sort_keys=False))
+    config_text = yaml.safe_dump({"seed": seed, **config.to_dict()}, sort_keys=False)
+    write_text(out / CONFIG_FILE, config_text)
 
     done, seconds = 0, 0.0
     if start_from is not None:
@@ -202,24 +239,29 @@ def train(config: TrainConfig, seed: int, out: str | Path, progress_bar: bool = 
                                      eval_freq=per_env(config.eval_freq_steps), log_path=str(out), verbose=0)
     stop = StopOnSignal()
     callbacks = [evaluation, Checkpoints(per_env(config.checkpoint_freq_steps), out / CHECKPOINTS_DIR,
-                                         config.total_timesteps), stop]
+                                         config.total_timesteps, config_text), stop]
+    if config.critic_warmup_steps:
+        callbacks.insert(0, CriticWarmup(config.critic_warmup_steps))
     model = PPO(
         "MlpPolicy", env, learning_rate=config.learning_rate_schedule(), n_steps=config.n_steps,
         batch_size=config.batch_size, n_epochs=config.n_epochs, gamma=config.gamma,
         gae_lambda=config.gae_lambda, clip_range=config.clip_range, ent_coef=config.ent_coef,
-        vf_coef=config.vf_coef, max_grad_norm=config.max_grad_norm, seed=seed, verbose=0,
-        policy_kwargs=config.policy_kwargs(),
+        vf_coef=config.vf_coef, max_grad_norm=config.max_grad_norm, use_sde=config.use_sde,
+        sde_sample_freq=config.sde_sample_freq, seed=seed, verbose=0, policy_kwargs=config.policy_kwargs(),
     )
     # SB3's default logger makes a folder in the system's temp directory: log into the run folder or nowhere
     model.set_logger(configure(str(out / "tensorboard"), ["tensorboard"]) if tensorboard
                      else Logger(folder=None, output_formats=[]))
+    if init is not None:
+        start_with(model, env, init, config.log_std_init, Path(init_from))  # type: ignore[arg-type]
     if start_from is not None:
         restore(model, env, start_from)
         for callback in callbacks:  # the evaluation and checkpoint steps of an uninterrupted run
             callback.n_calls = done // config.n_envs
         if (out / EVALUATIONS_FILE).exists():
             evaluation.continue_from(out / EVALUATIONS_FILE)
-    run_folder.write_status(out, "running", timesteps=done, total_timesteps=config.total_timesteps)
+    started_from = {"init_from": str(init_from)} if init_from is not None else {}
+    run_folder.write_status(out, "running", timesteps=done, total_timesteps=config.total_timesteps, **started_from)
 
     started = time.perf_counter()
     with stop.installed():
@@ -231,7 +273,7 @@ def train(config: TrainConfig, seed: int, out: str | Path, progress_bar: bool = 
                 raise
     status = "complete" if stop.signal is None else "interrupted"
     run_folder.save_run(out, model, env, status, total_timesteps=config.total_timesteps,
-                        train_seconds=round(seconds + time.perf_counter() - started, 1))
+                        train_seconds=round(seconds + time.perf_counter() - started, 1), **started_from)
     env.close()
     eval_env.close()
     write_learning_curve(out, episode_steps(config))
@@ -241,14 +283,44 @@ def train(config: TrainConfig, seed: int, out: str | Path, progress_bar: bool = 
     return out
 
 
+def start_with(model: PPO, env: VecNormalize, init: run_folder.Run, log_std: float, folder: Path) -> None:
+    """Set ``model``'s policy to the policy of the run ``init`` (opened from ``folder``) and ``env``'s observation
+    statistics to its, fixed; the log std to ``log_std``."""
+    if init.algorithm != "PPO" or init.policy.observation_space.shape != env.observation_space.shape or \
+            init.policy.action_space.shape != env.action_space.shape:
+        raise ValueError(f"--init-from {folder}: a {init.algorithm} policy for observations "
+                         f"{init.policy.observation_space.shape} and actions {init.policy.action_space.shape}; this "
+                         f"run trains PPO on {env.observation_space.shape} and {env.action_space.shape}")
+    try:
+        model.policy.load_state_dict(init.policy.state_dict())
+    except RuntimeError as err:
+        raise ValueError(f"--init-from {folder}: its network differs from the configuration's "
+                         f"(net_arch, pi_net_arch, activation): {str(err).splitlines()[0]}") from None
+    with torch.no_grad():
+        model.policy.log_std.fill_(log_std)
+    if (init.normalization is not None) != bool(env.norm_obs):
+        raise ValueError(f"--init-from {folder}: its policy takes {'normalised' if init.normalization else 'raw'} "
+                         f"observations; the configuration's norm_obs is {env.norm_obs}")
+    if init.normalization is not None:
+        stats = FixedStats(shape=env.observation_space.shape)
+        stats.mean, stats.var = init.normalization.obs_mean.copy(), init.normalization.obs_var.copy()
+        stats.count = init.normalization.obs_count
+        env.obs_rms = stats
+
+
 def restore(model: PPO, env: VecNormalize, folder: Path) -> None:
     """Set ``model`` and ``env`` to the saved run in ``folder``: weights, optimizer, steps, statistics."""
     saved = run_folder.load_run(folder)
     model.policy.load_state_dict(saved.policy.state_dict())
     run_folder.restore_optimizers(model.policy, folder)
     model.num_timesteps = saved.status["timesteps"]
-    if saved.normalization is not None:
-        saved.normalization.apply_to(env)
+    stats = folder / run_folder.STATS_FILE  # also the return statistics of a policy taking raw observations
+    if stats.exists():
+        run_folder.load_normalization(stats).apply_to(env)
+    if "init_from" in saved.status and env.norm_obs:  # a run started from a learned policy keeps its statistics
+        fixed = FixedStats(shape=env.observation_space.shape)
+        fixed.mean, fixed.var, fixed.count = env.obs_rms.mean, env.obs_rms.var, env.obs_rms.count
+        env.obs_rms = fixed
 
 
 def episode_steps(config: TrainConfig) -> int:

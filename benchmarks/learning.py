@@ -5,8 +5,13 @@ clairvoyant bound.
     python benchmarks/learning.py --jobs 3        # the seeds at once (wall time ~ CPU / cores)
     python benchmarks/learning.py --seeds 0 1 --timesteps 200000 --out runs/bench
     python benchmarks/learning.py --jobs 0 --ray-address auto   # on a Ray cluster, as many at once as it has CPUs
+    python benchmarks/learning.py --imitation     # also the model-informed agent on each seed (~5 min per seed)
 
 The seeds train as one sweep on Ray Tune (agents/sweep.py: OUT/seed_K, finished seeds kept on a rerun).
+With ``--imitation`` each seed also trains the model-informed agent, in turn: the probe LQR imitated by
+DAgger (``python -m agents.imitation``, OUT/imitation_seed_K), then PPO from that policy
+(``train.py --config agents/finetune.yaml --init-from``, OUT/imitation_ppo_seed_K, reported as
+``ppo:imitation_ppo_seed_K``); it learned from the probe LQR, so it is a row of its own, not a PPO seed.
 
 Prints, per Table 2 condition, the % change vs passive of significant bow acceleration and relative bow
 motion, then the cost (minus the env's default reward per step, passive = 1) and the share of the achievable
@@ -19,11 +24,17 @@ condition, and the floors (-60% / -35% bow acceleration / relative bow motion at
 from __future__ import annotations
 
 import argparse
+import time
 from pathlib import Path
 
 from agents.compare import DEFAULT_SEA_TIME_S, compare, default_controllers, table2_conditions, write_outputs
 from agents.config import DEFAULT_CONFIG, TrainConfig
+from agents.imitation import imitate
+from agents.run_folder import read_status
 from agents.sweep import sweep
+from agents.training import train
+
+FINETUNE_CONFIG = DEFAULT_CONFIG.with_name("finetune.yaml")
 
 FLOORS = {"bow_accel_g": (-60.0, -40.0), "rel_bow_motion_m": (-35.0, -20.0)}
 """% change floors: (40 kn sea state 2, every Table 2 condition)."""
@@ -49,6 +60,23 @@ def worst_cost_excess(comp, name: str, reference: str = "probe_lqr") -> tuple[fl
     return max(excess)
 
 
+def model_informed(seed: int, out: Path) -> Path:
+    """The imitation of the probe LQR and PPO from it, for ``seed`` (finished folders kept)."""
+    imitated, tuned = out / f"imitation_seed_{seed}", out / f"imitation_ppo_seed_{seed}"
+    start = time.perf_counter()
+    if not complete(imitated):
+        imitate(TrainConfig.from_yaml(DEFAULT_CONFIG), seed, imitated, overwrite=True, progress=False)
+    if not complete(tuned):
+        train(TrainConfig.from_yaml(FINETUNE_CONFIG), seed, tuned, progress_bar=False, overwrite=True,
+              init_from=imitated)
+    print(f"seed {seed}: imitation and PPO from it in {time.perf_counter() - start:.0f} s")
+    return tuned
+
+
+def complete(folder: Path) -> bool:
+    return (folder / "status.json").is_file() and read_status(folder)["status"] == "complete"
+
+
 def main(argv=None) -> None:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2], help="training seeds (default: 0 1 2)")
@@ -58,6 +86,7 @@ def main(argv=None) -> None:
     p.add_argument("--out", default="runs/benchmark", help="folder of the runs and the comparison")
     p.add_argument("--jobs", type=int, default=1, help="seeds trained at once (default: 1; 0: one per CPU)")
     p.add_argument("--ray-address", help="Ray cluster to train on, e.g. auto (default: a local Ray)")
+    p.add_argument("--imitation", action="store_true", help="also the model-informed agent (imitation, then PPO)")
     args = p.parse_args(argv)
     config = TrainConfig.from_yaml(args.config, total_timesteps=args.timesteps)
     out = Path(args.out)
@@ -71,6 +100,8 @@ def main(argv=None) -> None:
             print(f"seed {r['seed']}: {config.total_timesteps} steps in {r['train_seconds']:.0f} s ({r['status']})")
         else:
             print(f"seed {r['seed']}: {r['status']} {r.get('error', '')}")
+    if args.imitation:
+        runs += [model_informed(seed, out) for seed in args.seeds]
     if not runs:
         raise SystemExit("no seed trained")
     comp = compare(default_controllers(runs), table2_conditions(), args.sea_time)

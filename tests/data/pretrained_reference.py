@@ -1,9 +1,10 @@
-"""Write ``pretrained_reference.npz``: observations from rollouts of the shipped policy and the actions the
-run folder it was shipped from gives for them (the training run's folder as train.py wrote it, or an
-original pickled folder, SB3 ``model.zip`` + ``vecnormalize.pkl``, trusted: it is unpickled), so that the
-shipped folder can be checked to act identically.
+"""Write a shipped policy's reference (``pretrained_reference.npz`` by default): observations from rollouts
+of the policy and the actions the run folder it was shipped from gives for them (the training run's folder
+as train.py wrote it, or an original pickled folder, SB3 ``model.zip`` + ``vecnormalize.pkl``, trusted: it
+is unpickled), so that the shipped folder can be checked to act identically.
 
-    python tests/data/pretrained_reference.py RUN_DIR
+    python tests/data/pretrained_reference.py RUN_DIR                 # agents/pretrained
+    python tests/data/pretrained_reference.py RUN_DIR pretrained_imitation_ppo_reference.npz
 """
 
 import sys
@@ -16,7 +17,7 @@ import aalc_gym
 from agents.policy import SB3Policy
 
 
-def main(run_dir: str) -> None:
+def main(run_dir: str, name: str = "pretrained_reference.npz") -> None:
     policy = SB3Policy.from_run(run_dir, trust_pickle=True)
     env = gym.make(aalc_gym.ENV_IDS[1], **policy.env_kwargs)
     observations, actions = [], []
@@ -32,8 +33,8 @@ def main(run_dir: str) -> None:
     for obs in rng.uniform(-10, 10, (100, env.observation_space.shape[0])).astype(np.float32):
         observations.append(obs)
         actions.append(policy.act(obs, env))
-    np.savez(Path(__file__).with_suffix(".npz"), observations=np.array(observations), actions=np.array(actions))
+    np.savez(Path(__file__).with_name(name), observations=np.array(observations), actions=np.array(actions))
 
 
 if __name__ == "__main__":
-    main(sys.argv[1])
+    main(*sys.argv[1:3])

@@ -14,7 +14,7 @@ from aalc_gym.presets import SEA_STATES
 from agents.compare import Condition, compare, parse_condition, table2_conditions, to_json
 from agents.controller import Passive
 from agents.lqr import LQR, ProbeLQR
-from agents.policy import PRETRAINED_DIR, SB3Policy
+from agents.policy import PRETRAINED_DIR, PRETRAINED_IMITATION_PPO_DIR, SB3Policy
 from agents.run_folder import STATS_FILE, WEIGHTS_FILE, Normalization, save_normalization
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -108,9 +108,10 @@ def run_copy(tmp_path):
     return tmp_path
 
 
-def test_shipped_policy_loads_and_acts():
+@pytest.mark.parametrize("folder", [PRETRAINED_DIR, PRETRAINED_IMITATION_PPO_DIR])
+def test_shipped_policy_loads_and_acts(folder):
     """It halves the passive cost per step over a 60-s episode at 40 kn, sea state 2 (same waves)."""
-    policy = SB3Policy.from_run(PRETRAINED_DIR, name="ppo")
+    policy = SB3Policy.from_run(folder, name="ppo")
     costs = {}
     for controller in (Passive(), policy):
         env = gym.make("aalc_gym/JeffB-v1", max_duration_seconds=60.0, **controller.env_kwargs)
@@ -178,7 +179,7 @@ def test_evaluate_compare_on_the_shipped_policy(tmp_path):
     assert [c["row"] for c in data["conditions"]] == [1, 2, 3, 4, 5]
     for c in data["conditions"]:
         assert {"row", "speed_kn", "sea_state", "hs_m", "tp_s", "results"} <= set(c)
-        assert list(c["results"]) == ["passive", "lqr", "probe_lqr", "ppo", "clairvoyant"]
+        assert list(c["results"]) == ["passive", "lqr", "probe_lqr", "ppo", "imitation_ppo", "clairvoyant"]
         assert all(set(r) == SCHEMA for r in c["results"].values())
         assert c["achievable_cut_share"]["clairvoyant"] == 1.0 and c["achievable_cut_share"]["passive"] == 0.0
         assert c["results"]["passive"]["cost"] == 1.0

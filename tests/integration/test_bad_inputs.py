@@ -267,6 +267,10 @@ for field, values in {
     "eval_freq_steps": [("0", 0, ValueError)],
     "n_eval_episodes": [("0", 0, ValueError)],
     "checkpoint_freq_steps": [("-1", -1, ValueError)],
+    "critic_warmup_steps": [("-1", -1, ValueError), ("0.5", 0.5, TypeError)],
+    "activation": [("sigmoid", "sigmoid", ValueError), ("1", 1, ValueError)],
+    "use_sde": [("'true'", "true", TypeError)],
+    "sde_sample_freq": [("-2", -2, ValueError), ("1.5", 1.5, TypeError)],
     "env_id": [("CartPole-v1", "CartPole-v1", ValueError), ("3", 3, ValueError)],
     "env_kwargs": [("a list", [1, 2], TypeError), ("speed_kn: 60", {"speed_kn": 60.0}, ValueError),
                    ("dt_s: NaN", {"dt_s": math.nan}, ValueError), ("max_duration_seconds: 1e9",
@@ -325,6 +329,9 @@ for label, argv, names in [
     ("--resume with --seed", ["--resume", "--seed", "3", "--out", "TMP"], "--seed"),
     ("--out a file", ["--out", "TMP/file", "--timesteps", "8"], "--out"),
     ("--out not empty", ["--out", "TMP", "--timesteps", "8"], "--overwrite"),
+    ("--init-from missing", ["--init-from", "TMP/missing", "--out", "TMP/run"], "missing"),
+    ("--init-from with --resume", ["--init-from", "TMP", "--resume", "--out", "TMP"], "--init-from"),
+    ("--init-from with --seeds", ["--init-from", "TMP", "--seeds", "0", "1", "--out", "TMP/run"], "--init-from"),
 ]:
     case("train.py argument", label, lambda tmp, a=argv: cli("train", a, tmp), SystemExit, names)
 

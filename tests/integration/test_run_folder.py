@@ -20,11 +20,10 @@ from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
 import aalc_gym
 from agents import run_folder
-from agents.policy import PRETRAINED_DIR, SB3Policy
+from agents.policy import PRETRAINED_DIR, PRETRAINED_IMITATION_PPO_DIR, SB3Policy
 from agents.run_folder import PickledRunError, convert_pickled_run, load_run, save_run
 
 ROOT = Path(__file__).resolve().parents[2]
-REFERENCE = ROOT / "tests" / "data" / "pretrained_reference.npz"
 
 
 class Payload:
@@ -37,8 +36,9 @@ class Payload:
         return os.system, (f"touch {shlex.quote(str(self.marker))}",)
 
 
-def tiny_model(algorithm=PPO, **kwargs):
-    venv = VecNormalize(DummyVecEnv([lambda: gym.make(aalc_gym.ENV_IDS[0], max_duration_seconds=1.0)]))
+def tiny_model(algorithm=PPO, norm_obs=True, **kwargs):
+    venv = VecNormalize(DummyVecEnv([lambda: gym.make(aalc_gym.ENV_IDS[0], max_duration_seconds=1.0)]),
+                        norm_obs=norm_obs)
     extra = {"n_steps": 16, "batch_size": 16} if algorithm is PPO else {"learning_starts": 8, "buffer_size": 64}
     model = algorithm("MlpPolicy", venv, seed=0, policy_kwargs={"net_arch": [8]}, **extra, **kwargs)
     model.learn(32)
@@ -109,7 +109,10 @@ def test_pickles_beside_a_safe_folder_are_never_opened(tmp_path):
     assert not marker.exists()
 
 
-def test_shipped_policy_loads_without_unpickling_and_acts_as_its_run(monkeypatch):
+@pytest.mark.parametrize("folder, reference", [
+    (PRETRAINED_DIR, "pretrained_reference.npz"),
+    (PRETRAINED_IMITATION_PPO_DIR, "pretrained_imitation_ppo_reference.npz")])
+def test_shipped_policy_loads_without_unpickling_and_acts_as_its_run(folder, reference, monkeypatch):
     """The reference actions come from the run folder it was shipped from (tests/data/pretrained_reference.py)."""
     def refuse(*args, **kwargs):
         raise AssertionError("unpickled")
@@ -117,9 +120,9 @@ def test_shipped_policy_loads_without_unpickling_and_acts_as_its_run(monkeypatch
     for name in ("load", "loads", "Unpickler"):
         monkeypatch.setattr(pickle, name, refuse)
     monkeypatch.setattr(torch, "load", refuse)
-    policy = SB3Policy.from_run(PRETRAINED_DIR)
-    assert not any(PRETRAINED_DIR.glob("*.pkl")) and not any(PRETRAINED_DIR.glob("*.zip"))
-    reference = np.load(REFERENCE)
+    policy = SB3Policy.from_run(folder)
+    assert not any(folder.glob("*.pkl")) and not any(folder.glob("*.zip"))
+    reference = np.load(ROOT / "tests" / "data" / reference)
     env = gym.make(aalc_gym.ENV_IDS[1], **policy.env_kwargs)
     actions = np.array([policy.act(obs, env) for obs in reference["observations"]])
     np.testing.assert_array_equal(actions, reference["actions"])
@@ -154,6 +157,19 @@ def test_round_trip_of_any_sb3_algorithm(algorithm, tmp_path):
     for o in run.normalization.normalize_obs(obs):
         np.testing.assert_array_equal(run.policy.predict(o, deterministic=True)[0],
                                       model.predict(o, deterministic=True)[0])
+
+
+def test_round_trip_of_a_run_normalising_only_its_rewards(tmp_path):
+    """VecNormalize(norm_obs=False) keeps no observation statistics: the policy takes raw observations and
+    the saved return statistics set a resumed run's."""
+    model, venv = tiny_model(norm_obs=False)
+    save_run(tmp_path, model, venv, "complete", total_timesteps=32)
+    assert load_run(tmp_path).normalization is None
+    fresh = VecNormalize(DummyVecEnv([lambda: gym.make(aalc_gym.ENV_IDS[0], max_duration_seconds=1.0)]),
+                         norm_obs=False)
+    run_folder.load_normalization(tmp_path / run_folder.STATS_FILE).apply_to(fresh)
+    assert fresh.ret_rms.var == pytest.approx(venv.ret_rms.var) and fresh.ret_rms.count == venv.ret_rms.count
+    assert venv.ret_rms.count > 1  # the statistics compared are learned ones, not the defaults
 
 
 def test_an_interrupted_run_opens_with_a_warning(tmp_path):

@@ -70,6 +70,8 @@ def test_run_loads_and_acts(run):
     final = SB3Policy.from_run(run)
     with pytest.warns(UserWarning, match="unfinished run"):
         last, first = (SB3Policy.from_run(run / "checkpoints" / name) for name in ("000000512", "000000256"))
+    assert final.env_kwargs["history_steps"] > 0  # a checkpoint runs in an env of the run's layout
+    assert last.env_kwargs == first.env_kwargs == final.env_kwargs
     env = gym.make("aalc_gym/JeffB-v1", **final.env_kwargs)
     obs, _ = env.reset(seed=0)
     final.reset(env)

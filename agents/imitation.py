@@ -1,0 +1,153 @@
+"""A model-informed learned controller: the probe LQR imitated by DAgger into the PPO policy network of a
+training configuration, acting on the observation alone (the sensors and their history).
+
+    python -m agents.imitation --out runs/imitation          # about a minute on one core, then the comparison
+    python evaluate.py compare --run runs/imitation          # the comparison again, beside the shipped policy
+
+The probe LQR (:class:`~agents.lqr.ProbeLQR`: full state, bow probe, the sea's Hs and Tp, the craft model)
+is the teacher; the student is the actor of the PPO policy ``train.py`` would build from the same
+configuration (network, observation layout, normalisation), so the run folder is an ordinary one:
+``evaluate.py compare --run`` opens it and ``train.py`` could continue from its weights. DAgger (Ross et al.
+2011): in round 0 the teacher drives the craft; in every later round the student drives and the teacher
+labels each step with its command; after each round the student's mean action is fitted by least squares
+(Adam, minibatches) to the teacher's clipped commands of all the rounds so far. Episodes are drawn from
+the configuration's env (its speeds, seas and loadings), seeded from (seed, round, episode).
+
+The folder holds ``config.yaml`` (the configuration and seed), the policy and ``vecnormalize.json`` (the
+observation statistics of round 0's data), ``imitation.json`` (the rounds, episodes, epochs and each
+round's samples and fit loss) and ``status.json``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+import torch
+import yaml
+from stable_baselines3 import PPO
+from stable_baselines3.common.vec_env import VecNormalize
+
+from aalc_gym.validation import integer
+
+from . import run_folder
+from .config import DEFAULT_CONFIG, TrainConfig
+from .files import write_text
+from .lqr import ProbeLQR
+from .run_folder import CONFIG_FILE
+from .training import make_env, prepare_folder
+
+LEARNING_RATE = 1e-3
+"""Adam's step size of the fit."""
+BATCH_SIZE = 256
+
+
+def imitate(config: TrainConfig, seed: int, out: str | Path, rounds: int = 4, episodes: int = 32,
+            epochs: int = 20, overwrite: bool = False, progress: bool = True) -> Path:
+    """DAgger of the probe LQR into the policy of ``config`` (see the module docstring); returns the folder."""
+    rounds, episodes, epochs = (integer(name, value, 1, high) for name, value, high in
+                                (("rounds", rounds, 100), ("episodes", episodes, 10_000), ("epochs", epochs, 1000)))
+    out = prepare_folder(out, overwrite)
+    torch.set_num_threads(config.torch_threads)
+    write_text(out / CONFIG_FILE, yaml.safe_dump({"seed": seed, **config.to_dict()}, sort_keys=False))
+    stats = VecNormalize(make_env(config, 1, seed), norm_obs=config.norm_obs, norm_reward=config.norm_reward,
+                         clip_obs=config.clip_obs, gamma=config.gamma)
+    model = PPO("MlpPolicy", stats, learning_rate=config.learning_rate_schedule(), n_steps=config.n_steps,
+                batch_size=config.batch_size, gamma=config.gamma, seed=seed, policy_kwargs=config.policy_kwargs())
+    policy = model.policy
+    optimizer = torch.optim.Adam(policy.parameters(), lr=LEARNING_RATE)
+    env = gym.make(config.env_id, **config.make_env_kwargs())
+    teacher = ProbeLQR()
+    observations: list[np.ndarray] = []
+    commands: list[np.ndarray] = []
+    log = []
+    started = time.perf_counter()
+    for r in range(rounds):
+        for i in range(episodes):
+            episode_seed = int(np.random.SeedSequence([seed, r, i]).generate_state(1)[0] >> 1)
+            obs, _ = env.reset(seed=episode_seed)
+            teacher.reset(env)
+            done = False
+            while not done:
+                command = np.clip(teacher.law(obs, env), -1.0, 1.0).astype(np.float32)
+                observations.append(obs)
+                commands.append(command)
+                action = command if r == 0 else student_action(policy, stats, obs)
+                obs, _, terminated, truncated, _ = env.step(action)
+                done = terminated or truncated
+        data = np.array(observations)
+        if r == 0 and config.norm_obs:
+            stats.obs_rms.mean, stats.obs_rms.var, stats.obs_rms.count = data.mean(0), data.var(0), float(len(data))
+        loss = fit(policy, torch.as_tensor(stats.normalize_obs(data), dtype=torch.float32),
+                   torch.as_tensor(np.array(commands)), optimizer, epochs)
+        log.append({"round": r, "samples": len(data), "loss": loss})
+        if progress:
+            print(f"round {r + 1}/{rounds}: {len(data)} samples, mean squared command error {loss:.4f} "
+                  f"({time.perf_counter() - started:.0f} s)", flush=True)
+    env.close()
+    model.num_timesteps = len(observations)
+    run_folder.save_run(out, model, stats, "complete", optimizer=False, total_timesteps=len(observations),
+                        train_seconds=round(time.perf_counter() - started, 1))
+    run_folder.write_json(out / run_folder.IMITATION_FILE, {"teacher": teacher.name, "rounds": rounds,
+                                                            "episodes": episodes, "epochs": epochs, "log": log})
+    return out
+
+
+def mean_action(policy, obs: torch.Tensor) -> torch.Tensor:
+    """The actor's mean action (before clipping) of normalised observations ``obs`` (batch, n_obs)."""
+    features = policy.extract_features(obs, policy.pi_features_extractor)
+    return policy.action_net(policy.mlp_extractor.forward_actor(features))
+
+
+def student_action(policy, stats: VecNormalize, obs: np.ndarray) -> np.ndarray:
+    with torch.no_grad():
+        z = torch.as_tensor(stats.normalize_obs(obs[None]), dtype=torch.float32)
+        return np.clip(mean_action(policy, z).numpy()[0], -1.0, 1.0)
+
+
+def fit(policy, obs: torch.Tensor, target: torch.Tensor, optimizer: torch.optim.Optimizer, epochs: int) -> float:
+    """Minimise the mean squared difference of the actor's mean action and ``target``; returns the last
+    epoch's mean loss."""
+    n = len(obs)
+    for _ in range(epochs):
+        total = 0.0
+        for batch in torch.randperm(n).split(BATCH_SIZE):
+            loss = ((mean_action(policy, obs[batch]) - target[batch]) ** 2).mean()
+            optimizer.zero_grad()
+            loss.backward()
+            optimizer.step()
+            total += loss.item() * len(batch)
+    return total / n
+
+
+def main(argv=None) -> None:
+    from .compare import DEFAULT_SEA_TIME_S, compare_to_files
+
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--config", default=str(DEFAULT_CONFIG), help="training configuration: env, network, "
+                   "normalisation (default: agents/ppo.yaml)")
+    p.add_argument("--seed", type=int, default=0, help="seed (default: 0)")
+    p.add_argument("--rounds", type=int, default=4, help="DAgger rounds (default: 4)")
+    p.add_argument("--episodes", type=int, default=32, help="episodes per round (default: 32)")
+    p.add_argument("--epochs", type=int, default=20, help="passes over the data after each round (default: 20)")
+    p.add_argument("--out", default="runs/imitation", help="run folder (default: %(default)s)")
+    p.add_argument("--overwrite", action="store_true", help="clear a non-empty --out first")
+    p.add_argument("--compare-seconds", type=float, default=DEFAULT_SEA_TIME_S,
+                   help="sea time per condition of the final comparison, s (default: %(default)s; 0 skips it)")
+    args = p.parse_args(argv)
+    try:
+        config = TrainConfig.from_yaml(args.config)
+        out = imitate(config, args.seed, args.out, args.rounds, args.episodes, args.epochs, args.overwrite)
+    except (OSError, TypeError, ValueError) as err:
+        p.error(str(err))
+    print(f"imitation of the probe LQR -> {out}")
+    if args.compare_seconds > 0:
+        print(compare_to_files(out, [out], sea_time_s=args.compare_seconds))
+
+
+if __name__ == "__main__":
+    sys.exit(main())
