@@ -2,7 +2,7 @@
 training configuration, acting on the observation alone (the sensors and their history).
 
     python -m agents.imitation --out runs/imitation          # about a minute on one core, then the comparison
-    python evaluate.py compare --run runs/imitation          # the comparison again, beside the shipped policy
+    python evaluate.py compare --run runs/imitation          # the comparison again (its row: imitation)
 
 The probe LQR (:class:`~agents.lqr.ProbeLQR`: full state, bow probe, the sea's Hs and Tp, the craft model)
 is the teacher; the student is the actor of the PPO policy ``train.py`` would build from the same
@@ -56,8 +56,9 @@ def imitate(config: TrainConfig, seed: int, out: str | Path, rounds: int = 4, ep
     write_text(out / CONFIG_FILE, yaml.safe_dump({"seed": seed, **config.to_dict()}, sort_keys=False))
     stats = VecNormalize(make_env(config, 1, seed), norm_obs=config.norm_obs, norm_reward=config.norm_reward,
                          clip_obs=config.clip_obs, gamma=config.gamma)
-    model = PPO("MlpPolicy", stats, learning_rate=config.learning_rate_schedule(), n_steps=config.n_steps,
-                batch_size=config.batch_size, gamma=config.gamma, seed=seed, policy_kwargs=config.policy_kwargs())
+    # PPO builds the policy network train.py would (its rollout settings are not used here)
+    model = PPO("MlpPolicy", stats, n_steps=config.n_steps, batch_size=min(config.batch_size, config.n_steps),
+                gamma=config.gamma, seed=seed, policy_kwargs=config.policy_kwargs())
     policy = model.policy
     optimizer = torch.optim.Adam(policy.parameters(), lr=LEARNING_RATE)
     env = gym.make(config.env_id, **config.make_env_kwargs())

@@ -75,17 +75,18 @@ class HeldOutEvalCallback(EvalCallback):
 
 class Checkpoints(BaseCallback):
     """Every ``freq`` calls, the run so far as a run folder ``checkpoints/<steps>`` with the run's
-    ``config.yaml`` text ``config`` (each opens like a run, in an env of the run's layout)."""
+    ``config.yaml`` text ``config`` and ``status`` fields (each opens like a run, in an env of its layout)."""
 
-    def __init__(self, freq: int, folder: Path, total_timesteps: int, config: str):
+    def __init__(self, freq: int, folder: Path, total_timesteps: int, config: str, status: dict):
         super().__init__()
-        self.freq, self.folder, self.total_timesteps, self.config = freq, folder, total_timesteps, config
+        self.freq, self.folder, self.total_timesteps = freq, folder, total_timesteps
+        self.config, self.status = config, status
 
     def _on_step(self) -> bool:
         if self.n_calls % self.freq == 0:
             checkpoint = self.folder / f"{self.num_timesteps:09d}"
             run_folder.save_run(checkpoint, self.model, self.model.get_env(), "checkpoint",
-                                total_timesteps=self.total_timesteps)
+                                total_timesteps=self.total_timesteps, **self.status)
             write_text(checkpoint / CONFIG_FILE, self.config)
         return True
 
@@ -238,8 +239,9 @@ def train(config: TrainConfig, seed: int, out: str | Path, progress_bar: bool = 
     evaluation = HeldOutEvalCallback(eval_env, seed + EVAL_SEED_OFFSET, n_eval_episodes=config.n_eval_episodes,
                                      eval_freq=per_env(config.eval_freq_steps), log_path=str(out), verbose=0)
     stop = StopOnSignal()
+    started_from = {"init_from": str(init_from)} if init_from is not None else {}  # status.json's record
     callbacks = [evaluation, Checkpoints(per_env(config.checkpoint_freq_steps), out / CHECKPOINTS_DIR,
-                                         config.total_timesteps, config_text), stop]
+                                         config.total_timesteps, config_text, started_from), stop]
     if config.critic_warmup_steps:
         callbacks.insert(0, CriticWarmup(config.critic_warmup_steps))
     model = PPO(
@@ -253,14 +255,13 @@ def train(config: TrainConfig, seed: int, out: str | Path, progress_bar: bool = 
     model.set_logger(configure(str(out / "tensorboard"), ["tensorboard"]) if tensorboard
                      else Logger(folder=None, output_formats=[]))
     if init is not None:
-        start_with(model, env, init, config.log_std_init, Path(init_from))  # type: ignore[arg-type]
+        start_with(model, env, init, config.log_std_init, Path(str(init_from)))
     if start_from is not None:
         restore(model, env, start_from)
         for callback in callbacks:  # the evaluation and checkpoint steps of an uninterrupted run
             callback.n_calls = done // config.n_envs
         if (out / EVALUATIONS_FILE).exists():
             evaluation.continue_from(out / EVALUATIONS_FILE)
-    started_from = {"init_from": str(init_from)} if init_from is not None else {}
     run_folder.write_status(out, "running", timesteps=done, total_timesteps=config.total_timesteps, **started_from)
 
     started = time.perf_counter()

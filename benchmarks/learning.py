@@ -63,13 +63,14 @@ def worst_cost_excess(comp, name: str, reference: str = "probe_lqr") -> tuple[fl
 def model_informed(seed: int, out: Path) -> Path:
     """The imitation of the probe LQR and PPO from it, for ``seed`` (finished folders kept)."""
     imitated, tuned = out / f"imitation_seed_{seed}", out / f"imitation_ppo_seed_{seed}"
+    if complete(imitated) and complete(tuned):
+        print(f"seed {seed}: imitation and PPO from it (kept)")
+        return tuned
     start = time.perf_counter()
-    if not complete(imitated):
-        imitate(TrainConfig.from_yaml(DEFAULT_CONFIG), seed, imitated, overwrite=True, progress=False)
-    if not complete(tuned):
-        train(TrainConfig.from_yaml(FINETUNE_CONFIG), seed, tuned, progress_bar=False, overwrite=True,
-              init_from=imitated)
-    print(f"seed {seed}: imitation and PPO from it in {time.perf_counter() - start:.0f} s")
+    imitate(TrainConfig.from_yaml(DEFAULT_CONFIG), seed, imitated, overwrite=True, progress=False)
+    train(TrainConfig.from_yaml(FINETUNE_CONFIG), seed, tuned, progress_bar=False, overwrite=True,
+          init_from=imitated)
+    print(f"seed {seed}: imitation and PPO from it in {time.perf_counter() - start:.0f} s (trained)")
     return tuned
 
 
@@ -107,20 +108,25 @@ def main(argv=None) -> None:
     comp = compare(default_controllers(runs), table2_conditions(), args.sea_time)
     write_outputs(comp, out)
     names = comp.controllers[1:]
+    widths = [max(16, len(n)) + 2 for n in names]
+
+    def line(first: str, cells: list[str]) -> str:
+        return f"{first:<50}" + "".join(f"{cell:>{w}}" for cell, w in zip(cells, widths, strict=True))
+
     print(f"\n% change vs passive, significant bow acceleration / relative bow motion "
           f"({comp.sea_time_s:g} s of sea per condition, seeds {comp.seeds[0]}..{comp.seeds[-1]})\n")
-    print(f"{'condition':<50}" + "".join(f"{n:>18}" for n in names))
+    print(line("condition", names))
     for i, c in enumerate(comp.conditions):
-        cells = [comp.change_pct(i, n) for n in names]
-        print(f"{f'row {c.row}: {c.label}':<50}"
-              + "".join(f"{ch['bow_accel_g']:>+8.0f}% /{ch['rel_bow_motion_m']:>+4.0f}%" for ch in cells))
+        changes = [comp.change_pct(i, n) for n in names]
+        print(line(f"row {c.row}: {c.label}",
+                   [f"{ch['bow_accel_g']:+.0f}% / {ch['rel_bow_motion_m']:+.0f}%" for ch in changes]))
     print("\nmeets the floors:", ", ".join(f"{n}: {'yes' if meets_floors(comp, n) else 'no'}" for n in names))
 
     print("\ncost per step (passive = 1) and share of the achievable cut (quadratic part, clairvoyant bound = 1)\n")
-    print(f"{'condition':<50}" + "".join(f"{n:>18}" for n in names))
+    print(line("condition", names))
     for i, c in enumerate(comp.conditions):
-        print(f"{f'row {c.row}: {c.label}':<50}" + "".join(
-            f"{comp.results[i][n]['cost']:>10.3f} /{comp.cut_share(i, n):>5.2f}" for n in names))
+        print(line(f"row {c.row}: {c.label}",
+                   [f"{comp.results[i][n]['cost']:.3f} / {comp.cut_share(i, n):.2f}" for n in names]))
     print(f"\nper seed: cost at most {100 * COST_MARGIN:g}% above probe_lqr's at every row, and the floors")
     for n in (n for n in names if n.startswith("ppo")):
         excess, row = worst_cost_excess(comp, n)
