@@ -4,6 +4,8 @@
     python train.py --timesteps 20000 --out runs/quick
     python train.py --env-id aalc_gym/JeffB-v1 --seed 3
     python train.py --resume --out runs/quick     # continue an interrupted run (Ctrl-C saves it)
+    python train.py --config agents/finetune.yaml --init-from runs/imitation --out runs/imitation_ppo
+                                                  # PPO from a policy of python -m agents.imitation
 
 The run folder holds config.yaml, the policy (policy.json, policy.safetensors, vecnormalize.json: opened
 without unpickling), status.json, learning_curve.csv/.png, checkpoints/ and the comparison against the

@@ -3,8 +3,9 @@
 A run folder (:mod:`agents.run_folder`) holds ``config.yaml`` (hyperparameters, seed, env), the policy
 (``policy.json``, ``policy.safetensors``) and its observation normalisation (``vecnormalize.json``), opened
 without unpickling, ``optimizer.pt`` (to resume), ``status.json`` (``running``, ``interrupted`` or
-``complete``, with the steps done), ``evaluations.npz`` and ``learning_curve.csv``/``.png`` (evaluation on
-held-out seeds during training), ``checkpoints/`` (each a run folder) and, if asked, the comparison table.
+``complete``, with the steps done, and ``init_from``, the run folder a run started from, if any),
+``evaluations.npz`` and ``learning_curve.csv``/``.png`` (evaluation on held-out seeds during training),
+``checkpoints/`` (each a run folder) and, if asked, the comparison table.
 
 Training refuses a non-empty folder unless told to clear it (``overwrite``) or to continue its run
 (``resume``), writes every file atomically and never through a symbolic link that leads out of the folder.
