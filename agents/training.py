@@ -304,10 +304,15 @@ def start_with(model: PPO, env: VecNormalize, init: run_folder.Run, log_std: flo
         raise ValueError(f"--init-from {folder}: its policy takes {'normalised' if init.normalization else 'raw'} "
                          f"observations; the configuration's norm_obs is {env.norm_obs}")
     if init.normalization is not None:
-        stats = FixedStats(shape=env.observation_space.shape)
-        stats.mean, stats.var = init.normalization.obs_mean.copy(), init.normalization.obs_var.copy()
-        stats.count = init.normalization.obs_count
-        env.obs_rms = stats
+        stats = init.normalization
+        fix_observation_statistics(env, stats.obs_mean.copy(), stats.obs_var.copy(), stats.obs_count)
+
+
+def fix_observation_statistics(env: VecNormalize, mean: np.ndarray, var: np.ndarray, count: float) -> None:
+    """Give ``env`` these observation statistics, which training does not update (:class:`FixedStats`)."""
+    stats = FixedStats(shape=env.observation_space.shape)
+    stats.mean, stats.var, stats.count = mean, var, count
+    env.obs_rms = stats
 
 
 def restore(model: PPO, env: VecNormalize, folder: Path) -> None:
@@ -320,9 +325,7 @@ def restore(model: PPO, env: VecNormalize, folder: Path) -> None:
     if stats.exists():
         run_folder.load_normalization(stats).apply_to(env)
     if "init_from" in saved.status and env.norm_obs:  # a run started from a learned policy keeps its statistics
-        fixed = FixedStats(shape=env.observation_space.shape)
-        fixed.mean, fixed.var, fixed.count = env.obs_rms.mean, env.obs_rms.var, env.obs_rms.count
-        env.obs_rms = fixed
+        fix_observation_statistics(env, env.obs_rms.mean, env.obs_rms.var, env.obs_rms.count)
 
 
 def episode_steps(config: TrainConfig) -> int:

@@ -75,7 +75,8 @@ def model_informed(seed: int, out: Path) -> Path:
 
 
 def complete(folder: Path) -> bool:
-    return (folder / "status.json").is_file() and read_status(folder)["status"] == "complete"
+    status = read_status(folder)
+    return status is not None and status["status"] == "complete"
 
 
 def main(argv=None) -> None:
