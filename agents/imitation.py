@@ -1,7 +1,7 @@
 """A model-informed learned controller: the probe LQR imitated by DAgger into the PPO policy network of a
 training configuration, acting on the observation alone (the sensors and their history).
 
-    python -m agents.imitation --out runs/imitation          # about a minute on one core, then the comparison
+    python -m agents.imitation --out runs/imitation          # 2-3 minutes on one core, then the comparison
     python evaluate.py compare --run runs/imitation          # the comparison again (its row: imitation)
 
 The probe LQR (:class:`~agents.lqr.ProbeLQR`: full state, bow probe, the sea's Hs and Tp, the craft model)
@@ -44,10 +44,13 @@ from .training import make_env, prepare_folder
 LEARNING_RATE = 1e-3
 """Adam's step size of the fit."""
 BATCH_SIZE = 256
+ROUNDS, EPISODES, EPOCHS = 8, 64, 20
+"""Default DAgger rounds, episodes per round and passes over the data after each round (4 x 32 episodes
+ended up to 7.4% above the probe LQR on one of three seeds, 8 x 64 within 1.9% on all three)."""
 
 
-def imitate(config: TrainConfig, seed: int, out: str | Path, rounds: int = 4, episodes: int = 32,
-            epochs: int = 20, overwrite: bool = False, progress: bool = True) -> Path:
+def imitate(config: TrainConfig, seed: int, out: str | Path, rounds: int = ROUNDS, episodes: int = EPISODES,
+            epochs: int = EPOCHS, overwrite: bool = False, progress: bool = True) -> Path:
     """DAgger of the probe LQR into the policy of ``config`` (see the module docstring); returns the folder."""
     rounds, episodes, epochs = (integer(name, value, 1, high) for name, value, high in
                                 (("rounds", rounds, 100), ("episodes", episodes, 10_000), ("epochs", epochs, 1000)))
@@ -132,9 +135,10 @@ def main(argv=None) -> None:
     p.add_argument("--config", default=str(DEFAULT_CONFIG), help="training configuration: env, network, "
                    "normalisation (default: agents/ppo.yaml)")
     p.add_argument("--seed", type=int, default=0, help="seed (default: 0)")
-    p.add_argument("--rounds", type=int, default=4, help="DAgger rounds (default: 4)")
-    p.add_argument("--episodes", type=int, default=32, help="episodes per round (default: 32)")
-    p.add_argument("--epochs", type=int, default=20, help="passes over the data after each round (default: 20)")
+    p.add_argument("--rounds", type=int, default=ROUNDS, help="DAgger rounds (default: %(default)s)")
+    p.add_argument("--episodes", type=int, default=EPISODES, help="episodes per round (default: %(default)s)")
+    p.add_argument("--epochs", type=int, default=EPOCHS,
+                   help="passes over the data after each round (default: %(default)s)")
     p.add_argument("--out", default="runs/imitation", help="run folder (default: %(default)s)")
     p.add_argument("--overwrite", action="store_true", help="clear a non-empty --out first")
     p.add_argument("--compare-seconds", type=float, default=DEFAULT_SEA_TIME_S,
