@@ -223,9 +223,11 @@ def train(config: TrainConfig, seed: int, out: str | Path, progress_bar: bool = 
     write_text(out / CONFIG_FILE, config_text)
 
     done, seconds = 0, 0.0
+    started_from = {"init_from": str(init_from)} if init_from is not None else {}  # status.json's record
     if start_from is not None:
         saved = run_folder.read_status(start_from)
         done, seconds = saved["timesteps"], float(saved.get("train_seconds", 0.0))
+        started_from = {"init_from": saved["init_from"]} if "init_from" in saved else {}
         if done >= config.total_timesteps:
             raise ValueError(f"--resume: {out} has trained {done} of {config.total_timesteps} steps already; "
                              f"give --timesteps above {done} to train on")
@@ -240,7 +242,6 @@ def train(config: TrainConfig, seed: int, out: str | Path, progress_bar: bool = 
     evaluation = HeldOutEvalCallback(eval_env, seed + EVAL_SEED_OFFSET, n_eval_episodes=config.n_eval_episodes,
                                      eval_freq=per_env(config.eval_freq_steps), log_path=str(out), verbose=0)
     stop = StopOnSignal()
-    started_from = {"init_from": str(init_from)} if init_from is not None else {}  # status.json's record
     callbacks = [evaluation, Checkpoints(per_env(config.checkpoint_freq_steps), out / CHECKPOINTS_DIR,
                                          config.total_timesteps, config_text, started_from), stop]
     if config.critic_warmup_steps:

@@ -89,3 +89,16 @@ def test_init_from_a_policy_of_another_layout_is_refused(imitated, tmp_path):
         train(other, 0, tmp_path / "ppo", progress_bar=False, init_from=imitated)
     with pytest.raises(ValueError, match="network differs"):
         train(tiny_config(net_arch=[16]), 0, tmp_path / "ppo2", progress_bar=False, init_from=imitated)
+
+
+def test_a_resumed_run_of_an_imitated_policy_keeps_its_statistics_and_record(imitated, tmp_path):
+    """Resuming a run started from another policy keeps that policy's observation statistics fixed and the
+    run's ``init_from`` record, so a later resume does too."""
+    out = train(tiny_config(total_timesteps=256), 0, tmp_path / "ppo", progress_bar=False, init_from=imitated)
+    for total in (512, 768):
+        config = TrainConfig.from_mapping({**tiny_config().to_dict(), "total_timesteps": total}, "resumed")
+        train(config, 0, out, progress_bar=False, resume=True)
+        status = json.loads((out / "status.json").read_text())
+        assert status["init_from"] == str(imitated) and status["timesteps"] >= total
+        np.testing.assert_array_equal(load_run(out).normalization.obs_mean,
+                                      load_run(imitated).normalization.obs_mean)
