@@ -23,6 +23,7 @@ from __future__ import annotations
 import argparse
 import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 import gymnasium as gym
@@ -71,18 +72,12 @@ def imitate(config: TrainConfig, seed: int, out: str | Path, rounds: int = ROUND
     log = []
     started = time.perf_counter()
     for r in range(rounds):
+        driver = None if r == 0 else lambda obs: student_action(policy, stats, obs)
         for i in range(episodes):
             episode_seed = int(np.random.SeedSequence([seed, r, i]).generate_state(1)[0] >> 1)
-            obs, _ = env.reset(seed=episode_seed)
-            teacher.reset(env)
-            done = False
-            while not done:
-                command = np.clip(teacher.law(obs, env), -1.0, 1.0).astype(np.float32)
-                observations.append(obs)
-                commands.append(command)
-                action = command if r == 0 else student_action(policy, stats, obs)
-                obs, _, terminated, truncated, _ = env.step(action)
-                done = terminated or truncated
+            seen, labels = labelled_episode(env, teacher, episode_seed, act=driver)
+            observations += seen
+            commands += [np.clip(u, -1.0, 1.0).astype(np.float32) for u in labels]
         data = np.array(observations)
         if r == 0 and config.norm_obs:
             stats.obs_rms.mean, stats.obs_rms.var, stats.obs_rms.count = data.mean(0), data.var(0), float(len(data))
@@ -99,6 +94,25 @@ def imitate(config: TrainConfig, seed: int, out: str | Path, rounds: int = ROUND
     run_folder.write_json(out / run_folder.IMITATION_FILE, {"teacher": teacher.name, "rounds": rounds,
                                                             "episodes": episodes, "epochs": epochs, "log": log})
     return out
+
+
+def labelled_episode(env: gym.Env, teacher: ProbeLQR, seed: int, options: dict | None = None,
+                     act: Callable[[np.ndarray], np.ndarray] | None = None) -> tuple[list, list]:
+    """One episode of ``env`` from ``seed`` (and reset ``options``): its observations and the teacher's
+    commands before clipping, at every step. The teacher drives (its commands clipped to [-1, 1]) unless
+    ``act`` (observation -> action) is given."""
+    obs, _ = env.reset(seed=seed, options=options)
+    teacher.reset(env)
+    observations, commands = [], []
+    done = False
+    while not done:
+        command = teacher.law(obs, env)
+        observations.append(obs)
+        commands.append(command)
+        action = np.clip(command, -1.0, 1.0).astype(np.float32) if act is None else act(obs)
+        obs, _, terminated, truncated, _ = env.step(action)
+        done = terminated or truncated
+    return observations, commands
 
 
 def mean_action(policy, obs: torch.Tensor) -> torch.Tensor:

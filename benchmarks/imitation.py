@@ -22,6 +22,7 @@ import numpy as np
 
 from agents.compare import ENV_ID, EPISODE_S, Condition, compare, table2_conditions
 from agents.controller import Controller, Passive
+from agents.imitation import labelled_episode
 from agents.lqr import ProbeLQR
 
 FIT_SEED = 500
@@ -42,15 +43,9 @@ def probe_records(condition: Condition, history_steps: int, episodes: int) -> tu
     env = gym.make(ENV_ID, max_duration_seconds=EPISODE_S, history_steps=history_steps)
     teacher, observations, commands = ProbeLQR(), [], []
     for seed in range(FIT_SEED, FIT_SEED + episodes):
-        obs, _ = env.reset(seed=seed, options=condition.reset_options)
-        teacher.reset(env)
-        done = False
-        while not done:
-            command = teacher.law(obs, env)
-            observations.append(obs)
-            commands.append(command)
-            obs, _, terminated, truncated, _ = env.step(np.clip(command, -1, 1).astype(np.float32))
-            done = terminated or truncated
+        seen, labels = labelled_episode(env, teacher, seed, condition.reset_options)
+        observations += seen
+        commands += labels
     env.close()
     return np.array(observations, float), np.array(commands)
 
