@@ -40,7 +40,7 @@ from .config import DEFAULT_CONFIG, TrainConfig
 from .files import write_text
 from .lqr import ProbeLQR
 from .run_folder import CONFIG_FILE
-from .training import make_env, prepare_folder
+from .training import normalized_env, prepare_folder
 
 LEARNING_RATE = 1e-3
 """Adam's step size of the fit."""
@@ -58,8 +58,7 @@ def imitate(config: TrainConfig, seed: int, out: str | Path, rounds: int = ROUND
     out = prepare_folder(out, overwrite)
     torch.set_num_threads(config.torch_threads)
     write_text(out / CONFIG_FILE, yaml.safe_dump({"seed": seed, **config.to_dict()}, sort_keys=False))
-    stats = VecNormalize(make_env(config, 1, seed), norm_obs=config.norm_obs, norm_reward=config.norm_reward,
-                         clip_obs=config.clip_obs, gamma=config.gamma)
+    stats = normalized_env(config, 1, seed)
     # PPO builds the policy network train.py would (its rollout settings are not used here)
     model = PPO("MlpPolicy", stats, n_steps=config.n_steps, batch_size=min(config.batch_size, config.n_steps),
                 gamma=config.gamma, seed=seed, policy_kwargs=config.policy_kwargs())

@@ -342,6 +342,12 @@ def restore_optimizers(policy: BasePolicy, folder: Path) -> None:
                          f"({type(err).__name__}: {err})") from None
 
 
+def is_complete(folder: str | Path) -> bool:
+    """Whether ``folder`` holds a run marked ``complete``."""
+    status = read_status(folder)
+    return status is not None and status["status"] == "complete"
+
+
 def read_status(folder: str | Path) -> dict[str, Any] | None:
     """``status.json`` of ``folder``, checked, or None if there is none."""
     path = Path(folder) / STATUS_FILE

@@ -161,6 +161,12 @@ def make_env(config: TrainConfig, n_envs: int, seed: int, vec_env: str = "dummy"
                         env_kwargs=config.make_env_kwargs())
 
 
+def normalized_env(config: TrainConfig, n_envs: int, seed: int, vec_env: str = "dummy") -> VecNormalize:
+    """The training envs of :func:`make_env` behind VecNormalize with the configuration's normalisation."""
+    return VecNormalize(make_env(config, n_envs, seed, vec_env), norm_obs=config.norm_obs,
+                        norm_reward=config.norm_reward, clip_obs=config.clip_obs, gamma=config.gamma)
+
+
 def prepare_folder(out: str | Path, overwrite: bool = False, resume: bool = False) -> Path:
     """The run folder ``out``, created; a non-empty one only to be cleared (``overwrite``) or continued
     (``resume``). Refuses folders with symbolic links that lead out of them."""
@@ -233,8 +239,7 @@ def train(config: TrainConfig, seed: int, out: str | Path, progress_bar: bool = 
                              f"give --timesteps above {done} to train on")
     # a resumed run's training envs start from fresh seeds drawn from (seed, steps done)
     env_seed = seed if done == 0 else int(np.random.SeedSequence([seed, done]).generate_state(1)[0] >> 1)
-    env = VecNormalize(make_env(config, config.n_envs, env_seed, config.vec_env), norm_obs=config.norm_obs,
-                       norm_reward=config.norm_reward, clip_obs=config.clip_obs, gamma=config.gamma)
+    env = normalized_env(config, config.n_envs, env_seed, config.vec_env)
     eval_vec_env = "batched" if config.vec_env == "batched" else "dummy"  # wrapped as the training env
     eval_env = VecNormalize(make_env(config, 1, seed + EVAL_SEED_OFFSET, eval_vec_env), norm_obs=config.norm_obs,
                             norm_reward=False, clip_obs=config.clip_obs, training=False)

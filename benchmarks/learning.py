@@ -30,7 +30,7 @@ from pathlib import Path
 from agents.compare import DEFAULT_SEA_TIME_S, compare, default_controllers, table2_conditions, write_outputs
 from agents.config import DEFAULT_CONFIG, TrainConfig
 from agents.imitation import imitate
-from agents.run_folder import read_status
+from agents.run_folder import is_complete
 from agents.sweep import sweep
 from agents.training import train
 
@@ -63,7 +63,7 @@ def worst_cost_excess(comp, name: str, reference: str = "probe_lqr") -> tuple[fl
 def model_informed(seed: int, out: Path) -> Path:
     """The imitation of the probe LQR and PPO from it, for ``seed`` (finished folders kept)."""
     imitated, tuned = out / f"imitation_seed_{seed}", out / f"imitation_ppo_seed_{seed}"
-    if complete(imitated) and complete(tuned):
+    if is_complete(imitated) and is_complete(tuned):
         print(f"seed {seed}: imitation and PPO from it (kept)")
         return tuned
     start = time.perf_counter()
@@ -72,11 +72,6 @@ def model_informed(seed: int, out: Path) -> Path:
           init_from=imitated)
     print(f"seed {seed}: imitation and PPO from it in {time.perf_counter() - start:.0f} s (trained)")
     return tuned
-
-
-def complete(folder: Path) -> bool:
-    status = read_status(folder)
-    return status is not None and status["status"] == "complete"
 
 
 def main(argv=None) -> None:

@@ -102,3 +102,11 @@ def test_a_resumed_run_of_an_imitated_policy_keeps_its_statistics_and_record(imi
         assert status["init_from"] == str(imitated) and status["timesteps"] >= total
         np.testing.assert_array_equal(load_run(out).normalization.obs_mean,
                                       load_run(imitated).normalization.obs_mean)
+
+
+def test_finetune_configuration_is_the_default_but_for_its_marked_settings():
+    """agents/finetune.yaml continues a policy of agents/ppo.yaml: the env, network and rollouts stay the same."""
+    default = TrainConfig.from_yaml(DEFAULT_CONFIG).to_dict()
+    finetune = TrainConfig.from_yaml(DEFAULT_CONFIG.with_name("finetune.yaml")).to_dict()
+    changed = {k for k in default if default[k] != finetune[k]}
+    assert changed == {"total_timesteps", "learning_rate", "log_std_init", "critic_warmup_steps"}
