@@ -48,6 +48,9 @@ def _read_table1() -> dict[str, tuple[float, float]]:
 
 _TABLE1 = _read_table1()
 
+UNIT_SCALE = Derivatives(*(1.0,) * len(fields(Derivatives)))
+"""Every derivative's scale factor 1: the nominal model (:mod:`aalc_gym.parameters`)."""
+
 
 def check_speed(speed_kn: float) -> float:
     """Return ``speed_kn`` as a float, or raise ValueError if it lies outside 25-50 kn."""
@@ -58,11 +61,11 @@ def check_speed(speed_kn: float) -> float:
     return speed_kn
 
 
-def derivatives_at(speed_kn: float) -> Derivatives:
-    """Table 1 derivatives at ``speed_kn`` (knots, 25-50), linear in speed through 30 and 40 kn."""
+def derivatives_at(speed_kn: float, scale: Derivatives = UNIT_SCALE) -> Derivatives:
+    """Table 1 derivatives at ``speed_kn`` (knots, 25-50), linear in speed through 30 and 40 kn, each times its
+    factor in ``scale`` (default: none)."""
     speed_kn = check_speed(speed_kn)
     s0, s1 = TABLE1_SPEEDS_KN
     t = (speed_kn - s0) / (s1 - s0)
-    return Derivatives(
-        **{f.name: _TABLE1[f.name][0] + t * (_TABLE1[f.name][1] - _TABLE1[f.name][0]) for f in fields(Derivatives)}
-    )
+    return Derivatives(**{f.name: (_TABLE1[f.name][0] + t * (_TABLE1[f.name][1] - _TABLE1[f.name][0]))
+                          * getattr(scale, f.name) for f in fields(Derivatives)})

@@ -18,7 +18,7 @@ import numpy as np
 
 from .constants import SEA_WATER_DENSITY_KG_M3, knots_to_m_s
 from .craft import Craft
-from .derivatives import derivatives_at
+from .derivatives import UNIT_SCALE, Derivatives, derivatives_at
 
 
 @dataclass(frozen=True)
@@ -42,9 +42,10 @@ class MotionEquations:
         return self.stiffness - w**2 * self.mass + 1j * w * self.damping
 
 
-def motion_equations(craft: Craft, speed_kn: float) -> MotionEquations:
-    """The dimensional equations of motion of ``craft`` at ``speed_kn`` (knots, 25-50)."""
-    d = derivatives_at(speed_kn)
+def motion_equations(craft: Craft, speed_kn: float, derivative_scale: Derivatives = UNIT_SCALE) -> MotionEquations:
+    """The dimensional equations of motion of ``craft`` at ``speed_kn`` (knots, 25-50), with Table 1's
+    derivatives times ``derivative_scale`` (:mod:`aalc_gym.parameters`)."""
+    d = derivatives_at(speed_kn, derivative_scale)
     u = knots_to_m_s(speed_kn)
     q = 0.5 * SEA_WATER_DENSITY_KG_M3
     ell = craft.length_m

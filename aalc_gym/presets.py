@@ -15,6 +15,7 @@ from importlib import resources
 from .craft import CONDITIONS, Craft, with_condition
 from .derivatives import check_speed
 from .excitation import Excitation
+from .parameters import NOMINAL, ModelParameters
 from .responses import PassiveModel
 from .validation import one_of
 from .waves import Sea
@@ -77,11 +78,14 @@ SEA_STATES = {n: (hs, modal_period_s(n)) for n, hs in SIGNIFICANT_HEIGHTS_M.item
 rule (:func:`modal_period_s`)."""
 
 
-def passive_model(speed_kn: float = 40.0, condition: str = "design") -> PassiveModel:
-    """The calibrated passive craft at ``speed_kn`` (knots, 25-50) in a Table 2 ``condition``."""
+def passive_model(speed_kn: float = 40.0, condition: str = "design",
+                  parameters: ModelParameters = NOMINAL) -> PassiveModel:
+    """The calibrated passive craft at ``speed_kn`` (knots, 25-50) in a Table 2 ``condition``, off the nominal
+    model by ``parameters`` (default: the nominal craft)."""
     one_of("condition", condition, CONDITIONS)
     craft, excitation = apply_parameters(calibrated_parameters())
-    return PassiveModel(with_condition(craft, condition), check_speed(speed_kn), excitation)
+    craft = parameters.apply_to(with_condition(craft, condition))
+    return PassiveModel(craft, check_speed(speed_kn), excitation, parameters.derivative_scale)
 
 
 def sea_state(number: int, spectrum: str = "bretschneider", hs_m: float | None = None,

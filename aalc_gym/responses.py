@@ -16,7 +16,7 @@ import numpy as np
 
 from .constants import GRAVITY_M_S2, knots_to_m_s
 from .craft import Craft
-from .derivatives import check_speed
+from .derivatives import UNIT_SCALE, Derivatives, check_speed
 from .equations import MotionEquations, motion_equations
 from .excitation import Excitation, wave_force
 from .frequency_response import check_frequencies, frequency_response
@@ -51,18 +51,20 @@ class WaveFRF:
 
 @dataclass(frozen=True)
 class PassiveModel:
-    """The passive craft at one speed (knots, 25-50): equations of motion plus the wave-excitation model."""
+    """The passive craft at one speed (knots, 25-50): equations of motion plus the wave-excitation model, with
+    Table 1's derivatives times ``derivative_scale`` (default none; :mod:`aalc_gym.parameters`)."""
 
     craft: Craft
     speed_kn: float
     excitation: Excitation = Excitation()
+    derivative_scale: Derivatives = UNIT_SCALE
 
     def __post_init__(self):
         check_speed(self.speed_kn)
 
     @cached_property
     def equations(self) -> MotionEquations:
-        return motion_equations(self.craft, self.speed_kn)
+        return motion_equations(self.craft, self.speed_kn, self.derivative_scale)
 
     @property
     def speed_m_s(self) -> float:
