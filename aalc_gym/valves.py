@@ -295,9 +295,9 @@ class NonlinearValves:
                            else integer("n_substeps", n_substeps))
         self._weights = _etdrk4_weights(1 / tau, self.dt_s / self.n_substeps)
         self._decay = math.exp(-self.dt_s / tau)  # e of the linear model
-        # C p_0 / Q_0 = tau_p (1 + f) / 2, and the term's gain: beta k = gain (1 + f) / 2
-        self._inv_flow_time_1_s = 2 / (tau * (1 + valve.fan_slope))
-        self._action_gain = valve.gain_ratio * (1 + valve.fan_slope) / 2
+        # Q_0 / (C p_0) = 2 / ((1 + f) tau_p), times beta k = gain (1 + f) / 2 on the action's term
+        self._action_rate_1_s = valve.gain_ratio / tau
+        self._quadratic_rate_1_s = 1 / (2 * tau * (1 + valve.fan_slope))
         self._x = np.zeros((1, n_compartments))
 
     @property
@@ -327,23 +327,25 @@ class NonlinearValves:
         self.stroke.reset(n_crafts)
         self._x = np.zeros_like(self.stroke.command)
 
-    def _remainder(self, x: np.ndarray, a: np.ndarray) -> np.ndarray:
+    def _remainder(self, x: np.ndarray, drive: np.ndarray) -> np.ndarray:
         """F = dx/dt + x / tau_p = (Q_0 / (C p_0)) [beta k a sqrt(1 + x) + 1 + x/2 - sqrt(1 + x)], the last terms
-        written as x^2 / (4 (1 + x/2 + sqrt(1 + x))) (no cancellation near x = 0)."""
+        written as x^2 / (4 (1 + x/2 + sqrt(1 + x))) (no cancellation near x = 0); ``drive`` is the first
+        term's factor (Q_0 / (C p_0)) beta k a."""
         s = np.sqrt(1 + x)
-        return self._inv_flow_time_1_s * (self._action_gain * a * s + x * x / (4 * (1 + x / 2 + s)))
+        return drive * s + self._quadratic_rate_1_s * x * x / (1 + 0.5 * x + s)
 
     def advance(self, x: np.ndarray, position: np.ndarray) -> np.ndarray:
         """dp / p_0 one step after ``x``, the valves held at ``position`` (action units; arrays of one shape)."""
         e, e_half, w_half, w1, w23, w4 = self._weights
+        drive = self._action_rate_1_s * position
         for _ in range(self.n_substeps):
-            f1 = self._remainder(x, position)
+            f1 = self._remainder(x, drive)
             xa = e_half * x + w_half * f1
-            f2 = self._remainder(xa, position)
+            f2 = self._remainder(xa, drive)
             xb = e_half * x + w_half * f2
-            f3 = self._remainder(xb, position)
+            f3 = self._remainder(xb, drive)
             xc = e_half * xa + w_half * (2 * f3 - f1)
-            x = e * x + w1 * f1 + w23 * (f2 + f3) + w4 * self._remainder(xc, position)
+            x = e * x + w1 * f1 + w23 * (f2 + f3) + w4 * self._remainder(xc, drive)
         return x
 
     def apply(self, actions: np.ndarray) -> np.ndarray:
