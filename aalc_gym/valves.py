@@ -276,8 +276,8 @@ class NonlinearValves:
     (ETDRK4: the linear part -x / tau_p exactly, the remainder to fourth order) in ceil(2 dt / tau_p) equal
     sub-steps (h <= tau_p / 2). At dt 0.05 s over the corners of the parameter ranges its one-step error
     against scipy's DOP853 is at most 4.8e-7 p_0, against 9.2e-5 p_0 for classical RK4 with the same sub-steps
-    (``benchmarks/valve_integration.py`` prints the figures). The linearised valve is integrated exactly, and
-    zero action from zero pressure stays exactly zero.
+    (``benchmarks/valve_integration.py`` prints the figures; ``n_substeps`` overrides the count). The linearised
+    valve is integrated exactly, and zero action from zero pressure stays exactly zero.
 
     :meth:`apply` returns the equivalent applied command u_eq = (x_{k+1} - e x_k) / ((1 - e) gain), e =
     exp(-dt / tau_p), with which the linear model's pressure state equals p_0 x_{k+1} at every step end. Within a
@@ -302,14 +302,17 @@ class NonlinearValves:
 
     @property
     def lower(self) -> float:
+        """Lowest valve position, action units."""
         return self.stroke.lower
 
     @property
     def upper(self) -> float:
+        """Highest valve position, action units."""
         return self.stroke.upper
 
     @property
     def max_step(self) -> float:
+        """Largest change of the valve position in one step, action units (inf = none)."""
         return self.stroke.max_step
 
     @property
