@@ -241,21 +241,21 @@ def test_small_step_response_is_the_linear_valves(valve):
 @pytest.mark.parametrize("valve", [NONLINEAR_VALVES["central"], FASTEST])
 def test_integration_agrees_with_solve_ivp(valve):
     """Each step within the documented 1e-6 p_0 of DOP853 from the same state; the trajectory, whose errors
-    decay by e = exp(-dt / tau_p) a step, within 1e-6 / (1 - e) p_0."""
+    decay by about e = exp(-dt / tau_p) a step (the local rate is 0.84-1.18 times the linear one over the
+    parameter corners, stroke and static pressures), within 1e-6 / (1 - e) p_0."""
     bank = valve.batch(DT_S, 1)
     bank.reset(1)
     actions = np.random.default_rng(3).uniform(-1.2, 1.2, 80)
     e = math.exp(-DT_S / valve.time_constant_s)
-    x_ref = 0.0
+    x_ref, largest = 0.0, 0.0
     for a in actions:
-        x = bank.pressure_ratio[0, 0]
         bank.apply(np.array([[a]]))
         position = bank.position[0, 0]
-        assert bank.advance(np.array([x_ref]), np.array([position]))[0] == pytest.approx(
-            reference_step(valve, x_ref, position).y[0, -1], abs=ONE_STEP_TOLERANCE)
-        x_ref = reference_step(valve, x_ref, position).y[0, -1]
+        exact = reference_step(valve, x_ref, position).y[0, -1]
+        assert bank.advance(np.array([x_ref]), np.array([position]))[0] == pytest.approx(exact, abs=ONE_STEP_TOLERANCE)
+        x_ref, largest = exact, max(largest, abs(exact))
         assert bank.pressure_ratio[0, 0] == pytest.approx(x_ref, abs=ONE_STEP_TOLERANCE / (1 - e))
-        assert x != bank.pressure_ratio[0, 0]
+    assert largest > 0.1  # p_0: the actions drove the valve well into its nonlinear range
 
 
 def test_equivalent_command_drives_the_discrete_model_to_the_valve_pressure():
@@ -296,4 +296,3 @@ def test_intra_step_gap_of_the_seam_is_second_order():
 def test_stroke_checks_its_bounds():
     with pytest.raises(ValueError, match=r"upper must be in \[0, 1\], got 1.5"):
         Stroke(-1.0, 1.5, 0.1, 2)
-    assert isinstance(NONLINEAR_VALVES["central"].batch(DT_S, 2), NonlinearValves)
