@@ -8,6 +8,7 @@ import pytest
 
 from aalc_gym import calibration, presets, table2
 from aalc_gym.calibration import cli
+from tests.references import assert_within_last_digit
 
 STORED = presets.calibration()
 PARAMS = presets.calibrated_parameters()
@@ -19,6 +20,8 @@ def fresh():
 
 
 def test_stored_figures_reproduced_by_a_fresh_evaluation(fresh):
+    """The stored parameters through float64 arithmetic: 1e-9 relative allows for another machine's last bits
+    (about 1e-13 here) and for nothing else."""
     assert fresh["rms_log_error"] == pytest.approx(STORED["rms_log_error"], rel=1e-9)
     for new, old in zip(fresh["rows"], STORED["rows"], strict=True):
         for q in table2.QUANTITIES:
@@ -80,13 +83,27 @@ def test_stored_leave_one_row_out_predictions_reproduced():
 
 
 def test_calibration_command_reproduces_the_package_default(tmp_path):
-    """``python -m aalc_gym.calibration --out DIR`` is deterministic and its output is what the package ships."""
+    """``python -m aalc_gym.calibration --out DIR`` writes what the package ships. The fit rounds its parameters
+    to 6 significant digits, so another machine's last bits may flip the sixth digit; a flip of every parameter
+    of the fits changes the errors by less than 4e-5 relative, hence 1e-4."""
     calibration.main(["--out", str(tmp_path)])
     written = json.loads((tmp_path / "calibration.json").read_text())
-    assert written["free_parameters"] == STORED["free_parameters"]
-    assert written["rms_log_error"] == pytest.approx(STORED["rms_log_error"], rel=1e-9)
-    assert written["loo_rms_log_error"] == pytest.approx(STORED["loo_rms_log_error"], rel=1e-9)
+    assert written["free_parameters"].keys() == STORED["free_parameters"].keys()
+    for name, p in written["free_parameters"].items():
+        stored = STORED["free_parameters"][name]
+        assert (p["lower"], p["upper"]) == (stored["lower"], stored["upper"])
+        assert_within_last_digit(p["value"], stored["value"], digits=6)
+    assert written["rms_log_error"] == pytest.approx(STORED["rms_log_error"], rel=1e-4)
+    assert written["loo_rms_log_error"] == pytest.approx(STORED["loo_rms_log_error"], rel=1e-4)
     assert (tmp_path / "calibration.md").read_text().startswith("# Calibration")
+
+
+def test_a_refit_may_differ_from_the_stored_value_in_its_sixth_digit_only():
+    assert_within_last_digit(0.256994, 0.256993, digits=6)
+    assert_within_last_digit(13.2001, 13.2, digits=6)
+    for value in (0.256995, 0.256991, 13.2002):
+        with pytest.raises(AssertionError):
+            assert_within_last_digit(value, 0.256993 if value < 1 else 13.2, digits=6)
 
 
 def test_default_output_is_a_relative_reports_folder(tmp_path, monkeypatch):

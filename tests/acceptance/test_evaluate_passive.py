@@ -1,5 +1,7 @@
 """``python evaluate.py passive``: the Table 2 report and its figures."""
 
+import argparse
+import dataclasses
 import json
 import subprocess
 import sys
@@ -8,9 +10,11 @@ from pathlib import Path
 import pytest
 
 from aalc_gym import presets
+from tests.references import NUDGE, assert_printout_matches
 
 ROOT = Path(__file__).resolve().parents[2]
 CELL_KEYS = {"measured", "paper", "model"}
+REPORTS = ("table2.md", "facts.md")
 
 
 @pytest.fixture(scope="module")
@@ -69,13 +73,56 @@ def test_table2_accuracy_in_the_report(report):
     assert all(p["lower"] <= p["value"] <= p["upper"] for p in data["free_parameters"].values())
 
 
-def test_docs_results_is_the_current_output(report):
-    """docs/results.md holds this command's table2.md and facts.md verbatim (below their titles)."""
+def nudged_report(out: Path, factor: float) -> dict[str, str]:
+    """``evaluate.py passive``'s table2.md and facts.md made in this process from its computed figures (the
+    model's Table 2 predictions, their RMS log error, the facts' values) times ``factor``, without figures."""
+    import evaluate
+    from aalc_gym import facts, plots, table2
+
+    predict, rms, scorecard = table2.predict, table2.rms, facts.scorecard
+
+    def nudged_scorecard(*args):
+        return [dataclasses.replace(f, checks=tuple(dataclasses.replace(c, value=c.value * factor) for c in f.checks))
+                for f in scorecard(*args)]
+
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setattr(table2, "predict", lambda *args, **kwargs: predict(*args, **kwargs) * factor)
+        patch.setattr(table2, "rms", lambda log_errors: rms(log_errors) * factor)
+        patch.setattr(facts, "scorecard", nudged_scorecard)
+        patch.setattr(plots, "write_all", lambda out: [])
+        evaluate.run_passive(argparse.Namespace(out=out))
+    return {name: (out / name).read_text() for name in REPORTS}
+
+
+def below_title(text: str) -> str:
+    return text.split("\n", 2)[2]
+
+
+def test_docs_results_is_the_current_output(report, tmp_path):
+    """docs/results.md holds this command's table2.md and facts.md (below their titles) as the machine that
+    made it printed them: a number differs only where a last-bit difference flips its rounding."""
     out, _ = report
-    results = (ROOT / "docs" / "results.md").read_text()
-    for name in ("table2.md", "facts.md"):
-        body = (out / name).read_text().split("\n", 2)[2]
-        assert body in results, f"docs/results.md is stale: rerun python evaluate.py passive and paste {name}"
+    nudged = [nudged_report(tmp_path / f"x{factor}", factor) for factor in (1 - NUDGE, 1 + NUDGE)]
+    results = (ROOT / "docs" / "results.md").read_text().splitlines(keepends=True)
+    for name in REPORTS:
+        body = below_title((out / name).read_text())
+        lines = body.splitlines(keepends=True)
+        stale = f"docs/results.md is stale: rerun python evaluate.py passive and paste {name}"
+        assert lines[0] in results, stale
+        start = results.index(lines[0])
+        recorded = "".join(results[start : start + len(lines)])
+        assert_printout_matches(recorded, body, tuple(below_title(n[name]) for n in nudged), stale)
+
+
+def test_a_printout_may_differ_only_where_a_last_bit_flips_it():
+    printed, low, high = "| 0.53 | 2.825 rad/s | +14.9 | pass |", "| 0.53 | 2.825 rad/s | +14.8 | pass |", \
+        "| 0.53 | 2.825 rad/s | +14.9 | pass |"
+    assert_printout_matches(printed, printed, (low, high))
+    assert_printout_matches("| 0.53 | 2.825 rad/s | +14.8 | pass |", printed, (low, high))  # at a boundary
+    for stale in ("| 0.54 | 2.825 rad/s | +14.9 | pass |", "| 0.53 | 2.825 rad/s | +14.9 | FAIL |",
+                  "| 0.53 | 2.825 rad/s | +14.9 | pass | 7 |"):
+        with pytest.raises(AssertionError):
+            assert_printout_matches(stale, printed, (low, high))
 
 
 @pytest.mark.parametrize(("args", "options"), [

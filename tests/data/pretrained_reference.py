@@ -1,7 +1,8 @@
 """Write a shipped policy's reference (``pretrained_reference.npz`` by default): observations from rollouts
 of the policy and the actions the run folder it was shipped from gives for them (the training run's folder
 as train.py wrote it, or an original pickled folder, SB3 ``model.zip`` + ``vecnormalize.pkl``, trusted: it
-is unpickled), so that the shipped folder can be checked to act identically.
+is unpickled), so that the shipped folder can be checked to act as it did (to float32 rounding:
+tests/data/README.md).
 
     python tests/data/pretrained_reference.py RUN_DIR                 # agents/pretrained
     python tests/data/pretrained_reference.py RUN_DIR pretrained_imitation_ppo_reference.npz

@@ -22,6 +22,7 @@ import aalc_gym
 from agents import run_folder
 from agents.policy import PRETRAINED_DIR, PRETRAINED_IMITATION_PPO_DIR, SB3Policy
 from agents.run_folder import PickledRunError, convert_pickled_run, load_run, save_run
+from tests.references import assert_float32_close
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -113,23 +114,38 @@ def test_pickles_beside_a_safe_folder_are_never_opened(tmp_path):
     (PRETRAINED_DIR, "pretrained_reference.npz"),
     (PRETRAINED_IMITATION_PPO_DIR, "pretrained_imitation_ppo_reference.npz")])
 def test_shipped_policy_loads_without_unpickling_and_acts_as_its_run(folder, reference, monkeypatch):
-    """The reference actions come from the run folder it was shipped from (tests/data/pretrained_reference.py)."""
+    """The reference actions come from the run folder it was shipped from, on another machine
+    (tests/data/README.md): they are met to float32 rounding."""
     def refuse(*args, **kwargs):
         raise AssertionError("unpickled")
 
-    for name in ("load", "loads", "Unpickler"):
+    class Refused(pickle.Unpickler):  # a class, which modules imported on the way (torch._dynamo) subclass
+        __init__ = refuse
+
+    for name in ("load", "loads"):
         monkeypatch.setattr(pickle, name, refuse)
+    monkeypatch.setattr(pickle, "Unpickler", Refused)
     monkeypatch.setattr(torch, "load", refuse)
     policy = SB3Policy.from_run(folder)
     assert not any(folder.glob("*.pkl")) and not any(folder.glob("*.zip"))
     reference = np.load(ROOT / "tests" / "data" / reference)
     env = gym.make(aalc_gym.ENV_IDS[1], **policy.env_kwargs)
     actions = np.array([policy.act(obs, env) for obs in reference["observations"]])
-    np.testing.assert_array_equal(actions, reference["actions"])
+    assert_float32_close(actions, reference["actions"])
     assert np.abs(actions).max() > 0.5  # a policy that acts, not a constant
 
 
+def test_the_reference_actions_are_met_to_float32_rounding_only():
+    reference = np.load(ROOT / "tests" / "data" / "pretrained_reference.npz")["actions"]
+    assert_float32_close(reference * np.float32(1 + 1e-6), reference)
+    changed = reference.copy()
+    changed[123, 1] += 1e-3
+    with pytest.raises(AssertionError):
+        assert_float32_close(changed, reference)
+
+
 def test_trusted_pickled_folder_loads_and_converts_to_identical_actions(pickled_run, tmp_path):
+    """All three act in this process, on this machine: their actions are equal, not close."""
     legacy = SB3Policy.from_run(pickled_run, trust_pickle=True)
     convert_pickled_run(pickled_run, tmp_path / "safe")
     assert {p.name for p in (tmp_path / "safe").iterdir()} == {"policy.json", "policy.safetensors",
@@ -147,6 +163,7 @@ def test_trusted_pickled_folder_loads_and_converts_to_identical_actions(pickled_
 
 @pytest.mark.parametrize("algorithm", [PPO, SAC])
 def test_round_trip_of_any_sb3_algorithm(algorithm, tmp_path):
+    """The saved and the trained policy act in this process: equal actions."""
     model, venv = tiny_model(algorithm)
     save_run(tmp_path, model, venv, "complete", total_timesteps=32)
     run = load_run(tmp_path)
