@@ -583,6 +583,7 @@ def summary() -> str:
 
 
 def test_summary_is_current():
+    """The summary holds labels and counts, no computed figure: it is compared exactly."""
     assert SUMMARY.read_text() == summary(), "run python tests/integration/test_bad_inputs.py"
 
 

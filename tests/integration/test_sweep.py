@@ -1,11 +1,17 @@
-"""Sweeps on Ray Tune: one run folder per seed and grid point, failures reported, finished runs kept."""
+"""Sweeps on Ray Tune: one run folder per seed and grid point, failures reported, finished runs kept, on this
+machine and on a cluster of two nodes."""
 
 import argparse
 import csv
 import dataclasses
 import json
+import logging
+import shutil
+import socket
 import subprocess
 import sys
+import tempfile
+import time
 from pathlib import Path
 
 import pytest
@@ -99,3 +105,80 @@ def test_an_interrupted_trial_resumes_and_a_stray_folder_restarts(tmp_path):
     assert done["status"] == "complete" and done["timesteps"] == 512
     with open(folder / "learning_curve.csv") as f:
         assert [int(r["timesteps"]) for r in csv.DictReader(f)] == [128, 256, 384, 512]  # continued, not restarted
+
+
+RAY_NODE = ["--node-ip-address", "127.0.0.1", "--num-cpus", "1", "--object-store-memory", str(100 * 10**6),
+            "--disable-usage-stats", "--block"]
+"""A node of one CPU on the loopback, reporting nothing to the network; ``--block`` keeps ``ray start`` running
+and stops the node when it ends."""
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def wait_for(ready, what: str, seconds: float = 120.0) -> None:
+    deadline = time.monotonic() + seconds
+    while not ready():
+        assert time.monotonic() < deadline, f"no {what} within {seconds:.0f} s"
+        time.sleep(0.5)
+
+
+@pytest.fixture
+def two_node_cluster():
+    """The address of a Ray cluster of two nodes on this machine, ``ray start --head`` and ``ray start --address``
+    as in the README, with this process connected to it; both nodes are stopped at the end, whatever happens."""
+    import ray
+
+    ray_cli = Path(sys.executable).with_name("ray")
+    temp = tempfile.mkdtemp(prefix="ray", dir="/tmp")  # short: Ray's socket paths must stay below 108 characters
+    port = free_port()
+    address = f"127.0.0.1:{port}"
+    nodes: list[subprocess.Popen] = []
+    try:
+        nodes.append(subprocess.Popen([ray_cli, "start", "--head", "--port", str(port), "--include-dashboard", "false",
+                                       "--temp-dir", temp, *RAY_NODE], stdout=subprocess.DEVNULL,
+                                      stderr=subprocess.DEVNULL))
+
+        def head_listens() -> bool:
+            assert nodes[0].poll() is None, "ray start --head ended"
+            with socket.socket() as s:
+                return s.connect_ex(("127.0.0.1", port)) == 0
+
+        wait_for(head_listens, "head node")
+        nodes.append(subprocess.Popen([ray_cli, "start", "--address", address, *RAY_NODE], stdout=subprocess.DEVNULL,
+                                      stderr=subprocess.DEVNULL))
+        ray.init(address=address, log_to_driver=False, logging_level=logging.ERROR)
+        wait_for(lambda: sum(n["Alive"] for n in ray.nodes()) == 2, "second node")
+        yield address
+    finally:
+        ray.shutdown()
+        for node in nodes:
+            node.terminate()
+        for node in nodes:
+            node.wait(timeout=60)
+        shutil.rmtree(temp, ignore_errors=True)
+
+
+@pytest.mark.slow  # one to two minutes: two nodes start, then each trains a trial
+def test_seed_sweep_on_a_two_node_cluster(two_node_cluster, tmp_path):
+    """``train.py --seeds 0 1 --ray-address HOST:PORT`` trains both trials into the folder asked for, one on each
+    node (a trial takes the one CPU of a node)."""
+    import ray
+    from ray._private import state  # the public state API needs the dashboard, which this cluster does not run
+
+    out = tmp_path / "sweep"
+    done = train_sweep(out, "--seeds", "0", "1", "--ray-address", two_node_cluster)
+    assert done.returncode == 0, done.stderr
+    with open(out / SUMMARY_FILE) as f:
+        assert [(r["trial"], r["status"]) for r in csv.DictReader(f)] == [("seed_0", "trained"), ("seed_1", "trained")]
+    for seed in (0, 1):
+        run = out / f"seed_{seed}"
+        assert json.loads((run / "status.json").read_text())["status"] == "complete"
+        assert yaml.safe_load((run / "config.yaml").read_text())["seed"] == seed
+        assert json.loads((run / RESULT_FILE).read_text())["seed"] == seed
+    nodes = {n["NodeID"] for n in ray.nodes() if n["Alive"]}
+    trials_on = [a["Address"]["NodeID"] for a in state.actors().values() if a["ActorClassName"] == "ImplicitFunc"]
+    assert len(nodes) == 2 and len(trials_on) == 2 and set(trials_on) == nodes
