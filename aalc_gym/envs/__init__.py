@@ -9,12 +9,12 @@ goes with the matching ``max_episode_steps``, e.g. ``gym.make(id, max_duration_s
 max_episode_steps=600)``.
 """
 
-import inspect
 from typing import Any
 
 from gymnasium.envs.registration import register, registry
 
 from .jeffb import JeffBEnv
+from .settings import EnvSettings
 from .vector import JeffBVectorEnv
 
 ENV_IDS = ("aalc_gym/JeffB-v1", "aalc_gym/JeffBRandom-v1", "aalc_gym/JeffBTrain-v1")
@@ -44,8 +44,7 @@ def register_envs() -> None:
 
 def episode_steps(kwargs: dict) -> int:
     """Steps per episode of ``JeffBEnv(**kwargs)`` (its defaults where ``kwargs`` has none), without building it."""
-    settings = {name: p.default for name, p in inspect.signature(JeffBEnv).parameters.items()} | kwargs
-    return int(round(settings["max_duration_seconds"] / settings["dt_s"]))
+    return EnvSettings.from_arguments(kwargs).max_steps
 
 
 __all__ = ["ENV_IDS", "ENV_KWARGS", "JeffBEnv", "JeffBVectorEnv", "episode_steps", "register_envs"]

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import math
 from typing import Any
 
 import gymnasium as gym
@@ -140,6 +139,9 @@ class JeffBEnv(gym.Env):
       contact fraction depends on it).
     * `render_mode`: `None` or `"rgb_array"` (side view: craft, skirt, wave profile, bow clearance).
 
+    Every argument is a keyword; the defaults are the fields of
+    :class:`~aalc_gym.envs.settings.EnvSettings`, and an unknown argument is a TypeError listing the valid ones.
+
     `reset(options=...)` overrides for one episode: `speed_kn`, `condition`, and either irregular waves
     (the default, `waves="irregular"`) with `sea_state` or `hs_m` (> 0 m) and `tp_s` (3-20 s), and
     `spectrum`; or `waves="regular"` with `wave_height_m` (> 0 m, default 0.70) and `wavelength_m`
@@ -175,30 +177,8 @@ class JeffBEnv(gym.Env):
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 20}
 
-    def __init__(
-        self,
-        speed_kn: float | tuple[float, float] = 40.0,
-        sea_state: int | tuple[int, ...] = 2,
-        condition: str | tuple[str, ...] = "design",
-        spectrum: str = "bretschneider",
-        n_compartments: int = 2,
-        max_pressure_ratio: float = 0.2,
-        actuator_time_constant_s: float = 0.1,
-        rate_limit_pa_s: float = math.inf,
-        dt_s: float = 0.05,
-        max_duration_seconds: float = 60.0,
-        accel_weight: float = 1.0,
-        motion_weight: float = 1.0,
-        effort_weight: float = 0.01,
-        contact_penalty: float = 1.0,
-        trough_depth_ratio: float = 0.5,
-        render_mode: str | None = None,
-        history_steps: int = 0,
-    ):
-        self.settings = EnvSettings(
-            speed_kn, sea_state, condition, spectrum, n_compartments, max_pressure_ratio, actuator_time_constant_s,
-            rate_limit_pa_s, dt_s, max_duration_seconds, accel_weight, motion_weight, effort_weight, contact_penalty,
-            trough_depth_ratio, history_steps)
+    def __init__(self, *, render_mode: str | None = None, **kwargs: Any):
+        self.settings = EnvSettings.from_arguments(kwargs)
         """The validated settings (:class:`~aalc_gym.envs.settings.EnvSettings`)."""
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode {render_mode!r} is not supported; valid: None, 'rgb_array'")

@@ -1,15 +1,16 @@
 """The environment's settings: one frozen, validated object (:class:`EnvSettings`).
 
 :class:`~aalc_gym.envs.jeffb.JeffBEnv` and :class:`~aalc_gym.envs.vector.JeffBVectorEnv` take the same keyword
-arguments and turn them into one :class:`EnvSettings`, the only place where they are checked; the stepper and
-the episode draw read it, never the env. A training configuration's ``env_kwargs`` are checked by building
+arguments and turn them into one :class:`EnvSettings` (:meth:`EnvSettings.from_arguments`), whose fields hold
+their only defaults and whose construction is the only place where they are checked; the stepper and the
+episode draw read it, never the env. A training configuration's ``env_kwargs`` are checked by building
 one.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 from typing import Any
 
 from ..actuators import Actuators
@@ -74,6 +75,16 @@ class EnvSettings:
         for name, value in canonical.items():
             object.__setattr__(self, name, value)
 
+    @classmethod
+    def from_arguments(cls, kwargs: dict[str, Any]) -> EnvSettings:
+        """The settings of the env's keyword ``kwargs`` (the defaults elsewhere); an argument that is not one of
+        :data:`ARGUMENTS` is a TypeError naming it and the valid ones."""
+        unknown = [name for name in kwargs if name not in ARGUMENTS]
+        if unknown:
+            raise TypeError(f"unknown env argument(s) {', '.join(map(repr, unknown))}; valid: {', '.join(ARGUMENTS)}"
+                            " (and render_mode)")
+        return cls(**kwargs)
+
     @property
     def speed_range_kn(self) -> tuple[float, float]:
         """The (low, high) speeds drawn from at each reset, kn."""
@@ -95,6 +106,11 @@ class EnvSettings:
     @property
     def weights(self) -> RewardWeights:
         return RewardWeights(self.accel_weight, self.motion_weight, self.effort_weight, self.contact_penalty)
+
+
+ARGUMENTS = tuple(f.name for f in fields(EnvSettings) if f.init)
+"""The env's keyword arguments besides ``render_mode``, in the manual's order; their defaults are
+:class:`EnvSettings`'."""
 
 
 def _speed_range(speed_kn: Any) -> tuple[float, float]:

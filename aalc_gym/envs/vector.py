@@ -62,7 +62,7 @@ class JeffBVectorEnv(VectorEnv):
                  **kwargs):
         if render_mode is not None:
             raise ValueError("JeffBVectorEnv does not render; render a JeffBEnv with the same seed")
-        self.settings = EnvSettings(**kwargs)
+        self.settings = EnvSettings.from_arguments(kwargs)
         """The settings every sub-env shares (:class:`~aalc_gym.envs.settings.EnvSettings`)."""
         self.num_envs = bounds.num_envs(num_envs, self.settings.max_steps)
         self.render_mode = None

@@ -1,4 +1,5 @@
-"""The registered ids: episode lengths Gymnasium's wrappers can read, and the shipped policy's variant."""
+"""The registered ids: episode lengths Gymnasium's wrappers can read, the shipped policy's variant, and the
+env's arguments (one list, one set of defaults: EnvSettings')."""
 
 import gymnasium as gym
 import numpy as np
@@ -7,7 +8,8 @@ import yaml
 from gymnasium.wrappers import TimeAwareObservation
 
 import aalc_gym
-from aalc_gym.envs import ENV_IDS, ENV_KWARGS
+from aalc_gym.envs import ENV_IDS, ENV_KWARGS, JeffBEnv, JeffBVectorEnv, episode_steps
+from aalc_gym.envs.settings import ARGUMENTS, EnvSettings
 from agents.policy import PRETRAINED_DIR
 
 
@@ -72,3 +74,23 @@ def test_train_id_is_the_shipped_policy_variant():
     shipped = {**variant, **{k: tuple(v) if isinstance(v, list) else v for k, v in config["env_kwargs"].items()}}
     assert ENV_KWARGS[ENV_IDS[1]] == variant
     assert ENV_KWARGS[ENV_IDS[2]] == shipped
+
+
+@pytest.mark.parametrize("make", [JeffBEnv, JeffBVectorEnv])
+def test_an_unknown_argument_is_named_with_the_valid_ones(make):
+    with pytest.raises(TypeError, match=r"unknown env argument\(s\) 'speed', 'seastate'; valid: speed_kn, sea_state, "):
+        make(speed=40.0, seastate=2)
+
+
+def test_the_arguments_are_keywords_with_the_settings_defaults():
+    with pytest.raises(TypeError, match="positional"):
+        JeffBEnv(40.0)  # type: ignore[misc]
+    assert JeffBEnv().settings == JeffBVectorEnv(num_envs=2).settings == EnvSettings()
+    env = JeffBEnv(history_steps=3, rate_limit_pa_s=500.0, n_compartments=4)
+    assert (env.settings.history_steps, env.settings.rate_limit_pa_s, env.settings.n_compartments) == (3, 500.0, 4)
+    assert episode_steps({}) == 1200 and episode_steps({"dt_s": 0.1, "max_duration_seconds": 30}) == 300
+
+
+def test_the_manual_lists_every_argument():
+    manual = JeffBEnv.__doc__.split("## Arguments")[1].split("## ")[0]
+    assert [name for name in ARGUMENTS if f"`{name}`" not in manual] == []
