@@ -144,8 +144,14 @@ def synthesise(omega_e_rad_s: np.ndarray, gain: np.ndarray, phase_rad: np.ndarra
     weight = np.where((bins == 0) | (2 * bins == m), m, m / 2)
     spectral_gain = (np.where(folded[:, None], gain.conj(), gain) * weight[:, None]).T.astype(np.complex64)
     sign = np.where(folded, -1, 1).astype(np.float32)  # conj(e^{i phi}) for folded harmonics
-    band = slice(bins[0], bins[-1] + 1)
-    in_band = np.array_equal(bins, np.arange(band.start, band.stop))  # one run of bins: the usual case
+    # the usual case: the harmonics below the Nyquist frequency one run of bins, written in place, and those
+    # folded onto it added (each bin once: the sums add.at would form, in the same order)
+    k = int(np.count_nonzero(~folded))  # harmonics ascending: the first k are below the Nyquist frequency
+    direct, fold = slice(0, k), slice(k, None)
+    band = slice(bins[0], bins[0] + k) if k else slice(0, 0)
+    in_band = (k > 0 and not folded[:k].any() and np.array_equal(bins[:k], np.arange(band.start, band.stop))
+               and np.unique(bins[fold]).size == bins[fold].size
+               and bool(np.all((bins[fold] >= band.start) & (bins[fold] < band.stop))))
     n_envs, n_channels = phase_rad.shape[0], gain.shape[1]
     spectrum = np.zeros((min(SYNTHESIS_CHUNK, n_envs), n_channels, m // 2 + 1), np.complex64)
     initial = np.empty((n_envs, start.shape[1]))
@@ -157,7 +163,9 @@ def synthesise(omega_e_rad_s: np.ndarray, gain: np.ndarray, phase_rad: np.ndarra
         phasor.real, phasor.imag = cos, sign * sin
         block = spectrum[: phase.shape[0]]
         if in_band:
-            np.multiply(phasor[:, None, :], spectral_gain, out=block[:, :, band])
+            np.multiply(phasor[:, None, direct], spectral_gain[:, direct], out=block[:, :, band])
+            if k < bins.size:
+                block[:, :, bins[fold]] += phasor[:, None, fold] * spectral_gain[:, fold]
         else:
             block[:] = 0
             np.add.at(block, (slice(None), slice(None), bins), phasor[:, None, :] * spectral_gain)  # type: ignore[arg-type]

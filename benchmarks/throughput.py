@@ -2,6 +2,7 @@
 
     python benchmarks/throughput.py                       # prints the figures
     python benchmarks/throughput.py --json throughput.json --repeats 5
+    python benchmarks/throughput.py --profile             # where the time goes: the top cProfile entries
 
 Measures, over whole episodes with their resets inside the timed loops (a 60-s JeffB episode is 1200 steps,
 each episode's waves synthesised at its reset):
@@ -21,8 +22,10 @@ two sides of a ratio meet the same load; the load average is printed with the fi
 from __future__ import annotations
 
 import argparse
+import cProfile
 import json
 import os
+import pstats
 import time
 from collections.abc import Callable
 
@@ -97,12 +100,30 @@ def jeffb_vector(num_envs: int, episodes: int) -> Callable[[], tuple[int, float]
     return transitions
 
 
+def profile(runs: dict[str, Callable[[], tuple[int, float]]], top: int) -> None:
+    """Print the ``top`` functions by own time of one (untimed) call of each run, after a warm-up call."""
+    for label, run in runs.items():
+        run()
+        profiler = cProfile.Profile()
+        profiler.runcall(run)
+        print(f"\n== {label}: top {top} by own time")
+        pstats.Stats(profiler).strip_dirs().sort_stats("tottime").print_stats(top)
+
+
 def main(argv=None) -> None:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--json", metavar="PATH", help="also write the figures to PATH")
     p.add_argument("--repeats", type=int, default=3, help="timed runs per figure, best kept (default: %(default)s)")
     p.add_argument("--single-episodes", type=int, default=10, help="JeffB episodes per single-env run")
+    p.add_argument("--profile", action="store_true",
+                   help="instead of the figures, profile one single-env run and one vector run at N=4096")
+    p.add_argument("--top", type=int, default=15, help="entries printed per profile (default: %(default)s)")
     args = p.parse_args(argv)
+    if args.profile:
+        max_steps = gym.make(JEFFB).unwrapped.max_steps
+        profile({"JeffB-v1 single (make)": single_env(JEFFB, 2 * max_steps),
+                 f"JeffB-v1 vector N={VECTOR_SIZES[-1]}": jeffb_vector(VECTOR_SIZES[-1], 1)}, args.top)
+        return
 
     load_before = os.getloadavg()
     print(f"{os.cpu_count()} CPUs, load average {load_before[0]:.2f} (1 min) before the runs")

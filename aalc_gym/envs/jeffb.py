@@ -211,7 +211,7 @@ class JeffBEnv(gym.Env):
         reward, contact = self._stepper.step(u[None])
         truncated = self._stepper.k >= self.settings.max_steps
         info = self._info(contact)
-        info["reward_terms"] = {name: float(v[0]) for name, v in self._stepper.reward_terms().items()}
+        info["reward_terms"] = {name: v.item() for name, v in self._stepper.reward_terms().items()}
         return self._stepper.observation()[0], float(reward[0]), False, truncated, info
 
     def _info(self, contact: np.ndarray) -> dict[str, Any]:

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field, fields
+from functools import cached_property
 from typing import Any
 
 from ..actuators import Actuators
@@ -98,7 +99,7 @@ class EnvSettings:
     def conditions(self) -> tuple[str, ...]:
         return self.condition  # type: ignore[return-value]
 
-    @property
+    @cached_property
     def actuators(self) -> Actuators:
         return Actuators(self.n_compartments, self.max_pressure_ratio, self.actuator_time_constant_s,
                          self.rate_limit_pa_s)

@@ -203,10 +203,13 @@ class BatchStepper:
         z, z_next = self._columns[self._current], self._columns[1 - self._current]
         u = z[self.n_obs :]
         u[:] = a.T
-        u.clip(-1.0, 1.0, out=u)
+        # clip as ufuncs: np.clip's Python wrapper costs as much as the step's small products
+        np.maximum(u, -1.0, out=u)
+        np.minimum(u, 1.0, out=u)
         if self._rate_limit_pa_s != math.inf:
             previous = z_next[self.n_obs :]  # the last step's command
-            u.clip(previous - self._rate_step, previous + self._rate_step, out=u)
+            np.maximum(u, previous - self._rate_step, out=u)
+            np.minimum(u, previous + self._rate_step, out=u)
         o = z_next[: self.n_x + 2]
         self._step(z, out=o)
         r = self._record[self.k]
@@ -219,7 +222,8 @@ class BatchStepper:
             self._history[:, 1:] = self._history[:, :-1]
             self._sense(self._history[:, 0])
         c = self._reward
-        motion = c.output * outputs * outputs  # the two motion terms, kept for the info's reward terms
+        motion = c.output * outputs  # the two motion terms, kept for the info's reward terms
+        motion *= outputs
         effort = (c.effort @ (u * u))[0]
         self._terms = motion, effort, contact
         reward = np.add.reduce(motion)
@@ -242,7 +246,8 @@ class BatchStepper:
             obs = np.concatenate([self._raw_observation, self._history.reshape(-1, self.n)]).astype(np.float32)
         else:
             obs = self._raw_observation.astype(np.float32)
-        return obs.clip(-OBS_BOUND, OBS_BOUND, out=obs).T
+        np.maximum(obs, -OBS_BOUND, out=obs)
+        return np.minimum(obs, OBS_BOUND, out=obs).T
 
     def info_values(self) -> np.ndarray:
         """(n_x + 2, N) fresh: h (m), theta (deg), dh/dt (m/s), dtheta/dt (rad/s), dp_1..dp_n (Pa), a_B (g) and
