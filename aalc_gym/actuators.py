@@ -6,12 +6,17 @@ starboard cells of a pair act together; their centroids are at +-L/4. Each compa
 dp_i (Pa) follows its command a_i dp_max (a_i in [-1, 1]) through a first-order lag, and acts on the craft as
 a heave force Z_u = -sum(dp_i A_i) (N, down) and a pitch moment M_u = sum(dp_i A_i x_i) (N m, bow-up),
 superposed on the passive derivative model (a linear assumption).
+
+The command path, from the controller's command to the command the lag follows, is a component of its own
+(:class:`CommandPath`), batched over N crafts: :class:`IdealActuator` clips the command to its bounds and
+limits its change per step (the rate limit), and holds the last applied command.
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Protocol
 
 import numpy as np
 
@@ -55,6 +60,11 @@ class Actuators:
     def names(self) -> tuple[str, ...]:
         return LAYOUTS[self.n_compartments]
 
+    def slew_per_step(self, craft: Craft, dt_s: float) -> float:
+        """The rate limit as the largest change of the command per step of ``dt_s`` (s), a fraction of dp_max
+        (inf: none)."""
+        return self.rate_limit_pa_s * dt_s * (1 / self.max_pressure_pa(craft))
+
     def max_pressure_pa(self, craft: Craft) -> float:
         """dp_max = max_pressure_ratio * p_0, Pa."""
         return self.max_pressure_ratio * craft.cushion_pressure_pa
@@ -74,3 +84,62 @@ class Actuators:
         """Matrix (2, n) from compartment pressure changes (Pa) to [Z (N, down), M (N m, bow-up)]."""
         areas = self.areas_m2(craft)
         return np.stack([-areas, areas * self.centroids_m(craft)])
+
+
+class CommandPath(Protocol):
+    """The path from a controller's command to the applied command the pressures' lag follows, for N crafts
+    at once: commands and applied commands are (n, N) fractions of dp_max, one column per craft.
+
+    Attributes:
+        lower, upper: (n,) the bounds of the applied command.
+        slew_per_step: (N or 1,) the largest change of the applied command per step (inf: none).
+        applied: (n, N) the last applied command (zero after :meth:`reset`).
+    """
+
+    lower: np.ndarray
+    upper: np.ndarray
+    slew_per_step: np.ndarray
+    applied: np.ndarray
+
+    def reset(self, n_crafts: int) -> None:
+        """Begin N crafts' episodes: nothing applied yet."""
+
+    def apply(self, command: np.ndarray) -> np.ndarray:
+        """The applied command (n, N) of the step commanded ``command`` (n, N), kept as :attr:`applied`."""
+
+
+class IdealActuator:
+    """A command path without dynamics of its own: the command is clipped to [lower, upper] (default
+    [-1, 1]), then to within ``slew_per_step`` of the last applied command, and applied as it is.
+
+    ``slew_per_step`` is per craft ((N,) or one value; :meth:`Actuators.slew_per_step`).
+    """
+
+    def __init__(self, n_compartments: int, slew_per_step: float | np.ndarray = math.inf, lower: float = -1.0,
+                 upper: float = 1.0):
+        if not lower < upper:
+            raise ValueError(f"command bounds [{lower!r}, {upper!r}] are empty")
+        self.lower = np.full(n_compartments, float(lower))
+        self.upper = np.full(n_compartments, float(upper))
+        self.slew_per_step = np.atleast_1d(np.asarray(slew_per_step, dtype=float))
+        if not np.all(self.slew_per_step > 0):
+            raise ValueError(f"slew_per_step {slew_per_step!r} must be > 0 (inf for none)")
+        self._slew = self.slew_per_step[None, :]  # a row: one value per craft's column
+        self._limited = bool(np.isfinite(self.slew_per_step).any())
+        self._bounds = float(lower), float(upper)
+        self.applied = np.zeros((n_compartments, 0))
+
+    def reset(self, n_crafts: int) -> None:
+        self.applied = np.zeros((self.lower.size, n_crafts))
+
+    def apply(self, command: np.ndarray) -> np.ndarray:
+        u = self.applied
+        if self._limited:
+            low, high = u - self._slew, u + self._slew
+        u[:] = command
+        np.maximum(u, self._bounds[0], out=u)  # ufuncs: np.clip's wrapper costs as much as a small env's step
+        np.minimum(u, self._bounds[1], out=u)
+        if self._limited:
+            np.maximum(u, low, out=u)
+            np.minimum(u, high, out=u)
+        return u

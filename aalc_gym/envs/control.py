@@ -3,7 +3,8 @@
 A classical controller is designed from the craft model and the cost, not from the simulator's internals.
 :meth:`JeffBEnv.control_model() <aalc_gym.envs.jeffb.JeffBEnv.control_model>` returns, for the episode the
 env was last reset to, the exactly discretised model, the output rows of the bow quantities, the reward's
-weights and normalising sigmas, the sea the episode was drawn from and the observation layout by name.
+weights and normalising sigmas, the sea the episode was drawn from, the observation layout by name and the
+actuator's command bounds and slew per step.
 The full state, which a real craft would estimate from its inertial unit and pressure transducers, is the
 documented property :attr:`JeffBEnv.state <aalc_gym.envs.jeffb.JeffBEnv.state>`.
 """
@@ -14,9 +15,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..actuators import IdealActuator
 from ..responses import PassiveModel
 from ..state_space import DiscreteModel
 from ..waves import Sea
+from .dynamics import command_slew
 from .episode import EpisodeSetup
 from .task import (
     OUTPUT_SCALE,
@@ -35,7 +38,8 @@ class ControlModel:
 
     Attributes:
         discrete: x_{k+1} = phi x_k + gamma u_k + d_k at the control step, x = [h (m), theta (rad), dh/dt (m/s),
-            dtheta/dt (rad/s), dp_1..dp_n (Pa)], u the command in [-1, 1]^n, d_k the waves' increment.
+            dtheta/dt (rad/s), dp_1..dp_n (Pa)], u the applied command (fractions of dp_max), d_k the waves'
+            increment.
         passive: the passive craft at the episode's speed and condition (its wave FRFs, for wave models).
         sea: the irregular sea of the episode, or None for a regular wave.
         output_rows: (2, n_x): bow acceleration a_B (m/s^2, down) and bow motion h_B = h - x_B theta (m, down)
@@ -49,6 +53,8 @@ class ControlModel:
         observation_index: index of each named channel in the observation.
         observation_scale: (n_obs,) the observation is the measured value (SI, speed in kn) times this,
             clipped to the observation bounds.
+        command_lower, command_upper: (n,) the bounds of the applied command u (the actuator clips to them).
+        command_slew_per_step: the largest change of u per step (the rate limit; inf: none).
     """
 
     discrete: DiscreteModel
@@ -61,6 +67,9 @@ class ControlModel:
     max_steps: int
     observation_index: dict[str, int]
     observation_scale: np.ndarray
+    command_lower: np.ndarray
+    command_upper: np.ndarray
+    command_slew_per_step: float
 
     @property
     def dt_s(self) -> float:
@@ -90,5 +99,7 @@ def control_model(setup: EpisodeSetup, weights: RewardWeights, max_steps: int, h
     rows = output_matrix(dyn)
     history = np.repeat([1 / REL_BOW_SCALE_M, OUTPUT_SCALE[0, 0]], history_steps)
     scale = np.concatenate([observation_scale(dyn), OUTPUT_SCALE[:, 0], [1 / REFERENCE_SPEED_KN], history])
+    actuator = IdealActuator(dyn.actuators.n_compartments, command_slew(dyn))  # the stepper's command path
     return ControlModel(dyn.discrete, dyn.model, setup.sea, rows, weights, setup.passive_std, setup.clearance_m,
-                        max_steps, observation_index(dyn.actuators.n_compartments, history_steps), scale)
+                        max_steps, observation_index(dyn.actuators.n_compartments, history_steps), scale,
+                        actuator.lower, actuator.upper, float(actuator.slew_per_step[0]))

@@ -39,6 +39,11 @@ def craft_dynamics(speed_kn: float, condition: str, actuators: Actuators, dt_s: 
     )
 
 
+def command_slew(dyn: CraftDynamics) -> float:
+    """The rate limit of ``dyn``'s actuators per control step, a fraction of dp_max (inf: none)."""
+    return dyn.actuators.slew_per_step(dyn.model.craft, dyn.discrete.dt_s)
+
+
 @lru_cache(maxsize=256)
 def passive_sigmas(model: PassiveModel, sea: Sea) -> tuple[float, float]:
     """Standard deviations of the passive craft's bow acceleration (m/s^2) and relative bow motion (m)

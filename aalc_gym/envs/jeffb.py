@@ -156,9 +156,9 @@ class JeffBEnv(gym.Env):
     `env.unwrapped.control_model()` declares what a ride-control designer is given for the current
     episode (:class:`~aalc_gym.envs.control.ControlModel`): the exactly discretised model (phi, gamma), the
     output rows of the bow acceleration and bow motion, the reward's weights and passive sigmas, the sea,
-    the clearance and the observation layout by name. `env.unwrapped.state` is the full state (SI), which
-    a real craft estimates from its inertial unit and pressure transducers. The classical controllers of
-    `agents/` use only these two.
+    the clearance, the observation layout by name and the actuator's command bounds and slew per step.
+    `env.unwrapped.state` is the full state (SI), which a real craft estimates from its inertial unit and
+    pressure transducers. The classical controllers of `agents/` use only these two.
 
     ## Version History
 

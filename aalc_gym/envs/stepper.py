@@ -18,7 +18,8 @@ the batch (one per craft if their dynamics differ) and the waves' part of the ne
 The record r, synthesised at the start of the episodes, holds one column per craft, as does every array,
 so that all other operations run along contiguous rows. With a sensor history (``history_steps`` H > 0) the
 observation adds the last H samples of the probe's wave elevation eta_B = s - (h - x_B theta) and of the bow
-acceleration, kept in a shift register.
+acceleration, kept in a shift register. The action reaches u through the actuator's command path
+(:class:`~aalc_gym.actuators.IdealActuator`: clipped to [-1, 1], then rate-limited).
 """
 
 from __future__ import annotations
@@ -29,8 +30,9 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from ..actuators import CommandPath, IdealActuator
 from ..realisations import synthesise
-from .dynamics import CraftDynamics
+from .dynamics import CraftDynamics, command_slew
 from .episode import Episode
 from .task import (
     HEAVE_SCALE_M,
@@ -100,7 +102,9 @@ class BatchStepper:
         self.dt_s = settings.dt_s
         self.max_steps = settings.max_steps
         self._weights = settings.weights
-        self._rate_limit_pa_s = settings.actuators.rate_limit_pa_s
+        self.actuator: CommandPath = IdealActuator(self.n_u)
+        """The command path (:class:`~aalc_gym.actuators.CommandPath`) of the current episodes' crafts."""
+        self.actuator.reset(self.n)
         # the records are synthesised in float32; a batch keeps them so (half the memory and traffic), a single
         # craft in float64 (the same values), which spares its tiny per-step additions a cast
         dtype = np.float64 if self.n == 1 else np.float32
@@ -113,7 +117,7 @@ class BatchStepper:
     @property
     def nbytes(self) -> int:
         """Memory of the per-episode arrays (wave record, state, per-craft constants), bytes."""
-        arrays = [a for a in vars(self).values() if isinstance(a, np.ndarray)] + self._columns
+        arrays = [a for a in vars(self).values() if isinstance(a, np.ndarray)] + self._columns + [self.actuator.applied]
         return sum(a.nbytes for a in arrays)
 
     def start(self, episodes: list[Episode]) -> None:
@@ -134,7 +138,8 @@ class BatchStepper:
         info_scale = np.vstack([info_scale, ones, REL_BOW_SCALE_M * ones])
         # full rows, one column per craft: numpy multiplies those faster than a broadcast column
         self._info_scale = np.ascontiguousarray(np.broadcast_to(info_scale, (len(info_scale), self.n)))
-        self._rate_step = self._rate_limit_pa_s * self.dt_s * scale[N_WAVE_STATES:]  # per step, of dp_max
+        self.actuator = IdealActuator(self.n_u, np.array([command_slew(d) for d in per_craft]))
+        self.actuator.reset(self.n)
         sigma = np.array([s.passive_std for s in setups]).T  # (2, N): sigma_a (m/s^2), sigma_s (m)
         self._reward = reward_coefficients(self._weights, sigma, self.n_u)
         self._terms = (np.zeros((2, self.n)), np.zeros(self.n), np.zeros(self.n, bool))  # until the first step
@@ -181,7 +186,7 @@ class BatchStepper:
     @property
     def command(self) -> np.ndarray:
         """(N, n) the command of the last step (fractions of dp_max), clipped and rate-limited."""
-        return self._columns[1 - self._current][self.n_obs :].T.copy()
+        return self.actuator.applied.T.copy()
 
     @property
     def state(self) -> np.ndarray:
@@ -202,14 +207,7 @@ class BatchStepper:
             raise ValueError(f"action {a} has NaN or infinite entries; actions must be finite in [-1, 1]")
         z, z_next = self._columns[self._current], self._columns[1 - self._current]
         u = z[self.n_obs :]
-        u[:] = a.T
-        # clip as ufuncs: np.clip's Python wrapper costs as much as the step's small products
-        np.maximum(u, -1.0, out=u)
-        np.minimum(u, 1.0, out=u)
-        if self._rate_limit_pa_s != math.inf:
-            previous = z_next[self.n_obs :]  # the last step's command
-            np.maximum(u, previous - self._rate_step, out=u)
-            np.minimum(u, previous + self._rate_step, out=u)
+        u[:] = self.actuator.apply(a.T)
         o = z_next[: self.n_x + 2]
         self._step(z, out=o)
         r = self._record[self.k]

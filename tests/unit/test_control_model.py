@@ -64,3 +64,25 @@ def test_reward_terms_add_up_to_the_reward(env):
     total = sum(info["reward_terms"][k] for k in ("accel", "motion", "effort", "contact"))
     np.testing.assert_allclose(total, rewards, rtol=1e-5)
     assert info["_reward_terms"].all() and info["reward_terms"]["_accel"].all()
+
+
+@pytest.mark.parametrize("condition", ["design", "overweight"])
+def test_the_declared_command_bounds_and_slew_are_the_actuators(condition):
+    """A controller reads the actuator's limits from the interface: the env applies a command within them as
+    given and cuts one beyond them to them."""
+    env = gym.make(aalc_gym.ENV_IDS[0], rate_limit_pa_s=3000.0, condition=condition)
+    env.reset(seed=1)
+    model = env.unwrapped.control_model()
+    np.testing.assert_array_equal(model.command_lower, [-1.0, -1.0])
+    np.testing.assert_array_equal(model.command_upper, [1.0, 1.0])
+    dp_max = env.unwrapped.dynamics.max_pressure_pa
+    assert model.command_slew_per_step == pytest.approx(3000.0 * model.dt_s / dp_max, rel=1e-12)
+    within = np.array([0.9, -0.9]) * model.command_slew_per_step
+    env.step(within.astype(np.float32))
+    np.testing.assert_allclose(env.unwrapped.command, within.astype(np.float32), rtol=1e-7)
+    env.step(np.array([1.0, -1.0], np.float32))  # beyond the slew
+    np.testing.assert_allclose(env.unwrapped.command - within, [model.command_slew_per_step,
+                                                                 -model.command_slew_per_step], rtol=1e-6)
+    plain = gym.make(aalc_gym.ENV_IDS[0])
+    plain.reset(seed=1)
+    assert plain.unwrapped.control_model().command_slew_per_step == np.inf
