@@ -137,9 +137,7 @@ class IdealActuator:
         if self._limited:
             low, high = u - self._slew, u + self._slew
         u[:] = command
-        np.maximum(u, self._bounds[0], out=u)  # ufuncs: np.clip's wrapper costs as much as a small env's step
-        np.minimum(u, self._bounds[1], out=u)
+        u.clip(*self._bounds, out=u)
         if self._limited:
-            np.maximum(u, low, out=u)
-            np.minimum(u, high, out=u)
+            u.clip(low, high, out=u)
         return u

@@ -244,8 +244,7 @@ class BatchStepper:
             obs = np.concatenate([self._raw_observation, self._history.reshape(-1, self.n)]).astype(np.float32)
         else:
             obs = self._raw_observation.astype(np.float32)
-        np.maximum(obs, -OBS_BOUND, out=obs)
-        return np.minimum(obs, OBS_BOUND, out=obs).T
+        return obs.clip(-OBS_BOUND, OBS_BOUND, out=obs).T
 
     def info_values(self) -> np.ndarray:
         """(n_x + 2, N) fresh: h (m), theta (deg), dh/dt (m/s), dtheta/dt (rad/s), dp_1..dp_n (Pa), a_B (g) and
