@@ -78,7 +78,7 @@ class EnvSettings:
 
     @classmethod
     def from_arguments(cls, kwargs: dict[str, Any]) -> EnvSettings:
-        """The settings of the env's keyword ``kwargs`` (the defaults elsewhere); an argument that is not one of
+        """The settings of the env's keyword ``kwargs`` (the fields' defaults for the others); an argument not in
         :data:`ARGUMENTS` is a TypeError naming it and the valid ones."""
         unknown = [name for name in kwargs if name not in ARGUMENTS]
         if unknown:
