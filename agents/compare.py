@@ -32,6 +32,7 @@ from aalc_gym.validation import one_of, real
 
 from .config import COMPARE_SEED
 from .controller import Controller
+from .progress import ProgressLog
 
 DEFAULT_SEA_TIME_S = 600.0
 """Sea time per condition and controller, s (10 episodes of 60 s)."""
@@ -186,8 +187,9 @@ class Comparison:
 
 
 def compare(controllers: list[Controller], conditions: list[Condition], sea_time_s: float = DEFAULT_SEA_TIME_S,
-            first_seed: int = COMPARE_SEED) -> Comparison:
-    """Evaluate every controller in every condition on the same seeds; the first must be the passive one."""
+            first_seed: int = COMPARE_SEED, progress: bool = False) -> Comparison:
+    """Evaluate every controller in every condition on the same seeds; the first must be the passive one.
+    ``progress``: progress lines (:class:`~agents.progress.ProgressLog`) as each controller finishes."""
     if not controllers or controllers[0].name != "passive":
         raise ValueError("the first controller must be the passive one (the % changes are relative to it)")
     names = [c.name for c in controllers]
@@ -197,8 +199,12 @@ def compare(controllers: list[Controller], conditions: list[Condition], sea_time
     episode_s = min(EPISODE_S, sea_time_s)
     seeds = list(range(first_seed, first_seed + math.ceil(sea_time_s / episode_s - 1e-9)))
     results, records = [], []
+    log = ProgressLog("compare", len(conditions) * len(controllers) * len(seeds), "episodes", show=progress)
     for condition in conditions:
-        recs = {c.name: run_episodes(c, condition, seeds, episode_s) for c in controllers}
+        recs = {}
+        for c in controllers:
+            recs[c.name] = run_episodes(c, condition, seeds, episode_s)
+            log.advance(len(seeds), f"row {condition.row} {c.name}")
         records.append(recs)
         metrics = {name: r.significant() for name, r in recs.items()}
         passive = dict(metrics["passive"])
@@ -321,9 +327,11 @@ def default_controllers(runs: list[str | Path] | None = None, trust_pickle: bool
 
 
 def compare_to_files(out: str | Path, runs: list[str | Path], sea_time_s: float = DEFAULT_SEA_TIME_S,
-                     conditions: list[Condition] | None = None, algo: str | None = None) -> str:
+                     conditions: list[Condition] | None = None, algo: str | None = None,
+                     progress: bool = False) -> str:
     """Compare the default controllers and the learned ``runs`` (``algo``: their algorithm if not the
     folders' own) over ``conditions`` (Table 2 by default) and write the outputs to ``out``; returns the
     Markdown table."""
-    comp = compare(default_controllers(runs, algo=algo), conditions or table2_conditions(), sea_time_s)
+    comp = compare(default_controllers(runs, algo=algo), conditions or table2_conditions(), sea_time_s,
+                   progress=progress)
     return write_outputs(comp, out)

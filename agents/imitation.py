@@ -39,6 +39,7 @@ from . import run_folder
 from .config import DEFAULT_CONFIG, TrainConfig
 from .files import write_text
 from .lqr import ProbeLQR
+from .progress import ProgressLog
 from .run_folder import CONFIG_FILE
 from .training import normalized_env, prepare_folder
 
@@ -52,7 +53,8 @@ ended up to 7.4% above the probe LQR on one of three seeds, 8 x 64 within 1.9% o
 
 def imitate(config: TrainConfig, seed: int, out: str | Path, rounds: int = ROUNDS, episodes: int = EPISODES,
             epochs: int = EPOCHS, overwrite: bool = False, progress: bool = True) -> Path:
-    """DAgger of the probe LQR into the policy of ``config`` (see the module docstring); returns the folder."""
+    """DAgger of the probe LQR into the policy of ``config`` (see the module docstring); returns the folder.
+    ``progress``: progress lines (:class:`~agents.progress.ProgressLog`), one at least after each round's fit."""
     rounds, episodes, epochs = (integer(name, value, 1, high) for name, value, high in
                                 (("rounds", rounds, 100), ("episodes", episodes, 10_000), ("epochs", epochs, 1000)))
     out = prepare_folder(out, overwrite)
@@ -69,6 +71,7 @@ def imitate(config: TrainConfig, seed: int, out: str | Path, rounds: int = ROUND
     observations: list[np.ndarray] = []
     commands: list[np.ndarray] = []
     log = []
+    lines = ProgressLog("imitation", rounds * episodes, "episodes", show=progress)
     started = time.perf_counter()
     for r in range(rounds):
         driver = None if r == 0 else lambda obs: student_action(policy, stats, obs)
@@ -77,15 +80,15 @@ def imitate(config: TrainConfig, seed: int, out: str | Path, rounds: int = ROUND
             seen, labels = labelled_episode(env, teacher, episode_seed, act=driver)
             observations += seen
             commands += [np.clip(u, -1.0, 1.0).astype(np.float32) for u in labels]
+            lines.advance(note=f"round {r + 1}/{rounds}")
         data = np.array(observations)
         if r == 0 and config.norm_obs:
             stats.obs_rms.mean, stats.obs_rms.var, stats.obs_rms.count = data.mean(0), data.var(0), float(len(data))
         loss = fit(policy, torch.as_tensor(stats.normalize_obs(data), dtype=torch.float32),
                    torch.as_tensor(np.array(commands)), optimizer, epochs)
         log.append({"round": r, "samples": len(data), "loss": loss})
-        if progress:
-            print(f"round {r + 1}/{rounds}: {len(data)} samples, mean squared command error {loss:.4f} "
-                  f"({time.perf_counter() - started:.0f} s)", flush=True)
+        lines.update(lines.done, f"round {r + 1}/{rounds} fitted: {len(data)} samples, mean squared command error "
+                     f"{loss:.4f}", force=True)
     env.close()
     model.num_timesteps = len(observations)
     run_folder.save_run(out, model, stats, "complete", optimizer=False, total_timesteps=len(observations),
@@ -164,7 +167,7 @@ def main(argv=None) -> None:
         p.error(str(err))
     print(f"imitation of the probe LQR -> {out}")
     if args.compare_seconds > 0:
-        print(compare_to_files(out, [out], sea_time_s=args.compare_seconds))
+        print(compare_to_files(out, [out], sea_time_s=args.compare_seconds, progress=True))
 
 
 if __name__ == "__main__":

@@ -113,7 +113,7 @@ def run_trial(config: TrainConfig, trial: Trial, out: str | Path, compare_second
     status = read_status(folder) if folder.is_dir() else None
     if status is None or status["status"] != "complete":  # an interrupted trial resumes, any other restarts
         resume = status is not None and status["status"] == "interrupted"
-        train(apply(config, trial.overrides), trial.seed, folder, progress_bar=False, resume=resume,
+        train(apply(config, trial.overrides), trial.seed, folder, progress=False, resume=resume,
               overwrite=not resume)
     seconds = time.perf_counter() - start
     if compare_seconds > 0:

@@ -18,6 +18,7 @@ from __future__ import annotations
 import contextlib
 import csv
 import signal
+import sys
 import threading
 import time
 from pathlib import Path
@@ -39,6 +40,7 @@ from aalc_gym.envs.sb3 import SB3VecEnv
 from . import run_folder
 from .config import EVAL_SEED_OFFSET, TrainConfig
 from .files import atomic_path, check_no_escaping_links, clear_folder, write_text
+from .progress import ProgressLog
 from .run_folder import CONFIG_FILE
 
 CURVE_FILE = "learning_curve.csv"
@@ -115,6 +117,31 @@ class FixedStats(RunningMeanStd):
 
     def update(self, arr: np.ndarray) -> None:
         pass
+
+
+class ProgressLines(BaseCallback):
+    """Progress lines of the training (:class:`~agents.progress.ProgressLog`) up to ``total_timesteps``, each with
+    the mean cost per step of the latest evaluation of ``evaluation`` on the held-out episodes, if any."""
+
+    def __init__(self, total_timesteps: int, evaluation: EvalCallback):
+        super().__init__()
+        self.total_timesteps, self.evaluation = total_timesteps, evaluation
+        self.log: ProgressLog | None = None
+        self.held_out, self.evaluations = "", 0  # the note, and the evaluations it reports
+
+    def _on_training_start(self) -> None:
+        self.log = ProgressLog("train", self.total_timesteps, "steps", start=self.num_timesteps)
+
+    def _on_step(self) -> bool:
+        assert self.log is not None
+        results = self.evaluation.evaluations_results
+        if len(results) != self.evaluations:
+            rewards, steps = np.asarray(results[-1], float), np.asarray(self.evaluation.evaluations_length[-1], float)
+            self.held_out = (f"held-out cost {float(np.mean(-rewards / steps)):.3f}/step "
+                             f"(at {int(self.evaluation.evaluations_timesteps[-1]):,} steps)")
+            self.evaluations = len(results)
+        self.log.update(self.num_timesteps, self.held_out)
+        return True
 
 
 class StopOnSignal(BaseCallback):
@@ -211,10 +238,12 @@ def read_run_config(out: Path, **overrides) -> tuple[TrainConfig, int]:
     return TrainConfig.from_mapping(data, out / CONFIG_FILE, **overrides), seed
 
 
-def train(config: TrainConfig, seed: int, out: str | Path, progress_bar: bool = True, tensorboard: bool = False,
+def train(config: TrainConfig, seed: int, out: str | Path, progress: bool = True, tensorboard: bool = False,
           overwrite: bool = False, resume: bool = False, init_from: str | Path | None = None) -> Path:
     """Train PPO with ``config`` from ``seed`` into the run folder ``out`` (see the module docstring; with
     ``resume`` the folder's own run continues to ``config.total_timesteps``); returns the folder.
+
+    ``progress``: SB3's progress bar if stdout is a terminal, else progress lines (:class:`ProgressLines`).
 
     ``init_from``: a run folder whose policy (e.g. one of :mod:`agents.imitation`) PPO starts from, with its
     weights and observation statistics, which stay fixed; the exploration std restarts at ``log_std_init``.
@@ -251,6 +280,9 @@ def train(config: TrainConfig, seed: int, out: str | Path, progress_bar: bool = 
                                          config.total_timesteps, config_text, started_from), stop]
     if config.critic_warmup_steps:
         callbacks.insert(0, CriticWarmup(config.critic_warmup_steps))
+    bar = progress and sys.stdout.isatty()
+    if progress and not bar:
+        callbacks.append(ProgressLines(config.total_timesteps, evaluation))
     model = PPO(
         "MlpPolicy", env, learning_rate=config.learning_rate_schedule(), n_steps=config.n_steps,
         batch_size=config.batch_size, n_epochs=config.n_epochs, gamma=config.gamma,
@@ -274,7 +306,7 @@ def train(config: TrainConfig, seed: int, out: str | Path, progress_bar: bool = 
     started = time.perf_counter()
     with stop.installed():
         try:
-            model.learn(config.total_timesteps - done, callback=callbacks, progress_bar=progress_bar,
+            model.learn(config.total_timesteps - done, callback=callbacks, progress_bar=bar,
                         reset_num_timesteps=start_from is None)
         except Exception:
             if stop.signal is None:  # a subprocess env dying of the same signal is an interruption

@@ -68,7 +68,7 @@ def model_informed(seed: int, out: Path) -> Path:
         return tuned
     start = time.perf_counter()
     imitate(TrainConfig.from_yaml(DEFAULT_CONFIG), seed, imitated, overwrite=True, progress=False)
-    train(TrainConfig.from_yaml(FINETUNE_CONFIG), seed, tuned, progress_bar=False, overwrite=True,
+    train(TrainConfig.from_yaml(FINETUNE_CONFIG), seed, tuned, progress=False, overwrite=True,
           init_from=imitated)
     print(f"seed {seed}: imitation and PPO from it in {time.perf_counter() - start:.0f} s (trained)")
     return tuned

@@ -71,7 +71,7 @@ def actor_and_critic(folder):
 @pytest.mark.parametrize("warmup", [0, 10**6])
 def test_ppo_starts_from_the_imitated_policy(imitated, warmup, tmp_path):
     """With --init-from the run starts at the imitated actor; during the critic warm-up only the critic learns."""
-    out = train(tiny_config(total_timesteps=256, critic_warmup_steps=warmup), 0, tmp_path / "ppo", progress_bar=False,
+    out = train(tiny_config(total_timesteps=256, critic_warmup_steps=warmup), 0, tmp_path / "ppo", progress=False,
                 init_from=imitated)
     (actor0, critic0), (actor1, critic1) = actor_and_critic(imitated), actor_and_critic(out)
     assert not np.allclose(critic0, critic1)
@@ -86,18 +86,18 @@ def test_init_from_a_policy_of_another_layout_is_refused(imitated, tmp_path):
     other = TrainConfig.from_mapping({**config.to_dict(), "env_kwargs": {**config.env_kwargs, "history_steps": 3}},
                                      "other")
     with pytest.raises(ValueError, match=r"--init-from .*observations \(29,\).*\(15,\)"):
-        train(other, 0, tmp_path / "ppo", progress_bar=False, init_from=imitated)
+        train(other, 0, tmp_path / "ppo", progress=False, init_from=imitated)
     with pytest.raises(ValueError, match="network differs"):
-        train(tiny_config(net_arch=[16]), 0, tmp_path / "ppo2", progress_bar=False, init_from=imitated)
+        train(tiny_config(net_arch=[16]), 0, tmp_path / "ppo2", progress=False, init_from=imitated)
 
 
 def test_a_resumed_run_of_an_imitated_policy_keeps_its_statistics_and_record(imitated, tmp_path):
     """Resuming a run started from another policy keeps that policy's observation statistics fixed and the
     run's ``init_from`` record, so a later resume does too."""
-    out = train(tiny_config(total_timesteps=256), 0, tmp_path / "ppo", progress_bar=False, init_from=imitated)
+    out = train(tiny_config(total_timesteps=256), 0, tmp_path / "ppo", progress=False, init_from=imitated)
     for total in (512, 768):
         config = TrainConfig.from_mapping({**tiny_config().to_dict(), "total_timesteps": total}, "resumed")
-        train(config, 0, out, progress_bar=False, resume=True)
+        train(config, 0, out, progress=False, resume=True)
         status = json.loads((out / "status.json").read_text())
         assert status["init_from"] == str(imitated) and status["timesteps"] >= total
         np.testing.assert_array_equal(load_run(out).normalization.obs_mean,

@@ -1,0 +1,36 @@
+"""The commands: ``train`` (:mod:`agents.cli.train`) and ``passive`` / ``compare`` (:mod:`agents.cli.evaluate`),
+run by the repository's ``train.py`` and ``evaluate.py`` and by ``aalc-gym`` (``python -m aalc_gym``), which
+works from an installed package in any folder; and what their arguments share."""
+
+from __future__ import annotations
+
+import argparse
+from collections.abc import Callable
+from typing import TypeVar
+
+T = TypeVar("T")
+
+
+def checked(check: Callable[[float], T]) -> Callable[[str], T]:
+    """An argparse type: the number in the text, integer if it reads as one, passed through ``check`` (one of
+    :mod:`aalc_gym.validation`'s, whose message becomes argparse's)."""
+    def parse(text: str) -> T:
+        for convert in (int, float):
+            try:
+                value: float = convert(text)
+                break
+            except ValueError:
+                continue
+        else:
+            raise argparse.ArgumentTypeError(f"not a number: {text!r}")
+        try:
+            return check(value)
+        except (TypeError, ValueError) as err:
+            raise argparse.ArgumentTypeError(str(err)) from None
+
+    return parse
+
+
+def rerun(prog: str) -> str:
+    """The command line that runs the command of parser ``prog`` again: ``python train.py`` for a script."""
+    return f"python {prog}" if prog.endswith(".py") else prog

@@ -1,0 +1,139 @@
+"""Train a PPO ride-control policy for JEFF(B) and write a run folder.
+
+    python train.py                               # the default run (ppo.yaml), about 5 min on 2 cores
+    python train.py --timesteps 20000 --out runs/quick
+    python train.py --env-id aalc_gym/JeffB-v1 --seed 3
+    python train.py --resume --out runs/quick     # continue an interrupted run (Ctrl-C saves it)
+    python train.py --config finetune.yaml --init-from runs/imitation --out runs/imitation_ppo
+                                                  # PPO from a policy of python -m agents.imitation
+
+``aalc-gym train`` (``python -m aalc_gym train``) is the same command, from any folder once installed.
+The run folder holds config.yaml, the policy (policy.json, policy.safetensors, vecnormalize.json: opened
+without unpickling), status.json, learning_curve.csv/.png, checkpoints/ and the comparison against the
+classical controllers (comparison.md/.csv/.json and plots). A non-empty --out is refused unless --overwrite
+(clears it) or --resume (continues its run) is given. Progress: a bar on a terminal; in a log, a line at each
+tenth of the steps and every 30 s (steps/s, elapsed, remaining, the latest held-out cost).
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib.util
+import sys
+import time
+from pathlib import Path
+
+from aalc_gym import extras
+from aalc_gym.validation import integer, real
+
+from ..compare import DEFAULT_SEA_TIME_S, MAX_SEA_TIME_S, compare_to_files
+from ..config import DEFAULT_CONFIG, TrainConfig
+from ..sweep import grid_item, sweep
+from . import checked, rerun
+
+SHIPPED_CONFIGS = ("ppo.yaml", "finetune.yaml")
+"""The configurations shipped beside :data:`~agents.config.DEFAULT_CONFIG`, which ``--config`` takes by name."""
+
+
+def config_file(text: str) -> Path:
+    """The ``--config`` file: the path ``text``, or if there is no such file and it names a shipped configuration
+    (``finetune.yaml``, also as ``agents/finetune.yaml``, the clone's path), the installed package's."""
+    path = Path(text)
+    if not path.exists() and path.name in SHIPPED_CONFIGS and path.parent in (Path("."), Path("agents")):
+        return DEFAULT_CONFIG.with_name(path.name)
+    return path
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--config", help=f"hyperparameter YAML, or a shipped one by name: {', '.join(SHIPPED_CONFIGS)} "
+                   f"(default: {DEFAULT_CONFIG})")
+    p.add_argument("--timesteps", type=checked(lambda v: integer("--timesteps", v, 1, 10**10)),
+                   help="total training transitions (default: from the config)")
+    p.add_argument("--seed", type=checked(lambda v: integer("--seed", v, 0, 2**31 - 1)),
+                   help="training seed (default: 0)")
+    p.add_argument("--env-id", help="Gymnasium id to train on (default: from the config)")
+    p.add_argument("--n-envs", type=checked(lambda v: integer("--n-envs", v, 1, 1024)),
+                   help="parallel envs (default: from the config)")
+    p.add_argument("--out", default="runs/ppo", help="run folder (default: %(default)s)")
+    mode = p.add_mutually_exclusive_group()
+    mode.add_argument("--overwrite", action="store_true", help="clear a non-empty --out first")
+    mode.add_argument("--resume", action="store_true",
+                      help="continue the run in --out (interrupted, or complete with a larger --timesteps)")
+    p.add_argument("--init-from", metavar="RUN", help="start from the policy of a run folder, e.g. one made by "
+                   "python -m agents.imitation (its weights and fixed observation statistics)")
+    p.add_argument("--compare-seconds", type=checked(lambda v: real("--compare-seconds", v, 0, MAX_SEA_TIME_S,
+                                                                     unit="s")),
+                   default=DEFAULT_SEA_TIME_S,
+                   help="sea time per condition of the final comparison, s (default: %(default)s; 0 skips it)")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar nor progress lines")
+    p.add_argument("--tensorboard", action="store_true", help="log to OUT/tensorboard (needs tensorboard)")
+    p.add_argument("--seeds", type=int, nargs="+", help="sweep on Ray Tune: a run per seed in OUT/seed_K")
+    p.add_argument("--grid", action="append", type=grid_item, metavar="KEY=[V1,...]", help="sweep also over a "
+                   "setting, e.g. 'gamma=[0.9, 0.95]' or 'env_kwargs.motion_weight=[1, 2]'; repeatable")
+    p.add_argument("--ray-address", help="Ray cluster to sweep on, e.g. auto (default: a local Ray)")
+    p.set_defaults(func=run, parser=p)
+
+
+def add_train(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
+    """The ``train`` sub-command of ``aalc-gym``."""
+    p = subparsers.add_parser("train", help="train a PPO policy and write a run folder (= python train.py)",
+                              description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    add_arguments(p)
+
+
+def run(args: argparse.Namespace) -> None:
+    """Train (or sweep) as ``args`` say; ``args.parser`` reports a bad combination of them."""
+    parser: argparse.ArgumentParser = args.parser
+    if args.tensorboard and importlib.util.find_spec("tensorboard") is None:
+        parser.error("--tensorboard needs the tensorboard package: pip install 'aalc-gym[tensorboard]'")
+    if args.init_from and args.resume:
+        parser.error("--init-from starts a new run: --resume continues a run from its own weights")
+    with extras.hint(exit=True):  # without the train extra: one line naming it
+        from ..training import read_run_config, train
+    try:
+        if args.resume:
+            fixed = [name for name in ("config", "seed", "env_id", "n_envs") if getattr(args, name) is not None]
+            if fixed:
+                parser.error(f"--resume continues the run in --out with its own config.yaml: "
+                             f"{', '.join('--' + n.replace('_', '-') for n in fixed)} cannot be changed")
+            config, seed = read_run_config(Path(args.out), total_timesteps=args.timesteps)
+        else:
+            config = TrainConfig.from_yaml(config_file(args.config) if args.config else DEFAULT_CONFIG,
+                                           total_timesteps=args.timesteps, env_id=args.env_id, n_envs=args.n_envs)
+            seed = 0 if args.seed is None else args.seed
+    except (OSError, TypeError, ValueError) as err:
+        parser.error(str(err))
+    if args.seeds or args.grid:
+        if args.resume or args.overwrite:
+            parser.error("--resume and --overwrite apply to one run: a sweep keeps its finished trials and resumes "
+                         "or restarts the others")
+        if args.init_from:
+            parser.error("--init-from applies to one run, not to a sweep")
+        with extras.hint(exit=True):  # the sweep extra
+            results = sweep(config, args.seeds or [seed], args.out, dict(args.grid or []), args.ray_address,
+                            compare_seconds=args.compare_seconds)
+        raise SystemExit(any(r["status"] in ("failed", "not run") for r in results))
+    start = time.perf_counter()
+    try:
+        out = train(config, seed, args.out, progress=not args.no_progress, tensorboard=args.tensorboard,
+                    overwrite=args.overwrite, resume=args.resume, init_from=args.init_from)
+    except KeyboardInterrupt as err:
+        print(err or "interrupted", file=sys.stderr)
+        print(f"continue with: {rerun(parser.prog)} --resume --out {args.out}", file=sys.stderr)
+        raise SystemExit(130) from None
+    except (OSError, ValueError) as err:  # the folder: not empty, links out, nothing to resume
+        parser.error(str(err))
+    seconds = time.perf_counter() - start
+    rate = config.total_timesteps / seconds
+    print(f"trained {config.total_timesteps} steps in {seconds:.0f} s ({rate:.0f} steps/s) -> {out}", flush=True)
+    if args.compare_seconds > 0:
+        print(compare_to_files(out, [out], sea_time_s=args.compare_seconds, progress=not args.no_progress))
+    print(f"total {time.perf_counter() - start:.0f} s")
+
+
+def main(argv: list[str] | None = None) -> None:
+    """``python train.py [options]`` (``argv``: the options; default: the command line's)."""
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    add_arguments(parser)
+    args = parser.parse_args(argv)
+    run(args)
