@@ -88,14 +88,14 @@ def run(args: argparse.Namespace) -> None:
         parser.error("--tensorboard needs the tensorboard package: pip install 'aalc-gym[tensorboard]'")
     if args.init_from and args.resume:
         parser.error("--init-from starts a new run: --resume continues a run from its own weights")
-    with extras.hint(exit=True):  # without the train extra: one line naming it
-        from ..training import read_run_config, train
     try:
         if args.resume:
             fixed = [name for name in ("config", "seed", "env_id", "n_envs") if getattr(args, name) is not None]
             if fixed:
                 parser.error(f"--resume continues the run in --out with its own config.yaml: "
                              f"{', '.join('--' + n.replace('_', '-') for n in fixed)} cannot be changed")
+            with extras.hint(exit=True):  # the run folder's files need the train extra
+                from ..training import read_run_config
             config, seed = read_run_config(Path(args.out), total_timesteps=args.timesteps)
         else:
             config = TrainConfig.from_yaml(config_file(args.config) if args.config else DEFAULT_CONFIG,
@@ -113,6 +113,8 @@ def run(args: argparse.Namespace) -> None:
             results = sweep(config, args.seeds or [seed], args.out, dict(args.grid or []), args.ray_address,
                             compare_seconds=args.compare_seconds)
         raise SystemExit(any(r["status"] in ("failed", "not run") for r in results))
+    with extras.hint(exit=True):  # without the train extra: one line naming it
+        from ..training import train
     start = time.perf_counter()
     try:
         out = train(config, seed, args.out, progress=not args.no_progress, tensorboard=args.tensorboard,

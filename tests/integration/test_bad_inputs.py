@@ -472,8 +472,18 @@ def _alarm(signum, frame):
     raise TimeoutError(f"no answer within {MAX_SECONDS} s")
 
 
+@pytest.fixture(scope="module")
+def imported():
+    """The modules the commands import once their arguments parse and a policy's first build imports (torch:
+    seconds, more under tracemalloc), loaded before the cases, so that a case times its refusal alone."""
+    import agents.training  # noqa: F401
+    from agents.run_folder import load_run
+
+    load_run(PRETRAINED)
+
+
 @pytest.fixture
-def cli_files(tmp_path):
+def cli_files(tmp_path, imported):
     """What the CLI cases refer to: a file, a non-empty folder, a pickled run folder."""
     (tmp_path / "file").write_text("not a folder")
     (tmp_path / "pickled").mkdir()

@@ -21,11 +21,14 @@ def test_help_lists_the_sub_commands():
         assert command in result.stdout
 
 
-def test_train_and_compare_delegate_to_the_scripts():
+def test_train_and_compare_are_the_scripts_commands():
     train = aalc_gym("train", "--help")
-    assert train.returncode == 0 and "--seeds" in train.stdout and "--ray-address" in train.stdout
+    assert train.returncode == 0 and train.stdout.startswith("usage: python -m aalc_gym train")
+    assert "--seeds" in train.stdout and "--ray-address" in train.stdout
     compare = aalc_gym("compare", "--help")
     assert compare.returncode == 0 and "--algo" in compare.stdout
+    script = subprocess.run([sys.executable, "train.py", "--help"], cwd=ROOT, capture_output=True, text=True)
+    assert script.stdout.split("\n\n", 1)[1] == train.stdout.split("\n\n", 1)[1]  # the same options and help
 
 
 def test_demo_writes_a_table_and_an_animation(tmp_path):

@@ -34,7 +34,7 @@ def module_imports(path: Path) -> set[str]:
     return out
 
 
-MODULES = {module_name(p): p for p in sorted(ROOT.glob("aalc_gym/**/*.py")) + sorted(ROOT.glob("agents/*.py"))}
+MODULES = {module_name(p): p for p in sorted(ROOT.glob("aalc_gym/**/*.py")) + sorted(ROOT.glob("agents/**/*.py"))}
 CORE = [m for m in MODULES
         if not m.startswith(("aalc_gym.envs", "agents")) and m not in ENTRY_POINTS | {PACKAGE_INIT}]
 
