@@ -22,6 +22,7 @@ import numpy as np
 import aalc_gym  # noqa: F401  (registers the ids)
 from aalc_gym.presets import passive_model
 from aalc_gym.table2 import RUNS
+from agents.progress import ProgressLog
 
 ROWS = (2, 3, 4)
 RATIOS = (0.25, 0.3133, 0.4, 0.5)
@@ -55,6 +56,7 @@ def main(argv=None) -> list[dict]:
     parser.add_argument("--json", help="also write the figures to this JSON file")
     args = parser.parse_args(argv)
     results = []
+    progress = ProgressLog("contact threshold", len(ROWS) * len(RATIOS), "cells")
     for row in ROWS:
         run = next(r for r in RUNS if r.row == row)
         for ratio in RATIOS:
@@ -62,8 +64,8 @@ def main(argv=None) -> list[dict]:
             results.append({"row": row, "speed_kn": run.speed_kn, "hs_m": run.hs_m, "tp_s": run.sea().tp_s,
                             "trough_depth_ratio": ratio, "clearance_m": 1.524 - ratio * run.hs_m,
                             "contact_fraction_env": env_fraction, "contact_fraction_gaussian": gaussian})
-            print(f"row {row} ratio {ratio:g}: {100 * env_fraction:.1f}% (Gaussian {100 * gaussian:.1f}%)",
-                  flush=True)
+            progress.advance(note=f"row {row} ratio {ratio:g}: {100 * env_fraction:.1f}% "
+                             f"(Gaussian {100 * gaussian:.1f}%)", force=True)
     print(f"\nPassive contact fraction, {args.episodes} x 60 s per cell (seed {args.seed}); env (Gaussian)\n")
     print("| row | kn | Hs m | Tp s | " + " | ".join(f"trough {r:g} Hs" for r in RATIOS) + " |")
     print("|" + "---|" * (4 + len(RATIOS)))

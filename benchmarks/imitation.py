@@ -24,6 +24,7 @@ from agents.compare import ENV_ID, EPISODE_S, Condition, compare, table2_conditi
 from agents.controller import Controller, Passive
 from agents.imitation import labelled_episode
 from agents.lqr import ProbeLQR
+from agents.progress import ProgressLog
 
 FIT_SEED = 500
 
@@ -64,7 +65,11 @@ def main(argv=None) -> None:
     if args.fit_episodes < 1:
         p.error(f"--fit-episodes must be >= 1, got {args.fit_episodes}")
     conditions = table2_conditions()
-    records = {c.row: probe_records(c, args.history_steps, args.fit_episodes) for c in conditions}
+    progress = ProgressLog("probe records", len(conditions), "conditions")
+    records = {}
+    for c in conditions:
+        records[c.row] = probe_records(c, args.history_steps, args.fit_episodes)
+        progress.advance(note=f"row {c.row}", force=True)
     pooled = fit(np.vstack([o for o, _ in records.values()]), np.vstack([u for _, u in records.values()]))
     print(f"Linear maps of the observation (history_steps {args.history_steps}) fitted to the probe LQR's commands "
           f"({args.fit_episodes} x 60 s per condition); {args.sea_time:g} s of held-out sea per condition.\n")
@@ -73,7 +78,7 @@ def main(argv=None) -> None:
     for c in conditions:
         controllers = [Passive(), ProbeLQR(), LinearPolicy(fit(*records[c.row]), "linear_row", args.history_steps),
                        LinearPolicy(pooled, "linear_pooled", args.history_steps)]
-        result = compare(controllers, [c], args.sea_time).results[0]
+        result = compare(controllers, [c], args.sea_time, progress=True).results[0]
         probe = result["probe_lqr"]["cost"]
         cells = [f"{result[n]['cost']:.3f} ({100 * (result[n]['cost'] / probe - 1):+.1f}%)"
                  for n in ("linear_row", "linear_pooled")]

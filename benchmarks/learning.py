@@ -67,9 +67,8 @@ def model_informed(seed: int, out: Path) -> Path:
         print(f"seed {seed}: imitation and PPO from it (kept)")
         return tuned
     start = time.perf_counter()
-    imitate(TrainConfig.from_yaml(DEFAULT_CONFIG), seed, imitated, overwrite=True, progress=False)
-    train(TrainConfig.from_yaml(FINETUNE_CONFIG), seed, tuned, progress=False, overwrite=True,
-          init_from=imitated)
+    imitate(TrainConfig.from_yaml(DEFAULT_CONFIG), seed, imitated, overwrite=True)
+    train(TrainConfig.from_yaml(FINETUNE_CONFIG), seed, tuned, overwrite=True, init_from=imitated)
     print(f"seed {seed}: imitation and PPO from it in {time.perf_counter() - start:.0f} s (trained)")
     return tuned
 
@@ -101,7 +100,7 @@ def main(argv=None) -> None:
         runs += [model_informed(seed, out) for seed in args.seeds]
     if not runs:
         raise SystemExit("no seed trained")
-    comp = compare(default_controllers(runs), table2_conditions(), args.sea_time)
+    comp = compare(default_controllers(runs), table2_conditions(), args.sea_time, progress=True)
     write_outputs(comp, out)
     names = comp.controllers[1:]
     widths = [max(16, len(n)) + 2 for n in names]

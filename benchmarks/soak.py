@@ -26,6 +26,7 @@ import numpy as np
 
 import aalc_gym
 from aalc_gym.envs.episode import episode_setup
+from agents.progress import ProgressLog
 
 WARM_UP = 0.1
 """Fraction of each run before the memory baseline is taken..."""
@@ -43,8 +44,9 @@ def rss_mb() -> float:
 class Soak:
     """Running checks and figures of one run."""
 
-    def __init__(self, name: str, total: int, bound: float, num_envs: int, max_steps: int):
+    def __init__(self, name: str, total: int, bound: float, num_envs: int, max_steps: int, label: str):
         self.name, self.total, self.bound = name, total, bound
+        self.progress = ProgressLog(label, total, "steps")
         cached = episode_setup.cache_info().maxsize  # episode set-ups: one per sub-env and episode until full
         episodes = max(WARM_UP_EPISODES, math.ceil(cached / num_envs) + 1)
         self.warm_up = max(WARM_UP * total, episodes * num_envs * max_steps)
@@ -82,7 +84,9 @@ class Soak:
         self.steps += transitions
 
     def sample_memory(self) -> None:
+        """Also the moment for a progress line (every 1% of the steps)."""
         self.rss.append((self.steps, rss_mb()))
+        self.progress.update(self.steps)
         if self.baseline_mb is None and self.steps >= self.warm_up:
             self.baseline_mb = self.rss[-1][1]
 
@@ -117,7 +121,7 @@ def soak_vector(env_id: str, num_envs: int, total: int, seed: int) -> Soak:
     envs = gym.make_vec(env_id, num_envs=num_envs, vectorization_mode="vector_entry_point")
     rng = np.random.default_rng(seed)
     run = Soak(f"vector env {env_id}, {num_envs} sub-envs, random actions", total,
-               float(envs.single_observation_space.high.max()), num_envs, envs.unwrapped.max_steps)
+               float(envs.single_observation_space.high.max()), num_envs, envs.unwrapped.max_steps, "soak vector")
     obs, info = envs.reset(seed=seed)
     run.check(obs, np.zeros(num_envs), info, 0)
     run.sample_memory()
@@ -141,7 +145,7 @@ def soak_single(env_id: str, total: int, seed: int) -> Soak:
     env = gym.make(env_id)
     rng = np.random.default_rng(seed)
     run = Soak(f"single env {env_id} (gymnasium.make), random actions", total,
-               float(env.observation_space.high.max()), 1, env.unwrapped.max_steps)
+               float(env.observation_space.high.max()), 1, env.unwrapped.max_steps, "soak single")
     obs, info = env.reset(seed=seed)
     run.sample_memory()
     samples = max(total // 100, 1)

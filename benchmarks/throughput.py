@@ -30,6 +30,7 @@ import gymnasium as gym
 import numpy as np
 
 import aalc_gym  # noqa: F401  (registers the ids)
+from agents.progress import ProgressLog
 
 JEFFB = "aalc_gym/JeffB-v1"
 VECTOR_SIZES = (1, 64, 1024, 4096)
@@ -38,12 +39,15 @@ CARTPOLE_ENVS = 4096
 
 def best_rates(runs: dict[str, Callable[[], tuple[int, float]]], repeats: int) -> dict[str, float]:
     """Best steps/s of each run (returning steps and seconds) over ``repeats`` rounds; a round calls every
-    run once, so that a comparison's two sides meet the same machine load. Prints every run."""
+    run once, so that a comparison's two sides meet the same machine load. Prints every run, and progress lines
+    between the timed runs."""
     rates: dict[str, list[float]] = {label: [] for label in runs}
-    for _ in range(repeats):
+    progress = ProgressLog("throughput", repeats * len(runs), "runs")
+    for round_ in range(repeats):
         for label, run in runs.items():
             steps, seconds = run()
             rates[label].append(steps / seconds)
+            progress.advance(note=f"round {round_ + 1}/{repeats} {label}")
     for label, values in rates.items():
         print(f"  {label:28s} " + "  ".join(f"{r:12,.0f}" for r in values) + "   steps/s")
     return {label: max(values) for label, values in rates.items()}
