@@ -28,15 +28,21 @@ from dataclasses import dataclass
 
 import gymnasium as gym
 import numpy as np
+from gymnasium.vector import VectorEnv
 from scipy.linalg import cho_factor, cho_solve, toeplitz
 from scipy.optimize import lsq_linear
 
 from aalc_gym.constants import GRAVITY_M_S2
+from aalc_gym.envs import JeffBEnv, JeffBVectorEnv
+from aalc_gym.envs.control import ControlModel
 
-from .controller import Controller
+from .controller import Controller, batch, control_models, single
 
 MAX_ITERATIONS = 500
 """Pivoting iterations before falling back to ``lsq_linear``."""
+
+Cache = dict[tuple, tuple[np.ndarray, np.ndarray]]
+"""The normal matrices (:func:`normal_matrices`) of the set-ups planned, by their model, weights and length."""
 
 
 @dataclass(frozen=True)
@@ -57,35 +63,69 @@ class Plan:
 
 
 class Clairvoyant(Controller):
-    """Replays the :class:`Plan` made at each reset: the bound of a comparison, not a causal controller."""
+    """Replays the :class:`Plan` made at each reset (one per sub-env of a batch): the bound of a comparison, not a
+    causal controller."""
 
     name = "clairvoyant"
     bound = True
+    batched = True
 
-    def __init__(self):
-        self._matrices: dict = {}
+    def __init__(self) -> None:
+        self._matrices: Cache = {}
 
     def reset(self, env: gym.Env) -> None:
-        self.plan = plan_episode(env, self._matrices)
+        self.start([plan_episode(env, self._matrices)])
+
+    def reset_batch(self, envs: VectorEnv) -> None:
+        self.start(plan_episodes(envs, self._matrices))
+
+    def start(self, plans: list[Plan]) -> None:
+        """Replay ``plans``, one per sub-env, from their first step."""
+        self.plans = plans
+        self.commands = np.stack([p.commands for p in plans], axis=1)  # (steps, N, n)
         self.k = 0
 
     def act(self, obs: np.ndarray, env: gym.Env) -> np.ndarray:
-        u = self.plan.commands[self.k]  # float64: the replay reproduces the plan to rounding
+        return self.replay()[0]
+
+    def act_batch(self, obs: np.ndarray, envs: VectorEnv) -> np.ndarray:
+        return self.replay()
+
+    def replay(self) -> np.ndarray:
+        """The plans' commands (N, n) of this step, float64: the replay reproduces the plans to rounding."""
+        u = self.commands[self.k]
         self.k += 1
         return u
 
 
-def plan_episode(env: gym.Env, cache: dict | None = None) -> Plan:
+def plan_episode(env: gym.Env, cache: Cache | None = None) -> Plan:
     """The clairvoyant :class:`Plan` of the episode ``env`` has just been reset to; ``cache`` keeps the
     normal matrices of the set-ups seen (one per speed, condition and sea)."""
-    e = env.unwrapped
-    if e.dynamics is None or e.time_s != 0:
-        raise RuntimeError("plan_episode needs an env just reset (the plan covers the whole episode)")
-    if e.settings.rate_limit_pa_s != math.inf:
+    e = single(env)
+    model = _fresh_model(e.control_model(), e.time_s)
+    return plan(model, passive_outputs(e, model.max_steps), cache)
+
+
+def plan_episodes(envs: VectorEnv, cache: Cache | None = None) -> list[Plan]:
+    """The :class:`Plan` of each sub-env of the vector env ``envs``, just reset (as :func:`plan_episode`)."""
+    e = batch(envs)
+    models = [_fresh_model(model, e.time_s) for model in control_models(e)]
+    passive = passive_outputs(e, e.max_steps)
+    return [plan(model, passive[:, i], cache) for i, model in enumerate(models)]
+
+
+def _fresh_model(model: ControlModel, time_s: float) -> ControlModel:
+    """``model``, checked to be of an env just reset (at ``time_s`` 0) and without a rate limit."""
+    if time_s != 0:
+        raise RuntimeError("the clairvoyant plan needs an env just reset (the plan covers the whole episode)")
+    if model.rate_limit_per_step != math.inf:
         raise ValueError("the clairvoyant bound does not model the rate limit: use an env without one")
-    model = e.control_model()
+    return model
+
+
+def plan(model: ControlModel, passive: np.ndarray, cache: Cache | None = None) -> Plan:
+    """The :class:`Plan` of an episode of ``model`` whose passive outputs are ``passive`` (steps, 2)."""
     d, n_u, steps = model.discrete, model.n_compartments, model.max_steps
-    passive = passive_outputs(e, steps)
     rows, scale, effort = model.cost_rows()
     lifted = lifted_map(d, rows, steps)  # (2 N, N n), rows output-major
     key = (d.phi.tobytes(), d.gamma.tobytes(), rows.tobytes(), effort, steps)
@@ -104,16 +144,16 @@ def plan_episode(env: gym.Env, cache: dict | None = None) -> Plan:
     return Plan(u.reshape(n_u, steps).T.copy(), outputs, passive, float(quadratic))
 
 
-def passive_outputs(env, steps: int) -> np.ndarray:
+def passive_outputs(env: JeffBEnv | JeffBVectorEnv, steps: int) -> np.ndarray:
     """(steps, 2) bow acceleration (m/s^2) and relative bow motion (m) of the passive craft after each step,
-    stepped on a copy of ``env`` (the same waves)."""
+    stepped on a copy of ``env`` (the same waves); (steps, N, 2) for the sub-envs of a vector env."""
     twin = copy.deepcopy(env)
-    zero = np.zeros(twin.action_space.shape)
-    out = np.empty((steps, 2))
-    for k in range(steps):
+    zero = np.zeros(twin.action_space.shape or ())
+    out = []
+    for _ in range(steps):
         info = twin.step(zero)[-1]
-        out[k] = info["bow_accel_g"] * GRAVITY_M_S2, info["rel_bow_motion_m"]
-    return out
+        out.append(np.stack([np.multiply(info["bow_accel_g"], GRAVITY_M_S2), info["rel_bow_motion_m"]], axis=-1))
+    return np.array(out)
 
 
 def markov_parameters(discrete, rows: np.ndarray, steps: int) -> np.ndarray:

@@ -26,12 +26,13 @@ import numpy as np
 import aalc_gym  # noqa: F401  (registers the env ids)
 from aalc_gym.craft import CONDITIONS, Craft
 from aalc_gym.envs.bounds import TP_RANGE_S, speed
+from aalc_gym.envs.control import ControlModel
 from aalc_gym.presets import SEA_STATES
 from aalc_gym.table2 import RUNS
 from aalc_gym.validation import one_of, real
 
 from .config import COMPARE_SEED
-from .controller import Controller
+from .controller import Controller, batch, single
 
 DEFAULT_SEA_TIME_S = 600.0
 """Sea time per condition and controller, s (10 episodes of 60 s)."""
@@ -134,30 +135,62 @@ class Records:
         }
 
 
-def run_episodes(controller: Controller, condition: Condition, seeds, episode_s: float) -> Records:
+STEP_KEYS = ("heave_m", "pitch_deg", "bow_accel_g", "rel_bow_motion_m", "contact")
+"""The info keys recorded at every step (with the cost, minus the reward, and the applied command)."""
+
+
+def run_episodes(controller: Controller, condition: Condition, seeds: list[int], episode_s: float,
+                 batched: bool | None = None) -> Records:
     """Roll ``controller`` out for one episode per seed in ``condition``, in the env made with its
-    ``env_kwargs``."""
+    ``env_kwargs``: all episodes at once in the vector env if ``batched`` (default: if the controller acts on a
+    batch), else one after the other in the single env (sub-env i of the vector env reproduces the single env
+    seeded ``seeds[i]``)."""
+    batched = controller.batched if batched is None else batched
+    rollout = batch_rollout if batched else single_rollouts
+    steps, commands, model = rollout(controller, condition, [int(s) for s in seeds], episode_s)
+    data = steps.reshape(-1, steps.shape[-1])  # episodes concatenated
+    contact = data[:, 4].astype(bool)
+    return Records(data[:, 0], data[:, 1], data[:, 2], data[:, 3], contact, commands.reshape(-1, commands.shape[-1]),
+                   data[:, 5], model.weights.contact * contact, model.clearance_m, model.max_steps, model.dt_s)
+
+
+def batch_rollout(controller: Controller, condition: Condition, seeds: list[int],
+                   episode_s: float) -> tuple[np.ndarray, np.ndarray, ControlModel]:
+    """The episodes of ``seeds`` stepped together: (episodes, steps, 6) the :data:`STEP_KEYS` and the cost,
+    (episodes, steps, n) the applied commands, and the first episode's control model."""
+    envs = batch(gym.make_vec(ENV_ID, num_envs=len(seeds), vectorization_mode="vector_entry_point",
+                              max_duration_seconds=episode_s, **controller.env_kwargs))
+    obs, _ = envs.reset(seed=seeds, options=condition.reset_options)
+    controller.reset_batch(envs)
+    model = envs.control_model()
+    steps = np.empty((model.max_steps, len(STEP_KEYS) + 1, len(seeds)))
+    commands = np.empty((model.max_steps, len(seeds), model.n_compartments))
+    for k in range(model.max_steps):
+        obs, reward, _, _, info = envs.step(controller.act_batch(obs, envs))
+        steps[k] = *(info[key] for key in STEP_KEYS), -reward
+        commands[k] = envs.command
+    envs.close()
+    return steps.transpose(2, 0, 1), commands.transpose(1, 0, 2), model
+
+
+def single_rollouts(controller: Controller, condition: Condition, seeds: list[int],
+                     episode_s: float) -> tuple[np.ndarray, np.ndarray, ControlModel]:
+    """As :func:`batch_rollout`, one episode after the other in the single env."""
     env = gym.make(ENV_ID, max_duration_seconds=episode_s, **controller.env_kwargs)
-    penalty = env.unwrapped.settings.contact_penalty
-    rows, commands = [], []
+    steps, commands = [], []
     for seed in seeds:
-        obs, info = env.reset(seed=int(seed), options=condition.reset_options)
+        obs, _ = env.reset(seed=seed, options=condition.reset_options)
         controller.reset(env)
         done = False
         while not done:
-            action = controller.act(obs, env)
-            obs, reward, terminated, truncated, info = env.step(action)
-            commands.append(np.clip(action, -1.0, 1.0))
-            rows.append((info["heave_m"], info["pitch_deg"], info["bow_accel_g"], info["rel_bow_motion_m"],
-                         info["contact"], -reward))
+            obs, reward, terminated, truncated, info = env.step(controller.act(obs, env))
+            steps.append((*(info[key] for key in STEP_KEYS), -float(reward)))
+            commands.append(single(env).command)
             done = terminated or truncated
-    data = np.array(rows, dtype=float)
-    model = env.unwrapped.control_model()
-    contact = data[:, 4].astype(bool)
-    records = Records(data[:, 0], data[:, 1], data[:, 2], data[:, 3], contact, np.array(commands, dtype=float),
-                      data[:, 5], penalty * contact, model.clearance_m, model.max_steps, model.dt_s)
+    model = single(env).control_model()
     env.close()
-    return records
+    shape = (len(seeds), model.max_steps)
+    return np.array(steps, float).reshape(*shape, -1), np.array(commands).reshape(*shape, -1), model
 
 
 @dataclass
@@ -198,7 +231,9 @@ def compare(controllers: list[Controller], conditions: list[Condition], sea_time
     seeds = list(range(first_seed, first_seed + math.ceil(sea_time_s / episode_s - 1e-9)))
     results, records = [], []
     for condition in conditions:
-        recs = {c.name: run_episodes(c, condition, seeds, episode_s) for c in controllers}
+        recs = {}
+        for controller in controllers:
+            recs[controller.name] = run_episodes(controller, condition, seeds, episode_s)
         records.append(recs)
         metrics = {name: r.significant() for name, r in recs.items()}
         passive = dict(metrics["passive"])

@@ -2,27 +2,41 @@
 
 A controller maps what it measures to a normalised compartment command in [-1, 1]^n. It is given the
 observation and the env (for the quantities a ride-control system knows besides its sensors: the craft
-model, the inertial unit's full state). ``reset(env)`` is called after every ``env.reset``, so a
-controller can (re)design itself for the episode's speed, condition and sea. A controller's ``env_kwargs``
-are the env arguments it needs (observation and action layout, e.g. a policy trained with a sensor history);
-a comparison makes each controller's env with them and the same physics and waves otherwise.
+model of ``env.unwrapped.control_model()``, the inertial unit's full state ``env.unwrapped.state``).
+``reset(env)`` is called after every ``env.reset``, so a controller can (re)design itself for the episode's
+speed, condition and sea. A controller's ``env_kwargs`` are the env arguments it needs (observation and action
+layout, e.g. a policy trained with a sensor history); a comparison makes each controller's env with them and
+the same physics and waves otherwise.
+
+A controller with ``batched = True`` also drives the N sub-envs of a
+:class:`~aalc_gym.envs.vector.JeffBVectorEnv` at once: ``reset_batch(envs)`` after every ``envs.reset`` (it
+designs for each sub-env's episode, ``envs.unwrapped.control_model(i)``), then ``act_batch(obs, envs)`` with the
+observations (N, n_obs), using the states ``envs.unwrapped.state`` (N, n_x). Sub-env i then gets the commands the
+controller would give a single env in the same episode.
 """
 
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
+from typing import Any
 
 import gymnasium as gym
 import numpy as np
+from gymnasium.vector import VectorEnv
+
+from aalc_gym.envs import JeffBEnv, JeffBVectorEnv
+from aalc_gym.envs.control import ControlModel
 
 
 class Controller(ABC):
     """Observation (and env) -> action. Subclasses set ``name`` (the column of the comparison)."""
 
     name: str = "controller"
-    env_kwargs: dict = {}
+    env_kwargs: dict[str, Any] = {}
     bound: bool = False
     """True for a non-causal reference (it knows the future waves): a comparison labels it as a bound."""
+    batched: bool = False
+    """True if it implements ``reset_batch`` and ``act_batch`` (the batched form of ``reset`` and ``act``)."""
 
     def reset(self, env: gym.Env) -> None:  # noqa: B027  (optional hook: most controllers are stateless)
         """Prepare for the episode the env has just been reset to."""
@@ -31,11 +45,61 @@ class Controller(ABC):
     def act(self, obs: np.ndarray, env: gym.Env) -> np.ndarray:
         """The command (n_compartments,) in [-1, 1] for observation ``obs``."""
 
+    def reset_batch(self, envs: VectorEnv) -> None:  # noqa: B027  (optional hook, as reset)
+        """Prepare for the episodes the sub-envs of ``envs`` have just been reset to."""
+
+    def act_batch(self, obs: np.ndarray, envs: VectorEnv) -> np.ndarray:
+        """The commands (N, n_compartments) in [-1, 1] for the sub-envs' observations ``obs`` (N, n_obs)."""
+        raise NotImplementedError(f"{type(self).__name__} acts on one env at a time (batched is False)")
+
+
+def single(env: gym.Env) -> JeffBEnv:
+    """``env.unwrapped``, which must be a :class:`~aalc_gym.envs.jeffb.JeffBEnv` (TypeError otherwise)."""
+    e = env.unwrapped
+    if not isinstance(e, JeffBEnv):
+        raise TypeError(f"a controller drives a JeffBEnv, got {type(e).__name__}")
+    return e
+
+
+def batch(envs: VectorEnv) -> JeffBVectorEnv:
+    """``envs.unwrapped``, which must be a :class:`~aalc_gym.envs.vector.JeffBVectorEnv` (TypeError otherwise)."""
+    e = envs.unwrapped
+    if not isinstance(e, JeffBVectorEnv):
+        raise TypeError(f"a batched controller drives a JeffBVectorEnv, got {type(e).__name__}")
+    return e
+
+
+def control_models(envs: VectorEnv) -> list[ControlModel]:
+    """The :class:`~aalc_gym.envs.control.ControlModel` of each sub-env's episode, in order."""
+    e = batch(envs)
+    return [e.control_model(i) for i in range(e.num_envs)]
+
+
+class ModelController(Controller):
+    """A controller designed from each episode's control model: :meth:`design` takes the models of a batch (one
+    for a single env)."""
+
+    batched = True
+
+    def reset(self, env: gym.Env) -> None:
+        self.design([single(env).control_model()])
+
+    def reset_batch(self, envs: VectorEnv) -> None:
+        self.design(control_models(envs))
+
+    @abstractmethod
+    def design(self, models: list[ControlModel]) -> None:
+        """(Re)design for the episodes of ``models``, one per sub-env."""
+
 
 class Passive(Controller):
     """The passive craft: every compartment at its design pressure (zero command)."""
 
     name = "passive"
+    batched = True
 
     def act(self, obs: np.ndarray, env: gym.Env) -> np.ndarray:
-        return np.zeros(env.action_space.shape, dtype=np.float32)
+        return np.zeros_like(single(env).command, dtype=np.float32)
+
+    def act_batch(self, obs: np.ndarray, envs: VectorEnv) -> np.ndarray:
+        return np.zeros_like(batch(envs).command, dtype=np.float32)

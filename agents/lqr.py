@@ -6,7 +6,7 @@ With the bow acceleration a_B = c_a x (+ a wave part) and the relative bow motio
     x' Q x + u' R u,  Q = (w_a c_a' c_a / sigma_a^2 + w_s c_s' c_s / sigma_s^2) / (w_a + w_s),  R = w_u / n I,
 
 and the discrete algebraic Riccati equation on (phi, gamma) gives u = -K x. The contact penalty is not
-quadratic and is left out; the command is clipped to the actuator range [-1, 1].
+quadratic and is left out; the command is clipped to the actuator range (``ControlModel.command_bounds``).
 
 * :class:`LQR` feeds back the full state only (inertial unit + pressure transducers); the waves are an
   unmeasured disturbance to it.
@@ -24,14 +24,16 @@ from __future__ import annotations
 
 import gymnasium as gym
 import numpy as np
+from gymnasium.vector import VectorEnv
 from scipy.linalg import solve_discrete_are, solve_toeplitz
 
+from aalc_gym.envs.control import ControlModel
 from aalc_gym.realisations import BAND
 from aalc_gym.responses import PassiveModel
 from aalc_gym.state_space import DiscreteModel
 from aalc_gym.waves import Sea
 
-from .controller import Controller
+from .controller import ModelController, batch, single
 
 PROBE_TAPS = 30
 """Length of the probe's eta_B history (steps): 1.5 s at dt = 0.05 s, longer than a wave takes from the
@@ -59,23 +61,35 @@ def lqr_gain(phi: np.ndarray, gamma: np.ndarray, rows: np.ndarray, effort: float
     return np.linalg.solve(r + gamma.T @ p @ gamma, gamma.T @ p @ phi)
 
 
-class LQR(Controller):
-    """Full-state LQR with the reward's cost (see the module docstring)."""
+class LQR(ModelController):
+    """Full-state LQR with the reward's cost (see the module docstring); one gain per sub-env of a batch."""
 
     name = "lqr"
 
-    def reset(self, env: gym.Env) -> None:
-        model = env.unwrapped.control_model()
-        rows, _, effort = model.cost_rows()
-        self.gain = lqr_gain(model.discrete.phi, model.discrete.gamma, rows, effort)
+    def design(self, models: list[ControlModel]) -> None:
+        """The gains (N, n, n_x) of the episodes of ``models``."""
+        gains = []
+        for model in models:
+            rows, _, effort = model.cost_rows()
+            gains.append(lqr_gain(model.discrete.phi, model.discrete.gamma, rows, effort))
+        self.gains = np.stack(gains)
+        self.command_bounds = models[0].command_bounds
 
     def act(self, obs: np.ndarray, env: gym.Env) -> np.ndarray:
-        u = -self.gain @ env.unwrapped.state
-        return np.clip(u, -1.0, 1.0).astype(np.float32)
+        return self.command(single(env).state[None])[0]
+
+    def act_batch(self, obs: np.ndarray, envs: VectorEnv) -> np.ndarray:
+        return self.command(batch(envs).state)
+
+    def command(self, states: np.ndarray) -> np.ndarray:
+        """The clipped commands (N, n) float32 for the states (N, n_x)."""
+        u = -np.einsum("nij,nj->ni", self.gains, states)
+        return np.clip(u, *self.command_bounds).astype(np.float32)
 
 
-class ProbeLQR(Controller):
-    """LQR on [x, eta_B history] with a wave model designed from the spectrum (see the module docstring)."""
+class ProbeLQR(ModelController):
+    """LQR on [x, eta_B history] with a wave model designed from the spectrum (see the module docstring); one
+    gain and probe history per sub-env of a batch."""
 
     name = "probe_lqr"
 
@@ -84,8 +98,17 @@ class ProbeLQR(Controller):
             raise ValueError(f"taps must be >= 1, got {taps!r}")
         self.taps = int(taps)
 
-    def reset(self, env: gym.Env) -> None:
-        model = env.unwrapped.control_model()
+    def design(self, models: list[ControlModel]) -> None:
+        """The gains (N, n, n_x + taps) of the episodes of ``models``, their probe histories emptied."""
+        self.gains = np.stack([self._gain(model) for model in models])
+        self.history = np.zeros((len(models), self.taps))
+        model = models[0]  # the layout and the bow's position are the env's, the same in every episode
+        self.bow_row = model.output_rows[1]
+        index = model.observation_index["rel_bow_motion"]
+        self.probe = (index, model.observation_scale[index])
+        self.command_bounds = model.command_bounds
+
+    def _gain(self, model: ControlModel) -> np.ndarray:
         if model.sea is None:
             raise ValueError("ProbeLQR designs its wave model from the sea spectrum: it needs irregular waves")
         d = model.discrete
@@ -98,23 +121,26 @@ class ProbeLQR(Controller):
         gamma = np.vstack([d.gamma, np.zeros((p, d.gamma.shape[1]))])
         rows, scale, effort = model.cost_rows()
         wave_rows = np.stack([scale[0] * fir[n_x], scale[1] * np.eye(p)[0]])
-        self.gain = lqr_gain(phi, gamma, np.hstack([rows, wave_rows]), effort)
-        self.history = np.zeros(p)
-        self.bow_row = model.output_rows[1]
-        index = model.observation_index["rel_bow_motion"]
-        self.probe = (index, model.observation_scale[index])
+        return lqr_gain(phi, gamma, np.hstack([rows, wave_rows]), effort)
 
     def act(self, obs: np.ndarray, env: gym.Env) -> np.ndarray:
-        return np.clip(self.law(obs, env), -1.0, 1.0).astype(np.float32)
+        return np.clip(self.law(obs, env), *self.command_bounds).astype(np.float32)
+
+    def act_batch(self, obs: np.ndarray, envs: VectorEnv) -> np.ndarray:
+        u = self.batch_law(obs, batch(envs).state)
+        return np.clip(u, *self.command_bounds).astype(np.float32)
 
     def law(self, obs: np.ndarray, env: gym.Env) -> np.ndarray:
         """The linear control law's command before clipping (it updates the probe history: once per step)."""
-        x = env.unwrapped.state
+        return self.batch_law(np.asarray(obs)[None], single(env).state[None])[0]
+
+    def batch_law(self, obs: np.ndarray, states: np.ndarray) -> np.ndarray:
+        """:meth:`law` for the observations (N, n_obs) and states (N, n_x) of a batch: commands (N, n)."""
         index, scale = self.probe
-        eta_bow = float(obs[index]) / scale - self.bow_row @ x  # probe minus the inertial unit's bow motion
-        self.history = np.roll(self.history, 1)
-        self.history[0] = eta_bow
-        return -self.gain @ np.concatenate([x, self.history])
+        eta_bow = obs[:, index].astype(float) / scale - states @ self.bow_row  # probe minus the bow motion
+        self.history = np.roll(self.history, 1, axis=1)
+        self.history[:, 0] = eta_bow
+        return -np.einsum("nij,nj->ni", self.gains, np.hstack([states, self.history]))
 
 
 def wave_model(passive: PassiveModel, discrete: DiscreteModel, sea: Sea, taps: int) -> tuple[np.ndarray, np.ndarray]:

@@ -8,6 +8,7 @@ from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
+from gymnasium.vector import VectorEnv
 
 from .controller import Controller
 
@@ -25,12 +26,15 @@ class SB3Policy(Controller):
     """The deterministic action of a trained SB3 / sb3-contrib policy (its ``BasePolicy``: ``model.policy``)
     on observations normalised by ``stats`` (anything with ``normalize_obs``, e.g. a
     :class:`~agents.run_folder.Normalization`) if given; a recurrent policy (sb3-contrib's LSTM policies)
-    carries its state from step to step and starts afresh at each ``reset``."""
+    carries its state from step to step and starts afresh at each ``reset``. It acts on a batch of sub-envs too."""
+
+    batched = True
 
     def __init__(self, policy, stats=None, name: str = "policy", source: str = "policy", algorithm: str = ""):
         self.policy, self.stats, self.name, self.source, self.algorithm = policy, stats, name, source, algorithm
         self.recurrent = getattr(policy, "lstm_actor", None) is not None
-        self._state, self._start = None, True
+        self._state: list | None = None  # a recurrent policy's state per sub-env
+        self._start = True
 
     @classmethod
     def from_run(cls, folder: str | Path, algo: str | None = None, name: str = "policy",
@@ -55,8 +59,15 @@ class SB3Policy(Controller):
         return policy
 
     def reset(self, env: gym.Env) -> None:
-        for what, ours, theirs in (("observations", self.policy.observation_space, env.observation_space),
-                                   ("actions", self.policy.action_space, env.action_space)):
+        self._check_spaces(env.observation_space, env.action_space)
+
+    def reset_batch(self, envs: VectorEnv) -> None:
+        self._check_spaces(envs.single_observation_space, envs.single_action_space)
+
+    def _check_spaces(self, observation_space: gym.Space, action_space: gym.Space) -> None:
+        """Refuse an env whose spaces are not the policy's; start a recurrent policy afresh."""
+        for what, ours, theirs in (("observations", self.policy.observation_space, observation_space),
+                                   ("actions", self.policy.action_space, action_space)):
             if ours.shape != theirs.shape:
                 raise ValueError(f"{self.source}: the policy has {what} of shape {ours.shape}, the env {theirs.shape}")
         self._state, self._start = None, True
@@ -66,15 +77,33 @@ class SB3Policy(Controller):
         if obs.shape != self.policy.observation_space.shape:
             raise ValueError(f"observation of shape {obs.shape}; the policy expects "
                              f"{self.policy.observation_space.shape}")
+        return self.predict(obs[None])[0]
+
+    def act_batch(self, obs: np.ndarray, envs: VectorEnv) -> np.ndarray:
+        obs = np.asarray(obs, dtype=np.float32)
+        if obs.shape[1:] != self.policy.observation_space.shape:
+            raise ValueError(f"observations of shape {obs.shape}; the policy expects (N, "
+                             f"{', '.join(map(str, self.policy.observation_space.shape))})")
+        return self.predict(obs)
+
+    def predict(self, obs: np.ndarray) -> np.ndarray:
+        """The clipped deterministic actions (N, n) for the observations ``obs`` (N, n_obs) float32 of a batch,
+        row by row: torch rounds a batch's matrix products differently from one row's (1e-7 in the actions), so
+        each sub-env gets exactly the single env's command. A recurrent policy carries one state per row."""
         if self.stats is not None:
             obs = self.stats.normalize_obs(obs)
-        if self.recurrent:
-            action, self._state = self.policy.predict(obs, state=self._state, episode_start=np.array([self._start]),
-                                                      deterministic=True)
-        else:
-            action, _ = self.policy.predict(obs, deterministic=True)
+        if self._state is None:
+            self._state = [None] * len(obs)
+        actions = []
+        for i, row in enumerate(obs):
+            if self.recurrent:
+                action, self._state[i] = self.policy.predict(row, state=self._state[i],
+                                                             episode_start=np.array([self._start]), deterministic=True)
+            else:
+                action, _ = self.policy.predict(row, deterministic=True)
+            actions.append(action)
         self._start = False
-        return np.clip(action, -1.0, 1.0)
+        return np.clip(np.array(actions), -1.0, 1.0)
 
 
 def env_layout(config: dict) -> dict:

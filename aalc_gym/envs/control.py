@@ -3,13 +3,15 @@
 A classical controller is designed from the craft model and the cost, not from the simulator's internals.
 :meth:`JeffBEnv.control_model() <aalc_gym.envs.jeffb.JeffBEnv.control_model>` returns, for the episode the
 env was last reset to, the exactly discretised model, the output rows of the bow quantities, the reward's
-weights and normalising sigmas, the sea the episode was drawn from and the observation layout by name.
+weights and normalising sigmas, the sea the episode was drawn from, the actuators' command range and rate limit
+and the observation layout by name.
 The full state, which a real craft would estimate from its inertial unit and pressure transducers, is the
 documented property :attr:`JeffBEnv.state <aalc_gym.envs.jeffb.JeffBEnv.state>`.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -27,6 +29,9 @@ from .task import (
     observation_scale,
     output_matrix,
 )
+
+COMMAND_BOUNDS = (-1.0, 1.0)
+"""The range of each compartment command, fractions of dp_max: the env clips actions to it."""
 
 
 @dataclass(frozen=True)
@@ -49,6 +54,10 @@ class ControlModel:
         observation_index: index of each named channel in the observation.
         observation_scale: (n_obs,) the observation is the measured value (SI, speed in kn) times this,
             clipped to the observation bounds.
+        command_bounds: (low, high) the range the env clips each command to, fractions of dp_max.
+        rate_limit_per_step: the most the applied command of a compartment changes in one step, fractions of
+            dp_max (the env's ``rate_limit_pa_s`` times dt_s over dp_max; inf: no rate limit). The applied
+            command, clipped and then rate-limited, is the env's ``command``.
     """
 
     discrete: DiscreteModel
@@ -61,6 +70,8 @@ class ControlModel:
     max_steps: int
     observation_index: dict[str, int]
     observation_scale: np.ndarray
+    command_bounds: tuple[float, float]
+    rate_limit_per_step: float
 
     @property
     def dt_s(self) -> float:
@@ -90,5 +101,8 @@ def control_model(setup: EpisodeSetup, weights: RewardWeights, max_steps: int, h
     rows = output_matrix(dyn)
     history = np.repeat([1 / REL_BOW_SCALE_M, OUTPUT_SCALE[0, 0]], history_steps)
     scale = np.concatenate([observation_scale(dyn), OUTPUT_SCALE[:, 0], [1 / REFERENCE_SPEED_KN], history])
+    rate_pa_s = dyn.actuators.rate_limit_pa_s
+    rate = math.inf if rate_pa_s == math.inf else rate_pa_s * dyn.discrete.dt_s / dyn.max_pressure_pa
     return ControlModel(dyn.discrete, dyn.model, setup.sea, rows, weights, setup.passive_std, setup.clearance_m,
-                        max_steps, observation_index(dyn.actuators.n_compartments, history_steps), scale)
+                        max_steps, observation_index(dyn.actuators.n_compartments, history_steps), scale,
+                        COMMAND_BOUNDS, rate)

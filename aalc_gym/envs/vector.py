@@ -11,6 +11,7 @@ from gymnasium.vector.utils import batch_space
 
 from ..validation import integer
 from . import bounds
+from .control import ControlModel, control_model
 from .episode import draw_episode
 from .jeffb import env_spaces
 from .settings import EnvSettings
@@ -139,6 +140,25 @@ class JeffBVectorEnv(VectorEnv):
     def state(self) -> np.ndarray:
         """(N, n_x) the sub-envs' continuous states (see :attr:`JeffBEnv.state`)."""
         return self._stepper.state
+
+    @property
+    def command(self) -> np.ndarray:
+        """(N, n) the sub-envs' commands applied in the last step (see :attr:`JeffBEnv.command`)."""
+        return self._stepper.command
+
+    @property
+    def time_s(self) -> float:
+        """Sea time since the sub-envs' reset, s (they run in lock-step)."""
+        return self._stepper.k * self.settings.dt_s
+
+    def control_model(self, index: int = 0) -> ControlModel:
+        """The :class:`~aalc_gym.envs.control.ControlModel` of sub-env ``index``'s episode (see
+        :meth:`JeffBEnv.control_model`)."""
+        if not self.episodes:
+            raise RuntimeError("call reset() before control_model()")
+        index = integer("index", index, 0, self.num_envs - 1)
+        return control_model(self.episodes[index].setup, self.settings.weights, self.max_steps,
+                             self.settings.history_steps)
 
     @property
     def bytes_per_env(self) -> float:

@@ -1,5 +1,7 @@
 """The env's declared control interface (aalc_gym.envs.control) against what the env actually does."""
 
+import math
+
 import gymnasium as gym
 import numpy as np
 import pytest
@@ -64,3 +66,21 @@ def test_reward_terms_add_up_to_the_reward(env):
     total = sum(info["reward_terms"][k] for k in ("accel", "motion", "effort", "contact"))
     np.testing.assert_allclose(total, rewards, rtol=1e-5)
     assert info["_reward_terms"].all() and info["reward_terms"]["_accel"].all()
+
+
+def test_command_bounds_and_rate_limit_are_the_env_s():
+    """The applied command is the action clipped to ``command_bounds``, then moved at most ``rate_limit_per_step``
+    (rate_limit_pa_s dt / dp_max) per step; no limit by default."""
+    free = gym.make(aalc_gym.ENV_IDS[0])
+    free.reset(seed=0)
+    model = free.unwrapped.control_model()
+    assert model.command_bounds == (-1.0, 1.0) and model.rate_limit_per_step == math.inf
+    free.step(np.array([3.0, -0.25], np.float32))
+    np.testing.assert_array_equal(free.unwrapped.command, [1.0, -0.25])
+    limited = gym.make(aalc_gym.ENV_IDS[0], rate_limit_pa_s=1500.0, dt_s=0.02)
+    limited.reset(seed=0)
+    model = limited.unwrapped.control_model()
+    dp_max_pa = model.passive.craft.cushion_pressure_pa * 0.2
+    assert model.rate_limit_per_step == pytest.approx(1500.0 * 0.02 / dp_max_pa, rel=1e-12)
+    limited.step(np.array([1.0, -0.01], np.float32))
+    np.testing.assert_allclose(limited.unwrapped.command, [model.rate_limit_per_step, -0.01], rtol=1e-7)
