@@ -41,8 +41,9 @@ from .controller import Controller, batch, control_models, single
 MAX_ITERATIONS = 500
 """Pivoting iterations before falling back to ``lsq_linear``."""
 
-Cache = dict[tuple, tuple[np.ndarray, np.ndarray]]
-"""The normal matrices (:func:`normal_matrices`) of the set-ups planned, by their model, weights and length."""
+Cache = dict[tuple, tuple[np.ndarray, np.ndarray, np.ndarray]]
+"""The lifted map and normal matrices (:func:`lifted_map`, :func:`normal_matrices`) of the set-ups planned, by
+their model, weights and length."""
 
 
 @dataclass(frozen=True)
@@ -100,7 +101,7 @@ class Clairvoyant(Controller):
 
 def plan_episode(env: gym.Env, cache: Cache | None = None) -> Plan:
     """The clairvoyant :class:`Plan` of the episode ``env`` has just been reset to; ``cache`` keeps the
-    normal matrices of the set-ups seen (one per speed, condition and sea)."""
+    lifted map and normal matrices of the set-ups seen (one per speed, condition and sea)."""
     e = single(env)
     model = _fresh_model(e.control_model(), e.time_s)
     return plan(model, passive_outputs(e, model.max_steps), cache)
@@ -127,13 +128,15 @@ def plan(model: ControlModel, passive: np.ndarray, cache: Cache | None = None) -
     """The :class:`Plan` of an episode of ``model`` whose passive outputs are ``passive`` (steps, 2)."""
     d, n_u, steps = model.discrete, model.n_compartments, model.max_steps
     rows, scale, effort = model.cost_rows()
-    lifted = lifted_map(d, rows, steps)  # (2 N, N n), rows output-major
     key = (d.phi.tobytes(), d.gamma.tobytes(), rows.tobytes(), effort, steps)
     cache = {} if cache is None else cache
     if key not in cache:
-        cache[key] = normal_matrices(lifted, effort)
+        lifted = lifted_map(d, rows, steps)  # (2 N, N n), rows output-major
+        lifted.setflags(write=False)
+        cache[key] = (lifted, *normal_matrices(lifted, effort))
+    lifted, hessian, inverse = cache[key]
     target = (passive * scale).T.ravel()  # W y_0, output-major
-    u = box_qp(*cache[key], lifted.T @ target)
+    u = box_qp(hessian, inverse, lifted.T @ target)
     if u is None:  # not converged: scipy's bounded least squares on the stacked system
         system = np.vstack([lifted, np.sqrt(effort) * np.eye(lifted.shape[1])])
         rhs = np.concatenate([-target, np.zeros(lifted.shape[1])])

@@ -88,8 +88,9 @@ class SB3Policy(Controller):
 
     def predict(self, obs: np.ndarray) -> np.ndarray:
         """The clipped deterministic actions (N, n) for the observations ``obs`` (N, n_obs) float32 of a batch,
-        row by row: torch rounds a batch's matrix products differently from one row's (1e-7 in the actions), so
-        each sub-env gets exactly the single env's command. A recurrent policy carries one state per row."""
+        row by row: torch rounds a batch's matrix products differently from one row's, and the network turns
+        that into differences of 1e-6 in the commands, so each sub-env gets exactly the command the single env
+        would. A recurrent policy carries one state per row."""
         if self.stats is not None:
             obs = self.stats.normalize_obs(obs)
         if self._state is None:
@@ -97,8 +98,9 @@ class SB3Policy(Controller):
         actions = []
         for i, row in enumerate(obs):
             if self.recurrent:
-                action, self._state[i] = self.policy.predict(row, state=self._state[i],
-                                                             episode_start=np.array([self._start]), deterministic=True)
+                start = np.array([self._start])
+                action, self._state[i] = self.policy.predict(row, state=self._state[i], episode_start=start,
+                                                             deterministic=True)
             else:
                 action, _ = self.policy.predict(row, deterministic=True)
             actions.append(action)

@@ -25,24 +25,25 @@ CONTROLLERS = {
 }
 
 
-def assert_same_records(batch: Records, single: Records) -> None:
-    """Every per-step record equal to 1e-9 of its largest value, the flags exactly, the metrics to 1e-9."""
+def assert_same_records(batch: Records, single: Records, rtol: float = 1e-9) -> None:
+    """Every per-step record equal to ``rtol`` of its largest value, the flags exactly, the metrics to ``rtol``."""
     for key in ("heave_m", "pitch_deg", "bow_accel_g", "rel_bow_motion_m", "command", "cost", "contact_cost"):
         b, s = getattr(batch, key), getattr(single, key)
         assert b.shape == s.shape, key
-        np.testing.assert_allclose(b, s, rtol=0, atol=1e-9 * max(np.abs(s).max(), 1e-300), err_msg=key)
+        np.testing.assert_allclose(b, s, rtol=0, atol=rtol * max(np.abs(s).max(), 1e-300), err_msg=key)
     np.testing.assert_array_equal(batch.contact, single.contact)
     assert (batch.clearance_m, batch.episode_steps, batch.dt_s) == (single.clearance_m, single.episode_steps,
                                                                    single.dt_s)
     for key, value in single.significant().items():
-        assert batch.significant()[key] == pytest.approx(value, rel=1e-9, abs=1e-300), key
+        assert batch.significant()[key] == pytest.approx(value, rel=rtol, abs=1e-300), key
 
 
 @pytest.mark.parametrize("name", CONTROLLERS)
 def test_batched_rollout_equals_single_env_rollouts(name):
     make = CONTROLLERS[name]
-    assert make().batched
-    batch = run_episodes(make(), SEA_STATE_4, SEEDS, EPISODE_S)
+    controller = make()
+    assert controller.batched
+    batch = run_episodes(controller, SEA_STATE_4, SEEDS, EPISODE_S)
     single = run_episodes(make(), SEA_STATE_4, SEEDS, EPISODE_S, batched=False)
     assert batch.heave_m.shape == (len(SEEDS) * 80,)
     assert batch.contact.any() and np.abs(batch.command).max() > 0.999 or name == "passive"
