@@ -1,5 +1,6 @@
 """The env's declared control interface (aalc_gym.envs.control) against what the env actually does."""
 
+
 import gymnasium as gym
 import numpy as np
 import pytest
