@@ -8,7 +8,7 @@ repos:
         language: system
         types: [python]
       - id: mypy
-        name: mypy (aalc_gym)
+        name: mypy (aalc_gym, agents)
         entry: mypy
         language: system
         types: [python]

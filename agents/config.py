@@ -120,9 +120,9 @@ class TrainConfig:
     def policy_kwargs(self) -> dict[str, Any]:
         """SB3's ``policy_kwargs``: the critic's hidden layers ``net_arch`` and the actor's, ``pi_net_arch``
         (the same if None; () is a policy linear in the normalised observation)."""
-        arch = list(self.net_arch)
-        if self.pi_net_arch is not None:
-            arch = {"pi": list(self.pi_net_arch), "vf": arch}
+        critic = list(self.net_arch)
+        arch: list[int] | dict[str, list[int]] = (
+            critic if self.pi_net_arch is None else {"pi": list(self.pi_net_arch), "vf": critic})
         import torch
 
         activation = {"tanh": torch.nn.Tanh, "relu": torch.nn.ReLU}[self.activation]

@@ -21,7 +21,6 @@ round's samples and fit loss) and ``status.json``.
 from __future__ import annotations
 
 import argparse
-import sys
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -83,7 +82,8 @@ def imitate(config: TrainConfig, seed: int, out: str | Path, rounds: int = ROUND
             lines.advance(note=f"round {r + 1}/{rounds}")
         data = np.array(observations)
         if r == 0 and config.norm_obs:
-            stats.obs_rms.mean, stats.obs_rms.var, stats.obs_rms.count = data.mean(0), data.var(0), float(len(data))
+            obs = run_folder.observation_stats(stats)
+            obs.mean, obs.var, obs.count = data.mean(0), data.var(0), float(len(data))
         loss = fit(policy, torch.as_tensor(stats.normalize_obs(data), dtype=torch.float32),
                    torch.as_tensor(np.array(commands)), optimizer, epochs)
         log.append({"round": r, "samples": len(data), "loss": loss})
@@ -171,4 +171,4 @@ def main(argv=None) -> None:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    main()

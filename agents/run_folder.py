@@ -29,7 +29,7 @@ import pickle
 import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeGuard
 
 import numpy as np
 import safetensors
@@ -104,12 +104,7 @@ class Normalization:
     @classmethod
     def from_vecnormalize(cls, venv: VecNormalize) -> Normalization:
         """The statistics of ``venv`` (without observation normalisation, those of no observation yet)."""
-        if venv.norm_obs:
-            obs = venv.obs_rms
-            if not isinstance(obs, RunningMeanStd):
-                raise ValueError("dict observations are not supported by the run folder format")
-        else:
-            obs = RunningMeanStd(shape=venv.observation_space.shape)
+        obs = observation_stats(venv) if venv.norm_obs else RunningMeanStd(shape=observation_shape(venv))
         ret = venv.ret_rms
         return cls(np.array(obs.mean, float), np.array(obs.var, float), float(obs.count), float(ret.mean),
                    float(ret.var), float(ret.count), float(venv.clip_obs), float(venv.clip_reward),
@@ -121,9 +116,10 @@ class Normalization:
             raise ValueError(f"statistics of observations of shape {self.obs_mean.shape}, the env gives "
                              f"{venv.observation_space.shape}")
         if venv.norm_obs:
-            venv.obs_rms.mean, venv.obs_rms.var, venv.obs_rms.count = self.obs_mean.copy(), self.obs_var.copy(), \
-                self.obs_count
-        venv.ret_rms.mean, venv.ret_rms.var, venv.ret_rms.count = self.ret_mean, self.ret_var, self.ret_count
+            obs = observation_stats(venv)
+            obs.mean, obs.var, obs.count = self.obs_mean.copy(), self.obs_var.copy(), self.obs_count
+        venv.ret_rms.mean, venv.ret_rms.var = np.array(self.ret_mean), np.array(self.ret_var)
+        venv.ret_rms.count = self.ret_count
 
     def normalize_obs(self, obs: np.ndarray) -> np.ndarray:
         """``obs`` as the policy saw it in training (float32), as ``VecNormalize.normalize_obs``."""
@@ -187,6 +183,23 @@ class Run:
 
 
 # -- saving ------------------------------------------------------------------------------------------------
+
+
+def observation_stats(venv: VecNormalize) -> RunningMeanStd:
+    """``venv.obs_rms``: the running statistics of its (array) observations; ValueError for a Dict space's."""
+    stats = venv.obs_rms
+    if not isinstance(stats, RunningMeanStd):
+        raise ValueError("dict observations are not supported by the run folder format")
+    return stats
+
+
+def observation_shape(venv: VecNormalize) -> tuple[int, ...]:
+    """The shape of ``venv``'s observations; ValueError for a space without one (Dict, Tuple, ...)."""
+    shape = venv.observation_space.shape
+    if shape is None:
+        raise ValueError(f"{type(venv.observation_space).__name__} observations are not supported by the run "
+                         f"folder format (Box, Discrete)")
+    return shape
 
 
 def save_policy(folder: str | Path, algorithm: str, policy: BasePolicy, normalized: bool) -> None:
@@ -521,7 +534,7 @@ def _decode_space(data: Any) -> spaces.Space:
     return spaces.Box(low, high, tuple(shape), dtype)
 
 
-def _is_int(value: Any) -> bool:
+def _is_int(value: Any) -> TypeGuard[int]:
     return isinstance(value, int) and not isinstance(value, bool)
 
 

@@ -22,6 +22,7 @@ import sys
 import threading
 import time
 from pathlib import Path
+from typing import Any
 
 import gymnasium as gym
 import numpy as np
@@ -31,10 +32,12 @@ from stable_baselines3 import PPO
 from stable_baselines3.common.callbacks import BaseCallback, EvalCallback
 from stable_baselines3.common.env_util import make_vec_env
 from stable_baselines3.common.logger import Logger, configure
+from stable_baselines3.common.policies import ActorCriticPolicy
 from stable_baselines3.common.running_mean_std import RunningMeanStd
 from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecMonitor, VecNormalize
 
 import aalc_gym  # noqa: F401  (registers the env ids)
+from aalc_gym.envs import JeffBEnv
 from aalc_gym.envs.sb3 import SB3VecEnv
 
 from . import run_folder
@@ -88,7 +91,7 @@ class Checkpoints(BaseCallback):
     def _on_step(self) -> bool:
         if self.n_calls % self.freq == 0:
             checkpoint = self.folder / f"{self.num_timesteps:09d}"
-            run_folder.save_run(checkpoint, self.model, self.model.get_env(), "checkpoint",
+            run_folder.save_run(checkpoint, self.model, self.model.get_vec_normalize_env(), "checkpoint",
                                 total_timesteps=self.total_timesteps, **self.status)
             write_text(checkpoint / CONFIG_FILE, self.config)
         return True
@@ -104,6 +107,8 @@ class CriticWarmup(BaseCallback):
 
     def _on_rollout_start(self) -> None:
         policy = self.model.policy
+        if not isinstance(policy, ActorCriticPolicy):
+            raise TypeError(f"the critic warmup needs an actor-critic policy, got {type(policy).__name__}")
         frozen = self.model.num_timesteps < self.steps
         for p in [*policy.mlp_extractor.policy_net.parameters(), *policy.action_net.parameters(), policy.log_std]:
             p.requires_grad_(not frozen)
@@ -203,8 +208,7 @@ def prepare_folder(out: str | Path, overwrite: bool = False, resume: bool = Fals
     if out.exists() and not out.is_dir():
         raise NotADirectoryError(f"--out {out} is a file, not a folder")
     if resume:
-        if not out.is_dir() or run_folder.read_status(out) is None:
-            raise FileNotFoundError(f"--resume: {out} holds no run to continue (no {run_folder.STATUS_FILE})")
+        saved_status(out)
     elif out.is_dir() and any(out.iterdir()):
         if not overwrite:
             raise FileExistsError(f"--out {out} is not empty: pass --overwrite to replace what it holds or "
@@ -215,10 +219,18 @@ def prepare_folder(out: str | Path, overwrite: bool = False, resume: bool = Fals
     return out
 
 
+def saved_status(folder: Path) -> dict[str, Any]:
+    """``status.json`` of the run in ``folder``, to continue it (FileNotFoundError if there is none)."""
+    status = run_folder.read_status(folder)
+    if status is None:
+        raise FileNotFoundError(f"--resume: {folder} holds no run to continue (no {run_folder.STATUS_FILE})")
+    return status
+
+
 def resume_point(out: Path) -> Path:
     """The run folder to continue from: ``out`` itself if it was saved (interrupted or complete), else the
     latest checkpoint (a run killed without saving)."""
-    status = run_folder.read_status(out)
+    status = saved_status(out)
     if status["status"] in ("interrupted", "complete") and (out / run_folder.OPTIMIZER_FILE).exists():
         return out
     checkpoints = sorted((out / CHECKPOINTS_DIR).glob("[0-9]" * 9))
@@ -229,8 +241,7 @@ def resume_point(out: Path) -> Path:
 
 def read_run_config(out: Path, **overrides) -> tuple[TrainConfig, int]:
     """The configuration and seed of the run in ``out`` (``config.yaml``), with ``overrides`` applied."""
-    if not out.is_dir() or run_folder.read_status(out) is None:
-        raise FileNotFoundError(f"--resume: {out} holds no run to continue (no {run_folder.STATUS_FILE})")
+    saved_status(out)
     data = run_folder.read_config(out)
     if "seed" not in data:
         raise ValueError(f"{out / CONFIG_FILE}: no seed")
@@ -258,9 +269,9 @@ def train(config: TrainConfig, seed: int, out: str | Path, progress: bool = True
     write_text(out / CONFIG_FILE, config_text)
 
     done, seconds = 0, 0.0
-    started_from = {"init_from": str(init_from)} if init_from is not None else {}  # status.json's record
+    started_from: dict[str, Any] = {"init_from": str(init_from)} if init_from is not None else {}  # for status.json
     if start_from is not None:
-        saved = run_folder.read_status(start_from)
+        saved = saved_status(start_from)
         done, seconds = saved["timesteps"], float(saved.get("train_seconds", 0.0))
         started_from = {"init_from": saved["init_from"]} if "init_from" in saved else {}
         if done >= config.total_timesteps:
@@ -348,30 +359,35 @@ def start_with(model: PPO, env: VecNormalize, init: run_folder.Run, log_std: flo
 
 def fix_observation_statistics(env: VecNormalize, mean: np.ndarray, var: np.ndarray, count: float) -> None:
     """Give ``env`` these observation statistics, which training does not update (:class:`FixedStats`)."""
-    stats = FixedStats(shape=env.observation_space.shape)
+    stats = FixedStats(shape=run_folder.observation_shape(env))
     stats.mean, stats.var, stats.count = mean, var, count
-    env.obs_rms = stats
+    env.obs_rms = stats  # type: ignore[assignment]  # SB3 types obs_rms by its first assignment, a Dict space's dict
 
 
 def restore(model: PPO, env: VecNormalize, folder: Path) -> None:
     """Set ``model`` and ``env`` to the saved run in ``folder``: weights, optimizer, steps, statistics."""
-    saved = run_folder.load_run(folder)
+    saved, status = run_folder.load_run(folder), saved_status(folder)
     model.policy.load_state_dict(saved.policy.state_dict())
     run_folder.restore_optimizers(model.policy, folder)
-    model.num_timesteps = saved.status["timesteps"]
+    model.num_timesteps = status["timesteps"]
     stats = folder / run_folder.STATS_FILE  # also the return statistics of a policy taking raw observations
     if stats.exists():
         run_folder.load_normalization(stats).apply_to(env)
-    if "init_from" in saved.status and env.norm_obs:  # a run started from a learned policy keeps its statistics
-        fix_observation_statistics(env, env.obs_rms.mean, env.obs_rms.var, env.obs_rms.count)
+    if "init_from" in status and env.norm_obs:  # a run started from a learned policy keeps its statistics
+        obs = run_folder.observation_stats(env)
+        fix_observation_statistics(env, obs.mean, obs.var, obs.count)
 
 
 def episode_steps(config: TrainConfig) -> int:
     """Steps per evaluation episode of the training env."""
     env = gym.make(config.env_id, **config.make_env_kwargs())
-    steps = env.unwrapped.max_steps
-    env.close()
-    return steps
+    try:
+        craft = env.unwrapped
+        if not isinstance(craft, JeffBEnv):
+            raise TypeError(f"{config.env_id} is a {type(craft).__name__}, not a JeffBEnv")
+        return craft.max_steps
+    finally:
+        env.close()
 
 
 def write_learning_curve(out: Path, steps_per_episode: int) -> None:

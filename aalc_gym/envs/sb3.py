@@ -25,6 +25,7 @@ from __future__ import annotations
 
 from typing import Any
 
+import gymnasium as gym
 import numpy as np
 from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvIndices
 
@@ -34,7 +35,7 @@ from .vector import JeffBVectorEnv
 class SB3VecEnv(VecEnv):
     """SB3's ``VecEnv`` interface on a :class:`~aalc_gym.envs.vector.JeffBVectorEnv` (see the module docstring)."""
 
-    def __init__(self, envs: JeffBVectorEnv):
+    def __init__(self, envs: gym.vector.VectorEnv):
         if not isinstance(envs.unwrapped, JeffBVectorEnv):
             raise TypeError(f"SB3VecEnv needs a JeffBVectorEnv, got {type(envs.unwrapped).__name__}")
         self.envs = envs.unwrapped
@@ -45,11 +46,13 @@ class SB3VecEnv(VecEnv):
         self._actions: np.ndarray | None = None
 
     def reset(self):
-        seeds = None if all(s is None for s in self._seeds) else self._seeds
+        seeds = [s for s in self._seeds if s is not None]
+        if 0 < len(seeds) < self.num_envs:
+            raise TypeError(f"the sub-envs reset together: seed every sub-env or none, got {self._seeds}")
         options = self._options[0] if self._options else None
         if any(o != options for o in self._options):
             raise ValueError("the sub-envs reset together: give every sub-env the same options")
-        obs, self.last_info = self.envs.reset(seed=seeds, options=options or None)
+        obs, self.last_info = self.envs.reset(seed=seeds or None, options=options or None)
         self._reset_seeds()
         self._reset_options()
         return obs
@@ -58,6 +61,8 @@ class SB3VecEnv(VecEnv):
         self._actions = actions
 
     def step_wait(self):
+        if self._actions is None:
+            raise RuntimeError("call step_async() before step_wait()")
         obs, reward, terminated, truncated, self.last_info = self.envs.step(self._actions)
         done = terminated | truncated
         infos: list[dict[str, Any]] = [{} for _ in range(self.num_envs)]
