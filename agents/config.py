@@ -36,7 +36,7 @@ class TrainConfig:
 
     env_id: str = aalc_gym.ENV_IDS[1]
     env_kwargs: dict[str, Any] = field(default_factory=dict)
-    """The env's arguments over its id's registered ones, checked as an :class:`~aalc_gym.envs.settings.EnvSettings`."""
+    """The env's arguments over its id's registered ones, checked as an :class:`~aalc_gym.envs.EnvSettings`."""
     total_timesteps: int = 1_000_000
     n_envs: int = 8
     vec_env: str = "dummy"
@@ -153,7 +153,7 @@ def _env_kwargs(name: str, value) -> dict[str, Any]:
 
 def _check_env(env_id: str, kwargs: dict[str, Any]) -> None:
     """The env's own checks of ``kwargs``: they, over the id's registered ones, must make an
-    :class:`~aalc_gym.envs.settings.EnvSettings` (nothing is allocated)."""
+    :class:`~aalc_gym.envs.EnvSettings` (nothing is allocated)."""
     import gymnasium as gym
 
     from aalc_gym.envs.settings import EnvSettings

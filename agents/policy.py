@@ -50,8 +50,8 @@ class SB3Policy(Controller):
             raise ValueError(f"{folder}: normalisation stats are for observations of shape "
                              f"{run.normalization.obs_mean.shape}, the model expects {shape}: the files come from "
                              f"different runs")
-        if run.interrupted:
-            status = run.status
+        status = run.status
+        if status is not None and run.interrupted:
             warnings.warn(f"{folder} is an unfinished run ({status['status']} after {status.get('timesteps', '?')} "
                           f"of {status.get('total_timesteps', '?')} steps)", stacklevel=2)
         policy = cls(run.policy, run.normalization, name, f"{folder} ({run.algorithm})", run.algorithm)

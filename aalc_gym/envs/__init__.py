@@ -47,4 +47,4 @@ def episode_steps(kwargs: dict) -> int:
     return EnvSettings.from_arguments(kwargs).max_steps
 
 
-__all__ = ["ENV_IDS", "ENV_KWARGS", "JeffBEnv", "JeffBVectorEnv", "episode_steps", "register_envs"]
+__all__ = ["ENV_IDS", "ENV_KWARGS", "EnvSettings", "JeffBEnv", "JeffBVectorEnv", "episode_steps", "register_envs"]
