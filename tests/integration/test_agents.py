@@ -58,7 +58,7 @@ def test_lqr_closed_loop_is_stable(condition):
     for controller in (LQR(), ProbeLQR()):
         controller.reset(env)
         n_x = d.phi.shape[0]
-        closed = d.phi - d.gamma @ controller.gain[:, :n_x]
+        closed = d.phi - d.gamma @ controller.gains[0][:, :n_x]
         assert np.max(np.abs(np.linalg.eigvals(closed))) < 1
 
 
