@@ -9,7 +9,8 @@ superposed on the passive derivative model (a linear assumption).
 
 The command path, from the controller's command to the command the lag follows, is a component of its own
 (:class:`CommandPath`), batched over N crafts: :class:`IdealActuator` clips the command to its bounds and
-limits its change per step (the rate limit), and holds the last applied command.
+limits its change per step (the rate limit), and holds the last applied command; the vent valves of
+:mod:`aalc_gym.valves` are command paths too.
 """
 
 from __future__ import annotations
@@ -94,12 +95,17 @@ class CommandPath(Protocol):
         lower, upper: (n,) the bounds of the applied command.
         slew_per_step: (N or 1,) the largest change of the applied command per step (inf: none).
         applied: (n, N) the last applied command (zero after :meth:`reset`).
+        position: (n, N) the path's own state, in action units: what a controller must know besides the
+            pressures for the plant to be Markov (the last applied command, or a valve's position).
     """
 
     lower: np.ndarray
     upper: np.ndarray
     slew_per_step: np.ndarray
     applied: np.ndarray
+
+    @property
+    def position(self) -> np.ndarray: ...
 
     def reset(self, n_crafts: int) -> None:
         """Begin N crafts' episodes: nothing applied yet."""
@@ -128,6 +134,11 @@ class IdealActuator:
         self._limited = bool(np.isfinite(self.slew_per_step).any())
         self._bounds = float(lower), float(upper)
         self.applied = np.zeros((n_compartments, 0))
+
+    @property
+    def position(self) -> np.ndarray:
+        """(n, N) the last applied command: the state of the slew limit."""
+        return self.applied
 
     def reset(self, n_crafts: int) -> None:
         self.applied = np.zeros((self.lower.size, n_crafts))

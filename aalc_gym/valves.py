@@ -2,13 +2,15 @@
 
 A vent valve modulates the cushion outflow around a bias opening. Zero action is the bias opening (the
 passive craft); closing the valve raises the pressure by at most the fan margin, opening it vents easily.
-Two models, both batched over N crafts x n compartment pairs and both returning the *applied command* u
-(a fraction of dp_max = ``max_pressure_ratio`` p_0) that drives the linear discrete model's pressure states
+Two models, both batched over n compartment pairs x N crafts (the :class:`~aalc_gym.actuators.CommandPath`
+protocol: (n, N) arrays, a column per craft) and both returning the *applied command* u (a fraction of
+dp_max = ``max_pressure_ratio`` p_0) that drives the linear discrete model's pressure states
 dp_{k+1} = e dp_k + (1 - e) dp_max u_k, e = exp(-dt / tau) (``state_space.py``), built with this
 ``max_pressure_ratio`` and ``time_constant_s``:
 
 - :class:`LinearValve`: the first-order lag of the discrete model with asymmetric authority and a slew
-  limit; its applied command is the clipped, rate-limited action (:class:`Stroke`).
+  limit; its applied command is the clipped, rate-limited action (an
+  :class:`~aalc_gym.actuators.IdealActuator` with the valve's bounds and slew).
 - :class:`NonlinearValve`: orifice outflow, fan slope and bias opening, integrated over each step
   (:class:`NonlinearValves`); its applied command is the one that puts the linear model's pressure where the
   nonlinear ODE ends the step.
@@ -22,6 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.linalg import expm
 
+from .actuators import IdealActuator
 from .validation import integer, real
 
 TIME_CONSTANT_RANGE_S = (0.03, 0.3)
@@ -42,55 +45,6 @@ PAIR_LIFT_FLOW_RANGE_M3_S = (60.0, 175.0)
 
 def _check_dt(dt_s: float) -> float:
     return real("dt_s", dt_s, 0.0, 0.5, "s", low_open=True)
-
-
-def _check_actions(actions: np.ndarray, shape: tuple[int, int]) -> np.ndarray:
-    a = np.asarray(actions)
-    if a.shape != shape:
-        raise ValueError(f"action shape {a.shape} != expected {shape} (crafts, compartments): reset(n) first")
-    if a.dtype.kind not in "iuf":
-        raise TypeError(f"actions must be real numbers in [-1, 1], got an array of dtype {a.dtype}")
-    if not np.isfinite(a).all():
-        raise ValueError(f"action {a} has NaN or infinite entries; actions must be finite in [-1, 1]")
-    return a
-
-
-class Stroke:
-    """A batch of commands, clipped and slew-limited: u_k = clip(a_k, lower, upper), then
-    |u_k - u_{k-1}| <= max_step; u starts at 0 (the bias opening) at every reset.
-
-    Attributes:
-        lower, upper: bounds of u (action units; ``lower`` <= 0 <= ``upper``).
-        max_step: largest change of u in one step (action units; inf = none).
-        n_compartments: columns of the batch.
-    """
-
-    def __init__(self, lower: float, upper: float, max_step: float, n_compartments: int) -> None:
-        self.lower = real("lower", lower, -1.0, 0.0)
-        self.upper = real("upper", upper, 0.0, 1.0)
-        self.max_step = real("max_step", max_step, 0.0, math.inf, low_open=True, allow_inf=True)
-        self.n_compartments = integer("n_compartments", n_compartments)
-        self._u = np.zeros((1, self.n_compartments))
-
-    @property
-    def command(self) -> np.ndarray:
-        """(N, n) the last applied command (a copy)."""
-        return self._u.copy()
-
-    def reset(self, n_crafts: int | None = None) -> None:
-        """Set every command to 0; with ``n_crafts``, hold that many crafts from now on."""
-        if n_crafts is not None:
-            self._u = np.zeros((integer("n_crafts", n_crafts), self.n_compartments))
-        else:
-            self._u[:] = 0.0
-
-    def apply(self, actions: np.ndarray) -> np.ndarray:
-        """The applied command (N, n) for ``actions`` (N, n), which becomes the last command."""
-        u = np.clip(_check_actions(actions, self._u.shape).astype(float), self.lower, self.upper)
-        if self.max_step != math.inf:
-            np.clip(u, self._u - self.max_step, self._u + self.max_step, out=u)
-        self._u = u
-        return u.copy()
 
 
 @dataclass(frozen=True)
@@ -131,9 +85,10 @@ class LinearValve:
         """Largest applied command, fraction of dp_max (the smallest is -1)."""
         return self.up_ratio / self.down_ratio
 
-    def batch(self, dt_s: float, n_compartments: int) -> Stroke:
+    def batch(self, dt_s: float, n_compartments: int) -> IdealActuator:
         """The valves of a batch of crafts stepped every ``dt_s`` (s); ``reset(n)`` before the first step."""
-        return Stroke(-1.0, self.upper, self.slew_per_s * _check_dt(dt_s), n_compartments)
+        return IdealActuator(integer("n_compartments", n_compartments), self.slew_per_s * _check_dt(dt_s),
+                             -1.0, self.upper)
 
 
 LINEAR_VALVES = {
@@ -270,7 +225,9 @@ def _etdrk4_weights(rate_1_s: float, h_s: float) -> tuple[float, ...]:
 
 
 class NonlinearValves:
-    """A batch of :class:`NonlinearValve` s: the valve positions (a :class:`Stroke`) and the pressures x = dp / p_0.
+    """A batch of :class:`NonlinearValve` s as a :class:`~aalc_gym.actuators.CommandPath`: the valve positions
+    (an :class:`~aalc_gym.actuators.IdealActuator` with the valve's stroke and slew) and the pressures
+    x = dp / p_0, (n, N) arrays with a column per craft.
 
     Each step the position is held and the pressure ODE is integrated by exponential time differencing
     (ETDRK4: the linear part -x / tau_p exactly, the remainder to fourth order) in ceil(2 dt / tau_p) equal
@@ -284,12 +241,19 @@ class NonlinearValves:
     step the linear model's exponential path differs from the ODE's: under position jumps across the whole
     range by at most 5.4e-4 p_0 (3.6e-4 p_0 in the step mean) for the central valve and 5.8e-3 p_0 (3.8e-3 p_0)
     at the fastest corner (tau_p 0.03 s, beta 0.2, f 0.5), dt 0.05 s (the benchmark prints these too).
+
+    Attributes:
+        lower, upper: (n,) the bounds of the valve position, action units.
+        slew_per_step: (1,) the largest change of the valve position per step, action units (inf: none).
+        applied: (n, N) the last equivalent applied command u_eq, fractions of dp_max.
     """
 
     def __init__(self, valve: NonlinearValve, dt_s: float, n_compartments: int, n_substeps: int | None = None) -> None:
         self.valve = valve
         self.dt_s = _check_dt(dt_s)
-        self.stroke = Stroke(valve.lower, valve.upper, valve.stroke_slew_per_s * self.dt_s, n_compartments)
+        self.stroke = IdealActuator(integer("n_compartments", n_compartments),
+                                    valve.stroke_slew_per_s * self.dt_s, valve.lower, valve.upper)
+        self.lower, self.upper, self.slew_per_step = self.stroke.lower, self.stroke.upper, self.stroke.slew_per_step
         tau = valve.time_constant_s
         self.n_substeps = (math.ceil(2 * self.dt_s / tau * (1 - 1e-12)) if n_substeps is None
                            else integer("n_substeps", n_substeps))
@@ -298,37 +262,24 @@ class NonlinearValves:
         # Q_0 / (C p_0) = 2 / ((1 + f) tau_p), times beta k = gain (1 + f) / 2 on the action's term
         self._action_rate_1_s = valve.gain_ratio / tau
         self._quadratic_rate_1_s = 1 / (2 * tau * (1 + valve.fan_slope))
-        self._x = np.zeros((1, n_compartments))
-
-    @property
-    def lower(self) -> float:
-        """Lowest valve position, action units."""
-        return self.stroke.lower
-
-    @property
-    def upper(self) -> float:
-        """Highest valve position, action units."""
-        return self.stroke.upper
-
-    @property
-    def max_step(self) -> float:
-        """Largest change of the valve position in one step, action units (inf = none)."""
-        return self.stroke.max_step
+        self._x = np.zeros((n_compartments, 0))
+        self.applied = np.zeros((n_compartments, 0))
 
     @property
     def position(self) -> np.ndarray:
-        """(N, n) the valve positions of the last step, action units."""
-        return self.stroke.command
+        """(n, N) the valve positions of the last step, action units (the path's state)."""
+        return self.stroke.applied
 
     @property
     def pressure_ratio(self) -> np.ndarray:
-        """(N, n) the pressure changes dp / p_0 now."""
+        """(n, N) the pressure changes dp / p_0 now."""
         return self._x.copy()
 
-    def reset(self, n_crafts: int | None = None) -> None:
-        """Valves at the bias opening, pressures at their design value; with ``n_crafts``, hold that many."""
+    def reset(self, n_crafts: int) -> None:
+        """N crafts' valves at the bias opening, their pressures at their design value."""
         self.stroke.reset(n_crafts)
-        self._x = np.zeros_like(self.stroke.command)
+        self._x = np.zeros_like(self.stroke.applied)
+        self.applied = np.zeros_like(self._x)
 
     def _remainder(self, x: np.ndarray, drive: np.ndarray) -> np.ndarray:
         """F = dx/dt + x / tau_p = (Q_0 / (C p_0)) [beta k a sqrt(1 + x) + 1 + x/2 - sqrt(1 + x)], the last terms
@@ -351,9 +302,10 @@ class NonlinearValves:
             x = e * x + w1 * f1 + w23 * (f2 + f3) + w4 * self._remainder(xc, drive)
         return x
 
-    def apply(self, actions: np.ndarray) -> np.ndarray:
-        """Move the valves to ``actions`` (N, n) (clipped, slew-limited), integrate the pressures over the step and
-        return the equivalent applied command u_eq (N, n), a fraction of dp_max."""
+    def apply(self, command: np.ndarray) -> np.ndarray:
+        """Move the valves to ``command`` (n, N) (clipped, slew-limited), integrate the pressures over the step
+        and return the equivalent applied command u_eq (n, N), a fraction of dp_max, kept as :attr:`applied`."""
         x0 = self._x
-        self._x = self.advance(x0, self.stroke.apply(actions))
-        return (self._x - self._decay * x0) / ((1 - self._decay) * self.valve.gain_ratio)
+        self._x = self.advance(x0, self.stroke.apply(command))
+        self.applied = (self._x - self._decay * x0) / ((1 - self._decay) * self.valve.gain_ratio)
+        return self.applied

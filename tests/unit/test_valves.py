@@ -1,4 +1,4 @@
-"""Vent-valve actuators (aalc_gym.valves): the linear valve's stroke, the orifice valve's static limits,
+"""Vent-valve actuators (aalc_gym.valves): the linear valve's command path, the orifice valve's static limits,
 linearisation, integration and its seam into the linear discrete model."""
 
 import math
@@ -17,7 +17,6 @@ from aalc_gym.valves import (
     LinearValve,
     NonlinearValve,
     NonlinearValves,
-    Stroke,
     pair_pneumatic_slew_pa_s,
     pair_time_constant_s,
     static_pressure_ratio,
@@ -52,7 +51,7 @@ def test_ideal_valve_is_the_symmetric_actuator():
     assert ideal.max_pressure_ratio == ideal.up_ratio == actuators.max_pressure_ratio
     stroke = ideal.batch(DT_S, 2)
     stroke.reset(3)
-    actions = np.array([[1.7, -0.3], [-2.0, 0.9], [0.0, -1.0]])
+    actions = np.array([[1.7, -2.0, 0.0], [-0.3, 0.9, -1.0]])  # (compartments, crafts)
     for _ in range(2):  # no slew limit: the command is the clipped action, every step
         np.testing.assert_array_equal(stroke.apply(actions), actions.clip(-1, 1))
         actions = -actions
@@ -62,7 +61,7 @@ def test_central_valve_clips_the_raise_and_slews():
     valve = LINEAR_VALVES["central"]
     stroke = valve.batch(DT_S, 1)
     stroke.reset(1)
-    assert (stroke.lower, stroke.upper, stroke.max_step) == (-1.0, 0.5, pytest.approx(0.5))
+    assert (stroke.lower[0], stroke.upper[0], stroke.slew_per_step[0]) == (-1.0, 0.5, pytest.approx(0.5))
     applied = [stroke.apply(np.array([[a]]))[0, 0] for a in (0.3, 1.0, -1.0, -1.0, -1.0, 0.2, 0.0)]
     # the gain per unit action is 1 (not an affine map onto [-1, 0.5]), then 0.5 per step at most
     np.testing.assert_allclose(applied, [0.3, 0.5, 0.0, -0.5, -1.0, -0.5, 0.0], atol=1e-15)
@@ -74,15 +73,15 @@ def test_central_valve_clips_the_raise_and_slews():
 def test_zero_action_applies_zero_and_reset_clears_the_command():
     stroke = LINEAR_VALVES["central"].batch(DT_S, 2)
     stroke.reset(4)
-    assert stroke.command.shape == (4, 2)
+    assert stroke.applied.shape == (2, 4)
     for _ in range(100):
-        assert not stroke.apply(np.zeros((4, 2))).any()
-    stroke.apply(np.full((4, 2), 0.4))
-    stroke.reset()
-    assert stroke.command.shape == (4, 2) and not stroke.command.any()
-    stroke.reset(2)
-    out = stroke.apply(np.full((2, 2), 0.4, np.float32))
-    assert out.shape == (2, 2) and out.dtype == np.float64
+        assert not stroke.apply(np.zeros((2, 4))).any()
+    stroke.apply(np.full((2, 4), 0.4))
+    stroke.reset(4)
+    assert stroke.applied.shape == (2, 4) and not stroke.applied.any()
+    stroke.reset(3)
+    out = stroke.apply(np.full((2, 3), 0.4, np.float32))
+    assert out.shape == (2, 3) and out.dtype == np.float64
 
 
 @pytest.mark.parametrize(("kwargs", "message"), [
@@ -110,21 +109,16 @@ def test_nonlinear_valve_rejects_bad_parameters(kwargs, message):
         NonlinearValve(**kwargs)
 
 
-def test_bad_types_steps_and_actions_are_refused():
+def test_bad_types_and_steps_are_refused():
+    """(The actions' shape, type and finiteness are the stepper's to check: tests/integration/test_bad_inputs.py.)"""
     with pytest.raises(TypeError, match="bias_share must be a real number"):
         NonlinearValve(bias_share=True)
     with pytest.raises(ValueError, match=r"dt_s must be in \(0, 0.5\] s, got 0.0"):
         LINEAR_VALVES["central"].batch(0.0, 2)
     with pytest.raises(ValueError, match=r"n_compartments must be an integer >= 1, got 0"):
         NONLINEAR_VALVES["central"].batch(DT_S, 0)
-    for bank in (LINEAR_VALVES["central"].batch(DT_S, 2), NONLINEAR_VALVES["central"].batch(DT_S, 2)):
-        bank.reset(3)
-        with pytest.raises(ValueError, match=r"action shape \(2, 2\) != expected \(3, 2\)"):
-            bank.apply(np.zeros((2, 2)))
-        with pytest.raises(ValueError, match="NaN or infinite"):
-            bank.apply(np.full((3, 2), np.nan))
-        with pytest.raises(TypeError, match="dtype <U1"):
-            bank.apply(np.full((3, 2), "a"))
+    with pytest.raises(ValueError, match=r"n_compartments must be an integer >= 1, got 0"):
+        LINEAR_VALVES["central"].batch(DT_S, 0)
 
 
 # the orifice valve: static limits, pneumatics
@@ -186,10 +180,10 @@ def test_slamming_shut_raises_the_pressure_at_the_pneumatic_slew():
 def test_zero_action_stays_exactly_passive(valve):
     bank = valve.batch(DT_S, 2)
     bank.reset(3)
-    bank.apply(np.full((3, 2), -0.7))
-    bank.reset()
+    bank.apply(np.full((2, 3), -0.7))
+    bank.reset(3)
     for _ in range(500):
-        assert not bank.apply(np.zeros((3, 2))).any()
+        assert not bank.apply(np.zeros((2, 3))).any()
     assert not bank.pressure_ratio.any() and not bank.position.any()
 
 
@@ -198,11 +192,11 @@ def test_large_actions_saturate_at_the_static_limits(valve):
     bank = valve.batch(DT_S, 2)
     bank.reset(1)
     for _ in range(int(40 * valve.time_constant_s / DT_S) + 10):  # 40 time constants and the stroke
-        u_eq = bank.apply(np.array([[5.0, -5.0]]))
+        u_eq = bank.apply(np.array([[5.0], [-5.0]]))
     limits = valve.static_pressure_ratio(np.array([valve.upper, valve.lower]))
-    np.testing.assert_allclose(bank.position[0], [valve.upper, valve.lower], rtol=0, atol=0)
-    np.testing.assert_allclose(bank.pressure_ratio[0], limits, rtol=0, atol=1e-12)
-    np.testing.assert_allclose(u_eq[0], limits / valve.gain_ratio, rtol=0, atol=1e-10)
+    np.testing.assert_allclose(bank.position[:, 0], [valve.upper, valve.lower], rtol=0, atol=0)
+    np.testing.assert_allclose(bank.pressure_ratio[:, 0], limits, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(u_eq[:, 0], limits / valve.gain_ratio, rtol=0, atol=1e-10)
 
 
 @pytest.mark.parametrize("valve", [NONLINEAR_VALVES["central"], NONLINEAR_VALVES["slow"], FASTEST])
@@ -271,8 +265,8 @@ def test_equivalent_command_drives_the_discrete_model_to_the_valve_pressure():
     bank.reset(1)
     state = np.zeros(6)
     for a in np.random.default_rng(4).uniform(-1, 1, (100, 2)):
-        state = discrete.phi @ state + discrete.gamma @ bank.apply(a[None])[0]
-        np.testing.assert_allclose(state[4:], p0 * bank.pressure_ratio[0], rtol=0, atol=1e-9 * p0)
+        state = discrete.phi @ state + discrete.gamma @ bank.apply(a[:, None])[:, 0]
+        np.testing.assert_allclose(state[4:], p0 * bank.pressure_ratio[:, 0], rtol=0, atol=1e-9 * p0)
 
 
 def test_intra_step_gap_of_the_seam_is_second_order():
@@ -292,7 +286,3 @@ def test_intra_step_gap_of_the_seam_is_second_order():
     assert 1e-5 < gaps[0] < 1e-3  # p_0: 0.1% of the step's 0.107 p_0 rise
     assert gaps[1] < gaps[0] / 4
 
-
-def test_stroke_checks_its_bounds():
-    with pytest.raises(ValueError, match=r"upper must be in \[0, 1\], got 1.5"):
-        Stroke(-1.0, 1.5, 0.1, 2)
