@@ -14,6 +14,8 @@ from typing import Any
 
 from ..derivatives import SPEED_RANGE_KN
 from ..validation import integer, one_of, real
+from ..valves import LINEAR_VALVES, NONLINEAR_VALVES, LinearValve, NonlinearValve
+from ..valves import TIME_CONSTANT_RANGE_S as VALVE_TIME_CONSTANT_RANGE_S
 
 TP_RANGE_S = (3.0, 20.0)
 """Modal period of an irregular sea, s: from a short wind sea (14-m waves) to a long swell (625 m)."""
@@ -92,6 +94,66 @@ def actuators(n_compartments: Any, max_pressure_ratio: Any, actuator_time_consta
     return (n, real("max_pressure_ratio", max_pressure_ratio, 0.0, 1.0, low_open=True),
             real("actuator_time_constant_s", actuator_time_constant_s, *TIME_CONSTANT_RANGE_S, unit="s"),
             real("rate_limit_pa_s", rate_limit_pa_s, 0.0, math.inf, unit="Pa/s", low_open=True, allow_inf=True))
+
+
+ACTUATOR_KINDS = ("ideal", "linear", "nonlinear")
+"""``actuator``: the ideal pressure source, the linear vent valve or the orifice (nonlinear) vent valve."""
+
+VALVE_PARAMETERS = {
+    "linear": ("valve_time_constant_s", "valve_up_ratio", "valve_slew_per_s"),
+    "nonlinear": ("valve_time_constant_s", "valve_slew_per_s", "valve_bias_share", "valve_fan_slope",
+                  "valve_open_area_ratio"),
+}
+"""The valve arguments of each kind of vent valve (None: the ``valve`` preset's value)."""
+
+
+def valve(actuator: Any, preset: Any, parameters: dict[str, Any], max_pressure_ratio: float,
+          actuator_time_constant_s: float, rate_limit_pa_s: float) -> tuple[str, str | None, dict[str, Any],
+                                                                            LinearValve | NonlinearValve | None]:
+    """The actuator kind, the valve preset's name (None for the ideal actuator), the valve arguments with the
+    preset's values filled in (None for the ideal actuator), and the valve, checked.
+
+    The valve's down ratio (linear) or small-signal gain (nonlinear) is ``max_pressure_ratio``; its time
+    constant and slew replace ``actuator_time_constant_s`` and ``rate_limit_pa_s``, which must then keep their
+    defaults (0.1 s, inf)."""
+    kind = one_of("actuator", actuator, ACTUATOR_KINDS)
+    if kind == "ideal":
+        given = [name for name, v in {"valve": preset, **parameters}.items() if v is not None]
+        if given:
+            raise ValueError(f"{', '.join(given)} appl{'ies' if len(given) == 1 else 'y'} to actuator='linear' or 'nonlinear' only (actuator is "
+                             f"'ideal')")
+        return kind, None, parameters, None
+    if actuator_time_constant_s != 0.1 or rate_limit_pa_s != math.inf:
+        raise ValueError(f"actuator_time_constant_s and rate_limit_pa_s apply to actuator='ideal' only: the "
+                         f"{kind} valve's are valve_time_constant_s and valve_slew_per_s")
+    name = one_of("valve", "central" if preset is None else preset, tuple(NONLINEAR_VALVES))
+    misplaced = [n for n, v in parameters.items() if v is not None and n not in VALVE_PARAMETERS[kind]]
+    if misplaced:
+        raise ValueError(f"{', '.join(misplaced)} {'does' if len(misplaced) == 1 else 'do'} not apply to "
+                         f"actuator={kind!r}; it takes "
+                         f"{', '.join(VALVE_PARAMETERS[kind])}")
+    linear, orifice = LINEAR_VALVES[name], NONLINEAR_VALVES[name]
+    preset_values = {"valve_time_constant_s": linear.time_constant_s, "valve_up_ratio": linear.up_ratio,
+                     "valve_slew_per_s": linear.slew_per_s, "valve_bias_share": orifice.bias_share,
+                     "valve_fan_slope": orifice.fan_slope, "valve_open_area_ratio": orifice.open_area_ratio}
+    ranges = {"valve_time_constant_s": (*VALVE_TIME_CONSTANT_RANGE_S, "s"),
+              "valve_up_ratio": (0.0, max_pressure_ratio, "of p_0 (at most max_pressure_ratio)"),
+              "valve_slew_per_s": (0.0, math.inf, "dp_max/s"), "valve_bias_share": (0.05, 0.2, ""),
+              "valve_fan_slope": (0.5, 1.5, ""), "valve_open_area_ratio": (2.0, 4.0, "")}
+    values: dict[str, Any] = dict.fromkeys(parameters)
+    for n in VALVE_PARAMETERS[kind]:
+        lo, hi, unit = ranges[n]
+        given = parameters[n]
+        values[n] = preset_values[n] if given is None else real(
+            n, given, lo, hi, unit, low_open=n in ("valve_up_ratio", "valve_slew_per_s"),
+            allow_inf=n == "valve_slew_per_s")
+    if kind == "linear":
+        model: LinearValve | NonlinearValve = LinearValve(
+            values["valve_time_constant_s"], values["valve_up_ratio"], max_pressure_ratio, values["valve_slew_per_s"])
+    else:
+        model = NonlinearValve(values["valve_bias_share"], values["valve_fan_slope"], values["valve_open_area_ratio"],
+                               values["valve_time_constant_s"], max_pressure_ratio, values["valve_slew_per_s"])
+    return kind, name, values, model
 
 
 def num_envs(value: Any, max_steps: int) -> int:

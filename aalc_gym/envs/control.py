@@ -12,14 +12,14 @@ documented property :attr:`JeffBEnv.state <aalc_gym.envs.jeffb.JeffBEnv.state>`.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..actuators import IdealActuator
 from ..responses import PassiveModel
 from ..state_space import DiscreteModel
 from ..waves import Sea
-from .dynamics import command_slew
+from .dynamics import command_path
 from .episode import EpisodeSetup
 from .task import (
     OUTPUT_SCALE,
@@ -30,6 +30,9 @@ from .task import (
     observation_scale,
     output_matrix,
 )
+
+if TYPE_CHECKING:
+    from .settings import EnvSettings
 
 
 @dataclass(frozen=True)
@@ -53,7 +56,8 @@ class ControlModel:
         observation_index: index of each named channel in the observation.
         observation_scale: (n_obs,) the observation is the measured value (SI, speed in kn) times this,
             clipped to the observation bounds.
-        command_lower, command_upper: (n,) the bounds of the applied command u (the actuator clips to them).
+        command_lower, command_upper: (n,) the bounds of the applied command u (the actuator clips to them; for
+            the orifice vent valve, of its position, whose small-signal gain is u's).
         command_slew_per_step: the largest change of u per step (the rate limit; inf: none).
     """
 
@@ -92,14 +96,17 @@ class ControlModel:
         return scale[:, None] * self.output_rows, scale, self.weights.effort / self.n_compartments
 
 
-def control_model(setup: EpisodeSetup, weights: RewardWeights, max_steps: int, history_steps: int = 0) -> ControlModel:
-    """The :class:`ControlModel` of an episode's ``setup``, with ``history_steps`` samples of sensor history in
-    the observation."""
+def control_model(setup: EpisodeSetup, settings: EnvSettings) -> ControlModel:
+    """The :class:`ControlModel` of an episode's ``setup`` in an env with ``settings`` (its reward weights,
+    episode length, command path and observation layout)."""
     dyn = setup.dynamics
     rows = output_matrix(dyn)
+    n, history_steps = dyn.actuators.n_compartments, settings.history_steps
+    commands = np.ones(n if settings.observes_command else 0)
     history = np.repeat([1 / REL_BOW_SCALE_M, OUTPUT_SCALE[0, 0]], history_steps)
-    scale = np.concatenate([observation_scale(dyn), OUTPUT_SCALE[:, 0], [1 / REFERENCE_SPEED_KN], history])
-    actuator = IdealActuator(dyn.actuators.n_compartments, command_slew(dyn))  # the stepper's command path
-    return ControlModel(dyn.discrete, dyn.model, setup.sea, rows, weights, setup.passive_std, setup.clearance_m,
-                        max_steps, observation_index(dyn.actuators.n_compartments, history_steps), scale,
-                        actuator.lower, actuator.upper, float(actuator.slew_per_step[0]))
+    scale = np.concatenate([observation_scale(dyn), OUTPUT_SCALE[:, 0], [1 / REFERENCE_SPEED_KN], commands, history])
+    actuator = command_path(settings.valve_model, [dyn])  # the stepper's
+    return ControlModel(dyn.discrete, dyn.model, setup.sea, rows, settings.weights, setup.passive_std,
+                        setup.clearance_m, settings.max_steps,
+                        observation_index(n, history_steps, settings.observes_command), scale, actuator.lower,
+                        actuator.upper, float(actuator.slew_per_step[0]))

@@ -7,10 +7,11 @@ from functools import lru_cache
 
 import numpy as np
 
-from ..actuators import Actuators
+from ..actuators import Actuators, CommandPath, IdealActuator
 from ..constants import GRAVITY_M_S2
 from ..presets import passive_model
 from ..responses import PassiveModel
+from ..valves import LinearValve, NonlinearValve
 from ..state_space import DiscreteModel, continuous_model, discretise
 from ..waves import Sea
 
@@ -42,6 +43,15 @@ def craft_dynamics(speed_kn: float, condition: str, actuators: Actuators, dt_s: 
 def command_slew(dyn: CraftDynamics) -> float:
     """The rate limit of ``dyn``'s actuators per control step, a fraction of dp_max (inf: none)."""
     return dyn.actuators.slew_per_step(dyn.model.craft, dyn.discrete.dt_s)
+
+
+def command_path(valve: LinearValve | NonlinearValve | None, dynamics: list[CraftDynamics]) -> CommandPath:
+    """The command path of crafts with ``dynamics`` (one, or one per craft): the vent ``valve``'s, or the ideal
+    actuator's (each craft's rate limit per step)."""
+    n_u, dt_s = dynamics[0].actuators.n_compartments, dynamics[0].discrete.dt_s
+    if valve is None:
+        return IdealActuator(n_u, np.array([command_slew(d) for d in dynamics]))
+    return valve.batch(dt_s, n_u)
 
 
 @lru_cache(maxsize=256)

@@ -45,6 +45,15 @@ class JeffBEnv(gym.Env):
     command through a first-order lag of `actuator_time_constant_s`. Out-of-range actions are clipped to
     [-1, 1]; NaN or infinite actions and actions of the wrong shape raise ValueError.
 
+    With a vent valve (`actuator="linear"` or `"nonlinear"`, docs/model.md section 8) the action is the valve
+    command: zero is the bias opening (exactly the passive craft), -1 the full opening (-dp_max =
+    -max_pressure_ratio p_0), and the raise is limited by the fan margin: commands above up/down
+    (`valve_up_ratio / max_pressure_ratio`, 0.5 for the presets) saturate, and the applied command changes by
+    at most `valve_slew_per_s` dt per step. [-1, 1] is not mapped affinely onto the asymmetric range, so the
+    gain per unit action is the ideal actuator's. The linear valve's pressures follow the applied command
+    through the lag `valve_time_constant_s`; the orifice valve's follow its nonlinear pneumatics
+    (:class:`~aalc_gym.valves.NonlinearValves`), which linearise to the linear valve's.
+
     The default `n_compartments=2` commands JEFF(B)'s four compartments as a fore and an aft pair (port and
     starboard alike): each pair has half the cushion area at its centroid +-L/4, so the forces, the
     pressures' lag and the effort term are those of the four compartments with equal port and starboard
@@ -54,7 +63,7 @@ class JeffBEnv(gym.Env):
 
     ## Observation Space
 
-    `Box(-10, 10, (n_compartments + 7 + 2 history_steps,), float32)`: what a ride-control system measures,
+    `Box(-10, 10, (n_compartments + 7 + n_c + 2 history_steps,), float32)`: what a ride-control system measures,
     each divided by a fixed scale and clipped to [-10, 10]. Signs: heave and accelerations positive down,
     pitch bow-up, wave elevation up.
 
@@ -68,8 +77,13 @@ class JeffBEnv(gym.Env):
     | 4+n | bow vertical acceleration a_B (accelerometer) | m/s^2 | g | -10 | 10 |
     | 5+n | relative bow motion s (bow wave probe) | m | 1.0 | -10 | 10 |
     | 6+n | craft speed | kn | 40 | -10 | 10 |
-    | 7+n .. 6+n+H | bow wave elevation eta_B at steps k, k-1, .., k-H+1 | m | 1.0 | -10 | 10 |
-    | 7+n+H .. 6+n+2H | bow vertical acceleration a_B at steps k, k-1, .., k-H+1 | m/s^2 | g | -10 | 10 |
+    | 7+n .. 6+n+n_c | vent valve position `command_i` (with a vent valve only: n_c = n, else 0) | action | 1 | -1 | 1 |
+    | 7+n+n_c .. 6+n+n_c+H | bow wave elevation eta_B at steps k, k-1, .., k-H+1 | m | 1.0 | -10 | 10 |
+    | 7+n+n_c+H .. 6+n+n_c+2H | bow vertical acceleration a_B at steps k, k-1, .., k-H+1 | m/s^2 | g | -10 | 10 |
+
+    A vent valve's slew limit makes its position a state: the observation carries it (the linear valve's
+    applied command, the orifice valve's position), so that it stays Markov; the orifice valve's pressure is
+    already the dp_i channel. With the ideal actuator (the default) there is no such channel.
 
     The history (`history_steps` H, default 0: none) is what a ride-control computer keeps of its sensors:
     the wave elevation at the bow is the probe's relative bow motion minus the inertial unit's bow motion,
@@ -130,6 +144,18 @@ class JeffBEnv(gym.Env):
     * `n_compartments` (2 = fore and aft pairs, the default; 4; 1), `max_pressure_ratio` (dp_max / p_0,
       (0, 1]), `actuator_time_constant_s` (0.001-10 s), `rate_limit_pa_s` (limit on the command's rate of
       change, > 0; inf = none).
+    * `actuator`: `ideal` (the default: a pressure source, +-dp_max, lag `actuator_time_constant_s`),
+      `linear` (a vent valve: lag, asymmetric authority, slew limit) or `nonlinear` (an orifice vent valve);
+      docs/model.md section 8. A valve takes its figures from `valve` (`central`, the default, or `slow`:
+      :data:`aalc_gym.valves.LINEAR_VALVES`, :data:`aalc_gym.valves.NONLINEAR_VALVES`), overridden by
+      `valve_time_constant_s` (tau_p, 0.03-0.3 s; central 0.1, slow 0.2) and `valve_slew_per_s` (the
+      command's or valve position's largest rate, dp_max/s, > 0, inf = none; central 10, slow 5); the linear
+      valve by `valve_up_ratio` (the largest pressure rise / p_0, in (0, max_pressure_ratio]; 0.1), the
+      orifice valve by `valve_bias_share` (share of the lift flow the bias opening vents, 0.05-0.2; 0.1),
+      `valve_fan_slope` (the fan characteristic's slope relative to the leak's, 0.5-1.5; 1) and
+      `valve_open_area_ratio` (full-open area / bias area, 2-4; 3). The valve's down ratio (linear) or
+      small-signal gain (orifice) is `max_pressure_ratio`; `actuator_time_constant_s` and `rate_limit_pa_s`
+      are the ideal actuator's only, and a valve argument of another actuator is refused.
     * `dt_s`: control step (0.001-0.5 s); `max_duration_seconds`: episode length (dt_s to 3600 s, at most
       200 000 steps).
     * `accel_weight`, `motion_weight`, `effort_weight`, `contact_penalty`: reward weights w_a, w_s, w_u, w_c
@@ -263,8 +289,7 @@ class JeffBEnv(gym.Env):
         the reward's weights and sigmas, the sea and the observation layout (:mod:`aalc_gym.envs.control`)."""
         if self._episode is None:
             raise RuntimeError("call reset() before control_model()")
-        return control_model(self._episode.setup, self.settings.weights, self.settings.max_steps,
-                             self.settings.history_steps)
+        return control_model(self._episode.setup, self.settings)
 
     @property
     def dynamics(self) -> CraftDynamics | None:
@@ -306,5 +331,5 @@ class JeffBEnv(gym.Env):
 def env_spaces(settings: EnvSettings) -> tuple[spaces.Box, spaces.Box]:
     """The action and observation spaces of an env with ``settings``."""
     n = settings.n_compartments
-    return (spaces.Box(-1.0, 1.0, (n,), np.float32),
-            spaces.Box(-OBS_BOUND, OBS_BOUND, (n + 7 + 2 * settings.history_steps,), np.float32))
+    n_obs = n + 7 + (n if settings.observes_command else 0) + 2 * settings.history_steps
+    return spaces.Box(-1.0, 1.0, (n,), np.float32), spaces.Box(-OBS_BOUND, OBS_BOUND, (n_obs,), np.float32)

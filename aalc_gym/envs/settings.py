@@ -19,6 +19,7 @@ from ..craft import CONDITIONS
 from ..derivatives import SPEED_RANGE_KN
 from ..presets import SEA_STATES
 from ..validation import integer, one_of, real
+from ..valves import LinearValve, NonlinearValve
 from ..waves import SPECTRA
 from . import bounds
 from .task import RewardWeights
@@ -44,6 +45,14 @@ class EnvSettings:
     max_pressure_ratio: float = 0.2
     actuator_time_constant_s: float = 0.1
     rate_limit_pa_s: float = math.inf
+    actuator: str = "ideal"
+    valve: str | None = None
+    valve_time_constant_s: float | None = None
+    valve_up_ratio: float | None = None
+    valve_slew_per_s: float | None = None
+    valve_bias_share: float | None = None
+    valve_fan_slope: float | None = None
+    valve_open_area_ratio: float | None = None
     dt_s: float = 0.05
     max_duration_seconds: float = 60.0
     accel_weight: float = 1.0
@@ -54,6 +63,8 @@ class EnvSettings:
     history_steps: int = 0
     max_steps: int = field(init=False, default=0)
     """Steps per episode, from dt_s and max_duration_seconds."""
+    valve_model: LinearValve | NonlinearValve | None = field(init=False, default=None, compare=False, repr=False)
+    """The vent valve of ``actuator`` 'linear' or 'nonlinear' (None: the ideal actuator)."""
 
     def __post_init__(self) -> None:
         speed_kn = _speed_range(self.speed_kn)
@@ -62,11 +73,15 @@ class EnvSettings:
         spectrum = one_of("spectrum", self.spectrum, SPECTRA)
         n, ratio, tau, rate = bounds.actuators(self.n_compartments, self.max_pressure_ratio,
                                                self.actuator_time_constant_s, self.rate_limit_pa_s)
+        valve_arguments = {name: getattr(self, name) for name in VALVE_ARGUMENTS}
+        actuator, valve, valve_arguments, valve_model = bounds.valve(self.actuator, self.valve, valve_arguments,
+                                                                     ratio, tau, rate)
         dt_s, max_steps = bounds.timing(self.dt_s, self.max_duration_seconds)
         weights = bounds.weights(self.accel_weight, self.motion_weight, self.effort_weight, self.contact_penalty)
         canonical = {
             "speed_kn": speed_kn, "sea_state": sea_state, "condition": condition, "spectrum": spectrum,
             "n_compartments": n, "max_pressure_ratio": ratio, "actuator_time_constant_s": tau, "rate_limit_pa_s": rate,
+            "actuator": actuator, "valve": valve, **valve_arguments,
             "dt_s": dt_s, "max_duration_seconds": float(self.max_duration_seconds),
             **dict(zip(("accel_weight", "motion_weight", "effort_weight", "contact_penalty"), weights, strict=True)),
             "trough_depth_ratio": real("trough_depth_ratio", self.trough_depth_ratio, 0.0, 1.0),
@@ -75,6 +90,7 @@ class EnvSettings:
         canonical["max_steps"] = max_steps
         for name, value in canonical.items():
             object.__setattr__(self, name, value)
+        object.__setattr__(self, "valve_model", valve_model)
 
     @classmethod
     def from_arguments(cls, kwargs: dict[str, Any]) -> EnvSettings:
@@ -101,13 +117,25 @@ class EnvSettings:
 
     @cached_property
     def actuators(self) -> Actuators:
+        """The discrete model's actuators: a vent valve's dp_max and time constant (its slew is the command
+        path's), or the ideal actuator's."""
+        if self.valve_model is not None:
+            return Actuators(self.n_compartments, self.max_pressure_ratio, self.valve_model.time_constant_s)
         return Actuators(self.n_compartments, self.max_pressure_ratio, self.actuator_time_constant_s,
                          self.rate_limit_pa_s)
+
+    @property
+    def observes_command(self) -> bool:
+        """Whether the observation carries the command path's state (the valve positions): with a vent valve."""
+        return self.valve_model is not None
 
     @property
     def weights(self) -> RewardWeights:
         return RewardWeights(self.accel_weight, self.motion_weight, self.effort_weight, self.contact_penalty)
 
+
+VALVE_ARGUMENTS = ("valve_time_constant_s", "valve_up_ratio", "valve_slew_per_s", "valve_bias_share",
+                   "valve_fan_slope", "valve_open_area_ratio")
 
 ARGUMENTS = tuple(f.name for f in fields(EnvSettings) if f.init)
 """The env's keyword arguments besides ``render_mode``, in the manual's order; their defaults are

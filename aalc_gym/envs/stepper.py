@@ -19,7 +19,8 @@ The record r, synthesised at the start of the episodes, holds one column per cra
 so that all other operations run along contiguous rows. With a sensor history (``history_steps`` H > 0) the
 observation adds the last H samples of the probe's wave elevation eta_B = s - (h - x_B theta) and of the bow
 acceleration, kept in a shift register. The action reaches u through the actuator's command path
-(:class:`~aalc_gym.actuators.IdealActuator`: clipped to [-1, 1], then rate-limited).
+(:class:`~aalc_gym.actuators.IdealActuator`: clipped to [-1, 1], then rate-limited; or a vent valve of
+:mod:`aalc_gym.valves`, whose positions the observation then carries after the speed).
 """
 
 from __future__ import annotations
@@ -32,7 +33,7 @@ import numpy as np
 
 from ..actuators import CommandPath, IdealActuator
 from ..realisations import synthesise
-from .dynamics import CraftDynamics, command_slew
+from .dynamics import CraftDynamics, command_path
 from .episode import Episode
 from .task import (
     HEAVE_SCALE_M,
@@ -102,6 +103,8 @@ class BatchStepper:
         self.dt_s = settings.dt_s
         self.max_steps = settings.max_steps
         self._weights = settings.weights
+        self._valve = settings.valve_model
+        self._observes_command = settings.observes_command
         self.actuator: CommandPath = IdealActuator(self.n_u)
         """The command path (:class:`~aalc_gym.actuators.CommandPath`) of the current episodes' crafts."""
         self.actuator.reset(self.n)
@@ -138,7 +141,7 @@ class BatchStepper:
         info_scale = np.vstack([info_scale, ones, REL_BOW_SCALE_M * ones])
         # full rows, one column per craft: numpy multiplies those faster than a broadcast column
         self._info_scale = np.ascontiguousarray(np.broadcast_to(info_scale, (len(info_scale), self.n)))
-        self.actuator = IdealActuator(self.n_u, np.array([command_slew(d) for d in per_craft]))
+        self.actuator = command_path(self._valve, per_craft)
         self.actuator.reset(self.n)
         sigma = np.array([s.passive_std for s in setups]).T  # (2, N): sigma_a (m/s^2), sigma_s (m)
         self._reward = reward_coefficients(self._weights, sigma, self.n_u)
@@ -238,12 +241,15 @@ class BatchStepper:
         out[1] = o[self.n_x]
 
     def observation(self) -> np.ndarray:
-        """(N, n + 7 + 2 H) float32: the scaled, clipped measurements (see the env's manual); a transposed view
-        of a fresh (n + 7 + 2 H, N) array, so that its making stays row-wise."""
+        """(N, n + 7 + n_c + 2 H) float32: the scaled, clipped measurements, then with a vent valve its n_c = n
+        positions (see the env's manual); a transposed view of a fresh (n + 7 + n_c + 2 H, N) array, so that its
+        making stays row-wise."""
+        parts = [self._raw_observation]
+        if self._observes_command:
+            parts.append(self.actuator.position)
         if self.history_steps:
-            obs = np.concatenate([self._raw_observation, self._history.reshape(-1, self.n)]).astype(np.float32)
-        else:
-            obs = self._raw_observation.astype(np.float32)
+            parts.append(self._history.reshape(-1, self.n))
+        obs = (np.concatenate(parts) if len(parts) > 1 else parts[0]).astype(np.float32)
         return obs.clip(-OBS_BOUND, OBS_BOUND, out=obs).T
 
     def info_values(self) -> np.ndarray:

@@ -54,12 +54,14 @@ class RewardWeights:
         return self.accel / total, self.motion / total
 
 
-def observation_index(n_compartments: int, history_steps: int = 0) -> dict[str, int]:
-    """Index of each observation channel by name; the history's samples j steps ago are ``wave_elevation_j``
-    and ``bow_accel_j``, j = 0..history_steps-1."""
+def observation_index(n_compartments: int, history_steps: int = 0, commands: bool = False) -> dict[str, int]:
+    """Index of each observation channel by name; with ``commands`` (a vent valve) the valve positions
+    ``command_1``.. follow the speed; the history's samples j steps ago are ``wave_elevation_j`` and
+    ``bow_accel_j``, j = 0..history_steps-1."""
     names = ["heave", "pitch", "heave_rate", "pitch_rate"]
     names += [f"pressure_{i + 1}" for i in range(n_compartments)]
     names += ["bow_accel", "rel_bow_motion", "speed"]
+    names += [f"command_{i + 1}" for i in range(n_compartments if commands else 0)]
     names += [f"wave_elevation_{j}" for j in range(history_steps)]
     names += [f"bow_accel_{j}" for j in range(history_steps)]
     return {name: i for i, name in enumerate(names)}
