@@ -120,8 +120,8 @@ def valve(actuator: Any, preset: Any, parameters: dict[str, Any], max_pressure_r
     if kind == "ideal":
         given = [name for name, v in {"valve": preset, **parameters}.items() if v is not None]
         if given:
-            raise ValueError(f"{', '.join(given)} appl{'ies' if len(given) == 1 else 'y'} to actuator='linear' or 'nonlinear' only (actuator is "
-                             f"'ideal')")
+            verb = "applies" if len(given) == 1 else "apply"
+            raise ValueError(f"{', '.join(given)} {verb} to actuator='linear' or 'nonlinear' only, not 'ideal'")
         return kind, None, parameters, None
     if actuator_time_constant_s != 0.1 or rate_limit_pa_s != math.inf:
         raise ValueError(f"actuator_time_constant_s and rate_limit_pa_s apply to actuator='ideal' only: the "

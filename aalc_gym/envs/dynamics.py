@@ -11,8 +11,8 @@ from ..actuators import Actuators, CommandPath, IdealActuator
 from ..constants import GRAVITY_M_S2
 from ..presets import passive_model
 from ..responses import PassiveModel
-from ..valves import LinearValve, NonlinearValve
 from ..state_space import DiscreteModel, continuous_model, discretise
+from ..valves import LinearValve, NonlinearValve
 from ..waves import Sea
 
 
