@@ -13,6 +13,7 @@ import math
 from typing import Any
 
 from ..derivatives import SPEED_RANGE_KN
+from ..parameters import ModelParameters
 from ..validation import integer, one_of, real
 from ..valves import LINEAR_VALVES, NONLINEAR_VALVES, LinearValve, NonlinearValve
 from ..valves import TIME_CONSTANT_RANGE_S as VALVE_TIME_CONSTANT_RANGE_S
@@ -52,7 +53,7 @@ TIME_CONSTANT_RANGE_S = (0.001, 10.0)
 """Actuator time constant, s."""
 
 RESET_OPTIONS = ("speed_kn", "sea_state", "hs_m", "tp_s", "spectrum", "condition", "waves", "wave_height_m",
-                 "wavelength_m")
+                 "wavelength_m", "model_parameters")
 WAVE_KINDS = ("irregular", "regular")
 KIND_OPTIONS = {"irregular": ("sea_state", "hs_m", "tp_s", "spectrum"),
                 "regular": ("wave_height_m", "wavelength_m")}
@@ -156,6 +157,22 @@ def valve(actuator: Any, preset: Any, parameters: dict[str, Any], max_pressure_r
     return kind, name, values, model
 
 
+MODEL_ERROR_BAND_RANGE = (0.0, 0.4)
+"""``model_error_band``: the half-width of the derivative factors' band; at 0.4 the CG's band, scaled alike from
+0.5 m at 0.2, is 1.0 m, within the accepted shift (+-5% of the length)."""
+
+
+def model_parameters(name: str, value: Any) -> ModelParameters:
+    """The ``model_parameters`` reset option: a dict as :meth:`ModelParameters.as_dict` gives (missing keys
+    nominal), each value checked by :class:`ModelParameters`."""
+    if isinstance(value, ModelParameters):
+        return value
+    if not isinstance(value, dict):
+        raise TypeError(f"{name} must be a dict of model parameters (ModelParameters.as_dict()), got "
+                        f"{type(value).__name__}")
+    return ModelParameters.from_dict(value)
+
+
 def num_envs(value: Any, max_steps: int) -> int:
     """The number of sub-envs of a vector env whose episodes last ``max_steps`` steps, checked against memory."""
     n = integer("num_envs", value, 1, MAX_NUM_ENVS)
@@ -194,6 +211,7 @@ def reset_options(options: Any, sea_states: tuple, conditions: tuple, spectra: t
         "tp_s": lambda name, v: real(name, v, *TP_RANGE_S, unit="s"),
         "wave_height_m": lambda name, v: real(name, v, 0.0, math.inf, unit="m", low_open=True),
         "wavelength_m": lambda name, v: real(name, v, *WAVELENGTH_RANGE_M, unit="m"),
+        "model_parameters": model_parameters,
     }
     for name, check in checks.items():
         if name in opts:

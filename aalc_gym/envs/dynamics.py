@@ -9,6 +9,7 @@ import numpy as np
 
 from ..actuators import Actuators, CommandPath, IdealActuator
 from ..constants import GRAVITY_M_S2
+from ..parameters import NOMINAL, ModelParameters
 from ..presets import passive_model
 from ..responses import PassiveModel
 from ..state_space import DiscreteModel, continuous_model, discretise
@@ -28,8 +29,11 @@ class CraftDynamics:
 
 
 @lru_cache(maxsize=64)
-def craft_dynamics(speed_kn: float, condition: str, actuators: Actuators, dt_s: float) -> CraftDynamics:
-    model = passive_model(speed_kn, condition)
+def craft_dynamics(speed_kn: float, condition: str, actuators: Actuators, dt_s: float,
+                   parameters: ModelParameters = NOMINAL) -> CraftDynamics:
+    """The :class:`CraftDynamics` at ``speed_kn`` (kn) and ``condition`` of the craft off the nominal one by
+    ``parameters``; cached per configuration (an episode's drawn craft calls ``craft_dynamics.__wrapped__``)."""
+    model = passive_model(speed_kn, condition, parameters)
     cont = continuous_model(model, actuators)
     return CraftDynamics(
         model,

@@ -17,6 +17,7 @@ import numpy as np
 from ..actuators import Actuators
 from ..craft import CONDITIONS
 from ..derivatives import check_speed
+from ..parameters import DERIVATIVE_BAND, LCG_BAND_M, MASS_BAND, NOMINAL, ModelParameters
 from ..presets import SEA_STATES, sea_state
 from ..realisations import (
     WaveComponents,
@@ -49,6 +50,7 @@ class EpisodeSetup:
         passive_std: the passive craft's standard deviations of bow acceleration (m/s^2) and relative bow
             motion (m) in these waves, from the frequency domain.
         clearance_m: relative bow motion at which the bow's hard structure touches the water, m.
+        parameters: the craft's deviations from the nominal model (docs/model.md section 11).
     """
 
     speed_kn: float
@@ -59,14 +61,31 @@ class EpisodeSetup:
     transfer: WaveTransfer
     passive_std: tuple[float, float]
     clearance_m: float
+    parameters: ModelParameters = NOMINAL
 
 
 @dataclass(frozen=True)
 class Episode:
-    """An episode: its :class:`EpisodeSetup` and the phases (rad) of its wave components (see :func:`draw_episode`)."""
+    """An episode: its :class:`EpisodeSetup` (the true craft's), the phases (rad) of its wave components and, if
+    its craft is drawn or given off the nominal one, the nominal craft's set-up in the same waves, which is what
+    a designer knows (see :func:`draw_episode`).
+
+    Attributes:
+        setup: the true plant's set-up: its dynamics, wave excitation and passive sigmas drive the episode.
+        phase_rad: the wave components' phases, rad.
+        nominal: the nominal craft's set-up (the cached one of the configuration), or None if ``setup`` is it.
+        reports_parameters: whether the reset info reports ``setup.parameters`` (drawn or given).
+    """
 
     setup: EpisodeSetup
     phase_rad: np.ndarray
+    nominal: EpisodeSetup | None = None
+    reports_parameters: bool = False
+
+    @property
+    def nominal_setup(self) -> EpisodeSetup:
+        """The nominal craft's set-up in the episode's waves: the design model's."""
+        return self.setup if self.nominal is None else self.nominal
 
     @property
     def waves(self) -> WaveComponents:
@@ -75,19 +94,25 @@ class Episode:
     def reset_info(self) -> dict[str, Any]:
         """The extra keys of the reset info."""
         s = self.setup
-        return {
+        info: dict[str, Any] = {
             "speed_kn": s.speed_kn,
             "condition": s.condition,
             "clearance_m": s.clearance_m,
             "hs_m": None if s.sea is None else s.sea.hs_m,
             "tp_s": None if s.sea is None else s.sea.tp_s,
         }
+        if self.reports_parameters:
+            info["model_parameters"] = s.parameters.as_dict()
+        return info
 
 
 def draw_episode(settings: EnvSettings, rng: np.random.Generator, options: dict[str, Any] | None) -> Episode:
     """Draw an episode from ``settings`` (speed range,
-    sea states, conditions, spectrum, actuators, dt_s, max_steps) and ``rng``, with the reset ``options``:
-    speed, condition, sea, then the wave phases, in that order."""
+    sea states, conditions, spectrum, actuators, dt_s, max_steps, model error band) and ``rng``, with the reset
+    ``options``: speed, condition, sea, the wave phases, then the true craft (with ``model_error_band`` > 0 and
+    no ``model_parameters`` option), in that order, so that the draws of an env without model error are
+    unchanged. The nominal craft's set-up is cached per configuration; a drawn or given craft's is built for
+    its episode alone (the caches stay the configurations')."""
     opts = bounds.reset_options(options, tuple(SEA_STATES), CONDITIONS, SPECTRA)
     speed_kn = check_speed(opts.get("speed_kn", rng.uniform(*settings.speed_range_kn)))
     condition = one_of("condition", opts.get("condition", _draw(rng, settings.conditions)), CONDITIONS)
@@ -99,16 +124,38 @@ def draw_episode(settings: EnvSettings, rng: np.random.Generator, options: dict[
     setup = episode_setup(speed_kn, condition, waves, settings.actuators, settings.dt_s, settings.max_steps,
                           settings.trough_depth_ratio)
     phases = np.zeros(1) if setup.sea is None else rng.random(setup.components.phase_rad.size) * (2 * np.pi)
-    return Episode(setup, phases)
+    if "model_parameters" in opts:
+        parameters = opts["model_parameters"]
+    elif settings.model_error_band > 0:
+        parameters = ModelParameters.draw(rng, *model_error_bands(settings.model_error_band))
+    else:
+        return Episode(setup, phases)
+    true = setup if parameters.is_nominal else episode_setup.__wrapped__(
+        speed_kn, condition, waves, settings.actuators, settings.dt_s, settings.max_steps,
+        settings.trough_depth_ratio, parameters)
+    return Episode(true, phases, None if true is setup else setup, True)
+
+
+def model_error_bands(band: float) -> tuple[float, float, float]:
+    """The half-widths of the derivative factors, the mass factor and the CG shift (m) for ``model_error_band``
+    ``band``: the derivatives' is ``band``, the mass's and the CG's scale with it from their defaults at the
+    default derivative band (0.2: mass 1 +- 0.05, CG +- 0.5 m; :mod:`aalc_gym.parameters`)."""
+    ratio = band / DERIVATIVE_BAND
+    return band, MASS_BAND * ratio, LCG_BAND_M * ratio
 
 
 @lru_cache(maxsize=128)
 def episode_setup(speed_kn: float, condition: str, waves: Sea | tuple[float, float], actuators: Actuators,
-                  dt_s: float, max_steps: int, trough_depth_ratio: float = 0.5) -> EpisodeSetup:
+                  dt_s: float, max_steps: int, trough_depth_ratio: float = 0.5,
+                  parameters: ModelParameters = NOMINAL) -> EpisodeSetup:
     """The :class:`EpisodeSetup` at ``speed_kn`` (kn) and ``condition`` in ``waves``: an irregular sea, or a regular
-    wave's (height m, length m); for ``max_steps`` steps of ``dt_s`` (s). The bow clearance is H_c minus the
-    trough depth: ``trough_depth_ratio`` x Hs in an irregular sea, half the height of a regular wave."""
-    dyn = craft_dynamics(speed_kn, condition, actuators, dt_s)
+    wave's (height m, length m); for ``max_steps`` steps of ``dt_s`` (s); of the craft off the nominal one by
+    ``parameters`` (its dynamics, wave excitation and passive sigmas; uncached below this function for a craft
+    off the nominal). The bow clearance is H_c minus the trough depth: ``trough_depth_ratio`` x Hs in an
+    irregular sea, half the height of a regular wave."""
+    nominal = parameters.is_nominal
+    dyn = (craft_dynamics if nominal else craft_dynamics.__wrapped__)(speed_kn, condition, actuators, dt_s,
+                                                                     parameters)
     if isinstance(waves, Sea):
         sea = waves
         period_s = record_samples(max_steps, dt_s) * dt_s
@@ -119,7 +166,7 @@ def episode_setup(speed_kn: float, condition: str, waves: Sea | tuple[float, flo
                 f"wave components, more than {bounds.MAX_WAVE_COMPONENTS}: use a longer tp_s or a shorter "
                 f"episode (max_duration_seconds)")
         components = WaveComponents(omega, amplitude, np.zeros(omega.size), period_s)
-        sigmas = passive_sigmas(dyn.model, sea)
+        sigmas = (passive_sigmas if nominal else passive_sigmas.__wrapped__)(dyn.model, sea)
         trough_m = trough_depth_ratio * sea.hs_m
     else:
         sea = None
@@ -136,7 +183,7 @@ def episode_setup(speed_kn: float, condition: str, waves: Sea | tuple[float, flo
     transfer = wave_transfer(dyn.model, dyn.discrete, components.omega_rad_s)
     for array in (*vars(transfer).values(), components.omega_rad_s, components.amplitude_m, components.phase_rad):
         array.setflags(write=False)  # shared by every episode of this setup
-    return EpisodeSetup(speed_kn, condition, dyn, sea, components, transfer, sigmas, float(clearance_m))
+    return EpisodeSetup(speed_kn, condition, dyn, sea, components, transfer, sigmas, float(clearance_m), parameters)
 
 
 def _draw(rng: np.random.Generator, choices: tuple):

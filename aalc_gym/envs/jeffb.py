@@ -109,8 +109,10 @@ class JeffBEnv(gym.Env):
     (m), `pressures_pa` (the compartments' pressure changes, Pa), `contact` (bool) and `time_s` (s). After a
     step, `reward_terms`: the reward's terms `accel`, `motion` (the two normalised motion terms, weighted),
     `effort` and `contact` (-w_c or 0), which add up to the reward. The reset info adds `speed_kn`,
-    `condition`, `clearance_m`, `hs_m` and `tp_s` (None for a regular wave). The vector env gives the same
-    keys as arrays over its sub-envs, with Gymnasium's `_key` masks.
+    `condition`, `clearance_m`, `hs_m` and `tp_s` (None for a regular wave), and, when the craft is drawn
+    (`model_error_band` > 0) or given (the `model_parameters` option), `model_parameters`: the episode's true
+    craft as :meth:`ModelParameters.as_dict() <aalc_gym.parameters.ModelParameters.as_dict>`. The vector env
+    gives the same keys as arrays over its sub-envs, with Gymnasium's `_key` masks.
 
     ## Starting State
 
@@ -163,6 +165,13 @@ class JeffBEnv(gym.Env):
     * `trough_depth_ratio`: the irregular-sea trough depth as a fraction of Hs, in [0, 1] (default 0.5: the
       significant wave's trough, as for the paper's regular waves; docs/environment.md shows how the passive
       contact fraction depends on it).
+    * `model_error_band`: the true craft's deviation from the nominal model, drawn per episode from the env's
+      generator after the other draws (docs/model.md section 11): each Table 1 derivative's factor uniform in
+      1 +- band, the mass factor in 1 +- band / 4 and the centre of gravity's shift in +- 2.5 band m (the
+      bands of :func:`ModelParameters.draw <aalc_gym.parameters.ModelParameters.draw>` scaled together:
+      0.2 gives 0.2, 0.05 and 0.5 m); in [0, 0.4], 0 (the default) = the nominal craft. The true craft's
+      dynamics, wave excitation and passive sigmas (the reward's normalisation) drive the episode; the
+      control model stays the nominal one (see Control interface).
     * `render_mode`: `None` or `"rgb_array"` (side view: craft, skirt, wave profile, bow clearance).
 
     Every argument is a keyword; the defaults are the fields of
@@ -172,6 +181,8 @@ class JeffBEnv(gym.Env):
     (the default, `waves="irregular"`) with `sea_state` or `hs_m` (> 0 m) and `tp_s` (3-20 s), and
     `spectrum`; or `waves="regular"` with `wave_height_m` (> 0 m, default 0.70) and `wavelength_m`
     (10-1000 m, default 49.1; height / length at most 1/7). Options of the other kind of waves are refused.
+    `model_parameters`: the episode's true craft, a dict as `ModelParameters.as_dict()` gives (missing keys
+    nominal; each factor and shift in its range of :mod:`aalc_gym.parameters`), instead of a drawn one.
 
     Every numeric argument and option must be a finite real number (not a bool, string or complex) in its
     range, else TypeError or ValueError names it, its value and the range (bounds and their reasons:
@@ -185,6 +196,12 @@ class JeffBEnv(gym.Env):
     the clearance, the observation layout by name and the actuator's command bounds and slew per step.
     `env.unwrapped.state` is the full state (SI), which a real craft estimates from its inertial unit and
     pressure transducers. The classical controllers of `agents/` use only these two.
+
+    The control model is the NOMINAL craft's (its discrete model, passive model and passive sigmas), whatever
+    craft `model_error_band` drew or `model_parameters` gave: a designer knows the nominal model only.
+    `control_model(true_plant=True)` gives the episode's true craft's, for bounds and studies of model error;
+    it is not for causal controllers. With a vent valve the command bounds and slew are the valve's (for the
+    orifice valve, of its position).
 
     ## Version History
 
@@ -284,12 +301,16 @@ class JeffBEnv(gym.Env):
         """Sea time since the reset, s."""
         return self._stepper.k * self.settings.dt_s
 
-    def control_model(self) -> ControlModel:
+    def control_model(self, true_plant: bool = False) -> ControlModel:
         """What a ride-control designer is given for the current episode: the discrete model, the output rows,
-        the reward's weights and sigmas, the sea and the observation layout (:mod:`aalc_gym.envs.control`)."""
+        the reward's weights and sigmas, the sea and the observation layout (:mod:`aalc_gym.envs.control`), all
+        of the NOMINAL craft. ``true_plant=True`` gives the episode's true craft's instead (drawn with
+        ``model_error_band`` or given by the ``model_parameters`` option): an oracle for bounds and studies of
+        model error, not for a causal controller, whose designer does not know the true plant."""
         if self._episode is None:
             raise RuntimeError("call reset() before control_model()")
-        return control_model(self._episode.setup, self.settings)
+        e = self._episode
+        return control_model(e.setup if true_plant else e.nominal_setup, self.settings)
 
     @property
     def dynamics(self) -> CraftDynamics | None:

@@ -61,6 +61,7 @@ class EnvSettings:
     contact_penalty: float = 1.0
     trough_depth_ratio: float = 0.5
     history_steps: int = 0
+    model_error_band: float = 0.0
     max_steps: int = field(init=False, default=0)
     """Steps per episode, from dt_s and max_duration_seconds."""
     valve_model: LinearValve | NonlinearValve | None = field(init=False, default=None, compare=False, repr=False)
@@ -86,6 +87,7 @@ class EnvSettings:
             **dict(zip(("accel_weight", "motion_weight", "effort_weight", "contact_penalty"), weights, strict=True)),
             "trough_depth_ratio": real("trough_depth_ratio", self.trough_depth_ratio, 0.0, 1.0),
             "history_steps": integer("history_steps", self.history_steps, 0, MAX_HISTORY_STEPS),
+            "model_error_band": real("model_error_band", self.model_error_band, *bounds.MODEL_ERROR_BAND_RANGE),
         }
         canonical["max_steps"] = max_steps
         for name, value in canonical.items():
