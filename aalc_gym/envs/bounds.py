@@ -173,14 +173,15 @@ def model_parameters(name: str, value: Any) -> ModelParameters:
     return ModelParameters.from_dict(value)
 
 
-def num_envs(value: Any, max_steps: int) -> int:
-    """The number of sub-envs of a vector env whose episodes last ``max_steps`` steps, checked against memory."""
+def num_envs(value: Any, max_steps: int, sensor_channels: int = 0) -> int:
+    """The number of sub-envs of a vector env whose episodes last ``max_steps`` steps, checked against memory
+    (the wave records and, with sensor noise, the ``sensor_channels`` channels' draws)."""
     n = integer("num_envs", value, 1, MAX_NUM_ENVS)
-    record_bytes = n * max_steps * 6 * 4
+    record_bytes = n * max_steps * (6 + sensor_channels) * 4
     if record_bytes > MAX_RECORD_BYTES:
         raise ValueError(f"num_envs {n} with {max_steps}-step episodes needs {record_bytes / 2**30:.1f} GiB of "
-                         f"wave records, more than {MAX_RECORD_BYTES / 2**30:g} GiB: use fewer envs or shorter "
-                         f"episodes (max_duration_seconds)")
+                         f"wave records and sensor draws, more than {MAX_RECORD_BYTES / 2**30:g} GiB: use fewer envs "
+                         f"or shorter episodes (max_duration_seconds)")
     return n
 
 

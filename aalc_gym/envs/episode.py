@@ -31,6 +31,7 @@ from ..validation import one_of
 from ..waves import SPECTRA, Sea
 from . import bounds
 from .dynamics import CraftDynamics, craft_dynamics, passive_sigmas, regular_sigmas
+from .sensors import MEASURED_MOTION_CHANNELS, draw_sensor_errors
 
 if TYPE_CHECKING:  # the settings import the stepper and the episode draw
     from .settings import EnvSettings
@@ -75,12 +76,15 @@ class Episode:
         phase_rad: the wave components' phases, rad.
         nominal: the nominal craft's set-up (the cached one of the configuration), or None if ``setup`` is it.
         reports_parameters: whether the reset info reports ``setup.parameters`` (drawn or given).
+        sensor_errors: with sensor noise, the episode's standard normals of the measured channels' bias and
+            white noise (:func:`~aalc_gym.envs.sensors.draw_sensor_errors`), else None.
     """
 
     setup: EpisodeSetup
     phase_rad: np.ndarray
     nominal: EpisodeSetup | None = None
     reports_parameters: bool = False
+    sensor_errors: np.ndarray | None = None
 
     @property
     def nominal_setup(self) -> EpisodeSetup:
@@ -107,12 +111,12 @@ class Episode:
 
 
 def draw_episode(settings: EnvSettings, rng: np.random.Generator, options: dict[str, Any] | None) -> Episode:
-    """Draw an episode from ``settings`` (speed range,
-    sea states, conditions, spectrum, actuators, dt_s, max_steps, model error band) and ``rng``, with the reset
-    ``options``: speed, condition, sea, the wave phases, then the true craft (with ``model_error_band`` > 0 and
-    no ``model_parameters`` option), in that order, so that the draws of an env without model error are
-    unchanged. The nominal craft's set-up is cached per configuration; a drawn or given craft's is built for
-    its episode alone (the caches stay the configurations')."""
+    """Draw an episode from ``settings`` (speed range, sea states, conditions, spectrum, actuators, dt_s,
+    max_steps, model error band, sensor noise) and ``rng``, with the reset ``options``: speed, condition, sea,
+    the wave phases, the true craft (with ``model_error_band`` > 0 and no ``model_parameters`` option), then
+    the sensor errors (with ``sensor_noise_scale`` > 0), in that order, so that the draws of an env without
+    model error or sensor noise are unchanged. The nominal craft's set-up is cached per configuration; a drawn
+    or given craft's is built for its episode alone (the caches stay the configurations')."""
     opts = bounds.reset_options(options, tuple(SEA_STATES), CONDITIONS, SPECTRA)
     speed_kn = check_speed(opts.get("speed_kn", rng.uniform(*settings.speed_range_kn)))
     condition = one_of("condition", opts.get("condition", _draw(rng, settings.conditions)), CONDITIONS)
@@ -124,16 +128,16 @@ def draw_episode(settings: EnvSettings, rng: np.random.Generator, options: dict[
     setup = episode_setup(speed_kn, condition, waves, settings.actuators, settings.dt_s, settings.max_steps,
                           settings.trough_depth_ratio)
     phases = np.zeros(1) if setup.sea is None else rng.random(setup.components.phase_rad.size) * (2 * np.pi)
-    if "model_parameters" in opts:
-        parameters = opts["model_parameters"]
-    elif settings.model_error_band > 0:
+    parameters: ModelParameters | None = opts.get("model_parameters")
+    if parameters is None and settings.model_error_band > 0:
         parameters = ModelParameters.draw(rng, *model_error_bands(settings.model_error_band))
-    else:
-        return Episode(setup, phases)
-    true = setup if parameters.is_nominal else episode_setup.__wrapped__(
+    true = setup if parameters is None or parameters.is_nominal else episode_setup.__wrapped__(
         speed_kn, condition, waves, settings.actuators, settings.dt_s, settings.max_steps,
         settings.trough_depth_ratio, parameters)
-    return Episode(true, phases, None if true is setup else setup, True)
+    errors = None
+    if settings.sensor_noise_scale > 0:
+        errors = draw_sensor_errors(rng, settings.n_compartments + MEASURED_MOTION_CHANNELS, settings.max_steps)
+    return Episode(true, phases, None if true is setup else setup, parameters is not None, errors)
 
 
 def model_error_bands(band: float) -> tuple[float, float, float]:

@@ -172,6 +172,10 @@ class JeffBEnv(gym.Env):
       0.2 gives 0.2, 0.05 and 0.5 m); in [0, 0.4], 0 (the default) = the nominal craft. The true craft's
       dynamics, wave excitation and passive sigmas (the reward's normalisation) drive the episode; the
       control model stays the nominal one (see Control interface).
+    * `sensor_noise_scale`: the sensors' bias (drawn per episode) and white noise (per sample), in multiples
+      of the typical figures of docs/environment.md (Sensors), on the observation's measured channels h ..
+      s and the history made of them; in [0, 10], 0 (the default) = exact. `sensor_delay_steps`: the sensed
+      values shown that many steps late (0-20, default 0). The info and the reward stay the truth.
     * `render_mode`: `None` or `"rgb_array"` (side view: craft, skirt, wave profile, bow clearance).
 
     Every argument is a keyword; the defaults are the fields of
@@ -194,8 +198,10 @@ class JeffBEnv(gym.Env):
     episode (:class:`~aalc_gym.envs.control.ControlModel`): the exactly discretised model (phi, gamma), the
     output rows of the bow acceleration and bow motion, the reward's weights and passive sigmas, the sea,
     the clearance, the observation layout by name and the actuator's command bounds and slew per step.
-    `env.unwrapped.state` is the full state (SI), which a real craft estimates from its inertial unit and
-    pressure transducers. The classical controllers of `agents/` use only these two.
+    `env.unwrapped.state` is the full true state (SI), which a real craft estimates from its inertial unit and
+    pressure transducers (for designs that assume perfect state estimation); `env.unwrapped.measured_state`
+    is the state as the sensors give it (with `sensor_noise_scale` / `sensor_delay_steps`), for controllers
+    run on the sensors. The classical controllers of `agents/` use only these.
 
     The control model is the NOMINAL craft's (its discrete model, passive model and passive sigmas), whatever
     craft `model_error_band` drew or `model_parameters` gave: a designer knows the nominal model only.
@@ -278,8 +284,15 @@ class JeffBEnv(gym.Env):
 
     @property
     def state(self) -> np.ndarray:
-        """The continuous state [h (m), theta (rad), dh/dt (m/s), dtheta/dt (rad/s), dp_1..dp_n (Pa)]."""
+        """The true continuous state [h (m), theta (rad), dh/dt (m/s), dtheta/dt (rad/s), dp_1..dp_n (Pa)]: for
+        designs that assume perfect state estimation."""
         return self._stepper.state[0]
+
+    @property
+    def measured_state(self) -> np.ndarray:
+        """The state as the sensors measure it, with their noise, bias and delay (``sensor_noise_scale``,
+        ``sensor_delay_steps``; :attr:`state` without them), SI: for controllers run on the sensors."""
+        return self._stepper.measured_state[0]
 
     @property
     def command(self) -> np.ndarray:

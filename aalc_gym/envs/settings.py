@@ -22,6 +22,7 @@ from ..validation import integer, one_of, real
 from ..valves import LinearValve, NonlinearValve
 from ..waves import SPECTRA
 from . import bounds
+from .sensors import MAX_DELAY_STEPS, MAX_NOISE_SCALE
 from .task import RewardWeights
 
 MAX_HISTORY_STEPS = 1000
@@ -62,6 +63,8 @@ class EnvSettings:
     trough_depth_ratio: float = 0.5
     history_steps: int = 0
     model_error_band: float = 0.0
+    sensor_noise_scale: float = 0.0
+    sensor_delay_steps: int = 0
     max_steps: int = field(init=False, default=0)
     """Steps per episode, from dt_s and max_duration_seconds."""
     valve_model: LinearValve | NonlinearValve | None = field(init=False, default=None, compare=False, repr=False)
@@ -88,6 +91,8 @@ class EnvSettings:
             "trough_depth_ratio": real("trough_depth_ratio", self.trough_depth_ratio, 0.0, 1.0),
             "history_steps": integer("history_steps", self.history_steps, 0, MAX_HISTORY_STEPS),
             "model_error_band": real("model_error_band", self.model_error_band, *bounds.MODEL_ERROR_BAND_RANGE),
+            "sensor_noise_scale": real("sensor_noise_scale", self.sensor_noise_scale, 0.0, MAX_NOISE_SCALE),
+            "sensor_delay_steps": integer("sensor_delay_steps", self.sensor_delay_steps, 0, MAX_DELAY_STEPS),
         }
         canonical["max_steps"] = max_steps
         for name, value in canonical.items():
@@ -125,6 +130,11 @@ class EnvSettings:
             return Actuators(self.n_compartments, self.max_pressure_ratio, self.valve_model.time_constant_s)
         return Actuators(self.n_compartments, self.max_pressure_ratio, self.actuator_time_constant_s,
                          self.rate_limit_pa_s)
+
+    @property
+    def senses(self) -> bool:
+        """Whether the observation carries sensed values (noise, bias or delay) instead of the true ones."""
+        return self.sensor_noise_scale > 0 or self.sensor_delay_steps > 0
 
     @property
     def observes_command(self) -> bool:

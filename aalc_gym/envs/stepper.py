@@ -20,7 +20,9 @@ so that all other operations run along contiguous rows. With a sensor history (`
 observation adds the last H samples of the probe's wave elevation eta_B = s - (h - x_B theta) and of the bow
 acceleration, kept in a shift register. The action reaches u through the actuator's command path
 (:class:`~aalc_gym.actuators.IdealActuator`: clipped to [-1, 1], then rate-limited; or a vent valve of
-:mod:`aalc_gym.valves`, whose positions the observation then carries after the speed).
+:mod:`aalc_gym.valves`, whose positions the observation then carries after the speed). With sensor realism
+(:mod:`aalc_gym.envs.sensors`) the observed rows of h .. s are sensed copies (bias, white noise, delay) kept
+beside the true ones, which alone drive the dynamics, the reward and the info.
 """
 
 from __future__ import annotations
@@ -35,6 +37,7 @@ from ..actuators import CommandPath, IdealActuator
 from ..realisations import synthesise
 from .dynamics import CraftDynamics, command_path
 from .episode import Episode
+from .sensors import noise_std
 from .task import (
     HEAVE_SCALE_M,
     INFO_ROWS,
@@ -105,6 +108,9 @@ class BatchStepper:
         self._weights = settings.weights
         self._valve = settings.valve_model
         self._observes_command = settings.observes_command
+        self._senses = settings.senses
+        self._noise_std = noise_std(self.n_u, settings.sensor_noise_scale)
+        self._delay_steps = settings.sensor_delay_steps
         self.actuator: CommandPath = IdealActuator(self.n_u)
         """The command path (:class:`~aalc_gym.actuators.CommandPath`) of the current episodes' crafts."""
         self.actuator.reset(self.n)
@@ -114,6 +120,12 @@ class BatchStepper:
         self._record = np.empty((self.max_steps, RECORD_CHANNELS, self.n), dtype)  # r_k, k = 0..max_steps - 1
         self._columns = [np.zeros((self.n_obs + self.n_u, self.n)) for _ in range(2)]  # z_k and z_{k+1}, in turn
         self._history = np.zeros((2, self.history_steps, self.n))  # eta_B / s_ref, a_B / g; newest first
+        n_measured = self.n_x + 2
+        self._sensed = np.zeros((self._delay_steps + 1, n_measured, self.n))  # ring of the sensed rows
+        self._measured = self._sensed[0]  # the rows observed now (delayed)
+        self._white = np.zeros((n_measured, 1))  # white-noise std per row, observation units
+        self._bias = np.zeros((n_measured, 1))
+        self._errors: np.ndarray | None = None  # (max_steps + 1, n_x + 2, N) standard normals
         self._current = 0
         self.k = 0
 
@@ -177,6 +189,8 @@ class BatchStepper:
         self._columns[1][:] = z
         self._current = 0
         self.k = 0
+        if self._senses:
+            self._start_sensors(episodes, scale)
         if self.history_steps:  # before the first step the history holds the first samples
             self._sense(self._history[:, 0])
             self._history[:, 1:] = self._history[:, :1]
@@ -193,8 +207,13 @@ class BatchStepper:
 
     @property
     def state(self) -> np.ndarray:
-        """(N, n_x) the states [h (m), theta (rad), dh/dt (m/s), dtheta/dt (rad/s), dp_1..dp_n (Pa)]."""
+        """(N, n_x) the true states [h (m), theta (rad), dh/dt (m/s), dtheta/dt (rad/s), dp_1..dp_n (Pa)]."""
         return (self._raw_observation[: self.n_x] / self._state_scale).T
+
+    @property
+    def measured_state(self) -> np.ndarray:
+        """(N, n_x) the states as the sensors give them (with noise, bias and delay; :attr:`state` if none), SI."""
+        return (self._measurement()[: self.n_x] / self._state_scale).T
 
     def step(self, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Advance every craft by one step under ``actions`` (N, n) in [-1, 1]; returns the reward (N,) and
@@ -219,6 +238,8 @@ class BatchStepper:
         outputs += r[N_WAVE_STATES:]
         self._current, self.k = 1 - self._current, self.k + 1
         contact = outputs[1] > self._clearance_obs
+        if self._senses:
+            self._sense_rows()
         if self.history_steps:
             self._history[:, 1:] = self._history[:, :-1]
             self._sense(self._history[:, 0])
@@ -231,9 +252,38 @@ class BatchStepper:
         reward -= effort
         return np.subtract(reward, c.contact, out=reward, where=contact), contact
 
+    def _start_sensors(self, episodes: list[Episode], state_scale: np.ndarray) -> None:
+        """The episodes' sensor errors in the observation's units, and the delay line filled with the reset's
+        sensed rows."""
+        rows = np.vstack([state_scale, np.broadcast_to(OUTPUT_SCALE, (2, state_scale.shape[1]))])
+        white_std, bias_std = self._noise_std
+        self._white = white_std[:, None] * rows  # (n_x + 2, N or 1)
+        draws = [e.sensor_errors for e in episodes if e.sensor_errors is not None]
+        if not draws:  # a delay alone
+            self._bias, self._errors = np.zeros((len(rows), 1)), None
+        else:
+            errors = np.stack(draws, axis=2)  # (max_steps + 2, n_x + 2, N) float32
+            self._bias = errors[0] * (bias_std[:, None] * rows)
+            self._errors = errors[1:]
+        self._sense_rows()
+        self._sensed[:] = self._sensed[0]
+
+    def _sense_rows(self) -> None:
+        """The sensed rows now (true + bias + white noise) into the delay line; :attr:`_measured` the delayed."""
+        d = self._delay_steps
+        now = self._sensed[self.k % (d + 1)]
+        np.add(self._raw_observation[: self.n_x + 2], self._bias, out=now)
+        if self._errors is not None:
+            now += self._white * self._errors[self.k]
+        self._measured = self._sensed[(self.k - d) % (d + 1)]
+
+    def _measurement(self) -> np.ndarray:
+        """(n_x + 2, N) the measured rows of the observation now: the sensed ones, or the true ones."""
+        return self._measured if self._senses else self._raw_observation
+
     def _sense(self, out: np.ndarray) -> None:
         """Write the probe's wave elevation eta_B / s_ref and the bow acceleration a_B / g now into ``out`` (2, N)."""
-        o = self._raw_observation
+        o = self._measurement()
         heave, pitch = self._wave_rows
         np.multiply(o[0], heave, out=out[0])
         out[0] += o[self.n_x + 1]
@@ -244,7 +294,7 @@ class BatchStepper:
         """(N, n + 7 + n_c + 2 H) float32: the scaled, clipped measurements, then with a vent valve its n_c = n
         positions (see the env's manual); a transposed view of a fresh (n + 7 + n_c + 2 H, N) array, so that its
         making stays row-wise."""
-        parts = [self._raw_observation]
+        parts = [self._measured, self._raw_observation[self.n_x + 2 :]] if self._senses else [self._raw_observation]
         if self._observes_command:
             parts.append(self.actuator.position)
         if self.history_steps:

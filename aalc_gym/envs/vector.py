@@ -64,7 +64,8 @@ class JeffBVectorEnv(VectorEnv):
             raise ValueError("JeffBVectorEnv does not render; render a JeffBEnv with the same seed")
         self.settings = EnvSettings.from_arguments(kwargs)
         """The settings every sub-env shares (:class:`~aalc_gym.envs.settings.EnvSettings`)."""
-        self.num_envs = bounds.num_envs(num_envs, self.settings.max_steps)
+        sensor_channels = self.settings.n_compartments + 6 if self.settings.sensor_noise_scale > 0 else 0
+        self.num_envs = bounds.num_envs(num_envs, self.settings.max_steps, sensor_channels)
         self.render_mode = None
         self.single_action_space, self.single_observation_space = env_spaces(self.settings)
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
@@ -139,6 +140,11 @@ class JeffBVectorEnv(VectorEnv):
     def state(self) -> np.ndarray:
         """(N, n_x) the sub-envs' continuous states (see :attr:`JeffBEnv.state`)."""
         return self._stepper.state
+
+    @property
+    def measured_state(self) -> np.ndarray:
+        """(N, n_x) the sub-envs' states as their sensors measure them (see :attr:`JeffBEnv.measured_state`)."""
+        return self._stepper.measured_state
 
     @property
     def bytes_per_env(self) -> float:
