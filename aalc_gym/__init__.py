@@ -1,8 +1,9 @@
 """aalc-gym: active ride control of the JEFF(B) air cushion landing craft.
 
 The physics (craft, waves, excitation, frequency response, state space, actuators) is pure numpy/scipy;
-importing the package also registers the Gymnasium ids ``aalc_gym/JeffB-v1``, ``aalc_gym/JeffBRandom-v1`` and
-``aalc_gym/JeffBTrain-v1`` (:data:`ENV_IDS`).
+importing the package also registers the Gymnasium ids ``aalc_gym/JeffB-v1``, ``aalc_gym/JeffBRandom-v1``,
+``aalc_gym/JeffBTrain-v1`` and the vent-valve variants ``aalc_gym/JeffBValve-v1``,
+``aalc_gym/JeffBValveRandom-v1`` and ``aalc_gym/JeffBValveNonlinear-v1`` (:data:`ENV_IDS`).
 """
 
 from .envs import ENV_IDS, register_envs

@@ -17,7 +17,8 @@ from .jeffb import JeffBEnv
 from .settings import EnvSettings
 from .vector import JeffBVectorEnv
 
-ENV_IDS = ("aalc_gym/JeffB-v1", "aalc_gym/JeffBRandom-v1", "aalc_gym/JeffBTrain-v1")
+ENV_IDS = ("aalc_gym/JeffB-v1", "aalc_gym/JeffBRandom-v1", "aalc_gym/JeffBTrain-v1", "aalc_gym/JeffBValve-v1",
+           "aalc_gym/JeffBValveRandom-v1", "aalc_gym/JeffBValveNonlinear-v1")
 
 ENV_KWARGS: dict[str, dict[str, Any]] = {
     ENV_IDS[0]: {"speed_kn": 40.0, "sea_state": 2},
@@ -27,6 +28,12 @@ ENV_KWARGS: dict[str, dict[str, Any]] = {
     ENV_IDS[2]: {"speed_kn": (25.0, 50.0), "sea_state": (2, 3, 4),
                  "condition": ("design", "lcg_fwd_5pct", "overweight"), "max_duration_seconds": 30.0,
                  "history_steps": 10},
+    # The plant-realism variants (docs/environment.md): the central vent valve; on JeffBRandom-v1's range with
+    # a drawn craft and noisy sensors; the central orifice valve.
+    ENV_IDS[3]: {"speed_kn": 40.0, "sea_state": 2, "actuator": "linear"},
+    ENV_IDS[4]: {"speed_kn": (25.0, 50.0), "sea_state": (2, 3, 4), "actuator": "linear", "model_error_band": 0.2,
+                 "sensor_noise_scale": 1.0},
+    ENV_IDS[5]: {"speed_kn": 40.0, "sea_state": 2, "actuator": "nonlinear"},
 }
 """Each id's constructor arguments of :class:`JeffBEnv` (its manual lists them)."""
 

@@ -133,6 +133,9 @@ class JeffBEnv(gym.Env):
 
     env = gym.make("aalc_gym/JeffB-v1")  # 40 kn, sea state 2, design condition
     env = gym.make("aalc_gym/JeffBRandom-v1")  # speed 25-50 kn, sea states 2-4
+    env = gym.make("aalc_gym/JeffBValve-v1")  # 40 kn, sea state 2, the central linear vent valve
+    env = gym.make("aalc_gym/JeffBValveRandom-v1")  # its speeds and seas, drawn craft, noisy sensors
+    env = gym.make("aalc_gym/JeffBValveNonlinear-v1")  # 40 kn, sea state 2, the central orifice valve
     env = gym.make("aalc_gym/JeffB-v1", speed_kn=30.0, sea_state=4, n_compartments=4)
     obs, info = env.reset(seed=0, options={"speed_kn": 35.0, "hs_m": 1.2, "tp_s": 8.0})
     obs, info = env.reset(options={"waves": "regular", "wave_height_m": 0.7, "wavelength_m": 49.1})
@@ -220,7 +223,12 @@ class JeffBEnv(gym.Env):
       8.8 s); the trough depth of the irregular-sea bow clearance is an argument (`trough_depth_ratio`).
       The default action is the fore and aft pair commands (`n_compartments=2`; v0: the four compartments,
       with a null space); the observation can carry a sensor history (`history_steps`); step infos carry the
-      reward's terms (`reward_terms`).
+      reward's terms (`reward_terms`). Plant realism (new ids, the existing ids unchanged): vent-valve
+      actuators (`actuator`, `valve`, `valve_*`) with their positions observed; the true craft drawn per
+      episode (`model_error_band`) or given (`model_parameters`), the control model staying nominal
+      (`control_model(true_plant=True)` for the true one); sensor noise, bias and delay
+      (`sensor_noise_scale`, `sensor_delay_steps`) and `measured_state`. Ids `JeffBValve-v1`,
+      `JeffBValveRandom-v1` and `JeffBValveNonlinear-v1`.
     * v0: initial release.
     """
 

@@ -43,7 +43,8 @@ class JeffBVectorEnv(VectorEnv):
       registered value is the id's episode length), as ``gymnasium.make``'s ``TimeLimit`` cuts the single env.
     * **Info**: the single env's keys as arrays over the sub-envs (``pressures_pa`` (N, n)), each with its
       ``_key`` mask (all True); the reset info adds ``speed_kn``, ``condition``, ``clearance_m``, ``hs_m``
-      and ``tp_s``.
+      and ``tp_s`` (and ``model_parameters``, a dict of arrays with their masks, when the crafts are drawn or
+      given).
     * **Observations** are a transposed (Fortran-ordered) view of a fresh (n + 7 + 2 H, N) array.
     * **Memory**: the episodes' wave record, max_steps x 6 float32 per sub-env (28.8 kB for 60 s of sea
       time, 4.8 kB per further second), reported by :attr:`bytes_per_env`.
@@ -102,8 +103,13 @@ class JeffBVectorEnv(VectorEnv):
         self._autoreset = False
         info = self._info(np.zeros(self.num_envs, bool))
         extras = [e.reset_info() for e in self.episodes]
-        for key in extras[0]:
-            info[key] = np.array([extra[key] for extra in extras])
+        for key, first in extras[0].items():
+            if isinstance(first, dict):  # model_parameters: a dict of arrays over the sub-envs, as reward_terms
+                nested: dict[str, Any] = {name: np.array([extra[key][name] for extra in extras]) for name in first}
+                nested.update({"_" + name: self._mask(name) for name in first})
+                info[key] = nested
+            else:
+                info[key] = np.array([extra[key] for extra in extras])
             info["_" + key] = self._mask(key)
         return self._stepper.observation(), info
 

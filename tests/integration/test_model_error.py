@@ -90,8 +90,8 @@ def test_vector_env_steps_each_sub_envs_own_craft():
     obs, info = envs.reset(seed=9)
     singles = [JeffBEnv(**kwargs) for _ in range(3)]
     resets = [env.reset(seed=9 + i) for i, env in enumerate(singles)]
-    assert [p["mass_scale"] for p in info["model_parameters"]] == [r[1]["model_parameters"]["mass_scale"]
-                                                                   for r in resets]
+    np.testing.assert_array_equal(info["model_parameters"]["mass_scale"],
+                                  [r[1]["model_parameters"]["mass_scale"] for r in resets])
     single_obs = np.array([r[0] for r in resets])
     for a in np.random.default_rng(2).uniform(-1, 1, (30, 3, 2)).astype(np.float32):
         np.testing.assert_allclose(obs, single_obs, rtol=0, atol=1e-5)
