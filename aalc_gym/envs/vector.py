@@ -101,7 +101,7 @@ class JeffBVectorEnv(VectorEnv):
         self.episodes = [draw_episode(self.settings, rng, options) for rng in self._generators]
         self._stepper.start(self.episodes)
         self._autoreset = False
-        info = self._info(np.zeros(self.num_envs, bool))
+        info: dict[str, Any] = self._info(np.zeros(self.num_envs, bool))
         extras = [e.reset_info() for e in self.episodes]
         for key, first in extras[0].items():
             if isinstance(first, dict):  # model_parameters: a dict of arrays over the sub-envs, as reward_terms
