@@ -170,7 +170,10 @@ def model_parameters(name: str, value: Any) -> ModelParameters:
     if not isinstance(value, dict):
         raise TypeError(f"{name} must be a dict of model parameters (ModelParameters.as_dict()), got "
                         f"{type(value).__name__}")
-    return ModelParameters.from_dict(value)
+    try:
+        return ModelParameters.from_dict(value)
+    except (TypeError, ValueError) as error:  # name the option's key: scale_M_q, not derivative_scale.M_q
+        raise type(error)(f"{name}: {str(error).replace('derivative_scale.', 'scale_')}") from None
 
 
 def num_envs(value: Any, max_steps: int, sensor_channels: int = 0) -> int:

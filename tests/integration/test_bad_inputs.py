@@ -112,6 +112,45 @@ for label, kwargs, error, names in [
 ]:
     case("env argument", label, lambda tmp, kw=kwargs: JeffBEnv(**kw), error, names)
 
+PLANT_KWARGS = {  # name: (the actuator it applies to, below the range, above it)
+    "valve_time_constant_s": ("linear", 0.02, 0.31),
+    "valve_up_ratio": ("linear", 0.0, 0.25),
+    "valve_slew_per_s": ("linear", 0.0, -1.0),
+    "valve_bias_share": ("nonlinear", 0.04, 0.21),
+    "valve_fan_slope": ("nonlinear", 0.4, 1.6),
+    "valve_open_area_ratio": ("nonlinear", 1.9, 4.1),
+    "model_error_band": ("ideal", -0.1, 0.5),
+    "sensor_noise_scale": ("ideal", -0.1, 11.0),
+}
+for name, (actuator, low, high) in PLANT_KWARGS.items():
+    for label, value, error in [("NaN", math.nan, ValueError), ("bool", True, TypeError), ("str", "1", TypeError),
+                                ("below range", low, ValueError), ("above range", high, ValueError)]:
+        case("env argument", f"{name}={label}" + (f" (actuator={actuator!r})" if actuator != "ideal" else ""),
+             lambda tmp, n=name, v=value, a=actuator: JeffBEnv(actuator=a, **{n: v}), error, name)
+
+for label, kwargs, error, names in [
+    ("actuator='pump'", {"actuator": "pump"}, ValueError, "actuator"),
+    ("actuator=None", {"actuator": None}, ValueError, "actuator"),
+    ("valve='fast'", {"actuator": "linear", "valve": "fast"}, ValueError, "valve"),
+    ("valve with the ideal actuator", {"valve": "slow"}, ValueError, "valve"),
+    ("valve_up_ratio with the ideal actuator", {"valve_up_ratio": 0.1}, ValueError, "valve_up_ratio"),
+    ("valve_bias_share with the linear valve", {"actuator": "linear", "valve_bias_share": 0.1}, ValueError,
+     "valve_bias_share"),
+    ("valve_up_ratio with the orifice valve", {"actuator": "nonlinear", "valve_up_ratio": 0.1}, ValueError,
+     "valve_up_ratio"),
+    ("valve_up_ratio above max_pressure_ratio", {"actuator": "linear", "max_pressure_ratio": 0.1,
+                                                 "valve_up_ratio": 0.15}, ValueError, "valve_up_ratio"),
+    ("actuator_time_constant_s with a valve", {"actuator": "linear", "actuator_time_constant_s": 0.2}, ValueError,
+     "actuator_time_constant_s"),
+    ("rate_limit_pa_s with a valve", {"actuator": "nonlinear", "rate_limit_pa_s": 4000.0}, ValueError,
+     "rate_limit_pa_s"),
+    ("sensor_delay_steps=-1", {"sensor_delay_steps": -1}, ValueError, "sensor_delay_steps"),
+    ("sensor_delay_steps=21", {"sensor_delay_steps": 21}, ValueError, "sensor_delay_steps"),
+    ("sensor_delay_steps=1.5", {"sensor_delay_steps": 1.5}, TypeError, "sensor_delay_steps"),
+    ("sensor_delay_steps=True", {"sensor_delay_steps": True}, TypeError, "sensor_delay_steps"),
+]:
+    case("env argument", label, lambda tmp, kw=kwargs: JeffBEnv(**kw), error, names)
+
 # -- reset options ---------------------------------------------------------------------------------------------
 
 for label, options, error, names in [
@@ -166,6 +205,14 @@ for label, options, error, names in [
     ("regular with spectrum", {"waves": "regular", "spectrum": "jonswap"}, ValueError, "spectrum"),
     ("irregular with wave_height_m", {"wave_height_m": 0.5}, ValueError, "wave_height_m"),
     ("irregular with wavelength_m", {"waves": "irregular", "wavelength_m": 50.0}, ValueError, "wavelength_m"),
+    ("model_parameters a list", {"model_parameters": [1.0]}, TypeError, "model_parameters"),
+    ("model_parameters=True", {"model_parameters": True}, TypeError, "model_parameters"),
+    ("model_parameters unknown key", {"model_parameters": {"scale_Z_x": 1.0}}, ValueError, "scale_Z_x"),
+    ("model_parameters scale_M_q=2", {"model_parameters": {"scale_M_q": 2.0}}, ValueError, "scale_M_q"),
+    ("model_parameters scale_Z_h=NaN", {"model_parameters": {"scale_Z_h": math.nan}}, ValueError, "scale_Z_h"),
+    ("model_parameters scale_Z_h='1'", {"model_parameters": {"scale_Z_h": "1"}}, TypeError, "scale_Z_h"),
+    ("model_parameters mass_scale=1.5", {"model_parameters": {"mass_scale": 1.5}}, ValueError, "mass_scale"),
+    ("model_parameters lcg_shift_m=5", {"model_parameters": {"lcg_shift_m": 5.0}}, ValueError, "lcg_shift_m"),
     ("unknown option", {"speed": 40.0}, ValueError, "speed"),
     ("options a list", [("speed_kn", 40.0)], TypeError, "options"),
 ]:
@@ -194,6 +241,17 @@ for label, action, error in [
     ("a dict", {"u": 0}, ValueError),
 ]:
     case("action", label, lambda tmp, a=action: step(a), error, "action")
+
+
+def valve_step(action):
+    env = JeffBEnv(actuator="nonlinear")
+    env.reset(seed=0)
+    return env.step(action)
+
+
+for label, action, error in [("NaN on the orifice valve", [math.nan, 0], ValueError),
+                             ("shape (4,) on the orifice valve", np.zeros(4), ValueError)]:
+    case("action", label, lambda tmp, a=action: valve_step(a), error, "action")
 
 
 def vector_step(actions):
