@@ -12,6 +12,8 @@ each episode's waves synthesised at its reset):
 * native vector env-steps/s of ``aalc_gym/JeffB-v1`` at N = 1, 64, 1024, 4096 and of ``CartPole-v1`` at
   N = 4096 (``gymnasium.make_vec(..., vectorization_mode="vector_entry_point")``, autoreset). JeffB counts
   transitions only (its autoreset steps are timed, not counted); CartPole counts N per step, as usual;
+* the same vector env on the vent valves at N = 4096, beside the ideal actuator's: ``aalc_gym/JeffBValve-v1``
+  (the linear valve) and ``aalc_gym/JeffBValveNonlinear-v1`` (the orifice valve, its ODE integrated per step);
 * the memory of a JeffB sub-env's episode arrays (wave record, state, constants), bytes.
 
 Each figure is the best of ``--repeats`` timed runs (each run printed), the usual convention for timings on a
@@ -35,6 +37,7 @@ import numpy as np
 import aalc_gym  # noqa: F401  (registers the ids)
 
 JEFFB = "aalc_gym/JeffB-v1"
+VALVE_IDS = ("aalc_gym/JeffBValve-v1", "aalc_gym/JeffBValveNonlinear-v1")
 VECTOR_SIZES = (1, 64, 1024, 4096)
 CARTPOLE_ENVS = 4096
 
@@ -48,7 +51,7 @@ def best_rates(runs: dict[str, Callable[[], tuple[int, float]]], repeats: int) -
             steps, seconds = run()
             rates[label].append(steps / seconds)
     for label, values in rates.items():
-        print(f"  {label:28s} " + "  ".join(f"{r:12,.0f}" for r in values) + "   steps/s")
+        print(f"  {label:36s} " + "  ".join(f"{r:12,.0f}" for r in values) + "   steps/s")
     return {label: max(values) for label, values in rates.items()}
 
 
@@ -84,13 +87,13 @@ def vector_env(env_id: str, num_envs: int, batch_steps: int, action) -> Callable
     return run
 
 
-def jeffb_vector(num_envs: int, episodes: int) -> Callable[[], tuple[int, float]]:
+def jeffb_vector(num_envs: int, episodes: int, env_id: str = JEFFB) -> Callable[[], tuple[int, float]]:
     """JeffB vector env over whole episodes: max_steps transitions + 1 autoreset step each (timed, not
     counted)."""
-    probe = gym.make(JEFFB).unwrapped
+    probe = gym.make(env_id).unwrapped
     action = np.tile(probe.action_space.sample(), (num_envs, 1))
     max_steps = probe.max_steps
-    run = vector_env(JEFFB, num_envs, episodes * (max_steps + 1), action)
+    run = vector_env(env_id, num_envs, episodes * (max_steps + 1), action)
 
     def transitions() -> tuple[int, float]:
         _, seconds = run()
@@ -134,12 +137,16 @@ def main(argv=None) -> None:
     for n in VECTOR_SIZES:
         episodes = max(1, min(10, 4096 // (n * 2)))  # about 1.2k-12k batch steps per run
         runs[f"JeffB-v1 vector N={n}"] = jeffb_vector(n, episodes)
+    n = VECTOR_SIZES[-1]
+    for env_id in VALVE_IDS:
+        runs[f"{env_id.split('/')[1]} vector N={n}"] = jeffb_vector(n, 1, env_id)
     cartpole_action = np.arange(CARTPOLE_ENVS) % 2  # constant pushes: episodes of about ten steps
     runs[f"CartPole-v1 vector N={CARTPOLE_ENVS}"] = vector_env("CartPole-v1", CARTPOLE_ENVS, 1000, cartpole_action)
     rates = best_rates(runs, args.repeats)
     single, pendulum = rates["JeffB-v1 single (make)"], rates["Pendulum-v1 single (make)"]
     vector = {str(n): rates[f"JeffB-v1 vector N={n}"] for n in VECTOR_SIZES}
     cartpole = rates[f"CartPole-v1 vector N={CARTPOLE_ENVS}"]
+    valves = {env_id: rates[f"{env_id.split('/')[1]} vector N={VECTOR_SIZES[-1]}"] for env_id in VALVE_IDS}
     bytes_per_env = runs[f"JeffB-v1 vector N={VECTOR_SIZES[-1]}"].envs.unwrapped.bytes_per_env
     load_after = os.getloadavg()
 
@@ -148,6 +155,8 @@ def main(argv=None) -> None:
         "pendulum_steps_per_s": pendulum,
         "vector_env_steps_per_s": vector,
         "cartpole_vector_4096_steps_per_s": cartpole,
+        "valve_vector_4096_steps_per_s": valves,
+        "valve_vector_4096_vs_ideal": {env_id: rate / vector["4096"] for env_id, rate in valves.items()},
         "bytes_per_env": bytes_per_env,
         "single_vs_pendulum": single / pendulum,
         "vector_4096_vs_cartpole_4096": vector["4096"] / cartpole,
@@ -160,6 +169,9 @@ def main(argv=None) -> None:
     for n, rate in vector.items():
         print(f"vector N={n:<5s}  {rate:14,.0f} env-steps/s")
     print(f"vector N=4096   {vector['4096'] / cartpole:14.2f} x CartPole-v1 native vector N=4096 ({cartpole:,.0f})")
+    for env_id, rate in valves.items():
+        print(f"{env_id.split('/')[1]:<22s} vector N=4096 {rate:14,.0f} env-steps/s = {rate / vector['4096']:.2f} x "
+              f"the ideal actuator's")
     print(f"memory          {bytes_per_env:14,.0f} bytes per env (wave record of a {max_steps}-step episode + state)")
     print(f"load average    {load_before[0]:.2f} -> {load_after[0]:.2f} (1 min) on {os.cpu_count()} CPUs")
     if args.json:
