@@ -45,7 +45,7 @@ class JeffBVectorEnv(VectorEnv):
       ``_key`` mask (all True); the reset info adds ``speed_kn``, ``condition``, ``clearance_m``, ``hs_m``
       and ``tp_s`` (and ``model_parameters``, a dict of arrays with their masks, when the crafts are drawn or
       given).
-    * **Observations** are a transposed (Fortran-ordered) view of a fresh (n + 7 + 2 H, N) array.
+    * **Observations** are a transposed (Fortran-ordered) view of a fresh (n + 7 + n_c + 2 H, N) array.
     * **Memory**: the episodes' wave record, max_steps x 6 float32 per sub-env (28.8 kB for 60 s of sea
       time, 4.8 kB per further second), reported by :attr:`bytes_per_env`.
     * **Cost**: sub-envs that share speed and condition (``JeffB-v1``) share one matrix product per step and
