@@ -7,7 +7,8 @@ y_{k+1} = [a_B, s]_{k+1} after command u_k, are
     y = y_0 + G u,   G lower block-Toeplitz of the Markov parameters C phi^i gamma (i = 0..N-1),
 
 with y_0 the passive craft's outputs in the episode's waves (stepped on a copy of the env) and (phi, gamma)
-the env's own discrete model. The reward's quadratic part, summed over the episode,
+the env's own discrete model of the episode's true craft (``control_model(true_plant=True)``: with model error
+the bound knows the true plant, which keeps it a bound). The reward's quadratic part, summed over the episode,
 
     sum_k |W y_{k+1}|^2 + (w_u / n) |u_k|^2,   W = diag(sqrt(w_a / (w_a + w_s)) / sigma_a, ...),
 
@@ -103,14 +104,14 @@ def plan_episode(env: gym.Env, cache: Cache | None = None) -> Plan:
     """The clairvoyant :class:`Plan` of the episode ``env`` has just been reset to; ``cache`` keeps the
     lifted map and normal matrices of the set-ups seen (one per speed, condition and sea)."""
     e = single(env)
-    model = _fresh_model(e.control_model(), e.time_s)
+    model = _fresh_model(e.control_model(true_plant=True), e.time_s)
     return plan(model, passive_outputs(e, model.max_steps), cache)
 
 
 def plan_episodes(envs: VectorEnv, cache: Cache | None = None) -> list[Plan]:
     """The :class:`Plan` of each sub-env of the vector env ``envs``, just reset (as :func:`plan_episode`)."""
     e = batch(envs)
-    models = [_fresh_model(model, e.time_s) for model in control_models(e)]
+    models = [_fresh_model(model, e.time_s) for model in control_models(e, true_plant=True)]
     passive = passive_outputs(e, e.max_steps)
     return [plan(model, passive[:, i], cache) for i, model in enumerate(models)]
 

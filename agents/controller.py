@@ -69,10 +69,11 @@ def batch(envs: VectorEnv) -> JeffBVectorEnv:
     return e
 
 
-def control_models(envs: VectorEnv) -> list[ControlModel]:
-    """The :class:`~aalc_gym.envs.control.ControlModel` of each sub-env's episode, in order."""
+def control_models(envs: VectorEnv, true_plant: bool = False) -> list[ControlModel]:
+    """The :class:`~aalc_gym.envs.control.ControlModel` of each sub-env's episode, in order: the nominal craft's,
+    or with ``true_plant`` the episode's true craft's (for the bound only)."""
     e = batch(envs)
-    return [e.control_model(i) for i in range(e.num_envs)]
+    return [e.control_model(i, true_plant) for i in range(e.num_envs)]
 
 
 class ModelController(Controller):

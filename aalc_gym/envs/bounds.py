@@ -13,7 +13,10 @@ import math
 from typing import Any
 
 from ..derivatives import SPEED_RANGE_KN
+from ..parameters import ModelParameters
 from ..validation import integer, one_of, real
+from ..valves import LINEAR_VALVES, NONLINEAR_VALVES, LinearValve, NonlinearValve
+from ..valves import TIME_CONSTANT_RANGE_S as VALVE_TIME_CONSTANT_RANGE_S
 
 TP_RANGE_S = (3.0, 20.0)
 """Modal period of an irregular sea, s: from a short wind sea (14-m waves) to a long swell (625 m)."""
@@ -50,7 +53,7 @@ TIME_CONSTANT_RANGE_S = (0.001, 10.0)
 """Actuator time constant, s."""
 
 RESET_OPTIONS = ("speed_kn", "sea_state", "hs_m", "tp_s", "spectrum", "condition", "waves", "wave_height_m",
-                 "wavelength_m")
+                 "wavelength_m", "model_parameters")
 WAVE_KINDS = ("irregular", "regular")
 KIND_OPTIONS = {"irregular": ("sea_state", "hs_m", "tp_s", "spectrum"),
                 "regular": ("wave_height_m", "wavelength_m")}
@@ -94,14 +97,94 @@ def actuators(n_compartments: Any, max_pressure_ratio: Any, actuator_time_consta
             real("rate_limit_pa_s", rate_limit_pa_s, 0.0, math.inf, unit="Pa/s", low_open=True, allow_inf=True))
 
 
-def num_envs(value: Any, max_steps: int) -> int:
-    """The number of sub-envs of a vector env whose episodes last ``max_steps`` steps, checked against memory."""
+ACTUATOR_KINDS = ("ideal", "linear", "nonlinear")
+"""``actuator``: the ideal pressure source, the linear vent valve or the orifice (nonlinear) vent valve."""
+
+VALVE_PARAMETERS = {
+    "linear": ("valve_time_constant_s", "valve_up_ratio", "valve_slew_per_s"),
+    "nonlinear": ("valve_time_constant_s", "valve_slew_per_s", "valve_bias_share", "valve_fan_slope",
+                  "valve_open_area_ratio"),
+}
+"""The valve arguments of each kind of vent valve (None: the ``valve`` preset's value)."""
+
+
+def valve(actuator: Any, preset: Any, parameters: dict[str, Any], max_pressure_ratio: float,
+          actuator_time_constant_s: float, rate_limit_pa_s: float) -> tuple[str, str | None, dict[str, Any],
+                                                                            LinearValve | NonlinearValve | None]:
+    """The actuator kind, the valve preset's name (None for the ideal actuator), the valve arguments with the
+    preset's values filled in (None for the ideal actuator), and the valve, checked.
+
+    The valve's down ratio (linear) or small-signal gain (nonlinear) is ``max_pressure_ratio``; its time
+    constant and slew replace ``actuator_time_constant_s`` and ``rate_limit_pa_s``, which must then keep their
+    defaults (0.1 s, inf)."""
+    kind = one_of("actuator", actuator, ACTUATOR_KINDS)
+    if kind == "ideal":
+        given = [name for name, v in {"valve": preset, **parameters}.items() if v is not None]
+        if given:
+            verb = "applies" if len(given) == 1 else "apply"
+            raise ValueError(f"{', '.join(given)} {verb} to actuator='linear' or 'nonlinear' only, not 'ideal'")
+        return kind, None, parameters, None
+    if actuator_time_constant_s != 0.1 or rate_limit_pa_s != math.inf:
+        raise ValueError(f"actuator_time_constant_s and rate_limit_pa_s apply to actuator='ideal' only: the "
+                         f"{kind} valve's are valve_time_constant_s and valve_slew_per_s")
+    name = one_of("valve", "central" if preset is None else preset, tuple(NONLINEAR_VALVES))
+    misplaced = [n for n, v in parameters.items() if v is not None and n not in VALVE_PARAMETERS[kind]]
+    if misplaced:
+        raise ValueError(f"{', '.join(misplaced)} {'does' if len(misplaced) == 1 else 'do'} not apply to "
+                         f"actuator={kind!r}; it takes "
+                         f"{', '.join(VALVE_PARAMETERS[kind])}")
+    linear, orifice = LINEAR_VALVES[name], NONLINEAR_VALVES[name]
+    preset_values = {"valve_time_constant_s": linear.time_constant_s, "valve_up_ratio": linear.up_ratio,
+                     "valve_slew_per_s": linear.slew_per_s, "valve_bias_share": orifice.bias_share,
+                     "valve_fan_slope": orifice.fan_slope, "valve_open_area_ratio": orifice.open_area_ratio}
+    ranges = {"valve_time_constant_s": (*VALVE_TIME_CONSTANT_RANGE_S, "s"),
+              "valve_up_ratio": (0.0, max_pressure_ratio, "of p_0 (at most max_pressure_ratio)"),
+              "valve_slew_per_s": (0.0, math.inf, "dp_max/s"), "valve_bias_share": (0.05, 0.2, ""),
+              "valve_fan_slope": (0.5, 1.5, ""), "valve_open_area_ratio": (2.0, 4.0, "")}
+    values: dict[str, Any] = dict.fromkeys(parameters)
+    for n in VALVE_PARAMETERS[kind]:
+        lo, hi, unit = ranges[n]
+        given = parameters[n]
+        values[n] = preset_values[n] if given is None else real(
+            n, given, lo, hi, unit, low_open=n in ("valve_up_ratio", "valve_slew_per_s"),
+            allow_inf=n == "valve_slew_per_s")
+    if kind == "linear":
+        model: LinearValve | NonlinearValve = LinearValve(
+            values["valve_time_constant_s"], values["valve_up_ratio"], max_pressure_ratio, values["valve_slew_per_s"])
+    else:
+        model = NonlinearValve(values["valve_bias_share"], values["valve_fan_slope"], values["valve_open_area_ratio"],
+                               values["valve_time_constant_s"], max_pressure_ratio, values["valve_slew_per_s"])
+    return kind, name, values, model
+
+
+MODEL_ERROR_BAND_RANGE = (0.0, 0.4)
+"""``model_error_band``: the half-width of the derivative factors' band; at 0.4 the CG's band, scaled alike from
+0.5 m at 0.2, is 1.0 m, within the accepted shift (+-5% of the length)."""
+
+
+def model_parameters(name: str, value: Any) -> ModelParameters:
+    """The ``model_parameters`` reset option: a dict as :meth:`ModelParameters.as_dict` gives (missing keys
+    nominal), each value checked by :class:`ModelParameters`."""
+    if isinstance(value, ModelParameters):
+        return value
+    if not isinstance(value, dict):
+        raise TypeError(f"{name} must be a dict of model parameters (ModelParameters.as_dict()), got "
+                        f"{type(value).__name__}")
+    try:
+        return ModelParameters.from_dict(value)
+    except (TypeError, ValueError) as error:  # name the option's key: scale_M_q, not derivative_scale.M_q
+        raise type(error)(f"{name}: {str(error).replace('derivative_scale.', 'scale_')}") from None
+
+
+def num_envs(value: Any, max_steps: int, sensor_channels: int = 0) -> int:
+    """The number of sub-envs of a vector env whose episodes last ``max_steps`` steps, checked against memory
+    (the wave records and, with sensor noise, the ``sensor_channels`` channels' draws)."""
     n = integer("num_envs", value, 1, MAX_NUM_ENVS)
-    record_bytes = n * max_steps * 6 * 4
+    record_bytes = n * max_steps * (6 + sensor_channels) * 4
     if record_bytes > MAX_RECORD_BYTES:
         raise ValueError(f"num_envs {n} with {max_steps}-step episodes needs {record_bytes / 2**30:.1f} GiB of "
-                         f"wave records, more than {MAX_RECORD_BYTES / 2**30:g} GiB: use fewer envs or shorter "
-                         f"episodes (max_duration_seconds)")
+                         f"wave records and sensor draws, more than {MAX_RECORD_BYTES / 2**30:g} GiB: use fewer envs "
+                         f"or shorter episodes (max_duration_seconds)")
     return n
 
 
@@ -132,6 +215,7 @@ def reset_options(options: Any, sea_states: tuple, conditions: tuple, spectra: t
         "tp_s": lambda name, v: real(name, v, *TP_RANGE_S, unit="s"),
         "wave_height_m": lambda name, v: real(name, v, 0.0, math.inf, unit="m", low_open=True),
         "wavelength_m": lambda name, v: real(name, v, *WAVELENGTH_RANGE_M, unit="m"),
+        "model_parameters": model_parameters,
     }
     for name, check in checks.items():
         if name in opts:

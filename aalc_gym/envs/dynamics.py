@@ -7,11 +7,13 @@ from functools import lru_cache
 
 import numpy as np
 
-from ..actuators import Actuators
+from ..actuators import Actuators, CommandPath, IdealActuator
 from ..constants import GRAVITY_M_S2
+from ..parameters import NOMINAL, ModelParameters
 from ..presets import passive_model
 from ..responses import PassiveModel
 from ..state_space import DiscreteModel, continuous_model, discretise
+from ..valves import LinearValve, NonlinearValve
 from ..waves import Sea
 
 
@@ -27,8 +29,11 @@ class CraftDynamics:
 
 
 @lru_cache(maxsize=64)
-def craft_dynamics(speed_kn: float, condition: str, actuators: Actuators, dt_s: float) -> CraftDynamics:
-    model = passive_model(speed_kn, condition)
+def craft_dynamics(speed_kn: float, condition: str, actuators: Actuators, dt_s: float,
+                   parameters: ModelParameters = NOMINAL) -> CraftDynamics:
+    """The :class:`CraftDynamics` at ``speed_kn`` (kn) and ``condition`` of the craft off the nominal one by
+    ``parameters``; cached per configuration (an episode's drawn craft calls ``craft_dynamics.__wrapped__``)."""
+    model = passive_model(speed_kn, condition, parameters)
     cont = continuous_model(model, actuators)
     return CraftDynamics(
         model,
@@ -42,6 +47,15 @@ def craft_dynamics(speed_kn: float, condition: str, actuators: Actuators, dt_s: 
 def command_slew(dyn: CraftDynamics) -> float:
     """The rate limit of ``dyn``'s actuators per control step, a fraction of dp_max (inf: none)."""
     return dyn.actuators.slew_per_step(dyn.model.craft, dyn.discrete.dt_s)
+
+
+def command_path(valve: LinearValve | NonlinearValve | None, dynamics: list[CraftDynamics]) -> CommandPath:
+    """The command path of crafts with ``dynamics`` (one, or one per craft): the vent ``valve``'s, or the ideal
+    actuator's (each craft's rate limit per step)."""
+    n_u, dt_s = dynamics[0].actuators.n_compartments, dynamics[0].discrete.dt_s
+    if valve is None:
+        return IdealActuator(n_u, np.array([command_slew(d) for d in dynamics]))
+    return valve.batch(dt_s, n_u)
 
 
 @lru_cache(maxsize=256)

@@ -45,6 +45,15 @@ class JeffBEnv(gym.Env):
     command through a first-order lag of `actuator_time_constant_s`. Out-of-range actions are clipped to
     [-1, 1]; NaN or infinite actions and actions of the wrong shape raise ValueError.
 
+    With a vent valve (`actuator="linear"` or `"nonlinear"`, docs/model.md section 8) the action is the valve
+    command: zero is the bias opening (exactly the passive craft), -1 the full opening (-dp_max =
+    -max_pressure_ratio p_0), and the raise is limited by the fan margin: commands above up/down
+    (`valve_up_ratio / max_pressure_ratio`, 0.5 for the presets) saturate, and the applied command changes by
+    at most `valve_slew_per_s` dt per step. [-1, 1] is not mapped affinely onto the asymmetric range, so the
+    gain per unit action is the ideal actuator's. The linear valve's pressures follow the applied command
+    through the lag `valve_time_constant_s`; the orifice valve's follow its nonlinear pneumatics
+    (:class:`~aalc_gym.valves.NonlinearValves`), which linearise to the linear valve's.
+
     The default `n_compartments=2` commands JEFF(B)'s four compartments as a fore and an aft pair (port and
     starboard alike): each pair has half the cushion area at its centroid +-L/4, so the forces, the
     pressures' lag and the effort term are those of the four compartments with equal port and starboard
@@ -54,7 +63,7 @@ class JeffBEnv(gym.Env):
 
     ## Observation Space
 
-    `Box(-10, 10, (n_compartments + 7 + 2 history_steps,), float32)`: what a ride-control system measures,
+    `Box(-10, 10, (n_compartments + 7 + n_c + 2 history_steps,), float32)`: what a ride-control system measures,
     each divided by a fixed scale and clipped to [-10, 10]. Signs: heave and accelerations positive down,
     pitch bow-up, wave elevation up.
 
@@ -68,8 +77,13 @@ class JeffBEnv(gym.Env):
     | 4+n | bow vertical acceleration a_B (accelerometer) | m/s^2 | g | -10 | 10 |
     | 5+n | relative bow motion s (bow wave probe) | m | 1.0 | -10 | 10 |
     | 6+n | craft speed | kn | 40 | -10 | 10 |
-    | 7+n .. 6+n+H | bow wave elevation eta_B at steps k, k-1, .., k-H+1 | m | 1.0 | -10 | 10 |
-    | 7+n+H .. 6+n+2H | bow vertical acceleration a_B at steps k, k-1, .., k-H+1 | m/s^2 | g | -10 | 10 |
+    | 7+n .. 6+n+n_c | vent valve position `command_i` (with a vent valve only: n_c = n, else 0) | action | 1 | -1 | 1 |
+    | 7+n+n_c .. 6+n+n_c+H | bow wave elevation eta_B at steps k, k-1, .., k-H+1 | m | 1.0 | -10 | 10 |
+    | 7+n+n_c+H .. 6+n+n_c+2H | bow vertical acceleration a_B at steps k, k-1, .., k-H+1 | m/s^2 | g | -10 | 10 |
+
+    A vent valve's slew limit makes its position a state: the observation carries it (the linear valve's
+    applied command, the orifice valve's position), so that it stays Markov; the orifice valve's pressure is
+    already the dp_i channel. With the ideal actuator (the default) there is no such channel.
 
     The history (`history_steps` H, default 0: none) is what a ride-control computer keeps of its sensors:
     the wave elevation at the bow is the probe's relative bow motion minus the inertial unit's bow motion,
@@ -95,8 +109,10 @@ class JeffBEnv(gym.Env):
     (m), `pressures_pa` (the compartments' pressure changes, Pa), `contact` (bool) and `time_s` (s). After a
     step, `reward_terms`: the reward's terms `accel`, `motion` (the two normalised motion terms, weighted),
     `effort` and `contact` (-w_c or 0), which add up to the reward. The reset info adds `speed_kn`,
-    `condition`, `clearance_m`, `hs_m` and `tp_s` (None for a regular wave). The vector env gives the same
-    keys as arrays over its sub-envs, with Gymnasium's `_key` masks.
+    `condition`, `clearance_m`, `hs_m` and `tp_s` (None for a regular wave), and, when the craft is drawn
+    (`model_error_band` > 0) or given (the `model_parameters` option), `model_parameters`: the episode's true
+    craft as :meth:`ModelParameters.as_dict() <aalc_gym.parameters.ModelParameters.as_dict>`. The vector env
+    gives the same keys as arrays over its sub-envs, with Gymnasium's `_key` masks.
 
     ## Starting State
 
@@ -117,6 +133,9 @@ class JeffBEnv(gym.Env):
 
     env = gym.make("aalc_gym/JeffB-v1")  # 40 kn, sea state 2, design condition
     env = gym.make("aalc_gym/JeffBRandom-v1")  # speed 25-50 kn, sea states 2-4
+    env = gym.make("aalc_gym/JeffBValve-v1")  # 40 kn, sea state 2, the central linear vent valve
+    env = gym.make("aalc_gym/JeffBValveRandom-v1")  # its speeds and seas, drawn craft, noisy sensors
+    env = gym.make("aalc_gym/JeffBValveNonlinear-v1")  # 40 kn, sea state 2, the central orifice valve
     env = gym.make("aalc_gym/JeffB-v1", speed_kn=30.0, sea_state=4, n_compartments=4)
     obs, info = env.reset(seed=0, options={"speed_kn": 35.0, "hs_m": 1.2, "tp_s": 8.0})
     obs, info = env.reset(options={"waves": "regular", "wave_height_m": 0.7, "wavelength_m": 49.1})
@@ -130,6 +149,18 @@ class JeffBEnv(gym.Env):
     * `n_compartments` (2 = fore and aft pairs, the default; 4; 1), `max_pressure_ratio` (dp_max / p_0,
       (0, 1]), `actuator_time_constant_s` (0.001-10 s), `rate_limit_pa_s` (limit on the command's rate of
       change, > 0; inf = none).
+    * `actuator`: `ideal` (the default: a pressure source, +-dp_max, lag `actuator_time_constant_s`),
+      `linear` (a vent valve: lag, asymmetric authority, slew limit) or `nonlinear` (an orifice vent valve);
+      docs/model.md section 8. A valve takes its figures from `valve` (`central`, the default, or `slow`:
+      :data:`aalc_gym.valves.LINEAR_VALVES`, :data:`aalc_gym.valves.NONLINEAR_VALVES`), overridden by
+      `valve_time_constant_s` (tau_p, 0.03-0.3 s; central 0.1, slow 0.2) and `valve_slew_per_s` (the
+      command's or valve position's largest rate, dp_max/s, > 0, inf = none; central 10, slow 5); the linear
+      valve by `valve_up_ratio` (the largest pressure rise / p_0, in (0, max_pressure_ratio]; 0.1), the
+      orifice valve by `valve_bias_share` (share of the lift flow the bias opening vents, 0.05-0.2; 0.1),
+      `valve_fan_slope` (the fan characteristic's slope relative to the leak's, 0.5-1.5; 1) and
+      `valve_open_area_ratio` (full-open area / bias area, 2-4; 3). The valve's down ratio (linear) or
+      small-signal gain (orifice) is `max_pressure_ratio`; `actuator_time_constant_s` and `rate_limit_pa_s`
+      are the ideal actuator's only, and a valve argument of another actuator is refused.
     * `dt_s`: control step (0.001-0.5 s); `max_duration_seconds`: episode length (dt_s to 3600 s, at most
       200 000 steps).
     * `accel_weight`, `motion_weight`, `effort_weight`, `contact_penalty`: reward weights w_a, w_s, w_u, w_c
@@ -137,6 +168,17 @@ class JeffBEnv(gym.Env):
     * `trough_depth_ratio`: the irregular-sea trough depth as a fraction of Hs, in [0, 1] (default 0.5: the
       significant wave's trough, as for the paper's regular waves; docs/environment.md shows how the passive
       contact fraction depends on it).
+    * `model_error_band`: the true craft's deviation from the nominal model, drawn per episode from the env's
+      generator after the other draws (docs/model.md section 11): each Table 1 derivative's factor uniform in
+      1 +- band, the mass factor in 1 +- band / 4 and the centre of gravity's shift in +- 2.5 band m (the
+      bands of :func:`ModelParameters.draw <aalc_gym.parameters.ModelParameters.draw>` scaled together:
+      0.2 gives 0.2, 0.05 and 0.5 m); in [0, 0.4], 0 (the default) = the nominal craft. The true craft's
+      dynamics, wave excitation and passive sigmas (the reward's normalisation) drive the episode; the
+      control model stays the nominal one (see Control interface).
+    * `sensor_noise_scale`: the sensors' bias (drawn per episode) and white noise (per sample), in multiples
+      of the typical figures of docs/environment.md (Sensors), on the observation's measured channels h ..
+      s and the history made of them; in [0, 10], 0 (the default) = exact. `sensor_delay_steps`: the sensed
+      values shown that many steps late (0-20, default 0). The info and the reward stay the truth.
     * `render_mode`: `None` or `"rgb_array"` (side view: craft, skirt, wave profile, bow clearance).
 
     Every argument is a keyword; the defaults are the fields of
@@ -146,6 +188,8 @@ class JeffBEnv(gym.Env):
     (the default, `waves="irregular"`) with `sea_state` or `hs_m` (> 0 m) and `tp_s` (3-20 s), and
     `spectrum`; or `waves="regular"` with `wave_height_m` (> 0 m, default 0.70) and `wavelength_m`
     (10-1000 m, default 49.1; height / length at most 1/7). Options of the other kind of waves are refused.
+    `model_parameters`: the episode's true craft, a dict as `ModelParameters.as_dict()` gives (missing keys
+    nominal; each factor and shift in its range of :mod:`aalc_gym.parameters`), instead of a drawn one.
 
     Every numeric argument and option must be a finite real number (not a bool, string or complex) in its
     range, else TypeError or ValueError names it, its value and the range (bounds and their reasons:
@@ -157,8 +201,16 @@ class JeffBEnv(gym.Env):
     episode (:class:`~aalc_gym.envs.control.ControlModel`): the exactly discretised model (phi, gamma), the
     output rows of the bow acceleration and bow motion, the reward's weights and passive sigmas, the sea,
     the clearance, the observation layout by name and the actuator's command bounds and slew per step.
-    `env.unwrapped.state` is the full state (SI), which a real craft estimates from its inertial unit and
-    pressure transducers. The classical controllers of `agents/` use only these two.
+    `env.unwrapped.state` is the full true state (SI), which a real craft estimates from its inertial unit and
+    pressure transducers (for designs that assume perfect state estimation); `env.unwrapped.measured_state`
+    is the state as the sensors give it (with `sensor_noise_scale` / `sensor_delay_steps`), for controllers
+    run on the sensors. The classical controllers of `agents/` use only these.
+
+    The control model is the NOMINAL craft's (its discrete model, passive model and passive sigmas), whatever
+    craft `model_error_band` drew or `model_parameters` gave: a designer knows the nominal model only.
+    `control_model(true_plant=True)` gives the episode's true craft's, for bounds and studies of model error;
+    it is not for causal controllers. With a vent valve the command bounds and slew are the valve's (for the
+    orifice valve, of its position).
 
     ## Version History
 
@@ -171,7 +223,12 @@ class JeffBEnv(gym.Env):
       8.8 s); the trough depth of the irregular-sea bow clearance is an argument (`trough_depth_ratio`).
       The default action is the fore and aft pair commands (`n_compartments=2`; v0: the four compartments,
       with a null space); the observation can carry a sensor history (`history_steps`); step infos carry the
-      reward's terms (`reward_terms`).
+      reward's terms (`reward_terms`). Plant realism (new ids, the existing ids unchanged): vent-valve
+      actuators (`actuator`, `valve`, `valve_*`) with their positions observed; the true craft drawn per
+      episode (`model_error_band`) or given (`model_parameters`), the control model staying nominal
+      (`control_model(true_plant=True)` for the true one); sensor noise, bias and delay
+      (`sensor_noise_scale`, `sensor_delay_steps`) and `measured_state`. Ids `JeffBValve-v1`,
+      `JeffBValveRandom-v1` and `JeffBValveNonlinear-v1`.
     * v0: initial release.
     """
 
@@ -235,8 +292,15 @@ class JeffBEnv(gym.Env):
 
     @property
     def state(self) -> np.ndarray:
-        """The continuous state [h (m), theta (rad), dh/dt (m/s), dtheta/dt (rad/s), dp_1..dp_n (Pa)]."""
+        """The true continuous state [h (m), theta (rad), dh/dt (m/s), dtheta/dt (rad/s), dp_1..dp_n (Pa)]: for
+        designs that assume perfect state estimation."""
         return self._stepper.state[0]
+
+    @property
+    def measured_state(self) -> np.ndarray:
+        """The state as the sensors measure it, with their noise, bias and delay (``sensor_noise_scale``,
+        ``sensor_delay_steps``; :attr:`state` without them), SI: for controllers run on the sensors."""
+        return self._stepper.measured_state[0]
 
     @property
     def command(self) -> np.ndarray:
@@ -258,13 +322,16 @@ class JeffBEnv(gym.Env):
         """Sea time since the reset, s."""
         return self._stepper.k * self.settings.dt_s
 
-    def control_model(self) -> ControlModel:
+    def control_model(self, true_plant: bool = False) -> ControlModel:
         """What a ride-control designer is given for the current episode: the discrete model, the output rows,
-        the reward's weights and sigmas, the sea and the observation layout (:mod:`aalc_gym.envs.control`)."""
+        the reward's weights and sigmas, the sea and the observation layout (:mod:`aalc_gym.envs.control`), all
+        of the NOMINAL craft. ``true_plant=True`` gives the episode's true craft's instead (drawn with
+        ``model_error_band`` or given by the ``model_parameters`` option): an oracle for bounds and studies of
+        model error, not for a causal controller, whose designer does not know the true plant."""
         if self._episode is None:
             raise RuntimeError("call reset() before control_model()")
-        return control_model(self._episode.setup, self.settings.weights, self.settings.max_steps,
-                             self.settings.history_steps)
+        e = self._episode
+        return control_model(e.setup if true_plant else e.nominal_setup, self.settings)
 
     @property
     def dynamics(self) -> CraftDynamics | None:
@@ -306,5 +373,5 @@ class JeffBEnv(gym.Env):
 def env_spaces(settings: EnvSettings) -> tuple[spaces.Box, spaces.Box]:
     """The action and observation spaces of an env with ``settings``."""
     n = settings.n_compartments
-    return (spaces.Box(-1.0, 1.0, (n,), np.float32),
-            spaces.Box(-OBS_BOUND, OBS_BOUND, (n + 7 + 2 * settings.history_steps,), np.float32))
+    n_obs = n + 7 + (n if settings.observes_command else 0) + 2 * settings.history_steps
+    return spaces.Box(-1.0, 1.0, (n,), np.float32), spaces.Box(-OBS_BOUND, OBS_BOUND, (n_obs,), np.float32)

@@ -44,8 +44,9 @@ class JeffBVectorEnv(VectorEnv):
       registered value is the id's episode length), as ``gymnasium.make``'s ``TimeLimit`` cuts the single env.
     * **Info**: the single env's keys as arrays over the sub-envs (``pressures_pa`` (N, n)), each with its
       ``_key`` mask (all True); the reset info adds ``speed_kn``, ``condition``, ``clearance_m``, ``hs_m``
-      and ``tp_s``.
-    * **Observations** are a transposed (Fortran-ordered) view of a fresh (n + 7 + 2 H, N) array.
+      and ``tp_s`` (and ``model_parameters``, a dict of arrays with their masks, when the crafts are drawn or
+      given).
+    * **Observations** are a transposed (Fortran-ordered) view of a fresh (n + 7 + n_c + 2 H, N) array.
     * **Memory**: the episodes' wave record, max_steps x 6 float32 per sub-env (28.8 kB for 60 s of sea
       time, 4.8 kB per further second), reported by :attr:`bytes_per_env`.
     * **Cost**: sub-envs that share speed and condition (``JeffB-v1``) share one matrix product per step and
@@ -65,7 +66,8 @@ class JeffBVectorEnv(VectorEnv):
             raise ValueError("JeffBVectorEnv does not render; render a JeffBEnv with the same seed")
         self.settings = EnvSettings.from_arguments(kwargs)
         """The settings every sub-env shares (:class:`~aalc_gym.envs.settings.EnvSettings`)."""
-        self.num_envs = bounds.num_envs(num_envs, self.settings.max_steps)
+        sensor_channels = self.settings.n_compartments + 6 if self.settings.sensor_noise_scale > 0 else 0
+        self.num_envs = bounds.num_envs(num_envs, self.settings.max_steps, sensor_channels)
         self.render_mode = None
         self.single_action_space, self.single_observation_space = env_spaces(self.settings)
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
@@ -100,10 +102,15 @@ class JeffBVectorEnv(VectorEnv):
         self.episodes = [draw_episode(self.settings, rng, options) for rng in self._generators]
         self._stepper.start(self.episodes)
         self._autoreset = False
-        info = self._info(np.zeros(self.num_envs, bool))
+        info: dict[str, Any] = self._info(np.zeros(self.num_envs, bool))
         extras = [e.reset_info() for e in self.episodes]
-        for key in extras[0]:
-            info[key] = np.array([extra[key] for extra in extras])
+        for key, first in extras[0].items():
+            if isinstance(first, dict):  # model_parameters: a dict of arrays over the sub-envs, as reward_terms
+                nested: dict[str, Any] = {name: np.array([extra[key][name] for extra in extras]) for name in first}
+                nested.update({"_" + name: self._mask(name) for name in first})
+                info[key] = nested
+            else:
+                info[key] = np.array([extra[key] for extra in extras])
             info["_" + key] = self._mask(key)
         return self._stepper.observation(), info
 
@@ -151,14 +158,18 @@ class JeffBVectorEnv(VectorEnv):
         """Sea time since the sub-envs' reset, s (they run in lock-step)."""
         return self._stepper.k * self.settings.dt_s
 
-    def control_model(self, index: int = 0) -> ControlModel:
-        """The :class:`~aalc_gym.envs.control.ControlModel` of sub-env ``index``'s episode (see
-        :meth:`JeffBEnv.control_model`)."""
+    def control_model(self, index: int = 0, true_plant: bool = False) -> ControlModel:
+        """The :class:`~aalc_gym.envs.control.ControlModel` of sub-env ``index``'s episode, of the nominal craft
+        or with ``true_plant`` of the episode's true one (see :meth:`JeffBEnv.control_model`)."""
         if not self.episodes:
             raise RuntimeError("call reset() before control_model()")
-        index = integer("index", index, 0, self.num_envs - 1)
-        return control_model(self.episodes[index].setup, self.settings.weights, self.max_steps,
-                             self.settings.history_steps)
+        e = self.episodes[integer("index", index, 0, self.num_envs - 1)]
+        return control_model(e.setup if true_plant else e.nominal_setup, self.settings)
+
+    @property
+    def measured_state(self) -> np.ndarray:
+        """(N, n_x) the sub-envs' states as their sensors measure them (see :attr:`JeffBEnv.measured_state`)."""
+        return self._stepper.measured_state
 
     @property
     def bytes_per_env(self) -> float:
