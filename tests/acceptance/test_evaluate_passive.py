@@ -76,8 +76,8 @@ def test_table2_accuracy_in_the_report(report):
 def nudged_report(out: Path, factor: float) -> dict[str, str]:
     """``evaluate.py passive``'s table2.md and facts.md made in this process from its computed figures (the
     model's Table 2 predictions, their RMS log error, the facts' values) times ``factor``, without figures."""
-    import evaluate
     from aalc_gym import facts, plots, table2
+    from agents.cli import evaluate
 
     predict, rms, scorecard = table2.predict, table2.rms, facts.scorecard
 
