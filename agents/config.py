@@ -22,6 +22,10 @@ COMPARE_SEED = 1_000_000
 """First seed of the comparison episodes (``evaluate.py compare``): distinct from every training and
 evaluation seed of runs with ``--seed`` below ``EVAL_SEED_OFFSET``."""
 
+TUNE_SEED = 2_000_000
+"""First seed of the episodes on which the classical designs' weights are tuned: disjoint from the training,
+evaluation and comparison seeds."""
+
 VEC_ENVS = ("batched", "dummy", "subproc")
 LR_SCHEDULES = ("constant", "linear")
 ACTIVATIONS = ("tanh", "relu")

@@ -37,6 +37,9 @@ class Controller(ABC):
     """True for a non-causal reference (it knows the future waves): a comparison labels it as a bound."""
     batched: bool = False
     """True if it implements ``reset_batch`` and ``act_batch`` (the batched form of ``reset`` and ``act``)."""
+    classical: bool = False
+    """True for a classical design (from the control model, not learned): a comparison reports the best of them
+    per condition as ``best_classical``."""
 
     def reset(self, env: gym.Env) -> None:  # noqa: B027  (optional hook: most controllers are stateless)
         """Prepare for the episode the env has just been reset to."""
@@ -81,12 +84,16 @@ class ModelController(Controller):
     for a single env)."""
 
     batched = True
+    classical = True
+    true_plant = False
+    """Design on the episode's true craft instead of the nominal one: a redesign for studies of model error (an
+    oracle; a fielded controller knows the nominal model only)."""
 
     def reset(self, env: gym.Env) -> None:
-        self.design([single(env).control_model()])
+        self.design([single(env).control_model(self.true_plant)])
 
     def reset_batch(self, envs: VectorEnv) -> None:
-        self.design(control_models(envs))
+        self.design(control_models(envs, self.true_plant))
 
     @abstractmethod
     def design(self, models: list[ControlModel]) -> None:
