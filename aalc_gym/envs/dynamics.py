@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import lru_cache
 
 import numpy as np
@@ -32,8 +32,11 @@ class CraftDynamics:
 def craft_dynamics(speed_kn: float, condition: str, actuators: Actuators, dt_s: float,
                    parameters: ModelParameters = NOMINAL) -> CraftDynamics:
     """The :class:`CraftDynamics` at ``speed_kn`` (kn) and ``condition`` of the craft off the nominal one by
-    ``parameters``; cached per configuration (an episode's drawn craft calls ``craft_dynamics.__wrapped__``)."""
+    ``parameters`` (its derivatives, mass, CG and actuator authority); cached per configuration (an episode's drawn
+    craft calls ``craft_dynamics.__wrapped__``)."""
     model = passive_model(speed_kn, condition, parameters)
+    if parameters.authority_scale != 1:
+        actuators = replace(actuators, max_pressure_ratio=actuators.max_pressure_ratio * parameters.authority_scale)
     cont = continuous_model(model, actuators)
     return CraftDynamics(
         model,

@@ -53,6 +53,25 @@ def test_mass_and_cg_apply_to_the_loading_condition():
     assert craft.radius_of_gyration_m == base.radius_of_gyration_m
 
 
+def test_authority_scales_the_pressure_per_unit_command_and_nothing_else():
+    from aalc_gym.actuators import Actuators
+    from aalc_gym.envs.dynamics import craft_dynamics
+
+    actuators = Actuators(2)
+    base = craft_dynamics(40.0, "design", actuators, 0.05)
+    weak = craft_dynamics.__wrapped__(40.0, "design", actuators, 0.05, ModelParameters(authority_scale=0.8))
+    assert weak.max_pressure_pa == pytest.approx(0.8 * base.max_pressure_pa, rel=1e-12)
+    np.testing.assert_allclose(weak.discrete.gamma, 0.8 * base.discrete.gamma, rtol=1e-12, atol=0)
+    np.testing.assert_allclose(weak.discrete.phi, base.discrete.phi, rtol=1e-12, atol=1e-15)  # expm rounding
+
+
+def test_draw_keeps_its_stream_without_an_authority_band():
+    a = ModelParameters.draw(np.random.default_rng(3))
+    b = ModelParameters.draw(np.random.default_rng(3), authority_band=0.2)
+    assert a.authority_scale == 1.0 and a.derivative_scale == b.derivative_scale and a.mass_scale == b.mass_scale
+    assert 0.8 <= b.authority_scale <= 1.2 and b.authority_scale != 1.0
+
+
 def test_a_stiffer_craft_changes_the_significant_values():
     sea = sea_state(3)
     soft = passive_model(40.0, "design", ModelParameters.scaled({"stiffness": 0.8})).significant_values(sea)
@@ -71,7 +90,7 @@ def test_draw_is_seeded_and_within_its_bands():
 
 
 def test_dict_round_trip():
-    p = ModelParameters.scaled({"damping": 0.9, "M_q": 1.3}, mass_scale=0.95, lcg_shift_m=-0.2)
+    p = ModelParameters.scaled({"damping": 0.9, "M_q": 1.3}, mass_scale=0.95, lcg_shift_m=-0.2, authority_scale=1.1)
     assert ModelParameters.from_dict(p.as_dict()) == p
     assert ModelParameters.from_dict({}) == NOMINAL
 
@@ -80,6 +99,7 @@ def test_dict_round_trip():
     (lambda: ModelParameters.scaled({"stiffness": 2.0}), ValueError, "derivative_scale.Z_h"),
     (lambda: ModelParameters.scaled({"Z_x": 1.1}), ValueError, "'Z_x'"),
     (lambda: ModelParameters(mass_scale=1.5), ValueError, "mass_scale"),
+    (lambda: ModelParameters(authority_scale=0.2), ValueError, "authority_scale"),
     (lambda: ModelParameters(mass_scale=float("nan")), ValueError, "mass_scale"),
     (lambda: ModelParameters(lcg_shift_m=True), TypeError, "lcg_shift_m"),
     (lambda: ModelParameters(derivative_scale=(1.0,) * 12), TypeError, "derivative_scale"),
