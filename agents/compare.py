@@ -9,7 +9,12 @@ The cost is the env's default reward per step with its sign turned (all its term
 terms, effort and contact), averaged over the episodes and divided by the passive craft's, so passive = 1;
 the quadratic cost leaves out the contact term. The clairvoyant bound (:mod:`agents.clairvoyant`) minimises
 that quadratic part with the whole episode's waves known: the share of the achievable cut,
-(1 - quadratic cost) / (1 - the bound's quadratic cost), is 0 for the passive craft and 1 for the bound.
+(1 - quadratic cost) / (1 - the bound's quadratic cost), is 0 for the passive craft and 1 for the bound. The
+best classical entry of a condition is the one of least cost among the classical designs (``classical``).
+
+Every entry runs on one plant (:mod:`agents.plants`: the ideal actuator by default, or a vent valve), in the env
+made with the plant's arguments and the entry's own ``env_kwargs`` (its observation layout); a learned policy
+trained on another plant is run in its own layout and named, with the arguments that differ.
 """
 
 from __future__ import annotations
@@ -17,14 +22,17 @@ from __future__ import annotations
 import csv
 import json
 import math
+import sys
 from dataclasses import asdict, dataclass
 from pathlib import Path
+from typing import Any
 
 import gymnasium as gym
 import numpy as np
 
 import aalc_gym  # noqa: F401  (registers the env ids)
 from aalc_gym.craft import CONDITIONS, Craft
+from aalc_gym.envs import ENV_KWARGS
 from aalc_gym.envs.bounds import TP_RANGE_S, speed
 from aalc_gym.envs.control import ControlModel
 from aalc_gym.presets import SEA_STATES
@@ -33,6 +41,7 @@ from aalc_gym.validation import one_of, real
 
 from .config import COMPARE_SEED
 from .controller import Controller, batch, single
+from .plants import describe, differences, plant_kwargs
 from .progress import ProgressLog
 
 DEFAULT_SEA_TIME_S = 600.0
@@ -141,26 +150,29 @@ STEP_KEYS = ("heave_m", "pitch_deg", "bow_accel_g", "rel_bow_motion_m", "contact
 
 
 def run_episodes(controller: Controller, condition: Condition, seeds: list[int], episode_s: float,
-                 batched: bool | None = None) -> Records:
-    """Roll ``controller`` out for one episode per seed in ``condition``, in the env made with its
+                 batched: bool | None = None, plant: dict[str, Any] | None = None) -> Records:
+    """Roll ``controller`` out for one episode per seed in ``condition``, in the env made with the ``plant``'s
+    arguments (:func:`agents.plants.plant_kwargs`; default: none, the ideal actuator) and the controller's
     ``env_kwargs``: all episodes at once in the vector env if ``batched`` (default: if the controller acts on a
     batch), else one after the other in the single env (sub-env i of the vector env reproduces the single env
     seeded ``seeds[i]``)."""
     batched = controller.batched if batched is None else batched
     rollout = batch_rollout if batched else single_rollouts
-    steps, commands, model = rollout(controller, condition, [int(s) for s in seeds], episode_s)
+    env_kwargs = {**(plant or {}), **controller.env_kwargs}
+    steps, commands, model = rollout(controller, condition, [int(s) for s in seeds], episode_s, env_kwargs)
     data = steps.reshape(-1, steps.shape[-1])  # episodes concatenated
     contact = data[:, 4].astype(bool)
     return Records(data[:, 0], data[:, 1], data[:, 2], data[:, 3], contact, commands.reshape(-1, commands.shape[-1]),
                    data[:, 5], model.weights.contact * contact, model.clearance_m, model.max_steps, model.dt_s)
 
 
-def batch_rollout(controller: Controller, condition: Condition, seeds: list[int],
-                   episode_s: float) -> tuple[np.ndarray, np.ndarray, ControlModel]:
-    """The episodes of ``seeds`` stepped together: (episodes, steps, 6) the :data:`STEP_KEYS` and the cost,
-    (episodes, steps, n) the applied commands, and the first episode's control model."""
+def batch_rollout(controller: Controller, condition: Condition, seeds: list[int], episode_s: float,
+                  env_kwargs: dict[str, Any]) -> tuple[np.ndarray, np.ndarray, ControlModel]:
+    """The episodes of ``seeds`` stepped together in the env made with ``env_kwargs``: (episodes, steps, 6) the
+    :data:`STEP_KEYS` and the cost, (episodes, steps, n) the applied commands, and the first episode's control
+    model."""
     envs = batch(gym.make_vec(ENV_ID, num_envs=len(seeds), vectorization_mode="vector_entry_point",
-                              max_duration_seconds=episode_s, **controller.env_kwargs))
+                              max_duration_seconds=episode_s, **env_kwargs))
     obs, _ = envs.reset(seed=seeds, options=condition.reset_options)
     controller.reset_batch(envs)
     model = envs.control_model()
@@ -174,10 +186,10 @@ def batch_rollout(controller: Controller, condition: Condition, seeds: list[int]
     return steps.transpose(2, 0, 1), commands.transpose(1, 0, 2), model
 
 
-def single_rollouts(controller: Controller, condition: Condition, seeds: list[int],
-                     episode_s: float) -> tuple[np.ndarray, np.ndarray, ControlModel]:
+def single_rollouts(controller: Controller, condition: Condition, seeds: list[int], episode_s: float,
+                    env_kwargs: dict[str, Any]) -> tuple[np.ndarray, np.ndarray, ControlModel]:
     """As :func:`batch_rollout`, one episode after the other in the single env."""
-    env = gym.make(ENV_ID, max_duration_seconds=episode_s, **controller.env_kwargs)
+    env = gym.make(ENV_ID, max_duration_seconds=episode_s, **env_kwargs)
     steps, commands = [], []
     for seed in seeds:
         obs, _ = env.reset(seed=seed, options=condition.reset_options)
@@ -205,6 +217,14 @@ class Comparison:
     seeds: list[int]
     dt_s: float
     bounds: list[str]  # the entries that are bounds (non-causal references), not controllers
+    classical: list[str]  # the classical designs, among which best_classical is chosen
+    plant: str  # the plant's name (agents/plants.py) or env id
+    plant_kwargs: dict[str, Any]  # the env arguments that make it
+    trained_elsewhere: dict[str, dict[str, tuple[Any, Any]]]  # learned entry -> plant argument -> (trained, here)
+
+    def best_classical(self, i: int) -> str | None:
+        """The classical entry of least cost in condition ``i`` (the first of equals), None without one."""
+        return min(self.classical, key=lambda name: self.results[i][name]["cost"], default=None)
 
     def change_pct(self, i: int, controller: str) -> dict[str, float]:
         base = self.results[i]["passive"]
@@ -220,8 +240,10 @@ class Comparison:
 
 
 def compare(controllers: list[Controller], conditions: list[Condition], sea_time_s: float = DEFAULT_SEA_TIME_S,
-            first_seed: int = COMPARE_SEED, progress: bool = False) -> Comparison:
-    """Evaluate every controller in every condition on the same seeds; the first must be the passive one.
+            first_seed: int = COMPARE_SEED, progress: bool = False, plant: str = "ideal") -> Comparison:
+    """Evaluate every controller in every condition on the same seeds and ``plant`` (a name of
+    :data:`agents.plants.PLANTS` or an env id); the first must be the passive one. A learned policy trained on
+    another plant (its ``trained_env_kwargs``) gets a warning line on stderr naming the arguments that differ.
     ``progress``: progress lines (:class:`~agents.progress.ProgressLog`) as each controller finishes."""
     if not controllers or controllers[0].name != "passive":
         raise ValueError("the first controller must be the passive one (the % changes are relative to it)")
@@ -229,6 +251,15 @@ def compare(controllers: list[Controller], conditions: list[Condition], sea_time
     if len(set(names)) != len(names):
         raise ValueError(f"controller names must be distinct, got {names}")
     sea_time_s = real("sea_time_s", sea_time_s, 0, MAX_SEA_TIME_S, unit="s", low_open=True)
+    plant_args = plant_kwargs(plant)
+    trained_elsewhere = {}
+    for c in controllers:
+        trained = getattr(c, "trained_env_kwargs", None)
+        diff = differences(trained, {**ENV_KWARGS[ENV_ID], **plant_args, **c.env_kwargs}) if trained else {}
+        if diff:
+            trained_elsewhere[c.name] = diff
+            print(f"warning: {c.name} was trained on another plant than {plant!r}, run here in its own observation "
+                  f"layout: {describe(diff)}", file=sys.stderr)
     episode_s = min(EPISODE_S, sea_time_s)
     seeds = list(range(first_seed, first_seed + math.ceil(sea_time_s / episode_s - 1e-9)))
     results, records = [], []
@@ -236,7 +267,7 @@ def compare(controllers: list[Controller], conditions: list[Condition], sea_time
     for condition in conditions:
         recs = {}
         for controller in controllers:
-            recs[controller.name] = run_episodes(controller, condition, seeds, episode_s)
+            recs[controller.name] = run_episodes(controller, condition, seeds, episode_s, plant=plant_args)
             log.advance(len(seeds), f"row {condition.row} {controller.name}")
         records.append(recs)
         metrics = {name: r.significant() for name, r in recs.items()}
@@ -247,29 +278,47 @@ def compare(controllers: list[Controller], conditions: list[Condition], sea_time
         results.append(metrics)
     dt_s = records[0]["passive"].dt_s
     bounds = [c.name for c in controllers if c.bound]
+    classical = [c.name for c in controllers if c.classical]
     return Comparison(list(conditions), names, results, records, len(seeds) * episode_s, episode_s, seeds, dt_s,
-                      bounds)
+                      bounds, classical, plant, plant_args, trained_elsewhere)
 
 
 # -- outputs -----------------------------------------------------------------------------------------------
 
 
 def to_json(comp: Comparison) -> dict:
-    """The ``comparison.json`` document: per condition, each entry's metrics (with the relative costs), % changes
-    vs passive and share of the achievable cut; ``bounds`` names the entries that are not controllers."""
+    """The ``comparison.json`` document: the plant (its name and env arguments) and the learned entries trained on
+    another (argument -> trained and here values); per condition, each entry's metrics (with the relative costs),
+    % changes vs passive and share of the achievable cut, and the best classical entry's; ``bounds`` names the
+    entries that are not controllers, ``classical`` the classical designs."""
     return {
+        "plant": comp.plant,
+        "plant_kwargs": comp.plant_kwargs,
+        "trained_on_another_plant": {name: {arg: {"trained": there, "here": ours}
+                                            for arg, (there, ours) in diff.items()}
+                                     for name, diff in comp.trained_elsewhere.items()},
         "sea_time_s": comp.sea_time_s,
         "episode_s": comp.episode_s,
         "seeds": comp.seeds,
         "bounds": comp.bounds,
+        "classical": comp.classical,
         "conditions": [
             {**{k: v for k, v in asdict(c).items() if k != "condition"}, "condition": c.condition,
              "results": comp.results[i],
              "change_pct_vs_passive": {name: comp.change_pct(i, name) for name in comp.controllers[1:]},
-             "achievable_cut_share": {name: comp.cut_share(i, name) for name in comp.controllers}}
+             "achievable_cut_share": {name: comp.cut_share(i, name) for name in comp.controllers},
+             "best_classical": _best_classical_json(comp, i)}
             for i, c in enumerate(comp.conditions)
         ],
     }
+
+
+def _best_classical_json(comp: Comparison, i: int) -> dict | None:
+    best = comp.best_classical(i)
+    if best is None:
+        return None
+    return {"controller": best, "results": comp.results[i][best], "change_pct_vs_passive": comp.change_pct(i, best),
+            "achievable_cut_share": comp.cut_share(i, best)}
 
 
 def to_markdown(comp: Comparison) -> str:
@@ -277,7 +326,9 @@ def to_markdown(comp: Comparison) -> str:
     head = ["Row", "Condition", "Controller", *(h for h, _ in METRICS.values()), *(["Cut share"] * with_bound)]
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for i, cond in enumerate(comp.conditions):
-        for name in comp.controllers:
+        best = comp.best_classical(i)
+        entries = [(name, f"{name} (bound)" if name in comp.bounds else name) for name in comp.controllers]
+        for name, label in entries + ([(best, f"best classical: {best}")] if best else []):
             values = comp.results[i][name]
             change = comp.change_pct(i, name) if name != "passive" else {}
             cells = []
@@ -288,7 +339,6 @@ def to_markdown(comp: Comparison) -> str:
                 cells.append(cell)
             if with_bound:
                 cells.append(f"{comp.cut_share(i, name):.2f}")
-            label = f"{name} (bound)" if name in comp.bounds else name
             lines.append(f"| {cond.row} | {cond.label} | {label} | " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"
 
@@ -297,13 +347,15 @@ def write_csv(comp: Comparison, path: Path) -> None:
     with open(path, "w", newline="") as f:
         writer = csv.writer(f)
         writer.writerow(["row", "speed_kn", "sea_state", "condition", "hs_m", "tp_s", "controller", *METRICS,
-                         *(f"{k}_change_pct" for k in METRICS)])
+                         *(f"{k}_change_pct" for k in METRICS), "best_of"])
         for i, c in enumerate(comp.conditions):
-            for name in comp.controllers:
+            best = comp.best_classical(i)
+            rows = [(name, name) for name in comp.controllers] + ([("best_classical", best)] if best else [])
+            for entry, name in rows:
                 change = comp.change_pct(i, name)
-                writer.writerow([c.row, c.speed_kn, c.sea_state, c.condition, c.hs_m, c.tp_s, name,
+                writer.writerow([c.row, c.speed_kn, c.sea_state, c.condition, c.hs_m, c.tp_s, entry,
                                  *(f"{comp.results[i][name][k]:.6g}" for k in METRICS),
-                                 *(f"{change[k]:.3f}" for k in METRICS)])
+                                 *(f"{change[k]:.3f}" for k in METRICS), name if entry != name else ""])
 
 
 def write_outputs(comp: Comparison, out: str | Path) -> str:
@@ -313,13 +365,20 @@ def write_outputs(comp: Comparison, out: str | Path) -> str:
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     table = to_markdown(comp)
-    note = (f"Significant values (4 sigma) over {comp.sea_time_s:g} s of sea time per condition "
+    note = (f"Plant: {plant_label(comp)}, every entry on it. "
+            f"Significant values (4 sigma) over {comp.sea_time_s:g} s of sea time per condition "
             f"({len(comp.seeds)} x {comp.episode_s:g} s episodes, seeds {comp.seeds[0]}..{comp.seeds[-1]}); "
             f"in brackets the change vs passive. Cost: minus the env's reward per step, passive = 1 (quadratic: "
             f"without the contact term).")
+    if comp.classical:
+        note += " Best classical: the classical design of least cost in the condition."
     if comp.bounds:
         note += (" The clairvoyant bound knows each episode's waves in advance (not a controller); the cut share "
                  "is (1 - quadratic cost) / (1 - the bound's).")
+    elif valve_plant(comp.plant):
+        note += " No bound on this plant: the clairvoyant bound models the ideal actuator only, so no cut share."
+    for name, diff in comp.trained_elsewhere.items():
+        note += f"\n\n{name} was trained on another plant, run here in its own observation layout: {describe(diff)}."
     note += "\n\n"
     (out / "comparison.md").write_text(note + table)
     write_csv(comp, out / "comparison.csv")
@@ -330,9 +389,16 @@ def write_outputs(comp: Comparison, out: str | Path) -> str:
     return note + table
 
 
+def plant_label(comp: Comparison) -> str:
+    """The plant's name and the env arguments that make it, e.g. ``valve (actuator='linear')``."""
+    args = ", ".join(f"{k}={v!r}" for k, v in comp.plant_kwargs.items())
+    return f"{comp.plant} ({args or f'the ideal actuator of {ENV_ID}'})"
+
+
 def default_controllers(runs: list[str | Path] | None = None, trust_pickle: bool = False,
-                        algo: str | None = None) -> list[Controller]:
-    """Passive, LQR, the probe LQR, the learned policies and the clairvoyant bound.
+                        algo: str | None = None, plant: str = "ideal") -> list[Controller]:
+    """Passive, LQR, the probe LQR, the learned policies and, on a plant without a vent valve, the clairvoyant
+    bound (it models the ideal actuator only), for a comparison on ``plant`` (:mod:`agents.plants`).
 
     The learned policies are one per run folder in ``runs`` (:func:`agents.run_folder.load_run`: any SB3 /
     sb3-contrib algorithm; folders of pickles, e.g. rl-zoo3's, only if ``trust_pickle``), named after its
@@ -346,6 +412,7 @@ def default_controllers(runs: list[str | Path] | None = None, trust_pickle: bool
     from .policy import PRETRAINED_DIR, PRETRAINED_IMITATION_PPO_DIR, SB3Policy
     from .run_layouts import algo_key
 
+    valve = valve_plant(plant)  # first, so that a bad plant is refused before any run is read
     if runs is None:
         learned = [SB3Policy.from_run(PRETRAINED_DIR, name="ppo"),
                    SB3Policy.from_run(PRETRAINED_IMITATION_PPO_DIR, name="imitation_ppo")]
@@ -356,15 +423,22 @@ def default_controllers(runs: list[str | Path] | None = None, trust_pickle: bool
             key = "imitation" if (Path(run) / run_folder.IMITATION_FILE).is_file() else algo_key(policy.algorithm)
             policy.name = key if len(runs) == 1 else f"{key}:{Path(run).name}"
             learned.append(policy)
-    return [Passive(), LQR(), ProbeLQR(), *learned, Clairvoyant()]
+    classical: list[Controller] = [LQR(), ProbeLQR()]  # an entry for some plants only: a line `+= ... if valve`
+    bounds: list[Controller] = [] if valve else [Clairvoyant()]  # the bound models the ideal actuator only
+    return [Passive(), *classical, *learned, *bounds]
+
+
+def valve_plant(plant: str) -> bool:
+    """Whether ``plant`` (:func:`agents.plants.plant_kwargs`) has a vent valve."""
+    return plant_kwargs(plant).get("actuator", "ideal") != "ideal"
 
 
 def compare_to_files(out: str | Path, runs: list[str | Path], sea_time_s: float = DEFAULT_SEA_TIME_S,
                      conditions: list[Condition] | None = None, algo: str | None = None,
-                     progress: bool = False) -> str:
+                     progress: bool = False, plant: str = "ideal") -> str:
     """Compare the default controllers and the learned ``runs`` (``algo``: their algorithm if not the
-    folders' own) over ``conditions`` (Table 2 by default) and write the outputs to ``out``; returns the
-    Markdown table."""
-    comp = compare(default_controllers(runs, algo=algo), conditions or table2_conditions(), sea_time_s,
-                   progress=progress)
+    folders' own) over ``conditions`` (Table 2 by default) on ``plant`` and write the outputs to ``out``; returns
+    the Markdown table."""
+    comp = compare(default_controllers(runs, algo=algo, plant=plant), conditions or table2_conditions(), sea_time_s,
+                   progress=progress, plant=plant)
     return write_outputs(comp, out)

@@ -18,7 +18,7 @@ PRETRAINED_IMITATION_PPO_DIR = Path(__file__).with_name("pretrained_imitation_pp
 """The shipped model-informed policy: PPO started from the imitated probe LQR (``python -m agents.imitation``,
 then ``train.py --config agents/finetune.yaml --init-from``), the run folder without checkpoints."""
 
-LAYOUT_KWARGS = ("n_compartments", "history_steps")
+LAYOUT_KWARGS = ("n_compartments", "history_steps", "observe_command")
 """The env arguments that shape the observation and action: a policy runs in an env made with its run's."""
 
 
@@ -33,6 +33,8 @@ class SB3Policy(Controller):
     def __init__(self, policy, stats=None, name: str = "policy", source: str = "policy", algorithm: str = ""):
         self.policy, self.stats, self.name, self.source, self.algorithm = policy, stats, name, source, algorithm
         self.recurrent = getattr(policy, "lstm_actor", None) is not None
+        self.trained_env_kwargs: dict | None = None
+        """The arguments of the env it was trained in (its id's with the run's over them), None if unknown."""
         self._state: list | None = None  # a recurrent policy's state per sub-env
         self._start = True
 
@@ -55,7 +57,11 @@ class SB3Policy(Controller):
             warnings.warn(f"{folder} is an unfinished run ({status['status']} after {status.get('timesteps', '?')} "
                           f"of {status.get('total_timesteps', '?')} steps)", stacklevel=2)
         policy = cls(run.policy, run.normalization, name, f"{folder} ({run.algorithm})", run.algorithm)
-        policy.env_kwargs = env_layout(run.config) or zoo_env_layout(Path(folder))
+        policy.trained_env_kwargs = trained_env(run.config, Path(folder))
+        try:
+            policy.env_kwargs = env_layout(policy.trained_env_kwargs or {})
+        except (TypeError, ValueError) as err:
+            raise ValueError(f"{folder}: the env it was trained in: {err}") from None
         return policy
 
     def reset(self, env: gym.Env) -> None:
@@ -108,22 +114,36 @@ class SB3Policy(Controller):
         return np.clip(np.array(actions), -1.0, 1.0)
 
 
-def env_layout(config: dict) -> dict:
-    """The :data:`LAYOUT_KWARGS` among the ``env_kwargs`` of a run's training configuration."""
-    kwargs = config.get("env_kwargs") if isinstance(config, dict) else None
-    return {k: v for k, v in (kwargs or {}).items() if k in LAYOUT_KWARGS} if isinstance(kwargs, dict) else {}
+def env_layout(kwargs: dict) -> dict:
+    """The :data:`LAYOUT_KWARGS` of an env made with ``kwargs``: those given, and whether it observes the command
+    path (``observe_command``, which the actuator decides by default)."""
+    from aalc_gym.envs.settings import EnvSettings
+
+    if not kwargs:
+        return {}
+    layout = {k: v for k, v in kwargs.items() if k in LAYOUT_KWARGS}
+    layout["observe_command"] = EnvSettings.from_arguments(kwargs).observes_command
+    return layout
 
 
-def zoo_env_layout(folder: Path) -> dict:
-    """The :data:`LAYOUT_KWARGS` of the registered id an rl-zoo3 run folder was trained on (its
-    ``<env>/args.yml``), none for any other folder."""
+def trained_env(config: dict, folder: Path) -> dict | None:
+    """The arguments of the env a run was trained in: its training configuration's id's registered ones with the
+    configuration's ``env_kwargs`` over them (``config.yaml``), or those of the registered id an rl-zoo3 run
+    folder names (its ``<env>/args.yml``, with its ``env_kwargs``); None if the folder records no aalc-gym id."""
     from aalc_gym.envs import ENV_KWARGS
 
+    from .config import TrainConfig
     from .run_layouts import _zoo_yaml
 
-    if not folder.is_dir():
-        return {}
-    for sub in (d for d in folder.iterdir() if d.is_dir() and (d / "args.yml").is_file()):
-        kwargs = ENV_KWARGS.get(str(_zoo_yaml(sub / "args.yml").get("env")), {})
-        return {k: v for k, v in kwargs.items() if k in LAYOUT_KWARGS}
-    return {}
+    env_id, kwargs = None, None
+    if isinstance(config, dict) and config:
+        env_id, kwargs = config.get("env_id", TrainConfig.env_id), config.get("env_kwargs")
+    elif folder.is_dir():
+        for sub in (d for d in folder.iterdir() if d.is_dir() and (d / "args.yml").is_file()):
+            args = _zoo_yaml(sub / "args.yml")
+            env_id, kwargs = args.get("env"), args.get("env_kwargs")
+            break
+    if not isinstance(env_id, str) or env_id not in ENV_KWARGS:
+        return None
+    own = {k: tuple(v) if isinstance(v, list) else v for k, v in kwargs.items()} if isinstance(kwargs, dict) else {}
+    return {**ENV_KWARGS[env_id], **own}

@@ -77,13 +77,15 @@ class JeffBEnv(gym.Env):
     | 4+n | bow vertical acceleration a_B (accelerometer) | m/s^2 | g | -10 | 10 |
     | 5+n | relative bow motion s (bow wave probe) | m | 1.0 | -10 | 10 |
     | 6+n | craft speed | kn | 40 | -10 | 10 |
-    | 7+n .. 6+n+n_c | vent valve position `command_i` (with a vent valve only: n_c = n, else 0) | action | 1 | -1 | 1 |
+    | 7+n .. 6+n+n_c | vent valve position `command_i` (n_c = n with `observe_command`, else 0) | action | 1 | -1 | 1 |
     | 7+n+n_c .. 6+n+n_c+H | bow wave elevation eta_B at steps k, k-1, .., k-H+1 | m | 1.0 | -10 | 10 |
     | 7+n+n_c+H .. 6+n+n_c+2H | bow vertical acceleration a_B at steps k, k-1, .., k-H+1 | m/s^2 | g | -10 | 10 |
 
     A vent valve's slew limit makes its position a state: the observation carries it (the linear valve's
     applied command, the orifice valve's position), so that it stays Markov; the orifice valve's pressure is
-    already the dp_i channel. With the ideal actuator (the default) there is no such channel.
+    already the dp_i channel. With the ideal actuator (the default) there is no such channel. `observe_command`
+    overrides that (True: the channel with the ideal actuator too, its last applied command; False: none with a
+    valve either), so that a policy runs on another plant in the layout it was trained with.
 
     The history (`history_steps` H, default 0: none) is what a ride-control computer keeps of its sensors:
     the wave elevation at the bow is the probe's relative bow motion minus the inertial unit's bow motion,
@@ -161,6 +163,8 @@ class JeffBEnv(gym.Env):
       `valve_open_area_ratio` (full-open area / bias area, 2-4; 3). The valve's down ratio (linear) or
       small-signal gain (orifice) is `max_pressure_ratio`; `actuator_time_constant_s` and `rate_limit_pa_s`
       are the ideal actuator's only, and a valve argument of another actuator is refused.
+    * `observe_command`: whether the observation carries the command path's state `command_i` (see Observation
+      Space): None (the default) with a vent valve only; True or False whatever the actuator.
     * `dt_s`: control step (0.001-0.5 s); `max_duration_seconds`: episode length (dt_s to 3600 s, at most
       200 000 steps).
     * `accel_weight`, `motion_weight`, `effort_weight`, `contact_penalty`: reward weights w_a, w_s, w_u, w_c
@@ -224,8 +228,8 @@ class JeffBEnv(gym.Env):
       The default action is the fore and aft pair commands (`n_compartments=2`; v0: the four compartments,
       with a null space); the observation can carry a sensor history (`history_steps`); step infos carry the
       reward's terms (`reward_terms`). Plant realism (new ids, the existing ids unchanged): vent-valve
-      actuators (`actuator`, `valve`, `valve_*`) with their positions observed; the true craft drawn per
-      episode (`model_error_band`) or given (`model_parameters`), the control model staying nominal
+      actuators (`actuator`, `valve`, `valve_*`) with their positions observed (`observe_command`); the true
+      craft drawn per episode (`model_error_band`) or given (`model_parameters`), the control model staying nominal
       (`control_model(true_plant=True)` for the true one); sensor noise, bias and delay
       (`sensor_noise_scale`, `sensor_delay_steps`) and `measured_state`. Ids `JeffBValve-v1`,
       `JeffBValveRandom-v1` and `JeffBValveNonlinear-v1`.

@@ -54,6 +54,7 @@ class EnvSettings:
     valve_bias_share: float | None = None
     valve_fan_slope: float | None = None
     valve_open_area_ratio: float | None = None
+    observe_command: bool | None = None
     dt_s: float = 0.05
     max_duration_seconds: float = 60.0
     accel_weight: float = 1.0
@@ -86,6 +87,7 @@ class EnvSettings:
             "speed_kn": speed_kn, "sea_state": sea_state, "condition": condition, "spectrum": spectrum,
             "n_compartments": n, "max_pressure_ratio": ratio, "actuator_time_constant_s": tau, "rate_limit_pa_s": rate,
             "actuator": actuator, "valve": valve, **valve_arguments,
+            "observe_command": _observe_command(self.observe_command),
             "dt_s": dt_s, "max_duration_seconds": float(self.max_duration_seconds),
             **dict(zip(("accel_weight", "motion_weight", "effort_weight", "contact_penalty"), weights, strict=True)),
             "trough_depth_ratio": real("trough_depth_ratio", self.trough_depth_ratio, 0.0, 1.0),
@@ -138,8 +140,9 @@ class EnvSettings:
 
     @property
     def observes_command(self) -> bool:
-        """Whether the observation carries the command path's state (the valve positions): with a vent valve."""
-        return self.valve_model is not None
+        """Whether the observation carries the command path's state (the valve positions, the ideal actuator's
+        last applied command): ``observe_command``, by default (None) with a vent valve only."""
+        return self.valve_model is not None if self.observe_command is None else self.observe_command
 
     @property
     def weights(self) -> RewardWeights:
@@ -152,6 +155,13 @@ VALVE_ARGUMENTS = ("valve_time_constant_s", "valve_up_ratio", "valve_slew_per_s"
 ARGUMENTS = tuple(f.name for f in fields(EnvSettings) if f.init)
 """The env's keyword arguments besides ``render_mode``, in the manual's order; their defaults are
 :class:`EnvSettings`'."""
+
+
+def _observe_command(value: Any) -> bool | None:
+    if value is not None and not isinstance(value, bool):
+        raise TypeError(f"observe_command must be None (with a vent valve only), True or False, got {value!r:.80} "
+                        f"({type(value).__name__})")
+    return value
 
 
 def _speed_range(speed_kn: Any) -> tuple[float, float]:

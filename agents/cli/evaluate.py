@@ -2,6 +2,7 @@
 
     python evaluate.py passive --out reports/passive   # Table 2 comparison, the paper's facts and figures
     python evaluate.py compare --out reports/compare   # passive, LQR, probe LQR, PPO and the clairvoyant bound
+    python evaluate.py compare --plant valve           # the same on the central vent valve
 
 ``aalc-gym passive`` and ``aalc-gym compare`` (``python -m aalc_gym ...``) are the same commands, from any folder
 once installed. Add a subcommand by writing ``add_<name>(subparsers)`` that registers its parser with
@@ -87,10 +88,10 @@ def run_compare(args: argparse.Namespace) -> str:
 
     try:
         conditions = [parse_condition(text, i + 1) for i, text in enumerate(args.condition or [])]
-        controllers = default_controllers(args.run, trust_pickle=args.trust_pickle, algo=args.algo)
+        controllers = default_controllers(args.run, trust_pickle=args.trust_pickle, algo=args.algo, plant=args.plant)
     except (OSError, ValueError) as err:  # a bad --condition, a run folder that cannot be opened
         args.parser.error(str(err))
-    comp = compare(controllers, conditions or table2_conditions(), args.sea_time, progress=True)
+    comp = compare(controllers, conditions or table2_conditions(), args.sea_time, progress=True, plant=args.plant)
     table = write_outputs(comp, args.out)
     print(table)
     print(f"wrote {args.out}/comparison.md, .csv, .json and plots")
@@ -98,15 +99,20 @@ def run_compare(args: argparse.Namespace) -> str:
 
 
 def add_compare(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
+    from aalc_gym.envs import ENV_KWARGS
+
     from ..compare import DEFAULT_SEA_TIME_S, MAX_SEA_TIME_S
+    from ..plants import PLANTS
 
     p = subparsers.add_parser(
         "compare", help="passive, LQR, probe LQR, learned policies and the clairvoyant bound, Table 2 conditions",
         description="Significant heave, pitch, bow acceleration and relative bow motion, contact fraction, RMS "
         "command and cost (minus the reward per step, passive = 1) of each controller, with the change vs passive, "
         "on held-out seeds; the clairvoyant bound (the best bounded commands with each episode's waves known) and "
-        "each controller's share of the achievable cut. Writes DIR/comparison.md, .csv, .json, "
-        "bow_accel_spectra.png, bow_clearance.png and reductions.png.",
+        "each controller's share of the achievable cut; per condition the best classical design. Every entry runs "
+        "on one plant (--plant); a policy trained on another keeps its observation layout and is named with a "
+        "warning. Writes DIR/comparison.md, .csv, .json, bow_accel_spectra.png, bow_clearance.png and "
+        "reductions.png.",
         formatter_class=argparse.ArgumentDefaultsHelpFormatter,
     )
     p.add_argument("--run", action="append", metavar="DIR",
@@ -117,6 +123,11 @@ def add_compare(subparsers: argparse._SubParsersAction[argparse.ArgumentParser])
     p.add_argument("--trust-pickle", action="store_true",
                    help="also open run folders of pickles (model.zip, vecnormalize.pkl): unpickling runs any code "
                    "a file carries, so only for files whose source you trust")
+    plants = "; ".join(f"{name} ({', '.join(f'{k}={v}' for k, v in kwargs.items()) or 'the ideal actuator'})"
+                       for name, kwargs in PLANTS.items())
+    p.add_argument("--plant", choices=(*PLANTS, *ENV_KWARGS), default="ideal", metavar="PLANT",
+                   help=f"the plant every entry runs on: {plants}; or an env id (its actuator, model-error and sensor "
+                   "arguments); the clairvoyant bound runs on the ideal actuator only")
     p.add_argument("--condition", action="append", metavar="SPEED/HS/TP[/LOADING]",
                    help="a condition in kn/m/s instead of the Table 2 ones, e.g. 35/1.2/8/design; repeatable")
     p.add_argument("--sea-time", type=checked(lambda v: real("--sea-time", v, 0, MAX_SEA_TIME_S, unit="s",

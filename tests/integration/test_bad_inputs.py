@@ -148,6 +148,8 @@ for label, kwargs, error, names in [
     ("sensor_delay_steps=21", {"sensor_delay_steps": 21}, ValueError, "sensor_delay_steps"),
     ("sensor_delay_steps=1.5", {"sensor_delay_steps": 1.5}, TypeError, "sensor_delay_steps"),
     ("sensor_delay_steps=True", {"sensor_delay_steps": True}, TypeError, "sensor_delay_steps"),
+    ("observe_command=1", {"observe_command": 1}, TypeError, "observe_command"),
+    ("observe_command='auto'", {"actuator": "linear", "observe_command": "auto"}, TypeError, "observe_command"),
 ]:
     case("env argument", label, lambda tmp, kw=kwargs: JeffBEnv(**kw), error, names)
 
@@ -408,6 +410,7 @@ for label, argv, names in [
     ("--run missing", ["--run", "TMP/missing"], "missing"),
     ("--run a file", ["--run", "TMP/file"], "file"),
     ("--run of pickles", ["--run", "TMP/pickled"], "--trust-pickle"),
+    ("--plant valves", ["--plant", "valves"], "valve_nonlinear"),
     ("unknown subcommand", ["tables"], "tables"),
 ]:
     argv = argv if label == "unknown subcommand" else ["compare", *argv, "--out", "TMP/out"]
