@@ -102,6 +102,10 @@ class ProbeLQR(ModelController):
     def design(self, models: list[ControlModel]) -> None:
         """The gains (N, n, n_x + taps) of the episodes of ``models``, their probe histories emptied."""
         self.gains = np.stack([self._gain(model) for model in models])
+        self.start_probe(models)
+
+    def start_probe(self, models: list[ControlModel]) -> None:
+        """Empty the probe histories of the episodes of ``models`` and read the probe's channel and the bounds."""
         self.history = np.zeros((len(models), self.taps))
         model = models[0]  # the layout and the bow's position are the env's, the same in every episode
         self.bow_row = model.output_rows[1]
@@ -110,19 +114,7 @@ class ProbeLQR(ModelController):
         self.command_bounds = model.command_lower, model.command_upper
 
     def _gain(self, model: ControlModel) -> np.ndarray:
-        if model.sea is None:
-            raise ValueError("ProbeLQR designs its wave model from the sea spectrum: it needs irregular waves")
-        d = model.discrete
-        fir, ar = wave_model(model.passive, d, model.sea, self.taps)
-        n_x, p = d.phi.shape[0], self.taps
-        companion = np.zeros((p, p))
-        companion[0] = ar
-        companion[1:, :-1] = np.eye(p - 1)
-        phi = np.block([[d.phi, fir[:n_x]], [np.zeros((p, n_x)), companion]])
-        gamma = np.vstack([d.gamma, np.zeros((p, d.gamma.shape[1]))])
-        rows, scale, effort = model.cost_rows()
-        wave_rows = np.stack([scale[0] * fir[n_x], scale[1] * np.eye(p)[0]])
-        return lqr_gain(phi, gamma, np.hstack([rows, wave_rows]), effort)
+        return lqr_gain(*probe_model(model, self.taps))
 
     def act(self, obs: np.ndarray, env: gym.Env) -> np.ndarray:
         return np.clip(self.law(obs, env), *self.command_bounds).astype(np.float32)
@@ -137,11 +129,33 @@ class ProbeLQR(ModelController):
 
     def batch_law(self, obs: np.ndarray, states: np.ndarray) -> np.ndarray:
         """:meth:`law` for the observations (N, n_obs) and states (N, n_x) of a batch: commands (N, n)."""
+        return -np.einsum("nij,nj->ni", self.gains, self.augmented_state(obs, states))
+
+    def augmented_state(self, obs: np.ndarray, states: np.ndarray) -> np.ndarray:
+        """[x, eta_B history] (N, n_x + taps) of a batch, the history updated with this step's probe (once per step)."""
         index, scale = self.probe
         eta_bow = obs[:, index].astype(float) / scale - states @ self.bow_row  # probe minus the bow motion
         self.history = np.roll(self.history, 1, axis=1)
         self.history[:, 0] = eta_bow
-        return -np.einsum("nij,nj->ni", self.gains, np.hstack([states, self.history]))
+        return np.hstack([states, self.history])
+
+
+def probe_model(model: ControlModel, taps: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
+    """The probe LQR's augmented model z+ = phi z + gamma u of z = [x, eta_B history (taps steps)], with the
+    wave model of :func:`wave_model`, its cost rows (per step |rows z|^2 + effort |u|^2) and effort weight."""
+    if model.sea is None:
+        raise ValueError("the probe's wave model is designed from the sea spectrum: it needs irregular waves")
+    d = model.discrete
+    fir, ar = wave_model(model.passive, d, model.sea, taps)
+    n_x, p = d.phi.shape[0], taps
+    companion = np.zeros((p, p))
+    companion[0] = ar
+    companion[1:, :-1] = np.eye(p - 1)
+    phi = np.block([[d.phi, fir[:n_x]], [np.zeros((p, n_x)), companion]])
+    gamma = np.vstack([d.gamma, np.zeros((p, d.gamma.shape[1]))])
+    rows, scale, effort = model.cost_rows()
+    wave_rows = np.stack([scale[0] * fir[n_x], scale[1] * np.eye(p)[0]])
+    return phi, gamma, np.hstack([rows, wave_rows]), effort
 
 
 def wave_model(passive: PassiveModel, discrete: DiscreteModel, sea: Sea, taps: int) -> tuple[np.ndarray, np.ndarray]:
