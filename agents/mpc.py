@@ -14,13 +14,13 @@ w_d = 0 the plan's u_0 is the probe LQR's command (with the same effort). The co
 in the LQR.
 
 Condensed (z_k written as the free response of z_0 plus the lifted map of U), the plan is a QP in H n
-variables, U' G U + 2 U' (F z_0 + E u_{-1}), with constraints on U and on its differences. Its Hessian G
-depends on the design model only, the same in every sub-env of a condition. It is solved for all the sub-envs
-of a design at once by ADMM (the OSQP iteration, :class:`BatchQP`): (2 G + sigma I + rho A'A)^{-1} is computed
-once per design, and an iteration is a few matrix products over the batch; each step starts from the previous
-plan shifted by one step, and the unconstrained minimiser, where it is feasible, is taken as it is (it is the
-exact solution). ``benchmarks/mpc_solver.py`` measures its time per step and its error against OSQP solved
-to high accuracy (when OSQP is installed).
+variables, U' G U + 2 U' (F z_0 + E u_{-1}), with bounds on U and, with a slew limit, on its differences. Its
+Hessian G depends on the design model only (one per condition: every sub-env of a comparison's batch shares
+it). :class:`BatchQP` first tries the unconstrained minimiser, exact where it is feasible, and otherwise solves
+the QPs of all the sub-envs at once by a primal-dual interior-point method (Mehrotra's predictor-corrector, the
+N Newton systems inverted together by numpy): about ten iterations, to a complementarity gap of 1e-8.
+``benchmarks/mpc_solver.py`` measures its time per step and its error against OSQP solved to high accuracy
+(when OSQP is installed: ``pip install osqp``; the controller does not need it).
 """
 
 from __future__ import annotations
@@ -46,40 +46,56 @@ TUNED = Path(__file__).with_name("tuned") / "probe_mpc.json"
 """The tuned horizon and weights per plant (``benchmarks/tune_probe_mpc.py`` writes it)."""
 
 MAX_HORIZON = 100
+
+POLISH_SLACK = 1e-9
+"""How far a polished plan may leave a bound, or a multiplier its sign, for the active set to be accepted."""
+
+POLISH_ROUNDS = 4
+"""Active sets tried per polish: the interior point's, then corrected."""
 """Longest horizon, steps (5 s at dt = 0.05 s): the QP's size grows with it."""
 
 
 class BatchQP:
     """min x' G x + 2 q' x subject to l <= A x <= u for a batch of linear terms q and bounds (l, u) sharing G
     and A, by a primal-dual interior-point method (Mehrotra's predictor-corrector): every iteration inverts
-    the N Newton matrices G + A' W A at once.
+    the N Newton matrices G + A' W A at once. Its answer is then polished: the equality-constrained minimiser
+    on the active set it found, kept where it satisfies the optimality conditions (then it is exact to
+    rounding), as OSQP polishes its ADMM solutions.
 
-    ``solve`` stops when every problem's residuals (inf-norm) and complementarity gap are below ``tolerance``
-    or after ``max_iterations``; ``iterations`` holds the count of the last solve (0: the unconstrained
-    minimisers were feasible).
+    The interior point stops when every problem's residuals (inf-norm) and complementarity gap are below
+    ``tolerance`` or after ``max_iterations``; ``iterations`` holds the count of the last solve (0: the
+    unconstrained minimisers were feasible) and ``polished`` how many of its problems were polished.
     """
 
-    def __init__(self, hessian: np.ndarray, a: np.ndarray, tolerance: float = 1e-8, max_iterations: int = 50):
+    TOLERANCE = 1e-8
+
+    def __init__(self, hessian: np.ndarray, a: np.ndarray, tolerance: float = TOLERANCE, max_iterations: int = 50):
         self.hessian = hessian
         self.g = np.vstack([a, -a])  # G x <= h = [u; -l]
         self.a = a
         self.unconstrained = -np.linalg.inv(hessian)
+        self.hinv_at = -self.unconstrained @ a.T  # H^{-1} A'
+        self.schur = a @ self.hinv_at  # A H^{-1} A'
+        self.ridge = 1e-12 * np.diag(self.schur).max()
         self.tolerance, self.max_iterations = tolerance, max_iterations
-        self.iterations = 0
+        self.iterations = self.polished = 0
 
     def solve(self, q: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> np.ndarray:
         """The minimisers (N, m) for linear terms ``q`` (N, m) and bounds (N, rows of A)."""
         x = q @ self.unconstrained  # G symmetric
         az = x @ self.a.T
         todo = np.flatnonzero(~np.all((az >= lower) & (az <= upper), axis=1))
-        self.iterations = 0
+        self.iterations = self.polished = 0
         if todo.size:
-            x[todo] = self._interior_point(q[todo], np.hstack([upper, -lower])[todo], x[todo])
+            approx, active = self._interior_point(q[todo], np.hstack([upper, -lower])[todo], x[todo])
+            x[todo] = self._polish(x[todo], lower[todo], upper[todo], approx, active)
         return x
 
-    def _interior_point(self, q: np.ndarray, h: np.ndarray, x: np.ndarray) -> np.ndarray:
-        """min x' G x + 2 q' x subject to g x <= h for each row of ``q``, ``h``, from ``x``."""
+    def _interior_point(self, q: np.ndarray, h: np.ndarray, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """min x' G x + 2 q' x subject to g x <= h for each row of ``q``, ``h``, from ``x``: the minimisers and
+        the active sets (the constraints whose multiplier exceeds their slack)."""
         g, out = self.g, x.copy()
+        active = np.zeros((len(q), g.shape[0]), bool)
         slack = np.maximum(h - x @ g.T, 1.0)
         dual = np.ones_like(slack)
         rows = np.arange(len(q))  # the problems not yet converged
@@ -91,6 +107,7 @@ class BatchQP:
             done &= gap[:, 0] < self.tolerance
             if done.any():
                 out[rows[done]] = x[done]
+                active[rows[done]] = dual[done] > slack[done]
                 keep = ~done
                 rows, q, h, x, slack, dual = rows[keep], q[keep], h[keep], x[keep], slack[keep], dual[keep]
                 r_dual, r_primal, gap = r_dual[keep], r_primal[keep], gap[keep]
@@ -107,7 +124,8 @@ class BatchQP:
             step = np.minimum(1.0, 0.99 * _step(slack, d_slack, dual, d_dual, 1 / 0.99))
             x, slack, dual = x + step * dx, slack + step * d_slack, dual + step * d_dual
         out[rows] = x  # not converged within max_iterations: the last iterate
-        return out
+        active[rows] = dual > slack
+        return out, active
 
     def _newton(self, inverse: np.ndarray, w: np.ndarray, slack: np.ndarray, r_dual: np.ndarray,
                 r_primal: np.ndarray, r_comp: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -116,6 +134,37 @@ class BatchQP:
         dx = (inverse @ (-r_dual - (w * r_primal - target) @ self.g)[..., None])[..., 0]
         g_dx = dx @ self.g.T
         return dx, -r_primal - g_dx, w * (g_dx + r_primal) - target
+
+    def _polish(self, free: np.ndarray, lower: np.ndarray, upper: np.ndarray, x: np.ndarray,
+                active: np.ndarray) -> np.ndarray:
+        """The exact minimisers on the active sets ``active`` (N, 2 rows of A: upper bounds, then lower) where they
+        satisfy the optimality conditions (feasible, multipliers of the right sign), the sets corrected up to
+        :data:`POLISH_ROUNDS` times (violated bounds added, multipliers of the wrong sign dropped); ``x``
+        elsewhere."""
+        n_rows = self.a.shape[0]
+        at_upper, at_lower = active[:, :n_rows], active[:, n_rows:]
+        out, todo = x.copy(), np.arange(len(x))
+        for _ in range(POLISH_ROUNDS):
+            on = at_upper | at_lower
+            bound = np.where(at_upper, upper, lower)
+            # A H^-1 A' on the active rows (a ridge keeps dependent ones solvable), the identity elsewhere
+            system = (self.schur * (on[:, :, None] & on[:, None, :])
+                      + np.eye(n_rows) * np.where(on, self.ridge, 1.0)[:, :, None])
+            mu = np.linalg.solve(system, (on * (free @ self.a.T - bound))[..., None])[..., 0]
+            exact = free - mu @ self.hinv_at.T
+            ax = exact @ self.a.T
+            above, below = ax > upper + POLISH_SLACK, ax < lower - POLISH_SLACK
+            wrong_sign = (at_upper & (mu < -POLISH_SLACK)) | (at_lower & (mu > POLISH_SLACK))
+            ok = ~np.any(above | below | wrong_sign, axis=1)
+            out[todo[ok]] = exact[ok]
+            keep = ~ok
+            at_upper = (at_upper & ~wrong_sign | above)[keep]
+            at_lower = (at_lower & ~wrong_sign | below)[keep]
+            todo, free, lower, upper = todo[keep], free[keep], lower[keep], upper[keep]
+            if not todo.size:
+                break
+        self.polished = len(x) - todo.size
+        return out
 
 
 def _step(slack: np.ndarray, d_slack: np.ndarray, dual: np.ndarray, d_dual: np.ndarray,
