@@ -99,7 +99,8 @@ class BatchQP:
         slack = np.maximum(h - x @ g.T, 1.0)
         dual = np.ones_like(slack)
         rows = np.arange(len(q))  # the problems not yet converged
-        for self.iterations in range(1, self.max_iterations + 1):
+        for iteration in range(1, self.max_iterations + 1):
+            self.iterations = iteration
             r_dual = x @ self.hessian + q + dual @ g
             r_primal = x @ g.T + slack - h
             gap = (slack * dual).mean(axis=1, keepdims=True)
@@ -247,9 +248,10 @@ class ProbeMPC(ProbeLQR):
         """The MPC with the horizon and weights tuned for ``plant`` (a name of :data:`agents.plants.PLANTS`),
         on the env of that plant (``env_kwargs``)."""
         kwargs = plant_kwargs(plant)
-        table = json.loads(TUNED.read_text())
+        table = json.loads(TUNED.read_text()) if TUNED.exists() else {}
         if plant not in table:
-            raise ValueError(f"no tuned probe MPC for plant {plant!r}; tuned for {sorted(table)}")
+            raise ValueError(f"no tuned probe MPC for plant {plant!r} in {TUNED} (tuned for {sorted(table)}): "
+                             "run benchmarks/tune_probe_mpc.py")
         mpc = cls(**table[plant]["weights"])
         mpc.env_kwargs = kwargs
         return mpc
