@@ -12,7 +12,7 @@ import aalc_gym  # noqa: F401
 from agents import compare
 from agents.controller import batch, single
 from agents.lqr import ProbeLQR
-from agents.mpc import BatchQP, ProbeMPC
+from agents.mpc import POLISH_SLACK, BatchQP, ProbeMPC
 from agents.plants import plant_kwargs
 
 ROW1 = compare.table2_conditions()[0]
@@ -42,7 +42,8 @@ def test_interior_point_matches_slsqp_on_bounds_and_differences():
                        method="SLSQP", options={"ftol": 1e-15, "maxiter": 1000}).x
         active = np.isclose(qp.a @ ref, lower[i], atol=1e-6) | np.isclose(qp.a @ ref, upper[i], atol=1e-6)
         assert active.any()
-        assert np.all(qp.a @ x[i] >= lower[i]) and np.all(qp.a @ x[i] <= upper[i])
+        # feasible to the tolerance the polish accepts (a polished plan sits on its active bounds to rounding)
+        assert np.all(qp.a @ x[i] >= lower[i] - POLISH_SLACK) and np.all(qp.a @ x[i] <= upper[i] + POLISH_SLACK)
         # the interior point stops at a mean complementarity gap of 1e-8 over 4 m constraints: its objective is
         # at most about 4 m 1e-8 above the optimum
         assert objective(x[i]) <= objective(ref) + 4 * m * 1e-8
