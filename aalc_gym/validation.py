@@ -2,19 +2,41 @@
 
 Wrong types raise TypeError (a bool, string or complex number where a real number belongs, a float where an
 integer belongs); wrong values of the right type raise ValueError (NaN, infinity, out of range, not one of
-the choices).
+the choices). Values are echoed by :func:`show`, whose text is short whatever the value's size or depth.
 """
 
 from __future__ import annotations
 
 import math
 import numbers
+import reprlib
 from typing import Any
 
 
-def _show(value: Any) -> str:
-    text = repr(value)
-    return text if len(text) <= 80 else text[:77] + "..."
+class _ShortRepr(reprlib.Repr):
+    """reprlib's bounded repr (a few items of a container, a few levels deep), integers by their size when long."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.maxlevel, self.maxlist, self.maxtuple, self.maxdict, self.maxset = 3, 4, 4, 4, 4
+        self.maxstring = self.maxother = 60
+
+    def repr_int(self, x: int, level: int) -> str:
+        bits = abs(x).bit_length()
+        return super().repr_int(x, level) if bits <= 128 else f"<an integer of about {int(bits * 0.30103)} digits>"
+
+
+_SHORT_REPR = _ShortRepr()
+
+
+def show(value: Any, limit: int = 80) -> str:
+    """``value`` for an error message: its repr, at most ``limit`` characters, whatever its size or depth (a
+    bounded repr: a few items of a container, a few levels deep)."""
+    try:
+        text = _SHORT_REPR.repr(value)
+    except Exception:  # noqa: BLE001  (a value whose repr fails is still named by its type)
+        text = f"<{type(value).__name__}>"
+    return text if len(text) <= limit else text[: limit - 3] + "..."
 
 
 def real(name: str, value: Any, low: float = -math.inf, high: float = math.inf, unit: str = "",
@@ -23,13 +45,16 @@ def real(name: str, value: Any, low: float = -math.inf, high: float = math.inf, 
     at an end if ``low_open`` / ``high_open``), finite unless ``allow_inf``; ``unit`` is for the message."""
     interval = f"{'(' if low_open else '['}{low:g}, {high:g}{')' if high_open else ']'}{' ' + unit if unit else ''}"
     if isinstance(value, bool) or not isinstance(value, numbers.Real):
-        raise TypeError(f"{name} must be a real number in {interval}, got {_show(value)} "
+        raise TypeError(f"{name} must be a real number in {interval}, got {show(value)} "
                         f"({type(value).__name__})")
-    x = float(value)
+    try:
+        x = float(value)
+    except OverflowError:  # an integer beyond the float range
+        raise ValueError(f"{name} must be in {interval}, got {show(value)}") from None
     if math.isnan(x) or (math.isinf(x) and not allow_inf):
-        raise ValueError(f"{name} must be a finite number in {interval}, got {_show(value)}")
+        raise ValueError(f"{name} must be a finite number in {interval}, got {show(value)}")
     if x < low or x > high or (low_open and x == low) or (high_open and x == high):
-        raise ValueError(f"{name} must be in {interval}, got {_show(value)}")
+        raise ValueError(f"{name} must be in {interval}, got {show(value)}")
     return x
 
 
@@ -37,17 +62,17 @@ def integer(name: str, value: Any, low: int = 1, high: int | None = None) -> int
     """``value`` as an int if it is an integer (not a bool, not a float) in [low, high]."""
     interval = f"[{low}, {high}]" if high is not None else f">= {low}"
     if isinstance(value, bool) or not isinstance(value, numbers.Integral):
-        raise TypeError(f"{name} must be an integer {interval}, got {_show(value)} ({type(value).__name__})")
+        raise TypeError(f"{name} must be an integer {interval}, got {show(value)} ({type(value).__name__})")
     n = int(value)
     if n < low or (high is not None and n > high):
-        raise ValueError(f"{name} must be an integer {interval}, got {n}")
+        raise ValueError(f"{name} must be an integer {interval}, got {show(n)}")
     return n
 
 
 def boolean(name: str, value: Any) -> bool:
     """``value`` if it is a bool."""
     if not isinstance(value, bool):
-        raise TypeError(f"{name} must be true or false, got {_show(value)} ({type(value).__name__})")
+        raise TypeError(f"{name} must be true or false, got {show(value)} ({type(value).__name__})")
     return value
 
 
@@ -58,4 +83,4 @@ def one_of(name: str, value: Any, valid: tuple) -> Any:
                                        and not isinstance(value, bool)):
             if v == value:
                 return v
-    raise ValueError(f"unknown {name} {_show(value)}; valid values: {', '.join(map(str, valid))}")
+    raise ValueError(f"unknown {name} {show(value)}; valid values: {', '.join(map(str, valid))}")

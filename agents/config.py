@@ -8,10 +8,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-import yaml
-
 import aalc_gym
-from aalc_gym.validation import boolean, integer, one_of, real
+from aalc_gym.validation import boolean, integer, one_of, real, show
+
+from .files import read_yaml
 
 DEFAULT_CONFIG = Path(__file__).with_name("ppo.yaml")
 
@@ -87,15 +87,9 @@ class TrainConfig:
     def from_yaml(cls, path: str | Path = DEFAULT_CONFIG, **overrides) -> TrainConfig:
         """The configuration in ``path`` with ``overrides`` (non-None values) applied, every field checked."""
         path = Path(path)
-        if not path.is_file():
+        if not path.exists():
             raise FileNotFoundError(f"no configuration file {path}")
-        if path.stat().st_size > MAX_CONFIG_BYTES:
-            raise ValueError(f"{path} is larger than {MAX_CONFIG_BYTES} bytes: not a hyperparameter file")
-        try:
-            data = yaml.safe_load(path.read_text())
-        except (yaml.YAMLError, UnicodeDecodeError) as err:
-            raise ValueError(f"{path} is not readable YAML ({type(err).__name__}: {err})") from None
-        return cls.from_mapping(data, path, **overrides)
+        return cls.from_mapping(read_yaml(path, MAX_CONFIG_BYTES), path, **overrides)
 
     @classmethod
     def from_mapping(cls, data, source: str | Path, **overrides) -> TrainConfig:
@@ -106,7 +100,9 @@ class TrainConfig:
         names = {f.name for f in dataclasses.fields(cls)}
         unknown = set(data) - names
         if unknown:
-            raise ValueError(f"{source}: unknown hyperparameter(s) {sorted(map(str, unknown))}; valid: "
+            names_given = sorted(map(show, unknown))
+            more = f" and {len(names_given) - 5} more" if len(names_given) > 5 else ""
+            raise ValueError(f"{source}: unknown hyperparameter(s) {', '.join(names_given[:5])}{more}; valid: "
                              f"{', '.join(sorted(names))}")
         data = {**data, **{k: v for k, v in overrides.items() if v is not None}}
         try:
@@ -145,13 +141,13 @@ class TrainConfig:
 
 def _net_arch(name: str, value) -> tuple[int, ...]:
     if not isinstance(value, (list, tuple)) or len(value) > 16:
-        raise TypeError(f"{name} must be a list of at most 16 layer widths, got {value!r:.80}")
+        raise TypeError(f"{name} must be a list of at most 16 layer widths, got {show(value)}")
     return tuple(integer(f"{name}[{i}]", w, 1, 4096) for i, w in enumerate(value))
 
 
 def _env_kwargs(name: str, value) -> dict[str, Any]:
     if not isinstance(value, dict) or not all(isinstance(k, str) for k in value):
-        raise TypeError(f"{name} must be a mapping of the env's arguments, got {value!r:.80}")
+        raise TypeError(f"{name} must be a mapping of the env's arguments, got {show(value)}")
     return dict(value)
 
 

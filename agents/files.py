@@ -1,17 +1,91 @@
-"""Writing into an output folder: atomic files (a reader sees the old file or the new one, never half of
-one) and no writing through a symbolic link that leads out of the folder."""
+"""Reading the files a user hands in and writing into an output folder.
+
+Reading: only regular files (a link to one is followed; devices, pipes and sockets are refused before a byte is
+read), at most a bound of bytes (one more is read to tell a file at the bound from a larger one), YAML without
+aliases; the errors name the file and never echo what it holds. Writing: atomic files (a reader sees the old
+file or the new one, never half of one) and no writing through a symbolic link that leads out of the folder.
+"""
 
 from __future__ import annotations
 
 import contextlib
 import os
 import shutil
+import stat
 import tempfile
 from collections.abc import Iterator
 from pathlib import Path
+from typing import Any
+
+import yaml
 
 _UMASK = os.umask(0)
 os.umask(_UMASK)
+
+
+def check_regular(path: str | Path, max_bytes: int) -> int:
+    """The size of ``path`` in bytes if it is a regular file (or a link to one) of at most ``max_bytes``;
+    FileNotFoundError if there is none, ValueError for a device, pipe, socket or folder or a larger file."""
+    return _checked_size(os.stat(path), path, max_bytes)
+
+
+def _checked_size(status: os.stat_result, path: str | Path, max_bytes: int) -> int:
+    if not stat.S_ISREG(status.st_mode):
+        kind = "a folder" if stat.S_ISDIR(status.st_mode) else "a device, pipe or socket"
+        raise ValueError(f"{path} is {kind}, not a regular file: refusing to read it")
+    if status.st_size > max_bytes:
+        raise ValueError(f"{path} is {status.st_size} bytes, more than the {max_bytes} it may have")
+    return status.st_size
+
+
+def read_bytes(path: str | Path, max_bytes: int) -> bytes:
+    """The bytes of the regular file ``path`` (:func:`check_regular`), reading at most ``max_bytes`` + 1 of them
+    (a file that grows past the bound while it is read is refused too)."""
+    check_regular(path, max_bytes)  # a device or pipe is refused before it is opened
+    fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK | getattr(os, "O_CLOEXEC", 0))
+    with os.fdopen(fd, "rb") as f:
+        _checked_size(os.fstat(fd), path, max_bytes)  # the file opened, should it have changed since
+        data = f.read(max_bytes + 1)
+    if len(data) > max_bytes:
+        raise ValueError(f"{path} is more than the {max_bytes} bytes it may have")
+    return data
+
+
+def read_text(path: str | Path, max_bytes: int) -> str:
+    """The UTF-8 text of the regular file ``path`` of at most ``max_bytes`` (:func:`read_bytes`)."""
+    try:
+        return read_bytes(path, max_bytes).decode()
+    except UnicodeDecodeError as err:
+        raise ValueError(f"{path} is not UTF-8 text (byte {err.start})") from None
+
+
+class PlainLoader(yaml.SafeLoader):
+    """``yaml.safe_load`` without aliases (``*name``): a few hundred bytes of nested aliases stand for billions of
+    values, and no file of this project holds one."""
+
+    def compose_node(self, parent, index):
+        if self.check_event(yaml.AliasEvent):
+            raise yaml.composer.ComposerError(None, None, "aliases (*name) are not allowed",
+                                              self.peek_event().start_mark)
+        return super().compose_node(parent, index)
+
+
+def read_yaml(path: str | Path, max_bytes: int, loader: type[yaml.SafeLoader] = PlainLoader) -> Any:
+    """The YAML document in the regular file ``path`` (:func:`read_text`), read by ``loader`` (safe, without
+    aliases); ValueError naming the file and the place of an error, never its text."""
+    text = read_text(path, max_bytes)
+    try:
+        return yaml.load(text, Loader=loader)  # noqa: S506  (a safe loader)
+    except yaml.MarkedYAMLError as err:
+        mark = err.problem_mark
+        where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
+        raise ValueError(f"{path} is not readable YAML: {err.problem or err.context}{where}") from None
+    except yaml.YAMLError as err:
+        raise ValueError(f"{path} is not readable YAML ({type(err).__name__})") from None
+    except RecursionError:
+        raise ValueError(f"{path} is not readable YAML: nested too deeply") from None
+    except ValueError as err:  # an integer of more digits than Python converts
+        raise ValueError(f"{path} is not readable YAML: {str(err).split(';')[0]}") from None
 
 
 @contextlib.contextmanager

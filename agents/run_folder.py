@@ -11,7 +11,9 @@
 
 :func:`load_run` rebuilds the policy from ``policy.json``: classes are named there, and only library classes
 (stable-baselines3, sb3-contrib, torch.nn, torch.optim) are accepted, each checked to be a policy, a network
-module or an optimizer. Sizes are bounded before anything is built. Every file is written atomically.
+module or an optimizer. Only regular files are read, each up to a bound of bytes (:mod:`agents.files`); the
+policy's parameters are counted in full on torch's meta device (no memory) and bounded before it is built,
+and its weights must have the dtype of the policy's own and be finite. Every file is written atomically.
 
 **Trust boundary.** A folder of stable-baselines3's own format (``model.zip``, ``vecnormalize.pkl``, as
 ``model.save`` and rl-zoo3 write them: :mod:`agents.run_layouts` finds them) is a pickle: loading it runs
@@ -23,6 +25,7 @@ trusted one into this format.
 from __future__ import annotations
 
 import importlib
+import io
 import json
 import math
 import pickle
@@ -30,18 +33,20 @@ import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, TypeGuard
+from unittest import mock
 
 import numpy as np
 import safetensors
 import safetensors.torch
 import torch
-import yaml
 from gymnasium import spaces
 from stable_baselines3.common.policies import BasePolicy
 from stable_baselines3.common.running_mean_std import RunningMeanStd
 from stable_baselines3.common.vec_env import VecNormalize
 
-from .files import atomic_path, write_text
+from aalc_gym.validation import show
+
+from .files import atomic_path, check_regular, read_bytes, read_text, read_yaml, write_text
 
 POLICY_SPEC_FILE = "policy.json"
 WEIGHTS_FILE = "policy.safetensors"
@@ -61,10 +66,23 @@ STATUSES = ("running", "interrupted", "checkpoint", "complete")
 MAX_JSON_BYTES = 16 * 2**20
 MAX_WEIGHTS_BYTES = 256 * 2**20
 """Largest weights file opened, bytes (a 64x64 MLP policy is 40 kB)."""
+MAX_OPTIMIZER_BYTES = 3 * MAX_WEIGHTS_BYTES
+"""Largest ``optimizer.pt`` opened, bytes (Adam keeps two moments per parameter)."""
+MAX_EVALUATIONS_BYTES = 64 * 2**20
+"""Largest ``evaluations.npz`` opened, bytes, its arrays uncompressed."""
+MAX_PICKLED_BYTES = 4 * MAX_WEIGHTS_BYTES
+"""Largest pickled model or statistics file opened (trusted folders only), bytes."""
+MAX_DIGITS = 20
+"""Most digits of an integer in a JSON file of a run folder (an int64 has 19)."""
 MAX_SPACE_SIZE = 65_536
 """Largest number of elements of an observation or action space."""
 MAX_PARAMETERS = 50_000_000
 """Bound on the parameters a ``policy.json`` may ask to build (200 MB in float32), all networks counted."""
+MAX_LAYERS = 16
+"""Most entries of a list in ``policy_kwargs`` (the layers of a ``net_arch``), as a training config allows."""
+MAX_NETWORKS = 16
+"""Most copies of a network (``n_critics``) or stacked layers (``n_lstm_layers``) a ``policy.json`` may ask for:
+with :data:`MAX_LAYERS`, a bound on the modules, hence on the time, of counting the parameters."""
 
 ALGORITHM_PACKAGES = ("stable_baselines3", "sb3_contrib")
 CLASS_PACKAGES = ("stable_baselines3.", "sb3_contrib.", "torch.nn.modules.", "torch.optim.")
@@ -139,18 +157,18 @@ class Normalization:
         names = list(cls.__dataclass_fields__)
         if not isinstance(data, dict) or set(data) != set(names):
             got = sorted(data) if isinstance(data, dict) else type(data).__name__
-            raise ValueError(f"{source}: expected the fields {names}, got {got}")
+            raise ValueError(f"{source}: expected the fields {names}, got {show(got, 200)}")
         values = {}
         for name in ("norm_obs", "norm_reward"):
             if not isinstance(data[name], bool):
-                raise ValueError(f"{source}: {name} must be true or false, got {data[name]!r}")
+                raise ValueError(f"{source}: {name} must be true or false, got {show(data[name])}")
             values[name] = data[name]
         for name in ("obs_mean", "obs_var"):
             values[name] = _finite_array(data[name], f"{source}: {name}")
         for name in ("obs_count", "ret_mean", "ret_var", "ret_count", "clip_obs", "clip_reward", "epsilon", "gamma"):
             value = data[name]
-            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-                raise ValueError(f"{source}: {name} must be a finite number, got {value!r}")
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not _finite(value):
+                raise ValueError(f"{source}: {name} must be a finite number, got {show(value)}")
             values[name] = float(value)
         if values["obs_mean"].shape != values["obs_var"].shape or values["obs_mean"].ndim != 1:
             raise ValueError(f"{source}: obs_mean and obs_var must be lists of the same length")
@@ -265,8 +283,13 @@ def load_run(folder: str | Path, trust_pickle: bool = False, algorithm: str | No
         name, policy, normalized = load_policy(folder)
         if algorithm is not None and run_layouts.algo_class(algorithm).__name__ != name:
             raise ValueError(f"{folder} holds a {name} policy, not {algorithm}")
-        stats = load_normalization(folder / STATS_FILE) if normalized else None
-        return Run(folder, name, policy, stats, status, config)
+        stats_path = folder / STATS_FILE
+        stats = load_normalization(stats_path) if normalized or stats_path.exists() else None
+        if stats is not None and stats.norm_obs != normalized:
+            raise ValueError(f"{folder}: {POLICY_SPEC_FILE} says the policy takes "
+                             f"{'normalised' if normalized else 'raw'} observations, {STATS_FILE} says norm_obs "
+                             f"{str(stats.norm_obs).lower()}: the files contradict each other")
+        return Run(folder, name, policy, stats if normalized else None, status, config)
     pickles = sorted(p.name for p in folder.iterdir() if p.suffix in (".zip", ".pkl"))
     pickles += sorted(f"{d.name}/" for d in folder.iterdir() if (d / "args.yml").is_file())  # rl-zoo3's layout
     if pickles:
@@ -295,39 +318,75 @@ def load_policy(folder: Path) -> tuple[str, BasePolicy, bool]:
         raise ValueError(f"{spec_path} is not a run folder's policy spec (expected format {FORMAT!r} with "
                          f"{sorted(expected)})")
     if spec["version"] != VERSION:
-        raise ValueError(f"{spec_path}: format version {spec['version']!r}; this aalc-gym reads {VERSION}")
-    algorithm = algorithm_class(spec["algorithm"], spec_path).__name__
+        raise ValueError(f"{spec_path}: format version {show(spec['version'])}; this aalc-gym reads {VERSION}")
+    algorithm = algorithm_class(spec["algorithm"], spec_path)
     if not isinstance(spec["normalized"], bool):
-        raise ValueError(f"{spec_path}: normalized must be true or false, got {spec['normalized']!r}")
+        raise ValueError(f"{spec_path}: normalized must be true or false, got {show(spec['normalized'])}")
     try:
         policy_cls = _resolve_class(spec["policy_class"], (BasePolicy,))
+        policies = tuple(dict.fromkeys(algorithm.policy_aliases.values()))
+        if policy_cls not in policies:
+            raise ValueError(f"{spec['policy_class']} is not a policy of {algorithm.__name__} (its policies: "
+                             f"{', '.join(_class_name(c) for c in policies)})")
         obs_space, action_space = _decode_space(spec["observation_space"]), _decode_space(spec["action_space"])
         kwargs = _decode(spec["policy_kwargs"])
         if not isinstance(kwargs, dict):
             raise ValueError("policy_kwargs must be a mapping")
-        _check_size(kwargs, obs_space, action_space)
-    except (ValueError, TypeError, KeyError) as err:
+        _check_structure(kwargs)
+    except (ValueError, TypeError, KeyError, OverflowError, RecursionError) as err:
         raise ValueError(f"{spec_path}: {err}") from None
-    if not weights_path.is_file():
+    build = lambda: _build(policy_cls, obs_space, action_space, kwargs, spec_path)  # noqa: E731
+    with torch.device("meta"), mock.patch.object(torch.nn.Module, "to", lambda module, *args, **kw: module):
+        # no memory: SB3 moves each sub-network .to(its device) as it builds it, a move kept on the meta device
+        meta = build()
+        n_parameters = sum(t.numel() for t in (*meta.parameters(), *meta.buffers()))
+    if n_parameters > MAX_PARAMETERS:
+        raise ValueError(f"{spec_path}: its policy_kwargs (net_arch {show(kwargs.get('net_arch'), 60)}) build "
+                         f"{n_parameters:.3g} parameters, more than the {MAX_PARAMETERS:.3g} a policy may have")
+    if not weights_path.exists():
         raise FileNotFoundError(f"no weights at {weights_path}: {spec_path} needs them")
-    size = weights_path.stat().st_size
-    if size > MAX_WEIGHTS_BYTES:
-        raise ValueError(f"{weights_path} is {size} bytes, more than the {MAX_WEIGHTS_BYTES} a policy may have")
-    try:
-        policy = policy_cls(obs_space, action_space, lr_schedule=lambda _: 0.0, **kwargs)
-    except Exception as err:  # noqa: BLE001  (any library error: the spec does not describe a policy)
-        raise ValueError(f"{spec_path}: cannot build {spec['policy_class']} from it "
-                         f"({type(err).__name__}: {err})") from None
-    try:
-        missing, unexpected = safetensors.torch.load_model(policy, str(weights_path), strict=False, device="cpu")
-    except (safetensors.SafetensorError, RuntimeError, ValueError, OSError) as err:
-        raise ValueError(f"{weights_path} is not a readable weights file for {spec_path} "
-                         f"({type(err).__name__}: {err})") from None
-    if missing or unexpected:
-        raise ValueError(f"{weights_path} does not fit the policy of {spec_path}: missing {sorted(missing)}, "
-                         f"unexpected {sorted(unexpected)}")
+    weights = read_bytes(weights_path, MAX_WEIGHTS_BYTES)
+    policy = build()
+    _load_weights(policy, weights, weights_path, spec_path)
     policy.set_training_mode(False)
-    return algorithm, policy, spec["normalized"]
+    return algorithm.__name__, policy, spec["normalized"]
+
+
+def _build(policy_cls: type, obs_space: spaces.Space, action_space: spaces.Space, kwargs: dict,
+           spec_path: Path) -> BasePolicy:
+    try:
+        return policy_cls(obs_space, action_space, lr_schedule=lambda _: 0.0, **kwargs)
+    except Exception as err:  # noqa: BLE001  (any library error: the spec does not describe a policy)
+        raise ValueError(f"{spec_path}: cannot build {_class_name(policy_cls)} from it "
+                         f"({type(err).__name__}: {show(str(err).splitlines()[0] if str(err) else '', 200)})") \
+            from None
+
+
+def _load_weights(policy: BasePolicy, data: bytes, weights_path: Path, spec_path: Path) -> None:
+    """Set ``policy``'s tensors to those of the safetensors bytes ``data``: every tensor of the policy (but one
+    shared with a stored one, which safetensors stores once), of its dtype and shape, finite, nothing else."""
+    try:
+        tensors = safetensors.torch.load(data)
+    except (safetensors.SafetensorError, RuntimeError, ValueError, OverflowError) as err:
+        raise ValueError(f"{weights_path} is not a readable weights file for {spec_path} "
+                         f"({type(err).__name__}: {show(str(err), 200)})") from None
+    own = policy.state_dict()
+    for name, tensor in tensors.items():
+        if name in own and tensor.dtype != own[name].dtype:
+            raise ValueError(f"{weights_path}: {show(name)} holds {tensor.dtype} values; the policy's are "
+                             f"{own[name].dtype}")
+        if tensor.is_floating_point() and not bool(torch.isfinite(tensor).all()):
+            raise ValueError(f"{weights_path}: {show(name)} holds NaN or infinite weights")
+    try:
+        missing, unexpected = policy.load_state_dict(tensors, strict=False)
+    except RuntimeError as err:  # shapes that do not fit
+        raise ValueError(f"{weights_path} does not fit the policy of {spec_path}: "
+                         f"{show(' '.join(str(err).split()), 300)}") from None
+    stored = {own[name].untyped_storage().data_ptr() for name in tensors if name in own}
+    missing = [name for name in missing if own[name].untyped_storage().data_ptr() not in stored]
+    if missing or unexpected:
+        raise ValueError(f"{weights_path} does not fit the policy of {spec_path}: missing "
+                         f"{show(sorted(missing), 200)}, unexpected {show(sorted(unexpected), 200)}")
 
 
 def load_normalization(path: Path) -> Normalization:
@@ -346,13 +405,18 @@ def optimizers(policy: BasePolicy) -> dict[str, torch.optim.Optimizer]:
 def restore_optimizers(policy: BasePolicy, folder: Path) -> None:
     """Load the optimizer states saved by :func:`save_run` (tensors and numbers only: ``weights_only``)."""
     path = Path(folder) / OPTIMIZER_FILE
+    data = read_bytes(path, MAX_OPTIMIZER_BYTES)
     try:
-        states = torch.load(path, map_location="cpu", weights_only=True)
+        states = torch.load(io.BytesIO(data), map_location="cpu", weights_only=True)
         for name, opt in optimizers(policy).items():
             opt.load_state_dict(states[name])
-    except (pickle.UnpicklingError, RuntimeError, EOFError, OSError, KeyError, ValueError, TypeError) as err:
+    except pickle.UnpicklingError:  # torch's message advises unpickling it: never
+        raise ValueError(f"{path} holds objects other than tensors and numbers: not an optimizer state, not "
+                         f"read") from None
+    except (RuntimeError, EOFError, KeyError, ValueError, TypeError, IndexError) as err:
         raise ValueError(f"{path} is not a readable optimizer state of this policy "
-                         f"({type(err).__name__}: {err})") from None
+                         f"({type(err).__name__}: {show(str(err).splitlines()[0] if str(err) else '', 200)})") \
+            from None
 
 
 def is_complete(folder: str | Path) -> bool:
@@ -367,11 +431,12 @@ def read_status(folder: str | Path) -> dict[str, Any] | None:
     if not path.exists():
         return None
     data = read_json(path)
-    if not isinstance(data, dict) or data.get("status") not in STATUSES:
-        raise ValueError(f"{path}: expected {{\"status\": one of {', '.join(STATUSES)}, ...}}, got {data!r:.200}")
+    if not isinstance(data, dict) or not any(data.get("status") == s for s in STATUSES):  # its text never echoed
+        raise ValueError(f"{path}: expected a JSON object {{\"status\": one of {', '.join(STATUSES)}, ...}}, got "
+                         f"{'one with another status' if isinstance(data, dict) else 'a ' + type(data).__name__}")
     for key in ("timesteps", "total_timesteps"):
-        if key in data and not (isinstance(data[key], int) and not isinstance(data[key], bool) and data[key] >= 0):
-            raise ValueError(f"{path}: {key} must be an integer >= 0, got {data[key]!r}")
+        if key in data and not (_is_int(data[key]) and data[key] >= 0):
+            raise ValueError(f"{path}: {key} must be an integer >= 0")
     return data
 
 
@@ -379,27 +444,56 @@ def read_config(folder: Path) -> dict[str, Any]:
     path = folder / CONFIG_FILE
     if not path.exists():
         return {}
-    try:
-        data = yaml.safe_load(_read_text(path))
-    except (yaml.YAMLError, UnicodeDecodeError) as err:
-        raise ValueError(f"{path} is not readable YAML ({type(err).__name__}: {err})"[:500]) from None
+    data = read_yaml(path, MAX_JSON_BYTES)
     if not isinstance(data, dict):
         raise ValueError(f"{path}: expected a mapping, got {type(data).__name__}")
     return data
 
 
 def read_json(path: Path) -> Any:
+    """The JSON document in the regular file ``path`` (at most :data:`MAX_JSON_BYTES`, integers of at most
+    :data:`MAX_DIGITS` digits); ValueError naming the file and the place of an error, never its text."""
+    text = read_text(path, MAX_JSON_BYTES)
     try:
-        return json.loads(_read_text(path))
-    except (json.JSONDecodeError, UnicodeDecodeError, RecursionError) as err:
-        raise ValueError(f"{path} is not readable JSON ({type(err).__name__}: {err})"[:500]) from None
+        return json.loads(text, parse_int=_short_int)
+    except json.JSONDecodeError as err:
+        raise ValueError(f"{path} is not readable JSON: {err.msg} at line {err.lineno}, column {err.colno}") \
+            from None
+    except RecursionError:
+        raise ValueError(f"{path} is not readable JSON: nested too deeply") from None
+    except ValueError as err:
+        raise ValueError(f"{path} is not readable JSON: {err}") from None
 
 
-def _read_text(path: Path) -> str:
-    size = path.stat().st_size
-    if size > MAX_JSON_BYTES:
-        raise ValueError(f"{path} is {size} bytes, more than the {MAX_JSON_BYTES} it may have")
-    return path.read_text()
+def _short_int(text: str) -> int:
+    if len(text.lstrip("-")) > MAX_DIGITS:
+        raise ValueError(f"an integer of {len(text.lstrip('-'))} digits, more than the {MAX_DIGITS} any field has")
+    return int(text)
+
+
+def read_evaluations(path: Path) -> dict[str, np.ndarray]:
+    """The arrays of an ``evaluations.npz`` (EvalCallback's ``timesteps``, ``results``, ``ep_lengths``): numbers
+    only (never unpickled), at most :data:`MAX_EVALUATIONS_BYTES` uncompressed, one row per evaluation."""
+    data = read_bytes(path, MAX_EVALUATIONS_BYTES)
+    try:
+        with zipfile.ZipFile(io.BytesIO(data)) as z:
+            if sum(info.file_size for info in z.infolist()) > MAX_EVALUATIONS_BYTES:
+                raise ValueError(f"its arrays are more than {MAX_EVALUATIONS_BYTES} bytes")
+        with np.load(io.BytesIO(data), allow_pickle=False) as npz:
+            arrays = {name: npz[name] for name in ("timesteps", "results", "ep_lengths")}
+    except (zipfile.BadZipFile, OSError, EOFError) as err:
+        raise ValueError(f"{path} is not readable evaluations ({type(err).__name__})") from None
+    except KeyError as err:
+        raise ValueError(f"{path} is not readable evaluations: no array {err}") from None
+    except ValueError as err:  # numpy's: object arrays (pickles), which are never read, or a bad header
+        reason = "it holds objects, which are not read" if "allow_pickle" in str(err) else show(str(err), 200)
+        raise ValueError(f"{path} is not readable evaluations: {reason}") from None
+    steps, results, lengths = arrays["timesteps"], arrays["results"], arrays["ep_lengths"]
+    if not (steps.ndim == 1 and results.ndim == lengths.ndim == 2 and results.shape == lengths.shape
+            and len(results) == len(steps) and all(a.dtype.kind in "iuf" for a in arrays.values())):
+        raise ValueError(f"{path}: expected numeric timesteps (N,), results and ep_lengths (N, episodes); got "
+                         f"shapes {steps.shape}, {results.shape}, {lengths.shape}")
+    return arrays
 
 
 # -- pickled (stable-baselines3) folders -------------------------------------------------------------------
@@ -409,6 +503,9 @@ def load_pickled_run(model_path: Path, stats_path: Path | None, algorithm: str =
     """A model saved by SB3 (``model.save``) and its ``VecNormalize.save`` statistics. UNPICKLES BOTH: only
     for files whose source you trust."""
     cls = algorithm_class(algorithm, model_path)
+    for path in (model_path, stats_path):
+        if path is not None:
+            check_regular(path, MAX_PICKLED_BYTES)
     try:
         model = cls.load(model_path, device="cpu")
     except (zipfile.BadZipFile, KeyError, EOFError, pickle.UnpicklingError, RuntimeError, ValueError,
@@ -435,7 +532,8 @@ def convert_pickled_run(source: str | Path, dest: str | Path, algorithm: str | N
     run = load_run(source, trust_pickle=True, algorithm=algorithm)
     dest = Path(dest)
     dest.mkdir(parents=True, exist_ok=True)
-    save_policy(dest, run.algorithm, run.policy, normalized=run.normalization is not None)
+    normalized = run.normalization is not None and run.normalization.norm_obs
+    save_policy(dest, run.algorithm, run.policy, normalized=normalized)
     if run.normalization is not None:
         save_normalization(dest, run.normalization)
 
@@ -456,7 +554,7 @@ def algorithm_class(name: Any, source: Path | str):
             else None
         if isinstance(cls, type) and issubclass(cls, BaseAlgorithm):
             return cls
-    raise ValueError(f"{source}: unknown algorithm {name!r}; valid: the algorithms of stable-baselines3 and "
+    raise ValueError(f"{source}: unknown algorithm {show(name)}; valid: the algorithms of stable-baselines3 and "
                      f"sb3-contrib (e.g. PPO, SAC, TD3, RecurrentPPO)")
 
 
@@ -467,12 +565,12 @@ def _class_name(cls: type) -> str:
 def _resolve_class(name: Any, base: tuple[type, ...]) -> type:
     """The class at the dotted ``name``: only in :data:`CLASS_PACKAGES`, only a subclass of ``base``."""
     if not (isinstance(name, str) and name.startswith(CLASS_PACKAGES) and "." in name):
-        raise ValueError(f"class {name!r:.100} is not allowed (only classes of {', '.join(CLASS_PACKAGES)})")
+        raise ValueError(f"class {show(name, 100)} is not allowed (only classes of {', '.join(CLASS_PACKAGES)})")
     module_name, _, attr = name.rpartition(".")
     try:
         cls = getattr(importlib.import_module(module_name), attr)
     except (ImportError, AttributeError, ValueError):
-        raise ValueError(f"no class {name!r}") from None
+        raise ValueError(f"no class {show(name, 100)}") from None
     if not (isinstance(cls, type) and issubclass(cls, base)):
         raise ValueError(f"{name} is not a {' or '.join(b.__name__ for b in base)}")
     return cls
@@ -498,7 +596,7 @@ def _decode(value: Any) -> Any:
         return {k: _decode(v) for k, v in value.items()}
     if isinstance(value, list):
         return [_decode(v) for v in value]
-    if isinstance(value, (float, int)) and not isinstance(value, bool) and not math.isfinite(value):
+    if isinstance(value, float) and not math.isfinite(value):
         raise ValueError(f"policy argument {value!r} is not finite")
     return value
 
@@ -514,19 +612,20 @@ def _encode_space(space: spaces.Space) -> dict[str, Any]:
 
 def _decode_space(data: Any) -> spaces.Space:
     if not isinstance(data, dict) or data.get("type") not in ("Box", "Discrete"):
-        raise ValueError(f"a space must be a Box or a Discrete, got {data!r:.100}")
+        raise ValueError(f"a space must be a Box or a Discrete, got {show(data, 100)}")
     if data["type"] == "Discrete":
         n, start = data.get("n"), data.get("start", 0)
-        if not (_is_int(n) and 1 <= n <= MAX_SPACE_SIZE and _is_int(start)):
-            raise ValueError(f"Discrete space needs 1 <= n <= {MAX_SPACE_SIZE}, got {n!r}")
+        if not (_is_int(n) and 1 <= n <= MAX_SPACE_SIZE and _is_int(start) and abs(start) <= 2**31):
+            raise ValueError(f"Discrete space needs 1 <= n <= {MAX_SPACE_SIZE} and |start| <= 2**31, got n "
+                             f"{show(n)}, start {show(start)}")
         return spaces.Discrete(n, start=start)
     shape, dtype = data.get("shape"), data.get("dtype")
     if not (isinstance(shape, list) and all(_is_int(s) and s >= 1 for s in shape)
             and math.prod(shape) <= MAX_SPACE_SIZE):
         raise ValueError(f"Box shape must be a list of positive sizes of at most {MAX_SPACE_SIZE} elements, "
-                         f"got {shape!r:.100}")
+                         f"got {show(shape, 100)}")
     if dtype not in ("float32", "float64"):
-        raise ValueError(f"Box dtype must be float32 or float64, got {dtype!r}")
+        raise ValueError(f"Box dtype must be float32 or float64, got {show(dtype)}")
     low = np.array(data.get("low"), dtype=dtype)
     high = np.array(data.get("high"), dtype=dtype)
     if low.shape != tuple(shape) or high.shape != tuple(shape) or np.isnan(low).any() or not (low <= high).all():
@@ -538,40 +637,40 @@ def _is_int(value: Any) -> TypeGuard[int]:
     return isinstance(value, int) and not isinstance(value, bool)
 
 
-def _check_size(kwargs: dict, obs_space: spaces.Space, action_space: spaces.Space) -> None:
-    """Refuse arguments that would build more than :data:`MAX_PARAMETERS` parameters (estimated from the
-    layer widths of ``net_arch``, for the actor, the critics and their targets) or absurd sizes."""
-    def ints(value):
+def _check_structure(kwargs: dict) -> None:
+    """Refuse policy arguments that could not be counted quickly (:data:`MAX_LAYERS`, :data:`MAX_NETWORKS`) or
+    hold absurd sizes; the count itself is the meta build's."""
+    def items(value):
         if isinstance(value, dict):
             for v in value.values():
-                yield from ints(v)
+                yield from items(v)
         elif isinstance(value, list):
+            if len(value) > MAX_LAYERS:
+                raise ValueError(f"policy arguments hold a list of {len(value)} entries, more than {MAX_LAYERS}")
             for v in value:
-                yield from ints(v)
-        elif _is_int(value):
+                yield from items(v)
+        else:
             yield value
 
-    if any(abs(n) > MAX_SPACE_SIZE for n in ints(kwargs)):
+    if any(_is_int(n) and abs(n) > MAX_SPACE_SIZE for n in items(kwargs)):
         raise ValueError(f"policy arguments hold integers outside [-{MAX_SPACE_SIZE}, {MAX_SPACE_SIZE}]")
+    for name in ("n_critics", "n_lstm_layers"):
+        if name in kwargs and not (_is_int(kwargs[name]) and 1 <= kwargs[name] <= MAX_NETWORKS):
+            raise ValueError(f"{name} must be an integer in [1, {MAX_NETWORKS}], got {show(kwargs[name])}")
     net_arch = kwargs.get("net_arch") or []
-    nets = list(net_arch.values()) if isinstance(net_arch, dict) else [net_arch]
-    n_in = int(np.prod(obs_space.shape or (1,))) + int(np.prod(action_space.shape or (1,)))
-    per_net = 0
-    for widths in nets:
+    for widths in net_arch.values() if isinstance(net_arch, dict) else [net_arch]:
         if not (isinstance(widths, list) and all(_is_int(w) and w >= 1 for w in widths)):
-            raise ValueError(f"net_arch must be lists of positive layer widths, got {net_arch!r:.100}")
-        sizes = [n_in, *widths, n_in]
-        per_net += sum((a + 1) * b for a, b in zip(sizes[:-1], sizes[1:], strict=True))
-    copies = 2 + 2 * int(kwargs.get("n_critics", 2))
-    if per_net * copies > MAX_PARAMETERS:
-        raise ValueError(f"net_arch {net_arch!r:.100} asks for about {per_net * copies:.3g} parameters, more than "
-                         f"the {MAX_PARAMETERS:.3g} a policy may have")
+            raise ValueError(f"net_arch must be lists of positive layer widths, got {show(net_arch, 100)}")
+
+
+def _finite(value: int | float) -> bool:
+    return isinstance(value, int) and abs(value) < 2**1023 or isinstance(value, float) and math.isfinite(value)
 
 
 def _finite_array(value: Any, name: str) -> np.ndarray:
     if not (isinstance(value, list) and 0 < len(value) <= MAX_SPACE_SIZE
-            and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in value)):
-        raise ValueError(f"{name} must be a list of at most {MAX_SPACE_SIZE} numbers")
+            and all(isinstance(v, (int, float)) and not isinstance(v, bool) and _finite(v) for v in value)):
+        raise ValueError(f"{name} must be a list of at most {MAX_SPACE_SIZE} finite numbers")
     array = np.array(value, float)
     if not np.isfinite(array).all():
         raise ValueError(f"{name} must be finite")

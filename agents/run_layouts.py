@@ -25,6 +25,10 @@ from typing import Any
 
 import yaml
 
+from aalc_gym.validation import show
+
+from .files import PlainLoader, check_regular, read_yaml
+
 ALGOS = {  # name (rl-zoo3's) -> (module, class)
     "a2c": ("stable_baselines3", "A2C"),
     "ddpg": ("stable_baselines3", "DDPG"),
@@ -49,6 +53,10 @@ POLICY_MODULES = {  # the policy class's module in the model's data -> algorithm
 }
 
 TRAIN_MODEL, TRAIN_STATS, TRAIN_CONFIG = "model.zip", "vecnormalize.pkl", "config.yaml"
+MAX_YAML_BYTES = 2**20
+MAX_MODEL_BYTES = 2**30
+MAX_DATA_BYTES = 16 * 2**20
+"""Largest ``data`` entry (JSON) of a model read for its algorithm, bytes uncompressed."""
 
 
 @dataclass(frozen=True)
@@ -67,7 +75,7 @@ def algo_name(name: str) -> str:
     """The key of :data:`ALGOS` for ``name`` (case-insensitive), or ValueError naming the valid ones."""
     key = ALIASES.get(name.lower(), name.lower())
     if key not in ALGOS:
-        raise ValueError(f"unknown algorithm {name!r}; valid: {', '.join(ALGOS)} (recurrentppo = ppo_lstm)")
+        raise ValueError(f"unknown algorithm {show(name)}; valid: {', '.join(ALGOS)} (recurrentppo = ppo_lstm)")
     return key
 
 
@@ -122,26 +130,38 @@ def _choose(given: str | None, recorded: str | None, model: Path) -> str:
 def algo_from_model(path: Path) -> str:
     """The algorithm of a saved model, from its ``data`` JSON: the policy class's module, then the keys and
     settings that tell apart the algorithms sharing a policy (PPO / TRPO / A2C, TD3 / DDPG)."""
+    check_regular(path, MAX_MODEL_BYTES)
     try:
         with zipfile.ZipFile(path) as z:
+            if z.getinfo("data").file_size > MAX_DATA_BYTES:
+                raise ValueError(f"its data entry is more than {MAX_DATA_BYTES} bytes")
             data = json.loads(z.read("data"))
-    except (zipfile.BadZipFile, KeyError, json.JSONDecodeError) as err:
-        raise ValueError(f"{path} is not a stable-baselines3 model ({type(err).__name__}: {err})") from err
-    module = data.get("policy_class", {}).get("__module__", "")
+        policy_class = data.get("policy_class", {}) if isinstance(data, dict) else {}
+        module = policy_class.get("__module__", "") if isinstance(policy_class, dict) else ""
+    except (zipfile.BadZipFile, KeyError, ValueError, RecursionError, OSError) as err:
+        raise ValueError(f"{path} is not a stable-baselines3 model ({type(err).__name__}: "
+                         f"{show(str(err), 200)})") from None
     if module in POLICY_MODULES:
         return POLICY_MODULES[module]
     if module == "stable_baselines3.common.policies":
         return "ppo" if "clip_range" in data else "trpo" if "cg_max_steps" in data else "a2c"
     if module == "stable_baselines3.td3.policies":  # DDPG = TD3 without delay or target smoothing
         return "ddpg" if data.get("policy_delay") == 1 and data.get("target_noise_clip") == 0 else "td3"
-    raise ValueError(f"{path}: cannot tell the algorithm from its policy class ({module or 'none'}); pass --algo")
+    raise ValueError(f"{path}: cannot tell the algorithm from its policy class ({show(module or 'none')}); pass "
+                     f"--algo")
 
 
-def _yaml(path: Path) -> dict:
-    return (yaml.safe_load(path.read_text()) or {}) if path.is_file() else {}
+def _yaml(path: Path, loader: type[yaml.SafeLoader] = PlainLoader) -> dict:
+    """The mapping in the YAML file ``path`` ({} if there is none)."""
+    if not path.exists():
+        return {}
+    data = read_yaml(path, MAX_YAML_BYTES, loader) or {}
+    if not isinstance(data, dict):
+        raise ValueError(f"{path}: expected a mapping, got {type(data).__name__}")
+    return data
 
 
-class _ZooLoader(yaml.SafeLoader):
+class _ZooLoader(PlainLoader):
     """Safe YAML plus the one Python tag rl-zoo3 writes (an OrderedDict of its arguments), read as a dict."""
 
 
@@ -150,4 +170,4 @@ _ZooLoader.add_constructor("tag:yaml.org,2002:python/object/apply:collections.Or
 
 
 def _zoo_yaml(path: Path) -> dict:
-    return (yaml.load(path.read_text(), Loader=_ZooLoader) or {}) if path.is_file() else {}  # noqa: S506
+    return _yaml(path, _ZooLoader)

@@ -61,10 +61,10 @@ class HeldOutEvalCallback(EvalCallback):
 
     def continue_from(self, path: Path) -> None:
         """Start from the evaluations already in ``path`` (an ``evaluations.npz``)."""
-        with np.load(path) as data:
-            self.evaluations_timesteps = data["timesteps"].tolist()
-            self.evaluations_results = data["results"].tolist()
-            self.evaluations_length = data["ep_lengths"].tolist()
+        data = run_folder.read_evaluations(path)
+        self.evaluations_timesteps = data["timesteps"].tolist()
+        self.evaluations_results = data["results"].tolist()
+        self.evaluations_length = data["ep_lengths"].tolist()
 
     def _on_step(self) -> bool:
         if self.eval_freq > 0 and self.n_calls % self.eval_freq == 0:
@@ -367,7 +367,11 @@ def fix_observation_statistics(env: VecNormalize, mean: np.ndarray, var: np.ndar
 def restore(model: PPO, env: VecNormalize, folder: Path) -> None:
     """Set ``model`` and ``env`` to the saved run in ``folder``: weights, optimizer, steps, statistics."""
     saved, status = run_folder.load_run(folder), saved_status(folder)
-    model.policy.load_state_dict(saved.policy.state_dict())
+    try:
+        model.policy.load_state_dict(saved.policy.state_dict())
+    except RuntimeError as err:
+        raise ValueError(f"--resume: the policy saved in {folder} differs from the one its config.yaml builds "
+                         f"(net_arch, pi_net_arch, activation): {' '.join(str(err).split())[:300]}") from None
     run_folder.restore_optimizers(model.policy, folder)
     model.num_timesteps = status["timesteps"]
     stats = folder / run_folder.STATS_FILE  # also the return statistics of a policy taking raw observations
@@ -396,9 +400,9 @@ def write_learning_curve(out: Path, steps_per_episode: int) -> None:
     path = out / EVALUATIONS_FILE
     if not path.exists():
         return
-    with np.load(path) as data:
-        cost = -data["results"] / steps_per_episode
-        rows = [(int(t), float(c.mean()), float(c.std())) for t, c in zip(data["timesteps"], cost, strict=True)]
+    data = run_folder.read_evaluations(path)
+    cost = -data["results"] / steps_per_episode
+    rows = [(int(t), float(c.mean()), float(c.std())) for t, c in zip(data["timesteps"], cost, strict=True)]
     with atomic_path(out / CURVE_FILE) as tmp, open(tmp, "w", newline="") as f:
         writer = csv.writer(f)
         writer.writerow(["timesteps", "mean_cost_per_step", "std_cost_per_step"])
