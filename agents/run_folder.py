@@ -390,7 +390,7 @@ def _load_weights(policy: BasePolicy, data: bytes, weights_path: Path, spec_path
 
 
 def load_normalization(path: Path) -> Normalization:
-    if not path.is_file():
+    if not path.exists():
         raise FileNotFoundError(f"no normalisation statistics at {path}: the policy was trained on normalised "
                                 f"observations and cannot run without them")
     return Normalization.from_json(read_json(path), path)

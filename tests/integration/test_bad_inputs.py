@@ -1,6 +1,7 @@
 """Bad input over the public surface, one table: env arguments, reset options, actions, make_vec, YAML fields,
 train.py and evaluate.py arguments and run-folder files. Each case asserts the error's type, that its message
-names the argument, and that it is raised within seconds and a bounded allocation.
+names the argument (and, for a file, never echoes what it holds), and that it is raised within seconds and a
+bounded growth of the process's memory.
 
 ``python tests/integration/test_bad_inputs.py`` writes the summary, docs/bad-inputs.md (a test checks that it is
 current).
@@ -10,6 +11,8 @@ from __future__ import annotations
 
 import json
 import math
+import os
+import re
 import signal
 import sys
 import tracemalloc
@@ -32,26 +35,32 @@ ROOT = Path(__file__).resolve().parents[2]
 SUMMARY = ROOT / "docs" / "bad-inputs.md"
 PRETRAINED = ROOT / "agents" / "pretrained"
 MAX_BYTES = 200 * 2**20
-"""Most memory a refused input may allocate (traced by tracemalloc: Python and numpy)."""
+"""Most memory a refused input may take: growth of the process's peak resident memory (what torch, numpy and
+Python allocate and touch), measured from Linux's high-water mark; elsewhere what tracemalloc traces."""
 MAX_SECONDS = 20
+BIG = 10**400
+"""An integer beyond the float range."""
+SECRET = "do-not-echo-me"
 
 
 @dataclass(frozen=True)
 class Case:
-    """``call(tmp_path)`` must raise ``error`` with ``names`` in its message (``stderr`` of a CLI)."""
+    """``call(tmp_path)`` must raise ``error`` with ``names`` in its message (``stderr`` of a CLI), and without
+    ``absent`` (what a hostile file holds)."""
 
     surface: str
     label: str
     call: Any
     error: type
     names: str
+    absent: str = SECRET
 
 
 CASES: list[Case] = []
 
 
-def case(surface: str, label: str, call, error: type, names: str) -> None:
-    CASES.append(Case(surface, label, call, error, names))
+def case(surface: str, label: str, call, error: type, names: str, absent: str = SECRET) -> None:
+    CASES.append(Case(surface, label, call, error, names, absent))
 
 
 # -- env constructor arguments ---------------------------------------------------------------------------------
@@ -151,6 +160,13 @@ for label, kwargs, error, names in [
 ]:
     case("env argument", label, lambda tmp, kw=kwargs: JeffBEnv(**kw), error, names)
 
+for name in ("speed_kn", "dt_s", "max_duration_seconds", "accel_weight", "n_compartments", "history_steps",
+             "sensor_delay_steps", "rate_limit_pa_s", "sea_state"):
+    case("env argument", f"{name}=10**400", lambda tmp, n=name: JeffBEnv(**{n: BIG}), ValueError, name)
+case("env argument", "speed_kn=(30, 10**400)", lambda tmp: JeffBEnv(speed_kn=(30.0, BIG)), ValueError, "speed_kn[1]")
+case("env argument", "valve_slew_per_s=10**400 (actuator='linear')",
+     lambda tmp: JeffBEnv(actuator="linear", valve_slew_per_s=BIG), ValueError, "valve_slew_per_s")
+
 # -- reset options ---------------------------------------------------------------------------------------------
 
 for label, options, error, names in [
@@ -214,6 +230,11 @@ for label, options, error, names in [
     ("model_parameters mass_scale=1.5", {"model_parameters": {"mass_scale": 1.5}}, ValueError, "mass_scale"),
     ("model_parameters lcg_shift_m=5", {"model_parameters": {"lcg_shift_m": 5.0}}, ValueError, "lcg_shift_m"),
     ("unknown option", {"speed": 40.0}, ValueError, "speed"),
+    ("speed_kn=10**400", {"speed_kn": BIG}, ValueError, "speed_kn"),
+    ("hs_m=10**400", {"hs_m": BIG, "tp_s": 7.0}, ValueError, "hs_m"),
+    ("tp_s=10**400", {"hs_m": 1.0, "tp_s": BIG}, ValueError, "tp_s"),
+    ("regular wavelength_m=10**400", {"waves": "regular", "wavelength_m": BIG}, ValueError, "wavelength_m"),
+    ("model_parameters mass_scale=10**400", {"model_parameters": {"mass_scale": BIG}}, ValueError, "mass_scale"),
     ("options a list", [("speed_kn", 40.0)], TypeError, "options"),
 ]:
     long = "3600" in label
@@ -238,7 +259,7 @@ for label, action, error in [
     ("shape (4, 1)", np.zeros((4, 1)), ValueError), ("scalar", 0.0, ValueError),
     ("complex", np.zeros(4, complex), TypeError), ("strings", ["0", "0", "0", "0"], TypeError),
     ("bools", np.ones(4, bool), TypeError), ("objects", [None] * 4, TypeError),
-    ("a dict", {"u": 0}, ValueError),
+    ("a dict", {"u": 0}, ValueError), ("10**400", [BIG, 0, 0, 0], TypeError),
 ]:
     case("action", label, lambda tmp, a=action: step(a), error, "action")
 
@@ -279,6 +300,7 @@ for label, num_envs, error in [("num_envs=0", 0, ValueError), ("num_envs=-1", -1
     case("make_vec", label, lambda tmp, n=num_envs: make_vec(n), error, "num_envs")
 case("make_vec", "num_envs=60000 x 1 h episodes (21 GB of records)",
      lambda tmp: make_vec(60_000, max_duration_seconds=3600.0), ValueError, "num_envs")
+case("make_vec", "num_envs=10**400", lambda tmp: make_vec(BIG), ValueError, "num_envs")
 case("make_vec", "dt_s=NaN", lambda tmp: make_vec(dt_s=math.nan), ValueError, "dt_s")
 case("make_vec", "render_mode='rgb_array'", lambda tmp: JeffBVectorEnv(2, render_mode="rgb_array"), ValueError,
      "render")
@@ -287,6 +309,20 @@ for label, seed, error in [("seed list too long", [1, 2, 3], ValueError), ("seed
     case("make_vec", label, lambda tmp, s=seed: JeffBVectorEnv(num_envs=2).reset(seed=s), error, "seed")
 
 # -- YAML fields of a training configuration -------------------------------------------------------------------
+
+
+def nested(depth: int, leaf: Any = 1) -> Any:
+    """``leaf`` in ``depth`` nested lists."""
+    for _ in range(depth):
+        leaf = [leaf]
+    return leaf
+
+
+def alias_bomb(levels: int = 9) -> str:
+    """YAML of a few hundred bytes whose nested aliases stand for 9**levels strings."""
+    lines = ['a0: &a0 ["x","x","x","x","x","x","x","x","x"]']
+    lines += [f"a{i}: &a{i} [{','.join([f'*a{i - 1}'] * 9)}]" for i in range(1, levels)]
+    return "\n".join(lines) + f"\nn_envs: *a{levels - 1}\n"
 
 
 def config(**fields):
@@ -299,23 +335,27 @@ for field, values in {
     "total_timesteps": [("true", True, TypeError), ("0", 0, ValueError), ("-5", -5, ValueError),
                         ("2.5", 2.5, TypeError), ("'100'", "100", TypeError), ("1e20", 1e20, TypeError),
                         ("10**11", 10**11, ValueError)],
-    "n_envs": [("0", 0, ValueError), ("2.7", 2.7, TypeError), ("true", True, TypeError), ("2000", 2000, ValueError)],
+    "n_envs": [("10**400", BIG, ValueError), ("0", 0, ValueError), ("2.7", 2.7, TypeError), ("true", True, TypeError),
+               ("2000", 2000, ValueError)],
     "vec_env": [("ray", "ray", ValueError), ("1", 1, ValueError)],
     "torch_threads": [("0", 0, ValueError), ("1.5", 1.5, TypeError)],
-    "learning_rate": [("0", 0.0, ValueError), ("-1", -1.0, ValueError), ("NaN", math.nan, ValueError),
+    "learning_rate": [("10**400", BIG, ValueError), ("0", 0.0, ValueError), ("-1", -1.0, ValueError),
+                      ("NaN", math.nan, ValueError),
                       ("'3e-4' (YAML reads a string)", "3e-4", TypeError), ("2", 2.0, ValueError)],
     "lr_schedule": [("cosine", "cosine", ValueError)],
     "n_steps": [("0", 0, ValueError), ("1.5", 1.5, TypeError)],
     "batch_size": [("1", 1, ValueError), ("0", 0, ValueError), ("larger than a rollout", 10**6, ValueError)],
     "n_epochs": [("0", 0, ValueError), ("10001", 10001, ValueError)],
-    "gamma": [("0", 0.0, ValueError), ("1.5", 1.5, ValueError), ("NaN", math.nan, ValueError),
+    "gamma": [("10**400", BIG, ValueError), ("0", 0.0, ValueError), ("1.5", 1.5, ValueError),
+              ("NaN", math.nan, ValueError),
               ("true", True, TypeError)],
     "gae_lambda": [("-0.1", -0.1, ValueError), ("1.1", 1.1, ValueError)],
     "clip_range": [("0", 0.0, ValueError), ("-0.2", -0.2, ValueError)],
     "ent_coef": [("-1", -1.0, ValueError), ("NaN", math.nan, ValueError)],
     "vf_coef": [("-1", -1.0, ValueError)],
     "max_grad_norm": [("0", 0.0, ValueError), ("inf", math.inf, ValueError)],
-    "net_arch": [("[0]", [0], ValueError), ("[64, -1]", [64, -1], ValueError), ("'64'", "64", TypeError),
+    "net_arch": [("nested 5000 deep", nested(5000), TypeError), ("[10**400]", [BIG], ValueError),
+                 ("[0]", [0], ValueError), ("[64, -1]", [64, -1], ValueError), ("'64'", "64", TypeError),
                  ("[64.5]", [64.5], TypeError), ("[true]", [True], TypeError), ("[100000]", [10**5], ValueError),
                  ("20 layers", [8] * 20, TypeError)],
     "log_std_init": [("100", 100.0, ValueError), ("NaN", math.nan, ValueError)],
@@ -333,7 +373,8 @@ for field, values in {
     "env_kwargs": [("a list", [1, 2], TypeError), ("speed_kn: 60", {"speed_kn": 60.0}, ValueError),
                    ("dt_s: NaN", {"dt_s": math.nan}, ValueError), ("max_duration_seconds: 1e9",
                                                                   {"max_duration_seconds": 1e9}, ValueError),
-                   ("motion_weight: NaN", {"motion_weight": math.nan}, ValueError)],
+                   ("motion_weight: NaN", {"motion_weight": math.nan}, ValueError),
+                   ("speed_kn: 10**400", {"speed_kn": BIG}, ValueError)],
 }.items():
     for label, value, error in values:
         case("YAML field", f"{field}: {label}", lambda tmp, f=field, v=value: config(**{f: v}), error, field)
@@ -348,13 +389,42 @@ def yaml_file(tmp: Path, text: str):
     from agents.config import TrainConfig
 
     path = tmp / "ppo.yaml"
-    path.write_text(text)
+    path.write_bytes(text.encode(errors="surrogateescape"))
     return TrainConfig.from_yaml(path)
 
 
+def special_file(tmp: Path, path: Path, link: str | None, text: str = "") -> None:
+    """``path`` made a symbolic link to ``link`` (``TMP`` for the case's folder; ``text`` written there first) or,
+    without one, a named pipe."""
+    if path.exists() or path.is_symlink():
+        path.unlink()
+    if link is None:
+        os.mkfifo(path)
+        return
+    target = Path(link.replace("TMP", str(tmp)))
+    if text:
+        target.write_text(text)
+    path.symlink_to(target)
+
+
+def special_yaml(tmp: Path, link: str | None):
+    from agents.config import TrainConfig
+
+    special_file(tmp, tmp / "ppo.yaml", link)
+    return TrainConfig.from_yaml(tmp / "ppo.yaml")
+
+
 for label, text in [("YAML syntax error", "n_envs: [1, 2\n"),
-                    ("python tag", "n_envs: !!python/object/apply:os.getpid []\n")]:
+                    ("python tag", "n_envs: !!python/object/apply:os.getpid []\n"),
+                    (f"nested aliases (a {len(alias_bomb())}-byte bomb)", alias_bomb()),
+                    ("nested 100000 deep", "n_envs: " + "[" * 100_000 + "]" * 100_000 + "\n"),
+                    ("an integer of 5000 digits", "n_envs: " + "9" * 5000 + "\n"),
+                    ("a syntax error beside a secret", f"n_envs: [{SECRET}\nfoo: : {SECRET}\n"),
+                    ("not UTF-8", "n_envs: 1\n\udcff\n")]:
     case("YAML field", f"file: {label}", lambda tmp, t=text: yaml_file(tmp, t), ValueError, "ppo.yaml")
+for label, link in [("a link to /dev/urandom", "/dev/urandom"), ("a link to /dev/zero", "/dev/zero"),
+                    ("a named pipe", None), ("a link to a folder", "TMP")]:
+    case("YAML field", f"file: {label}", lambda tmp, li=link: special_yaml(tmp, li), ValueError, "ppo.yaml")
 
 # -- train.py and evaluate.py arguments ------------------------------------------------------------------------
 
@@ -390,6 +460,12 @@ for label, argv, names in [
     ("--init-from missing", ["--init-from", "TMP/missing", "--out", "TMP/run"], "missing"),
     ("--init-from with --resume", ["--init-from", "TMP", "--resume", "--out", "TMP"], "--init-from"),
     ("--init-from with --seeds", ["--init-from", "TMP", "--seeds", "0", "1", "--out", "TMP/run"], "--init-from"),
+    ("--timesteps of 400 digits", ["--timesteps", str(BIG)], "--timesteps"),
+    ("--seed of 400 digits", ["--seed", str(BIG)], "--seed"),
+    ("--n-envs of 400 digits", ["--n-envs", str(BIG)], "--n-envs"),
+    ("--compare-seconds of 400 digits", ["--compare-seconds", str(BIG)], "--compare-seconds"),
+    ("--config of nested aliases", ["--config", "TMP/bomb.yaml", "--out", "TMP/run"], "bomb.yaml"),
+    ("--config a link to /dev/urandom", ["--config", "TMP/urandom.yaml", "--out", "TMP/run"], "urandom.yaml"),
 ]:
     case("train.py argument", label, lambda tmp, a=argv: cli("train", a, tmp), SystemExit, names)
 
@@ -397,6 +473,9 @@ for label, argv, names in [
     ("--sea-time 0", ["--sea-time", "0"], "--sea-time"), ("--sea-time -1", ["--sea-time", "-1"], "--sea-time"),
     ("--sea-time nan", ["--sea-time", "nan"], "--sea-time"), ("--sea-time inf", ["--sea-time", "inf"], "--sea-time"),
     ("--sea-time 1e12", ["--sea-time", "1e12"], "--sea-time"), ("--sea-time abc", ["--sea-time", "abc"], "--sea-time"),
+    ("--sea-time of 400 digits", ["--sea-time", str(BIG)], "--sea-time"),
+    ("--run whose config.yaml is nested aliases", ["--run", "TMP/bombrun"], "config.yaml"),
+    ("--run whose policy.json links to /dev/zero", ["--run", "TMP/zerorun"], "policy.json"),
     ("--condition 35/1.2/0.1", ["--condition", "35/1.2/0.1"], "Tp"),
     ("--condition 35/1.2", ["--condition", "35/1.2"], "condition"),
     ("--condition 35/x/8", ["--condition", "35/x/8"], "condition"),
@@ -416,8 +495,27 @@ for label, argv, names in [
 # -- run-folder files ------------------------------------------------------------------------------------------
 
 
+@dataclass(frozen=True)
+class Special:
+    """A file made a symbolic link to ``link`` (``TMP``: the case's folder; ``text`` written there first) or, with
+    no link, a named pipe."""
+
+    link: str | None = None
+    text: str = ""
+
+
+@dataclass(frozen=True)
+class Tensors:
+    """Weights changed by ``change`` (a function of the tensors by name)."""
+
+    change: Any
+
+
 def run_folder(tmp: Path, name: str, edit) -> None:
-    """The shipped run folder with ``name`` edited by ``edit`` (a JSON document to change, or bytes)."""
+    """The shipped run folder with ``name`` edited by ``edit`` (a JSON document to change, bytes, a
+    :class:`Special` file or :class:`Tensors`)."""
+    import safetensors.torch
+
     from agents.run_folder import load_run
 
     folder = tmp / "run"
@@ -429,6 +527,10 @@ def run_folder(tmp: Path, name: str, edit) -> None:
         path.write_bytes(edit)
     elif edit is None:
         path.unlink()
+    elif isinstance(edit, Special):
+        special_file(tmp, path, edit.link, edit.text)
+    elif isinstance(edit, Tensors):
+        safetensors.torch.save_file(edit.change(safetensors.torch.load_file(path)), path)
     else:
         data = json.loads(path.read_text())
         edit(data)
@@ -499,6 +601,163 @@ for name, label, edit, error, names in [
     case("run-folder file", f"{name}: {label}", lambda tmp, n=name, e=edit: run_folder(tmp, n, e), error, names)
 
 
+def first_changed(change):
+    """Weights whose first tensor is changed by ``change``."""
+    def edit(tensors):
+        first = sorted(tensors)[0]
+        return {**tensors, first: change(tensors[first])}
+
+    return Tensors(edit)
+
+
+def sac_spec(n_critics: int, net_arch: list[int]):
+    def edit(spec):
+        spec.update(algorithm="SAC", policy_class="stable_baselines3.sac.policies.SACPolicy",
+                    policy_kwargs={"net_arch": net_arch, "n_critics": n_critics})
+
+    return edit
+
+
+for name, label, edit, error, names in [
+    ("config.yaml", f"nested aliases (a {len(alias_bomb())}-byte bomb)", alias_bomb().encode(), ValueError,
+     "config.yaml"),
+    ("config.yaml", "a link to /dev/urandom", Special("/dev/urandom"), ValueError, "config.yaml"),
+    ("config.yaml", "a named pipe", Special(), ValueError, "config.yaml"),
+    ("config.yaml", "an integer of 5000 digits", b"seed: " + b"9" * 5000 + b"\n", ValueError, "config.yaml"),
+    ("config.yaml", "nested 100000 deep", b"seed: " + b"[" * 100_000 + b"]" * 100_000, ValueError, "config.yaml"),
+    ("config.yaml", "a syntax error beside a secret", f"seed: [{SECRET}\nfoo: : {SECRET}\n".encode(), ValueError,
+     "config.yaml"),
+    ("policy.json", "a link to /dev/zero", Special("/dev/zero"), ValueError, "policy.json"),
+    ("policy.json", "a named pipe", Special(), ValueError, "policy.json"),
+    ("policy.json", "a link to a folder", Special("TMP"), ValueError, "policy.json"),
+    ("policy.json", "log_std_init of 400 digits", setter("policy_kwargs", "log_std_init", BIG), ValueError,
+     "policy.json"),
+    ("policy.json", "observation low of 400 digits", lambda d: d["observation_space"]["low"].__setitem__(0, BIG),
+     ValueError, "policy.json"),
+    ("policy.json", "nested 100000 deep", b"[" * 100_000 + b"]" * 100_000, ValueError, "policy.json"),
+    ("policy.json", "net_arch 16 x 4096 (268M parameters)", setter("policy_kwargs", "net_arch", [4096] * 16),
+     ValueError, "parameters"),
+    ("policy.json", "pi and vf 16 x 4096 each", setter("policy_kwargs", "net_arch", {"pi": [4096] * 16,
+                                                                                    "vf": [4096] * 16}),
+     ValueError, "parameters"),
+    ("policy.json", "net_arch of 1000 layers", setter("policy_kwargs", "net_arch", [8] * 1000), ValueError,
+     "1000 entries"),
+    ("policy.json", "SAC, 16 critics of 16 x 2048", sac_spec(16, [2048] * 16), ValueError, "parameters"),
+    ("policy.json", "SAC, n_critics 10000", sac_spec(10_000, [8]), ValueError, "n_critics"),
+    ("policy.json", "a PPO policy class under algorithm SAC", setter("algorithm", "SAC"), ValueError,
+     "not a policy of SAC"),
+    ("policy.json", "a recurrent policy class under algorithm PPO",
+     setter("policy_class", "sb3_contrib.common.recurrent.policies.RecurrentActorCriticPolicy"), ValueError,
+     "not a policy of PPO"),
+    ("policy.json", "normalized false beside statistics of normalised observations", setter("normalized", False),
+     ValueError, "contradict"),
+    ("policy.json", "Discrete start of 19 digits", setter("action_space", {"type": "Discrete", "n": 2,
+                                                                            "start": 10**18}), ValueError, "start"),
+    ("policy.safetensors", "a link to /dev/zero", Special("/dev/zero"), ValueError, "policy.safetensors"),
+    ("policy.safetensors", "a named pipe", Special(), ValueError, "policy.safetensors"),
+    ("policy.safetensors", "integer weights", Tensors(lambda t: {k: v.to(torch_dtype("int64")) for k, v in t.items()}),
+     ValueError, "int64"),
+    ("policy.safetensors", "boolean weights", first_changed(lambda v: v > 0), ValueError, "torch.bool"),
+    ("policy.safetensors", "float64 weights", first_changed(lambda v: v.double()), ValueError, "float64"),
+    ("policy.safetensors", "NaN weights", first_changed(lambda v: v * math.nan), ValueError, "NaN"),
+    ("policy.safetensors", "infinite weights", first_changed(lambda v: v + math.inf), ValueError, "infinite"),
+    ("policy.safetensors", "a tensor of another shape", first_changed(lambda v: v.reshape(-1).repeat(2)),
+     ValueError, "policy.safetensors"),
+    ("policy.safetensors", "an extra tensor", Tensors(lambda t: {**t, "extra": next(iter(t.values()))[:1].clone()}),
+     ValueError, "extra"),
+    ("policy.safetensors", "a tensor missing", Tensors(lambda t: dict(sorted(t.items())[1:])), ValueError,
+     "missing"),
+    ("vecnormalize.json", "a link to /dev/zero", Special("/dev/zero"), ValueError, "vecnormalize.json"),
+    ("vecnormalize.json", "obs_count of 400 digits", setter("obs_count", BIG), ValueError, "vecnormalize.json"),
+    ("vecnormalize.json", "obs_mean of 400-digit integers", setter("obs_mean", [BIG] * 11), ValueError,
+     "vecnormalize.json"),
+    ("vecnormalize.json", "nested 100000 deep", b"[" * 100_000 + b"]" * 100_000, ValueError, "vecnormalize.json"),
+    ("vecnormalize.json", "norm_obs false beside a policy of normalised observations", setter("norm_obs", False),
+     ValueError, "contradict"),
+    ("status.json", "a link to another JSON file", Special("TMP/other.json", json.dumps({"token": SECRET})),
+     ValueError, "status.json"),
+    ("status.json", "a link to a JSON list", Special("TMP/other.json", json.dumps([SECRET] * 3)), ValueError,
+     "status.json"),
+    ("status.json", "a secret as its status", setter("status", SECRET), ValueError, "status.json"),
+    ("status.json", "a secret as its timesteps", setter("timesteps", SECRET), ValueError, "timesteps"),
+    ("status.json", "a link to /dev/zero", Special("/dev/zero"), ValueError, "status.json"),
+    ("status.json", "timesteps of 400 digits", setter("timesteps", BIG), ValueError, "status.json"),
+]:
+    case("run-folder file", f"{name}: {label}", lambda tmp, n=name, e=edit: run_folder(tmp, n, e), error, names)
+
+
+
+
+def torch_dtype(name: str):
+    import torch
+
+    return getattr(torch, name)
+
+
+def evaluations(tmp: Path, write) -> None:
+    """A run folder whose ``evaluations.npz`` ``write(path)`` writes, turned into its learning curve."""
+    from agents.training import write_learning_curve
+
+    folder = tmp / "run"
+    folder.mkdir()
+    write(folder / "evaluations.npz")
+    write_learning_curve(folder, 1200)
+
+
+def npz(**arrays):
+    return lambda path: np.savez(path, **arrays)
+
+
+def zip_of_zeros(path: Path) -> None:
+    """A 200 kB zip whose ``results.npy`` is 100 MB of zeros."""
+    import zipfile
+
+    with zipfile.ZipFile(path, "w", zipfile.ZIP_DEFLATED) as z, z.open("results.npy", "w") as f:
+        for _ in range(100):
+            f.write(bytes(2**20))
+
+
+STEPS, RESULTS = np.arange(1, 4) * 1000, -np.ones((3, 8))
+for label, write, names in [
+    ("object arrays (pickles)", npz(timesteps=STEPS, results=np.array([None, 1], object), ep_lengths=RESULTS),
+     "objects"),
+    ("not a zip", lambda path: path.write_bytes(b"garbage"), "evaluations.npz"),
+    ("no results", npz(timesteps=STEPS, ep_lengths=RESULTS), "results"),
+    ("results of another length", npz(timesteps=STEPS, results=RESULTS[:2], ep_lengths=RESULTS[:2]), "shapes"),
+    ("strings", npz(timesteps=STEPS, results=RESULTS.astype(str), ep_lengths=RESULTS), "numeric"),
+    ("100 MB uncompressed", zip_of_zeros, "evaluations.npz"),
+    ("a link to /dev/zero", lambda path: path.symlink_to("/dev/zero"), "evaluations.npz"),
+]:
+    case("run-folder file", f"evaluations.npz: {label}", lambda tmp, w=write: evaluations(tmp, w), ValueError, names,
+         absent="allow_pickle")
+
+
+def optimizer_state(tmp: Path, write) -> None:
+    """The shipped policy's optimizer restored from an ``optimizer.pt`` that ``write(path)`` writes."""
+    from agents.run_folder import load_run, restore_optimizers
+
+    folder = tmp / "run"
+    folder.mkdir()
+    write(folder / "optimizer.pt")
+    restore_optimizers(load_run(PRETRAINED).policy, folder)
+
+
+class Payload:
+    """Unpickling it would call ``os.getpid``."""
+
+    def __reduce__(self):
+        return os.getpid, ()
+
+
+for label, write, names in [
+    ("a pickled payload", lambda path: __import__("torch").save({"": Payload()}, path), "optimizer.pt"),
+    ("not a torch file", lambda path: path.write_bytes(b"garbage"), "optimizer.pt"),
+    ("another policy's state", lambda path: __import__("torch").save({"other": {}}, path), "optimizer.pt"),
+    ("a link to /dev/zero", lambda path: path.symlink_to("/dev/zero"), "optimizer.pt"),
+    ("a named pipe", lambda path: os.mkfifo(path), "optimizer.pt"),
+]:
+    case("run-folder file", f"optimizer.pt: {label}", lambda tmp, w=write: optimizer_state(tmp, w), ValueError, names,
+         absent="weights_only")
 
 
 def trusted_pickled_model(tmp: Path, cut: bool) -> None:
@@ -546,6 +805,17 @@ def cli_files(tmp_path, imported):
     (tmp_path / "file").write_text("not a folder")
     (tmp_path / "pickled").mkdir()
     (tmp_path / "pickled" / "vecnormalize.pkl").write_bytes(b"\x80\x04K\x01.")
+    (tmp_path / "bomb.yaml").write_text(alias_bomb())
+    (tmp_path / "urandom.yaml").symlink_to("/dev/urandom")
+    for name, file, link in [("bombrun", "config.yaml", None), ("zerorun", "policy.json", "/dev/zero")]:
+        (tmp_path / name).mkdir()
+        for path in PRETRAINED.glob("*.*"):
+            (tmp_path / name / path.name).symlink_to(path)
+        (tmp_path / name / file).unlink()
+        if link is None:
+            (tmp_path / name / file).write_text(alias_bomb())
+        else:
+            (tmp_path / name / file).symlink_to(link)
     return tmp_path
 
 
@@ -554,20 +824,41 @@ def test_enough_distinct_bad_inputs():
     assert len(set(labels)) == len(labels) >= 150
 
 
+def _memory_kb(field: str) -> int:
+    return int(re.search(rf"{field}:\s+(\d+) kB", Path("/proc/self/status").read_text()).group(1))
+
+
+def _high_water_mark_resets() -> bool:
+    """Whether Linux's peak resident memory of this process (VmHWM) can be reset to the current (VmRSS)."""
+    try:
+        Path("/proc/self/clear_refs").write_text("5")
+        return _memory_kb("VmHWM") <= _memory_kb("VmRSS") + 1024
+    except (OSError, AttributeError):
+        return False
+
+
+RESIDENT = _high_water_mark_resets()
+
+
 @pytest.mark.parametrize("bad", CASES, ids=lambda c: f"{c.surface}: {c.label}")
 def test_bad_input_is_refused_clearly(bad, cli_files, capsys):
     previous = signal.signal(signal.SIGALRM, _alarm)
     signal.alarm(MAX_SECONDS)
-    tracemalloc.start()
+    if RESIDENT:
+        Path("/proc/self/clear_refs").write_text("5")
+        start_kb = _memory_kb("VmRSS")
+    else:
+        tracemalloc.start()
     try:
         with pytest.raises(bad.error) as raised:
             bad.call(cli_files)
-        peak = tracemalloc.get_traced_memory()[1]
+        peak = (_memory_kb("VmHWM") - start_kb) * 1024 if RESIDENT else tracemalloc.get_traced_memory()[1]
     finally:
-        tracemalloc.stop()
+        if not RESIDENT:
+            tracemalloc.stop()
         signal.alarm(0)
         signal.signal(signal.SIGALRM, previous)
-    assert peak < MAX_BYTES, f"allocated {peak / 2**20:.0f} MB"
+    assert peak < MAX_BYTES, f"took {peak / 2**20:.0f} MB"
     if bad.error is SystemExit:
         assert raised.value.code == 2
         err = capsys.readouterr().err
@@ -577,6 +868,8 @@ def test_bad_input_is_refused_clearly(bad, cli_files, capsys):
     else:
         message = str(raised.value)
     assert bad.names in message, message
+    assert bad.absent not in message, message
+    assert len(message) < 2000, f"a message of {len(message)} characters"
 
 
 # -- properties ------------------------------------------------------------------------------------------------
@@ -630,7 +923,8 @@ def summary() -> str:
         "# Bad input: what is refused, and how",
         "",
         "Generated by `python tests/integration/test_bad_inputs.py` from its table of cases, each of them checked:",
-        "the error's type, that its message names the argument, at most 20 s and 200 MB traced.",
+        "the error's type, that its message names the argument and never echoes what a hostile file holds, at",
+        "most 20 s and 200 MB (growth of the peak resident memory on Linux, else what tracemalloc traces).",
         "Command-line errors are argparse's: exit status 2 and one line `PROG: error: ...` on stderr.",
         "Bounds are documented in the manual of `aalc_gym.envs.JeffBEnv` and in `docs/environment.md`.",
         "",
