@@ -31,7 +31,6 @@ LR_SCHEDULES = ("constant", "linear")
 ACTIVATIONS = ("tanh", "relu")
 MAX_ROLLOUT = 2_000_000
 """Most transitions per rollout (n_steps x n_envs): a rollout buffer of about 200 MB."""
-MAX_CONFIG_BYTES = 1_000_000
 
 
 @dataclass(frozen=True)
@@ -89,7 +88,7 @@ class TrainConfig:
         path = Path(path)
         if not path.exists():
             raise FileNotFoundError(f"no configuration file {path}")
-        return cls.from_mapping(read_yaml(path, MAX_CONFIG_BYTES), path, **overrides)
+        return cls.from_mapping(read_yaml(path), path, **overrides)
 
     @classmethod
     def from_mapping(cls, data, source: str | Path, **overrides) -> TrainConfig:

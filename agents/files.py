@@ -59,18 +59,32 @@ def read_text(path: str | Path, max_bytes: int) -> str:
         raise ValueError(f"{path} is not UTF-8 text (byte {err.start})") from None
 
 
+MAX_YAML_BYTES = 32 * 2**10
+"""Largest YAML file read, bytes (a training configuration is about 2 kB): PyYAML reads some 10 kB/s of the
+worst text on a busy core."""
+MAX_YAML_DEPTH = 32
+"""Deepest nesting of a YAML document read (PyYAML's time grows with the square of the depth)."""
+
+
 class PlainLoader(yaml.SafeLoader):
-    """``yaml.safe_load`` without aliases (``*name``): a few hundred bytes of nested aliases stand for billions of
-    values, and no file of this project holds one."""
+    """``yaml.safe_load`` without aliases (``*name``: a few hundred bytes of nested aliases stand for billions of
+    values, and no file of this project holds one) and at most :data:`MAX_YAML_DEPTH` deep."""
+
+    depth = 0
 
     def compose_node(self, parent, index):
-        if self.check_event(yaml.AliasEvent):
-            raise yaml.composer.ComposerError(None, None, "aliases (*name) are not allowed",
-                                              self.peek_event().start_mark)
-        return super().compose_node(parent, index)
+        problem = ("aliases (*name) are not allowed" if self.check_event(yaml.AliasEvent) else
+                   f"nested more than {MAX_YAML_DEPTH} deep" if self.depth >= MAX_YAML_DEPTH else None)
+        if problem:
+            raise yaml.composer.ComposerError(None, None, problem, self.peek_event().start_mark)
+        self.depth += 1
+        try:
+            return super().compose_node(parent, index)
+        finally:
+            self.depth -= 1
 
 
-def read_yaml(path: str | Path, max_bytes: int, loader: type[yaml.SafeLoader] = PlainLoader) -> Any:
+def read_yaml(path: str | Path, max_bytes: int = MAX_YAML_BYTES, loader: type[yaml.SafeLoader] = PlainLoader) -> Any:
     """The YAML document in the regular file ``path`` (:func:`read_text`), read by ``loader`` (safe, without
     aliases); ValueError naming the file and the place of an error, never its text."""
     text = read_text(path, max_bytes)

@@ -80,7 +80,7 @@ MAX_PARAMETERS = 50_000_000
 """Bound on the parameters a ``policy.json`` may ask to build (200 MB in float32), all networks counted."""
 MAX_LAYERS = 16
 """Most entries of a list in ``policy_kwargs`` (the layers of a ``net_arch``), as a training config allows."""
-MAX_NETWORKS = 16
+MAX_NETWORKS = 10
 """Most copies of a network (``n_critics``) or stacked layers (``n_lstm_layers``) a ``policy.json`` may ask for:
 with :data:`MAX_LAYERS`, a bound on the modules, hence on the time, of counting the parameters."""
 
@@ -444,7 +444,7 @@ def read_config(folder: Path) -> dict[str, Any]:
     path = folder / CONFIG_FILE
     if not path.exists():
         return {}
-    data = read_yaml(path, MAX_JSON_BYTES)
+    data = read_yaml(path)
     if not isinstance(data, dict):
         raise ValueError(f"{path}: expected a mapping, got {type(data).__name__}")
     return data

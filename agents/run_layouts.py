@@ -53,7 +53,6 @@ POLICY_MODULES = {  # the policy class's module in the model's data -> algorithm
 }
 
 TRAIN_MODEL, TRAIN_STATS, TRAIN_CONFIG = "model.zip", "vecnormalize.pkl", "config.yaml"
-MAX_YAML_BYTES = 2**20
 MAX_MODEL_BYTES = 2**30
 MAX_DATA_BYTES = 16 * 2**20
 """Largest ``data`` entry (JSON) of a model read for its algorithm, bytes uncompressed."""
@@ -155,7 +154,7 @@ def _yaml(path: Path, loader: type[yaml.SafeLoader] = PlainLoader) -> dict:
     """The mapping in the YAML file ``path`` ({} if there is none)."""
     if not path.exists():
         return {}
-    data = read_yaml(path, MAX_YAML_BYTES, loader) or {}
+    data = read_yaml(path, loader=loader) or {}
     if not isinstance(data, dict):
         raise ValueError(f"{path}: expected a mapping, got {type(data).__name__}")
     return data
