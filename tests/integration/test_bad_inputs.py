@@ -420,7 +420,8 @@ for label, text in [("YAML syntax error", "n_envs: [1, 2\n"),
                     ("nested 10000 deep", "n_envs: " + "[" * 10_000 + "]" * 10_000 + "\n"),
                     ("an integer of 5000 digits", "n_envs: " + "9" * 5000 + "\n"),
                     ("a syntax error beside a secret", f"n_envs: [{SECRET}\nfoo: : {SECRET}\n"),
-                    ("not UTF-8", "n_envs: 1\n\udcff\n")]:
+                    ("not UTF-8", "n_envs: 1\n\udcff\n"),
+                    ("larger than 32 kB", "# a comment\n" * 3000)]:
     case("YAML field", f"file: {label}", lambda tmp, t=text: yaml_file(tmp, t), ValueError, "ppo.yaml")
 for label, link in [("a link to /dev/urandom", "/dev/urandom"), ("a link to /dev/zero", "/dev/zero"),
                     ("a named pipe", None), ("a link to a folder", "TMP")]:
