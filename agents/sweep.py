@@ -32,6 +32,7 @@ from typing import Any
 import yaml
 
 from .config import TrainConfig
+from .files import PlainLoader
 
 RESULT_FILE = "sweep_result.json"
 SUMMARY_FILE = "sweep.csv"
@@ -59,7 +60,7 @@ def grid_item(item: str) -> tuple[str, list]:
         raise argparse.ArgumentTypeError(f"{item!r}: expected KEY=[V1, V2, ...] with KEY a training setting "
                                          f"({', '.join(sorted(fields))}) or env_kwargs.NAME")
     try:
-        values = yaml.safe_load(text)
+        values = yaml.load(text, Loader=PlainLoader)  # noqa: S506  (safe, without aliases)
     except yaml.YAMLError as err:
         raise argparse.ArgumentTypeError(f"{item!r}: the values are not YAML ({err})") from None
     if not isinstance(values, list) or not values:

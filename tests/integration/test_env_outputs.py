@@ -80,7 +80,8 @@ def accepted(make):
         assume(False)
 
 
-@settings(max_examples=60, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
+@settings(max_examples=60, deadline=None, derandomize=True,
+          suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
 @given(ARGUMENTS, ACTUATORS, OPTIONS, st.integers(0, 2**32 - 1), st.data())
 def test_no_output_is_nan_or_infinite_for_an_accepted_input(arguments, actuator, options, seed, data):
     if actuator["actuator"] != "ideal":
