@@ -4,8 +4,9 @@ from __future__ import annotations
 
 from .controller import Controller
 from .lqr import LQR, ProbeLQR
+from .mpc import ProbeMPC
 
 
 def classical_controllers(plant: str = "ideal") -> list[Controller]:
     """Fresh instances of every classical design for ``plant``, in the comparison's order."""
-    return [LQR(), ProbeLQR()]
+    return [LQR(), ProbeLQR(), ProbeMPC()]

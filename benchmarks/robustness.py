@@ -34,7 +34,7 @@ from agents.classical import classical_controllers
 from agents.compare import Condition, compare, table2_conditions
 from agents.config import COMPARE_SEED
 from agents.controller import Controller, ModelController, Passive
-from agents.plants import PLANTS, plant_kwargs
+from agents.plants import PLANTS
 from agents.progress import ProgressLog
 
 NOISE_SCALES = (0.0, 1.0, 2.0, 4.0)
@@ -68,8 +68,8 @@ class CraftCondition(Condition):
         return super().reset_options | {"model_parameters": self.model_parameters}
 
 
-def on_plant(controllers: list[Controller], env_kwargs: dict) -> list[Controller]:
-    """``controllers`` with ``env_kwargs`` (the plant, noise) added to each one's own."""
+def with_env(controllers: list[Controller], env_kwargs: dict) -> list[Controller]:
+    """``controllers`` with ``env_kwargs`` (the sensor noise) added to each one's own."""
     for c in controllers:
         c.env_kwargs = {**c.env_kwargs, **env_kwargs}
     return controllers
@@ -103,7 +103,7 @@ def model_error(plant: str, sea_time_s: float, log: ProgressLog) -> str:
     for label, parameters in scenarios().items():
         conditions = [CraftCondition(**vars(c), model_parameters=parameters.as_dict()) for c in table2_conditions()]
         entries = [Passive(), *[c for c in classical_controllers(plant) if c.name in names], *redesigned(plant)]
-        comp = compare(on_plant(entries, plant_kwargs(plant)), conditions, sea_time_s)
+        comp = compare(entries, conditions, sea_time_s, plant=plant)
         nominal, true = costs(comp, names), costs(comp, [f"{n}@true" for n in names])
         for i, cond in enumerate(conditions):
             cells = []
@@ -123,9 +123,8 @@ def sensor_noise(plant: str, sea_time_s: float, log: ProgressLog) -> str:
     names = [c.name for c in classical_controllers(plant)]
     rows = []
     for scale in NOISE_SCALES:
-        noisy = plant_kwargs(plant) | {"sensor_noise_scale": scale}
-        entries = on_plant([Passive(), *classical_controllers(plant)], noisy)
-        comp = compare(entries, table2_conditions(), sea_time_s)
+        entries = with_env([Passive(), *classical_controllers(plant)], {"sensor_noise_scale": scale})
+        comp = compare(entries, table2_conditions(), sea_time_s, plant=plant)
         c = costs(comp, names)
         rows += [[f"x{scale:g}", str(cond.row), *(f"{c[i, j]:.3f}" for j in range(len(names)))]
                  for i, cond in enumerate(comp.conditions)]
@@ -137,7 +136,7 @@ def sea_oracle(plant: str, sea_time_s: float, log: ProgressLog) -> str:
     entries = classical_controllers(plant)
     free = [c for c in entries if getattr(c, "estimates_sea", False)]
     oracle = next(c for c in entries if c.name == "probe_lqr")
-    comp = compare(on_plant([Passive(), oracle, *free], plant_kwargs(plant)), table2_conditions(), sea_time_s)
+    comp = compare([Passive(), oracle, *free], table2_conditions(), sea_time_s, plant=plant)
     names = ["probe_lqr", *(c.name for c in free)]
     c = costs(comp, names)
     rows = [[str(cond.row), *(f"{c[i, j]:.3f}" for j in range(len(names))),
