@@ -19,9 +19,18 @@ quadratic and is left out; the command is clipped to the actuator's range (``Con
   history] gives feedback plus feedforward. It knows the episode's Hs and Tp (a real system would estimate
   them from the probe record) and the design model of the wave forces; it never sees the simulator's
   exact wave force.
+* :class:`RateProbeLQR` adds the command the actuator applied last, u_{k-1}, to the probe LQR's state and
+  designs for its change du_k = u_k - u_{k-1}: the cost adds ``rate_weight`` |du|^2 to the reward's quadratic
+  part (its effort on u scaled by ``effort_scale``), one Riccati equation with a cross term. It knows the
+  actuator only from the control model (its command bounds and slew per step, to which it clips) and reads
+  u_{k-1} from the env's documented ``command``. :meth:`RateProbeLQR.tuned` builds it with the weights tuned
+  per plant (``agents/tuned/rate_probe_lqr.json``, written by ``benchmarks/tune_rate_probe_lqr.py``).
 """
 
 from __future__ import annotations
+
+import json
+from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
@@ -32,9 +41,11 @@ from aalc_gym.envs.control import ControlModel
 from aalc_gym.realisations import BAND
 from aalc_gym.responses import PassiveModel
 from aalc_gym.state_space import DiscreteModel
+from aalc_gym.validation import real
 from aalc_gym.waves import Sea
 
 from .controller import ModelController, batch, single
+from .plants import plant_kwargs
 
 PROBE_TAPS = 30
 """Length of the probe's eta_B history (steps): 1.5 s at dt = 0.05 s, longer than a wave takes from the
@@ -47,6 +58,8 @@ NUGGET = 1e-2
 """White-noise share added to the probe autocorrelation at lag 0: keeps the AR predictor well conditioned
 and stable for narrow-band seas."""
 
+TUNED_DIR = Path(__file__).with_name("tuned")
+"""The weights tuned per plant, ``<controller name>.json`` (package data)."""
 
 RIDGE = 1e-3
 """Tikhonov weight of the FIR fit, relative to the mean diagonal of its normal matrix: neighbouring taps of
@@ -90,17 +103,19 @@ class LQR(ModelController):
 
 class ProbeLQR(ModelController):
     """LQR on [x, eta_B history] with a wave model designed from the spectrum (see the module docstring); one
-    gain and probe history per sub-env of a batch."""
+    gain and probe history per sub-env of a batch. ``effort_scale`` multiplies the reward's effort weight in
+    the design (1: the reward's own cost)."""
 
     name = "probe_lqr"
 
-    def __init__(self, taps: int = PROBE_TAPS):
+    def __init__(self, taps: int = PROBE_TAPS, effort_scale: float = 1.0):
         if taps < 1:
             raise ValueError(f"taps must be >= 1, got {taps!r}")
         self.taps = int(taps)
+        self.effort_scale = real("effort_scale", effort_scale, 0.0, 1e6, low_open=True)
 
     def design(self, models: list[ControlModel]) -> None:
-        """The gains (N, n, n_x + taps) of the episodes of ``models``, their probe histories emptied."""
+        """The gains (N, n, n_z) of the episodes of ``models``, their probe histories emptied."""
         self.gains = np.stack([self._gain(model) for model in models])
         self.history = np.zeros((len(models), self.taps))
         model = models[0]  # the layout and the bow's position are the env's, the same in every episode
@@ -111,18 +126,13 @@ class ProbeLQR(ModelController):
 
     def _gain(self, model: ControlModel) -> np.ndarray:
         if model.sea is None:
-            raise ValueError("ProbeLQR designs its wave model from the sea spectrum: it needs irregular waves")
-        d = model.discrete
-        fir, ar = wave_model(model.passive, d, model.sea, self.taps)
-        n_x, p = d.phi.shape[0], self.taps
-        companion = np.zeros((p, p))
-        companion[0] = ar
-        companion[1:, :-1] = np.eye(p - 1)
-        phi = np.block([[d.phi, fir[:n_x]], [np.zeros((p, n_x)), companion]])
-        gamma = np.vstack([d.gamma, np.zeros((p, d.gamma.shape[1]))])
-        rows, scale, effort = model.cost_rows()
-        wave_rows = np.stack([scale[0] * fir[n_x], scale[1] * np.eye(p)[0]])
-        return lqr_gain(phi, gamma, np.hstack([rows, wave_rows]), effort)
+            raise ValueError(f"{type(self).__name__} designs its wave model from the sea spectrum: it needs "
+                             "irregular waves")
+        return self.solve(*probe_system(model, model.sea, self.taps))
+
+    def solve(self, phi: np.ndarray, gamma: np.ndarray, rows: np.ndarray, effort: float) -> np.ndarray:
+        """The gain of the design problem of :func:`probe_system`."""
+        return lqr_gain(phi, gamma, rows, self.effort_scale * effort)
 
     def act(self, obs: np.ndarray, env: gym.Env) -> np.ndarray:
         return np.clip(self.law(obs, env), *self.command_bounds).astype(np.float32)
@@ -137,11 +147,96 @@ class ProbeLQR(ModelController):
 
     def batch_law(self, obs: np.ndarray, states: np.ndarray) -> np.ndarray:
         """:meth:`law` for the observations (N, n_obs) and states (N, n_x) of a batch: commands (N, n)."""
+        return -np.einsum("nij,nj->ni", self.gains, np.hstack([states, self.record_probe(obs, states)]))
+
+    def record_probe(self, obs: np.ndarray, states: np.ndarray) -> np.ndarray:
+        """Push this step's eta_B (probe minus the bow motion, m) of each sub-env into the histories (N, taps)."""
         index, scale = self.probe
-        eta_bow = obs[:, index].astype(float) / scale - states @ self.bow_row  # probe minus the bow motion
+        eta_bow = obs[:, index].astype(float) / scale - states @ self.bow_row
         self.history = np.roll(self.history, 1, axis=1)
         self.history[:, 0] = eta_bow
-        return -np.einsum("nij,nj->ni", self.gains, np.hstack([states, self.history]))
+        return self.history
+
+
+class RateProbeLQR(ProbeLQR):
+    """The probe LQR on [x, eta_B history, u_{k-1}] with input du_k = u_k - u_{k-1} (see the module docstring).
+
+    Per step the design cost is |rows x + wave rows| ^2 + effort_scale (w_u / n) |u_k|^2 + rate_weight |du_k|^2,
+    with du in fractions of dp_max per control step; ``rate_weight`` 0 gives the probe LQR's commands.
+    """
+
+    name = "rate_probe_lqr"
+
+    def __init__(self, rate_weight: float = 0.0, effort_scale: float = 1.0, taps: int = PROBE_TAPS):
+        super().__init__(taps, effort_scale)
+        self.rate_weight = real("rate_weight", rate_weight, 0.0, 1e6)
+
+    @classmethod
+    def tuned(cls, plant: str) -> RateProbeLQR:
+        """The controller with the weights tuned for ``plant`` (a name of :data:`agents.plants.PLANTS`)."""
+        return cls(**tuned_weights(cls.name, plant))
+
+    def design(self, models: list[ControlModel]) -> None:
+        super().design(models)
+        self.slew = models[0].command_slew_per_step
+
+    def solve(self, phi: np.ndarray, gamma: np.ndarray, rows: np.ndarray, effort: float) -> np.ndarray:
+        return rate_gain(phi, gamma, rows, self.effort_scale * effort, self.rate_weight)
+
+    def act(self, obs: np.ndarray, env: gym.Env) -> np.ndarray:
+        e = single(env)
+        return self.commands(np.asarray(obs)[None], e.state[None], e.command[None])[0]
+
+    def act_batch(self, obs: np.ndarray, envs: VectorEnv) -> np.ndarray:
+        e = batch(envs)
+        return self.commands(obs, e.state, e.command)
+
+    def commands(self, obs: np.ndarray, states: np.ndarray, applied: np.ndarray) -> np.ndarray:
+        """The commands (N, n) float32 from the observations, states and last applied commands (N, n): u_{k-1}
+        plus the designed change, clipped to the slew per step and to the command bounds."""
+        z = np.hstack([states, self.record_probe(obs, states), applied])
+        du = -np.einsum("nij,nj->ni", self.gains, z)
+        u = applied + np.clip(du, -self.slew, self.slew)
+        return np.clip(u, *self.command_bounds).astype(np.float32)
+
+
+def probe_system(model: ControlModel, sea: Sea, taps: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
+    """The probe LQR's design problem for ``model`` with the wave model of ``sea``: the augmented (phi, gamma)
+    on [x, eta_B history (taps)], the cost rows on that state and the reward's effort weight per compartment."""
+    d = model.discrete
+    fir, ar = wave_model(model.passive, d, sea, taps)
+    n_x, p = d.phi.shape[0], taps
+    companion = np.zeros((p, p))
+    companion[0] = ar
+    companion[1:, :-1] = np.eye(p - 1)
+    phi = np.block([[d.phi, fir[:n_x]], [np.zeros((p, n_x)), companion]])
+    gamma = np.vstack([d.gamma, np.zeros((p, d.gamma.shape[1]))])
+    rows, scale, effort = model.cost_rows()
+    wave_rows = np.stack([scale[0] * fir[n_x], scale[1] * np.eye(p)[0]])
+    return phi, gamma, np.hstack([rows, wave_rows]), effort
+
+
+def rate_gain(phi: np.ndarray, gamma: np.ndarray, rows: np.ndarray, effort: float, rate: float) -> np.ndarray:
+    """Gain K of du = -K [z, u_{k-1}] minimising sum |rows z|^2 + effort |u|^2 + rate |du|^2 for
+    z+ = phi z + gamma u, u = u_{k-1} + du (the state augmented with the last command)."""
+    n_z, n = gamma.shape
+    a = np.block([[phi, gamma], [np.zeros((n, n_z)), np.eye(n)]])
+    b = np.vstack([gamma, np.eye(n)])
+    last = np.hstack([np.zeros((n, n_z)), np.eye(n)])  # u_{k-1} from the augmented state
+    q = np.pad(rows.T @ rows, ((0, n), (0, n))) + effort * last.T @ last
+    s = effort * last.T
+    r = (effort + rate) * np.eye(n)
+    p = solve_discrete_are(a, b, q, r, s=s)
+    return np.linalg.solve(r + b.T @ p @ b, b.T @ p @ a + s.T)
+
+
+def tuned_weights(name: str, plant: str) -> dict[str, float]:
+    """The weights of controller ``name`` tuned for ``plant``, from ``agents/tuned/<name>.json``."""
+    plant_kwargs(plant)  # ValueError naming the valid plants
+    table = json.loads((TUNED_DIR / f"{name}.json").read_text())
+    if plant not in table:
+        raise ValueError(f"{name} has no weights tuned for plant {plant!r}; tuned: {', '.join(table)}")
+    return dict(table[plant]["weights"])
 
 
 def wave_model(passive: PassiveModel, discrete: DiscreteModel, sea: Sea, taps: int) -> tuple[np.ndarray, np.ndarray]:
