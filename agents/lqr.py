@@ -174,7 +174,8 @@ class RateProbeLQR(ProbeLQR):
     @classmethod
     def tuned(cls, plant: str) -> RateProbeLQR:
         """The controller with the weights tuned for ``plant`` (a name of :data:`agents.plants.PLANTS`)."""
-        return cls(**tuned_weights(cls.name, plant))
+        weights = tuned_weights(cls.name, plant)
+        return cls(weights["rate_weight"], weights["effort_scale"])
 
     def design(self, models: list[ControlModel]) -> None:
         super().design(models)

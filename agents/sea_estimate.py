@@ -107,7 +107,7 @@ class EstimatedProbeLQR(ProbeLQR):
 
     def batch_law(self, obs: np.ndarray, states: np.ndarray) -> np.ndarray:
         if self.steps == self.record.shape[1]:
-            raise RuntimeError(f"{self.name} acted {self.steps} times since its last reset: more than an episode's steps")
+            raise RuntimeError(f"{self.name} acted {self.steps} times since its last reset: more than an episode")
         u = super().batch_law(obs, states)  # this step's eta_B is history[:, 0]
         self.record[:, self.steps] = self.history[:, 0]
         self.steps += 1

@@ -41,7 +41,8 @@ def tune(plant: str) -> dict:
         costs = [comp.results[i][c.name]["cost"] for i in range(len(comp.conditions))]
         tried.append({"weights": {"rate_weight": rate, "effort_scale": effort}, "costs": costs,
                       "mean_cost": sum(costs) / len(costs)})
-        print(f"{plant:10s} {c.name:32s} " + " ".join(f"{x:.4f}" for x in costs) + f"  mean {tried[-1]['mean_cost']:.4f}")
+        row_costs = " ".join(f"{x:.4f}" for x in costs)
+        print(f"{plant:10s} {c.name:32s} {row_costs}  mean {tried[-1]['mean_cost']:.4f}", flush=True)
     best = min(tried, key=lambda t: t["mean_cost"])
     plain = min((t for t in tried if t["weights"]["rate_weight"] == 0), key=lambda t: t["mean_cost"])
     print(f"{plant}: chose {best['weights']} (mean cost {best['mean_cost']:.4f}); best at rate weight 0: "
