@@ -21,8 +21,8 @@ from agents.controller import Passive
 from agents.lqr import TUNED_DIR, RateProbeLQR
 from agents.plants import PLANTS, plant_kwargs
 
-EFFORT_SCALES = (0.25, 0.5, 1.0, 2.0)
-RATE_WEIGHTS = (0.0, 0.01, 0.03, 0.1)
+EFFORT_SCALES = (1.0, 2.0, 4.0, 8.0)
+RATE_WEIGHTS = (0.0, 0.03, 0.1, 0.3)
 SEA_TIME_S = 240.0
 """Sea time per condition and pair: 4 episodes of 60 s."""
 

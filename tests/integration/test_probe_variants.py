@@ -1,0 +1,132 @@
+"""The rate-penalised probe LQR and the probe LQR without the sea oracle, designed from the env's control model."""
+
+import dataclasses
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+from aalc_gym.waves import Sea
+from agents.compare import compare, table2_conditions
+from agents.controller import Passive
+from agents.lqr import ProbeLQR, RateProbeLQR, lqr_gain, probe_system, rate_gain
+from agents.plants import plant_kwargs
+from agents.sea_estimate import PRIOR_TP_S, EstimatedProbeLQR
+
+ROW4 = table2_conditions()[3]  # 40 kn, sea state 2, Tp 5.99 s
+
+
+def episode_commands(controller, duration_s: float, env_kwargs=None, wrong_sea=False, seed=5) -> np.ndarray:
+    """The applied commands (steps, n) of one episode of ``controller`` at row 4; with ``wrong_sea`` the env
+    declares a sea of the wrong Hs and Tp in its control model."""
+    env = gym.make("aalc_gym/JeffB-v1", max_duration_seconds=duration_s, **(env_kwargs or {}))
+    obs, _ = env.reset(seed=seed, options=ROW4.reset_options)
+    if wrong_sea:
+        declared = env.unwrapped.control_model
+        env.unwrapped.control_model = lambda *a: dataclasses.replace(declared(*a), sea=Sea(2.5, 14.0))
+    controller.reset(env)
+    commands, done = [], False
+    while not done:
+        obs, _, terminated, truncated, _ = env.step(controller.act(obs, env))
+        commands.append(env.unwrapped.command.copy())
+        done = terminated or truncated
+    return np.array(commands)
+
+
+@pytest.fixture(scope="module")
+def model():
+    env = gym.make("aalc_gym/JeffBValve-v1")
+    env.reset(seed=0, options=ROW4.reset_options)
+    return env.unwrapped.control_model()
+
+
+def test_rate_weight_zero_is_the_probe_lqr(model):
+    """With no rate weight the delta-u gain is the probe LQR's on [x, eta_B history] and the identity on u_{k-1}
+    (u_k = u_{k-1} + du = -K z), to rounding."""
+    phi, gamma, rows, effort = probe_system(model, model.sea, 30)
+    probe = lqr_gain(phi, gamma, rows, effort)
+    rate = rate_gain(phi, gamma, rows, effort, 0.0)
+    n_z = phi.shape[0]
+    assert np.allclose(rate[:, :n_z], probe, rtol=1e-6, atol=1e-9 * np.abs(probe).max())
+    assert np.allclose(rate[:, n_z:], np.eye(gamma.shape[1]), atol=1e-8)
+
+
+def test_rate_weight_zero_gives_the_probe_lqr_commands():
+    a, b = episode_commands(ProbeLQR(), 10.0), episode_commands(RateProbeLQR(0.0), 10.0)
+    assert np.abs(a).max() > 0.1 and np.allclose(a, b, atol=1e-5)
+
+
+def test_rate_weight_slows_the_command():
+    free, slow = (np.diff(episode_commands(RateProbeLQR(rate), 20.0), axis=0) for rate in (0.0, 1.0))
+    assert np.sqrt(np.mean(slow**2)) < 0.5 * np.sqrt(np.mean(free**2))
+
+
+def test_rate_probe_lqr_keeps_to_the_declared_slew(model):
+    """On the slow valve the command it asks for never changes by more than the declared slew per step."""
+    env = gym.make("aalc_gym/JeffBValve-v1", valve="slow", max_duration_seconds=5.0)
+    obs, _ = env.reset(seed=1, options=ROW4.reset_options)
+    controller = RateProbeLQR(0.0, 0.25)  # cheap effort: the unclipped law would slew faster
+    controller.reset(env)
+    slew = env.unwrapped.control_model().command_slew_per_step
+    last = env.unwrapped.command.copy()
+    for _ in range(100):
+        u = controller.act(obs, env)
+        assert np.all(np.abs(u - last) <= slew + 1e-6)
+        assert np.all(u >= env.unwrapped.control_model().command_lower - 1e-7)
+        obs, *_ = env.step(u)
+        last = env.unwrapped.command.copy()
+
+
+def test_tuned_weights_per_plant():
+    for plant in ("ideal", "valve", "valve_slow"):
+        c = RateProbeLQR.tuned(plant)
+        assert c.rate_weight >= 0 and c.effort_scale > 0
+    with pytest.raises(ValueError, match="valve_nonlinear"):
+        RateProbeLQR.tuned("valve_nonlinear")
+    with pytest.raises(ValueError, match="plant"):
+        RateProbeLQR.tuned("sail")
+
+
+def test_tuned_rate_probe_lqr_no_costlier_than_the_probe_lqr_on_the_valve():
+    """Central valve, every Table 2 row, one 30 s episode each: the tuned design costs no more than the probe
+    LQR designed with the reward's weights."""
+    controllers = [Passive(), ProbeLQR(), RateProbeLQR.tuned("valve")]
+    for c in controllers:
+        c.env_kwargs = plant_kwargs("valve")
+    comp = compare(controllers, table2_conditions(), sea_time_s=30.0)
+    for result in comp.results:
+        assert result["rate_probe_lqr"]["cost"] <= result["probe_lqr"]["cost"]
+
+
+def test_estimated_probe_lqr_never_reads_the_declared_sea():
+    """Commands are the same whether the control model declares the episode's sea or a wrong one; two
+    redesigns happen in the episode."""
+    right = EstimatedProbeLQR(redesign_s=5.0)
+    a = episode_commands(right, 20.0)
+    b = episode_commands(EstimatedProbeLQR(redesign_s=5.0), 20.0, wrong_sea=True)
+    assert np.array_equal(a, b)
+    assert abs(right.estimates_tp_s[0] / ROW4.tp_s - 1) < 0.1 < abs(PRIOR_TP_S / ROW4.tp_s - 1)
+
+
+def test_estimated_probe_lqr_starts_from_the_prior_and_resets():
+    c = EstimatedProbeLQR()
+    episode_commands(c, 15.0)
+    assert c.estimates_tp_s[0] != PRIOR_TP_S
+    env = gym.make("aalc_gym/JeffB-v1")
+    env.reset(seed=0, options=ROW4.reset_options)
+    c.reset(env)
+    assert c.estimates_tp_s[0] == PRIOR_TP_S and c.steps == 0
+
+
+def test_estimated_probe_lqr_batched_matches_single():
+    envs = gym.make_vec("aalc_gym/JeffB-v1", num_envs=2, vectorization_mode="vector_entry_point",
+                        max_duration_seconds=12.0)
+    obs, _ = envs.reset(seed=[5, 6], options=ROW4.reset_options)
+    c = EstimatedProbeLQR()
+    c.reset_batch(envs)
+    batched = []
+    for _ in range(240):
+        obs, *_ = envs.step(c.act_batch(obs, envs))
+        batched.append(envs.unwrapped.command.copy())
+    single = episode_commands(EstimatedProbeLQR(), 12.0, seed=6)
+    assert np.allclose(np.array(batched)[:, 1], single, atol=1e-6)
