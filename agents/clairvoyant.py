@@ -12,13 +12,31 @@ the bound knows the true plant, which keeps it a bound). The reward's quadratic 
 
     sum_k |W y_{k+1}|^2 + (w_u / n) |u_k|^2,   W = diag(sqrt(w_a / (w_a + w_s)) / sigma_a, ...),
 
-is minimised over -1 <= u <= 1: a bounded least-squares problem (N n variables, 2400 for the 60 s
-comparison episodes with two commands). It is solved exactly on its normal equations (dense N n x N n
-matrices, built and inverted once per episode set-up) by block principal pivoting (:func:`box_qp`): about
-ten iterations of one Cholesky solve each, a second or less per episode on one core. Should it not converge,
-``scipy.optimize.lsq_linear`` solves the stacked least-squares system instead (tens of seconds). The contact
-penalty is not quadratic and is left out of the plan; replaying the commands through the env gives all the
-reward's terms. The rate limit is not modelled: the bound needs an env without one.
+is minimised over the actuator's applied commands (N n variables, 2400 for the 60 s comparison episodes with
+two commands): each within its compartment's bounds, lower_i <= u_k,i <= upper_i (``command_lower``,
+``command_upper`` of the control model: [-1, 1] for the ideal actuator, [-1, 0.5] for the vent valves), and,
+with a rate limit (``command_slew_per_step`` s), |u_k - u_{k-1}| <= s from u_{-1} = 0, the command applied at
+reset. Both are exact convex quadratic programmes:
+
+- Bounds only: a bounded least-squares problem, solved exactly on its normal equations (dense N n x N n
+  matrices, built and inverted once per episode set-up) by block principal pivoting (:func:`box_qp`): about
+  ten iterations of one Cholesky solve each, a second or less per episode on one core. Should it not converge,
+  ``scipy.optimize.lsq_linear`` solves the stacked least-squares system instead (tens of seconds).
+- With the rate limit: the state-space form of the same problem (the states of the command's response as
+  variables beside the commands, so every matrix is sparse) by PIQP's proximal interior-point method
+  (:func:`slew_qp`; ``pip install "aalc-gym[bound]"``), to a relative accuracy of about 1e-10 in about half
+  a second per episode (``benchmarks/bound_solver.py`` prints the timings and the optimality conditions'
+  residuals of this and the other solvers tried).
+
+The plan is then passed through the actuator's clip and rate limit (the env's command path), which moves it
+by rounding at most, so the replay reproduces the plan's predicted outputs and cost. The contact penalty is
+not quadratic and is left out of the plan; replaying the commands through the env gives all the reward's
+terms.
+
+On the orifice vent valve (``actuator="nonlinear"``, ``ControlModel.linearised``) the plant is not linear in
+the command: the plan is that of its linearisation about the bias opening, and its replay on the true valve
+is an upper estimate of the optimum, not a bound. :class:`Clairvoyant` then needs ``linearised=True``, which
+names it :data:`ESTIMATE_NAME` and takes it out of the comparison's bounds (and so of the cut shares).
 """
 
 from __future__ import annotations
@@ -26,9 +44,11 @@ from __future__ import annotations
 import copy
 import math
 from dataclasses import dataclass
+from functools import cached_property
 
 import gymnasium as gym
 import numpy as np
+import scipy.sparse as sp
 from gymnasium.vector import VectorEnv
 from scipy.linalg import cho_factor, cho_solve, toeplitz
 from scipy.optimize import lsq_linear
@@ -38,13 +58,54 @@ from aalc_gym.envs import JeffBEnv, JeffBVectorEnv
 from aalc_gym.envs.control import ControlModel
 
 from .controller import Controller, batch, control_models, single
+from .plants import plant_kwargs
 
 MAX_ITERATIONS = 500
 """Pivoting iterations before falling back to ``lsq_linear``."""
 
-Cache = dict[tuple, tuple[np.ndarray, np.ndarray, np.ndarray]]
-"""The lifted map and normal matrices (:func:`lifted_map`, :func:`normal_matrices`) of the set-ups planned, by
-their model, weights and length."""
+SLEW_QP_TOLERANCE = 1e-10
+"""PIQP's absolute and relative tolerance on the rate-limited plan's residuals and duality gap."""
+
+ESTIMATE_NAME = "clairvoyant (linearised: an estimate, not a bound)"
+"""The entry's name on a plant the discrete model linearises (the orifice vent valve)."""
+
+
+class SetUp:
+    """The matrices of one episode set-up (discrete model, cost rows, effort weight, length), each built when
+    first needed and then shared by the episodes of the set-up."""
+
+    def __init__(self, discrete, rows: np.ndarray, effort: float, steps: int) -> None:
+        self.discrete, self.rows, self.effort, self.steps = discrete, rows, effort, steps
+
+    @cached_property
+    def lifted(self) -> np.ndarray:
+        """G (2 N, N n): :func:`lifted_map`, read-only."""
+        g = lifted_map(self.discrete, self.rows, self.steps)
+        g.setflags(write=False)
+        return g
+
+    @cached_property
+    def normal(self) -> tuple[np.ndarray, np.ndarray]:
+        """The Hessian G'G + effort I and its inverse: :func:`normal_matrices`."""
+        return normal_matrices(self.lifted, self.effort)
+
+    @cached_property
+    def state_space(self) -> tuple[sp.csc_matrix, sp.csc_matrix, sp.csc_matrix]:
+        """The sparse form of the plan's QP over x = [u (input by input), z_1..z_N (the states' deviations from
+        the passive craft's, step by step)]: the Hessian P of x'Px / 2, the dynamics A x = 0
+        (z_{k+1} = phi z_k + gamma u_k, z_0 = 0) and the command differences D x = (u_k - u_{k-1})_k."""
+        phi, gamma = self.discrete.phi, self.discrete.gamma
+        n_x, n_u, steps = phi.shape[0], gamma.shape[1], self.steps
+        eye = sp.identity(steps, format="csc")
+        hessian = sp.block_diag([self.effort * sp.identity(steps * n_u), sp.kron(eye, self.rows.T @ self.rows)])
+        inputs = sp.hstack([sp.kron(eye, gamma[:, [j]]) for j in range(n_u)])
+        dynamics = sp.hstack([-inputs, sp.identity(steps * n_x) - sp.kron(sp.eye(steps, k=-1), phi)])
+        differences = sp.hstack([difference_matrix(n_u, steps), sp.csc_matrix((steps * n_u, steps * n_x))])
+        return hessian.tocsc(), dynamics.tocsc(), differences.tocsc()
+
+
+Cache = dict[tuple, SetUp]
+"""The :class:`SetUp` s of the episodes planned, by their model, weights and length."""
 
 
 @dataclass(frozen=True)
@@ -52,28 +113,40 @@ class Plan:
     """The optimal commands of one episode and what the linear model predicts for them.
 
     Attributes:
-        commands: (N, n) commands in [-1, 1], step by step.
+        commands: (N, n) applied commands within the actuator's bounds and rate limit, step by step.
         outputs: (N, 2) predicted bow acceleration (m/s^2, down) and relative bow motion (m) after each step.
         passive_outputs: (N, 2) the same for the passive craft.
         quadratic_cost: predicted mean per step of the reward's quadratic part (passive about 1).
+        bound: False on a plant the model linearises (the orifice valve): the plan is then an estimate.
     """
 
     commands: np.ndarray
     outputs: np.ndarray
     passive_outputs: np.ndarray
     quadratic_cost: float
+    bound: bool = True
 
 
 class Clairvoyant(Controller):
     """Replays the :class:`Plan` made at each reset (one per sub-env of a batch): the bound of a comparison, not a
-    causal controller."""
+    causal controller.
 
-    name = "clairvoyant"
-    bound = True
+    With ``linearised`` (for the orifice vent valve, whose control model is a linearisation) it is named
+    :data:`ESTIMATE_NAME` and is no bound; a reset on a plant of the other kind is an error, so that the entry's
+    name always says what it is (:meth:`for_plant` chooses)."""
+
     batched = True
 
-    def __init__(self) -> None:
+    def __init__(self, linearised: bool = False) -> None:
+        self.linearised = linearised
+        self.name = ESTIMATE_NAME if linearised else "clairvoyant"
+        self.bound = not linearised
         self._matrices: Cache = {}
+
+    @classmethod
+    def for_plant(cls, plant: str) -> Clairvoyant:
+        """The entry for the plant named ``plant`` (:data:`agents.plants.PLANTS`)."""
+        return cls(linearised=plant_kwargs(plant).get("actuator") == "nonlinear")
 
     def reset(self, env: gym.Env) -> None:
         self.start([plan_episode(env, self._matrices)])
@@ -83,6 +156,10 @@ class Clairvoyant(Controller):
 
     def start(self, plans: list[Plan]) -> None:
         """Replay ``plans``, one per sub-env, from their first step."""
+        if any(p.bound == self.linearised for p in plans):
+            kind = "linearises" if self.linearised else "is"
+            raise ValueError(f"Clairvoyant(linearised={self.linearised}) on a plant the control model does not "
+                             f"say it {kind}: use Clairvoyant(linearised={not self.linearised})")
         self.plans = plans
         self.commands = np.stack([p.commands for p in plans], axis=1)  # (steps, N, n)
         self.k = 0
@@ -102,7 +179,7 @@ class Clairvoyant(Controller):
 
 def plan_episode(env: gym.Env, cache: Cache | None = None) -> Plan:
     """The clairvoyant :class:`Plan` of the episode ``env`` has just been reset to; ``cache`` keeps the
-    lifted map and normal matrices of the set-ups seen (one per speed, condition and sea)."""
+    matrices of the set-ups seen (one per speed, condition and sea)."""
     e = single(env)
     model = _fresh_model(e.control_model(true_plant=True), e.time_s)
     return plan(model, passive_outputs(e, model.max_steps), cache)
@@ -117,13 +194,9 @@ def plan_episodes(envs: VectorEnv, cache: Cache | None = None) -> list[Plan]:
 
 
 def _fresh_model(model: ControlModel, time_s: float) -> ControlModel:
-    """``model``, checked to be of an env just reset (at ``time_s`` 0) and without a rate limit."""
+    """``model``, checked to be of an env just reset (at ``time_s`` 0)."""
     if time_s != 0:
         raise RuntimeError("the clairvoyant plan needs an env just reset (the plan covers the whole episode)")
-    if model.command_slew_per_step != math.inf:
-        raise ValueError("the clairvoyant bound does not model the rate limit: use an env without one")
-    if not (np.all(model.command_lower == -1.0) and np.all(model.command_upper == 1.0)):
-        raise ValueError("the clairvoyant bound models the command range [-1, 1] only: use the ideal actuator")
     return model
 
 
@@ -133,21 +206,23 @@ def plan(model: ControlModel, passive: np.ndarray, cache: Cache | None = None) -
     rows, scale, effort = model.cost_rows()
     key = (d.phi.tobytes(), d.gamma.tobytes(), rows.tobytes(), effort, steps)
     cache = {} if cache is None else cache
-    if key not in cache:
-        lifted = lifted_map(d, rows, steps)  # (2 N, N n), rows output-major
-        lifted.setflags(write=False)
-        cache[key] = (lifted, *normal_matrices(lifted, effort))
-    lifted, hessian, inverse = cache[key]
+    setup = cache.setdefault(key, SetUp(d, rows, effort, steps))
     target = (passive * scale).T.ravel()  # W y_0, output-major
-    u = box_qp(hessian, inverse, lifted.T @ target)
-    if u is None:  # not converged: scipy's bounded least squares on the stacked system
-        system = np.vstack([lifted, np.sqrt(effort) * np.eye(lifted.shape[1])])
-        rhs = np.concatenate([-target, np.zeros(lifted.shape[1])])
-        u = lsq_linear(system, rhs, bounds=(-1.0, 1.0), method="trf", lsq_solver="lsmr", tol=1e-12).x
-    outputs = passive + (lifted @ u).reshape(2, steps).T / scale
+    lower, upper = np.repeat(model.command_lower, steps), np.repeat(model.command_upper, steps)
+    slew = model.command_slew_per_step
+    if math.isfinite(slew):
+        u = actuator_path(slew_qp(setup, target, lower, upper, slew)[0], lower, upper, slew, steps)
+    else:
+        u = box_qp(*setup.normal, setup.lifted.T @ target, lower, upper)
+        if u is None:  # not converged: scipy's bounded least squares on the stacked system
+            lifted = setup.lifted
+            system = np.vstack([lifted, np.sqrt(effort) * np.eye(lifted.shape[1])])
+            rhs = np.concatenate([-target, np.zeros(lifted.shape[1])])
+            u = lsq_linear(system, rhs, bounds=(lower, upper), method="trf", lsq_solver="lsmr", tol=1e-12).x
+    outputs = passive + (setup.lifted @ u).reshape(2, steps).T / scale
     weighted = (outputs * scale) ** 2
     quadratic = (weighted.sum() + effort * u @ u) / steps
-    return Plan(u.reshape(n_u, steps).T.copy(), outputs, passive, float(quadratic))
+    return Plan(u.reshape(n_u, steps).T.copy(), outputs, passive, float(quadratic), not model.linearised)
 
 
 def passive_outputs(env: JeffBEnv | JeffBVectorEnv, steps: int) -> np.ndarray:
@@ -191,8 +266,15 @@ def normal_matrices(lifted: np.ndarray, effort: float) -> tuple[np.ndarray, np.n
     return hessian, inverse
 
 
-def box_qp(hessian: np.ndarray, inverse: np.ndarray, linear: np.ndarray) -> np.ndarray | None:
-    """argmin u'Hu / 2 + c'u over -1 <= u <= 1 for a positive definite ``hessian`` H, given its ``inverse``
+def difference_matrix(n_inputs: int, steps: int) -> sp.csc_matrix:
+    """D (n N, n N): (D u)_k = u_k - u_{k-1} for the commands stacked input by input, u_{-1} = 0."""
+    one = sp.identity(steps) - sp.eye(steps, k=-1)
+    return sp.block_diag([one] * n_inputs, format="csc")
+
+
+def box_qp(hessian: np.ndarray, inverse: np.ndarray, linear: np.ndarray, lower: np.ndarray,
+           upper: np.ndarray) -> np.ndarray | None:
+    """argmin u'Hu / 2 + c'u over lower <= u <= upper for a positive definite ``hessian`` H, given its ``inverse``
     and ``linear`` = c, by block principal pivoting (Judice and Pires); None if it has not converged.
 
     With the commands of a set A held at their bounds v_A, the others F are optimal at
@@ -202,12 +284,12 @@ def box_qp(hessian: np.ndarray, inverse: np.ndarray, linear: np.ndarray) -> np.n
     set; when that stops reducing their number, for at most three tries, only the last one moves (Murty's
     rule), which terminates for a positive definite H."""
     unbounded = -inverse @ linear
-    upper, lower = unbounded >= 1.0, unbounded <= -1.0
+    at_upper, at_lower = unbounded >= upper, unbounded <= lower
     fewest, tries = unbounded.size + 1, 3
     for _ in range(MAX_ITERATIONS):
-        held = upper | lower
+        held = at_upper | at_lower
         index, rest = np.flatnonzero(held), np.flatnonzero(~held)
-        value = np.where(upper[index], 1.0, -1.0)
+        value = np.where(at_upper[index], upper[index], lower[index])
         u, mu = unbounded.copy(), np.zeros(unbounded.size)
         if 0 < index.size <= rest.size:
             mu[index] = _solve(inverse[np.ix_(index, index)], unbounded[index] - value)
@@ -217,7 +299,8 @@ def box_qp(hessian: np.ndarray, inverse: np.ndarray, linear: np.ndarray) -> np.n
             u[rest] = _solve(hessian[np.ix_(rest, rest)], -linear[rest] - hessian[np.ix_(rest, index)] @ value)
             mu[index] = -(hessian[index] @ u + linear[index])
         u[index] = value
-        wrong = (~held & (np.abs(u) > 1.0)) | (upper & (mu < 0)) | (lower & (mu > 0))
+        above, below = u > upper, u < lower
+        wrong = (~held & (above | below)) | (at_upper & (mu < 0)) | (at_lower & (mu > 0))
         count = int(wrong.sum())
         if count == 0:
             return u
@@ -229,9 +312,47 @@ def box_qp(hessian: np.ndarray, inverse: np.ndarray, linear: np.ndarray) -> np.n
             last = np.flatnonzero(wrong)[-1]
             wrong = np.zeros_like(wrong)
             wrong[last] = True
-        upper = (upper & ~wrong) | (wrong & ~held & (u > 1.0))
-        lower = (lower & ~wrong) | (wrong & ~held & (u < -1.0))
+        at_upper = (at_upper & ~wrong) | (wrong & ~held & above)
+        at_lower = (at_lower & ~wrong) | (wrong & ~held & below)
     return None
+
+
+def slew_qp(setup: SetUp, target: np.ndarray, lower: np.ndarray, upper: np.ndarray,
+            slew: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The plan's commands u (N n, input by input) under the bounds and |u_k - u_{k-1}| <= ``slew``, and the
+    multipliers of the bounds and of the slew constraints (:func:`kkt_violation`), by PIQP on the set-up's
+    sparse form (:attr:`SetUp.state_space`) with ``target`` the passive craft's weighted outputs (2 N,
+    output-major). Its solution is within about :data:`SLEW_QP_TOLERANCE` of the bounds, not yet on them
+    (:func:`actuator_path`)."""
+    try:
+        import piqp
+    except ImportError:
+        raise ImportError('the clairvoyant bound with a rate limit (the vent valves) needs the QP solver PIQP: '
+                          'pip install "aalc-gym[bound]"') from None
+    hessian, dynamics, differences = setup.state_space
+    n_u, free = lower.size, np.full(dynamics.shape[1] - lower.size, np.inf)
+    weighted = target.reshape(2, setup.steps).T  # (N, 2): W y_0 after each step
+    solver = piqp.SparseSolver()
+    solver.settings.eps_abs = solver.settings.eps_rel = SLEW_QP_TOLERANCE
+    solver.setup(hessian, np.concatenate([np.zeros(n_u), (weighted @ setup.rows).ravel()]), A=dynamics,
+                 b=np.zeros(dynamics.shape[0]), G=differences, h_l=np.full(n_u, -slew), h_u=np.full(n_u, slew),
+                 x_l=np.concatenate([lower, -free]), x_u=np.concatenate([upper, free]))
+    status = solver.solve()
+    if status != piqp.PIQP_SOLVED:
+        raise RuntimeError(f"PIQP did not solve the rate-limited clairvoyant plan: {status}")
+    r = solver.result
+    return r.x[:n_u].copy(), (r.z_bu - r.z_bl)[:n_u], r.z_u - r.z_l
+
+
+def actuator_path(u: np.ndarray, lower: np.ndarray, upper: np.ndarray, slew: float, steps: int) -> np.ndarray:
+    """The commands u (N n, input by input) as the actuator applies them: each clipped to its bounds, then to
+    within ``slew`` of the one before (u_{-1} = 0), as the env does."""
+    out = u.reshape(-1, steps).copy()
+    last = np.zeros(out.shape[0])
+    low, high = lower.reshape(-1, steps), upper.reshape(-1, steps)
+    for k in range(steps):
+        last = out[:, k] = np.clip(np.clip(out[:, k], low[:, k], high[:, k]), last - slew, last + slew)
+    return out.ravel()
 
 
 def _solve(matrix: np.ndarray, rhs: np.ndarray) -> np.ndarray:
@@ -239,12 +360,30 @@ def _solve(matrix: np.ndarray, rhs: np.ndarray) -> np.ndarray:
     return cho_solve(cho_factor(matrix, check_finite=False), rhs, check_finite=False)
 
 
-def kkt_violation(hessian: np.ndarray, linear: np.ndarray, u: np.ndarray) -> float:
+def kkt_violation(hessian: np.ndarray, linear: np.ndarray, u: np.ndarray, lower: np.ndarray,
+                  upper: np.ndarray) -> float:
     """How far ``u`` is from the box QP's optimum: bounds, and a gradient that is zero on the free commands,
     <= 0 at the upper bound and >= 0 at the lower one (relative to the largest gradient entry)."""
     g = hessian @ u + linear
-    outside = np.maximum(np.abs(u) - 1.0, 0.0).max()
-    at_upper, at_lower = u >= 1.0 - 1e-12, u <= -1.0 + 1e-12
+    outside = np.maximum(np.maximum(u - upper, lower - u), 0.0).max()
+    at_upper, at_lower = u >= upper - 1e-12, u <= lower + 1e-12
     free = ~(at_upper | at_lower)
     worst = max(np.abs(g[free]).max(initial=0.0), g[at_upper].max(initial=0.0), (-g[at_lower]).max(initial=0.0))
     return max(outside, worst / max(np.abs(linear).max(), 1e-300))
+
+
+def slew_kkt_violation(hessian: np.ndarray, linear: np.ndarray, u: np.ndarray, lower: np.ndarray,
+                       upper: np.ndarray, slew: float, n_inputs: int, bound_multipliers: np.ndarray,
+                       slew_multipliers: np.ndarray) -> float:
+    """How far ``u`` (N n, ``n_inputs`` chains of N steps) and its multipliers (:func:`slew_qp`: beta of the
+    bounds, lambda of the differences D u = (u_k - u_{k-1})_k, each > 0 at its upper limit and < 0 at its lower
+    one) are from the optimality conditions of u'Hu / 2 + c'u under the bounds and |D u| <= ``slew``: the
+    limits (fractions of dp_max), H u + c + beta + D' lambda = 0, and each multiplier's size times its
+    constraint's slack, these two relative to the largest entry of c."""
+    d = difference_matrix(n_inputs, u.size // n_inputs)
+    du, beta, lam = d @ u, bound_multipliers, slew_multipliers
+    outside = max(np.max(u - upper), np.max(lower - u), np.max(np.abs(du)) - slew, 0.0)
+    stationarity = np.abs(hessian @ u + linear + beta + d.T @ lam).max()
+    slack = np.concatenate([np.where(beta > 0, upper - u, u - lower), slew - np.sign(lam) * du])
+    complementarity = np.max(np.abs(np.concatenate([beta, lam])) * np.maximum(slack, 0.0))
+    return max(outside, max(stationarity, complementarity) / max(np.abs(linear).max(), 1e-300))

@@ -18,6 +18,7 @@ import numpy as np
 
 from ..responses import PassiveModel
 from ..state_space import DiscreteModel
+from ..valves import NonlinearValve
 from ..waves import Sea
 from .dynamics import command_path
 from .episode import EpisodeSetup
@@ -59,6 +60,8 @@ class ControlModel:
         command_lower, command_upper: (n,) the bounds of the applied command u (the actuator clips to them; for
             the orifice vent valve, of its position, whose small-signal gain is u's).
         command_slew_per_step: the largest change of u per step (the rate limit; inf: none).
+        linearised: True if the plant is not linear in the command (the orifice vent valve) and ``discrete`` is
+            its linearisation about the bias opening; False if ``discrete`` steps the plant exactly.
     """
 
     discrete: DiscreteModel
@@ -74,6 +77,7 @@ class ControlModel:
     command_lower: np.ndarray
     command_upper: np.ndarray
     command_slew_per_step: float
+    linearised: bool = False
 
     @property
     def dt_s(self) -> float:
@@ -109,4 +113,5 @@ def control_model(setup: EpisodeSetup, settings: EnvSettings) -> ControlModel:
     return ControlModel(dyn.discrete, dyn.model, setup.sea, rows, settings.weights, setup.passive_std,
                         setup.clearance_m, settings.max_steps,
                         observation_index(n, history_steps, settings.observes_command), scale, actuator.lower,
-                        actuator.upper, float(actuator.slew_per_step[0]))
+                        actuator.upper, float(actuator.slew_per_step[0]),
+                        linearised=isinstance(settings.valve_model, NonlinearValve))
