@@ -24,9 +24,10 @@ reset. Both are exact convex quadratic programmes:
   ``scipy.optimize.lsq_linear`` solves the stacked least-squares system instead (tens of seconds).
 - With the rate limit: the state-space form of the same problem (the states of the command's response as
   variables beside the commands, so every matrix is sparse) by PIQP's proximal interior-point method
-  (:func:`slew_qp`; ``pip install "aalc-gym[bound]"``), to a relative accuracy of about 1e-10 in about half
-  a second per episode (``benchmarks/bound_solver.py`` prints the timings and the optimality conditions'
-  residuals of this and the other solvers tried).
+  (:func:`slew_qp`; ``pip install "aalc-gym[bound]"``): its optimality conditions met to a few 1e-8
+  (relative, :func:`slew_kkt_violation`) and the objective to rounding, in about half a second per episode
+  on a quiet core (``benchmarks/bound_solver.py`` prints the timings and residuals of this and of the other
+  solvers tried).
 
 The plan is then passed through the actuator's clip and rate limit (the env's command path), which moves it
 by rounding at most, so the replay reproduces the plan's predicted outputs and cost. The contact penalty is
@@ -63,8 +64,9 @@ from .plants import plant_kwargs
 MAX_ITERATIONS = 500
 """Pivoting iterations before falling back to ``lsq_linear``."""
 
-SLEW_QP_TOLERANCE = 1e-10
-"""PIQP's absolute and relative tolerance on the rate-limited plan's residuals and duality gap."""
+SLEW_QP_TOLERANCE = 1e-9
+"""PIQP's absolute and relative tolerance on the rate-limited plan's residuals and duality gap (at 1e-10 and below
+it stalls on some comparison episodes)."""
 
 ESTIMATE_NAME = "clairvoyant (linearised: an estimate, not a bound)"
 """The entry's name on a plant the discrete model linearises (the orifice vent valve)."""

@@ -1,5 +1,6 @@
-"""The clairvoyant bound: bounded commands, a replay that reproduces its prediction, optimality against scipy's
-bounded least squares, and no controller below it."""
+"""The clairvoyant bound: bounded (and rate-limited) commands, a replay that reproduces its prediction,
+optimality against scipy's bounded least squares and the rate-limited QP's optimality conditions, no controller
+below it, and the linearised plan on the orifice valve named an estimate."""
 
 import gymnasium as gym
 import numpy as np
@@ -7,27 +8,33 @@ import pytest
 from scipy.optimize import lsq_linear
 
 from aalc_gym.constants import GRAVITY_M_S2
-from agents.clairvoyant import Clairvoyant, box_qp, kkt_violation, normal_matrices, plan_episode
-from agents.compare import Condition, compare
+from agents.clairvoyant import (
+    ESTIMATE_NAME,
+    Clairvoyant,
+    SetUp,
+    actuator_path,
+    box_qp,
+    kkt_violation,
+    normal_matrices,
+    plan_episode,
+    slew_kkt_violation,
+    slew_qp,
+)
+from agents.compare import Condition, compare, table2_conditions, to_json, to_markdown
 from agents.controller import Passive
-from agents.lqr import ProbeLQR
+from agents.lqr import LQR, ProbeLQR
+from agents.plants import PLANTS
 
 SEA_STATE_4 = {"speed_kn": 30.0, "condition": "design", "hs_m": 1.98, "tp_s": 8.8}  # saturates the actuators
 
 
-def short_env(n_compartments=2):
-    env = gym.make("aalc_gym/JeffB-v1", max_duration_seconds=6.0, n_compartments=n_compartments)
+def short_env(n_compartments=2, **plant):
+    env = gym.make("aalc_gym/JeffB-v1", max_duration_seconds=6.0, n_compartments=n_compartments, **plant)
     env.reset(seed=7, options=SEA_STATE_4)
     return env
 
 
-@pytest.mark.parametrize("n_compartments", [2, 4])
-def test_plan_is_bounded_and_its_replay_reproduces_the_prediction(n_compartments):
-    env = short_env(n_compartments)
-    plan = plan_episode(env)
-    assert plan.commands.shape == (120, n_compartments)
-    assert np.abs(plan.commands).max() <= 1.0
-    assert np.mean(np.abs(plan.commands) > 0.999) > 0.2  # the bounds bind: not an unconstrained solution
+def assert_replay_reproduces(env, plan):
     outputs, cost, contact = [], [], []
     for u in plan.commands:
         _, reward, _, _, info = env.step(u)
@@ -40,21 +47,84 @@ def test_plan_is_bounded_and_its_replay_reproduces_the_prediction(n_compartments
     assert plan.quadratic_cost < 0.5  # passive is about 1
 
 
+@pytest.mark.parametrize("n_compartments", [2, 4])
+def test_plan_is_bounded_and_its_replay_reproduces_the_prediction(n_compartments):
+    env = short_env(n_compartments)
+    plan = plan_episode(env)
+    assert plan.commands.shape == (120, n_compartments)
+    assert np.abs(plan.commands).max() <= 1.0
+    assert np.mean(np.abs(plan.commands) > 0.999) > 0.2  # the bounds bind: not an unconstrained solution
+    assert_replay_reproduces(env, plan)
+
+
+@pytest.mark.parametrize("plant", [{"actuator": "linear"}, {"actuator": "linear", "valve": "slow"},
+                                   {"rate_limit_pa_s": 1e4}])
+def test_rate_limited_plan_keeps_the_limits_and_its_replay_reproduces_the_prediction(plant):
+    """The replay matches to rounding: the plan is the solver's solution passed through the actuator's clip and
+    slew, which the env applies again."""
+    env = short_env(**plant)
+    model = env.unwrapped.control_model()
+    plan = plan_episode(env)
+    steps = np.diff(plan.commands, axis=0, prepend=0.0)
+    assert np.all(plan.commands >= model.command_lower) and np.all(plan.commands <= model.command_upper)
+    assert np.abs(steps).max() <= model.command_slew_per_step
+    assert np.mean(np.abs(steps) > model.command_slew_per_step - 1e-6) > 0.05  # the rate limit binds
+    assert np.mean(plan.commands >= model.command_upper - 1e-6) > 0.05  # so does the upper bound
+    assert_replay_reproduces(env, plan)
+
+
+def episode_qp(env, slew=None):
+    """The plan's QP of ``env``'s episode: its set-up, the dense H and c, the bounds and the slew per step."""
+    model = env.unwrapped.control_model(true_plant=True)
+    rows, scale, effort = model.cost_rows()
+    steps = model.max_steps
+    setup = SetUp(model.discrete, rows, effort, steps)
+    target = (plan_episode(env).passive_outputs * scale).T.ravel()
+    lower, upper = np.repeat(model.command_lower, steps), np.repeat(model.command_upper, steps)
+    return (setup, target, setup.normal[0], setup.lifted.T @ target, lower, upper,
+            model.command_slew_per_step if slew is None else slew)
+
+
+def test_rate_limited_plan_meets_the_optimality_conditions():
+    """KKT of the rate-limited QP, checked on the dense form: PIQP stops at 1e-9 on its own residuals, which
+    leaves complementarity products of a few 1e-8 relative; a feasible point off the optimum fails the check."""
+    setup, target, hessian, linear, lower, upper, slew = episode_qp(short_env(actuator="linear"))
+    u, beta, lam = slew_qp(setup, target, lower, upper, slew)
+    assert slew_kkt_violation(hessian, linear, u, lower, upper, slew, 2, beta, lam) < 1e-7
+    worse = actuator_path(0.99 * u, lower, upper, slew, setup.steps)
+    assert slew_kkt_violation(hessian, linear, worse, lower, upper, slew, 2, beta, lam) > 1e-4
+    assert worse @ hessian @ worse / 2 + linear @ worse > u @ hessian @ u / 2 + linear @ u
+
+
+def test_sparse_rate_limited_qp_without_a_binding_slew_matches_the_pivoting():
+    """The state-space form and the dense normal equations are the same problem: with a slew larger than the
+    command range the two solvers agree on the objective to rounding (a residual r moves it by O(r^2); the
+    commands themselves only to sqrt(gap / effort) in the flattest directions)."""
+    setup, target, hessian, linear, lower, upper, _ = episode_qp(short_env(actuator="linear"))
+    u = actuator_path(slew_qp(setup, target, lower, upper, 10.0)[0], lower, upper, 10.0, setup.steps)
+    exact = box_qp(hessian, setup.normal[1], linear, lower, upper)
+    assert np.mean(exact >= upper) > 0.1
+    f, f_exact = (v @ hessian @ v / 2 + linear @ v for v in (u, exact))
+    assert f == pytest.approx(f_exact, rel=1e-12)
+
+
 def test_four_compartments_reach_the_same_bound_as_the_pairs():
     assert plan_episode(short_env(4)).quadratic_cost == pytest.approx(plan_episode(short_env(2)).quadratic_cost,
                                                                        rel=1e-9)
 
 
-def test_pivoting_matches_scipy_bounded_least_squares():
+@pytest.mark.parametrize("upper", [1.0, 0.5])
+def test_pivoting_matches_scipy_bounded_least_squares(upper):
     rng = np.random.default_rng(0)
     lifted, target = rng.normal(size=(80, 40)), 20 * rng.normal(size=80)
     hessian, inverse = normal_matrices(lifted, 0.01)
-    u = box_qp(hessian, inverse, lifted.T @ target)
+    low, high = np.full(40, -1.0), np.full(40, upper)
+    u = box_qp(hessian, inverse, lifted.T @ target, low, high)
     system = np.vstack([lifted, 0.1 * np.eye(40)])
-    reference = lsq_linear(system, np.concatenate([-target, np.zeros(40)]), bounds=(-1, 1), method="bvls").x
-    assert np.mean(np.abs(u) == 1.0) > 0.2
+    reference = lsq_linear(system, np.concatenate([-target, np.zeros(40)]), bounds=(low, high), method="bvls").x
+    assert np.mean((u == -1.0) | (u == upper)) > 0.2
     np.testing.assert_allclose(u, reference, atol=1e-9)
-    assert kkt_violation(hessian, lifted.T @ target, u) < 1e-10
+    assert kkt_violation(hessian, lifted.T @ target, u, low, high) < 1e-10
 
 
 def test_no_controller_beats_the_bound():
@@ -68,12 +138,38 @@ def test_no_controller_beats_the_bound():
     assert 0 < comp.cut_share(0, "probe_lqr") < 1
 
 
-def test_the_bound_needs_a_fresh_episode_and_no_rate_limit():
+def valve_entries(plant, linearised=False):
+    entries = [Passive(), LQR(), ProbeLQR(), Clairvoyant(linearised)]
+    for entry in entries:
+        entry.env_kwargs = PLANTS[plant]
+    return entries
+
+
+def test_no_causal_entry_beats_the_bound_on_the_valve_at_any_table2_row():
+    comp = compare(valve_entries("valve"), table2_conditions(), sea_time_s=10.0)
+    assert comp.bounds == ["clairvoyant"]
+    for results in comp.results:
+        bound = results["clairvoyant"]["quadratic_cost"]
+        assert all(bound <= results[name]["quadratic_cost"] for name in ("passive", "lqr", "probe_lqr"))
+        assert bound < 0.9 * results["probe_lqr"]["quadratic_cost"]
+
+
+def test_on_the_orifice_valve_the_linearised_plan_is_named_an_estimate():
+    condition = Condition(3, 30.0, 4, "design", 1.98, 8.8)
+    with pytest.raises(ValueError, match="linearised=True"):
+        compare(valve_entries("valve_nonlinear")[::3], [condition], sea_time_s=5.0)
+    assert Clairvoyant.for_plant("valve_nonlinear").name == ESTIMATE_NAME
+    assert ESTIMATE_NAME == "clairvoyant (linearised: an estimate, not a bound)"
+    comp = compare(valve_entries("valve_nonlinear", linearised=True)[::3], [condition], sea_time_s=5.0)
+    assert comp.bounds == [] and comp.cut_share(0, "passive") is None
+    assert comp.results[0][ESTIMATE_NAME]["quadratic_cost"] < 1.0
+    assert f"| {ESTIMATE_NAME} |" in to_markdown(comp) and to_json(comp)["bounds"] == []
+    with pytest.raises(ValueError, match="linearised=False"):
+        compare(valve_entries("valve", linearised=True)[::3], [condition], sea_time_s=5.0)
+
+
+def test_the_bound_needs_a_fresh_episode():
     env = short_env()
     env.step(np.zeros(2, np.float32))
     with pytest.raises(RuntimeError, match="just reset"):
         plan_episode(env)
-    limited = gym.make("aalc_gym/JeffB-v1", rate_limit_pa_s=1e4)
-    limited.reset(seed=0)
-    with pytest.raises(ValueError, match="rate limit"):
-        plan_episode(limited)
