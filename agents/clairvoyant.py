@@ -212,15 +212,16 @@ def plan(model: ControlModel, passive: np.ndarray, cache: Cache | None = None) -
     target = (passive * scale).T.ravel()  # W y_0, output-major
     lower, upper = np.repeat(model.command_lower, steps), np.repeat(model.command_upper, steps)
     slew = model.command_slew_per_step
+    pivoted = None if math.isfinite(slew) else box_qp(*setup.normal, setup.lifted.T @ target, lower, upper)
     if math.isfinite(slew):
         u = actuator_path(slew_qp(setup, target, lower, upper, slew)[0], lower, upper, slew, steps)
-    else:
-        u = box_qp(*setup.normal, setup.lifted.T @ target, lower, upper)
-        if u is None:  # not converged: scipy's bounded least squares on the stacked system
-            lifted = setup.lifted
-            system = np.vstack([lifted, np.sqrt(effort) * np.eye(lifted.shape[1])])
-            rhs = np.concatenate([-target, np.zeros(lifted.shape[1])])
-            u = lsq_linear(system, rhs, bounds=(lower, upper), method="trf", lsq_solver="lsmr", tol=1e-12).x
+    elif pivoted is not None:
+        u = pivoted
+    else:  # not converged: scipy's bounded least squares on the stacked system
+        lifted = setup.lifted
+        system = np.vstack([lifted, np.sqrt(effort) * np.eye(lifted.shape[1])])
+        rhs = np.concatenate([-target, np.zeros(lifted.shape[1])])
+        u = lsq_linear(system, rhs, bounds=(lower, upper), method="trf", lsq_solver="lsmr", tol=1e-12).x
     outputs = passive + (setup.lifted @ u).reshape(2, steps).T / scale
     weighted = (outputs * scale) ** 2
     quadratic = (weighted.sum() + effort * u @ u) / steps
