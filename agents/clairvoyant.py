@@ -24,9 +24,9 @@ reset. Both are exact convex quadratic programmes:
   ``scipy.optimize.lsq_linear`` solves the stacked least-squares system instead (tens of seconds).
 - With the rate limit: the state-space form of the same problem (the states of the command's response as
   variables beside the commands, so every matrix is sparse) by PIQP's proximal interior-point method
-  (:func:`slew_qp`; ``pip install "aalc-gym[bound]"``): its optimality conditions met to a few 1e-8
-  (relative, :func:`slew_kkt_violation`) and the objective to rounding, in about half a second per episode
-  on a quiet core (``benchmarks/bound_solver.py`` prints the timings and residuals of this and of the other
+  (:func:`slew_qp`; ``pip install "aalc-gym[bound]"``): its optimality conditions met to 2e-8 to 1.5e-7
+  (relative, :func:`slew_kkt_violation`) and the objective to 3e-12 of a solve at 1e-12, in about half a
+  second per episode (``benchmarks/bound_solver.py`` prints the timings and residuals of this and of the other
   solvers tried).
 
 The plan is then passed through the actuator's clip and rate limit (the env's command path), which moves it

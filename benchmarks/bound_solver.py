@@ -5,7 +5,7 @@
 For the linear vent valves (bounds [-1, 0.5], slew 0.5 or 0.25 per 0.05 s step) and the first comparison
 episode (seed 1000000, 60 s: 1200 steps x 2 commands) of each Table 2 row, it builds the plan's QP
 (:mod:`agents.clairvoyant`) and prints, for PIQP on the sparse state-space form (:func:`agents.clairvoyant.slew_qp`)
-at two tolerances (the package's, 1e-12, and 1e-10):
+at two tolerances (the package's, 1e-9, and 1e-12):
 
 - the wall time of one solve, set-up included (the machine's load average is printed beside: the figures are
   of a shared machine unless it reads below 1);
@@ -35,7 +35,7 @@ from agents import clairvoyant
 from agents.compare import table2_conditions
 from agents.config import COMPARE_SEED
 
-TOLERANCES = (1e-10, 1e-12)
+TOLERANCES = (1e-9, 1e-12)
 
 
 def episode_qp(valve: str, row: int):
