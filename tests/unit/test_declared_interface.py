@@ -8,7 +8,7 @@ import tokenize
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[2]
-FORBIDDEN = re.compile(r"\.settings\.|\.settings\b|\.dynamics\b|unwrapped\._")
+FORBIDDEN = re.compile(r"(?<!\bsolver)\.settings\b|\.dynamics\b|unwrapped\._")  # solver.settings: a QP solver's options
 
 
 def code_only(path: Path) -> list[tuple[int, str]]:
