@@ -375,8 +375,9 @@ def write_outputs(comp: Comparison, out: str | Path) -> str:
     if comp.bounds:
         note += (" The clairvoyant bound knows each episode's waves in advance (not a controller); the cut share "
                  "is (1 - quadratic cost) / (1 - the bound's).")
-    elif valve_plant(comp.plant):
-        note += " No bound on this plant: the clairvoyant bound models the ideal actuator only, so no cut share."
+    elif any(name.startswith("clairvoyant") for name in comp.controllers):
+        note += (" On this plant the clairvoyant plan is made on the linearised valve: its replay estimates the "
+                 "optimum, it is not a bound, so no cut share.")
     for name, diff in comp.trained_elsewhere.items():
         note += f"\n\n{name} was trained on another plant, run here in its own observation layout: {describe(diff)}."
     note += "\n\n"
@@ -397,8 +398,8 @@ def plant_label(comp: Comparison) -> str:
 
 def default_controllers(runs: list[str | Path] | None = None, trust_pickle: bool = False,
                         algo: str | None = None, plant: str = "ideal") -> list[Controller]:
-    """Passive, LQR, the probe LQR, the learned policies and, on a plant without a vent valve, the clairvoyant
-    bound (it models the ideal actuator only), for a comparison on ``plant`` (:mod:`agents.plants`).
+    """Passive, the classical designs (:func:`agents.classical.classical_controllers`), the learned policies and
+    the clairvoyant bound (an estimate on the orifice valve), for a comparison on ``plant`` (:mod:`agents.plants`).
 
     The learned policies are one per run folder in ``runs`` (:func:`agents.run_folder.load_run`: any SB3 /
     sb3-contrib algorithm; folders of pickles, e.g. rl-zoo3's, only if ``trust_pickle``), named after its
@@ -407,12 +408,12 @@ def default_controllers(runs: list[str | Path] | None = None, trust_pickle: bool
     run) and ``imitation_ppo`` (PPO from the imitated probe LQR, a model-informed agent)."""
     from . import run_folder
     from .clairvoyant import Clairvoyant
+    from .classical import classical_controllers
     from .controller import Passive
-    from .lqr import LQR, ProbeLQR
     from .policy import PRETRAINED_DIR, PRETRAINED_IMITATION_PPO_DIR, SB3Policy
     from .run_layouts import algo_key
 
-    valve = valve_plant(plant)  # first, so that a bad plant is refused before any run is read
+    plant_kwargs(plant)  # first, so that a bad plant is refused before any run is read
     if runs is None:
         learned = [SB3Policy.from_run(PRETRAINED_DIR, name="ppo"),
                    SB3Policy.from_run(PRETRAINED_IMITATION_PPO_DIR, name="imitation_ppo")]
@@ -423,14 +424,7 @@ def default_controllers(runs: list[str | Path] | None = None, trust_pickle: bool
             key = "imitation" if (Path(run) / run_folder.IMITATION_FILE).is_file() else algo_key(policy.algorithm)
             policy.name = key if len(runs) == 1 else f"{key}:{Path(run).name}"
             learned.append(policy)
-    classical: list[Controller] = [LQR(), ProbeLQR()]  # an entry for some plants only: a line `+= ... if valve`
-    bounds: list[Controller] = [] if valve else [Clairvoyant()]  # the bound models the ideal actuator only
-    return [Passive(), *classical, *learned, *bounds]
-
-
-def valve_plant(plant: str) -> bool:
-    """Whether ``plant`` (:func:`agents.plants.plant_kwargs`) has a vent valve."""
-    return plant_kwargs(plant).get("actuator", "ideal") != "ideal"
+    return [Passive(), *classical_controllers(plant), *learned, Clairvoyant.for_plant(plant)]
 
 
 def compare_to_files(out: str | Path, runs: list[str | Path], sea_time_s: float = DEFAULT_SEA_TIME_S,

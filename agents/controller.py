@@ -2,7 +2,8 @@
 
 A controller maps what it measures to a normalised compartment command in [-1, 1]^n. It is given the
 observation and the env (for the quantities a ride-control system knows besides its sensors: the craft
-model of ``env.unwrapped.control_model()``, the inertial unit's full state ``env.unwrapped.state``).
+model of ``env.unwrapped.control_model()``, the state as the inertial unit and pressure transducers measure it,
+``env.unwrapped.measured_state``, which is the true ``state`` when the env has no sensor noise or delay).
 ``reset(env)`` is called after every ``env.reset``, so a controller can (re)design itself for the episode's
 speed, condition and sea. A controller's ``env_kwargs`` are the env arguments it needs (observation and action
 layout, e.g. a policy trained with a sensor history); a comparison makes each controller's env with them and
@@ -11,7 +12,8 @@ the same physics and waves otherwise.
 A controller with ``batched = True`` also drives the N sub-envs of a
 :class:`~aalc_gym.envs.vector.JeffBVectorEnv` at once: ``reset_batch(envs)`` after every ``envs.reset`` (it
 designs for each sub-env's episode, ``envs.unwrapped.control_model(i)``), then ``act_batch(obs, envs)`` with the
-observations (N, n_obs), using the states ``envs.unwrapped.state`` (N, n_x). Sub-env i then gets the commands the
+observations (N, n_obs), using the measured states ``envs.unwrapped.measured_state`` (N, n_x). Sub-env i then gets
+the commands the
 controller would give a single env in the same episode.
 """
 

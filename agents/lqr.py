@@ -90,10 +90,10 @@ class LQR(ModelController):
         self.command_bounds = models[0].command_lower, models[0].command_upper
 
     def act(self, obs: np.ndarray, env: gym.Env) -> np.ndarray:
-        return self.command(single(env).state[None])[0]
+        return self.command(single(env).measured_state[None])[0]
 
     def act_batch(self, obs: np.ndarray, envs: VectorEnv) -> np.ndarray:
-        return self.command(batch(envs).state)
+        return self.command(batch(envs).measured_state)
 
     def command(self, states: np.ndarray) -> np.ndarray:
         """The clipped commands (N, n) float32 for the states (N, n_x)."""
@@ -139,12 +139,12 @@ class ProbeLQR(ModelController):
         return np.clip(self.law(obs, env), *self.command_bounds).astype(np.float32)
 
     def act_batch(self, obs: np.ndarray, envs: VectorEnv) -> np.ndarray:
-        u = self.batch_law(obs, batch(envs).state)
+        u = self.batch_law(obs, batch(envs).measured_state)
         return np.clip(u, *self.command_bounds).astype(np.float32)
 
     def law(self, obs: np.ndarray, env: gym.Env) -> np.ndarray:
         """The linear control law's command before clipping (it updates the probe history: once per step)."""
-        return self.batch_law(np.asarray(obs)[None], single(env).state[None])[0]
+        return self.batch_law(np.asarray(obs)[None], single(env).measured_state[None])[0]
 
     def batch_law(self, obs: np.ndarray, states: np.ndarray) -> np.ndarray:
         """:meth:`law` for the observations (N, n_obs) and states (N, n_x) of a batch: commands (N, n)."""
@@ -192,11 +192,11 @@ class RateProbeLQR(ProbeLQR):
 
     def act(self, obs: np.ndarray, env: gym.Env) -> np.ndarray:
         e = single(env)
-        return self.commands(np.asarray(obs)[None], e.state[None], e.command[None])[0]
+        return self.commands(np.asarray(obs)[None], e.measured_state[None], e.command[None])[0]
 
     def act_batch(self, obs: np.ndarray, envs: VectorEnv) -> np.ndarray:
         e = batch(envs)
-        return self.commands(obs, e.state, e.command)
+        return self.commands(obs, e.measured_state, e.command)
 
     def commands(self, obs: np.ndarray, states: np.ndarray, applied: np.ndarray) -> np.ndarray:
         """The commands (N, n) float32 from the observations, states and last applied commands (N, n): u_{k-1}

@@ -278,11 +278,11 @@ class ProbeMPC(ProbeLQR):
 
     def act(self, obs: np.ndarray, env: gym.Env) -> np.ndarray:
         e = single(env)
-        return self.commands(np.asarray(obs)[None], e.state[None], e.command[None])[0]
+        return self.commands(np.asarray(obs)[None], e.measured_state[None], e.command[None])[0]
 
     def act_batch(self, obs: np.ndarray, envs: VectorEnv) -> np.ndarray:
         e = batch(envs)
-        return self.commands(obs, e.state, e.command)
+        return self.commands(obs, e.measured_state, e.command)
 
     def commands(self, obs: np.ndarray, states: np.ndarray, applied: np.ndarray) -> np.ndarray:
         """The first planned commands (N, n) float32 for the observations (N, n_obs), states (N, n_x) and the

@@ -11,11 +11,14 @@ import numpy as np
 import pytest
 
 from aalc_gym.presets import SEA_STATES
+from agents.classical import classical_controllers
 from agents.compare import Condition, compare, parse_condition, table2_conditions, to_json
 from agents.controller import Passive
 from agents.lqr import LQR, ProbeLQR
 from agents.policy import PRETRAINED_DIR, PRETRAINED_IMITATION_PPO_DIR, SB3Policy
 from agents.run_folder import STATS_FILE, WEIGHTS_FILE, Normalization, save_normalization
+
+CLASSICAL = [c.name for c in classical_controllers()]
 
 ROOT = Path(__file__).resolve().parents[2]
 FORTY_KNOTS = Condition(4, 40.0, 2, "design", 0.67, 7.5)
@@ -179,7 +182,7 @@ def test_evaluate_compare_on_the_shipped_policy(tmp_path):
     assert [c["row"] for c in data["conditions"]] == [1, 2, 3, 4, 5]
     for c in data["conditions"]:
         assert {"row", "speed_kn", "sea_state", "hs_m", "tp_s", "results"} <= set(c)
-        assert list(c["results"]) == ["passive", "lqr", "probe_lqr", "ppo", "imitation_ppo", "clairvoyant"]
+        assert list(c["results"]) == ["passive", *CLASSICAL, "ppo", "imitation_ppo", "clairvoyant"]
         assert all(set(r) == SCHEMA for r in c["results"].values())
         assert c["achievable_cut_share"]["clairvoyant"] == 1.0 and c["achievable_cut_share"]["passive"] == 0.0
         assert c["results"]["passive"]["cost"] == 1.0

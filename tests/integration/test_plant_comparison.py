@@ -8,6 +8,7 @@ import pytest
 import yaml
 
 from aalc_gym.envs import JeffBEnv
+from agents.classical import classical_controllers
 from agents.cli.evaluate import main as evaluate
 from agents.compare import Comparison, Condition, compare, default_controllers, to_json, to_markdown
 from agents.controller import Passive
@@ -22,20 +23,22 @@ UP, DOWN = 0.5, -1.0
 
 @pytest.fixture(scope="module")
 def on_the_valve():
-    """The default entries (passive, LQR, probe LQR, the shipped policies) on the central valve, 4 s of sea."""
+    """The default entries (passive, the classical designs, the shipped policies, the bound) on the central valve,
+    4 s of sea."""
     return compare(default_controllers(plant="valve"), [SEA_STATE_4], sea_time_s=4.0, plant="valve")
 
 
 def test_every_entry_runs_on_the_valve_plant(on_the_valve):
     comp = on_the_valve
-    assert comp.controllers == ["passive", "lqr", "probe_lqr", "ppo", "imitation_ppo"]  # no bound on a valve
+    classical = [c.name for c in classical_controllers("valve")]
+    assert comp.controllers == ["passive", *classical, "ppo", "imitation_ppo", "clairvoyant"]
     for name, records in comp.records[0].items():
         assert records.command.min() >= DOWN and records.command.max() <= UP, name
         if name != "passive":
             assert records.command.max() == pytest.approx(UP), name  # the valve's up limit, not the ideal's 1
     data = to_json(comp)
-    assert (data["plant"], data["plant_kwargs"], data["bounds"]) == ("valve", {"actuator": "linear"}, [])
-    assert data["conditions"][0]["achievable_cut_share"]["lqr"] is None
+    assert (data["plant"], data["plant_kwargs"], data["bounds"]) == ("valve", {"actuator": "linear"}, ["clairvoyant"])
+    assert 0 < data["conditions"][0]["achievable_cut_share"]["lqr"] < 1
 
 
 def test_policies_trained_on_the_ideal_actuator_are_named_on_the_valve(on_the_valve):
@@ -108,9 +111,13 @@ def test_best_classical_is_reported_in_every_output(on_the_valve):
 
 
 def test_default_controllers_per_plant():
-    assert [c.name for c in default_controllers([], plant="ideal")] == ["passive", "lqr", "probe_lqr", "clairvoyant"]
-    assert [c.name for c in default_controllers([], plant="valve_nonlinear")] == ["passive", "lqr", "probe_lqr"]
-    assert [c.classical for c in default_controllers([], plant="ideal")] == [False, True, True, False]
+    for plant in ("ideal", "valve_nonlinear"):
+        entries = default_controllers([], plant=plant)
+        classical = [c.name for c in classical_controllers(plant)]
+        assert [c.name for c in entries][:-1] == ["passive", *classical]
+        assert [c.classical for c in entries] == [False, *[True] * len(classical), False]
+    assert default_controllers([], plant="ideal")[-1].bound
+    assert not default_controllers([], plant="valve_nonlinear")[-1].bound  # an estimate on the linearised valve
     with pytest.raises(ValueError, match="plant"):
         default_controllers([], plant="pump")
 

@@ -16,6 +16,7 @@ import numpy as np
 import pytest
 import yaml
 
+from agents.classical import classical_controllers
 from agents.config import DEFAULT_CONFIG, TrainConfig
 from agents.policy import SB3Policy
 
@@ -60,8 +61,9 @@ def test_run_folder(run):
         rows = list(csv.DictReader(f))
     assert [int(r["timesteps"]) for r in rows] == [256, 512]
     assert all(float(r["mean_cost_per_step"]) > 0 for r in rows)
+    classical = [c.name for c in classical_controllers()]
     assert list(json.loads((run / "comparison.json").read_text())["conditions"][0]["results"]) == [
-        "passive", "lqr", "probe_lqr", "ppo", "clairvoyant"]
+        "passive", *classical, "ppo", "clairvoyant"]
     assert re.search(r"trained 512 steps in \d+ s \(\d+ steps/s\)", (run.parent / "stdout.txt").read_text())
 
 
