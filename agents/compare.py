@@ -33,6 +33,7 @@ from aalc_gym.validation import one_of, real
 
 from .config import COMPARE_SEED
 from .controller import Controller, batch, single
+from .files import staged_files
 from .progress import ProgressLog
 
 DEFAULT_SEA_TIME_S = 600.0
@@ -45,6 +46,10 @@ EPISODE_S = 60.0
 """Length of one comparison episode, s."""
 
 ENV_ID = "aalc_gym/JeffB-v1"
+
+OUTPUT_FILES = ("comparison.md", "comparison.csv", "comparison.json", "bow_accel_spectra.png", "bow_clearance.png",
+                "reductions.png")
+"""What :func:`write_outputs` writes, all together or none."""
 
 METRICS = {  # JSON key: (table heading, number format)
     "heave_m": ("Heave (m)", "{:.3f}"),
@@ -228,7 +233,7 @@ def compare(controllers: list[Controller], conditions: list[Condition], sea_time
     names = [c.name for c in controllers]
     if len(set(names)) != len(names):
         raise ValueError(f"controller names must be distinct, got {names}")
-    sea_time_s = real("sea_time_s", sea_time_s, 0, MAX_SEA_TIME_S, unit="s", low_open=True)
+    sea_time_s = real("sea_time_s", sea_time_s, step_s(), MAX_SEA_TIME_S, unit="s")
     episode_s = min(EPISODE_S, sea_time_s)
     seeds = list(range(first_seed, first_seed + math.ceil(sea_time_s / episode_s - 1e-9)))
     results, records = [], []
@@ -310,8 +315,6 @@ def write_outputs(comp: Comparison, out: str | Path) -> str:
     """comparison.md, comparison.csv, comparison.json and the plots in ``out``; returns the Markdown."""
     from .plots import clearance_plot, reduction_plot, spectra_plot
 
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
     table = to_markdown(comp)
     note = (f"Significant values (4 sigma) over {comp.sea_time_s:g} s of sea time per condition "
             f"({len(comp.seeds)} x {comp.episode_s:g} s episodes, seeds {comp.seeds[0]}..{comp.seeds[-1]}); "
@@ -321,12 +324,13 @@ def write_outputs(comp: Comparison, out: str | Path) -> str:
         note += (" The clairvoyant bound knows each episode's waves in advance (not a controller); the cut share "
                  "is (1 - quadratic cost) / (1 - the bound's).")
     note += "\n\n"
-    (out / "comparison.md").write_text(note + table)
-    write_csv(comp, out / "comparison.csv")
-    (out / "comparison.json").write_text(json.dumps(to_json(comp), indent=2) + "\n")
-    spectra_plot(comp, out / "bow_accel_spectra.png")
-    clearance_plot(comp, out / "bow_clearance.png")
-    reduction_plot(comp, out / "reductions.png")
+    with staged_files(out) as stage:  # a set of files replaced together, never followed through a link
+        (stage / "comparison.md").write_text(note + table)
+        write_csv(comp, stage / "comparison.csv")
+        (stage / "comparison.json").write_text(json.dumps(to_json(comp), indent=2) + "\n")
+        spectra_plot(comp, stage / "bow_accel_spectra.png")
+        clearance_plot(comp, stage / "bow_clearance.png")
+        reduction_plot(comp, stage / "reductions.png")
     return note + table
 
 
@@ -351,12 +355,49 @@ def default_controllers(runs: list[str | Path] | None = None, trust_pickle: bool
                    SB3Policy.from_run(PRETRAINED_IMITATION_PPO_DIR, name="imitation_ppo")]
     else:
         learned = []
-        for run in runs:
+        folders = [Path(run).resolve() for run in runs]
+        for i, run in enumerate(runs):
+            if folders[i] in folders[:i]:
+                raise ValueError(f"--run {run} is given twice")
             policy = SB3Policy.from_run(run, algo, trust_pickle=trust_pickle)
             key = "imitation" if (Path(run) / run_folder.IMITATION_FILE).is_file() else algo_key(policy.algorithm)
             policy.name = key if len(runs) == 1 else f"{key}:{Path(run).name}"
             learned.append(policy)
+        names = [p.name for p in learned]
+        if len(set(names)) != len(names):
+            raise ValueError(f"--run: two run folders of one name ({', '.join(names)}): the comparison names each "
+                             f"policy after its folder; give them distinct names")
+    for policy in learned:
+        check_learned(policy)
     return [Passive(), LQR(), ProbeLQR(), *learned, Clairvoyant()]
+
+
+def check_learned(policy) -> None:
+    """Refuse a learned :class:`~agents.policy.SB3Policy` that cannot run in the comparison's env of its layout
+    (``policy.env_kwargs``), before any episode: weights that are not finite, spaces that are not the env's."""
+    import torch
+
+    from aalc_gym.envs.jeffb import env_spaces
+    from aalc_gym.envs.settings import EnvSettings
+
+    bad = [name for name, p in policy.policy.state_dict().items() if torch.is_floating_point(p)
+           and not torch.isfinite(p).all()]
+    if bad:
+        raise ValueError(f"{policy.source}: weights that are not finite (NaN or infinite) in "
+                         f"{', '.join(bad[:5])}{', ...' if len(bad) > 5 else ''}")
+    action_space, observation_space = env_spaces(EnvSettings(**{**gym.spec(ENV_ID).kwargs, **policy.env_kwargs}))
+    for what, ours, env in (("observations", policy.policy.observation_space, observation_space),
+                            ("actions", policy.policy.action_space, action_space)):
+        if ours.shape != env.shape:
+            raise ValueError(f"{policy.source}: the policy has {what} of shape {ours.shape}, the env of its run "
+                             f"({ENV_ID}, {policy.env_kwargs or 'default layout'}) {env.shape}")
+
+
+def step_s() -> float:
+    """The control step of the comparison's env, s: the shortest sea time a comparison can run."""
+    from aalc_gym.envs.settings import EnvSettings
+
+    return float(EnvSettings(**gym.spec(ENV_ID).kwargs).dt_s)
 
 
 def compare_to_files(out: str | Path, runs: list[str | Path], sea_time_s: float = DEFAULT_SEA_TIME_S,

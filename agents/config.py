@@ -13,6 +13,8 @@ import yaml
 import aalc_gym
 from aalc_gym.validation import boolean, integer, one_of, real
 
+from . import budget
+
 DEFAULT_CONFIG = Path(__file__).with_name("ppo.yaml")
 
 EVAL_SEED_OFFSET = 100_000
@@ -30,7 +32,8 @@ VEC_ENVS = ("batched", "dummy", "subproc")
 LR_SCHEDULES = ("constant", "linear")
 ACTIVATIONS = ("tanh", "relu")
 MAX_ROLLOUT = 2_000_000
-"""Most transitions per rollout (n_steps x n_envs): a rollout buffer of about 200 MB."""
+"""Most transitions per rollout (n_steps or batch_size); the rollout buffer's bytes are bounded by
+:mod:`agents.budget`."""
 MAX_CONFIG_BYTES = 1_000_000
 
 
@@ -78,10 +81,8 @@ class TrainConfig:
         if self.batch_size > self.n_steps * self.n_envs:
             raise ValueError(f"batch_size {self.batch_size} is larger than a rollout (n_steps x n_envs = "
                              f"{self.n_steps * self.n_envs} transitions)")
-        if self.n_steps * self.n_envs > MAX_ROLLOUT:
-            raise ValueError(f"n_steps x n_envs = {self.n_steps * self.n_envs} transitions per rollout: more than "
-                             f"the {MAX_ROLLOUT} a rollout buffer may hold")
-        _check_env(self.env_id, self.make_env_kwargs())
+        action_space, observation_space = _check_env(self.env_id, self.make_env_kwargs())
+        budget.check(self, observation_space.shape[0], action_space.shape[0])
 
     @classmethod
     def from_yaml(cls, path: str | Path = DEFAULT_CONFIG, **overrides) -> TrainConfig:
@@ -155,16 +156,17 @@ def _env_kwargs(name: str, value) -> dict[str, Any]:
     return dict(value)
 
 
-def _check_env(env_id: str, kwargs: dict[str, Any]) -> None:
+def _check_env(env_id: str, kwargs: dict[str, Any]):
     """The env's own checks of ``kwargs``: they, over the id's registered ones, must make an
-    :class:`~aalc_gym.envs.EnvSettings` (nothing is allocated)."""
+    :class:`~aalc_gym.envs.EnvSettings` (nothing is allocated); its action and observation spaces."""
     import gymnasium as gym
 
+    from aalc_gym.envs.jeffb import env_spaces
     from aalc_gym.envs.settings import EnvSettings
 
     spec = gym.spec(env_id)
     try:
-        EnvSettings(**{**spec.kwargs, **kwargs})
+        return env_spaces(EnvSettings(**{**spec.kwargs, **kwargs}))
     except TypeError as err:
         raise TypeError(f"env_kwargs: {err}") from None
     except ValueError as err:

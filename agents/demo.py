@@ -13,10 +13,23 @@ from pathlib import Path
 
 import numpy as np
 
+from aalc_gym.validation import integer, real
+
+from .cli import checked
+
 DEMO_SEED = 2_000_000
 """Seed of the demo episode (apart from training, evaluation and comparison seeds)."""
 FRAME_EVERY = 4
 """Steps between animation frames."""
+MAX_DEMO_S = 60.0
+"""Longest demo episode, s of sea time: one episode of the comparison, an animation of 300 frames."""
+
+
+def demo_seconds(value: float) -> float:
+    """``--seconds``: at least one control step, at most :data:`MAX_DEMO_S`."""
+    from .compare import step_s
+
+    return real("--seconds", value, step_s(), MAX_DEMO_S, unit="s")
 
 
 def add_demo(subparsers) -> None:
@@ -30,40 +43,44 @@ def add_demo(subparsers) -> None:
                    help="also open a run folder of pickles (SB3's model.zip, rl-zoo3's): unpickling runs any code a "
                    "file carries, so only for files whose source you trust")
     p.add_argument("--row", type=int, default=2, choices=range(1, 6), help="Table 2 row of the condition (default: 2)")
-    p.add_argument("--seconds", type=float, default=20.0, help="episode length, s of sea time (default: 20)")
-    p.add_argument("--seed", type=int, default=DEMO_SEED, help="episode seed (default: %(default)s)")
+    p.add_argument("--seconds", type=checked(demo_seconds),
+                   default=20.0, help="episode length, s of sea time (default: 20)")
+    p.add_argument("--seed", type=checked(lambda v: integer("--seed", v, 0, 2**31 - 1)), default=DEMO_SEED,
+                   help="episode seed (default: %(default)s)")
     p.add_argument("--out", default="reports/demo", help="output folder (default: %(default)s)")
-    p.set_defaults(func=run_demo)
+    p.set_defaults(func=run_demo, parser=p)
 
 
 def run_demo(args: argparse.Namespace) -> str:
-    from .compare import compare, table2_conditions, to_markdown
+    from .cli.evaluate import output_folder
+    from .compare import check_learned, compare, table2_conditions, to_markdown
     from .controller import Passive
+    from .files import staged_files
     from .policy import PRETRAINED_DIR, SB3Policy
     from .run_layouts import algo_key
 
     start = time.perf_counter()
-    if not args.seconds > 0:
-        raise SystemExit(f"--seconds must be > 0, got {args.seconds}")
+    out = output_folder(args)
     condition = table2_conditions()[args.row - 1]
     run = args.run or PRETRAINED_DIR
     try:
         policy = SB3Policy.from_run(run, args.algo, trust_pickle=args.trust_pickle)
+        check_learned(policy)
     except (OSError, ValueError) as err:  # a folder that cannot be opened, or pickles not trusted
-        raise SystemExit(f"demo: error: {err}") from None
+        args.parser.error(str(err))
     policy.name = algo_key(policy.algorithm)
     controllers = [Passive(), policy]
     comp = compare(controllers, [condition], sea_time_s=args.seconds, first_seed=args.seed)
     table = (f"One {args.seconds:g} s episode (seed {args.seed}), {condition.label}: significant values (4 sigma), "
              f"in brackets the change vs passive.\n\n" + to_markdown(comp))
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
-    (out / "demo.md").write_text(table)
     frames = [np.concatenate(pair, axis=0) for pair in zip(*(episode_frames(c, condition, args.seconds, args.seed)
                                                                for c in controllers), strict=True)]
-    gif = write_gif(frames, out / "demo.gif", FRAME_EVERY * comp.dt_s)
+    with staged_files(out) as stage:  # written together, never through a link
+        (stage / "demo.md").write_text(table)
+        write_gif(frames, stage / "demo.gif", FRAME_EVERY * comp.dt_s)
     print(table)
-    print(f"wrote {out / 'demo.md'} and {gif} ({len(frames)} frames) in {time.perf_counter() - start:.0f} s")
+    print(f"wrote {out / 'demo.md'} and {out / 'demo.gif'} ({len(frames)} frames) in "
+          f"{time.perf_counter() - start:.0f} s")
     return table
 
 

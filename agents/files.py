@@ -1,12 +1,16 @@
 """Writing into an output folder: atomic files (a reader sees the old file or the new one, never half of
-one) and no writing through a symbolic link that leads out of the folder."""
+one), sets of files that replace their namesakes together, no writing through a symbolic link that leads out
+of the folder, output folders checked before a long computation and a full disk reported as such."""
 
 from __future__ import annotations
 
 import contextlib
+import errno
 import os
 import shutil
+import signal
 import tempfile
+import threading
 from collections.abc import Iterator
 from pathlib import Path
 
@@ -14,20 +18,41 @@ _UMASK = os.umask(0)
 os.umask(_UMASK)
 
 
+class DiskFullError(OSError):
+    """A write that found no space left on the device (or the user's disk quota used up)."""
+
+    def __str__(self) -> str:
+        return f"no space left on device: {self.filename}"
+
+
+def _is_disk_full(err: BaseException) -> bool:
+    """Whether ``err`` is the operating system's "no space" (or a library's wrapping of it: safetensors)."""
+    if isinstance(err, OSError):
+        return err.errno in (errno.ENOSPC, errno.EDQUOT)
+    return os.strerror(errno.ENOSPC) in str(err)
+
+
 @contextlib.contextmanager
 def atomic_path(path: str | Path) -> Iterator[Path]:
     """A temporary path beside ``path`` to write to; on success it replaces ``path`` in one rename (which
-    replaces a symbolic link at ``path`` rather than writing where it points), else it is removed."""
+    replaces a symbolic link at ``path`` rather than writing where it points), else it is removed. Running out
+    of space raises :class:`DiskFullError` naming ``path``; ``path`` is then as it was."""
     path = Path(path)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp" + path.suffix, dir=path.parent)
-    os.close(fd)
+    tmp = None
     try:
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp" + path.suffix, dir=path.parent)
+        os.close(fd)
         yield Path(tmp)
         os.chmod(tmp, 0o666 & ~_UMASK)  # mkstemp's file is private: give it a new file's usual permissions
         os.replace(tmp, path)
+    except Exception as err:
+        if _is_disk_full(err) and not isinstance(err, DiskFullError):
+            raise DiskFullError(errno.ENOSPC, os.strerror(errno.ENOSPC), str(path)) from None
+        raise
     finally:
-        with contextlib.suppress(FileNotFoundError):
-            os.unlink(tmp)
+        if tmp is not None:
+            with contextlib.suppress(FileNotFoundError):
+                os.unlink(tmp)
 
 
 def write_text(path: str | Path, text: str) -> None:
@@ -65,9 +90,88 @@ def check_no_escaping_links(folder: str | Path) -> None:
                          f"through them; remove them or choose another folder")
 
 
-def clear_folder(folder: str | Path) -> None:
-    """Remove everything inside ``folder`` (symbolic links are removed, never followed)."""
+def check_output_folder(folder: str | Path, flag: str = "--out") -> Path:
+    """Refuse, before any long computation, an output folder that cannot be written: a file, a symbolic link,
+    one below a file or in a folder that is not writable."""
+    folder = Path(folder)
+    if folder.is_symlink():
+        raise ValueError(f"{flag} {folder} is a symbolic link (to {os.readlink(folder)!r:.200}): refusing to write "
+                         f"through it; give the folder itself")
+    if folder.exists() and not folder.is_dir():
+        raise NotADirectoryError(f"{flag} {folder} is a file, not a folder")
+    existing = next(p for p in (folder.absolute(), *folder.absolute().parents) if p.exists())
+    if not existing.is_dir():
+        raise NotADirectoryError(f"{flag} {folder}: {existing} is a file, not a folder")
+    if not os.access(existing, os.W_OK | os.X_OK):
+        raise PermissionError(f"{flag} {folder}: {existing} is not writable")
+    return folder
+
+
+@contextlib.contextmanager
+def signals_held() -> Iterator[None]:
+    """SIGINT and SIGTERM held back (in the main thread, where the platform can) until the block ends."""
+    if not hasattr(signal, "pthread_sigmask") or threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT, signal.SIGTERM})
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, previous)
+
+
+@contextlib.contextmanager
+def temporary_folder(beside: Path) -> Iterator[Path]:
+    """A new empty folder beside the path ``beside`` (hidden, named after it), removed with what it still holds
+    when the block ends; running out of space raises :class:`DiskFullError` naming ``beside``."""
+    folder = None
+    try:
+        folder = Path(tempfile.mkdtemp(prefix=f".{beside.name}.", suffix=".tmp", dir=beside.parent))
+        os.chmod(folder, 0o777 & ~_UMASK)
+        yield folder
+    except Exception as err:
+        if _is_disk_full(err) and not isinstance(err, DiskFullError):
+            raise DiskFullError(errno.ENOSPC, os.strerror(errno.ENOSPC), str(beside)) from None
+        raise
+    finally:
+        if folder is not None:
+            shutil.rmtree(folder, ignore_errors=True)
+
+
+@contextlib.contextmanager
+def staged_files(folder: str | Path) -> Iterator[Path]:
+    """A temporary folder inside ``folder`` to write a set of files to; on success they replace their namesakes
+    in ``folder`` together (each in one rename, signals held until the last is in place), else none does.
+    Running out of space raises :class:`DiskFullError`."""
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    with temporary_folder(folder / ".staged") as stage:
+        yield stage
+        with signals_held():
+            for path in sorted(stage.iterdir()):
+                os.chmod(path, 0o666 & ~_UMASK)
+                os.replace(path, folder / path.name)
+
+
+def replace_folder(source: Path, dest: Path) -> None:
+    """Put the folder ``source`` at ``dest`` by renames, replacing what ``dest`` held (a symbolic link there is
+    removed, never followed); ``source`` and ``dest`` are in the same folder."""
+    if dest.is_symlink() or dest.is_file():
+        dest.unlink()
+    elif dest.exists():
+        old = Path(tempfile.mkdtemp(prefix=f".{dest.name}.", suffix=".old", dir=dest.parent))
+        os.replace(dest, old / dest.name)
+        os.replace(source, dest)
+        shutil.rmtree(old)
+        return
+    os.replace(source, dest)
+
+
+def clear_folder(folder: str | Path, keep: tuple[str, ...] = ()) -> None:
+    """Remove everything inside ``folder`` but the names ``keep`` (symbolic links are removed, never followed)."""
     for entry in Path(folder).iterdir():
+        if entry.name in keep:
+            continue
         if entry.is_dir() and not entry.is_symlink():
             shutil.rmtree(entry)
         else:

@@ -23,6 +23,7 @@ trusted one into this format.
 from __future__ import annotations
 
 import importlib
+import io
 import json
 import math
 import pickle
@@ -41,7 +42,7 @@ from stable_baselines3.common.policies import BasePolicy
 from stable_baselines3.common.running_mean_std import RunningMeanStd
 from stable_baselines3.common.vec_env import VecNormalize
 
-from .files import atomic_path, write_text
+from .files import atomic_path, write_bytes, write_text
 
 POLICY_SPEC_FILE = "policy.json"
 WEIGHTS_FILE = "policy.safetensors"
@@ -231,9 +232,10 @@ def save_run(folder: str | Path, model, venv: VecNormalize | None, status: str, 
     save_policy(folder, type(model).__name__, model.policy, normalized=venv is not None and venv.norm_obs)
     if venv is not None:
         save_normalization(folder, venv)
-    if optimizer:
-        with atomic_path(folder / OPTIMIZER_FILE) as tmp:
-            torch.save({name: opt.state_dict() for name, opt in optimizers(model.policy).items()}, tmp)
+    if optimizer:  # serialised in memory: torch reports a failed write as "unexpected pos", not as a full disk
+        buffer = io.BytesIO()
+        torch.save({name: opt.state_dict() for name, opt in optimizers(model.policy).items()}, buffer)
+        write_bytes(folder / OPTIMIZER_FILE, buffer.getvalue())
     write_status(folder, status, timesteps=int(model.num_timesteps), **status_fields)
 
 

@@ -7,20 +7,25 @@ without unpickling, ``optimizer.pt`` (to resume), ``status.json`` (``running``, 
 ``evaluations.npz`` and ``learning_curve.csv``/``.png`` (evaluation on held-out seeds during training),
 ``checkpoints/`` (each a run folder) and, if asked, the comparison table.
 
-Training refuses a non-empty folder unless told to clear it (``overwrite``) or to continue its run
-(``resume``), writes every file atomically and never through a symbolic link that leads out of the folder.
-SIGINT or SIGTERM stops it at the next step and saves the run marked ``interrupted``; a second signal stops
-it at once without saving.
+Training refuses a non-empty folder unless told to clear it (``overwrite``, only a run folder: one that holds
+``status.json`` and nothing but the files a run writes) or to continue its run (``resume``, from the newest
+complete save: the folder's own or a checkpoint's, skipping any that cannot be read). It holds the folder's lock
+(:mod:`agents.lock`) while it writes, so a second writer is refused; writes every file atomically, each checkpoint
+as a whole folder, never through a symbolic link. A full disk stops it with :class:`~agents.files.DiskFullError`,
+the checkpoints already written intact. SIGINT or SIGTERM stops it at the next step and saves the run marked
+``interrupted``; a second signal stops it at once without saving.
 """
 
 from __future__ import annotations
 
 import contextlib
 import csv
+import pickle
 import signal
 import sys
 import threading
 import time
+import zipfile
 from pathlib import Path
 from typing import Any
 
@@ -42,7 +47,16 @@ from aalc_gym.envs.sb3 import SB3VecEnv
 
 from . import run_folder
 from .config import EVAL_SEED_OFFSET, TrainConfig
-from .files import atomic_path, check_no_escaping_links, clear_folder, write_text
+from .files import (
+    atomic_path,
+    check_no_escaping_links,
+    check_output_folder,
+    clear_folder,
+    replace_folder,
+    temporary_folder,
+    write_text,
+)
+from .lock import LOCK_FILE, locked
 from .progress import ProgressLog
 from .run_folder import CONFIG_FILE
 
@@ -59,12 +73,19 @@ class HeldOutEvalCallback(EvalCallback):
         super().__init__(eval_env, **kwargs)
         self.eval_seed = eval_seed
 
-    def continue_from(self, path: Path) -> None:
-        """Start from the evaluations already in ``path`` (an ``evaluations.npz``)."""
-        with np.load(path) as data:
-            self.evaluations_timesteps = data["timesteps"].tolist()
-            self.evaluations_results = data["results"].tolist()
-            self.evaluations_length = data["ep_lengths"].tolist()
+    def continue_from(self, path: Path, steps: int) -> None:
+        """Start from the evaluations in ``path`` (an ``evaluations.npz``) up to ``steps`` (those of the run
+        that continues); with a note, afresh if it cannot be read."""
+        try:
+            with np.load(path, allow_pickle=False) as data:
+                timesteps, results, lengths = (data[k] for k in ("timesteps", "results", "ep_lengths"))
+            kept = [i for i, t in enumerate(timesteps.tolist()) if t <= steps]
+            self.evaluations_timesteps = [timesteps.tolist()[i] for i in kept]
+            self.evaluations_results = [results.tolist()[i] for i in kept]
+            self.evaluations_length = [lengths.tolist()[i] for i in kept]
+        except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile) as err:
+            print(f"--resume: {path} cannot be read ({type(err).__name__}): the learning curve restarts at "
+                  f"{steps} steps", file=sys.stderr)
 
     def _on_step(self) -> bool:
         if self.eval_freq > 0 and self.n_calls % self.eval_freq == 0:
@@ -90,10 +111,13 @@ class Checkpoints(BaseCallback):
 
     def _on_step(self) -> bool:
         if self.n_calls % self.freq == 0:
+            self.folder.mkdir(exist_ok=True)
             checkpoint = self.folder / f"{self.num_timesteps:09d}"
-            run_folder.save_run(checkpoint, self.model, self.model.get_vec_normalize_env(), "checkpoint",
-                                total_timesteps=self.total_timesteps, **self.status)
-            write_text(checkpoint / CONFIG_FILE, self.config)
+            with temporary_folder(checkpoint) as tmp:  # renamed once written: a checkpoint is whole or absent
+                write_text(tmp / CONFIG_FILE, self.config)
+                run_folder.save_run(tmp, self.model, self.model.get_vec_normalize_env(), "checkpoint",
+                                    total_timesteps=self.total_timesteps, **self.status)
+                replace_folder(tmp, checkpoint)
         return True
 
 
@@ -199,24 +223,49 @@ def normalized_env(config: TrainConfig, n_envs: int, seed: int, vec_env: str = "
                         norm_reward=config.norm_reward, clip_obs=config.clip_obs, gamma=config.gamma)
 
 
-def prepare_folder(out: str | Path, overwrite: bool = False, resume: bool = False) -> Path:
-    """The run folder ``out``, created; a non-empty one only to be cleared (``overwrite``) or continued
-    (``resume``). Refuses folders with symbolic links that lead out of them."""
-    out = Path(out)
-    if overwrite and resume:
-        raise ValueError("overwrite and resume exclude each other")
-    if out.exists() and not out.is_dir():
-        raise NotADirectoryError(f"--out {out} is a file, not a folder")
+RUN_FILES = (CONFIG_FILE, run_folder.POLICY_SPEC_FILE, run_folder.WEIGHTS_FILE, run_folder.STATS_FILE,
+             run_folder.STATUS_FILE, run_folder.OPTIMIZER_FILE, run_folder.IMITATION_FILE, EVALUATIONS_FILE, CURVE_FILE,
+             "learning_curve.png", CHECKPOINTS_DIR, "tensorboard", LOCK_FILE)
+"""What a run folder holds besides the comparison's outputs (:data:`agents.compare.OUTPUT_FILES`) and the
+temporary files of writes under way (hidden, ``.tmp`` in their names)."""
+
+
+def foreign_entries(folder: Path) -> list[str]:
+    """The names in ``folder`` that no run writes: a folder with any of them is not a run folder."""
+    from .compare import OUTPUT_FILES
+
+    return sorted(p.name for p in folder.iterdir() if p.name not in RUN_FILES + OUTPUT_FILES
+                  and not (p.name.startswith(".") and ".tmp" in p.name))
+
+
+def run_output_folder(out: str | Path, resume: bool = False) -> Path:
+    """The folder ``out`` to train into, checked (:func:`~agents.files.check_output_folder`) and, unless
+    ``resume`` (which needs a run there), created."""
+    out = check_output_folder(out)
     if resume:
         saved_status(out)
-    elif out.is_dir() and any(out.iterdir()):
+    out.mkdir(parents=True, exist_ok=True)
+    return out
+
+
+def prepare_folder(out: Path, overwrite: bool = False, resume: bool = False) -> None:
+    """Make the locked folder ``out`` ready for a run: a non-empty one only to be cleared (``overwrite``: only a
+    run folder) or continued (``resume``). Refuses folders with symbolic links that lead out of them."""
+    if overwrite and resume:
+        raise ValueError("overwrite and resume exclude each other")
+    if resume:
+        saved_status(out)
+    elif any(p.name != LOCK_FILE for p in out.iterdir()):
         if not overwrite:
             raise FileExistsError(f"--out {out} is not empty: pass --overwrite to replace what it holds or "
                                   f"--resume to continue its run")
-        clear_folder(out)
-    out.mkdir(parents=True, exist_ok=True)
+        foreign = foreign_entries(out)
+        if foreign or not (out / run_folder.STATUS_FILE).is_file():
+            held = ", ".join(repr(name)[:60] for name in foreign[:5]) or f"no {run_folder.STATUS_FILE}"
+            raise ValueError(f"--overwrite: {out} is not a run folder ({held}{', ...' if len(foreign) > 5 else ''}"
+                             f"): refusing to delete it; choose another --out or empty it yourself")
+        clear_folder(out, keep=(LOCK_FILE,))
     check_no_escaping_links(out)
-    return out
 
 
 def saved_status(folder: Path) -> dict[str, Any]:
@@ -228,15 +277,34 @@ def saved_status(folder: Path) -> dict[str, Any]:
 
 
 def resume_point(out: Path) -> Path:
-    """The run folder to continue from: ``out`` itself if it was saved (interrupted or complete), else the
-    latest checkpoint (a run killed without saving)."""
+    """The run folder to continue from: the newest complete save, ``out`` itself if it was saved (interrupted or
+    complete), else its newest checkpoint (a run killed without saving); one that cannot be read is skipped with
+    a note on stderr."""
     status = saved_status(out)
-    if status["status"] in ("interrupted", "complete") and (out / run_folder.OPTIMIZER_FILE).exists():
-        return out
-    checkpoints = sorted((out / CHECKPOINTS_DIR).glob("[0-9]" * 9))
-    if not checkpoints:
-        raise FileNotFoundError(f"--resume: {out} was not saved ({status['status']}) and has no checkpoints")
-    return checkpoints[-1]
+    saved = [out] if status["status"] in ("interrupted", "complete") else []
+    checkpoints = sorted((out / CHECKPOINTS_DIR).glob("[0-9]" * 9), reverse=True)
+    for folder in saved + checkpoints:
+        problem = unreadable_save(folder)
+        if problem is None:
+            return folder
+        print(f"--resume: skipping {folder}: {problem}", file=sys.stderr)
+    raise FileNotFoundError(f"--resume: {out} was not saved ({status['status']}) and has no complete checkpoint")
+
+
+def unreadable_save(folder: Path) -> str | None:
+    """Why the saved run in ``folder`` cannot be continued (None if it can): its status, policy, statistics or
+    optimizer state unreadable or missing."""
+    try:
+        status = saved_status(folder)
+        if status["status"] == "running" or "timesteps" not in status:
+            return f"its {run_folder.STATUS_FILE} says {status['status']}, without the steps done"
+        run_folder.load_run(folder)
+        states = torch.load(folder / run_folder.OPTIMIZER_FILE, map_location="cpu", weights_only=True)
+        if not isinstance(states, dict):
+            return f"{run_folder.OPTIMIZER_FILE} holds no optimizer state"
+    except (OSError, ValueError, RuntimeError, EOFError, pickle.UnpicklingError) as err:
+        return f"{type(err).__name__}: {str(err)[:200]}"
+    return None
 
 
 def read_run_config(out: Path, **overrides) -> tuple[TrainConfig, int]:
@@ -262,8 +330,18 @@ def train(config: TrainConfig, seed: int, out: str | Path, progress: bool = True
     if init_from is not None and resume:
         raise ValueError("--init-from starts a new run: a resumed run continues from its own weights")
     init = run_folder.load_run(init_from) if init_from is not None else None
-    out = prepare_folder(out, overwrite, resume)
+    out = run_output_folder(out, resume)
+    with locked(out):
+        prepare_folder(out, overwrite, resume)
+        return _train(config, seed, out, progress, tensorboard, resume, init, init_from)
+
+
+def _train(config: TrainConfig, seed: int, out: Path, progress: bool, tensorboard: bool, resume: bool,
+           init: run_folder.Run | None, init_from: str | Path | None) -> Path:
+    """:func:`train` in the prepared and locked folder ``out``."""
     start_from = resume_point(out) if resume else None
+    if start_from is None:  # first: a folder that a run has started in is recognised as a run folder
+        run_folder.write_status(out, "running", timesteps=0, total_timesteps=config.total_timesteps)
     torch.set_num_threads(config.torch_threads)
     config_text = yaml.safe_dump({"seed": seed, **config.to_dict()}, sort_keys=False)
     write_text(out / CONFIG_FILE, config_text)
@@ -311,7 +389,7 @@ def train(config: TrainConfig, seed: int, out: str | Path, progress: bool = True
         for callback in callbacks:  # the evaluation and checkpoint steps of an uninterrupted run
             callback.n_calls = done // config.n_envs
         if (out / EVALUATIONS_FILE).exists():
-            evaluation.continue_from(out / EVALUATIONS_FILE)
+            evaluation.continue_from(out / EVALUATIONS_FILE, done)
     run_folder.write_status(out, "running", timesteps=done, total_timesteps=config.total_timesteps, **started_from)
 
     started = time.perf_counter()
@@ -367,7 +445,11 @@ def fix_observation_statistics(env: VecNormalize, mean: np.ndarray, var: np.ndar
 def restore(model: PPO, env: VecNormalize, folder: Path) -> None:
     """Set ``model`` and ``env`` to the saved run in ``folder``: weights, optimizer, steps, statistics."""
     saved, status = run_folder.load_run(folder), saved_status(folder)
-    model.policy.load_state_dict(saved.policy.state_dict())
+    try:
+        model.policy.load_state_dict(saved.policy.state_dict())
+    except RuntimeError as err:
+        raise ValueError(f"--resume: the policy saved in {folder} differs from its config.yaml's (net_arch, "
+                         f"pi_net_arch, activation): {str(err).splitlines()[0][:200]}") from None
     run_folder.restore_optimizers(model.policy, folder)
     model.num_timesteps = status["timesteps"]
     stats = folder / run_folder.STATS_FILE  # also the return statistics of a policy taking raw observations

@@ -12,11 +12,13 @@ from __future__ import annotations
 
 import argparse
 import json
+import sys
 from pathlib import Path
 
 from aalc_gym import extras, facts, presets, table2
 from aalc_gym.validation import real
 
+from ..files import check_output_folder, staged_files
 from . import checked
 
 
@@ -25,6 +27,7 @@ def run_passive(args: argparse.Namespace) -> dict:
     facts.md/.json) and the figures."""
     from aalc_gym import plots  # the plots extra
 
+    out = output_folder(args)
     stored = presets.calibration()
     result = table2.comparison(presets.calibrated_parameters())
     result["loo_rms_log_error"] = stored["loo_rms_log_error"]
@@ -55,18 +58,35 @@ def run_passive(args: argparse.Namespace) -> dict:
         "Made by `python evaluate.py passive`; the facts and their bands are specified in docs/model.md section 9. "
         "Design condition; frequencies in rad/s (encounter frequencies for the wave FRFs).\n\n" + facts.markdown(card)
     )
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
-    (out / "table2.md").write_text(text)
-    (out / "table2.json").write_text(json.dumps(result, indent=1) + "\n")
-    (out / "facts.md").write_text(facts_text)
-    (out / "facts.json").write_text(json.dumps({"facts": facts.to_json(card), "held": sum(f.passed for f in card),
-                                                "total": len(card)}, indent=1) + "\n")
+    with staged_files(out) as stage:  # written together, never through a link
+        (stage / "table2.md").write_text(text)
+        (stage / "table2.json").write_text(json.dumps(result, indent=1) + "\n")
+        (stage / "facts.md").write_text(facts_text)
+        (stage / "facts.json").write_text(json.dumps({"facts": facts.to_json(card),
+                                                      "held": sum(f.passed for f in card), "total": len(card)},
+                                                     indent=1) + "\n")
+        figures = [out / path.name for path in plots.write_all(stage)]
     print(text)
     print(facts_text)
-    for path in plots.write_all(out):
+    for path in figures:
         print(f"wrote {path}")
     return result
+
+
+def output_folder(args: argparse.Namespace) -> Path:
+    """``args.out``, checked before any computation (:func:`~agents.files.check_output_folder`); a folder that
+    cannot be written ends the command with argparse's one line."""
+    try:
+        return check_output_folder(args.out)
+    except (OSError, ValueError) as err:
+        args.parser.error(str(err))
+        raise  # unreachable: parser.error exits
+
+
+def interrupted(what: str) -> SystemExit:
+    """The end of a command stopped by Ctrl-C: one line on stderr, exit status 130."""
+    print(f"interrupted {what}", file=sys.stderr)
+    return SystemExit(130)
 
 
 def add_passive(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
@@ -78,27 +98,36 @@ def add_passive(subparsers: argparse._SubParsersAction[argparse.ArgumentParser])
         formatter_class=argparse.ArgumentDefaultsHelpFormatter,
     )
     p.add_argument("--out", default="reports/passive", help="output directory")
-    p.set_defaults(func=run_passive)
+    p.set_defaults(func=run_passive, parser=p)
 
 
 def run_compare(args: argparse.Namespace) -> str:
     """Controllers compared over the Table 2 conditions (or ``--condition``s); writes the table and plots."""
     from ..compare import compare, default_controllers, parse_condition, table2_conditions, write_outputs
 
+    out = output_folder(args)
     try:
         conditions = [parse_condition(text, i + 1) for i, text in enumerate(args.condition or [])]
         controllers = default_controllers(args.run, trust_pickle=args.trust_pickle, algo=args.algo)
     except (OSError, ValueError) as err:  # a bad --condition, a run folder that cannot be opened
         args.parser.error(str(err))
-    comp = compare(controllers, conditions or table2_conditions(), args.sea_time, progress=True)
-    table = write_outputs(comp, args.out)
+    try:
+        comp = compare(controllers, conditions or table2_conditions(), args.sea_time, progress=True)
+    except KeyboardInterrupt:
+        raise interrupted(f"during the comparison: nothing written to {out}") from None
+    try:
+        table = write_outputs(comp, out)
+    except KeyboardInterrupt:
+        raise interrupted(f"while writing: {out} holds its previous comparison or this one, whole") from None
+    except OSError as err:  # a full disk
+        args.parser.error(str(err))
     print(table)
     print(f"wrote {args.out}/comparison.md, .csv, .json and plots")
     return table
 
 
 def add_compare(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
-    from ..compare import DEFAULT_SEA_TIME_S, MAX_SEA_TIME_S
+    from ..compare import DEFAULT_SEA_TIME_S, MAX_SEA_TIME_S, step_s
 
     p = subparsers.add_parser(
         "compare", help="passive, LQR, probe LQR, learned policies and the clairvoyant bound, Table 2 conditions",
@@ -119,8 +148,7 @@ def add_compare(subparsers: argparse._SubParsersAction[argparse.ArgumentParser])
                    "a file carries, so only for files whose source you trust")
     p.add_argument("--condition", action="append", metavar="SPEED/HS/TP[/LOADING]",
                    help="a condition in kn/m/s instead of the Table 2 ones, e.g. 35/1.2/8/design; repeatable")
-    p.add_argument("--sea-time", type=checked(lambda v: real("--sea-time", v, 0, MAX_SEA_TIME_S, unit="s",
-                                                          low_open=True)),
+    p.add_argument("--sea-time", type=checked(lambda v: real("--sea-time", v, step_s(), MAX_SEA_TIME_S, unit="s")),
                    default=DEFAULT_SEA_TIME_S,
                    help="sea time per condition and controller, s (episodes of up to 60 s)")
     p.add_argument("--out", default="reports/compare", help="output directory")

@@ -26,8 +26,10 @@ from pathlib import Path
 from aalc_gym import extras
 from aalc_gym.validation import integer, real
 
-from ..compare import DEFAULT_SEA_TIME_S, MAX_SEA_TIME_S, compare_to_files
+from ..compare import DEFAULT_SEA_TIME_S, MAX_SEA_TIME_S, compare_to_files, step_s
 from ..config import DEFAULT_CONFIG, TrainConfig
+from ..files import DiskFullError
+from ..lock import locked
 from ..sweep import grid_item, sweep
 from . import checked, rerun
 
@@ -42,6 +44,11 @@ def config_file(text: str) -> Path:
     if not path.exists() and path.name in SHIPPED_CONFIGS and path.parent in (Path("."), Path("agents")):
         return DEFAULT_CONFIG.with_name(path.name)
     return path
+
+
+def compare_seconds(value: float) -> float:
+    """``--compare-seconds``: 0 (no comparison) or a sea time of at least one control step."""
+    return 0.0 if value == 0 else real("--compare-seconds", value, step_s(), MAX_SEA_TIME_S, unit="s")
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -61,8 +68,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                       help="continue the run in --out (interrupted, or complete with a larger --timesteps)")
     p.add_argument("--init-from", metavar="RUN", help="start from the policy of a run folder, e.g. one made by "
                    "python -m agents.imitation (its weights and fixed observation statistics)")
-    p.add_argument("--compare-seconds", type=checked(lambda v: real("--compare-seconds", v, 0, MAX_SEA_TIME_S,
-                                                                     unit="s")),
+    p.add_argument("--compare-seconds", type=checked(compare_seconds),
                    default=DEFAULT_SEA_TIME_S,
                    help="sea time per condition of the final comparison, s (default: %(default)s; 0 skips it)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar nor progress lines")
@@ -123,13 +129,23 @@ def run(args: argparse.Namespace) -> None:
         print(err or "interrupted", file=sys.stderr)
         print(f"continue with: {rerun(parser.prog)} --resume --out {args.out}", file=sys.stderr)
         raise SystemExit(130) from None
-    except (OSError, ValueError) as err:  # the folder: not empty, links out, nothing to resume
+    except DiskFullError as err:
+        parser.error(f"{err}; the checkpoints written are kept: free some space, then continue with --resume")
+    except (OSError, ValueError) as err:  # the folder: not empty, not a run folder, in use, nothing to resume
         parser.error(str(err))
     seconds = time.perf_counter() - start
     rate = config.total_timesteps / seconds
     print(f"trained {config.total_timesteps} steps in {seconds:.0f} s ({rate:.0f} steps/s) -> {out}", flush=True)
     if args.compare_seconds > 0:
-        print(compare_to_files(out, [out], sea_time_s=args.compare_seconds, progress=not args.no_progress))
+        try:
+            with locked(out):  # the comparison's files go into the run folder: no other writer meanwhile
+                print(compare_to_files(out, [out], sea_time_s=args.compare_seconds, progress=not args.no_progress))
+        except KeyboardInterrupt:
+            print(f"interrupted during the comparison: the run in {out} is complete; compare it with "
+                  f"evaluate.py compare --run {out}", file=sys.stderr)
+            raise SystemExit(130) from None
+        except (OSError, ValueError) as err:  # a full disk, another writer
+            parser.error(f"the comparison: {err}")
     print(f"total {time.perf_counter() - start:.0f} s")
 
 
