@@ -21,9 +21,13 @@ ROLLOUT_SCALARS = 6
 """Numbers per transition in SB3's ``RolloutBuffer`` besides the observation and the action: reward, return,
 episode start, value, log-probability and advantage."""
 
-CHECKPOINT_FILE_BYTES = 64 * 1024
-"""Bound on the bytes of a checkpoint's files besides its tensors: ``policy.json``, ``config.yaml``,
-``status.json`` and the containers of ``optimizer.pt`` and ``policy.safetensors``."""
+PARAMETER_BYTES = 13
+"""Bound on a checkpoint's bytes per policy parameter: 4 in ``policy.safetensors``, 8 in ``optimizer.pt`` (Adam's
+two moments) and 1 for the files' per-tensor headers."""
+
+CHECKPOINT_FILE_BYTES = 32 * 1024
+"""Bound on the bytes of a checkpoint's files besides its tensors and observation entries: ``policy.json``,
+``config.yaml``, ``status.json`` and the containers of ``optimizer.pt`` and ``policy.safetensors``."""
 
 OBSERVATION_TEXT_BYTES = 4 * 32
 """Bound on the bytes of one observation entry in JSON: its low and high bound in ``policy.json``, its mean and
@@ -48,10 +52,8 @@ def policy_parameters(n_obs: int, n_act: int, pi_arch: list[int], vf_arch: list[
 
 
 def checkpoint_bytes(parameters: int, n_obs: int) -> int:
-    """Bound on the bytes of one checkpoint of a policy of ``parameters`` on ``n_obs`` observations: the weights
-    once in ``policy.safetensors`` and three times in ``optimizer.pt`` (Adam's two moments; the weights' copy in
-    the checkpoint's own run folder), and the files' text and containers."""
-    return FLOAT_BYTES * 3 * parameters + OBSERVATION_TEXT_BYTES * n_obs + CHECKPOINT_FILE_BYTES
+    """Bound on the bytes of one checkpoint of a policy of ``parameters`` on ``n_obs`` observations."""
+    return PARAMETER_BYTES * parameters + OBSERVATION_TEXT_BYTES * n_obs + CHECKPOINT_FILE_BYTES
 
 
 def checkpoints(total_timesteps: int, checkpoint_freq_steps: int, n_envs: int) -> int:

@@ -40,7 +40,7 @@ from .files import write_text
 from .lqr import ProbeLQR
 from .progress import ProgressLog
 from .run_folder import CONFIG_FILE
-from .training import normalized_env, prepare_folder
+from .training import normalized_env, writing
 
 LEARNING_RATE = 1e-3
 """Adam's step size of the fit."""
@@ -56,7 +56,14 @@ def imitate(config: TrainConfig, seed: int, out: str | Path, rounds: int = ROUND
     ``progress``: progress lines (:class:`~agents.progress.ProgressLog`), one at least after each round's fit."""
     rounds, episodes, epochs = (integer(name, value, 1, high) for name, value, high in
                                 (("rounds", rounds, 100), ("episodes", episodes, 10_000), ("epochs", epochs, 1000)))
-    out = prepare_folder(out, overwrite)
+    with writing(out, overwrite) as folder:
+        run_folder.write_status(folder, "running", timesteps=0)
+        return _imitate(config, seed, folder, rounds, episodes, epochs, progress)
+
+
+def _imitate(config: TrainConfig, seed: int, out: Path, rounds: int, episodes: int, epochs: int,
+             progress: bool) -> Path:
+    """:func:`imitate` in the prepared and locked folder ``out``."""
     torch.set_num_threads(config.torch_threads)
     write_text(out / CONFIG_FILE, yaml.safe_dump({"seed": seed, **config.to_dict()}, sort_keys=False))
     stats = normalized_env(config, 1, seed)

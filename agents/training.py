@@ -26,6 +26,7 @@ import sys
 import threading
 import time
 import zipfile
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
@@ -248,6 +249,16 @@ def run_output_folder(out: str | Path, resume: bool = False) -> Path:
     return out
 
 
+@contextlib.contextmanager
+def writing(out: str | Path, overwrite: bool = False, resume: bool = False) -> Iterator[Path]:
+    """The run folder ``out`` checked, created, locked (:mod:`agents.lock`) and prepared (:func:`prepare_folder`)
+    for the block, which writes ``status.json`` first: a folder a run has started in is a run folder."""
+    folder = run_output_folder(out, resume)
+    with locked(folder):
+        prepare_folder(folder, overwrite, resume)
+        yield folder
+
+
 def prepare_folder(out: Path, overwrite: bool = False, resume: bool = False) -> None:
     """Make the locked folder ``out`` ready for a run: a non-empty one only to be cleared (``overwrite``: only a
     run folder) or continued (``resume``). Refuses folders with symbolic links that lead out of them."""
@@ -330,17 +341,15 @@ def train(config: TrainConfig, seed: int, out: str | Path, progress: bool = True
     if init_from is not None and resume:
         raise ValueError("--init-from starts a new run: a resumed run continues from its own weights")
     init = run_folder.load_run(init_from) if init_from is not None else None
-    out = run_output_folder(out, resume)
-    with locked(out):
-        prepare_folder(out, overwrite, resume)
-        return _train(config, seed, out, progress, tensorboard, resume, init, init_from)
+    with writing(out, overwrite, resume) as folder:
+        return _train(config, seed, folder, progress, tensorboard, resume, init, init_from)
 
 
 def _train(config: TrainConfig, seed: int, out: Path, progress: bool, tensorboard: bool, resume: bool,
            init: run_folder.Run | None, init_from: str | Path | None) -> Path:
     """:func:`train` in the prepared and locked folder ``out``."""
     start_from = resume_point(out) if resume else None
-    if start_from is None:  # first: a folder that a run has started in is recognised as a run folder
+    if start_from is None:
         run_folder.write_status(out, "running", timesteps=0, total_timesteps=config.total_timesteps)
     torch.set_num_threads(config.torch_threads)
     config_text = yaml.safe_dump({"seed": seed, **config.to_dict()}, sort_keys=False)
