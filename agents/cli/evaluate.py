@@ -25,9 +25,9 @@ from . import checked
 def run_passive(args: argparse.Namespace) -> dict:
     """Table 2 and the facts scorecard for the calibrated defaults (printed and written as table2.md/.json and
     facts.md/.json) and the figures."""
+    out = output_folder(args)
     from aalc_gym import plots  # the plots extra
 
-    out = output_folder(args)
     stored = presets.calibration()
     result = table2.comparison(presets.calibrated_parameters())
     result["loo_rms_log_error"] = stored["loo_rms_log_error"]

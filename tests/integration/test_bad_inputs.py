@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import json
 import math
+import os
 import signal
 import sys
 import tracemalloc
@@ -522,6 +523,119 @@ case("run-folder file", "model.zip (trusted): a zip without a model", lambda tmp
      ValueError, "model.zip")
 case("run-folder file", "model.zip (trusted): truncated", lambda tmp: trusted_pickled_model(tmp, True), ValueError,
      "model.zip")
+
+
+# -- destructive flags, concurrent runs, late checks and resource bounds ---------------------------------------
+
+
+def shipped_run(tmp: Path, name: str = "shipped") -> Path:
+    """A copy of the shipped run folder in ``tmp``."""
+    folder = tmp / name
+    folder.mkdir()
+    for path in PRETRAINED.iterdir():
+        (folder / path.name).write_bytes(path.read_bytes())
+    return folder
+
+
+def busy(tmp: Path, argv: list[str]):
+    """``train.py argv`` while another writer holds the lock of the run folder ``TMP/shipped``."""
+    import fcntl
+
+    from agents.lock import LOCK_FILE
+
+    fd = os.open(shipped_run(tmp) / LOCK_FILE, os.O_RDWR | os.O_CREAT)
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        os.write(fd, f"{os.getpid()}\n".encode())
+        cli("train", argv, tmp)
+    finally:
+        os.close(fd)
+
+
+def not_a_run(tmp: Path, argv: list[str]):
+    """``train.py argv`` with ``TMP/project``: a folder holding a ``status.json`` and a ``.git``."""
+    (tmp / "project" / ".git").mkdir(parents=True)
+    (tmp / "project" / "status.json").write_text('{"status": "complete"}')
+    cli("train", argv, tmp)
+
+
+def linked_run(tmp: Path, module: str, argv: list[str]):
+    """``module argv`` with ``TMP/link``: a symbolic link to a run folder."""
+    (tmp / "link").symlink_to(shipped_run(tmp))
+    cli(module, argv, tmp)
+
+
+def edited_run(tmp: Path, argv: list[str], edit) -> None:
+    """``evaluate.py argv`` with ``TMP/shipped`` edited by ``edit``."""
+    edit(shipped_run(tmp))
+    cli("evaluate", argv, tmp)
+
+
+def nan_weights(folder: Path) -> None:
+    import safetensors.torch
+
+    tensors = safetensors.torch.load_file(folder / "policy.safetensors")
+    next(iter(tensors.values())).view(-1)[0] = math.nan
+    safetensors.torch.save_file(tensors, folder / "policy.safetensors")
+
+
+def other_layout(folder: Path) -> None:
+    config = (folder / "config.yaml").read_text()
+    (folder / "config.yaml").write_text(config.replace("history_steps: 10", "history_steps: 3"))
+
+
+TRAIN = ["--timesteps", "8", "--compare-seconds", "0"]
+for label, call, names in [
+    ("--resume on a folder another run is writing", lambda tmp: busy(tmp, ["--resume", "--out", "TMP/shipped"]),
+     "in use by process"),
+    ("--overwrite on a folder another run is writing",
+     lambda tmp: busy(tmp, ["--overwrite", "--out", "TMP/shipped", *TRAIN]), "in use by process"),
+    ("--overwrite on a folder that is not a run (.git)",
+     lambda tmp: not_a_run(tmp, ["--overwrite", "--out", "TMP/project", *TRAIN]), "not a run folder"),
+    ("--overwrite through a symbolic link", lambda tmp: linked_run(tmp, "train", ["--overwrite", "--out", "TMP/link",
+                                                                               *TRAIN]), "symbolic link"),
+    ("--resume through a symbolic link", lambda tmp: linked_run(tmp, "train", ["--resume", "--out", "TMP/link"]),
+     "symbolic link"),
+    ("--compare-seconds 0.01 (less than one step)", lambda tmp: cli("train", ["--compare-seconds", "0.01"], tmp),
+     "--compare-seconds"),
+]:
+    case("train.py argument", label, call, SystemExit, names)
+
+for label, argv, names in [
+    ("compare --out a file", ["compare", "--out", "TMP/file"], "--out"),
+    ("compare --out below a file", ["compare", "--out", "TMP/file/out"], "--out"),
+    ("compare --sea-time 0.01 (less than one step)", ["compare", "--sea-time", "0.01"], "--sea-time"),
+    ("compare --run given twice", ["compare", "--run", str(PRETRAINED), "--run", str(PRETRAINED / "."), "--out",
+                                   "TMP/out"], "twice"),
+    ("passive --out a file", ["passive", "--out", "TMP/file"], "--out"),
+]:
+    case("evaluate.py argument", label, lambda tmp, a=argv: cli("evaluate", a, tmp), SystemExit, names)
+case("evaluate.py argument", "compare --out a symbolic link",
+     lambda tmp: linked_run(tmp, "evaluate", ["compare", "--out", "TMP/link"]), SystemExit, "symbolic link")
+for label, edit, names in [("compare --run with NaN weights", nan_weights, "not finite"),
+                           ("compare --run whose observations do not fit its env", other_layout, "shape")]:
+    case("evaluate.py argument", label, lambda tmp, e=edit: edited_run(
+        tmp, ["compare", "--run", "TMP/shipped", "--out", "TMP/out"], e), SystemExit, names)
+
+for label, argv, names in [
+    ("demo --out a file", ["demo", "--out", "TMP/file"], "--out"),
+    ("demo --seconds 0.01 (less than one step)", ["demo", "--seconds", "0.01"], "--seconds"),
+    ("demo --seconds nan", ["demo", "--seconds", "nan"], "--seconds"),
+    ("demo --seed -1", ["demo", "--seed", "-1"], "--seed"),
+]:
+    case("aalc-gym demo argument", label, lambda tmp, a=argv: cli("aalc_gym.__main__", a, tmp), SystemExit, names)
+case("aalc-gym demo argument", "demo --run with NaN weights",
+     lambda tmp: (nan_weights(shipped_run(tmp)), cli("aalc_gym.__main__", ["demo", "--run", "TMP/shipped"], tmp)),
+     SystemExit, "not finite")
+
+for label, fields, names in [
+    ("checkpoint_freq_steps: 1 (a checkpoint per vector step)", {"checkpoint_freq_steps": 1}, "checkpoint_freq_steps"),
+    ("checkpoint_freq_steps: 100 over 10**9 steps", {"checkpoint_freq_steps": 100, "total_timesteps": 10**9},
+     "checkpoint_freq_steps"),
+    ("rollout of 1.5 GiB (history_steps 1000, n_steps 100000 x 2)",
+     {"n_steps": 100_000, "n_envs": 2, "env_kwargs": {"history_steps": 1000}}, "n_steps x n_envs"),
+]:
+    case("YAML field", label, lambda tmp, f=fields: config(**f), ValueError, names)
 
 
 # -- the tests -------------------------------------------------------------------------------------------------

@@ -121,12 +121,17 @@ def test_output_folder_is_never_mixed_or_escaped(run, tmp_path):
     refused = train("--config", run.parent / "tiny.yaml", "--out", out)
     assert refused.returncode == 2 and "Traceback" not in refused.stderr
     assert "is not empty: pass --overwrite" in refused.stderr.splitlines()[-1]
+    refused = train("--config", run.parent / "tiny.yaml", "--out", out, "--overwrite")
+    assert refused.returncode == 2 and "not a run folder ('stale.txt')" in refused.stderr  # not a run's: kept
+    assert (out / "stale.txt").exists()
+    (out / "stale.txt").unlink()
+    (out / "status.json").write_text('{"status": "running"}')  # a run folder: --overwrite clears it
     outside = tmp_path / "outside"
     outside.mkdir()
     (out / "checkpoints").symlink_to(outside)
     refused = train("--config", run.parent / "tiny.yaml", "--timesteps", 256, "--out", out, "--overwrite")
     assert refused.returncode == 0, refused.stderr  # --overwrite removes the link itself, never its target
-    assert not (out / "stale.txt").exists() and not (out / "checkpoints").is_symlink()
+    assert not (out / "checkpoints").is_symlink()
     assert not list(outside.iterdir())
     (out / "evaluations.npz").unlink()
     (out / "evaluations.npz").symlink_to(outside / "victim.npz")
