@@ -11,8 +11,8 @@ MAX_ROLLOUT_BYTES = 256 * 2**20
 MAX_CHECKPOINT_BYTES = 2**30
 """Most bytes a run's checkpoints may take together."""
 
-MAX_CHECKPOINTS = 1000
-"""Most checkpoints a run may write (each is a folder of seven files)."""
+MAX_CHECKPOINTS = 10_000
+"""Most checkpoints a run may write (each is a folder of six files)."""
 
 FLOAT_BYTES = 4
 """SB3 stores rollouts and policies in float32."""

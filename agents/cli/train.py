@@ -11,7 +11,8 @@
 The run folder holds config.yaml, the policy (policy.json, policy.safetensors, vecnormalize.json: opened
 without unpickling), status.json, learning_curve.csv/.png, checkpoints/ and the comparison against the
 classical controllers (comparison.md/.csv/.json and plots). A non-empty --out is refused unless --overwrite
-(clears it) or --resume (continues its run) is given. Progress: a bar on a terminal; in a log, a line at each
+(clears it, only a run folder) or --resume (continues its run) is given; a folder another run is writing is
+refused. Progress: a bar on a terminal; in a log, a line at each
 tenth of the steps and every 30 s (steps/s, elapsed, remaining, the latest held-out cost).
 """
 

@@ -31,7 +31,7 @@ TINY = {"n_envs": 2, "n_steps": 16, "batch_size": 32, "n_epochs": 1, "net_arch":
         "torch_threads": 1}
 """A run of 128 steps with a checkpoint and an evaluation every 32 (episodes of 1 s)."""
 LONG = 30_000
-"""Steps of a tiny run that trains for minutes (938 checkpoints, within the bound)."""
+"""Steps of a tiny run that trains for minutes (938 checkpoints)."""
 
 
 def tiny_config(folder: Path, **fields) -> Path:

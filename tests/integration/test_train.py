@@ -118,10 +118,10 @@ def test_output_folder_is_never_mixed_or_escaped(run, tmp_path):
     out = tmp_path / "out"
     out.mkdir()
     (out / "stale.txt").write_text("an older run")
-    refused = train("--config", run.parent / "tiny.yaml", "--out", out)
+    refused = train("--config", run.parent / "tiny.yaml", "--timesteps", 256, "--out", out)
     assert refused.returncode == 2 and "Traceback" not in refused.stderr
     assert "is not empty: pass --overwrite" in refused.stderr.splitlines()[-1]
-    refused = train("--config", run.parent / "tiny.yaml", "--out", out, "--overwrite")
+    refused = train("--config", run.parent / "tiny.yaml", "--timesteps", 256, "--out", out, "--overwrite")
     assert refused.returncode == 2 and "not a run folder ('stale.txt')" in refused.stderr  # not a run's: kept
     assert (out / "stale.txt").exists()
     (out / "stale.txt").unlink()
