@@ -35,9 +35,12 @@ def locked(folder: str | Path) -> Iterator[None]:
     try:
         yield
     finally:
+        if fcntl is None:  # the file is the lock (and an open file cannot be removed there)
+            os.close(fd)
         with contextlib.suppress(FileNotFoundError):
-            os.unlink(path)  # while still locked: a writer waiting on this file then finds it gone and retries
-        os.close(fd)
+            os.unlink(path)  # still locked: a writer that opened this file finds it gone once it locks, and retries
+        if fcntl is not None:
+            os.close(fd)
 
 
 def _acquire(path: Path, folder: Path) -> int:

@@ -32,6 +32,7 @@ from typing import Any
 import yaml
 
 from .config import TrainConfig
+from .files import atomic_path, write_text
 
 RESULT_FILE = "sweep_result.json"
 SUMMARY_FILE = "sweep.csv"
@@ -120,7 +121,7 @@ def run_trial(config: TrainConfig, trial: Trial, out: str | Path, compare_second
         compare_to_files(folder, [folder], sea_time_s=compare_seconds)
     result = {"trial": trial.name, "seed": trial.seed, "settings": dict(trial.overrides),
               "train_seconds": round(seconds, 1), "final_cost_per_step": _final_cost(folder)}
-    done.write_text(json.dumps(result, indent=1) + "\n")
+    write_text(done, json.dumps(result, indent=1) + "\n")
     return {**result, "status": "trained"}
 
 
@@ -188,7 +189,7 @@ def _one_line(error: BaseException) -> str:
 
 def _write_summary(results: list[dict], path: Path) -> None:
     keys = ["trial", "seed", "status", "train_seconds", "final_cost_per_step", "error"]
-    with open(path, "w", newline="") as f:
+    with atomic_path(path) as tmp, open(tmp, "w", newline="") as f:
         writer = csv.DictWriter(f, keys, extrasaction="ignore")
         writer.writeheader()
         writer.writerows(results)

@@ -1,5 +1,6 @@
-"""Training under faults: killed at random moments, on a full disk, beside a second writer; and the run folder's
-guards (only a run folder is overwritten, a cut checkpoint is skipped, the checkpoint bound holds what is written).
+"""Training under faults: killed at random moments, on a full disk, beside a second writer; the run folder's
+guards (only a run folder is overwritten, a cut checkpoint is skipped, the checkpoint bound holds what is written);
+a comparison stopped by Ctrl-C.
 
 ``python tests/integration/test_run_faults.py full-disk MOUNT OUT`` is the full-disk driver, run by the test in a
 mount namespace of its own (``unshare``), where it mounts a small tmpfs at MOUNT.
@@ -236,6 +237,20 @@ def test_the_checkpoint_bound_holds_what_a_checkpoint_writes(tmp_path, imported)
     bound = budget.checkpoint_bytes(parameters, n_obs)
     assert written <= bound <= 4 / 3 * written, (written, bound)
     assert budget.checkpoints(64, TrainConfig.from_yaml(config).checkpoint_freq_steps, 2) == 2
+
+
+def test_ctrl_c_ends_a_comparison_in_one_line_and_writes_nothing(tmp_path):
+    out = tmp_path / "out"
+    proc = subprocess.Popen([sys.executable, "evaluate.py", "compare", "--condition", "35/1.2/8", "--sea-time", "600",
+                             "--out", str(out)], cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    assert proc.stdout is not None
+    line = proc.stdout.readline()  # the first progress line: the comparison is under way
+    assert line.startswith("compare"), (line, proc.communicate())
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=300)
+    assert proc.returncode == 130 and "Traceback" not in err, err
+    assert err.strip().splitlines()[-1] == f"interrupted during the comparison: nothing written to {out}"
+    assert not out.exists()
 
 
 # -- a full disk -----------------------------------------------------------------------------------------------
