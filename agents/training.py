@@ -79,11 +79,11 @@ class HeldOutEvalCallback(EvalCallback):
         that continues); with a note, afresh if it cannot be read."""
         try:
             with np.load(path, allow_pickle=False) as data:
-                timesteps, results, lengths = (data[k] for k in ("timesteps", "results", "ep_lengths"))
-            kept = [i for i, t in enumerate(timesteps.tolist()) if t <= steps]
-            self.evaluations_timesteps = [timesteps.tolist()[i] for i in kept]
-            self.evaluations_results = [results.tolist()[i] for i in kept]
-            self.evaluations_length = [lengths.tolist()[i] for i in kept]
+                timesteps, results, lengths = (data[k].tolist() for k in ("timesteps", "results", "ep_lengths"))
+            kept = [i for i, t in enumerate(timesteps) if t <= steps]
+            self.evaluations_timesteps = [timesteps[i] for i in kept]
+            self.evaluations_results = [results[i] for i in kept]
+            self.evaluations_length = [lengths[i] for i in kept]
         except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile) as err:
             print(f"--resume: {path} cannot be read ({type(err).__name__}): the learning curve restarts at "
                   f"{steps} steps", file=sys.stderr)
