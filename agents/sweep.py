@@ -7,8 +7,9 @@
 Each trial trains one run folder exactly as ``python train.py`` does (the same files) and writes
 ``sweep_result.json`` into it when it finishes; ``DIR/sweep.csv`` lists every trial's status. A trial that
 fails is reported with its error and the others carry on; running the same command again keeps the
-finished run folders, resumes the interrupted ones (``train.py --resume``) and restarts the rest, so an
-interrupted sweep resumes. On a cluster, ``DIR``
+finished run folders, resumes the interrupted ones (``train.py --resume``) and restarts the other run folders
+(a folder in a trial's place that is not a run folder fails that trial and is kept), so an interrupted sweep
+resumes. On a cluster, ``DIR``
 must be on storage every node sees (e.g. NFS) and aalc-gym installed on every node (``pip install
 "aalc-gym[sweep]"``); Ray's own bookkeeping goes to ``DIR/.ray`` and its logs to Ray's temp folder.
 
@@ -112,7 +113,7 @@ def run_trial(config: TrainConfig, trial: Trial, out: str | Path, compare_second
         return {**json.loads(done.read_text()), "status": "kept"}
     start = time.perf_counter()
     status = read_status(folder) if folder.is_dir() else None
-    if status is None or status["status"] != "complete":  # an interrupted trial resumes, any other restarts
+    if status is None or status["status"] != "complete":  # an interrupted trial resumes, another run restarts
         resume = status is not None and status["status"] == "interrupted"
         train(apply(config, trial.overrides), trial.seed, folder, progress=False, resume=resume,
               overwrite=not resume)

@@ -227,15 +227,17 @@ def normalized_env(config: TrainConfig, n_envs: int, seed: int, vec_env: str = "
 RUN_FILES = (CONFIG_FILE, run_folder.POLICY_SPEC_FILE, run_folder.WEIGHTS_FILE, run_folder.STATS_FILE,
              run_folder.STATUS_FILE, run_folder.OPTIMIZER_FILE, run_folder.IMITATION_FILE, EVALUATIONS_FILE, CURVE_FILE,
              "learning_curve.png", CHECKPOINTS_DIR, "tensorboard", LOCK_FILE)
-"""What a run folder holds besides the comparison's outputs (:data:`agents.compare.OUTPUT_FILES`) and the
-temporary files of writes under way (hidden, ``.tmp`` in their names)."""
+"""What a run folder holds besides the comparison's outputs (:data:`agents.compare.OUTPUT_FILES`), a sweep's
+result (:data:`agents.sweep.RESULT_FILE`) and the temporary files of writes under way (hidden, ``.tmp`` in their
+names)."""
 
 
 def foreign_entries(folder: Path) -> list[str]:
     """The names in ``folder`` that no run writes: a folder with any of them is not a run folder."""
     from .compare import OUTPUT_FILES
+    from .sweep import RESULT_FILE
 
-    return sorted(p.name for p in folder.iterdir() if p.name not in RUN_FILES + OUTPUT_FILES
+    return sorted(p.name for p in folder.iterdir() if p.name not in (*RUN_FILES, *OUTPUT_FILES, RESULT_FILE)
                   and not (p.name.startswith(".") and ".tmp" in p.name))
 
 

@@ -87,15 +87,19 @@ def test_seed_sweep_makes_run_folders_reports_failures_and_resumes(tmp_path):
 
 
 def test_an_interrupted_trial_resumes_and_a_stray_folder_restarts(tmp_path):
-    """Without Ray: run_trial continues an interrupted trial's run folder and clears one that holds no run."""
+    """Without Ray: run_trial continues an interrupted trial's run folder, restarts a run killed before it
+    saved and keeps a folder that is not a run's, failing that trial."""
     config = TrainConfig.from_yaml(DEFAULT_CONFIG, total_timesteps=256, n_envs=2, n_steps=64, batch_size=64,
                                    n_epochs=1, eval_freq_steps=128, n_eval_episodes=1, checkpoint_freq_steps=10**6,
                                    env_kwargs={"max_duration_seconds": 2.0})
-    (tmp_path / "seed_0").mkdir()
-    (tmp_path / "seed_0" / "stale.txt").write_text("not a run")
-    assert run_trial(config, Trial("seed_0", 0), tmp_path)["status"] == "trained"
     folder = tmp_path / "seed_0"
-    assert not (folder / "stale.txt").exists()
+    folder.mkdir()
+    (folder / "stale.txt").write_text("not a run")
+    with pytest.raises(ValueError, match="not a run folder"):
+        run_trial(config, Trial("seed_0", 0), tmp_path)
+    (folder / "stale.txt").unlink()
+    (folder / "status.json").write_text('{"status": "running"}')  # a run killed before any save
+    assert run_trial(config, Trial("seed_0", 0), tmp_path)["status"] == "trained"
     (folder / RESULT_FILE).unlink()
     saved = json.loads((folder / "status.json").read_text())
     (folder / "status.json").write_text(json.dumps({**saved, "status": "interrupted"}))
