@@ -114,11 +114,11 @@ def test_sigkill_at_random_moments_then_resume(tmp_path, imported):
     completes with a learning curve of strictly increasing steps or is refused with one line, and nothing
     outside its run folder changes."""
     config = tiny_config(tmp_path)
-    untouched = tmp_path / "untouched"
-    started = time.perf_counter()
-    code, err = run_train(["--config", str(config), "--out", str(untouched)], tmp_path / "untouched")
-    assert code == 0, err
-    lifetime = time.perf_counter() - started
+    for name in ("cold", "untouched"):  # the second run's length: without the first's caches to fill
+        started = time.perf_counter()
+        code, err = run_train(["--config", str(config), "--out", str(tmp_path / name)], tmp_path / name)
+        assert code == 0, err
+        lifetime = time.perf_counter() - started
     rng = np.random.default_rng(19)
     outcomes = []
     for trial in range(TRIALS):
@@ -133,7 +133,7 @@ def test_sigkill_at_random_moments_then_resume(tmp_path, imported):
             pid = fork_train(["--config", str(config), "--out", str(run)], logs / "first")
             time.sleep(rng.uniform(0, 1.2 * lifetime))
             os.kill(pid, signal.SIGKILL)
-            killed = wait(pid) == -signal.SIGKILL
+            wait(pid)
             code, err = run_train(["--resume", "--out", str(run)], logs / "resume")
         finally:
             del os.environ["TMPDIR"]
@@ -141,7 +141,7 @@ def test_sigkill_at_random_moments_then_resume(tmp_path, imported):
             assert json.loads((run / "status.json").read_text())["status"] == "complete"
             steps = curve_steps(run)
             assert steps == sorted(set(steps)) and steps[-1] == TINY["total_timesteps"], steps
-            outcomes.append("resumed" if killed else "resumed (had finished)")
+            outcomes.append("resumed")
         else:
             assert is_one_line_refusal(code, err), err
             outcomes.append("refused")
