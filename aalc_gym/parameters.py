@@ -3,8 +3,8 @@
 Table 1 was measured on a model at Froude-scaled speeds, and the paper warns that the cushion and skirt
 dynamics do not follow Froude scaling alone: the full-scale craft's derivatives are known only to within a
 band. A :class:`ModelParameters` holds the deviations of one craft (the *true* plant) from the nominal model:
-a scale factor per Table 1 derivative, the mass, the centre of gravity and the actuators' authority. :data:`NOMINAL` is the craft of
-the package's calibrated model (every factor 1, no shift). The physics core builds a
+a scale factor per Table 1 derivative, the mass, the centre of gravity and the actuators' authority.
+:data:`NOMINAL` is the craft of the package's calibrated model (every factor 1, no shift). The physics core builds a
 :class:`~aalc_gym.responses.PassiveModel` from it (:func:`aalc_gym.presets.passive_model`); the wave
 excitation, built from the same derivatives, follows it.
 """

@@ -7,8 +7,9 @@
 Each trial trains one run folder exactly as ``python train.py`` does (the same files) and writes
 ``sweep_result.json`` into it when it finishes; ``DIR/sweep.csv`` lists every trial's status. A trial that
 fails is reported with its error and the others carry on; running the same command again keeps the
-finished run folders, resumes the interrupted ones (``train.py --resume``) and restarts the rest, so an
-interrupted sweep resumes. On a cluster, ``DIR``
+finished run folders, resumes the interrupted ones (``train.py --resume``) and restarts the other run folders
+(a folder in a trial's place that is not a run folder fails that trial and is kept), so an interrupted sweep
+resumes. On a cluster, ``DIR``
 must be on storage every node sees (e.g. NFS) and aalc-gym installed on every node (``pip install
 "aalc-gym[sweep]"``); Ray's own bookkeeping goes to ``DIR/.ray`` and its logs to Ray's temp folder.
 
@@ -32,7 +33,7 @@ from typing import Any
 import yaml
 
 from .config import TrainConfig
-from .files import PlainLoader
+from .files import PlainLoader, atomic_path, write_text
 
 RESULT_FILE = "sweep_result.json"
 SUMMARY_FILE = "sweep.csv"
@@ -112,7 +113,7 @@ def run_trial(config: TrainConfig, trial: Trial, out: str | Path, compare_second
         return {**json.loads(done.read_text()), "status": "kept"}
     start = time.perf_counter()
     status = read_status(folder) if folder.is_dir() else None
-    if status is None or status["status"] != "complete":  # an interrupted trial resumes, any other restarts
+    if status is None or status["status"] != "complete":  # an interrupted trial resumes, another run restarts
         resume = status is not None and status["status"] == "interrupted"
         train(apply(config, trial.overrides), trial.seed, folder, progress=False, resume=resume,
               overwrite=not resume)
@@ -121,7 +122,7 @@ def run_trial(config: TrainConfig, trial: Trial, out: str | Path, compare_second
         compare_to_files(folder, [folder], sea_time_s=compare_seconds)
     result = {"trial": trial.name, "seed": trial.seed, "settings": dict(trial.overrides),
               "train_seconds": round(seconds, 1), "final_cost_per_step": _final_cost(folder)}
-    done.write_text(json.dumps(result, indent=1) + "\n")
+    write_text(done, json.dumps(result, indent=1) + "\n")
     return {**result, "status": "trained"}
 
 
@@ -189,7 +190,7 @@ def _one_line(error: BaseException) -> str:
 
 def _write_summary(results: list[dict], path: Path) -> None:
     keys = ["trial", "seed", "status", "train_seconds", "final_cost_per_step", "error"]
-    with open(path, "w", newline="") as f:
+    with atomic_path(path) as tmp, open(tmp, "w", newline="") as f:
         writer = csv.DictWriter(f, keys, extrasaction="ignore")
         writer.writeheader()
         writer.writerows(results)
