@@ -20,6 +20,7 @@ from agents.clairvoyant import (
     slew_kkt_violation,
     slew_qp,
 )
+from agents.classical import classical_controllers
 from agents.compare import Condition, compare, table2_conditions, to_json, to_markdown
 from agents.controller import Passive
 from agents.lqr import LQR, ProbeLQR
@@ -145,12 +146,15 @@ def valve_entries(plant, linearised=False):
     return entries
 
 
-def test_no_causal_entry_beats_the_bound_on_the_valve_at_any_table2_row():
-    comp = compare(valve_entries("valve"), table2_conditions(), sea_time_s=10.0)
+@pytest.mark.parametrize("plant", ["valve", "valve_slow"])
+def test_no_causal_entry_beats_the_bound_on_the_valve_at_any_table2_row(plant):
+    entries = [Passive(), *classical_controllers(plant), Clairvoyant()]
+    comp = compare(entries, table2_conditions(), sea_time_s=10.0, plant=plant)
     assert comp.bounds == ["clairvoyant"]
+    causal = [c.name for c in entries[:-1]]
     for results in comp.results:
         bound = results["clairvoyant"]["quadratic_cost"]
-        assert all(bound <= results[name]["quadratic_cost"] for name in ("passive", "lqr", "probe_lqr"))
+        assert all(bound <= results[name]["quadratic_cost"] for name in causal)
         assert bound < 0.9 * results["probe_lqr"]["quadratic_cost"]
 
 
