@@ -1,6 +1,6 @@
 """How the classical designs fare when the model is wrong, the sensors are noisy and the sea is not told.
 
-    python benchmarks/robustness.py [--plant valve] [--sea-time 240] [--out robustness.md]
+    python benchmarks/robustness.py [--plant valve] [--sea-time 240] [--controllers lqr,probe_lqr] [--out FILE]
 
 On a plant of :mod:`agents.plants` (default: the central linear vent valve), at the five Table 2 conditions,
 over ``--sea-time`` seconds per row (60 s episodes from the comparison's first seed), it prints three tables of
@@ -16,7 +16,8 @@ cost (minus the env's reward per step over the passive craft's in the same waves
 3. **The sea oracle.** The probe LQR that estimates the sea from its own probe record against the one designed
    from the episode's true spectrum, per row, %.
 
-Every figure is printed by this script; the same arguments give the same tables on one machine.
+Every figure is printed by this script, each table's rows as they are computed; the same arguments give the
+same tables on one machine. The probe MPC solves a QP per step: on 2 cores it takes most of the time.
 """
 
 from __future__ import annotations
@@ -36,6 +37,7 @@ from agents.config import COMPARE_SEED
 from agents.controller import Controller, ModelController, Passive
 from agents.plants import PLANTS
 from agents.progress import ProgressLog
+from agents.sea_estimate import EstimatedProbeLQR
 
 NOISE_SCALES = (0.0, 1.0, 2.0, 4.0)
 """Sensor noise, multiples of the typical figures."""
@@ -75,10 +77,19 @@ def with_env(controllers: list[Controller], env_kwargs: dict) -> list[Controller
     return controllers
 
 
+SELECTED: list[str] | None = None
+"""The classical controllers studied (``--controllers``), all if None."""
+
+
+def classical(plant: str) -> list[Controller]:
+    """Fresh instances of the classical controllers studied on ``plant``."""
+    return [c for c in classical_controllers(plant) if SELECTED is None or c.name in SELECTED]
+
+
 def redesigned(plant: str) -> list[Controller]:
     """The classical controllers designed on the episode's true craft, named ``<name>@true``."""
     out = []
-    for c in classical_controllers(plant):
+    for c in classical(plant):
         if isinstance(c, ModelController):
             c.true_plant = True
             c.name = f"{c.name}@true"
@@ -92,18 +103,30 @@ def costs(comp, names: list[str]) -> np.ndarray:
 
 
 def table(head: list[str], rows: list[list[str]]) -> str:
-    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
-    return "\n".join(lines + ["| " + " | ".join(r) + " |" for r in rows]) + "\n"
+    return header(head) + "".join(line(r) for r in rows)
+
+
+def header(head: list[str]) -> str:
+    return "| " + " | ".join(head) + " |\n|" + "---|" * len(head) + "\n"
+
+
+def line(cells: list[str]) -> str:
+    return "| " + " | ".join(cells) + " |\n"
+
+
+def emit(text: str) -> str:
+    """Print ``text`` at once (a log shows the tables as they grow) and return it."""
+    print(text, end="", flush=True)
+    return text
 
 
 def model_error(plant: str, sea_time_s: float, log: ProgressLog) -> str:
-    names = [c.name for c in classical_controllers(plant) if isinstance(c, ModelController)]
-    head = ["Craft", "Row", *(f"{n} nominal / redesigned (loss)" for n in names)]
-    rows, losses = [], {n: [] for n in names}
+    names = [c.name for c in classical(plant) if isinstance(c, ModelController)]
+    out = emit(header(["Craft", "Row", *(f"{n} nominal / redesigned (loss)" for n in names)]))
+    losses: dict[str, list[float]] = {n: [] for n in names}
     for label, parameters in scenarios().items():
         conditions = [CraftCondition(**vars(c), model_parameters=parameters.as_dict()) for c in table2_conditions()]
-        entries = [Passive(), *[c for c in classical_controllers(plant) if c.name in names], *redesigned(plant)]
-        comp = compare(entries, conditions, sea_time_s, plant=plant)
+        comp = compare([Passive(), *classical(plant), *redesigned(plant)], conditions, sea_time_s, plant=plant)
         nominal, true = costs(comp, names), costs(comp, [f"{n}@true" for n in names])
         for i, cond in enumerate(conditions):
             cells = []
@@ -111,30 +134,31 @@ def model_error(plant: str, sea_time_s: float, log: ProgressLog) -> str:
                 loss = 100 * (nominal[i, j] / true[i, j] - 1)
                 losses[n].append(loss)
                 cells.append(f"{nominal[i, j]:.3f} / {true[i, j]:.3f} ({loss:+.1f}%)")
-            rows.append([label, str(cond.row), *cells])
+            out += emit(line([label, str(cond.row), *cells]))
         log.advance(1, label)
-    summary = table(["Controller", "median loss", "cases above 10%", "worst loss"],
-                    [[n, f"{statistics.median(v):+.1f}%", str(sum(x > 10 for x in v)), f"{max(v):+.1f}%"]
-                     for n, v in losses.items()])
-    return table(head, rows) + "\n" + summary
+    return out + emit("\n" + table(["Controller", "median loss", "cases above 10%", "worst loss"],
+                                   [[n, f"{statistics.median(v):+.1f}%", str(sum(x > 10 for x in v)),
+                                     f"{max(v):+.1f}%"] for n, v in losses.items()]))
 
 
 def sensor_noise(plant: str, sea_time_s: float, log: ProgressLog) -> str:
-    names = [c.name for c in classical_controllers(plant)]
-    rows = []
+    names = [c.name for c in classical(plant)]
+    out = emit(header(["Noise", "Row", *names]))
     for scale in NOISE_SCALES:
-        entries = with_env([Passive(), *classical_controllers(plant)], {"sensor_noise_scale": scale})
+        entries = with_env([Passive(), *classical(plant)], {"sensor_noise_scale": scale})
         comp = compare(entries, table2_conditions(), sea_time_s, plant=plant)
         c = costs(comp, names)
-        rows += [[f"x{scale:g}", str(cond.row), *(f"{c[i, j]:.3f}" for j in range(len(names)))]
-                 for i, cond in enumerate(comp.conditions)]
+        for i, cond in enumerate(comp.conditions):
+            out += emit(line([f"x{scale:g}", str(cond.row), *(f"{c[i, j]:.3f}" for j in range(len(names)))]))
         log.advance(1, f"noise x{scale:g}")
-    return table(["Noise", "Row", *names], rows)
+    return out
 
 
 def sea_oracle(plant: str, sea_time_s: float, log: ProgressLog) -> str:
     entries = classical_controllers(plant)
-    free = [c for c in entries if getattr(c, "estimates_sea", False)]
+    free = [c for c in entries if isinstance(c, EstimatedProbeLQR)]
+    if not free:
+        return "(no controller that estimates the sea)\n"
     oracle = next(c for c in entries if c.name == "probe_lqr")
     comp = compare([Passive(), oracle, *free], table2_conditions(), sea_time_s, plant=plant)
     names = ["probe_lqr", *(c.name for c in free)]
@@ -143,7 +167,7 @@ def sea_oracle(plant: str, sea_time_s: float, log: ProgressLog) -> str:
              *(f"{100 * (c[i, j] / c[i, 0] - 1):+.1f}%" for j in range(1, len(names)))]
             for i, cond in enumerate(comp.conditions)]
     log.advance(1, "sea oracle")
-    return table(["Row", *names, *(f"{n} loss" for n in names[1:])], rows)
+    return emit(table(["Row", *names, *(f"{n} loss" for n in names[1:])], rows))
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -151,15 +175,25 @@ def main(argv: list[str] | None = None) -> int:
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--plant", default="valve", choices=tuple(PLANTS), help="plant (default: valve)")
     parser.add_argument("--sea-time", type=float, default=240.0, help="sea time per row, s (default: 240)")
+    parser.add_argument("--controllers", help="comma-separated names of the classical controllers to study "
+                        "(default: all of agents.classical)")
     parser.add_argument("--out", type=Path, help="also write the tables to this Markdown file")
     args = parser.parse_args(argv)
+    global SELECTED
+    if args.controllers:
+        SELECTED = args.controllers.split(",")
+        known = [c.name for c in classical_controllers(args.plant)]
+        if unknown := sorted(set(SELECTED) - set(known)):
+            parser.error(f"--controllers: unknown {', '.join(unknown)}; valid: {', '.join(known)}")
     log = ProgressLog("robustness", len(scenarios()) + len(NOISE_SCALES) + 1, "studies", show=True)
     note = (f"Plant {args.plant}, Table 2 rows 1-5, {args.sea_time:g} s of sea time per row (60 s episodes from "
             f"seed {COMPARE_SEED}); cost: passive craft = 1.\n\n")
-    text = (note + "## Model error\n\n" + model_error(args.plant, args.sea_time, log)
-            + "\n## Sensor noise\n\n" + sensor_noise(args.plant, args.sea_time, log)
-            + "\n## The sea oracle\n\n" + sea_oracle(args.plant, args.sea_time, log))
-    print(text)
+    text = emit(note + "## Model error\n\n")
+    text += model_error(args.plant, args.sea_time, log)
+    text += emit("\n## Sensor noise\n\n")
+    text += sensor_noise(args.plant, args.sea_time, log)
+    text += emit("\n## The sea oracle\n\n")
+    text += sea_oracle(args.plant, args.sea_time, log)
     if args.out:
         args.out.write_text(text)
     return 0

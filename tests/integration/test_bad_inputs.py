@@ -874,7 +874,7 @@ for label, argv, names in [
     case("evaluate.py argument", label, lambda tmp, a=argv: cli("evaluate", a, tmp), SystemExit, names)
 case("evaluate.py argument", "compare --out a symbolic link",
      lambda tmp: linked_run(tmp, "evaluate", ["compare", "--out", "TMP/link"]), SystemExit, "symbolic link")
-for label, edit, names in [("compare --run with NaN weights", nan_weights, "not finite"),
+for label, edit, names in [("compare --run with NaN weights", nan_weights, "NaN or infinite"),
                            ("compare --run whose observations do not fit its env", other_layout, "shape")]:
     case("evaluate.py argument", label, lambda tmp, e=edit: edited_run(
         tmp, ["compare", "--run", "TMP/shipped", "--out", "TMP/out"], e), SystemExit, names)
@@ -888,7 +888,7 @@ for label, argv, names in [
     case("aalc-gym demo argument", label, lambda tmp, a=argv: cli("aalc_gym.__main__", a, tmp), SystemExit, names)
 case("aalc-gym demo argument", "demo --run with NaN weights",
      lambda tmp: (nan_weights(shipped_run(tmp)), cli("aalc_gym.__main__", ["demo", "--run", "TMP/shipped"], tmp)),
-     SystemExit, "not finite")
+     SystemExit, "NaN or infinite")
 
 for label, fields, names in [
     ("checkpoint_freq_steps: 1 (a checkpoint per vector step)", {"checkpoint_freq_steps": 1}, "checkpoint_freq_steps"),
