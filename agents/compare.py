@@ -11,6 +11,8 @@ the quadratic cost leaves out the contact term. The clairvoyant bound (:mod:`age
 that quadratic part with the whole episode's waves known: the share of the achievable cut,
 (1 - quadratic cost) / (1 - the bound's quadratic cost), is 0 for the passive craft and 1 for the bound. The
 best classical entry of a condition is the one of least cost among the classical designs (``classical``).
+Per episode, the bound-normalised score (:mod:`aalc_gym.score`) is the same share on that episode's waves; an
+entry scoring above 1 beyond the solver's tolerance is refused (:class:`EvaluationError`).
 
 Every entry runs on one plant (:mod:`agents.plants`: the ideal actuator by default, or a vent valve), in the env
 made with the plant's arguments and the entry's own ``env_kwargs`` (its observation layout); a learned policy
@@ -36,6 +38,7 @@ from aalc_gym.envs import ENV_KWARGS
 from aalc_gym.envs.bounds import TP_RANGE_S, speed
 from aalc_gym.envs.control import ControlModel
 from aalc_gym.presets import SEA_STATES
+from aalc_gym.score import bound_normalised_score
 from aalc_gym.table2 import RUNS
 from aalc_gym.validation import one_of, real
 
@@ -149,6 +152,26 @@ class Records:
             "quadratic_cost": float(np.mean(self.cost - self.contact_cost)),
         }
 
+    def episode_quadratic_costs(self) -> np.ndarray:
+        """(episodes,) the quadratic cost of each episode: the mean per step of the cost without its contact part."""
+        return (self.cost - self.contact_cost).reshape(-1, self.episode_steps).mean(axis=1)
+
+
+class EvaluationError(ValueError):
+    """An entry's result that no controller can reach on its episodes: a bound-normalised score above 1."""
+
+
+def episode_scores(records: dict[str, Records], name: str) -> np.ndarray | None:
+    """The bound-normalised score of each episode of entry ``name`` among a condition's ``records`` (entry ->
+    :class:`Records`), None without the clairvoyant bound; :class:`EvaluationError` above 1 + the tolerance."""
+    if "clairvoyant" not in records:
+        return None
+    passive, bound = (records[key].episode_quadratic_costs() for key in ("passive", "clairvoyant"))
+    try:
+        return bound_normalised_score(records[name].episode_quadratic_costs(), passive, bound)
+    except ValueError as err:
+        raise EvaluationError(f"{name}: {err}") from None
+
 
 STEP_KEYS = ("heave_m", "pitch_deg", "bow_accel_g", "rel_bow_motion_m", "contact")
 """The info keys recorded at every step (with the cost, minus the reward, and the applied command)."""
@@ -243,6 +266,12 @@ class Comparison:
         best = self.results[i]["clairvoyant"]["quadratic_cost"]
         return (1 - self.results[i][controller]["quadratic_cost"]) / (1 - best)
 
+    def scores(self, i: int, controller: str) -> dict[str, Any] | None:
+        """The bound-normalised score of ``controller`` in condition ``i``: its mean and its value per episode
+        (seed by seed), or None without the bound."""
+        scores = episode_scores(self.records[i], controller)
+        return None if scores is None else {"mean": float(np.mean(scores)), "episodes": scores.tolist()}
+
 
 def compare(controllers: list[Controller], conditions: list[Condition], sea_time_s: float = DEFAULT_SEA_TIME_S,
             first_seed: int = COMPARE_SEED, progress: bool = False, plant: str = "ideal") -> Comparison:
@@ -274,6 +303,11 @@ def compare(controllers: list[Controller], conditions: list[Condition], sea_time
         for controller in controllers:
             recs[controller.name] = run_episodes(controller, condition, seeds, episode_s, plant=plant_args)
             log.advance(len(seeds), f"row {condition.row} {controller.name}")
+        for name in recs:
+            try:
+                episode_scores(recs, name)
+            except EvaluationError as err:
+                raise EvaluationError(f"row {condition.row} ({condition.label}), {err}") from None
         records.append(recs)
         metrics = {name: r.significant() for name, r in recs.items()}
         passive = dict(metrics["passive"])
@@ -294,7 +328,8 @@ def compare(controllers: list[Controller], conditions: list[Condition], sea_time
 def to_json(comp: Comparison) -> dict:
     """The ``comparison.json`` document: the plant (its name and env arguments) and the learned entries trained on
     another (argument -> trained and here values); per condition, each entry's metrics (with the relative costs),
-    % changes vs passive and share of the achievable cut, and the best classical entry's; ``bounds`` names the
+    % changes vs passive, share of the achievable cut and bound-normalised score (its mean and per episode), and
+    the best classical entry's; ``bounds`` names the
     entries that are not controllers, ``classical`` the classical designs."""
     return {
         "plant": comp.plant,
@@ -312,6 +347,7 @@ def to_json(comp: Comparison) -> dict:
              "results": comp.results[i],
              "change_pct_vs_passive": {name: comp.change_pct(i, name) for name in comp.controllers[1:]},
              "achievable_cut_share": {name: comp.cut_share(i, name) for name in comp.controllers},
+             "bound_normalised_score": {name: comp.scores(i, name) for name in comp.controllers},
              "best_classical": _best_classical_json(comp, i)}
             for i, c in enumerate(comp.conditions)
         ],
@@ -323,7 +359,7 @@ def _best_classical_json(comp: Comparison, i: int) -> dict | None:
     if best is None:
         return None
     return {"controller": best, "results": comp.results[i][best], "change_pct_vs_passive": comp.change_pct(i, best),
-            "achievable_cut_share": comp.cut_share(i, best)}
+            "achievable_cut_share": comp.cut_share(i, best), "bound_normalised_score": comp.scores(i, best)}
 
 
 def to_markdown(comp: Comparison) -> str:
