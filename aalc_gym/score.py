@@ -27,7 +27,7 @@ from typing import Any
 
 import numpy as np
 
-from .validation import integer, one_of
+from .validation import integer, one_of, show
 
 TOLERANCE = 1e-6
 """How far above 1 a score may lie before it is refused. The bound's cost is that of a feasible plan, so it
@@ -50,9 +50,10 @@ def bound_normalised_score(cost: Any, passive_cost: Any, bound_cost: Any, tolera
     j, passive, bound = (np.asarray(x, dtype=float) for x in (cost, passive_cost, bound_cost))
     for name, x in (("cost", j), ("passive cost", passive), ("bound cost", bound)):
         if not np.all(np.isfinite(x)):
-            raise ValueError(f"the {name} must be finite, got {x}")
+            raise ValueError(f"the {name} must be finite, got {show(x.tolist())}")
     if np.any(bound >= passive):
-        raise ValueError(f"the bound cost must be below the passive cost, got bound {bound} and passive {passive}")
+        raise ValueError(f"the bound cost must be below the passive cost, got bound {show(bound.tolist())} and "
+                         f"passive {show(passive.tolist())}")
     score = (passive - j) / (passive - bound)
     worst = float(np.max(score))
     if worst > 1 + tolerance:
