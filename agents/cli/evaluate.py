@@ -104,7 +104,14 @@ def add_passive(subparsers: argparse._SubParsersAction[argparse.ArgumentParser])
 
 def run_compare(args: argparse.Namespace) -> str:
     """Controllers compared over the Table 2 conditions (or ``--condition``s); writes the table and plots."""
-    from ..compare import compare, default_controllers, parse_condition, table2_conditions, write_outputs
+    from ..compare import (
+        EvaluationError,
+        compare,
+        default_controllers,
+        parse_condition,
+        table2_conditions,
+        write_outputs,
+    )
 
     out = output_folder(args)
     try:
@@ -117,6 +124,8 @@ def run_compare(args: argparse.Namespace) -> str:
                        plant=args.plant)
     except KeyboardInterrupt:
         raise interrupted(f"during the comparison: nothing written to {out}") from None
+    except EvaluationError as err:  # an entry above the bound: its figures cannot be right
+        args.parser.exit(1, f"{args.parser.prog}: evaluation error: {err}; nothing written to {out}\n")
     try:
         table = write_outputs(comp, out)
     except KeyboardInterrupt:

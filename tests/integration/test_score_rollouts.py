@@ -10,6 +10,7 @@ import pytest
 
 from aalc_gym.score import TOLERANCE, bound_normalised_score, reference
 from agents.clairvoyant import ESTIMATE_NAME, Clairvoyant, plan_episode
+from agents.cli.evaluate import main as evaluate
 from agents.compare import (
     EvaluationError,
     compare,
@@ -108,3 +109,15 @@ def test_reference_costs_agree_with_a_fresh_solve(plant, row, seed):
     fresh = [run_episodes(c, condition, [seed], 60.0, plant=PLANTS[plant]).episode_quadratic_costs()[0]
              for c in (Passive(), Clairvoyant())]
     np.testing.assert_allclose(fresh, [ref.passive_cost, ref.bound_cost], rtol=REFERENCE_RTOL)
+
+
+def test_evaluate_compare_stops_on_an_entry_above_the_bound_and_writes_nothing(monkeypatch, tmp_path, capsys):
+    monkeypatch.setattr("agents.compare.default_controllers",
+                        lambda *args, **kwargs: [Passive(), MoreAuthority(), Clairvoyant()])
+    out = tmp_path / "report"
+    with pytest.raises(SystemExit) as stop:
+        evaluate(["compare", "--out", str(out), "--sea-time", str(EPISODE_S), "--condition", "30/1.98/7.02"])
+    assert stop.value.code == 1
+    assert "evaluation error: row 1 (30 kn Hs 1.98 m Tp 7.02 s design), more authority: a bound-normalised " \
+           "score of 1." in capsys.readouterr().err
+    assert not out.exists() or not any(out.iterdir())
