@@ -329,8 +329,8 @@ def to_json(comp: Comparison) -> dict:
     """The ``comparison.json`` document: the plant (its name and env arguments) and the learned entries trained on
     another (argument -> trained and here values); per condition, each entry's metrics (with the relative costs),
     % changes vs passive, share of the achievable cut and bound-normalised score (its mean and per episode), and
-    the best classical entry's; ``bounds`` names the
-    entries that are not controllers, ``classical`` the classical designs."""
+    the best classical entry's; ``bounds`` names the entries that are not controllers, ``classical`` the classical
+    designs."""
     return {
         "plant": comp.plant,
         "plant_kwargs": comp.plant_kwargs,
