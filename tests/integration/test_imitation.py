@@ -34,7 +34,7 @@ def test_imitation_folder_opens_safely_and_is_named_for_its_method(imitated):
     log = json.loads((imitated / "imitation.json").read_text())
     assert log["teacher"] == "probe_lqr" and [r["samples"] for r in log["log"]] == [400, 800]
     assert load_run(imitated).status["status"] == "complete"
-    assert [c.name for c in default_controllers([imitated])][3] == "imitation"
+    assert [c.name for c in default_controllers([imitated])][-2] == "imitation"  # the learned entry, before the bound
 
 
 def test_student_follows_the_teacher_on_new_episodes(imitated):

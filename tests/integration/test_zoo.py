@@ -12,6 +12,7 @@ import yaml
 
 import aalc_gym
 from agents import run_layouts
+from agents.classical import classical_controllers
 from agents.policy import SB3Policy
 from agents.run_layouts import algo_from_model, locate
 
@@ -76,7 +77,8 @@ def test_evaluate_compare_opens_zoo_runs(zoo_runs, tmp_path):
     subprocess.run([*command, "--trust-pickle"], cwd=ROOT, check=True, capture_output=True, text=True, timeout=600)
     results = json.loads((tmp_path / "comparison.json").read_text())["conditions"][0]["results"]
     names = [f"ppo:{zoo_runs['ppo'].name}", f"sac:{zoo_runs['sac'].name}"]
-    assert list(results) == ["passive", "lqr", "probe_lqr", *names, "clairvoyant"]
+    classical = [c.name for c in classical_controllers()]
+    assert list(results) == ["passive", *classical, *names, "clairvoyant"]
     for name in names:
         assert results[name]["rms_command"] > 0  # the policy acts
 
