@@ -136,11 +136,18 @@ class ProbeLQR(ModelController):
         return lqr_gain(phi, gamma, rows, self.effort_scale * effort)
 
     def act(self, obs: np.ndarray, env: gym.Env) -> np.ndarray:
-        return np.clip(self.law(obs, env), *self.command_bounds).astype(np.float32)
+        e = single(env)
+        return self.commands(np.asarray(obs)[None], e.measured_state[None], e.command[None])[0]
 
     def act_batch(self, obs: np.ndarray, envs: VectorEnv) -> np.ndarray:
-        u = self.batch_law(obs, batch(envs).measured_state)
-        return np.clip(u, *self.command_bounds).astype(np.float32)
+        e = batch(envs)
+        return self.commands(obs, e.measured_state, e.command)
+
+    def commands(self, obs: np.ndarray, states: np.ndarray, applied: np.ndarray) -> np.ndarray:
+        """The commands (N, n) float32 for the observations (N, n_obs), measured states (N, n_x) and the commands
+        the actuator applied last step (N, n; the designs in delta-u form and the MPC start from them): here the
+        linear law clipped to the command bounds (it updates the probe histories: once per step)."""
+        return np.clip(self.batch_law(obs, states), *self.command_bounds).astype(np.float32)
 
     def law(self, obs: np.ndarray, env: gym.Env) -> np.ndarray:
         """The linear control law's command before clipping (it updates the probe history: once per step)."""
@@ -189,14 +196,6 @@ class RateProbeLQR(ProbeLQR):
 
     def solve(self, phi: np.ndarray, gamma: np.ndarray, rows: np.ndarray, effort: float) -> np.ndarray:
         return rate_gain(phi, gamma, rows, self.effort_scale * effort, self.rate_weight)
-
-    def act(self, obs: np.ndarray, env: gym.Env) -> np.ndarray:
-        e = single(env)
-        return self.commands(np.asarray(obs)[None], e.measured_state[None], e.command[None])[0]
-
-    def act_batch(self, obs: np.ndarray, envs: VectorEnv) -> np.ndarray:
-        e = batch(envs)
-        return self.commands(obs, e.measured_state, e.command)
 
     def commands(self, obs: np.ndarray, states: np.ndarray, applied: np.ndarray) -> np.ndarray:
         """The commands (N, n) float32 from the observations, states and last applied commands (N, n): u_{k-1}

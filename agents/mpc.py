@@ -30,15 +30,12 @@ import math
 from dataclasses import dataclass
 from pathlib import Path
 
-import gymnasium as gym
 import numpy as np
-from gymnasium.vector import VectorEnv
 from scipy.linalg import solve_discrete_are
 
 from aalc_gym.envs.control import ControlModel
 from aalc_gym.validation import integer, real
 
-from .controller import batch, single
 from .lqr import PROBE_TAPS, ProbeLQR, probe_model
 from .plants import plant_kwargs
 
@@ -275,14 +272,6 @@ class ProbeMPC(ProbeLQR):
             self._designs[key] = condense(phi, gamma, rows, self.effort_scale * effort, self.horizon,
                                           self.rate_weight, math.isfinite(self.slew))
         return key
-
-    def act(self, obs: np.ndarray, env: gym.Env) -> np.ndarray:
-        e = single(env)
-        return self.commands(np.asarray(obs)[None], e.measured_state[None], e.command[None])[0]
-
-    def act_batch(self, obs: np.ndarray, envs: VectorEnv) -> np.ndarray:
-        e = batch(envs)
-        return self.commands(obs, e.measured_state, e.command)
 
     def commands(self, obs: np.ndarray, states: np.ndarray, applied: np.ndarray) -> np.ndarray:
         """The first planned commands (N, n) float32 for the observations (N, n_obs), states (N, n_x) and the
