@@ -119,6 +119,12 @@ def _is_disk_full(err: BaseException) -> bool:
     return os.strerror(errno.ENOSPC) in str(err)
 
 
+def _raise_if_disk_full(err: BaseException, path: str | Path) -> None:
+    """Raise :class:`DiskFullError` naming ``path`` if ``err`` is a full disk not yet reported as one."""
+    if _is_disk_full(err) and not isinstance(err, DiskFullError):
+        raise DiskFullError(errno.ENOSPC, os.strerror(errno.ENOSPC), str(path)) from None
+
+
 @contextlib.contextmanager
 def atomic_path(path: str | Path) -> Iterator[Path]:
     """A temporary path beside ``path`` to write to; on success it replaces ``path`` in one rename (which
@@ -133,8 +139,7 @@ def atomic_path(path: str | Path) -> Iterator[Path]:
         os.chmod(tmp, 0o666 & ~_UMASK)  # mkstemp's file is private: give it a new file's usual permissions
         os.replace(tmp, path)
     except Exception as err:
-        if _is_disk_full(err) and not isinstance(err, DiskFullError):
-            raise DiskFullError(errno.ENOSPC, os.strerror(errno.ENOSPC), str(path)) from None
+        _raise_if_disk_full(err, path)
         raise
     finally:
         if tmp is not None:
@@ -217,8 +222,7 @@ def temporary_folder(beside: Path) -> Iterator[Path]:
         os.chmod(folder, 0o777 & ~_UMASK)
         yield folder
     except Exception as err:
-        if _is_disk_full(err) and not isinstance(err, DiskFullError):
-            raise DiskFullError(errno.ENOSPC, os.strerror(errno.ENOSPC), str(beside)) from None
+        _raise_if_disk_full(err, beside)
         raise
     finally:
         if folder is not None:
