@@ -99,19 +99,52 @@ class SB3Policy(Controller):
         would. A recurrent policy carries one state per row."""
         if self.stats is not None:
             obs = self.stats.normalize_obs(obs)
+        if self.recurrent:
+            actions = self._recurrent_actions(obs)
+        else:
+            actions = self._actions(obs)
+        return np.clip(actions, -1.0, 1.0)
+
+    def _actions(self, obs: np.ndarray) -> np.ndarray:
+        """What SB3's ``policy.predict(row, deterministic=True)`` gives for each row, with its per-call work
+        (evaluation mode, input checks) done once per batch: the same network calls, so the same floats."""
+        import torch
+
+        policy = self.policy
+        policy.set_training_mode(False)
+        forward = deterministic_forward(policy)
+        with torch.no_grad():
+            rows = [forward(torch.as_tensor(row[None], device=policy.device)) for row in obs]
+        actions = torch.cat(rows).cpu().numpy().reshape(-1, *policy.action_space.shape)
+        if policy.squash_output:
+            return policy.unscale_action(actions)
+        return np.clip(actions, policy.action_space.low, policy.action_space.high)
+
+    def _recurrent_actions(self, obs: np.ndarray) -> np.ndarray:
         if self._state is None:
             self._state = [None] * len(obs)
         actions = []
+        start = np.array([self._start])
         for i, row in enumerate(obs):
-            if self.recurrent:
-                start = np.array([self._start])
-                action, self._state[i] = self.policy.predict(row, state=self._state[i], episode_start=start,
-                                                             deterministic=True)
-            else:
-                action, _ = self.policy.predict(row, deterministic=True)
+            action, self._state[i] = self.policy.predict(row, state=self._state[i], episode_start=start,
+                                                         deterministic=True)
             actions.append(action)
         self._start = False
-        return np.clip(np.array(actions), -1.0, 1.0)
+        return np.array(actions)
+
+
+def deterministic_forward(policy):
+    """``policy._predict(obs, deterministic=True)``; for an actor-critic policy of diagonal Gaussian actions (PPO's)
+    the same calls without building the distribution, whose mode is the action network's output."""
+    from stable_baselines3.common.distributions import DiagGaussianDistribution
+    from stable_baselines3.common.policies import ActorCriticPolicy, BasePolicy
+
+    if isinstance(policy, ActorCriticPolicy) and type(policy.action_dist) is DiagGaussianDistribution:
+        def forward(obs):
+            features = BasePolicy.extract_features(policy, obs, policy.pi_features_extractor)
+            return policy.action_net(policy.mlp_extractor.forward_actor(features))
+        return forward
+    return lambda obs: policy._predict(obs, deterministic=True)
 
 
 def env_layout(kwargs: dict) -> dict:
