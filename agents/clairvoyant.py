@@ -51,7 +51,7 @@ import gymnasium as gym
 import numpy as np
 import scipy.sparse as sp
 from gymnasium.vector import VectorEnv
-from scipy.linalg import cho_factor, cho_solve, toeplitz
+from scipy.linalg import cho_factor, cho_solve, lapack, toeplitz
 from scipy.optimize import lsq_linear
 
 from aalc_gym.constants import GRAVITY_M_S2
@@ -80,16 +80,21 @@ class SetUp:
         self.discrete, self.rows, self.effort, self.steps = discrete, rows, effort, steps
 
     @cached_property
+    def markov(self) -> np.ndarray:
+        """:func:`markov_parameters` (N, 2, n)."""
+        return markov_parameters(self.discrete, self.rows, self.steps)
+
+    @cached_property
     def lifted(self) -> np.ndarray:
         """G (2 N, N n): :func:`lifted_map`, read-only."""
-        g = lifted_map(self.discrete, self.rows, self.steps)
+        g = lifted_map(self.markov)
         g.setflags(write=False)
         return g
 
     @cached_property
     def normal(self) -> tuple[np.ndarray, np.ndarray]:
-        """The Hessian G'G + effort I and its inverse: :func:`normal_matrices`."""
-        return normal_matrices(self.lifted, self.effort)
+        """The Hessian G'G + effort I and its inverse: :func:`normal_matrices` of :func:`gram_matrix`."""
+        return normal_matrices(gram_matrix(self.markov), self.effort)
 
     @cached_property
     def state_space(self) -> tuple[sp.csc_matrix, sp.csc_matrix, sp.csc_matrix]:
@@ -250,20 +255,44 @@ def markov_parameters(discrete, rows: np.ndarray, steps: int) -> np.ndarray:
     return out
 
 
-def lifted_map(discrete, rows: np.ndarray, steps: int) -> np.ndarray:
+def lifted_map(markov: np.ndarray) -> np.ndarray:
     """G (m N, n N): the weighted outputs after steps 1..N, stacked output by output, from the commands
-    u_0..u_{N-1} stacked input by input (``rows`` (m, n_x): the weighted outputs from the state)."""
-    h = markov_parameters(discrete, rows, steps)
-    zero = np.zeros(steps)
-    return np.block([[toeplitz(h[:, i, j], zero) for j in range(h.shape[2])] for i in range(h.shape[1])])
+    u_0..u_{N-1} stacked input by input, for the Markov parameters ``markov`` (N, m, n): a block of
+    lower-triangular Toeplitz matrices."""
+    zero = np.zeros(len(markov))
+    return np.block([[toeplitz(markov[:, i, j], zero) for j in range(markov.shape[2])]
+                     for i in range(markov.shape[1])])
 
 
-def normal_matrices(lifted: np.ndarray, effort: float) -> tuple[np.ndarray, np.ndarray]:
-    """H = G'G + effort I, the Hessian of the plan's cost, and its inverse: the same for every episode of a
-    set-up."""
-    hessian = lifted.T @ lifted
-    hessian[np.diag_indices_from(hessian)] += effort
-    inverse = _solve(hessian, np.eye(len(hessian)))
+def gram_matrix(markov: np.ndarray) -> np.ndarray:
+    """G'G for the G of :func:`lifted_map`, in O(N^2) per block. Its block (j, l) is sum_i T_ij' T_il, where
+    (T_a' T_b)[p, q] = sum over k >= max(p, q) of a[k - p] b[k - q]; counted from the last step (p' = N-1-p,
+    q' = N-1-q) this is R[p', q'] = R[p'-1, q'-1] + a[p'] b[q']: a running sum along each diagonal."""
+    steps, _, n_u = markov.shape
+    gram = np.empty((n_u * steps, n_u * steps))
+    for j in range(n_u):
+        for m in range(j, n_u):
+            products = markov[:, :, j] @ markov[:, :, m].T  # sum_i a_i[p'] b_i[q']
+            running = products.copy()
+            for p in range(1, steps):
+                running[p, 1:] += running[p - 1, :-1]
+            block = running[::-1, ::-1]
+            if j == m:
+                block = np.triu(block) + np.triu(block, 1).T
+            gram[j * steps:(j + 1) * steps, m * steps:(m + 1) * steps] = block
+            gram[m * steps:(m + 1) * steps, j * steps:(j + 1) * steps] = block.T
+    return gram
+
+
+def normal_matrices(gram: np.ndarray, effort: float) -> tuple[np.ndarray, np.ndarray]:
+    """H = G'G + effort I (``gram`` = G'G), the Hessian of the plan's cost, and its inverse (from its Cholesky
+    factor): the same for every episode of a set-up."""
+    hessian = gram + effort * np.eye(len(gram))
+    factor, info = lapack.dpotrf(hessian, lower=False)
+    inverse, info_inverse = lapack.dpotri(factor, lower=False) if info == 0 else (None, info)
+    if info or info_inverse:
+        raise np.linalg.LinAlgError(f"the plan's Hessian is not positive definite (LAPACK info {info or info_inverse})")
+    inverse = np.triu(inverse) + np.triu(inverse, 1).T
     for m in (hessian, inverse):
         m.setflags(write=False)
     return hessian, inverse
@@ -295,11 +324,13 @@ def box_qp(hessian: np.ndarray, inverse: np.ndarray, linear: np.ndarray, lower: 
         value = np.where(at_upper[index], upper[index], lower[index])
         u, mu = unbounded.copy(), np.zeros(unbounded.size)
         if 0 < index.size <= rest.size:
-            mu[index] = _solve(inverse[np.ix_(index, index)], unbounded[index] - value)
-            u -= inverse[:, index] @ mu[index]
+            columns = inverse[:, index]
+            mu[index] = _solve(columns[index], unbounded[index] - value)
+            u -= columns @ mu[index]
         elif index.size:
             u[index] = value
-            u[rest] = _solve(hessian[np.ix_(rest, rest)], -linear[rest] - hessian[np.ix_(rest, index)] @ value)
+            rows = hessian[rest]
+            u[rest] = _solve(rows[:, rest], -linear[rest] - rows[:, index] @ value)
             mu[index] = -(hessian[index] @ u + linear[index])
         u[index] = value
         above, below = u > upper, u < lower

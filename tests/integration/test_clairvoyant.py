@@ -14,7 +14,9 @@ from agents.clairvoyant import (
     SetUp,
     actuator_path,
     box_qp,
+    gram_matrix,
     kkt_violation,
+    lifted_map,
     normal_matrices,
     plan_episode,
     slew_kkt_violation,
@@ -114,11 +116,25 @@ def test_four_compartments_reach_the_same_bound_as_the_pairs():
                                                                        rel=1e-9)
 
 
+@pytest.mark.parametrize("n_compartments", [2, 4])
+def test_the_gram_matrix_of_the_toeplitz_recursion_is_the_dense_product(n_compartments):
+    """G'G by running sums along its diagonals equals the dense product G'G to rounding, symmetric."""
+    rng = np.random.default_rng(1)
+    markov = rng.normal(size=(50, 2, n_compartments)) * np.exp(-0.1 * np.arange(50))[:, None, None]
+    lifted = lifted_map(markov)
+    gram = gram_matrix(markov)
+    np.testing.assert_allclose(gram, lifted.T @ lifted, rtol=0, atol=1e-13 * np.abs(lifted.T @ lifted).max())
+    np.testing.assert_array_equal(gram, gram.T)
+    changed = markov.copy()
+    changed[10, 1, 0] += 1e-6
+    assert not np.allclose(gram_matrix(changed), gram, rtol=0, atol=1e-12)
+
+
 @pytest.mark.parametrize("upper", [1.0, 0.5])
 def test_pivoting_matches_scipy_bounded_least_squares(upper):
     rng = np.random.default_rng(0)
     lifted, target = rng.normal(size=(80, 40)), 20 * rng.normal(size=80)
-    hessian, inverse = normal_matrices(lifted, 0.01)
+    hessian, inverse = normal_matrices(lifted.T @ lifted, 0.01)
     low, high = np.full(40, -1.0), np.full(40, upper)
     u = box_qp(hessian, inverse, lifted.T @ target, low, high)
     system = np.vstack([lifted, 0.1 * np.eye(40)])
