@@ -289,10 +289,12 @@ def normal_matrices(gram: np.ndarray, effort: float) -> tuple[np.ndarray, np.nda
     factor): the same for every episode of a set-up."""
     hessian = gram + effort * np.eye(len(gram))
     factor, info = lapack.dpotrf(hessian, lower=False)
-    inverse, info_inverse = lapack.dpotri(factor, lower=False) if info == 0 else (None, info)
-    if info or info_inverse:
-        raise np.linalg.LinAlgError(f"the plan's Hessian is not positive definite (LAPACK info {info or info_inverse})")
-    inverse = np.triu(inverse) + np.triu(inverse, 1).T
+    if info:
+        raise np.linalg.LinAlgError(f"the plan's Hessian is not positive definite (LAPACK dpotrf info {info})")
+    upper, info = lapack.dpotri(factor, lower=False)
+    if info:
+        raise np.linalg.LinAlgError(f"the plan's Hessian is singular (LAPACK dpotri info {info})")
+    inverse = np.triu(upper) + np.triu(upper, 1).T
     for m in (hessian, inverse):
         m.setflags(write=False)
     return hessian, inverse
