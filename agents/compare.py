@@ -354,6 +354,18 @@ def to_json(comp: Comparison) -> dict:
     }
 
 
+def finite_or_null(value: Any) -> Any:
+    """``value`` with every NaN or infinite float (e.g. a % change from a passive figure of 0) as None, so that
+    the document is JSON that strict parsers read (RFC 8259 has no NaN)."""
+    if isinstance(value, dict):
+        return {k: finite_or_null(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [finite_or_null(v) for v in value]
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    return value
+
+
 def _best_classical_json(comp: Comparison, i: int) -> dict | None:
     best = comp.best_classical(i)
     if best is None:
@@ -423,7 +435,8 @@ def write_outputs(comp: Comparison, out: str | Path) -> str:
     with staged_files(out) as stage:  # a set of files replaced together, never followed through a link
         (stage / "comparison.md").write_text(note + table)
         write_csv(comp, stage / "comparison.csv")
-        (stage / "comparison.json").write_text(json.dumps(to_json(comp), indent=2) + "\n")
+        (stage / "comparison.json").write_text(json.dumps(finite_or_null(to_json(comp)), indent=2,
+                                                          allow_nan=False) + "\n")
         spectra_plot(comp, stage / "bow_accel_spectra.png")
         clearance_plot(comp, stage / "bow_clearance.png")
         reduction_plot(comp, stage / "reductions.png")

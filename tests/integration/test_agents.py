@@ -175,11 +175,16 @@ def test_stats_from_another_run(run_copy):
         SB3Policy.from_run(run_copy)
 
 
+def refuse_non_json(constant: str):
+    raise AssertionError(f"comparison.json holds {constant}, which is not JSON")
+
+
 def test_evaluate_compare_on_the_shipped_policy(tmp_path):
     subprocess.run([sys.executable, "evaluate.py", "compare", "--sea-time", "3", "--out", str(tmp_path)],
                    cwd=ROOT, check=True, capture_output=True, text=True)
-    data = json.loads((tmp_path / "comparison.json").read_text())
+    data = json.loads((tmp_path / "comparison.json").read_text(), parse_constant=refuse_non_json)
     assert [c["row"] for c in data["conditions"]] == [1, 2, 3, 4, 5]
+    assert data["conditions"][0]["change_pct_vs_passive"]["lqr"]["rms_command"] is None  # passive's is 0
     for c in data["conditions"]:
         assert {"row", "speed_kn", "sea_state", "hs_m", "tp_s", "results"} <= set(c)
         assert list(c["results"]) == ["passive", *CLASSICAL, "ppo", "imitation_ppo", "clairvoyant"]
