@@ -25,7 +25,7 @@ import csv
 import json
 import math
 import sys
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -59,8 +59,8 @@ EPISODE_S = 60.0
 
 ENV_ID = "aalc_gym/JeffB-v1"
 
-OUTPUT_FILES = ("comparison.md", "comparison.csv", "comparison.json", "bow_accel_spectra.png", "bow_clearance.png",
-                "reductions.png")
+OUTPUT_FILES = ("comparison.md", "comparison.csv", "comparison.json", "episodes.csv", "bow_accel_spectra.png",
+                "bow_clearance.png", "reductions.png")
 """What :func:`write_outputs` writes, all together or none."""
 
 METRICS = {  # JSON key: (table heading, number format)
@@ -249,6 +249,7 @@ class Comparison:
     plant: str  # the plant's name (agents/plants.py) or env id
     plant_kwargs: dict[str, Any]  # the env arguments that make it
     trained_elsewhere: dict[str, dict[str, tuple[Any, Any]]]  # learned entry -> plant argument -> (trained, here)
+    training_seeds: dict[str, int] = field(default_factory=dict)  # learned entry -> its run's training seed
 
     def best_classical(self, i: int) -> str | None:
         """The classical entry of least cost in condition ``i`` (the first of equals), None without one."""
@@ -318,8 +319,10 @@ def compare(controllers: list[Controller], conditions: list[Condition], sea_time
     dt_s = records[0]["passive"].dt_s
     bounds = [c.name for c in controllers if c.bound]
     classical = [c.name for c in controllers if c.classical]
+    seeds_of = {c.name: getattr(c, "training_seed", None) for c in controllers}  # a learned policy's run's seed
+    training_seeds = {name: seed for name, seed in seeds_of.items() if seed is not None}
     return Comparison(list(conditions), names, results, records, len(seeds) * episode_s, episode_s, seeds, dt_s,
-                      bounds, classical, plant, plant_args, trained_elsewhere)
+                      bounds, classical, plant, plant_args, trained_elsewhere, training_seeds)
 
 
 # -- outputs -----------------------------------------------------------------------------------------------
@@ -400,7 +403,9 @@ def write_csv(comp: Comparison, path: Path) -> None:
 
 
 def write_outputs(comp: Comparison, out: str | Path) -> str:
-    """comparison.md, comparison.csv, comparison.json and the plots in ``out``; returns the Markdown."""
+    """comparison.md, comparison.csv, comparison.json, the per-episode rows (:mod:`agents.episodes`) and the plots
+    in ``out``; returns the Markdown."""
+    from .episodes import write_episodes
     from .plots import clearance_plot, reduction_plot, spectra_plot
 
     table = to_markdown(comp)
@@ -424,6 +429,7 @@ def write_outputs(comp: Comparison, out: str | Path) -> str:
         (stage / "comparison.md").write_text(note + table)
         write_csv(comp, stage / "comparison.csv")
         (stage / "comparison.json").write_text(json.dumps(to_json(comp), indent=2) + "\n")
+        write_episodes(comp, stage / "episodes.csv")
         spectra_plot(comp, stage / "bow_accel_spectra.png")
         clearance_plot(comp, stage / "bow_clearance.png")
         reduction_plot(comp, stage / "reductions.png")

@@ -35,6 +35,8 @@ class SB3Policy(Controller):
         self.recurrent = getattr(policy, "lstm_actor", None) is not None
         self.trained_env_kwargs: dict | None = None
         """The arguments of the env it was trained in (its id's with the run's over them), None if unknown."""
+        self.training_seed: int | None = None
+        """The seed of its training run (the run's ``config.yaml``), None if unknown."""
         self._state: list | None = None  # a recurrent policy's state per sub-env
         self._start = True
 
@@ -58,6 +60,8 @@ class SB3Policy(Controller):
                           f"of {status.get('total_timesteps', '?')} steps)", stacklevel=2)
         policy = cls(run.policy, run.normalization, name, f"{folder} ({run.algorithm})", run.algorithm)
         policy.trained_env_kwargs = trained_env(run.config, Path(folder))
+        seed = run.config.get("seed") if isinstance(run.config, dict) else None
+        policy.training_seed = seed if isinstance(seed, int) and not isinstance(seed, bool) else None
         try:
             policy.env_kwargs = env_layout(policy.trained_env_kwargs or {})
         except (TypeError, ValueError) as err:
