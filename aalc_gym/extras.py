@@ -1,7 +1,7 @@
 """Optional dependencies: which ``pip install "aalc-gym[EXTRA]"`` brings a missing module.
 
-The core install (numpy, scipy, gymnasium) runs the environment; training, plots, sweeps and rl-zoo3 are
-extras (``pyproject.toml``). :func:`hint` turns the ``ModuleNotFoundError`` of a missing extra into a
+The core install (numpy, scipy, gymnasium) runs the environment; training, plots, sweeps, rl-zoo3 and the
+statistics are extras (``pyproject.toml``). :func:`hint` turns the ``ModuleNotFoundError`` of a missing extra into a
 one-line message naming it.
 """
 
@@ -23,6 +23,7 @@ EXTRA_OF_MODULE = {
     "ray": "sweep",
     "rl_zoo3": "zoo",
     "tensorboard": "tensorboard",
+    "rliable": "benchmark",
 }
 """Top-level module -> the extra that installs it."""
 

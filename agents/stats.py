@@ -32,6 +32,7 @@ from typing import Any
 
 import numpy as np
 
+from aalc_gym.extras import hint
 from aalc_gym.validation import integer, show
 
 from .files import staged_files
@@ -256,7 +257,8 @@ def main(argv: list[str] | None = None) -> None:
     args = parser.parse_args(argv)
     try:
         out = None if args.out is None else check_output_folder(args.out)
-        print(report(read_episodes(args.episodes), args.against, out, args.seed, args.reps), end="")
+        with hint(exit=True):
+            print(report(read_episodes(args.episodes), args.against, out, args.seed, args.reps), end="")
     except (OSError, ValueError, TypeError) as err:
         parser.exit(2, f"error: {err}\n")
 
