@@ -181,18 +181,17 @@ def _plot_profile(tau: np.ndarray, profiles: dict, intervals: dict, path: Path) 
 # -- from the comparison's per-episode rows -------------------------------------------------------------------
 
 
-def entry_of(controller: str) -> str:
-    """The entry a comparison's controller belongs to: the comparison names the policies of several run
-    folders ``algo:folder``, whose runs (training seeds) form one entry ``algo``."""
-    return controller.split(":", 1)[0]
-
-
-def score_matrices(rows: Sequence[Mapping[str, str]]) -> tuple[list[str], dict[str, np.ndarray]]:
+def score_matrices(rows: Sequence[Mapping[str, str]], entries: Mapping[str, str] | None = None,
+                   ) -> tuple[list[str], dict[str, np.ndarray]]:
     """The tasks (condition labels, in first-seen order) and each entry's (runs, tasks) scores from the rows of
-    ``episodes.csv`` (:mod:`agents.episodes`): an entry with several training seeds has one run per seed (its
-    mean score over the episodes of each condition), any other one run per episode seed. ValueError for rows
-    without a score (a comparison without the bound) or an entry without a score in every condition."""
+    ``episodes.csv`` (:mod:`agents.episodes`). An entry is a controller, or the controllers ``entries`` maps to
+    one name (the policies of several training runs, e.g. ``{"ppo:seed_0": "ppo", "ppo:seed_1": "ppo"}``). An
+    entry with several training seeds has one run per seed (its mean score over the episodes of each condition),
+    any other one run per episode seed. ValueError for rows without a score (a comparison without the bound) or
+    an entry without a score in every condition."""
     from .episodes import condition_label
+
+    entries = entries or {}
 
     cells: dict[str, dict[str, dict[str, list[float]]]] = {}  # entry -> task -> run -> scores
     tasks: list[str] = []
@@ -203,7 +202,7 @@ def score_matrices(rows: Sequence[Mapping[str, str]]) -> tuple[list[str], dict[s
         task = condition_label(row)
         if task not in tasks:
             tasks.append(task)
-        entry = cells.setdefault(entry_of(row["controller"]), {})
+        entry = cells.setdefault(entries.get(row["controller"], row["controller"]), {})
         entry.setdefault(task, {}).setdefault(f"{row['training_seed']}/{row['episode_seed']}", []).append(
             float(row["bns"]))
     matrices = {}
@@ -225,11 +224,11 @@ def score_matrices(rows: Sequence[Mapping[str, str]]) -> tuple[list[str], dict[s
 
 
 def report(rows: Sequence[Mapping[str, str]], against: str = "probe_lqr", out: str | Path | None = None,
-           seed: int = 0, reps: int = DEFAULT_REPS) -> str:
+           seed: int = 0, reps: int = DEFAULT_REPS, entries: Mapping[str, str] | None = None) -> str:
     """A Markdown table of each entry's runs, IQM, optimality gap and P(entry > ``against``) over the
-    conditions of ``rows`` (``episodes.csv``); with ``out``, the performance profile written there as
-    :data:`PROFILE_FILE`."""
-    tasks, matrices = score_matrices(rows)
+    conditions of ``rows`` (``episodes.csv``; ``entries`` as :func:`score_matrices`); with ``out``, the
+    performance profile written there as :data:`PROFILE_FILE`."""
+    tasks, matrices = score_matrices(rows, entries)
     if against not in matrices:
         raise ValueError(f"against {against!r}: not an entry of the comparison; entries: {', '.join(matrices)}")
     stats = aggregates(matrices, seed, reps)
@@ -254,13 +253,31 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--out", help=f"folder for {PROFILE_FILE} (default: none written)")
     parser.add_argument("--seed", type=int, default=0, help="the bootstrap's seed")
     parser.add_argument("--reps", type=int, default=DEFAULT_REPS, help="bootstrap resamples")
+    parser.add_argument("--entry", action="append", default=[], metavar="NAME=CONTROLLER,CONTROLLER,...",
+                        help="pool the controllers (training runs) into one entry NAME; repeatable")
     args = parser.parse_args(argv)
     try:
         out = None if args.out is None else check_output_folder(args.out)
+        entries = pooled(args.entry)
         with hint(exit=True):
-            print(report(read_episodes(args.episodes), args.against, out, args.seed, args.reps), end="")
+            print(report(read_episodes(args.episodes), args.against, out, args.seed, args.reps, entries), end="")
     except (OSError, ValueError, TypeError) as err:
         parser.exit(2, f"error: {err}\n")
+
+
+def pooled(options: Sequence[str]) -> dict[str, str]:
+    """controller -> entry of the ``--entry NAME=CONTROLLER,...`` options."""
+    entries: dict[str, str] = {}
+    for text in options:
+        name, sep, controllers = text.partition("=")
+        members = [c for c in controllers.split(",") if c]
+        if not sep or not name or not members:
+            raise ValueError(f"--entry {text!r}: expected NAME=CONTROLLER,CONTROLLER,...")
+        for controller in members:
+            if controller in entries:
+                raise ValueError(f"--entry: {controller!r} is pooled twice ({entries[controller]!r}, {name!r})")
+            entries[controller] = name
+    return entries
 
 
 if __name__ == "__main__":

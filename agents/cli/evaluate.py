@@ -133,7 +133,7 @@ def run_compare(args: argparse.Namespace) -> str:
     except OSError as err:  # a full disk
         args.parser.error(str(err))
     print(table)
-    print(f"wrote {args.out}/comparison.md, .csv, .json and plots")
+    print(f"wrote {args.out}/comparison.md, .csv, .json, episodes.csv and plots")
     return table
 
 
@@ -150,8 +150,8 @@ def add_compare(subparsers: argparse._SubParsersAction[argparse.ArgumentParser])
         "on held-out seeds; the clairvoyant bound (the best bounded commands with each episode's waves known) and "
         "each controller's share of the achievable cut; per condition the best classical design. Every entry runs "
         "on one plant (--plant); a policy trained on another keeps its observation layout and is named with a "
-        "warning. Writes DIR/comparison.md, .csv, .json, bow_accel_spectra.png, bow_clearance.png and "
-        "reductions.png.",
+        "warning. Writes DIR/comparison.md, .csv, .json, episodes.csv (one row per controller, condition and "
+        "episode seed), bow_accel_spectra.png, bow_clearance.png and reductions.png.",
         formatter_class=argparse.ArgumentDefaultsHelpFormatter,
     )
     p.add_argument("--run", action="append", metavar="DIR",

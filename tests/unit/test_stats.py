@@ -8,6 +8,7 @@ from agents.stats import (
     aggregates,
     check_entries,
     performance_profile,
+    pooled,
     probability_of_improvement,
     score_matrices,
 )
@@ -108,12 +109,24 @@ def test_score_matrices_take_episode_seeds_as_runs_and_training_seeds_when_there
     rows = [row("probe_lqr", t, e, repr(0.1 * t + 0.01 * e)) for t in (1, 2) for e in (0, 1, 2)]
     rows += [row(f"ppo:run{s}", t, e, repr(0.5 + 0.1 * s + 0.01 * e), training=str(s))
              for s in (0, 1) for t in (1, 2) for e in (0, 1, 2)]
-    tasks, matrices = score_matrices(rows)
+    tasks, matrices = score_matrices(rows, {"ppo:run0": "ppo", "ppo:run1": "ppo"})
     assert tasks == ["row 1: 40 kn Hs 0.67 m Tp 6.00 s design", "row 2: 40 kn Hs 0.67 m Tp 6.00 s design"]
     np.testing.assert_allclose(matrices["probe_lqr"], [[0.1, 0.2], [0.11, 0.21], [0.12, 0.22]], rtol=1e-15)
     # the two runs of ppo, each its mean over the three episodes of a condition
     np.testing.assert_allclose(matrices["ppo"], [[0.51, 0.51], [0.61, 0.61]], rtol=1e-14)
+    assert set(score_matrices(rows)[1]) == {"probe_lqr", "ppo:run0", "ppo:run1"}  # unpooled: one run each
+    assert score_matrices(rows)[1]["ppo:run0"].shape == (3, 2)  # its episode seeds
     with pytest.raises(ValueError, match="probe_lqr in row 1: 40 kn .* no bound-normalised score"):
         score_matrices([row("probe_lqr", 1, 0, "")])
     with pytest.raises(ValueError, match="lqr: no scores in row 2"):
         score_matrices([row("probe_lqr", 1, 0, "0.5"), row("probe_lqr", 2, 0, "0.5"), row("lqr", 1, 0, "0.4")])
+
+
+def test_entry_options_pool_controllers_and_refuse_a_malformed_or_repeated_one():
+    assert pooled(["ppo=ppo:seed_0,ppo:seed_1", "imit=ppo:imitation_ppo_seed_0"]) == \
+        {"ppo:seed_0": "ppo", "ppo:seed_1": "ppo", "ppo:imitation_ppo_seed_0": "imit"}
+    for bad in (["ppo"], ["=a"], ["ppo="]):
+        with pytest.raises(ValueError, match="expected NAME=CONTROLLER,CONTROLLER"):
+            pooled(bad)
+    with pytest.raises(ValueError, match="'a' is pooled twice \\('x', 'y'\\)"):
+        pooled(["x=a", "y=a,b"])
