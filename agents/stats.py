@@ -86,11 +86,17 @@ def check_entries(scores: Mapping[str, Any]) -> dict[str, np.ndarray]:
     return matrices
 
 
+def check_bootstrap(seed: Any, reps: Any) -> tuple[int, int]:
+    """The bootstrap's ``seed`` (0 to 2**32 - 1) and resamples ``reps`` (at least 1), checked before rliable is
+    imported."""
+    return integer("seed", seed, 0, 2**32 - 1), integer("reps", reps, 1)
+
+
 @contextmanager
 def _seeded(seed: int) -> Iterator[None]:
     """numpy's global generator seeded with ``seed`` (rliable's bootstrap draws from it), restored after."""
     state = np.random.get_state()  # noqa: NPY002  (rliable's generator, not ours)
-    np.random.seed(integer("seed", seed, 0, 2**32 - 1))  # noqa: NPY002
+    np.random.seed(seed)  # noqa: NPY002
     try:
         yield
     finally:
@@ -98,9 +104,9 @@ def _seeded(seed: int) -> Iterator[None]:
 
 
 def _estimates(scores: Mapping[str, Any], func: Callable, seed: int, reps: int) -> dict[str, list[Interval]]:
+    """rliable's point estimates and intervals of ``func`` on each of ``scores`` (checked, as ``seed``, ``reps``)."""
     from rliable import library
 
-    reps = integer("reps", reps, 1)
     with _seeded(seed):
         points, intervals = library.get_interval_estimates(dict(scores), func, reps=reps,
                                                            confidence_interval_size=CONFIDENCE)
@@ -121,9 +127,8 @@ class Aggregates:
 def aggregates(scores: Mapping[str, Any], seed: int = 0, reps: int = DEFAULT_REPS) -> dict[str, Aggregates]:
     """The :class:`Aggregates` of each entry of ``scores`` (entry -> (runs, tasks) bound-normalised scores, the
     same tasks for all), ``reps`` bootstrap resamples seeded with ``seed``."""
+    matrices, (seed, reps) = check_entries(scores), check_bootstrap(seed, reps)
     from rliable import metrics
-
-    matrices = check_entries(scores)
 
     def both(x: np.ndarray) -> np.ndarray:
         return np.array([metrics.aggregate_iqm(x), metrics.aggregate_optimality_gap(x, gamma=1)])
@@ -134,10 +139,11 @@ def aggregates(scores: Mapping[str, Any], seed: int = 0, reps: int = DEFAULT_REP
 def probability_of_improvement(x: Any, y: Any, seed: int = 0, reps: int = DEFAULT_REPS) -> Interval:
     """P(X > Y) of the (runs, tasks) score matrices ``x`` and ``y`` (the same tasks, any numbers of runs), with its
     interval from ``reps`` resamples of each entry's runs seeded with ``seed``."""
-    from rliable import metrics
-
     pair = (check_scores("x", x), check_scores("y", y))
     check_scores("y", pair[1], pair[0].shape[1])
+    seed, reps = check_bootstrap(seed, reps)
+    from rliable import metrics
+
     return _estimates({"x > y": pair}, metrics.probability_of_improvement, seed, reps)["x > y"][0]
 
 
@@ -146,14 +152,14 @@ def performance_profile(scores: Mapping[str, Any], path: str | Path | None = Non
     """The thresholds ``taus`` (default 0 to 1 in steps of 0.02; dimensionless) and each entry's profile,
     (3, len(taus)): the fraction of its runs x tasks scores above each tau and that fraction's interval (low,
     high); drawn to ``path`` (a PNG, matplotlib) if given."""
-    from rliable import library
-
-    matrices = check_entries(scores)
+    matrices, (seed, reps) = check_entries(scores), check_bootstrap(seed, reps)
     tau = np.linspace(0.0, 1.0, 51) if taus is None else np.asarray(taus, dtype=float)
     if tau.ndim != 1 or tau.size == 0 or not np.all(np.isfinite(tau)):
         raise ValueError(f"taus must be finite thresholds in a 1-D sequence, got {show(tau.tolist())}")
+    from rliable import library
+
     with _seeded(seed):
-        profiles, intervals = library.create_performance_profile(matrices, tau, reps=integer("reps", reps, 1),
+        profiles, intervals = library.create_performance_profile(matrices, tau, reps=reps,
                                                                  confidence_interval_size=CONFIDENCE)
     out = {name: np.vstack([profiles[name], intervals[name]]) for name in matrices}
     if path is not None:
@@ -229,6 +235,7 @@ def report(rows: Sequence[Mapping[str, str]], against: str = "probe_lqr", out: s
     conditions of ``rows`` (``episodes.csv``; ``entries`` as :func:`score_matrices`); with ``out``, the
     performance profile written there as :data:`PROFILE_FILE`."""
     tasks, matrices = score_matrices(rows, entries)
+    seed, reps = check_bootstrap(seed, reps)
     if against not in matrices:
         raise ValueError(f"against {against!r}: not an entry of the comparison; entries: {', '.join(matrices)}")
     stats = aggregates(matrices, seed, reps)
@@ -262,7 +269,7 @@ def main(argv: list[str] | None = None) -> None:
         with hint(exit=True):
             print(report(read_episodes(args.episodes), args.against, out, args.seed, args.reps, entries), end="")
     except (OSError, ValueError, TypeError) as err:
-        parser.exit(2, f"error: {err}\n")
+        parser.error(str(err))
 
 
 def pooled(options: Sequence[str]) -> dict[str, str]:

@@ -872,6 +872,62 @@ for label, argv, names in [
     ("passive --out a file", ["passive", "--out", "TMP/file"], "--out"),
 ]:
     case("evaluate.py argument", label, lambda tmp, a=argv: cli("evaluate", a, tmp), SystemExit, names)
+
+# -- statistics of the comparison's scores (agents.stats) ------------------------------------------------------
+
+
+def stats_cli(tmp: Path, argv: list[str], bns: str = "0.5"):
+    """``python -m agents.stats`` on an episodes.csv of two controllers in one condition (score ``bns``)."""
+    from agents.episodes import COLUMNS
+
+    path = tmp / "episodes.csv"
+    rows = [{**dict.fromkeys(COLUMNS, "1"), "controller": name, "training_seed": "", "bns": bns, "loading": "design"}
+            for name in ("probe_lqr", "lqr")]
+    path.write_text(",".join(COLUMNS) + "\n" + "".join(",".join(r[c] for c in COLUMNS) + "\n" for r in rows))
+    cli("agents.stats", [a.replace("FILE", str(path)) for a in argv], tmp)
+
+
+def statistic(call: str, *args, **kwargs):
+    from agents import stats
+
+    getattr(stats, call)(*args, **kwargs)
+
+
+for label, argv, names in [
+    ("not an episodes.csv", ["TMP/file"], "header"),
+    ("a folder", ["TMP/pickled"], "pickled"),
+    ("--against an entry it does not hold", ["FILE", "--against", "ppo"], "against 'ppo'"),
+    ("--entry without '='", ["FILE", "--entry", "ppo"], "--entry 'ppo'"),
+    ("--entry pooling one controller twice", ["FILE", "--entry", "a=lqr", "--entry", "b=lqr"], "pooled twice"),
+    ("--reps 0", ["FILE", "--reps", "0"], "reps"),
+    ("--seed -1", ["FILE", "--seed", "-1"], "seed"),
+    ("--out a file", ["FILE", "--out", "TMP/file"], "--out"),
+]:
+    case("statistics argument", label, lambda tmp, a=argv: stats_cli(tmp, a), SystemExit, names)
+case("statistics argument", "episodes without a score", lambda tmp: stats_cli(tmp, ["FILE"], bns=""), SystemExit,
+     "no bound-normalised score")
+case("statistics argument", "a score that is NaN", lambda tmp: stats_cli(tmp, ["FILE"], bns="nan"), SystemExit,
+     "scores must be finite")
+for label, call, args, kwargs, names in [
+    ("NaN score", "aggregates", ({"lqr": [[0.5, math.nan]]},), {}, "lqr: scores must be finite"),
+    ("empty matrix", "aggregates", ({"lqr": np.empty((0, 2))},), {}, "lqr: the score matrix is empty"),
+    ("1-D scores", "aggregates", ({"lqr": [0.5, 0.6]},), {}, "lqr: a score matrix is (runs, tasks)"),
+    ("no entries", "aggregates", ({},), {}, "no entries"),
+    ("entries of other tasks", "aggregates", ({"lqr": np.ones((2, 2)), "ppo": np.ones((2, 3))},), {}, "ppo: 3 tasks"),
+    ("P(improvement) of other tasks", "probability_of_improvement", (np.ones((2, 2)), np.ones((2, 3))), {},
+     "y: 3 tasks"),
+    ("reps=0", "aggregates", ({"lqr": np.ones((2, 2))},), {"reps": 0}, "reps"),
+    ("seed=2**32", "aggregates", ({"lqr": np.ones((2, 2))},), {"seed": 2**32}, "seed"),
+    ("NaN threshold", "performance_profile", ({"lqr": np.ones((2, 2))},), {"taus": [0.0, math.nan]}, "taus"),
+]:
+    case("statistics", label, lambda tmp, c=call, a=args, k=kwargs: statistic(c, *a, **k), ValueError, names)
+for label, kwargs, names in [("sea_state=5", {"sea_state": 5}, "sea_state"),
+                             ("spectrum='pm'", {"spectrum": "pm"}, "spectrum"),
+                             ("speed_kn=(45, 30)", {"speed_kn": (45.0, 30.0)}, "speed range")]:
+    for env_id in ("aalc_gym/JeffBTrainHeldIn-v1", "aalc_gym/JeffBHeldOut-v1"):
+        case("env argument", f"{env_id.split('/')[1]} {label}", lambda tmp, e=env_id, k=kwargs: gym.make(e, **k),
+             ValueError, names)
+
 case("evaluate.py argument", "compare --out a symbolic link",
      lambda tmp: linked_run(tmp, "evaluate", ["compare", "--out", "TMP/link"]), SystemExit, "symbolic link")
 for label, edit, names in [("compare --run with NaN weights", nan_weights, "NaN or infinite"),
