@@ -1,6 +1,8 @@
 """Aggregate statistics of bound-normalised scores over runs and conditions, after Agarwal et al. (2021), "Deep
 reinforcement learning at the edge of the statistical precipice" (NeurIPS), computed by their library rliable
-(``pip install "aalc-gym[benchmark]"``).
+(``pip install "aalc-gym[benchmark]"``): its stratified bootstrap and estimators, and for the probability of
+improvement its formula in one array operation (:func:`improvement`: rliable runs a Mann-Whitney test per task
+and resample, minutes for a comparison's entries).
 
 A score matrix is (runs, tasks): a task is a comparison condition, a run a training seed of a learned entry or,
 for an entry without several training seeds (a classical design, one learned run), an episode seed. The scores
@@ -142,9 +144,15 @@ def probability_of_improvement(x: Any, y: Any, seed: int = 0, reps: int = DEFAUL
     pair = (check_scores("x", x), check_scores("y", y))
     check_scores("y", pair[1], pair[0].shape[1])
     seed, reps = check_bootstrap(seed, reps)
-    from rliable import metrics
+    return _estimates({"x > y": pair}, improvement, seed, reps)["x > y"][0]
 
-    return _estimates({"x > y": pair}, metrics.probability_of_improvement, seed, reps)["x > y"][0]
+
+def improvement(x: np.ndarray, y: np.ndarray) -> float:
+    """P(X > Y) of two (runs, tasks) matrices: per task the share of run pairs in which X scores above Y, ties
+    half (the Mann-Whitney U statistic over m n, as rliable's ``metrics.probability_of_improvement``, in one
+    array operation instead of a test per task), averaged over the tasks."""
+    above, tied = x[:, None, :] > y[None, :, :], x[:, None, :] == y[None, :, :]
+    return float(np.mean(above.mean(axis=(0, 1)) + 0.5 * tied.mean(axis=(0, 1))))
 
 
 def performance_profile(scores: Mapping[str, Any], path: str | Path | None = None, taus: Sequence[float] | None = None,

@@ -7,6 +7,7 @@ import pytest
 from agents.stats import (
     aggregates,
     check_entries,
+    improvement,
     performance_profile,
     pooled,
     probability_of_improvement,
@@ -17,8 +18,6 @@ KNOWN = np.arange(1.0, 9.0).reshape(4, 2) / 10  # 0.1 .. 0.8, 4 runs x 2 tasks
 """Its middle half is 0.3, 0.4, 0.5, 0.6: IQM 0.45; its shortfalls below 1 average 0.55."""
 
 REPS = 500
-POI_REPS = 100
-"""The probability of improvement's bootstrap runs a Mann-Whitney test per task and resample: fewer resamples."""
 
 
 def noisy(runs, tasks=3, seed=0):
@@ -54,12 +53,21 @@ def test_the_same_seed_gives_the_same_interval_and_leaves_the_global_generator_a
 
 def test_probability_of_improvement_over_itself_is_one_half_and_over_a_beaten_entry_one():
     x = noisy(8)
-    assert probability_of_improvement(x, x, reps=POI_REPS).estimate == 0.5
-    beaten = probability_of_improvement(x, x - 0.5, reps=POI_REPS)  # x beats it on every run of every task
+    assert probability_of_improvement(x, x, reps=REPS).estimate == 0.5
+    beaten = probability_of_improvement(x, x - 0.5, reps=REPS)  # x beats it on every run of every task
     assert (beaten.estimate, beaten.low, beaten.high) == (1.0, 1.0, 1.0)
-    assert probability_of_improvement(x - 0.5, x, reps=POI_REPS).estimate == 0.0
-    uneven = probability_of_improvement(x[:3], x, reps=POI_REPS)  # any numbers of runs
+    assert probability_of_improvement(x - 0.5, x, reps=REPS).estimate == 0.0
+    uneven = probability_of_improvement(x[:3], x, reps=REPS)  # any numbers of runs
     assert uneven.low <= uneven.estimate <= uneven.high
+
+
+def test_the_probability_of_improvement_is_rliables():
+    from rliable import metrics
+
+    rng = np.random.default_rng(5)
+    x, y = rng.integers(0, 4, (6, 3)) / 4, rng.integers(0, 4, (4, 3)) / 4  # with ties
+    for a, b in ((x, y), (y, x), (x, x), (x, x - 1)):
+        assert improvement(a, b) == pytest.approx(metrics.probability_of_improvement(a, b), abs=1e-15)
 
 
 def test_performance_profile_counts_the_scores_above_each_threshold(tmp_path):
