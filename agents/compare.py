@@ -405,7 +405,7 @@ def write_csv(comp: Comparison, path: Path) -> None:
 def write_outputs(comp: Comparison, out: str | Path) -> str:
     """comparison.md, comparison.csv, comparison.json, the per-episode rows (:mod:`agents.episodes`) and the plots
     in ``out``; returns the Markdown."""
-    from .episodes import write_episodes
+    from .episodes import FILE, write_episodes
     from .plots import clearance_plot, reduction_plot, spectra_plot
 
     table = to_markdown(comp)
@@ -429,7 +429,7 @@ def write_outputs(comp: Comparison, out: str | Path) -> str:
         (stage / "comparison.md").write_text(note + table)
         write_csv(comp, stage / "comparison.csv")
         (stage / "comparison.json").write_text(json.dumps(to_json(comp), indent=2) + "\n")
-        write_episodes(comp, stage / "episodes.csv")
+        write_episodes(comp, stage / FILE)
         spectra_plot(comp, stage / "bow_accel_spectra.png")
         clearance_plot(comp, stage / "bow_clearance.png")
         reduction_plot(comp, stage / "reductions.png")

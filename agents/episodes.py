@@ -7,7 +7,8 @@ Columns (costs are means per step, dimensionless: about 1 for the passive craft,
 - ``env_id``, ``env_version`` (the id's ``vN``), ``plant`` (:mod:`agents.plants`) and ``plant_kwargs`` (JSON);
 - ``aalc_gym_version``, ``numpy_version``, ``scipy_version``, ``gymnasium_version``,
   ``stable_baselines3_version``, ``torch_version`` (empty if not installed);
-- ``controller``, ``training_seed`` (empty for an entry that was not trained: classical designs, the bound);
+- ``controller``, ``training_seed`` (empty for an entry that was not trained, the classical designs and the
+  bound, or whose run folder does not record its seed);
 - the condition: ``row``, ``speed_kn`` (kn), ``hs_m`` (m), ``tp_s`` (s), ``loading``; ``episode_seed``;
 - ``j``: the cost, minus the reward per step (all its terms); ``j_quad``: without the contact term;
   ``j_passive`` and ``j_bound``: the passive craft's and the clairvoyant bound's ``j_quad`` on the same waves;

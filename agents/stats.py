@@ -185,7 +185,7 @@ def _plot_profile(tau: np.ndarray, profiles: dict, intervals: dict, path: Path) 
     fig, ax = plt.subplots(figsize=(7, 4))
     plot_utils.plot_performance_profiles(profiles, tau, performance_profile_cis=intervals, ax=ax,
                                          xlabel=r"bound-normalised score $\tau$",
-                                         ylabel=r"fraction of runs x conditions above $\tau$")
+                                         ylabel=r"fraction of scores $> \tau$")
     ax.legend(loc="lower left", fontsize="small")
     fig.tight_layout()
     fig.savefig(path, dpi=100)
