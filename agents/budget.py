@@ -1,5 +1,5 @@
-"""What a training configuration costs before it runs: the bytes of its rollout buffer and of its checkpoints,
-each bounded, so that a configuration that passes its checks cannot exhaust memory or disk."""
+"""What a training configuration costs before it runs: the bytes of its rollout or replay buffer and of its
+checkpoints, each bounded, so that a configuration that passes its checks cannot exhaust memory or disk."""
 
 from __future__ import annotations
 
@@ -7,6 +7,9 @@ import math
 
 MAX_ROLLOUT_BYTES = 256 * 2**20
 """Largest rollout buffer, bytes."""
+
+MAX_REPLAY_BYTES = 2**30
+"""Largest replay buffer (SAC, TQC, CrossQ), bytes."""
 
 MAX_CHECKPOINT_BYTES = 2**30
 """Most bytes a run's checkpoints may take together."""
@@ -21,6 +24,10 @@ ROLLOUT_SCALARS = 6
 """Numbers per transition in SB3's ``RolloutBuffer`` besides the observation and the action: reward, return,
 episode start, value, log-probability and advantage."""
 
+REPLAY_SCALARS = 3
+"""Numbers per transition in SB3's ``ReplayBuffer`` besides the observation, the next one and the action: reward,
+done and timeout."""
+
 PARAMETER_BYTES = 13
 """Bound on a checkpoint's bytes per policy parameter: 4 in ``policy.safetensors``, 8 in ``optimizer.pt`` (Adam's
 two moments) and 1 for the files' per-tensor headers."""
@@ -34,21 +41,25 @@ OBSERVATION_TEXT_BYTES = 4 * 32
 variance in ``vecnormalize.json``, each at most 32 characters."""
 
 
-def rollout_bytes(n_steps: int, n_envs: int, n_obs: int, n_act: int) -> int:
-    """Bytes of SB3's rollout buffer: n_steps x n_envs transitions of float32 observation, action and
-    :data:`ROLLOUT_SCALARS` numbers."""
-    return n_steps * n_envs * FLOAT_BYTES * (n_obs + n_act + ROLLOUT_SCALARS)
+def rollout_bytes(n_steps: int, n_envs: int, n_obs: int, n_act: int, lstm_states: int = 0) -> int:
+    """Bytes of SB3's rollout buffer: n_steps x n_envs transitions of float32 observation, action,
+    :data:`ROLLOUT_SCALARS` numbers and ``lstm_states`` numbers (RecurrentPPO's hidden and cell states)."""
+    return n_steps * n_envs * FLOAT_BYTES * (n_obs + n_act + ROLLOUT_SCALARS + lstm_states)
 
 
-def mlp_parameters(sizes: list[int]) -> int:
-    """Weights and biases of a stack of linear layers of ``sizes`` (input, hidden..., output)."""
-    return sum((a + 1) * b for a, b in zip(sizes[:-1], sizes[1:], strict=True))
+def replay_bytes(buffer_size: int, n_obs: int, n_act: int) -> int:
+    """Bytes of SB3's replay buffer: ``buffer_size`` transitions of float32 observation, next observation, action
+    and :data:`REPLAY_SCALARS` numbers."""
+    return buffer_size * FLOAT_BYTES * (2 * n_obs + n_act + REPLAY_SCALARS)
 
 
-def policy_parameters(n_obs: int, n_act: int, pi_arch: list[int], vf_arch: list[int]) -> int:
-    """Parameters of SB3's PPO ``MlpPolicy`` on a Box action space: the actor's layers to the action mean, the
-    critic's to the value and the log std of each action."""
-    return mlp_parameters([n_obs, *pi_arch, n_act]) + mlp_parameters([n_obs, *vf_arch, 1]) + n_act
+def policy_parameters(config, observation_space, action_space) -> int:
+    """Parameters and buffers of the policy ``config`` builds (all its networks: actor, critics, target critics),
+    counted on torch's meta device (no memory)."""
+    from .run_folder import meta_parameters
+
+    cls, kwargs = config.policy_class(), config.policy_kwargs()
+    return meta_parameters(lambda: cls(observation_space, action_space, lambda _: 0.0, **kwargs))
 
 
 def checkpoint_bytes(parameters: int, n_obs: int) -> int:
@@ -62,17 +73,24 @@ def checkpoints(total_timesteps: int, checkpoint_freq_steps: int, n_envs: int) -
     return total_timesteps // every
 
 
-def check(config, n_obs: int, n_act: int) -> None:
-    """Refuse a :class:`~agents.config.TrainConfig` whose rollout buffer or checkpoints exceed their bounds, with
-    the figure, the bound and the setting to change."""
-    buffer = rollout_bytes(config.n_steps, config.n_envs, n_obs, n_act)
-    if buffer > MAX_ROLLOUT_BYTES:
-        raise ValueError(f"n_steps x n_envs = {config.n_steps * config.n_envs} transitions of {n_obs} observations "
-                         f"and {n_act} actions: a rollout buffer of {buffer / 2**20:.0f} MiB, more than the "
-                         f"{MAX_ROLLOUT_BYTES / 2**20:.0f} MiB bound; lower n_steps or n_envs")
-    vf_arch = list(config.net_arch)
-    pi_arch = vf_arch if config.pi_net_arch is None else list(config.pi_net_arch)
-    each = checkpoint_bytes(policy_parameters(n_obs, n_act, pi_arch, vf_arch), n_obs)
+def check(config, observation_space, action_space) -> None:
+    """Refuse a :class:`~agents.config.TrainConfig` whose rollout or replay buffer or checkpoints exceed their
+    bounds, with the figure, the bound and the setting to change."""
+    n_obs, n_act = observation_space.shape[0], action_space.shape[0]
+    if config.on_policy:
+        lstm = 4 * config.n_lstm_layers * config.lstm_hidden_size if config.algo == "ppo_lstm" else 0
+        buffer = rollout_bytes(config.n_steps, config.n_envs, n_obs, n_act, lstm)
+        if buffer > MAX_ROLLOUT_BYTES:
+            raise ValueError(f"n_steps x n_envs = {config.n_steps * config.n_envs} transitions of {n_obs} "
+                             f"observations and {n_act} actions: a rollout buffer of {buffer / 2**20:.0f} MiB, more "
+                             f"than the {MAX_ROLLOUT_BYTES / 2**20:.0f} MiB bound; lower n_steps or n_envs")
+    else:
+        buffer = replay_bytes(config.buffer_size, n_obs, n_act)
+        if buffer > MAX_REPLAY_BYTES:
+            raise ValueError(f"buffer_size {config.buffer_size} transitions of {n_obs} observations and {n_act} "
+                             f"actions: a replay buffer of {buffer / 2**20:.0f} MiB, more than the "
+                             f"{MAX_REPLAY_BYTES / 2**20:.0f} MiB bound; lower buffer_size")
+    each = checkpoint_bytes(policy_parameters(config, observation_space, action_space), n_obs)
     count = checkpoints(config.total_timesteps, config.checkpoint_freq_steps, config.n_envs)
     if count > MAX_CHECKPOINTS or count * each > MAX_CHECKPOINT_BYTES:
         allowed = min(MAX_CHECKPOINTS, MAX_CHECKPOINT_BYTES // each)

@@ -4,6 +4,7 @@
 # The default run's settings (agents/ppo.yaml: env, network, vector env, batch) except the rows marked.
 # Units: times in s, everything else dimensionless.
 
+algo: ppo
 env_id: aalc_gym/JeffBRandom-v1
 env_kwargs:
   condition: [design, lcg_fwd_5pct, overweight]

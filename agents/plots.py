@@ -11,15 +11,15 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 
-def learning_curve_plot(rows, path: Path) -> None:
-    """Mean cost per step (passive ~ 1) on held-out episodes against training steps."""
+def learning_curve_plot(rows, path: Path, algorithm: str = "PPO") -> None:
+    """Mean cost per step (passive ~ 1) on held-out episodes against training steps of ``algorithm``."""
     steps = [r[0] for r in rows]
     mean = [r[1] for r in rows]
     std = [r[2] for r in rows]
     fig, ax = plt.subplots(figsize=(6, 3.5))
     ax.errorbar(steps, mean, yerr=std, marker="o", capsize=3)
     ax.axhline(1.0, color="grey", ls="--", label="passive (about 1)")
-    ax.set(xlabel="training steps", ylabel="cost per step", title="PPO on held-out episodes")
+    ax.set(xlabel="training steps", ylabel="cost per step", title=f"{algorithm} on held-out episodes")
     ax.set_ylim(bottom=0)
     ax.legend()
     fig.tight_layout()

@@ -1,6 +1,7 @@
 # PPO hyperparameters of the default `python train.py` run (read by agents.config.TrainConfig).
 # Units: times in s, everything else dimensionless. The defaults are the ones the shipped policy was trained with.
 
+algo: ppo
 env_id: aalc_gym/JeffBRandom-v1   # speed 25-50 kn, sea states 2-4
 env_kwargs:
   condition: [design, lcg_fwd_5pct, overweight]   # every Table 2 loading condition

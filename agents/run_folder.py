@@ -30,6 +30,7 @@ import json
 import math
 import pickle
 import zipfile
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, TypeGuard
@@ -337,10 +338,7 @@ def load_policy(folder: Path) -> tuple[str, BasePolicy, bool]:
     except (ValueError, TypeError, KeyError, OverflowError, RecursionError) as err:
         raise ValueError(f"{spec_path}: {err}") from None
     build = lambda: _build(policy_cls, obs_space, action_space, kwargs, spec_path)  # noqa: E731
-    with torch.device("meta"), mock.patch.object(torch.nn.Module, "to", lambda module, *args, **kw: module):
-        # no memory: SB3 moves each sub-network .to(its device) as it builds it, a move kept on the meta device
-        meta = build()
-        n_parameters = sum(t.numel() for t in (*meta.parameters(), *meta.buffers()))
+    n_parameters = meta_parameters(build)
     if n_parameters > MAX_PARAMETERS:
         raise ValueError(f"{spec_path}: its policy_kwargs (net_arch {show(kwargs.get('net_arch'), 60)}) build "
                          f"{n_parameters:.3g} parameters, more than the {MAX_PARAMETERS:.3g} a policy may have")
@@ -351,6 +349,14 @@ def load_policy(folder: Path) -> tuple[str, BasePolicy, bool]:
     _load_weights(policy, weights, weights_path, spec_path)
     policy.set_training_mode(False)
     return algorithm.__name__, policy, spec["normalized"]
+
+
+def meta_parameters(build: Callable[[], torch.nn.Module]) -> int:
+    """The parameters and buffers of the module ``build()`` returns, built on torch's meta device (no memory)."""
+    with torch.device("meta"), mock.patch.object(torch.nn.Module, "to", lambda module, *args, **kw: module):
+        # SB3 moves each sub-network .to(its device) as it builds it: a move kept on the meta device
+        meta = build()
+        return sum(t.numel() for t in (*meta.parameters(), *meta.buffers()))
 
 
 def _build(policy_cls: type, obs_space: spaces.Space, action_space: spaces.Space, kwargs: dict,
@@ -473,15 +479,17 @@ def _short_int(text: str) -> int:
 
 
 def read_evaluations(path: Path) -> dict[str, np.ndarray]:
-    """The arrays of an ``evaluations.npz`` (EvalCallback's ``timesteps``, ``results``, ``ep_lengths``): numbers
-    only (never unpickled), at most :data:`MAX_EVALUATIONS_BYTES` uncompressed, one row per evaluation."""
+    """The arrays of an ``evaluations.npz`` (EvalCallback's ``timesteps``, ``results``, ``ep_lengths`` and, if
+    recorded, ``train_seconds``): numbers only (never unpickled), at most :data:`MAX_EVALUATIONS_BYTES`
+    uncompressed, one row per evaluation."""
     data = read_bytes(path, MAX_EVALUATIONS_BYTES)
     try:
         with zipfile.ZipFile(io.BytesIO(data)) as z:
             if sum(info.file_size for info in z.infolist()) > MAX_EVALUATIONS_BYTES:
                 raise ValueError(f"its arrays are more than {MAX_EVALUATIONS_BYTES} bytes")
         with np.load(io.BytesIO(data), allow_pickle=False) as npz:
-            arrays = {name: npz[name] for name in ("timesteps", "results", "ep_lengths")}
+            arrays = {name: npz[name] for name in ("timesteps", "results", "ep_lengths", "train_seconds")
+                      if name != "train_seconds" or name in npz.files}
     except (zipfile.BadZipFile, OSError, EOFError) as err:
         raise ValueError(f"{path} is not readable evaluations ({type(err).__name__})") from None
     except KeyError as err:
@@ -490,10 +498,12 @@ def read_evaluations(path: Path) -> dict[str, np.ndarray]:
         reason = "it holds objects, which are not read" if "allow_pickle" in str(err) else show(str(err), 200)
         raise ValueError(f"{path} is not readable evaluations: {reason}") from None
     steps, results, lengths = arrays["timesteps"], arrays["results"], arrays["ep_lengths"]
+    seconds = arrays.get("train_seconds", steps)
     if not (steps.ndim == 1 and results.ndim == lengths.ndim == 2 and results.shape == lengths.shape
-            and len(results) == len(steps) and all(a.dtype.kind in "iuf" for a in arrays.values())):
-        raise ValueError(f"{path}: expected numeric timesteps (N,), results and ep_lengths (N, episodes); got "
-                         f"shapes {steps.shape}, {results.shape}, {lengths.shape}")
+            and len(results) == len(steps) and seconds.shape == steps.shape
+            and all(a.dtype.kind in "iuf" for a in arrays.values())):
+        raise ValueError(f"{path}: expected numeric timesteps and train_seconds (N,), results and ep_lengths "
+                         f"(N, episodes); got shapes {steps.shape}, {seconds.shape}, {results.shape}, {lengths.shape}")
     return arrays
 
 

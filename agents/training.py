@@ -1,11 +1,17 @@
-"""PPO training of a ride-control policy (stable-baselines3), writing a self-contained run folder.
+"""Training of a ride-control policy by PPO, RecurrentPPO, SAC, TQC or CrossQ (stable-baselines3, sb3-contrib:
+the configuration's ``algo``), writing a self-contained run folder.
 
 A run folder (:mod:`agents.run_folder`) holds ``config.yaml`` (hyperparameters, seed, env), the policy
 (``policy.json``, ``policy.safetensors``) and its observation normalisation (``vecnormalize.json``), opened
 without unpickling, ``optimizer.pt`` (to resume), ``status.json`` (``running``, ``interrupted`` or
-``complete``, with the steps done, and ``init_from``, the run folder a run started from, if any),
-``evaluations.npz`` and ``learning_curve.csv``/``.png`` (evaluation on held-out seeds during training),
-``checkpoints/`` (each a run folder) and, if asked, the comparison table.
+``complete``, with the steps done, the seconds of training, the load average at its start and end and
+``init_from``, the run folder a run started from, if any), ``evaluations.npz`` and ``learning_curve.csv``/``.png``
+(evaluation on held-out seeds during training, against steps and seconds), ``checkpoints/`` (each a run folder)
+and, if asked, the comparison table. A budget of wall time stops training when it is spent: the run is complete
+after the steps it took (``stopped_by: time_budget`` in ``status.json``).
+
+A run of PPO or RecurrentPPO can be continued (``resume``); one of SAC, TQC or CrossQ cannot: its replay buffer is
+not saved, and training on from a fresh buffer would not be the same run.
 
 Training refuses a non-empty folder unless told to clear it (``overwrite``, only a run folder: one that holds
 ``status.json`` and nothing but the files a run writes) or to continue its run (``resume``, from the newest
@@ -20,6 +26,8 @@ from __future__ import annotations
 
 import contextlib
 import csv
+import math
+import os
 import pickle
 import signal
 import sys
@@ -35,6 +43,7 @@ import numpy as np
 import torch
 import yaml
 from stable_baselines3 import PPO
+from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.callbacks import BaseCallback, EvalCallback
 from stable_baselines3.common.env_util import make_vec_env
 from stable_baselines3.common.logger import Logger, configure
@@ -45,9 +54,10 @@ from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecMoni
 import aalc_gym  # noqa: F401  (registers the env ids)
 from aalc_gym.envs import JeffBEnv
 from aalc_gym.envs.sb3 import SB3VecEnv
+from aalc_gym.validation import real
 
 from . import run_folder
-from .config import EVAL_SEED_OFFSET, TrainConfig
+from .config import EVAL_SEED_OFFSET, MAX_TIME_BUDGET_S, TrainConfig
 from .files import (
     atomic_path,
     check_no_escaping_links,
@@ -66,13 +76,42 @@ EVALUATIONS_FILE = "evaluations.npz"
 CHECKPOINTS_DIR = "checkpoints"
 
 
+class WallClock:
+    """The seconds of training of a run: ``before`` (those of the sessions it continues), then this session's since
+    :meth:`start`."""
+
+    def __init__(self, before: float = 0.0):
+        self.before = before
+        self.started: float | None = None
+
+    def start(self) -> None:
+        self.started = time.perf_counter()
+
+    def seconds(self) -> float:
+        return self.before + (0.0 if self.started is None else time.perf_counter() - self.started)
+
+
+class TimeBudget(BaseCallback):
+    """Stops training at the first step once ``clock`` reads ``seconds`` or more."""
+
+    def __init__(self, seconds: float, clock: WallClock):
+        super().__init__()
+        self.seconds, self.clock, self.spent = seconds, clock, False
+
+    def _on_step(self) -> bool:
+        self.spent = self.clock.seconds() >= self.seconds
+        return not self.spent
+
+
 class HeldOutEvalCallback(EvalCallback):
     """EvalCallback that replays the same held-out seeds at every evaluation, so the curve compares like
-    with like, and continues the evaluations of a resumed run."""
+    with like, records the seconds of training at each (``train_seconds`` in ``evaluations.npz``, by ``clock``)
+    and continues the evaluations of a resumed run."""
 
-    def __init__(self, eval_env, eval_seed: int, **kwargs):
+    def __init__(self, eval_env, eval_seed: int, clock: WallClock, **kwargs):
         super().__init__(eval_env, **kwargs)
-        self.eval_seed = eval_seed
+        self.eval_seed, self.clock = eval_seed, clock
+        self.evaluations_seconds: list[float] = []
 
     def continue_from(self, path: Path, steps: int) -> None:
         """Start from the evaluations in ``path`` (an ``evaluations.npz``) up to ``steps`` (those of the run
@@ -80,10 +119,12 @@ class HeldOutEvalCallback(EvalCallback):
         try:
             data = run_folder.read_evaluations(path)
             timesteps, results, lengths = (data[k].tolist() for k in ("timesteps", "results", "ep_lengths"))
+            seconds = data["train_seconds"].tolist() if "train_seconds" in data else [math.nan] * len(timesteps)
             kept = [i for i, t in enumerate(timesteps) if t <= steps]
             self.evaluations_timesteps = [timesteps[i] for i in kept]
             self.evaluations_results = [results[i] for i in kept]
             self.evaluations_length = [lengths[i] for i in kept]
+            self.evaluations_seconds = [seconds[i] for i in kept]
         except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile) as err:
             print(f"--resume: {path} cannot be read ({type(err).__name__}): the learning curve restarts at "
                   f"{steps} steps", file=sys.stderr)
@@ -91,24 +132,29 @@ class HeldOutEvalCallback(EvalCallback):
     def _on_step(self) -> bool:
         if self.eval_freq > 0 and self.n_calls % self.eval_freq == 0:
             self.eval_env.seed(self.eval_seed)
-            if self.log_path is not None:  # EvalCallback's np.savez, made atomic
+            self.evaluations_seconds.append(round(self.clock.seconds(), 3))
+            if self.log_path is not None:  # EvalCallback's np.savez, made atomic, with the seconds
                 with atomic_path(self.log_path + ".npz") as tmp:
                     self.log_path, final = str(tmp), self.log_path
                     try:
-                        return super()._on_step()
+                        going_on = super()._on_step()
                     finally:
                         self.log_path = final
+                    np.savez(tmp, timesteps=self.evaluations_timesteps, results=self.evaluations_results,
+                             ep_lengths=self.evaluations_length, train_seconds=self.evaluations_seconds)
+                return going_on
         return super()._on_step()
 
 
 class Checkpoints(BaseCallback):
     """Every ``freq`` calls, the run so far as a run folder ``checkpoints/<steps>`` with the run's
-    ``config.yaml`` text ``config`` and ``status`` fields (each opens like a run, in an env of its layout)."""
+    ``config.yaml`` text ``config``, ``status`` fields and the seconds of training by ``clock`` (each opens like a
+    run, in an env of its layout)."""
 
-    def __init__(self, freq: int, folder: Path, total_timesteps: int, config: str, status: dict):
+    def __init__(self, freq: int, folder: Path, total_timesteps: int, config: str, status: dict, clock: WallClock):
         super().__init__()
         self.freq, self.folder, self.total_timesteps = freq, folder, total_timesteps
-        self.config, self.status = config, status
+        self.config, self.status, self.clock = config, status, clock
 
     def _on_step(self) -> bool:
         if self.n_calls % self.freq == 0:
@@ -117,7 +163,8 @@ class Checkpoints(BaseCallback):
             with temporary_folder(checkpoint) as tmp:  # renamed once written: a checkpoint is whole or absent
                 write_text(tmp / CONFIG_FILE, self.config)
                 run_folder.save_run(tmp, self.model, self.model.get_vec_normalize_env(), "checkpoint",
-                                    total_timesteps=self.total_timesteps, **self.status)
+                                    total_timesteps=self.total_timesteps, train_seconds=round(self.clock.seconds(), 1),
+                                    **self.status)
                 replace_folder(tmp, checkpoint)
         return True
 
@@ -331,24 +378,35 @@ def read_run_config(out: Path, **overrides) -> tuple[TrainConfig, int]:
 
 
 def train(config: TrainConfig, seed: int, out: str | Path, progress: bool = True, tensorboard: bool = False,
-          overwrite: bool = False, resume: bool = False, init_from: str | Path | None = None) -> Path:
-    """Train PPO with ``config`` from ``seed`` into the run folder ``out`` (see the module docstring; with
+          overwrite: bool = False, resume: bool = False, init_from: str | Path | None = None,
+          time_budget_s: float | None = None) -> Path:
+    """Train ``config.algo`` with ``config`` from ``seed`` into the run folder ``out`` (see the module docstring; with
     ``resume`` the folder's own run continues to ``config.total_timesteps``); returns the folder.
 
     ``progress``: SB3's progress bar if stdout is a terminal, else progress lines (:class:`ProgressLines`).
 
     ``init_from``: a run folder whose policy (e.g. one of :mod:`agents.imitation`) PPO starts from, with its
     weights and observation statistics, which stay fixed; the exploration std restarts at ``log_std_init``.
+
+    ``time_budget_s``: wall time of training, s (the sessions of a resumed run counted together), after which the
+    run stops and is saved complete; ``config.total_timesteps`` stays the cap.
     """
     if init_from is not None and resume:
         raise ValueError("--init-from starts a new run: a resumed run continues from its own weights")
+    if init_from is not None and config.algo != "ppo":
+        raise ValueError(f"--init-from starts PPO from a learned policy; the configuration's algo is {config.algo}")
+    if resume and not config.on_policy:
+        raise ValueError(f"--resume: a {config.algorithm_class().__name__} run cannot be continued (its replay "
+                         f"buffer is not saved); only PPO and RecurrentPPO runs resume")
+    if time_budget_s is not None:
+        real("--time-budget", time_budget_s, 0, MAX_TIME_BUDGET_S, low_open=True, unit="s")
     init = run_folder.load_run(init_from) if init_from is not None else None
     with writing(out, overwrite, resume) as folder:
-        return _train(config, seed, folder, progress, tensorboard, resume, init, init_from)
+        return _train(config, seed, folder, progress, tensorboard, resume, init, init_from, time_budget_s)
 
 
 def _train(config: TrainConfig, seed: int, out: Path, progress: bool, tensorboard: bool, resume: bool,
-           init: run_folder.Run | None, init_from: str | Path | None) -> Path:
+           init: run_folder.Run | None, init_from: str | Path | None, time_budget_s: float | None) -> Path:
     """:func:`train` in the prepared and locked folder ``out``."""
     start_from = resume_point(out) if resume else None
     if start_from is None:
@@ -366,6 +424,10 @@ def _train(config: TrainConfig, seed: int, out: Path, progress: bool, tensorboar
         if done >= config.total_timesteps:
             raise ValueError(f"--resume: {out} has trained {done} of {config.total_timesteps} steps already; "
                              f"give --timesteps above {done} to train on")
+        if time_budget_s is not None and seconds >= time_budget_s:
+            raise ValueError(f"--resume: {out} has trained {seconds:.0f} s already; give --time-budget above that "
+                             f"to train on")
+    clock = WallClock(seconds)
     # a resumed run's training envs start from fresh seeds drawn from (seed, steps done)
     env_seed = seed if done == 0 else int(np.random.SeedSequence([seed, done]).generate_state(1)[0] >> 1)
     env = normalized_env(config, config.n_envs, env_seed, config.vec_env)
@@ -373,23 +435,20 @@ def _train(config: TrainConfig, seed: int, out: Path, progress: bool, tensorboar
     eval_env = VecNormalize(make_env(config, 1, seed + EVAL_SEED_OFFSET, eval_vec_env), norm_obs=config.norm_obs,
                             norm_reward=False, clip_obs=config.clip_obs, training=False)
     per_env = lambda steps: max(steps // config.n_envs, 1)  # noqa: E731  (callbacks count vector steps)
-    evaluation = HeldOutEvalCallback(eval_env, seed + EVAL_SEED_OFFSET, n_eval_episodes=config.n_eval_episodes,
-                                     eval_freq=per_env(config.eval_freq_steps), log_path=str(out), verbose=0)
+    evaluation = HeldOutEvalCallback(eval_env, seed + EVAL_SEED_OFFSET, clock,
+                                     n_eval_episodes=config.n_eval_episodes, eval_freq=per_env(config.eval_freq_steps),
+                                     log_path=str(out), verbose=0)
     stop = StopOnSignal()
+    budget = TimeBudget(time_budget_s, clock) if time_budget_s is not None else None
     callbacks = [evaluation, Checkpoints(per_env(config.checkpoint_freq_steps), out / CHECKPOINTS_DIR,
-                                         config.total_timesteps, config_text, started_from), stop]
+                                         config.total_timesteps, config_text, started_from, clock), stop,
+                 *([budget] if budget is not None else [])]
     if config.critic_warmup_steps:
         callbacks.insert(0, CriticWarmup(config.critic_warmup_steps))
     bar = progress and sys.stdout.isatty()
     if progress and not bar:
         callbacks.append(ProgressLines(config.total_timesteps, evaluation))
-    model = PPO(
-        "MlpPolicy", env, learning_rate=config.learning_rate_schedule(), n_steps=config.n_steps,
-        batch_size=config.batch_size, n_epochs=config.n_epochs, gamma=config.gamma,
-        gae_lambda=config.gae_lambda, clip_range=config.clip_range, ent_coef=config.ent_coef,
-        vf_coef=config.vf_coef, max_grad_norm=config.max_grad_norm, use_sde=config.use_sde,
-        sde_sample_freq=config.sde_sample_freq, seed=seed, verbose=0, policy_kwargs=config.policy_kwargs(),
-    )
+    model = config.algorithm_class()(config.policy_class(), env, seed=seed, verbose=0, **config.algorithm_kwargs())
     # SB3's default logger makes a folder in the system's temp directory: log into the run folder or nowhere
     model.set_logger(configure(str(out / "tensorboard"), ["tensorboard"]) if tensorboard
                      else Logger(folder=None, output_formats=[]))
@@ -403,7 +462,8 @@ def _train(config: TrainConfig, seed: int, out: Path, progress: bool, tensorboar
             evaluation.continue_from(out / EVALUATIONS_FILE, done)
     run_folder.write_status(out, "running", timesteps=done, total_timesteps=config.total_timesteps, **started_from)
 
-    started = time.perf_counter()
+    load_start = os.getloadavg()
+    clock.start()
     with stop.installed():
         try:
             model.learn(config.total_timesteps - done, callback=callbacks, progress_bar=bar,
@@ -412,11 +472,14 @@ def _train(config: TrainConfig, seed: int, out: Path, progress: bool, tensorboar
             if stop.signal is None:  # a subprocess env dying of the same signal is an interruption
                 raise
     status = "complete" if stop.signal is None else "interrupted"
+    budget_fields: dict[str, Any] = {} if budget is None else {"time_budget_s": time_budget_s,
+                                                **({"stopped_by": "time_budget"} if budget.spent else {})}
     run_folder.save_run(out, model, env, status, total_timesteps=config.total_timesteps,
-                        train_seconds=round(seconds + time.perf_counter() - started, 1), **started_from)
+                        train_seconds=round(clock.seconds(), 1), loadavg_start=[round(x, 2) for x in load_start],
+                        loadavg_end=[round(x, 2) for x in os.getloadavg()], **budget_fields, **started_from)
     env.close()
     eval_env.close()
-    write_learning_curve(out, episode_steps(config))
+    write_learning_curve(out, episode_steps(config), config.algorithm_class().__name__)
     if stop.signal is not None:
         raise KeyboardInterrupt(f"interrupted by {signal.Signals(stop.signal).name}: {out} saved after "
                                 f"{model.num_timesteps} steps, marked interrupted")
@@ -453,7 +516,7 @@ def fix_observation_statistics(env: VecNormalize, mean: np.ndarray, var: np.ndar
     env.obs_rms = stats  # type: ignore[assignment]  # SB3 types obs_rms by its first assignment, a Dict space's dict
 
 
-def restore(model: PPO, env: VecNormalize, folder: Path) -> None:
+def restore(model: BaseAlgorithm, env: VecNormalize, folder: Path) -> None:
     """Set ``model`` and ``env`` to the saved run in ``folder``: weights, optimizer, steps, statistics."""
     saved, status = run_folder.load_run(folder), saved_status(folder)
     try:
@@ -483,20 +546,23 @@ def episode_steps(config: TrainConfig) -> int:
         env.close()
 
 
-def write_learning_curve(out: Path, steps_per_episode: int) -> None:
+def write_learning_curve(out: Path, steps_per_episode: int, algorithm: str = "PPO") -> None:
     """``learning_curve.csv`` and ``.png`` from EvalCallback's ``evaluations.npz``: mean cost per step on
-    the held-out episodes (the passive craft scores about 1, lower is better)."""
+    the held-out episodes (the passive craft scores about 1, lower is better) against the steps and the seconds of
+    training (empty for evaluations recorded without them)."""
     path = out / EVALUATIONS_FILE
     if not path.exists():
         return
     data = run_folder.read_evaluations(path)
     cost = -data["results"] / steps_per_episode
+    seconds = data.get("train_seconds", np.full(len(cost), np.nan))
     rows = [(int(t), float(c.mean()), float(c.std())) for t, c in zip(data["timesteps"], cost, strict=True)]
     with atomic_path(out / CURVE_FILE) as tmp, open(tmp, "w", newline="") as f:
         writer = csv.writer(f)
-        writer.writerow(["timesteps", "mean_cost_per_step", "std_cost_per_step"])
-        writer.writerows(rows)
+        writer.writerow(["timesteps", "train_seconds", "mean_cost_per_step", "std_cost_per_step"])
+        writer.writerows((t, "" if math.isnan(s) else float(s), m, sd) for (t, m, sd), s in zip(rows, seconds,
+                                                                                                 strict=True))
     from .plots import learning_curve_plot
 
     with atomic_path(out / "learning_curve.png") as tmp:
-        learning_curve_plot(rows, tmp)
+        learning_curve_plot(rows, tmp, algorithm)

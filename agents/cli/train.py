@@ -1,7 +1,8 @@
-"""Train a PPO ride-control policy for JEFF(B) and write a run folder.
+"""Train a ride-control policy for JEFF(B) (PPO, RecurrentPPO, SAC, TQC or CrossQ) and write a run folder.
 
     python train.py                               # the default run (ppo.yaml), about 5 min on 2 cores
     python train.py --timesteps 20000 --out runs/quick
+    python train.py --algo sac --time-budget 300 --out runs/sac   # sac.yaml, stopped after 5 min of training
     python train.py --env-id aalc_gym/JeffB-v1 --seed 3
     python train.py --resume --out runs/quick     # continue an interrupted run (Ctrl-C saves it)
     python train.py --config finetune.yaml --init-from runs/imitation --out runs/imitation_ppo
@@ -12,7 +13,8 @@ The run folder holds config.yaml, the policy (policy.json, policy.safetensors, v
 without unpickling), status.json, learning_curve.csv/.png, checkpoints/ and the comparison against the
 classical controllers (comparison.md/.csv/.json and plots). A non-empty --out is refused unless --overwrite
 (clears it, only a run folder) or --resume (continues its run) is given; a folder another run is writing is
-refused. Progress: a bar on a terminal; in a log, a line at each
+refused. --algo ALGO trains the shipped ALGO.yaml (the algorithm is the configuration's ``algo``); --resume
+continues PPO and RecurrentPPO runs only. Progress: a bar on a terminal; in a log, a line at each
 tenth of the steps and every 30 s (steps/s, elapsed, remaining, the latest held-out cost).
 """
 
@@ -28,13 +30,13 @@ from aalc_gym import extras
 from aalc_gym.validation import integer, real
 
 from ..compare import DEFAULT_SEA_TIME_S, MAX_SEA_TIME_S, compare_to_files, step_s
-from ..config import DEFAULT_CONFIG, TrainConfig
+from ..config import ALGOS, DEFAULT_CONFIG, MAX_TIME_BUDGET_S, TrainConfig
 from ..files import DiskFullError
 from ..lock import locked
 from ..sweep import grid_item, sweep
 from . import checked, rerun
 
-SHIPPED_CONFIGS = ("ppo.yaml", "finetune.yaml")
+SHIPPED_CONFIGS = ("ppo.yaml", "finetune.yaml", *(f"{algo}.yaml" for algo in ALGOS if algo != "ppo"))
 """The configurations shipped beside :data:`~agents.config.DEFAULT_CONFIG`, which ``--config`` takes by name."""
 
 
@@ -52,9 +54,17 @@ def compare_seconds(value: float) -> float:
     return 0.0 if value == 0 else real("--compare-seconds", value, step_s(), MAX_SEA_TIME_S, unit="s")
 
 
+def time_budget(value: float) -> float:
+    """``--time-budget``: a wall time of training above 0 s."""
+    return real("--time-budget", value, 0, MAX_TIME_BUDGET_S, low_open=True, unit="s")
+
+
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--config", help=f"hyperparameter YAML, or a shipped one by name: {', '.join(SHIPPED_CONFIGS)} "
-                   f"(default: {DEFAULT_CONFIG})")
+    source = p.add_mutually_exclusive_group()
+    source.add_argument("--config", help=f"hyperparameter YAML, or a shipped one by name: "
+                        f"{', '.join(SHIPPED_CONFIGS)} (default: {DEFAULT_CONFIG})")
+    source.add_argument("--algo", choices=tuple(ALGOS), help="train the shipped configuration of this algorithm "
+                        "(ALGO.yaml beside the default; = --config ALGO.yaml)")
     p.add_argument("--timesteps", type=checked(lambda v: integer("--timesteps", v, 1, 10**10)),
                    help="total training transitions (default: from the config)")
     p.add_argument("--seed", type=checked(lambda v: integer("--seed", v, 0, 2**31 - 1)),
@@ -69,6 +79,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                       help="continue the run in --out (interrupted, or complete with a larger --timesteps)")
     p.add_argument("--init-from", metavar="RUN", help="start from the policy of a run folder, e.g. one made by "
                    "python -m agents.imitation (its weights and fixed observation statistics)")
+    p.add_argument("--time-budget", metavar="SECONDS", type=checked(time_budget),
+                   help="stop training after this much wall time, s, and save the run complete (--timesteps stays "
+                   "the cap; a resumed run's sessions count together)")
     p.add_argument("--compare-seconds", type=checked(compare_seconds),
                    default=DEFAULT_SEA_TIME_S,
                    help="sea time per condition of the final comparison, s (default: %(default)s; 0 skips it)")
@@ -83,7 +96,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 def add_train(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     """The ``train`` sub-command of ``aalc-gym``."""
-    p = subparsers.add_parser("train", help="train a PPO policy and write a run folder (= python train.py)",
+    p = subparsers.add_parser("train", help="train a policy and write a run folder (= python train.py)",
                               description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     add_arguments(p)
 
@@ -97,7 +110,7 @@ def run(args: argparse.Namespace) -> None:
         parser.error("--init-from starts a new run: --resume continues a run from its own weights")
     try:
         if args.resume:
-            fixed = [name for name in ("config", "seed", "env_id", "n_envs") if getattr(args, name) is not None]
+            fixed = [name for name in ("config", "algo", "seed", "env_id", "n_envs") if getattr(args, name) is not None]
             if fixed:
                 parser.error(f"--resume continues the run in --out with its own config.yaml: "
                              f"{', '.join('--' + n.replace('_', '-') for n in fixed)} cannot be changed")
@@ -105,8 +118,9 @@ def run(args: argparse.Namespace) -> None:
                 from ..training import read_run_config
             config, seed = read_run_config(Path(args.out), total_timesteps=args.timesteps)
         else:
-            config = TrainConfig.from_yaml(config_file(args.config) if args.config else DEFAULT_CONFIG,
-                                           total_timesteps=args.timesteps, env_id=args.env_id, n_envs=args.n_envs)
+            path = config_file(args.config) if args.config else DEFAULT_CONFIG.with_name(f"{args.algo or 'ppo'}.yaml")
+            config = TrainConfig.from_yaml(path, total_timesteps=args.timesteps, env_id=args.env_id,
+                                           n_envs=args.n_envs)
             seed = 0 if args.seed is None else args.seed
     except (OSError, TypeError, ValueError) as err:
         parser.error(str(err))
@@ -125,7 +139,8 @@ def run(args: argparse.Namespace) -> None:
     start = time.perf_counter()
     try:
         out = train(config, seed, args.out, progress=not args.no_progress, tensorboard=args.tensorboard,
-                    overwrite=args.overwrite, resume=args.resume, init_from=args.init_from)
+                    overwrite=args.overwrite, resume=args.resume, init_from=args.init_from,
+                    time_budget_s=args.time_budget)
     except KeyboardInterrupt as err:
         print(err or "interrupted", file=sys.stderr)
         print(f"continue with: {rerun(parser.prog)} --resume --out {args.out}", file=sys.stderr)
@@ -134,9 +149,13 @@ def run(args: argparse.Namespace) -> None:
         parser.error(f"{err}; the checkpoints written are kept: free some space, then continue with --resume")
     except (OSError, ValueError) as err:  # the folder: not empty, not a run folder, in use, nothing to resume
         parser.error(str(err))
-    seconds = time.perf_counter() - start
-    rate = config.total_timesteps / seconds
-    print(f"trained {config.total_timesteps} steps in {seconds:.0f} s ({rate:.0f} steps/s) -> {out}", flush=True)
+    from ..run_folder import read_status
+
+    status = read_status(out) or {}
+    steps, seconds = status.get("timesteps", 0), status.get("train_seconds", time.perf_counter() - start)
+    budget = " (its time budget spent)" if status.get("stopped_by") == "time_budget" else ""
+    print(f"trained {steps} steps in {seconds:.0f} s ({steps / max(seconds, 1e-9):.0f} steps/s){budget} -> {out}",
+          flush=True)
     if args.compare_seconds > 0:
         try:
             with locked(out):  # the comparison's files go into the run folder: no other writer meanwhile
