@@ -85,6 +85,10 @@ MAX_NETWORKS = 10
 """Most copies of a network (``n_critics``) or stacked layers (``n_lstm_layers``) a ``policy.json`` may ask for:
 with :data:`MAX_LAYERS`, a bound on the modules, hence on the time, of counting the parameters."""
 
+STEP_KWARGS = ("renorm_warmup_steps",)
+"""Policy arguments that count training steps, not sizes (CrossQ's batch renormalisation warm-up): not bounded by
+:data:`MAX_SPACE_SIZE`."""
+
 ALGORITHM_PACKAGES = ("stable_baselines3", "sb3_contrib")
 CLASS_PACKAGES = ("stable_baselines3.", "sb3_contrib.", "torch.nn.modules.", "torch.optim.")
 
@@ -225,7 +229,7 @@ def save_policy(folder: str | Path, algorithm: str, policy: BasePolicy, normaliz
     """``policy.json`` and ``policy.safetensors`` of ``policy``, trained by ``algorithm`` (e.g. ``"PPO"``) on
     observations normalised by VecNormalize (``normalized``) or raw."""
     folder = Path(folder)
-    kwargs = {k: v for k, v in policy._get_constructor_parameters().items()
+    kwargs = {k: v for k, v in constructor_parameters(policy).items()
               if k not in ("observation_space", "action_space", "lr_schedule")}
     spec = {"format": FORMAT, "version": VERSION, "algorithm": algorithm, "policy_class": _class_name(type(policy)),
             "policy_kwargs": _encode(kwargs), "observation_space": _encode_space(policy.observation_space),
@@ -233,6 +237,18 @@ def save_policy(folder: str | Path, algorithm: str, policy: BasePolicy, normaliz
     with atomic_path(folder / WEIGHTS_FILE) as tmp:
         safetensors.torch.save_model(policy, str(tmp))
     write_json(folder / POLICY_SPEC_FILE, spec)
+
+
+def constructor_parameters(policy: BasePolicy) -> dict[str, Any]:
+    """The arguments that rebuild ``policy``: SB3's record of them and, for sb3-contrib's LSTM policies (which
+    leave them out of it), the LSTM's."""
+    kwargs = policy._get_constructor_parameters()
+    lstm = getattr(policy, "lstm_actor", None)
+    if isinstance(lstm, torch.nn.LSTM):
+        kwargs.update(lstm_hidden_size=lstm.hidden_size, n_lstm_layers=lstm.num_layers,
+                      shared_lstm=policy.shared_lstm, enable_critic_lstm=policy.enable_critic_lstm,
+                      lstm_kwargs=policy.lstm_kwargs)
+    return kwargs
 
 
 def save_normalization(folder: str | Path, stats: Normalization | VecNormalize) -> None:
@@ -653,8 +669,9 @@ def _check_structure(kwargs: dict) -> None:
     hold absurd sizes; the count itself is the meta build's."""
     def items(value):
         if isinstance(value, dict):
-            for v in value.values():
-                yield from items(v)
+            for k, v in value.items():
+                if k not in STEP_KWARGS:
+                    yield from items(v)
         elif isinstance(value, list):
             if len(value) > MAX_LAYERS:
                 raise ValueError(f"policy arguments hold a list of {len(value)} entries, more than {MAX_LAYERS}")

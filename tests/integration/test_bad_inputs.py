@@ -24,6 +24,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 import pytest
+import yaml
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -384,6 +385,39 @@ case("YAML field", "env_kwargs: {foo: 1}", lambda tmp: config(env_kwargs={"foo":
 case("YAML field", "learning_rat (unknown)", lambda tmp: config(learning_rat=1e-3), ValueError, "learning_rat")
 case("YAML field", "n_steps x n_envs above the rollout bound", lambda tmp: config(n_steps=10**6, n_envs=8),
      ValueError, "n_steps x n_envs")
+for label, fields, error, names in [
+    ("algo: dqn", {"algo": "dqn"}, ValueError, "algo"),
+    ("algo: 3", {"algo": 3}, ValueError, "algo"),
+    ("algo: [sac]", {"algo": ["sac"]}, ValueError, "algo"),
+    ("ppo with buffer_size (SAC's)", {"buffer_size": 1000}, ValueError, "buffer_size"),
+    ("ppo with ent_coef: auto", {"ent_coef": "auto"}, TypeError, "ent_coef"),
+    ("ppo_lstm with critic_warmup_steps (PPO's)", {"algo": "ppo_lstm", "critic_warmup_steps": 10}, ValueError,
+     "critic_warmup_steps"),
+    ("ppo_lstm: lstm_hidden_size: 0", {"algo": "ppo_lstm", "lstm_hidden_size": 0}, ValueError, "lstm_hidden_size"),
+    ("ppo_lstm: n_lstm_layers: 11", {"algo": "ppo_lstm", "n_lstm_layers": 11}, ValueError, "n_lstm_layers"),
+    ("sac with n_epochs (PPO's)", {"algo": "sac", "n_epochs": 5}, ValueError, "n_epochs"),
+    ("sac with log_std_init", {"algo": "sac", "log_std_init": -1.0}, ValueError, "log_std_init"),
+    ("sac: buffer_size: 0", {"algo": "sac", "buffer_size": 0}, ValueError, "buffer_size"),
+    ("sac: buffer_size: 1.5", {"algo": "sac", "buffer_size": 1.5}, TypeError, "buffer_size"),
+    ("sac: buffer_size above the replay bound", {"algo": "sac", "buffer_size": 10**8}, ValueError, "buffer_size"),
+    ("sac: learning_starts: -1", {"algo": "sac", "learning_starts": -1}, ValueError, "learning_starts"),
+    ("sac: train_freq: 0", {"algo": "sac", "train_freq": 0}, ValueError, "train_freq"),
+    ("sac: gradient_steps: 0", {"algo": "sac", "gradient_steps": 0}, ValueError, "gradient_steps"),
+    ("sac: tau: 0", {"algo": "sac", "tau": 0.0}, ValueError, "tau"),
+    ("sac: tau: 1.5", {"algo": "sac", "tau": 1.5}, ValueError, "tau"),
+    ("sac: ent_coef: autox", {"algo": "sac", "ent_coef": "autox"}, TypeError, "ent_coef"),
+    ("sac: ent_coef: auto_-1", {"algo": "sac", "ent_coef": "auto_-1"}, ValueError, "ent_coef"),
+    ("sac: ent_coef: auto_x", {"algo": "sac", "ent_coef": "auto_x"}, TypeError, "ent_coef"),
+    ("sac: ent_coef: NaN", {"algo": "sac", "ent_coef": math.nan}, ValueError, "ent_coef"),
+    ("sac: n_critics: 0", {"algo": "sac", "n_critics": 0}, ValueError, "n_critics"),
+    ("sac: n_critics: 11", {"algo": "sac", "n_critics": 11}, ValueError, "n_critics"),
+    ("tqc: n_quantiles: 0", {"algo": "tqc", "n_quantiles": 0}, ValueError, "n_quantiles"),
+    ("tqc: dropping every quantile", {"algo": "tqc", "n_quantiles": 5, "top_quantiles_to_drop_per_net": 5},
+     ValueError, "top_quantiles_to_drop_per_net"),
+    ("crossq with tau (no target network)", {"algo": "crossq", "tau": 0.01}, ValueError, "tau"),
+    ("crossq: policy_delay: 0", {"algo": "crossq", "policy_delay": 0}, ValueError, "policy_delay"),
+]:
+    case("YAML field", label, lambda tmp, f=fields: config(**f), error, names)
 case("YAML field", "file: a list, not a mapping", lambda tmp: yaml_file(tmp, "- 1\n- 2\n"), ValueError, "ppo.yaml")
 
 
@@ -469,6 +503,18 @@ for label, argv, names in [
     ("--compare-seconds of 400 digits", ["--compare-seconds", str(BIG)], "--compare-seconds"),
     ("--config of nested aliases", ["--config", "TMP/bomb.yaml", "--out", "TMP/run"], "bomb.yaml"),
     ("--config a link to /dev/urandom", ["--config", "TMP/urandom.yaml", "--out", "TMP/run"], "urandom.yaml"),
+    ("--algo dqn", ["--algo", "dqn"], "--algo"),
+    ("--algo with --config", ["--algo", "sac", "--config", "ppo.yaml"], "--config"),
+    ("--algo sac with --init-from", ["--algo", "sac", "--init-from", "TMP/missing", "--out", "TMP/run"],
+     "--init-from"),
+    ("--algo with --resume", ["--algo", "sac", "--resume", "--out", "TMP/sacrun"], "--algo"),
+    ("--resume of a SAC run", ["--resume", "--out", "TMP/sacrun", "--timesteps", "50"], "--resume"),
+    ("--time-budget 0", ["--time-budget", "0"], "--time-budget"),
+    ("--time-budget -1", ["--time-budget", "-1"], "--time-budget"),
+    ("--time-budget nan", ["--time-budget", "nan"], "--time-budget"),
+    ("--time-budget inf", ["--time-budget", "inf"], "--time-budget"),
+    ("--time-budget 1e12", ["--time-budget", "1e12"], "--time-budget"),
+    ("--time-budget abc", ["--time-budget", "abc"], "--time-budget"),
 ]:
     case("train.py argument", label, lambda tmp, a=argv: cli("train", a, tmp), SystemExit, names)
 
@@ -924,6 +970,10 @@ def cli_files(tmp_path, imported):
     (tmp_path / "pickled" / "vecnormalize.pkl").write_bytes(b"\x80\x04K\x01.")
     (tmp_path / "bomb.yaml").write_text(alias_bomb())
     (tmp_path / "urandom.yaml").symlink_to("/dev/urandom")
+    (tmp_path / "sacrun").mkdir()  # a SAC run's status and configuration (enough to be refused --resume)
+    (tmp_path / "sacrun" / "status.json").write_text('{"status": "complete", "timesteps": 20, "total_timesteps": 20}')
+    sac = yaml.safe_load((ROOT / "agents" / "sac.yaml").read_text())
+    (tmp_path / "sacrun" / "config.yaml").write_text(yaml.safe_dump({"seed": 0, **sac}))
     for name, file, link in [("bombrun", "config.yaml", None), ("zerorun", "policy.json", "/dev/zero")]:
         (tmp_path / name).mkdir()
         for path in PRETRAINED.glob("*.*"):
