@@ -4,7 +4,6 @@ model does and compares; a budget of wall time stops a run, saved complete."""
 import csv
 import json
 import math
-from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
@@ -14,10 +13,8 @@ import yaml
 from agents import training
 from agents.cli import evaluate
 from agents.cli import train as train_cli
-from agents.config import ALGOS, ALGO_FIELDS, DEFAULT_CONFIG, ON_POLICY, TrainConfig
+from agents.config import ALGO_FIELDS, ALGOS, DEFAULT_CONFIG, ON_POLICY, TrainConfig
 from agents.policy import SB3Policy
-
-ROOT = Path(__file__).resolve().parents[2]
 
 
 def tiny(algo: str, **fields) -> dict:

@@ -231,9 +231,10 @@ def test_the_checkpoint_bound_holds_what_a_checkpoint_writes(tmp_path, imported)
     assert code == 0, err
     written = sum(p.stat().st_size for p in (run / "checkpoints" / "000000064").iterdir())
     policy = load_run(run).policy
-    n_obs, n_act = policy.observation_space.shape[0], policy.action_space.shape[0]
+    n_obs = policy.observation_space.shape[0]
     parameters = sum(p.numel() for p in policy.parameters())
-    assert parameters == budget.policy_parameters(n_obs, n_act, [64, 64], [64, 64])
+    assert parameters == budget.policy_parameters(TrainConfig.from_yaml(config), policy.observation_space,
+                                                  policy.action_space)
     bound = budget.checkpoint_bytes(parameters, n_obs)
     assert written <= bound <= 4 / 3 * written, (written, bound)
     assert budget.checkpoints(64, TrainConfig.from_yaml(config).checkpoint_freq_steps, 2) == 2
