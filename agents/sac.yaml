@@ -11,7 +11,7 @@ env_kwargs:
 total_timesteps: 300_000
 n_envs: 8
 vec_env: batched
-torch_threads: 1                  # benchmarks/algorithm_speed.py --threads: one thread is the faster here
+torch_threads: 1                  # faster than 2 (benchmarks/algorithm_speed.py --only threads)
 
 # SAC (stable-baselines3 names)
 learning_rate: 3.0e-4

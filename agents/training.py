@@ -92,7 +92,8 @@ class WallClock:
 
 
 class TimeBudget(BaseCallback):
-    """Stops training at the first step once ``clock`` reads ``seconds`` or more."""
+    """Stops training at the first env step once ``clock`` reads ``seconds`` or more: an update under way (PPO's
+    epochs over a rollout, an off-policy algorithm's gradient steps) finishes first."""
 
     def __init__(self, seconds: float, clock: WallClock):
         super().__init__()

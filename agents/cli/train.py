@@ -80,8 +80,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--init-from", metavar="RUN", help="start from the policy of a run folder, e.g. one made by "
                    "python -m agents.imitation (its weights and fixed observation statistics)")
     p.add_argument("--time-budget", metavar="SECONDS", type=checked(time_budget),
-                   help="stop training after this much wall time, s, and save the run complete (--timesteps stays "
-                   "the cap; a resumed run's sessions count together)")
+                   help="stop training at the first step after this much wall time (evaluations included), s, "
+                   "and save the run complete (--timesteps stays the cap; a resumed run's sessions count together)")
     p.add_argument("--compare-seconds", type=checked(compare_seconds),
                    default=DEFAULT_SEA_TIME_S,
                    help="sea time per condition of the final comparison, s (default: %(default)s; 0 skips it)")
