@@ -1,0 +1,187 @@
+"""The benchmark page: every entry's bound-normalised score (BNS) with confidence intervals, on each plant.
+
+    python benchmarks/leaderboard.py                         # docs/benchmark.md from the stored runs
+    python benchmarks/leaderboard.py --plants ideal --sea-time 60 --out /tmp/board   # a quick look
+    python benchmarks/leaderboard.py --retrain sac --seeds 0 1 2     # train those runs first (5 min each)
+
+Entries, on every plant: the passive craft, the classical designs of :func:`agents.classical.classical_controllers`,
+the shipped policies (``ppo``, ``imitation_ppo``), every run folder under ``--runs`` (``RUNS/<plant>/<algo>_seed<k>``,
+as ``--retrain`` writes them: ``train.py --algo ALGO --time-budget`` on the plant's training id; one entry per
+algorithm, its seeds pooled) and the clairvoyant bound. Each plant is compared three times on the comparison's
+held-out episode seeds (:func:`agents.compare.compare`): at the Table 2 conditions; at them with the sensor noise
+at twice its documented figures; and at the held-out conditions (:data:`aalc_gym.envs.HELD_OUT`: 47.5 and 50 kn,
+sea state 3, the JONSWAP spectrum). The statistics are those of :mod:`agents.stats` (rliable's IQM, optimality
+gap and stratified bootstrap, seeded). Writes ``OUT/benchmark.md``, ``OUT/benchmark/episodes_<plant>.csv``
+(every episode, :mod:`agents.episodes`; ``_noise2`` and ``_heldout`` for the other two) and
+``OUT/benchmark/profile_<plant>.png``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from aalc_gym.presets import SEA_STATES
+from agents.clairvoyant import Clairvoyant
+from agents.classical import classical_controllers
+from agents.compare import DEFAULT_SEA_TIME_S, Condition, compare, table2_conditions
+from agents.controller import Controller, Passive
+from agents.episodes import COLUMNS, episode_rows
+from agents.plants import PLANTS
+from agents.policy import PRETRAINED_DIR, PRETRAINED_IMITATION_PPO_DIR, SB3Policy
+from agents.run_folder import read_status
+from agents.stats import aggregates, performance_profile, probability_of_improvement, score_matrices
+
+ROOT = Path(__file__).resolve().parents[1]
+RUNS = ROOT / "agents" / "benchmark"
+ALGORITHMS = ("ppo", "sac", "tqc", "crossq", "ppo_lstm")
+TRAIN_IDS = {"ideal": "aalc_gym/JeffBTrain-v1", "valve": "aalc_gym/JeffBValveRandom-v1"}
+"""The id each plant's runs train on (``--retrain``)."""
+NOISE_SCALE = 2.0
+HELD_OUT_CONDITIONS = [Condition(6, 47.5, 3, "design", *SEA_STATES[3]), Condition(7, 50.0, 3, "overweight",
+                                                                                   *SEA_STATES[3])]
+INFORMATION = {
+    "passive": "none",
+    "lqr": "craft state",
+    "probe_lqr": "craft state, bow wave probe, the sea's spectrum",
+    "rate_probe_lqr": "craft state, bow wave probe, the sea's spectrum, last command",
+    "probe_mpc": "craft state, bow wave probe, the sea's spectrum, actuator limits",
+    "probe_lqr_estimated": "craft state, bow wave probe",
+    "imitation_ppo": "observation (sensors and history); trained from the probe LQR",
+    "clairvoyant": "the episode's future waves (a bound, not a controller)",
+}
+"""What each entry reads; a learned entry of no name here reads the observation."""
+
+
+def learned_runs(plant: str, runs: Path) -> dict[str, list[Path]]:
+    """algorithm -> its complete run folders ``runs/<plant>/<algo>_seed<k>``, seeds in order."""
+    out: dict[str, list[Path]] = {}
+    for algo in ALGORITHMS:
+        folders = sorted((runs / plant).glob(f"{algo}_seed*"), key=lambda p: int(p.name.rsplit("seed", 1)[1]))
+        done = [f for f in folders if (read_status(f) or {}).get("status") == "complete"]
+        if done:
+            out[algo] = done
+    return out
+
+
+def entries(plant: str, runs: Path) -> tuple[list[Controller], dict[str, str], dict[str, list[Path]]]:
+    """The controllers of a plant's comparison, the pooling of run names into entries, and each learned entry's
+    run folders."""
+    shipped = {"ppo (shipped)": [PRETRAINED_DIR], "imitation_ppo": [PRETRAINED_IMITATION_PPO_DIR]}
+    folders = {**shipped, **learned_runs(plant, runs)}
+    learned, pool = [], {}
+    for entry, paths in folders.items():
+        for path in paths:
+            name = entry if len(paths) == 1 else f"{entry}:{path.name}"
+            learned.append(SB3Policy.from_run(path, name=name))
+            pool[name] = entry
+    return [Passive(), *classical_controllers(plant), *learned, Clairvoyant.for_plant(plant)], pool, folders
+
+
+def with_env(controllers: list[Controller], env_kwargs: dict) -> list[Controller]:
+    for c in controllers:
+        c.env_kwargs = {**c.env_kwargs, **env_kwargs}
+    return controllers
+
+
+def budget(paths: list[Path]) -> str:
+    """Training steps and seconds of the run folders (mean over the seeds)."""
+    if not paths:
+        return "none"
+    status = [read_status(p) or {} for p in paths]
+    steps = np.mean([s.get("timesteps", np.nan) for s in status])
+    seconds = [s["train_seconds"] for s in status if "train_seconds" in s]
+    wall = f", {np.mean(seconds):.0f} s" if seconds else ""
+    return f"{steps / 1e6:.2f}M steps{wall}, 2 CPU cores"
+
+
+def table(plant: str, rows: list[dict], noisy: list[dict], held: list[dict], pool: dict[str, str],
+          folders: dict[str, list[Path]], out: Path, seed: int, reps: int) -> str:
+    tasks, matrices = score_matrices(rows, pool)
+    _, noise_m = score_matrices(noisy, pool)
+    _, held_m = score_matrices(held, pool)
+    stats, noise_s, held_s = (aggregates(m, seed, reps) for m in (matrices, noise_m, held_m))
+    contact: dict[str, list[float]] = {}
+    for r in rows:
+        contact.setdefault(pool.get(r["controller"], r["controller"]), []).append(float(r["contact_fraction"]))
+    lines = ["| Controller | Information used | Training budget | Runs | BNS IQM [95% CI] | Optimality gap | "
+             "Worst-row BNS | P(> probe LQR) | Contact | BNS at noise x2 | Held-out BNS |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
+    for name, m in matrices.items():
+        better = probability_of_improvement(m, matrices["probe_lqr"], seed, reps)
+        info = INFORMATION.get(name, "observation (sensors and history)")
+        lines.append(f"| {name} | {info} | {budget(folders.get(name, []))} | {m.shape[0]} | {stats[name].iqm} | "
+                     f"{stats[name].optimality_gap} | {m.mean(axis=0).min():.3f} | {better} | "
+                     f"{np.mean(contact[name]):.4f} | {noise_s[name].iqm} | {held_s[name].iqm} |")
+    per_row = ["| Controller | " + " | ".join(tasks) + " |", "|---|" + "---|" * len(tasks)]
+    per_row += [f"| {name} | " + " | ".join(f"{v:.3f}" for v in m.mean(axis=0)) + " |" for name, m in matrices.items()]
+    performance_profile(matrices, out / f"profile_{plant}.png", seed=seed, reps=reps)
+    return "\n".join(lines) + "\n\nMean BNS per condition:\n\n" + "\n".join(per_row) + "\n"
+
+
+def write_rows(rows: list[dict], path: Path) -> None:
+    with open(path, "w", newline="") as f:
+        writer = csv.DictWriter(f, COLUMNS)
+        writer.writeheader()
+        writer.writerows(rows)
+
+
+def retrain(algo: str, plant: str, seeds: list[int], runs: Path, seconds: float) -> None:
+    """``train.py --algo ALGO`` on the plant's training id for each seed, one at a time, into ``runs``."""
+    for seed in seeds:
+        out = runs / plant / f"{algo}_seed{seed}"
+        print(f"leaderboard: training {algo} seed {seed} on {TRAIN_IDS[plant]} for {seconds:g} s -> {out}",
+              flush=True)
+        subprocess.run([sys.executable, str(ROOT / "train.py"), "--algo", algo, "--seed", str(seed), "--env-id",
+                        TRAIN_IDS[plant], "--time-budget", str(seconds), "--compare-seconds", "0", "--out", str(out),
+                        "--overwrite"], check=True)
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
+                                     formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+    parser.add_argument("--plants", nargs="+", default=["ideal", "valve"], choices=sorted(TRAIN_IDS))
+    parser.add_argument("--sea-time", type=float, default=DEFAULT_SEA_TIME_S, help="sea time per condition, s")
+    parser.add_argument("--runs", type=Path, default=RUNS, help="the stored run folders, RUNS/<plant>/<algo>_seed<k>")
+    parser.add_argument("--retrain", choices=ALGORITHMS, help="train this algorithm's --seeds first, on each plant")
+    parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2], help="training seeds of --retrain")
+    parser.add_argument("--budget", type=float, default=300.0, help="wall time per training run of --retrain, s")
+    parser.add_argument("--bootstrap-seed", type=int, default=0)
+    parser.add_argument("--reps", type=int, default=2000, help="bootstrap resamples")
+    parser.add_argument("--out", type=Path, default=ROOT / "docs", help="folder of benchmark.md")
+    args = parser.parse_args(argv)
+    for plant in args.plants:
+        if args.retrain:
+            retrain(args.retrain, plant, args.seeds, args.runs, args.budget)
+    data = args.out / "benchmark"
+    data.mkdir(parents=True, exist_ok=True)
+    text = ["# Benchmark", "", "Made by `python benchmarks/leaderboard.py "
+            + " ".join(argv if argv is not None else sys.argv[1:]) + "`" + " (verbatim). "
+            f"{args.sea_time:g} s of sea per condition (60 s episodes from the comparison's held-out seeds); BNS: "
+            "passive 0, the clairvoyant bound 1, per episode; 95% stratified-bootstrap intervals.", ""]
+    for plant in args.plants:
+        controllers, pool, folders = entries(plant, args.runs)
+        conditions = table2_conditions()
+        rows = episode_rows(compare(controllers, conditions, args.sea_time, progress=True, plant=plant))
+        noisy = episode_rows(compare(with_env(entries(plant, args.runs)[0], {"sensor_noise_scale": NOISE_SCALE}),
+                                     conditions, args.sea_time, progress=True, plant=plant))
+        held = episode_rows(compare(with_env(entries(plant, args.runs)[0], {"spectrum": "jonswap"}),
+                                    HELD_OUT_CONDITIONS, args.sea_time, progress=True, plant=plant))
+        for suffix, part in (("", rows), ("_noise2", noisy), ("_heldout", held)):
+            write_rows(part, data / f"episodes_{plant}{suffix}.csv")
+        section = table(plant, rows, noisy, held, pool, folders, data, args.bootstrap_seed, args.reps)
+        text += [f"## Plant: {plant} ({PLANTS[plant] or 'the ideal actuator'})", "", section,
+                 f"![performance profile](benchmark/profile_{plant}.png)", ""]
+        print(text[-3], flush=True)
+    (args.out / "benchmark.md").write_text("\n".join(text))
+    print(f"wrote {args.out / 'benchmark.md'}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,38 @@
+"""The benchmark page's command: every entry of the plant in its table, the bound at 1, the passive craft at 0,
+and per-episode files that read back."""
+
+import importlib.util
+from pathlib import Path
+
+from agents.classical import classical_controllers
+from agents.episodes import read_episodes
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def leaderboard():
+    spec = importlib.util.spec_from_file_location("leaderboard", ROOT / "benchmarks" / "leaderboard.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_the_page_lists_every_entry_with_the_bound_at_one(tmp_path):
+    board = leaderboard()
+    assert board.main(["--plants", "ideal", "--sea-time", "3", "--reps", "50", "--runs", str(tmp_path / "none"),
+                       "--out", str(tmp_path)]) == 0
+    page = (tmp_path / "benchmark.md").read_text()
+    rows: dict[str, str] = {}  # the headline table's row of each entry (the per-condition table follows)
+    for line in page.splitlines():
+        if line.startswith("| "):
+            rows.setdefault(line.split(" | ")[0].lstrip("| "), line)
+    names = ["passive", *(c.name for c in classical_controllers("ideal")), "ppo (shipped)", "imitation_ppo",
+             "clairvoyant"]
+    assert all(name in rows for name in names)
+    assert "| 1.000 [1.000, 1.000] |" in rows["clairvoyant"] and "| 0.000 [0.000, 0.000] |" in rows["passive"]
+    for suffix in ("", "_noise2", "_heldout"):
+        episodes = read_episodes(tmp_path / "benchmark" / f"episodes_ideal{suffix}.csv")
+        assert {r["controller"] for r in episodes} == set(names)
+    held = read_episodes(tmp_path / "benchmark" / "episodes_ideal_heldout.csv")
+    assert {float(r["speed_kn"]) for r in held} == {47.5, 50.0}
+    assert (tmp_path / "benchmark" / "profile_ideal.png").stat().st_size > 0
