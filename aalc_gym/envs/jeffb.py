@@ -257,7 +257,7 @@ class JeffBEnv(gym.Env):
         super().reset(seed=seed)
         e = self._episode = draw_episode(self.settings, self.np_random, options)
         self._stepper.start([e])
-        info = self._info(np.zeros(1, bool))
+        info = self._info(False)
         info.update(e.reset_info())
         return self._stepper.observation()[0], info
 
@@ -266,21 +266,18 @@ class JeffBEnv(gym.Env):
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         if self._episode is None:
             raise RuntimeError("call reset() before step()")
-        u = np.asarray(action)
-        if u.shape != self.action_space.shape:
-            raise ValueError(f"action shape {u.shape} != expected {self.action_space.shape}")
-        reward, contact = self._stepper.step(u[None])
+        reward, contact = self._stepper.step_one(action)
         truncated = self._stepper.k >= self.settings.max_steps
         info = self._info(contact)
-        info["reward_terms"] = {name: v.item() for name, v in self._stepper.reward_terms().items()}
-        return self._stepper.observation()[0], float(reward[0]), False, truncated, info
+        info["reward_terms"] = self._stepper.reward_terms()
+        return self._stepper.observation()[0], reward, False, truncated, info
 
-    def _info(self, contact: np.ndarray) -> dict[str, Any]:
+    def _info(self, contact: bool) -> dict[str, Any]:
         values = self._stepper.info_values()[:, 0]
         scalars = values.tolist()
         info = {key: scalars[row] for key, row in INFO_ROWS.items()}
         info["pressures_pa"] = values[PRESSURE_ROWS]
-        info["contact"] = bool(contact[0])
+        info["contact"] = contact
         info["time_s"] = self.time_s
         return info
 

@@ -157,8 +157,12 @@ class BatchStepper:
         self.actuator.reset(self.n)
         sigma = np.array([s.passive_std for s in setups]).T  # (2, N): sigma_a (m/s^2), sigma_s (m)
         self._reward = reward_coefficients(self._weights, sigma, self.n_u)
+        clearance_obs = np.array([s.clearance_m for s in setups]) * OUTPUT_SCALE[1]
+        # per craft: the coefficients of (a_B / g)^2 and (s / s_ref)^2 and the clearance in s / s_ref, rows (N,);
+        # one craft's as floats, for the scalar arithmetic of step_one
+        per_craft = (*self._reward.output, clearance_obs)
+        self._per_craft = tuple(row.item() for row in per_craft) if self.n == 1 else per_craft
         self._terms = (np.zeros((2, self.n)), np.zeros(self.n), np.zeros(self.n, bool))  # until the first step
-        self._clearance_obs = np.array([s.clearance_m for s in setups]) * OUTPUT_SCALE[1]
         bow_x_m = np.array([s.dynamics.discrete.continuous.bow_x_m for s in setups])
         # eta_B / s_ref from the raw observation's rows h, theta and s
         self._wave_rows = (-HEAVE_SCALE_M / REL_BOW_SCALE_M, bow_x_m * PITCH_SCALE_RAD / REL_BOW_SCALE_M)
@@ -218,39 +222,59 @@ class BatchStepper:
     def step(self, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Advance every craft by one step under ``actions`` (N, n) in [-1, 1]; returns the reward (N,) and
         whether the bow touched the water (N,) bool."""
+        outputs, effort = self._advance(self._checked(actions, (self.n, self.n_u)))
+        return self._reward_of(outputs[0], outputs[1], effort[0])
+
+    def step_one(self, action: np.ndarray) -> tuple[float, bool]:
+        """:meth:`step` of the one craft (N = 1) under ``action`` (n,): its reward and contact flag as Python
+        scalars, the same arithmetic run on floats rather than on one-element arrays (fewer numpy calls)."""
+        if self.n != 1:
+            raise RuntimeError(f"step_one steps a single craft; this stepper has {self.n}: use step")
+        outputs, effort = self._advance(self._checked(action, (self.n_u,))[None])
+        a_b, s = outputs[:, 0].tolist()
+        return self._reward_of(a_b, s, effort.item())
+
+    def _checked(self, actions: np.ndarray, shape: tuple[int, ...]) -> np.ndarray:
+        """``actions`` as an array of ``shape``, real and finite, else a TypeError or ValueError naming them."""
         if self.k >= self.max_steps:
             raise RuntimeError(f"the episodes ended (truncated after {self.max_steps} steps): reset first")
         a = np.asarray(actions)
-        if a.shape != (self.n, self.n_u):
-            raise ValueError(f"action shape {a.shape} != expected {(self.n, self.n_u)}")
+        if a.shape != shape:
+            raise ValueError(f"action shape {a.shape} != expected {shape}")
         if a.dtype.kind not in "iuf":
             raise TypeError(f"actions must be real numbers in [-1, 1], got an array of dtype {a.dtype}")
         if not math.isfinite(np.add.reduce(a, axis=None)) and not np.isfinite(a).all():  # finite sum: all finite
             raise ValueError(f"action {a} has NaN or infinite entries; actions must be finite in [-1, 1]")
+        return a
+
+    def _advance(self, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Step the state under checked ``actions`` (N, n); returns the new outputs [a_B / g, s / s_ref] (2, N)
+        and the effort (1, N) of the applied command, sum_i w_u / n u_i^2."""
         z, z_next = self._columns[self._current], self._columns[1 - self._current]
         u = z[self.n_obs :]
-        u[:] = self.actuator.apply(a.T)
+        u[:] = self.actuator.apply(actions.T)
         o = z_next[: self.n_x + 2]
         self._step(z, out=o)
         r = self._record[self.k]
         o[:N_WAVE_STATES] += r[:N_WAVE_STATES]
-        outputs = o[self.n_x :]  # [a_B / g, s / s_ref]
+        outputs = o[self.n_x :]
         outputs += r[N_WAVE_STATES:]
         self._current, self.k = 1 - self._current, self.k + 1
-        contact = outputs[1] > self._clearance_obs
         if self._senses:
             self._sense_rows()
         if self.history_steps:
             self._history[:, 1:] = self._history[:, :-1]
             self._sense(self._history[:, 0])
-        c = self._reward
-        motion = c.output * outputs  # the two motion terms, kept for the info's reward terms
-        motion *= outputs
-        effort = (c.effort @ (u * u))[0]
-        self._terms = motion, effort, contact
-        reward = np.add.reduce(motion)
-        reward -= effort
-        return np.subtract(reward, c.contact, out=reward, where=contact), contact
+        return outputs, self._reward.effort @ (u * u)
+
+    def _reward_of(self, a_b, s, effort):
+        """The reward and the contact flag from the outputs a_B / g and s / s_ref and the effort: rows (N,) of
+        the crafts, or with one craft Python floats (the coefficients are then floats too); keeps the terms."""
+        accel_c, motion_c, clearance = self._per_craft
+        terms = (accel_c * a_b * a_b, motion_c * s * s)  # the two weighted motion terms (<= 0)
+        contact = s > clearance
+        self._terms = terms, effort, contact
+        return terms[0] + terms[1] - effort - self._reward.contact * contact, contact
 
     def _start_sensors(self, episodes: list[Episode], state_scale: np.ndarray) -> None:
         """The episodes' sensor errors in the observation's units, and the delay line filled with the reset's
