@@ -243,7 +243,7 @@ class BatchStepper:
             raise ValueError(f"action shape {a.shape} != expected {shape}")
         if a.dtype.kind not in "iuf":
             raise TypeError(f"actions must be real numbers in [-1, 1], got an array of dtype {a.dtype}")
-        if not math.isfinite(np.add.reduce(a, axis=None)) and not np.isfinite(a).all():  # finite sum: all finite
+        if not _finite_sum(a) and not np.isfinite(a).all():  # a finite sum: all finite
             raise ValueError(f"action {a} has NaN or infinite entries; actions must be finite in [-1, 1]")
         return a
 
@@ -265,7 +265,7 @@ class BatchStepper:
         if self.history_steps:
             self._history[:, 1:] = self._history[:, :-1]
             self._sense(self._history[:, 0])
-        return outputs, self._reward.effort @ (u * u)
+        return outputs, self._reward.effort.dot(u * u)
 
     def _reward_of(self, a_b, s, effort):
         """The reward and the contact flag from the outputs a_B / g and s / s_ref and the effort: rows (N,) of
@@ -345,14 +345,20 @@ class BatchStepper:
         return reward_terms(self._reward.contact, *self._terms)
 
 
+def _finite_sum(a: np.ndarray) -> bool:
+    """Whether the sum of ``a``'s entries is finite (then every entry is): one craft's few entries summed as
+    Python floats, a batch's by one reduction."""
+    return math.isfinite(sum(a.tolist()) if a.ndim == 1 else np.add.reduce(a, axis=None))
+
+
 def _stack(matrices: list[np.ndarray]) -> np.ndarray:
     """The one shared matrix, or the crafts' matrices stacked (N, ., .)."""
     return matrices[0] if len(matrices) == 1 else np.stack(matrices)
 
 
 def _product(matrix: np.ndarray):
-    """``f(z, out)`` = matrix @ z column by column: one product for a shared matrix (m, n), else each craft's
-    own (N, m, n)."""
+    """``f(z, out)`` = matrix @ z column by column: one product for a shared matrix (m, n) (``ndarray.dot``, the
+    same BLAS product as ``np.matmul`` with less overhead per call), else each craft's own (N, m, n)."""
     if matrix.ndim == 2:
-        return partial(np.matmul, matrix)
+        return matrix.dot
     return partial(np.einsum, "nij,jn->in", matrix)
