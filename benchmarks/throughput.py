@@ -2,7 +2,7 @@
 
     python benchmarks/throughput.py                       # prints the figures
     python benchmarks/throughput.py --json throughput.json --repeats 5
-    python benchmarks/throughput.py --profile             # where the time goes: the top cProfile entries
+    python benchmarks/throughput.py --profile             # where a step's time goes: the top cProfile entries
 
 Measures, over whole episodes with their resets inside the timed loops (a 60-s JeffB episode is 1200 steps,
 each episode's waves synthesised at its reset):
@@ -107,14 +107,24 @@ def jeffb_vector(num_envs: int, episodes: int, env_id: str = JEFFB) -> Callable[
     return transitions
 
 
-def profile(runs: dict[str, Callable[[], tuple[int, float]]], top: int) -> None:
-    """Print the ``top`` functions by own time of one (untimed) call of each run, after a warm-up call."""
-    for label, run in runs.items():
+def profile(runs: dict[str, tuple[Callable[[], tuple[int, float]], int]], top: int) -> None:
+    """Print the ``top`` functions by own time of one (untimed) call of each run (after a warm-up call), per
+    step: each run is given with its env-steps per step (1, or N for a vector env). cProfile's own overhead
+    (about a microsecond per call) inflates the small calls, so the figures rank the costs rather than time
+    the step."""
+    for label, (run, envs_per_step) in runs.items():
         run()
         profiler = cProfile.Profile()
-        profiler.runcall(run)
-        print(f"\n== {label}: top {top} by own time")
-        pstats.Stats(profiler).strip_dirs().sort_stats("tottime").print_stats(top)
+        counted, _ = profiler.runcall(run)
+        steps = counted / envs_per_step
+        stats = pstats.Stats(profiler).stats  # (file, line, name): (primitive calls, calls, own s, cumulative s, .)
+        total_s = sum(entry[2] for entry in stats.values())
+        print(f"\n== {label}: {total_s / steps * 1e6:.1f} us per step under cProfile; top {top} by own time")
+        print(f"{'own us':>8s} {'cum us':>8s} {'calls':>6s}  function (per step)")
+        for (path, line, name), (_, calls, own_s, cumulative_s, _) in sorted(
+                stats.items(), key=lambda item: item[1][2], reverse=True)[:top]:
+            where = f"{os.path.basename(path)}:{line}({name})" if line else name
+            print(f"{own_s / steps * 1e6:8.2f} {cumulative_s / steps * 1e6:8.2f} {calls / steps:6.2f}  {where}")
 
 
 def main(argv=None) -> None:
@@ -128,8 +138,9 @@ def main(argv=None) -> None:
     args = p.parse_args(argv)
     if args.profile:
         max_steps = gym.make(JEFFB).unwrapped.max_steps
-        profile({"JeffB-v1 single (make)": single_env(JEFFB, 2 * max_steps),
-                 f"JeffB-v1 vector N={VECTOR_SIZES[-1]}": jeffb_vector(VECTOR_SIZES[-1], 1)}, args.top)
+        n = VECTOR_SIZES[-1]
+        profile({"JeffB-v1 single (make)": (single_env(JEFFB, 2 * max_steps), 1),
+                 f"JeffB-v1 vector N={n}": (jeffb_vector(n, 1), n)}, args.top)
         return
 
     load_before = os.getloadavg()

@@ -23,13 +23,17 @@ acceleration, kept in a shift register. The action reaches u through the actuato
 :mod:`aalc_gym.valves`, whose positions the observation then carries after the speed). With sensor realism
 (:mod:`aalc_gym.envs.sensors`) the observed rows of h .. s are sensed copies (bias, white noise, delay) kept
 beside the true ones, which alone drive the dynamics, the reward and the info.
+
+The single env steps its one craft by :meth:`BatchStepper.step_one`: the same state update, and the reward,
+contact flag and reward terms from the same arithmetic on Python floats, which on one craft cost less than
+numpy's calls on one-element arrays (the results are the batch step's, bit for bit).
 """
 
 from __future__ import annotations
 
 import math
 from functools import partial
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -160,9 +164,10 @@ class BatchStepper:
         clearance_obs = np.array([s.clearance_m for s in setups]) * OUTPUT_SCALE[1]
         # per craft: the coefficients of (a_B / g)^2 and (s / s_ref)^2 and the clearance in s / s_ref, rows (N,);
         # one craft's as floats, for the scalar arithmetic of step_one
-        per_craft = (*self._reward.output, clearance_obs)
-        self._per_craft = tuple(row.item() for row in per_craft) if self.n == 1 else per_craft
-        self._terms = (np.zeros((2, self.n)), np.zeros(self.n), np.zeros(self.n, bool))  # until the first step
+        coefficients = (*self._reward.output, clearance_obs)
+        self._per_craft = tuple(c.item() for c in coefficients) if self.n == 1 else coefficients
+        zeros = np.zeros(self.n)
+        self._terms: tuple[tuple[Any, Any], Any, Any] = (zeros, zeros), zeros, np.zeros(self.n, bool)  # no step yet
         bow_x_m = np.array([s.dynamics.discrete.continuous.bow_x_m for s in setups])
         # eta_B / s_ref from the raw observation's rows h, theta and s
         self._wave_rows = (-HEAVE_SCALE_M / REL_BOW_SCALE_M, bow_x_m * PITCH_SCALE_RAD / REL_BOW_SCALE_M)
@@ -267,14 +272,19 @@ class BatchStepper:
             self._sense(self._history[:, 0])
         return outputs, self._reward.effort.dot(u * u)
 
-    def _reward_of(self, a_b, s, effort):
+    def _reward_of(self, a_b: Any, s: Any, effort: Any) -> tuple[Any, Any]:
         """The reward and the contact flag from the outputs a_B / g and s / s_ref and the effort: rows (N,) of
         the crafts, or with one craft Python floats (the coefficients are then floats too); keeps the terms."""
         accel_c, motion_c, clearance = self._per_craft
-        terms = (accel_c * a_b * a_b, motion_c * s * s)  # the two weighted motion terms (<= 0)
+        accel, motion = accel_c * a_b, motion_c * s  # the two weighted motion terms (<= 0); in place on rows
+        accel *= a_b
+        motion *= s
         contact = s > clearance
-        self._terms = terms, effort, contact
-        return terms[0] + terms[1] - effort - self._reward.contact * contact, contact
+        self._terms = (accel, motion), effort, contact
+        reward = accel + motion
+        reward -= effort
+        reward -= self._reward.contact * contact
+        return reward, contact
 
     def _start_sensors(self, episodes: list[Episode], state_scale: np.ndarray) -> None:
         """The episodes' sensor errors in the observation's units, and the delay line filled with the reset's
@@ -340,8 +350,9 @@ class BatchStepper:
         info["time_s"] = np.full(self.n, self.k * self.dt_s)
         return info
 
-    def reward_terms(self) -> dict[str, np.ndarray]:
-        """The last step's reward by term, each (N,), adding up to the reward (:func:`.task.reward_terms`)."""
+    def reward_terms(self) -> dict[str, Any]:
+        """The last step's reward by term, each (N,) (a float after :meth:`step_one`), adding up to the reward
+        (:func:`.task.reward_terms`)."""
         return reward_terms(self._reward.contact, *self._terms)
 
 

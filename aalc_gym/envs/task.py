@@ -7,7 +7,9 @@ enter its step matrix; everything it rewards comes from here.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -109,9 +111,9 @@ def reward_coefficients(weights: RewardWeights, passive_std: np.ndarray, n_u: in
                               weights.contact)
 
 
-def reward_terms(contact_penalty: float, motion: np.ndarray, effort: np.ndarray,
-                 contact: np.ndarray) -> dict[str, np.ndarray]:
-    """The reward's :data:`REWARD_TERMS`, each (N,), from a step's weighted motion terms ``motion`` (2, N)
-    (:attr:`RewardCoefficients.output` times the squared outputs), its ``effort`` (N,) and ``contact`` flags."""
+def reward_terms(contact_penalty: float, motion: Sequence[Any], effort: Any, contact: Any) -> dict[str, Any]:
+    """The reward's :data:`REWARD_TERMS`, each (N,), from a step's two weighted motion terms ``motion``, rows
+    (N,) (:attr:`RewardCoefficients.output` times the squared outputs), its ``effort`` (N,) and ``contact``
+    flags (N,); each a float for floats (one craft's step)."""
     return {"accel": motion[0], "motion": motion[1], "effort": -effort,
             "contact": contact * -contact_penalty}
