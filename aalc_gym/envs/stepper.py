@@ -161,10 +161,10 @@ class BatchStepper:
         self.actuator.reset(self.n)
         sigma = np.array([s.passive_std for s in setups]).T  # (2, N): sigma_a (m/s^2), sigma_s (m)
         self._reward = reward_coefficients(self._weights, sigma, self.n_u)
-        clearance_obs = np.array([s.clearance_m for s in setups]) * OUTPUT_SCALE[1]
+        self._clearance_obs = np.array([s.clearance_m for s in setups]) * OUTPUT_SCALE[1]
         # per craft: the coefficients of (a_B / g)^2 and (s / s_ref)^2 and the clearance in s / s_ref, rows (N,);
         # one craft's as floats, for the scalar arithmetic of step_one
-        coefficients = (*self._reward.output, clearance_obs)
+        coefficients = (*self._reward.output, self._clearance_obs)
         self._per_craft = tuple(c.item() for c in coefficients) if self.n == 1 else coefficients
         zeros = np.zeros(self.n)
         self._terms: tuple[tuple[Any, Any], Any, Any] = (zeros, zeros), zeros, np.zeros(self.n, bool)  # no step yet
