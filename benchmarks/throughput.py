@@ -109,9 +109,8 @@ def jeffb_vector(num_envs: int, episodes: int, env_id: str = JEFFB) -> Callable[
 
 def profile(runs: dict[str, tuple[Callable[[], tuple[int, float]], int]], top: int) -> None:
     """Print the ``top`` functions by own time of one (untimed) call of each run (after a warm-up call), per
-    step: each run is given with its env-steps per step (1, or N for a vector env). cProfile's own overhead
-    (about a microsecond per call) inflates the small calls, so the figures rank the costs rather than time
-    the step."""
+    step: each run is given with its env-steps per step (1, or N for a vector env). cProfile's own overhead per
+    call inflates the small calls, so the figures rank the costs rather than time the step (the figures do)."""
     for label, (run, envs_per_step) in runs.items():
         run()
         profiler = cProfile.Profile()
