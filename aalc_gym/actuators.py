@@ -148,7 +148,13 @@ class IdealActuator:
         if self._limited:
             low, high = u - self._slew, u + self._slew
         u[:] = command
-        u.clip(*self._bounds, out=u)
+        clip(u, *self._bounds)
         if self._limited:
-            u.clip(low, high, out=u)
+            clip(u, low, high)
         return u
+
+
+def clip(x: np.ndarray, low, high) -> np.ndarray:
+    """``x`` clipped to [low, high] in place by the two ufuncs (``np.clip``'s values without its Python
+    wrapper, which costs more than the clipping on a craft's few numbers)."""
+    return np.minimum(np.maximum(x, low, out=x), high, out=x)

@@ -37,7 +37,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from ..actuators import CommandPath, IdealActuator
+from ..actuators import CommandPath, IdealActuator, clip
 from ..realisations import synthesise
 from .dynamics import CraftDynamics, command_path
 from .episode import Episode
@@ -334,7 +334,7 @@ class BatchStepper:
         if self.history_steps:
             parts.append(self._history.reshape(-1, self.n))
         obs = (np.concatenate(parts) if len(parts) > 1 else parts[0]).astype(np.float32)
-        return obs.clip(-OBS_BOUND, OBS_BOUND, out=obs).T
+        return clip(obs, -OBS_BOUND, OBS_BOUND).T
 
     def info_values(self) -> np.ndarray:
         """(n_x + 2, N) fresh: h (m), theta (deg), dh/dt (m/s), dtheta/dt (rad/s), dp_1..dp_n (Pa), a_B (g) and
