@@ -112,7 +112,7 @@ class BatchQP:
                 if not rows.size:
                     break
             w = dual / slack
-            inverse = np.linalg.inv(self.hessian + (g.T * w[:, None, :]) @ g)
+            inverse = newton_inverse(self.hessian + (g.T * w[:, None, :]) @ g)
             newton = (inverse, w, slack, r_dual, r_primal)
             dx, d_slack, d_dual = self._newton(*newton, slack * dual)  # predictor: the affine step
             step = _step(slack, d_slack, dual, d_dual)
@@ -171,6 +171,22 @@ def _step(slack: np.ndarray, d_slack: np.ndarray, dual: np.ndarray, d_dual: np.n
     values, steps = np.hstack([slack, dual]), np.hstack([d_slack, d_dual])
     ratios = np.divide(-values, steps, out=np.full_like(values, most), where=steps < 0)
     return np.minimum(most, ratios.min(axis=1, keepdims=True))
+
+
+def newton_inverse(matrices: np.ndarray) -> np.ndarray:
+    """The inverse of each matrix of the stack (N, m, m), the pseudo-inverse (SVD) of one LAPACK finds singular:
+    near convergence a multiplier over a vanishing slack can make a Newton matrix singular to working precision
+    (condition 1e17 was seen with noisy sensors); the polish then makes the solution exact."""
+    try:
+        return np.linalg.inv(matrices)
+    except np.linalg.LinAlgError:
+        out = np.empty_like(matrices)
+        for i, m in enumerate(matrices):
+            try:
+                out[i] = np.linalg.inv(m)
+            except np.linalg.LinAlgError:
+                out[i] = np.linalg.pinv(m)
+        return out
 
 
 @dataclass(frozen=True)

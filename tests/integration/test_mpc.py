@@ -140,3 +140,16 @@ def test_bad_arguments_and_plants():
         ProbeMPC(rate_weight=-1.0)
     with pytest.raises(ValueError, match="plant"):
         ProbeMPC.tuned("valve_fast")
+
+
+def test_a_newton_matrix_singular_to_working_precision_gets_its_pseudo_inverse_the_others_their_inverse():
+    from agents.mpc import newton_inverse
+
+    regular = np.array([[2.0, 0.5], [0.5, 1.0]])
+    singular = np.array([[1.0, 1.0], [1.0, 1.0]])
+    with pytest.raises(np.linalg.LinAlgError):
+        np.linalg.inv(np.stack([regular, singular]))
+    out = newton_inverse(np.stack([regular, singular]))
+    np.testing.assert_array_equal(out[0], np.linalg.inv(regular))
+    np.testing.assert_allclose(out[1], np.linalg.pinv(singular), rtol=1e-12)
+    np.testing.assert_array_equal(newton_inverse(regular[None]), np.linalg.inv(regular[None]))
