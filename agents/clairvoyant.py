@@ -236,13 +236,21 @@ def plan(model: ControlModel, passive: np.ndarray, cache: Cache | None = None) -
 def passive_outputs(env: JeffBEnv | JeffBVectorEnv, steps: int) -> np.ndarray:
     """(steps, 2) bow acceleration (m/s^2) and relative bow motion (m) of the passive craft after each step,
     stepped on a copy of ``env`` (the same waves); (steps, N, 2) for the sub-envs of a vector env."""
+    return passive_twin(env, steps)[0]
+
+
+def passive_twin(env: JeffBEnv | JeffBVectorEnv, steps: int) -> tuple[np.ndarray, np.ndarray]:
+    """The passive craft stepped on a copy of ``env`` (the same waves): its outputs after each step, as
+    :func:`passive_outputs`, and its states (steps + 1, n_x) from the current one on ((steps + 1, N, n_x) for a
+    vector env; :attr:`JeffBEnv.state <aalc_gym.envs.jeffb.JeffBEnv.state>`)."""
     twin = copy.deepcopy(env)
     zero = np.zeros(twin.action_space.shape or ())
-    out = []
+    out, states = [], [twin.state.copy()]
     for _ in range(steps):
         info = twin.step(zero)[-1]
         out.append(np.stack([np.multiply(info["bow_accel_g"], GRAVITY_M_S2), info["rel_bow_motion_m"]], axis=-1))
-    return np.array(out)
+        states.append(twin.state.copy())
+    return np.array(out), np.array(states)
 
 
 def markov_parameters(discrete, rows: np.ndarray, steps: int) -> np.ndarray:
