@@ -15,7 +15,7 @@ Beyond the window the waves are unknown and taken as zero, so x_{j+1} = phi x_j 
 the least remaining cost, sum_{j >= k+M} |rows x_{j+1}|^2 + e |u_j|^2 (e the effort weight, bounds ignored),
 is x_{k+M}' S x_{k+M} with S = P - rows' rows, P the discrete Riccati solution of (phi, gamma, rows' rows, e I)
 (P counts |rows x|^2 from the first state on, which the window has counted already). With t = W y_p + O z_k
-(O the rows rows phi^i) and s = x_p,{k+M} + phi^M z_k the plan's cost is
+(O: the rows rows phi^i, i = 1..M) and s = x_p,{k+M} + phi^M z_k the plan's cost is
 
     |t + G u|^2 + e |u|^2 + (s + Gamma u)' S (s + Gamma u)
         = u' (G'G + e I + Gamma' S Gamma) u + 2 (G' t + Gamma' S s)' u + const,
@@ -25,7 +25,9 @@ bounds. The window is cut at the episode's end, and when the known waves reach i
 (the episode's cost stops there): with the whole episode known it is the clairvoyant plan. With H = 0 the plan
 is the next command with that step's waves unknown too (M = 1, t = rows phi x_k, s = phi x_k): it minimises
 e |u|^2 + (phi x_k + gamma u)' P (phi x_k + gamma u), whose minimiser is the LQR's -K x_k
-(:func:`agents.lqr.lqr_gain`), within the bounds. The commands of each plan are applied until the next re-plan.
+(:func:`agents.lqr.lqr_gain`). Within the bounds it is that quadratic's least point in the box, which is not
+the clipped -K x_k once a bound binds (with the compartments coupled, the free one makes up for the saturated
+one). The commands of each plan are applied until the next re-plan.
 
 Ideal actuator only: a plant with a rate limit (a finite slew) or one the model linearises is refused.
 """

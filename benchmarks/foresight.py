@@ -7,10 +7,11 @@ At the five Table 2 conditions, on the comparison's seeds and episodes (:func:`a
 actuator), it prints J*(H) of :class:`agents.preview.Preview` for H in ``--horizons`` (:data:`HORIZONS_S`) and the
 episode's length, beside the clairvoyant bound, and for each entry its cost and equivalent preview H_eq: the H at which
 J*(H) equals the entry's cost, interpolated on log H between the bracketing horizons ("0..0.5" between no
-preview and the first horizon, where log H has no value; "< 0" for a cost above J*(0), the LQR of the true state;
-"> T" below J*(T), which only the bound reaches). J*(0) is the state-feedback LQR within the bounds, so a causal
-entry with the bow wave probe can reach H_eq > 0: the probe reads the wave at the bow before it reaches the rest of
-the craft, a preview the state feedback lacks.
+preview and the first horizon, where log H has no value; "< 0" for a cost above J*(0); "> T" below J*(T), which
+only the bound reaches). J*(0) is the state-feedback LQR on the true state within the bounds (the box's least
+point of its one-step problem, not the clipped LQR: the two differ where a bound binds). It knows nothing of the
+wave elevation at the bow, which the relative bow motion adds to the state's part, so a causal entry with the
+bow wave probe can beat it and reach H_eq > 0: the elevation is smooth, and its own past predicts it.
 
 Costs are relative to the passive craft's in the same waves, as the comparison reports them: ``--metric
 quadratic_cost`` (default: the part the preview and the bound minimise, without the contact term) or ``cost``
