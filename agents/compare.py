@@ -358,14 +358,15 @@ def to_json(comp: Comparison) -> dict:
 
 
 def finite_or_null(value: Any) -> Any:
-    """``value`` with every NaN or infinite float (e.g. a % change from a passive figure of 0) as None, so that
-    the document is JSON that strict parsers read (RFC 8259 has no NaN)."""
+    """``value`` as JSON that strict parsers read (RFC 8259 has no NaN nor infinity): a NaN (e.g. a % change
+    from a passive figure of 0) as None, an infinity (e.g. no rate limit) as the string ``"inf"`` or ``"-inf"``,
+    which ``float()`` reads back."""
     if isinstance(value, dict):
         return {k: finite_or_null(v) for k, v in value.items()}
     if isinstance(value, (list, tuple)):
         return [finite_or_null(v) for v in value]
     if isinstance(value, float) and not math.isfinite(value):
-        return None
+        return None if math.isnan(value) else str(value)
     return value
 
 

@@ -64,7 +64,7 @@ def test_a_run_trained_on_another_plant_is_named_on_stderr_and_in_the_outputs(tm
     data = json.loads((out / "comparison.json").read_text())
     assert data["plant"] == "ideal"
     assert data["trained_on_another_plant"] == {"ppo": {"actuator_time_constant_s": {"trained": 0.2, "here": 0.1},
-                                                        "rate_limit_pa_s": {"trained": 2000.0, "here": np.inf}}}
+                                                        "rate_limit_pa_s": {"trained": 2000.0, "here": "inf"}}}
     text = (out / "comparison.md").read_text()
     assert text.startswith("Plant: ideal (the ideal actuator of aalc_gym/JeffB-v1)")
     assert "ppo was trained on another plant" in text and "rate_limit_pa_s trained 2000.0, here inf" in text
