@@ -43,13 +43,17 @@ TUNED = Path(__file__).with_name("tuned") / "probe_mpc.json"
 """The tuned horizon and weights per plant (``benchmarks/tune_probe_mpc.py`` writes it)."""
 
 MAX_HORIZON = 100
+"""Longest horizon, steps (5 s at dt = 0.05 s): the QP's size grows with it."""
 
 POLISH_SLACK = 1e-9
 """How far a polished plan may leave a bound, or a multiplier its sign, for the active set to be accepted."""
 
 POLISH_ROUNDS = 4
 """Active sets tried per polish: the interior point's, then corrected."""
-"""Longest horizon, steps (5 s at dt = 0.05 s): the QP's size grows with it."""
+
+MAX_WEIGHT = 1e14
+"""Cap on an interior-point weight (multiplier / slack): beyond it the constraint is active to working
+precision, and larger weights make the Newton matrix singular (the polish then makes the solution exact)."""
 
 
 class BatchQP:
@@ -111,7 +115,7 @@ class BatchQP:
                 r_dual, r_primal, gap = r_dual[keep], r_primal[keep], gap[keep]
                 if not rows.size:
                     break
-            w = dual / slack
+            w = np.minimum(dual / slack, MAX_WEIGHT)
             inverse = newton_inverse(self.hessian + (g.T * w[:, None, :]) @ g)
             newton = (inverse, w, slack, r_dual, r_primal)
             dx, d_slack, d_dual = self._newton(*newton, slack * dual)  # predictor: the affine step
