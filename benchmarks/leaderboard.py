@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -160,7 +161,9 @@ def main(argv: list[str] | None = None) -> int:
             retrain(args.retrain, plant, args.seeds, args.runs, args.budget)
     data = args.out / "benchmark"
     data.mkdir(parents=True, exist_ok=True)
-    text = ["# Benchmark", "", "Made by `python benchmarks/leaderboard.py "
+    threads = os.environ.get("OPENBLAS_NUM_THREADS")
+    text = ["# Benchmark", "", "Made by `" + (f"OPENBLAS_NUM_THREADS={threads} " if threads else "")
+            + "python benchmarks/leaderboard.py "
             + " ".join(argv if argv is not None else sys.argv[1:]) + "`" + " (verbatim). "
             f"{args.sea_time:g} s of sea per condition (60 s episodes from the comparison's held-out seeds); BNS: "
             "passive 0, the clairvoyant bound 1, per episode; 95% stratified-bootstrap intervals.", ""]
