@@ -170,7 +170,8 @@ def main(argv: list[str] | None = None) -> int:
     for plant in args.plants:
         controllers, pool, folders = entries(plant, args.runs)
         conditions = table2_conditions()
-        rows = episode_rows(compare(controllers, conditions, args.sea_time, progress=True, plant=plant))
+        comp = compare(controllers, conditions, args.sea_time, progress=True, plant=plant)
+        rows = episode_rows(comp)
         noisy = episode_rows(compare(with_env(entries(plant, args.runs)[0], {"sensor_noise_scale": NOISE_SCALE}),
                                      conditions, args.sea_time, progress=True, plant=plant))
         held = episode_rows(compare(with_env(entries(plant, args.runs)[0], {"spectrum": "jonswap"}),
@@ -178,7 +179,10 @@ def main(argv: list[str] | None = None) -> int:
         for suffix, part in (("", rows), ("_noise2", noisy), ("_heldout", held)):
             write_rows(part, data / f"episodes_{plant}{suffix}.csv")
         section = table(plant, rows, noisy, held, pool, folders, data, args.bootstrap_seed, args.reps)
-        text += [f"## Plant: {plant} ({PLANTS[plant] or 'the ideal actuator'})", "", section,
+        elsewhere = ", ".join(sorted(comp.trained_elsewhere))
+        trained = f"Trained on another plant (run here in their own observation layout): {elsewhere}." if elsewhere \
+            else "Every learned entry was trained on this plant."
+        text += [f"## Plant: {plant} ({PLANTS[plant] or 'the ideal actuator'})", "", trained, "", section,
                  f"![performance profile](benchmark/profile_{plant}.png)", ""]
         print(text[-3], flush=True)
     (args.out / "benchmark.md").write_text("\n".join(text))
