@@ -118,7 +118,9 @@ class SB3Policy(Controller):
         policy.set_training_mode(False)
         forward = deterministic_forward(policy)
         with torch.no_grad():
-            rows = [forward(torch.as_tensor(row[None], device=policy.device)) for row in obs]
+            # each row copied into an array of its own, as predict does: a vectorised kernel may round a row
+            # differently at another alignment in memory
+            rows = [forward(torch.as_tensor(np.array(row[None]), device=policy.device)) for row in obs]
         actions = torch.cat(rows).cpu().numpy().reshape(-1, *policy.action_space.shape)
         if policy.squash_output:
             return policy.unscale_action(actions)

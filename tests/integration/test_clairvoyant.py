@@ -70,7 +70,8 @@ def test_rate_limited_plan_keeps_the_limits_and_its_replay_reproduces_the_predic
     plan = plan_episode(env)
     steps = np.diff(plan.commands, axis=0, prepend=0.0)
     assert np.all(plan.commands >= model.command_lower) and np.all(plan.commands <= model.command_upper)
-    assert np.abs(steps).max() <= model.command_slew_per_step
+    # a step at the limit, u_k - u_(k-1) recomputed here, may round one ulp (of |u| <= 1) above it
+    assert np.abs(steps).max() <= model.command_slew_per_step + 2 * np.finfo(float).eps
     assert np.mean(np.abs(steps) > model.command_slew_per_step - 1e-6) > 0.05  # the rate limit binds
     assert np.mean(plan.commands >= model.command_upper - 1e-6) > 0.05  # so does the upper bound
     assert_replay_reproduces(env, plan)

@@ -6,6 +6,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 import yaml
 
@@ -61,8 +62,13 @@ def test_training_logs_a_line_at_each_tenth(trained):
 
 
 def test_progress_lines_change_nothing_the_training_computes(trained):
-    for name in ("policy.safetensors", "vecnormalize.json", "evaluations.npz"):
+    for name in ("policy.safetensors", "vecnormalize.json"):
         assert (trained["lines"][0] / name).read_bytes() == (trained["quiet"][0] / name).read_bytes(), name
+    with np.load(trained["lines"][0] / "evaluations.npz") as a, np.load(trained["quiet"][0] / "evaluations.npz") as b:
+        assert a.files == b.files
+        for key in a.files:  # all but the wall-clock seconds of each evaluation
+            if key != "train_seconds":
+                assert a[key].tobytes() == b[key].tobytes(), key
 
 
 def test_the_comparison_logs_each_controller(capsys):
