@@ -113,3 +113,11 @@ class Passive(Controller):
 
     def act_batch(self, obs: np.ndarray, envs: VectorEnv) -> np.ndarray:
         return np.zeros_like(batch(envs).command, dtype=np.float32)
+
+
+def with_env(controllers: list[Controller], env_kwargs: dict) -> list[Controller]:
+    """``controllers`` with ``env_kwargs`` (e.g. the sensor noise, the spectrum) added to each one's own, so that
+    a comparison runs all of them in envs made so."""
+    for c in controllers:
+        c.env_kwargs = {**c.env_kwargs, **env_kwargs}
+    return controllers

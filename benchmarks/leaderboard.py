@@ -31,7 +31,7 @@ from aalc_gym.presets import SEA_STATES
 from agents.clairvoyant import Clairvoyant
 from agents.classical import classical_controllers
 from agents.compare import DEFAULT_SEA_TIME_S, Condition, compare, table2_conditions
-from agents.controller import Controller, Passive
+from agents.controller import Controller, Passive, with_env
 from agents.episodes import COLUMNS, episode_rows
 from agents.plants import PLANTS
 from agents.policy import PRETRAINED_DIR, PRETRAINED_IMITATION_PPO_DIR, SB3Policy
@@ -82,12 +82,6 @@ def entries(plant: str, runs: Path) -> tuple[list[Controller], dict[str, str], d
             learned.append(SB3Policy.from_run(path, name=name))
             pool[name] = entry
     return [Passive(), *classical_controllers(plant), *learned, Clairvoyant.for_plant(plant)], pool, folders
-
-
-def with_env(controllers: list[Controller], env_kwargs: dict) -> list[Controller]:
-    for c in controllers:
-        c.env_kwargs = {**c.env_kwargs, **env_kwargs}
-    return controllers
 
 
 def budget(paths: list[Path]) -> str:

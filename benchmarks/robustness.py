@@ -34,7 +34,7 @@ from aalc_gym.parameters import ModelParameters
 from agents.classical import classical_controllers
 from agents.compare import Condition, compare, table2_conditions
 from agents.config import COMPARE_SEED
-from agents.controller import Controller, ModelController, Passive
+from agents.controller import Controller, ModelController, Passive, with_env
 from agents.plants import PLANTS
 from agents.progress import ProgressLog
 from agents.sea_estimate import EstimatedProbeLQR
@@ -68,13 +68,6 @@ class CraftCondition(Condition):
     @property
     def reset_options(self) -> dict:
         return super().reset_options | {"model_parameters": self.model_parameters}
-
-
-def with_env(controllers: list[Controller], env_kwargs: dict) -> list[Controller]:
-    """``controllers`` with ``env_kwargs`` (the sensor noise) added to each one's own."""
-    for c in controllers:
-        c.env_kwargs = {**c.env_kwargs, **env_kwargs}
-    return controllers
 
 
 SELECTED: list[str] | None = None
