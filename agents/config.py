@@ -227,6 +227,13 @@ class TrainConfig:
             return self.learning_rate
         return lambda remaining: self.learning_rate * remaining
 
+    def plant(self) -> str:
+        """The plant (a name of :data:`agents.plants.PLANTS`) of the env this configuration trains on: the one a
+        comparison of its policy runs on."""
+        from .plants import plant_of
+
+        return plant_of({**aalc_gym.envs.ENV_KWARGS[self.env_id], **self.make_env_kwargs()})
+
     def make_env_kwargs(self) -> dict[str, Any]:
         """``env_kwargs`` for ``gym.make``: YAML lists become the tuples the env expects for choices."""
         return {k: tuple(v) if isinstance(v, list) else v for k, v in self.env_kwargs.items()}

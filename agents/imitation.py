@@ -1,17 +1,20 @@
-"""A model-informed learned controller: the probe LQR imitated by DAgger into the PPO policy network of a
+"""A model-informed learned controller: a classical design imitated by DAgger into the PPO policy network of a
 training configuration, acting on the observation alone (the sensors and their history).
 
     python -m agents.imitation --out runs/imitation          # 2-3 minutes on one core, then the comparison
     python evaluate.py compare --run runs/imitation          # the comparison again (its row: imitation)
+    python -m agents.imitation --config agents/valve_slow.yaml --teacher probe_mpc --out runs/im_mpc
 
-The probe LQR (:class:`~agents.lqr.ProbeLQR`: full state, bow probe, the sea's Hs and Tp, the craft model)
-is the teacher; the student is the actor of the PPO policy ``train.py`` would build from the same
-configuration (network, observation layout, normalisation), so the run folder is an ordinary one:
-``evaluate.py compare --run`` opens it and ``train.py`` could continue from its weights. DAgger (Ross et al.
-2011): in round 0 the teacher drives the craft; in every later round the student drives and the teacher
-labels each step with its command; after each round the student's mean action is fitted by least squares
-(Adam, minibatches) to the teacher's clipped commands of all the rounds so far. Episodes are drawn from
-the configuration's env (its speeds, seas and loadings), seeded from (seed, round, episode).
+The teacher is one of the classical designs of the configuration's plant (:func:`agents.classical.
+classical_controllers`, with the weights tuned for that plant), by default the probe LQR
+(:class:`~agents.lqr.ProbeLQR`: full state, bow probe, the sea's Hs and Tp, the nominal craft model); the
+student is the actor of the PPO policy ``train.py`` would build from the same configuration (network,
+observation layout, normalisation), so the run folder is an ordinary one: ``evaluate.py compare --run``
+opens it and ``train.py`` could continue from its weights. DAgger (Ross et al. 2011): in round 0 the
+teacher drives the craft; in every later round the student drives and the teacher labels each step with its
+command (within the plant's command bounds and slew); after each round the student's mean action is fitted
+by least squares (Adam, minibatches) to the labels of all the rounds so far. Episodes are drawn from the
+configuration's env (its speeds, seas and loadings), seeded from (seed, round, episode).
 
 The folder holds ``config.yaml`` (the configuration and seed), the policy and ``vecnormalize.json`` (the
 observation statistics of round 0's data), ``imitation.json`` (the rounds, episodes, epochs and each
@@ -36,8 +39,8 @@ from aalc_gym.validation import integer
 
 from . import run_folder
 from .config import DEFAULT_CONFIG, TrainConfig
+from .controller import Controller
 from .files import write_text
-from .lqr import ProbeLQR
 from .progress import ProgressLog
 from .run_folder import CONFIG_FILE
 from .training import normalized_env, writing
@@ -50,19 +53,38 @@ ROUNDS, EPISODES, EPOCHS = 8, 64, 20
 ended up to 7.4% above the probe LQR on one of three seeds, 8 x 64 within 1.9% on all three)."""
 
 
+DEFAULT_TEACHER = "probe_lqr"
+
+
+def teacher_for(config: TrainConfig, name: str = DEFAULT_TEACHER) -> Controller:
+    """A fresh classical design ``name`` for the plant of ``config``'s env (:meth:`TrainConfig.plant`), with
+    that plant's weights; ValueError naming the designs there are."""
+    from .classical import classical_controllers
+
+    plant = config.plant()
+    designs = {c.name: c for c in classical_controllers(plant)}
+    if name not in designs:
+        raise ValueError(f"teacher must be a classical design of plant {plant!r} ({', '.join(designs)}), "
+                         f"got {name!r}")
+    return designs[name]
+
+
 def imitate(config: TrainConfig, seed: int, out: str | Path, rounds: int = ROUNDS, episodes: int = EPISODES,
-            epochs: int = EPOCHS, overwrite: bool = False, progress: bool = True) -> Path:
-    """DAgger of the probe LQR into the policy of ``config`` (see the module docstring); returns the folder.
-    ``progress``: progress lines (:class:`~agents.progress.ProgressLog`), one at least after each round's fit."""
+            epochs: int = EPOCHS, overwrite: bool = False, progress: bool = True,
+            teacher: str = DEFAULT_TEACHER) -> Path:
+    """DAgger of the classical design ``teacher`` (:func:`teacher_for`) into the policy of ``config`` (see the
+    module docstring); returns the folder. ``progress``: progress lines (:class:`~agents.progress.ProgressLog`),
+    one at least after each round's fit."""
     rounds, episodes, epochs = (integer(name, value, 1, high) for name, value, high in
                                 (("rounds", rounds, 100), ("episodes", episodes, 10_000), ("epochs", epochs, 1000)))
+    design = teacher_for(config, teacher)  # before the folder is touched
     with writing(out, overwrite) as folder:
         run_folder.write_status(folder, "running", timesteps=0)
-        return _imitate(config, seed, folder, rounds, episodes, epochs, progress)
+        return _imitate(config, seed, folder, rounds, episodes, epochs, progress, design)
 
 
 def _imitate(config: TrainConfig, seed: int, out: Path, rounds: int, episodes: int, epochs: int,
-             progress: bool) -> Path:
+             progress: bool, teacher: Controller) -> Path:
     """:func:`imitate` in the prepared and locked folder ``out``."""
     torch.set_num_threads(config.torch_threads)
     write_text(out / CONFIG_FILE, yaml.safe_dump({"seed": seed, **config.to_dict()}, sort_keys=False))
@@ -73,7 +95,6 @@ def _imitate(config: TrainConfig, seed: int, out: Path, rounds: int, episodes: i
     policy = model.policy
     optimizer = torch.optim.Adam(policy.parameters(), lr=LEARNING_RATE)
     env = gym.make(config.env_id, **config.make_env_kwargs())
-    teacher = ProbeLQR()
     observations: list[np.ndarray] = []
     commands: list[np.ndarray] = []
     log = []
@@ -85,7 +106,7 @@ def _imitate(config: TrainConfig, seed: int, out: Path, rounds: int, episodes: i
             episode_seed = int(np.random.SeedSequence([seed, r, i]).generate_state(1)[0] >> 1)
             seen, labels = labelled_episode(env, teacher, episode_seed, act=driver)
             observations += seen
-            commands += [np.clip(u, -1.0, 1.0).astype(np.float32) for u in labels]
+            commands += labels
             lines.advance(note=f"round {r + 1}/{rounds}")
         data = np.array(observations)
         if r == 0 and config.norm_obs:
@@ -105,17 +126,19 @@ def _imitate(config: TrainConfig, seed: int, out: Path, rounds: int, episodes: i
     return out
 
 
-def labelled_episode(env: gym.Env, teacher: ProbeLQR, seed: int, options: dict | None = None,
-                     act: Callable[[np.ndarray], np.ndarray] | None = None) -> tuple[list, list]:
-    """One episode of ``env`` from ``seed`` (and reset ``options``): its observations and the teacher's
-    commands before clipping, at every step. The teacher drives (its commands clipped to [-1, 1]) unless
-    ``act`` (observation -> action) is given."""
+def labelled_episode(env: gym.Env, teacher: Controller, seed: int, options: dict | None = None,
+                     act: Callable[[np.ndarray], np.ndarray] | None = None,
+                     label: Callable[[np.ndarray, gym.Env], np.ndarray] | None = None) -> tuple[list, list]:
+    """One episode of ``env`` from ``seed`` (and reset ``options``): its observations and the teacher's commands
+    at every step (``teacher.act``, or ``label(obs, env)``: e.g. the probe LQR's ``law`` before clipping). The
+    teacher drives (its commands clipped to [-1, 1]) unless ``act`` (observation -> action) is given."""
+    label = teacher.act if label is None else label
     obs, _ = env.reset(seed=seed, options=options)
     teacher.reset(env)
     observations, commands = [], []
     done = False
     while not done:
-        command = teacher.law(obs, env)
+        command = label(obs, env)
         observations.append(obs)
         commands.append(command)
         action = np.clip(command, -1.0, 1.0).astype(np.float32) if act is None else act(obs)
@@ -157,6 +180,8 @@ def main(argv=None) -> None:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--config", default=str(DEFAULT_CONFIG), help="training configuration: env, network, "
                    "normalisation (default: agents/ppo.yaml)")
+    p.add_argument("--teacher", default=DEFAULT_TEACHER, help="the classical design imitated, with its weights "
+                   "for the configuration's plant (default: %(default)s; e.g. rate_probe_lqr, probe_mpc)")
     p.add_argument("--seed", type=int, default=0, help="seed (default: 0)")
     p.add_argument("--rounds", type=int, default=ROUNDS, help="DAgger rounds (default: %(default)s)")
     p.add_argument("--episodes", type=int, default=EPISODES, help="episodes per round (default: %(default)s)")
@@ -169,12 +194,13 @@ def main(argv=None) -> None:
     args = p.parse_args(argv)
     try:
         config = TrainConfig.from_yaml(args.config)
-        out = imitate(config, args.seed, args.out, args.rounds, args.episodes, args.epochs, args.overwrite)
+        out = imitate(config, args.seed, args.out, args.rounds, args.episodes, args.epochs, args.overwrite,
+                      teacher=args.teacher)
     except (OSError, TypeError, ValueError) as err:
         p.error(str(err))
-    print(f"imitation of the probe LQR -> {out}")
+    print(f"imitation of {args.teacher} -> {out}")
     if args.compare_seconds > 0:
-        print(compare_to_files(out, [out], sea_time_s=args.compare_seconds, progress=True))
+        print(compare_to_files(out, [out], sea_time_s=args.compare_seconds, progress=True, plant=config.plant()))
 
 
 if __name__ == "__main__":

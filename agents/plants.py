@@ -38,6 +38,17 @@ def plant_kwargs(plant: str) -> dict[str, Any]:
     return {k: v for k, v in ENV_KWARGS[name].items() if k in PLANT_ARGUMENTS}
 
 
+def plant_of(kwargs: dict[str, Any]) -> str:
+    """The name of the :data:`PLANTS` entry whose actuator is that of an env made with ``kwargs`` (the true
+    craft's draw and the sensors aside, so the randomised ids map to their nominal plant); ValueError if none."""
+    ignored = ("model_error_band", "sensor_noise_scale", "sensor_delay_steps")
+    for name, plant in PLANTS.items():
+        if not set(differences(plant, kwargs)) - set(ignored):
+            return name
+    raise ValueError(f"the env's actuator ({describe(differences({}, kwargs))}) is none of the plants "
+                     f"{', '.join(PLANTS)}")
+
+
 IDEAL_ARGUMENTS = ("actuator_time_constant_s", "rate_limit_pa_s")
 """The plant arguments of the ideal actuator only (a vent valve's are ``valve`` and ``valve_*``)."""
 

@@ -113,13 +113,13 @@ def run_trial(config: TrainConfig, trial: Trial, out: str | Path, compare_second
         return {**json.loads(done.read_text()), "status": "kept"}
     start = time.perf_counter()
     status = read_status(folder) if folder.is_dir() else None
+    config = apply(config, trial.overrides)
     if status is None or status["status"] != "complete":  # an interrupted trial resumes, another run restarts
         resume = status is not None and status["status"] == "interrupted"
-        train(apply(config, trial.overrides), trial.seed, folder, progress=False, resume=resume,
-              overwrite=not resume)
+        train(config, trial.seed, folder, progress=False, resume=resume, overwrite=not resume)
     seconds = time.perf_counter() - start
     if compare_seconds > 0:
-        compare_to_files(folder, [folder], sea_time_s=compare_seconds)
+        compare_to_files(folder, [folder], sea_time_s=compare_seconds, plant=config.plant())
     result = {"trial": trial.name, "seed": trial.seed, "settings": dict(trial.overrides),
               "train_seconds": round(seconds, 1), "final_cost_per_step": _final_cost(folder)}
     write_text(done, json.dumps(result, indent=1) + "\n")

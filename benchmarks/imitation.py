@@ -44,7 +44,7 @@ def probe_records(condition: Condition, history_steps: int, episodes: int) -> tu
     env = gym.make(ENV_ID, max_duration_seconds=EPISODE_S, history_steps=history_steps)
     teacher, observations, commands = ProbeLQR(), [], []
     for seed in range(FIT_SEED, FIT_SEED + episodes):
-        seen, labels = labelled_episode(env, teacher, seed, condition.reset_options)
+        seen, labels = labelled_episode(env, teacher, seed, condition.reset_options, label=teacher.law)
         observations += seen
         commands += labels
     env.close()

@@ -13,7 +13,9 @@ at twice its documented figures; and at the held-out conditions (:data:`aalc_gym
 sea state 3, the JONSWAP spectrum). The statistics are those of :mod:`agents.stats` (rliable's IQM, optimality
 gap and stratified bootstrap, seeded). Writes ``OUT/benchmark.md``, ``OUT/benchmark/episodes_<plant>.csv``
 (every episode, :mod:`agents.episodes`; ``_noise2`` and ``_heldout`` for the other two) and
-``OUT/benchmark/profile_<plant>.png``.
+``OUT/benchmark/profile_<plant>.png``; for the stored runs, the learning curves of ``benchmarks/learning_curves.py``
+(``OUT/benchmark/learning_curves_<plant>.csv`` and ``.png``: every checkpoint scored on the first four episodes of
+each Table 2 row) and in the table the steps and seconds at which the seeds' IQM first reached BNS 0.9.
 """
 
 from __future__ import annotations
@@ -38,11 +40,17 @@ from agents.policy import PRETRAINED_DIR, PRETRAINED_IMITATION_PPO_DIR, SB3Polic
 from agents.run_folder import read_status
 from agents.stats import aggregates, performance_profile, probability_of_improvement, score_matrices
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from learning_curves import curves, reached, score_rows  # noqa: E402
+from learning_curves import write as write_curves  # noqa: E402
+
 ROOT = Path(__file__).resolve().parents[1]
 RUNS = ROOT / "agents" / "benchmark"
 ALGORITHMS = ("ppo", "sac", "tqc", "crossq", "ppo_lstm")
 TRAIN_IDS = {"ideal": "aalc_gym/JeffBTrain-v1", "valve": "aalc_gym/JeffBValveRandom-v1"}
 """The id each plant's runs train on (``--retrain``)."""
+CURVE_EPISODES = 4
+"""Reference episodes per Table 2 row that score each checkpoint of the learning curves."""
 NOISE_SCALE = 2.0
 HELD_OUT_CONDITIONS = [Condition(6, 47.5, 3, "design", *SEA_STATES[3]), Condition(7, 50.0, 3, "overweight",
                                                                                    *SEA_STATES[3])]
@@ -96,7 +104,7 @@ def budget(paths: list[Path]) -> str:
 
 
 def table(plant: str, rows: list[dict], noisy: list[dict], held: list[dict], pool: dict[str, str],
-          folders: dict[str, list[Path]], out: Path, seed: int, reps: int) -> str:
+          folders: dict[str, list[Path]], to_target: dict[str, str], out: Path, seed: int, reps: int) -> str:
     tasks, matrices = score_matrices(rows, pool)
     _, noise_m = score_matrices(noisy, pool)
     _, held_m = score_matrices(held, pool)
@@ -104,13 +112,14 @@ def table(plant: str, rows: list[dict], noisy: list[dict], held: list[dict], poo
     contact: dict[str, list[float]] = {}
     for r in rows:
         contact.setdefault(pool.get(r["controller"], r["controller"]), []).append(float(r["contact_fraction"]))
-    lines = ["| Controller | Information used | Training budget | Runs | BNS IQM [95% CI] | Optimality gap | "
-             "Worst-row BNS | P(> probe LQR) | Contact | BNS at noise x2 | Held-out BNS |",
-             "|---|---|---|---|---|---|---|---|---|---|---|"]
+    lines = ["| Controller | Information used | Training budget | To BNS 0.9 | Runs | BNS IQM [95% CI] | "
+             "Optimality gap | Worst-row BNS | P(> probe LQR) | Contact | BNS at noise x2 | Held-out BNS |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for name, m in matrices.items():
         better = probability_of_improvement(m, matrices["probe_lqr"], seed, reps)
         info = INFORMATION.get(name, "observation (sensors and history)")
-        lines.append(f"| {name} | {info} | {budget(folders.get(name, []))} | {m.shape[0]} | {stats[name].iqm} | "
+        lines.append(f"| {name} | {info} | {budget(folders.get(name, []))} | {to_target.get(name, '-')} | "
+                     f"{m.shape[0]} | {stats[name].iqm} | "
                      f"{stats[name].optimality_gap} | {m.mean(axis=0).min():.3f} | {better} | "
                      f"{np.mean(contact[name]):.4f} | {noise_s[name].iqm} | {held_s[name].iqm} |")
     per_row = ["| Controller | " + " | ".join(tasks) + " |", "|---|" + "---|" * len(tasks)]
@@ -172,12 +181,21 @@ def main(argv: list[str] | None = None) -> int:
                                     HELD_OUT_CONDITIONS, args.sea_time, progress=True, plant=plant))
         for suffix, part in (("", rows), ("_noise2", noisy), ("_heldout", held)):
             write_rows(part, data / f"episodes_{plant}{suffix}.csv")
-        section = table(plant, rows, noisy, held, pool, folders, data, args.bootstrap_seed, args.reps)
+        trained = learned_runs(plant, args.runs)
+        to_target = {}
+        if trained:  # the checkpoints' scores on the first curve episodes of each Table 2 row
+            points = score_rows(plant, trained, CURVE_EPISODES)
+            curve = curves(points, args.bootstrap_seed, args.reps)
+            write_curves(points, curve, data, plant)
+            to_target = {algo: reached(c) for algo, c in curve.items()}
+        section = table(plant, rows, noisy, held, pool, folders, to_target, data, args.bootstrap_seed, args.reps)
         elsewhere = ", ".join(sorted(comp.trained_elsewhere))
-        trained = f"Trained on another plant (run here in their own observation layout): {elsewhere}." if elsewhere \
+        where = f"Trained on another plant (run here in their own observation layout): {elsewhere}." if elsewhere \
             else "Every learned entry was trained on this plant."
-        text += [f"## Plant: {plant} ({PLANTS[plant] or 'the ideal actuator'})", "", trained, "", section,
+        text += [f"## Plant: {plant} ({PLANTS[plant] or 'the ideal actuator'})", "", where, "", section,
                  f"![performance profile](benchmark/profile_{plant}.png)", ""]
+        if trained:
+            text += [f"![learning curves](benchmark/learning_curves_{plant}.png)", ""]
         print(text[-3], flush=True)
     (args.out / "benchmark.md").write_text("\n".join(text))
     print(f"wrote {args.out / 'benchmark.md'}")

@@ -159,7 +159,8 @@ def run(args: argparse.Namespace) -> None:
     if args.compare_seconds > 0:
         try:
             with locked(out):  # the comparison's files go into the run folder: no other writer meanwhile
-                print(compare_to_files(out, [out], sea_time_s=args.compare_seconds, progress=not args.no_progress))
+                print(compare_to_files(out, [out], sea_time_s=args.compare_seconds, progress=not args.no_progress,
+                                       plant=config.plant()))
         except KeyboardInterrupt:
             print(f"interrupted during the comparison: the run in {out} is complete; compare it with "
                   f"evaluate.py compare --run {out}", file=sys.stderr)

@@ -94,7 +94,11 @@ def test_a_time_budget_stops_the_run_complete(tmp_path, capsys):
 def test_a_resumed_run_counts_its_sessions_against_the_budget(tmp_path):
     config = TrainConfig.from_mapping(tiny("ppo", total_timesteps=128, checkpoint_freq_steps=128), "ppo")
     out = training.train(config, 0, tmp_path / "run", progress=False)
-    first = json.loads((out / "status.json").read_text())["train_seconds"]
+    status = json.loads((out / "status.json").read_text())
+    # the first session as if it had taken 2 s at least: its seconds are rounded to 0.1 s, and 128 steps can
+    # take less than 0.05 s, which leaves no budget below it
+    first = status["train_seconds"] = max(status["train_seconds"], 2.0)
+    (out / "status.json").write_text(json.dumps(status))
     longer = TrainConfig.from_mapping({**config.to_dict(), "total_timesteps": 10**5}, "ppo")
     with pytest.raises(ValueError, match="--time-budget above"):
         training.train(longer, 0, out, progress=False, resume=True, time_budget_s=first / 2)

@@ -10,8 +10,9 @@ import yaml
 
 from agents.compare import default_controllers
 from agents.config import DEFAULT_CONFIG, TrainConfig
-from agents.imitation import imitate
+from agents.imitation import imitate, teacher_for
 from agents.lqr import ProbeLQR
+from agents.mpc import ProbeMPC
 from agents.policy import SB3Policy
 from agents.run_folder import load_run
 from agents.training import train
@@ -35,6 +36,16 @@ def test_imitation_folder_opens_safely_and_is_named_for_its_method(imitated):
     assert log["teacher"] == "probe_lqr" and [r["samples"] for r in log["log"]] == [400, 800]
     assert load_run(imitated).status["status"] == "complete"
     assert [c.name for c in default_controllers([imitated])][-2] == "imitation"  # the learned entry, before the bound
+
+
+def test_the_teacher_is_a_classical_design_of_the_configurations_plant(tmp_path):
+    slow = TrainConfig.from_yaml(DEFAULT_CONFIG.with_name("valve_slow.yaml"))
+    assert slow.plant() == "valve_slow" and tiny_config().plant() == "ideal"
+    mpc = teacher_for(slow, "probe_mpc")
+    assert isinstance(mpc, ProbeMPC) and teacher_for(slow, "rate_probe_lqr").rate_weight == 0.3  # slow's weights
+    with pytest.raises(ValueError, match="classical design of plant 'valve_slow' .*probe_mpc.*, got 'pid'"):
+        imitate(slow, 0, tmp_path / "run", teacher="pid")
+    assert not (tmp_path / "run").exists()  # refused before the folder is made
 
 
 def test_student_follows_the_teacher_on_new_episodes(imitated):

@@ -13,7 +13,7 @@ from agents.cli.evaluate import main as evaluate
 from agents.compare import Comparison, Condition, compare, default_controllers, to_json, to_markdown
 from agents.controller import Passive
 from agents.lqr import LQR
-from agents.plants import PLANTS, differences, plant_kwargs
+from agents.plants import PLANTS, differences, plant_kwargs, plant_of
 from agents.policy import PRETRAINED_DIR, SB3Policy, env_layout
 
 SEA_STATE_4 = Condition(3, 30.0, 4, "design", 1.98, 8.8)  # saturates the actuators
@@ -86,6 +86,14 @@ def test_plant_differences_compare_the_values_the_env_holds():
                                                             "sensor_noise_scale": 1.0}
     with pytest.raises(ValueError, match="valid values: ideal, valve, valve_slow, valve_nonlinear"):
         plant_kwargs("valves")
+
+
+def test_plant_of_names_the_nominal_plant_of_an_env():
+    assert [plant_of(PLANTS[name]) for name in PLANTS] == list(PLANTS)
+    assert plant_of({"actuator": "linear", "model_error_band": 0.2, "sensor_noise_scale": 1.0}) == "valve"
+    assert plant_of({"actuator": "linear", "valve": "slow", "speed_kn": 30.0}) == "valve_slow"
+    with pytest.raises(ValueError, match="rate_limit_pa_s .* none of the plants ideal, valve"):
+        plant_of({"rate_limit_pa_s": 1000.0})
 
 
 def test_best_classical_is_the_classical_entry_of_least_cost():

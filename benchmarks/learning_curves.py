@@ -1,0 +1,190 @@
+"""Learning curves of the benchmark's stored runs: the bound-normalised score (BNS) of every checkpoint on the
+Table 2 conditions, against env steps and against training seconds, over the seeds with 95% intervals.
+
+    python benchmarks/learning_curves.py                         # agents/benchmark/ideal, 4 episodes per row
+    python benchmarks/learning_curves.py --plant valve --episodes 10 --out /tmp/curves
+
+For each algorithm with complete run folders ``RUNS/<plant>/<algo>_seed<k>`` (``benchmarks/leaderboard.py
+--retrain`` writes them), each checkpoint (``checkpoints/<steps>``, with the training seconds it was saved at)
+and the final policy are rolled out on the first ``--episodes`` of the comparison's episode seeds in every
+Table 2 row (:func:`agents.compare.run_episodes`, the plant's env) and each episode is scored against the stored
+passive and bound costs of the same waves (:func:`aalc_gym.score.reference`: no bound is solved). A point of a
+curve is the interquartile mean over the seeds and rows of the seeds' mean scores per row, with its 95%
+stratified-bootstrap interval (:func:`agents.stats.aggregates`), at the checkpoint's steps and the seeds' mean
+seconds. The steps and seconds to BNS 0.9 are those of the first checkpoint whose IQM reaches 0.9.
+
+Writes ``OUT/learning_curves_<plant>.csv`` (one row per run, checkpoint and Table 2 row) and
+``OUT/learning_curves_<plant>.png`` (BNS against steps and against seconds, the intervals as bands) and prints
+each algorithm's curve and its steps and seconds to 0.9. Deterministic for the same run folders.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import sys
+import warnings
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from aalc_gym.score import reference, references
+from agents.compare import EPISODE_S, run_episodes, table2_conditions
+from agents.plants import plant_kwargs
+from agents.policy import SB3Policy
+from agents.progress import ProgressLog
+from agents.run_folder import read_status
+from agents.stats import Interval, aggregates
+from agents.training import CHECKPOINTS_DIR
+
+ROOT = Path(__file__).resolve().parents[1]
+TARGET = 0.9
+"""The score whose first crossing is reported (steps and seconds to it)."""
+COLUMNS = ("algo", "run", "timesteps", "train_seconds", "row", "bns")
+
+
+@dataclass(frozen=True)
+class Point:
+    """One checkpoint step of an algorithm's curve: its steps, the seeds' mean training seconds (s) and the IQM of
+    the BNS over seeds and rows with its interval."""
+
+    timesteps: int
+    seconds: float
+    score: Interval
+
+
+def checkpoints(run: Path) -> list[Path]:
+    """The policy folders of a run in training order: its checkpoints, then the final policy (unless a checkpoint
+    holds the same step)."""
+    saved = sorted((run / CHECKPOINTS_DIR).glob("[0-9]" * 9))
+    last = int(saved[-1].name) if saved else -1
+    return [*saved, *([run] if (read_status(run) or {}).get("timesteps") != last else [])]
+
+
+def score_rows(plant: str, runs: dict[str, list[Path]], episodes: int, progress: bool = True) -> list[dict]:
+    """The mean BNS per Table 2 row of every checkpoint of ``runs`` (algorithm -> run folders) on ``plant``, over
+    the first ``episodes`` reference episode seeds: rows of :data:`COLUMNS`."""
+    seeds = references()["seeds"][:episodes]
+    conditions, env = table2_conditions(), plant_kwargs(plant)
+    points = [(algo, run, folder) for algo, folders in runs.items() for run in folders for folder in checkpoints(run)]
+    log = ProgressLog("learning curves", len(points), "checkpoints", show=progress)
+    out = []
+    for algo, run, folder in points:
+        status = read_status(folder) or {}
+        with warnings.catch_warnings():  # a checkpoint is an unfinished run, as expected here
+            warnings.filterwarnings("ignore", message=".*is an unfinished run")
+            policy = SB3Policy.from_run(folder)
+        for c in conditions:
+            costs = run_episodes(policy, c, seeds, EPISODE_S, plant=env).episode_quadratic_costs()
+            bns = np.mean([reference(plant, c.row, s).score(j) for s, j in zip(seeds, costs, strict=True)])
+            out.append({"algo": algo, "run": run.name, "timesteps": int(status["timesteps"]),
+                        "train_seconds": float(status["train_seconds"]), "row": c.row, "bns": float(bns)})
+        log.advance(note=f"{run.name} at {status['timesteps']:,} steps")
+    return out
+
+
+def curves(rows: list[dict], seed: int = 0, reps: int = 2000) -> dict[str, list[Point]]:
+    """Per algorithm its :class:`Point` at every checkpoint step that all its runs reached and, if its runs ended
+    at different steps (on a time budget), one more at their final policies (the mean of their steps)."""
+    out: dict[str, list[Point]] = {}
+    for algo in dict.fromkeys(r["algo"] for r in rows):
+        mine = [r for r in rows if r["algo"] == algo]
+        runs = sorted({r["run"] for r in mine})
+        final = {run: max(r["timesteps"] for r in mine if r["run"] == run) for run in runs}
+        groups = [[r for r in mine if r["timesteps"] == step]
+                  for step in sorted(set.intersection(*({r["timesteps"] for r in mine if r["run"] == run}
+                                                        for run in runs)))]
+        if len(set(final.values())) > 1:
+            groups.append([r for r in mine if r["timesteps"] == final[r["run"]]])
+        out[algo] = [point(group, runs, algo, seed, reps) for group in groups]
+    return out
+
+
+def point(group: list[dict], runs: list[str], algo: str, seed: int, reps: int) -> Point:
+    """The :class:`Point` of the rows ``group`` (one checkpoint of each of ``runs``, five rows each)."""
+    matrix = np.array([[r["bns"] for r in sorted(group, key=lambda r: r["row"]) if r["run"] == run] for run in runs])
+    steps = round(float(np.mean([r["timesteps"] for r in group])))
+    seconds = float(np.mean([r["train_seconds"] for r in group]))
+    return Point(steps, seconds, aggregates({algo: matrix}, seed, reps)[algo].iqm)
+
+
+def time_to(points: list[Point], target: float = TARGET) -> Point | None:
+    """The first point whose score reaches ``target``, or None."""
+    return next((p for p in points if p.score.estimate >= target), None)
+
+
+def reached(points: list[Point], target: float = TARGET) -> str:
+    """``steps / seconds`` of :func:`time_to`, or ``not reached`` with the best score."""
+    p = time_to(points, target)
+    if p is None:
+        return f"not reached (best {max(q.score.estimate for q in points):.3f})" if points else "no checkpoints"
+    return f"{p.timesteps / 1e6:.2f}M steps, {p.seconds:.0f} s"
+
+
+def plot(curve: dict[str, list[Point]], path: Path, plant: str) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4), sharey=True)
+    for algo, points in curve.items():
+        est = [p.score.estimate for p in points]
+        low, high = [p.score.low for p in points], [p.score.high for p in points]
+        for ax, x in zip(axes, ([p.timesteps / 1e6 for p in points], [p.seconds for p in points]), strict=True):
+            (line,) = ax.plot(x, est, marker=".", label=algo)
+            ax.fill_between(x, low, high, color=line.get_color(), alpha=0.2)
+    axes[0].set_xscale("log")  # the on-policy runs take ten times the steps of the off-policy ones
+    for ax, label in zip(axes, ("env steps (millions, log scale)", "training wall time (s, 2 CPU cores)"),
+                         strict=True):
+        ax.axhline(TARGET, color="grey", lw=0.8, ls="--")
+        ax.set_xlabel(label)
+        ax.grid(alpha=0.3)
+    axes[0].set_ylabel("BNS on the Table 2 rows (IQM over seeds, 95% CI)")
+    axes[0].legend()
+    fig.suptitle(f"Learning curves, plant {plant}")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def write(rows: list[dict], curve: dict[str, list[Point]], out: Path, plant: str) -> None:
+    out.mkdir(parents=True, exist_ok=True)
+    with open(out / f"learning_curves_{plant}.csv", "w", newline="") as f:
+        writer = csv.DictWriter(f, COLUMNS)
+        writer.writeheader()
+        writer.writerows({**r, "bns": repr(r["bns"])} for r in rows)
+    plot(curve, out / f"learning_curves_{plant}.png", plant)
+
+
+def main(argv: list[str] | None = None) -> int:
+    sys.path.insert(0, str(Path(__file__).resolve().parent))
+    from leaderboard import RUNS, learned_runs  # the benchmark's run folders
+
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
+                                formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+    p.add_argument("--plant", default="ideal", help="the plant of the runs (RUNS/<plant>) and of the rollouts")
+    p.add_argument("--runs", type=Path, default=RUNS, help="the stored run folders, RUNS/<plant>/<algo>_seed<k>")
+    p.add_argument("--episodes", type=int, default=4, help="reference episodes (60 s) per Table 2 row, 1-10")
+    p.add_argument("--out", type=Path, default=ROOT / "docs" / "benchmark", help="folder of the CSV and the plot")
+    args = p.parse_args(argv)
+    if not 1 <= args.episodes <= len(references()["seeds"]):
+        p.error(f"--episodes must be 1 to {len(references()['seeds'])}, got {args.episodes}")
+    runs = learned_runs(args.plant, args.runs)
+    if not runs:
+        p.error(f"no complete run folders under {args.runs / args.plant}")
+    rows = score_rows(args.plant, runs, args.episodes)
+    curve = curves(rows)
+    write(rows, curve, args.out, args.plant)
+    for algo, points in curve.items():
+        print(f"\n{algo} ({len(runs[algo])} seeds): steps, mean seconds, BNS IQM [95% CI]")
+        for q in points:
+            print(f"  {q.timesteps:>10,}  {q.seconds:7.1f} s  {q.score}")
+        print(f"  to BNS {TARGET}: {reached(points)}")
+    print(f"\nwrote {args.out / f'learning_curves_{args.plant}.csv'} and .png")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

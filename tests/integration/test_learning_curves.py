@@ -1,0 +1,56 @@
+"""The learning curves of the benchmark's runs: checkpoints scored from the stored references as a comparison
+scores them with the bound solved, and the curve's first crossing of BNS 0.9."""
+
+import importlib.util
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from agents.compare import compare, table2_conditions
+from agents.controller import Passive
+from agents.episodes import episode_rows
+from agents.policy import PRETRAINED_DIR, SB3Policy
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def learning_curves():
+    spec = importlib.util.spec_from_file_location("learning_curves", ROOT / "benchmarks" / "learning_curves.py")
+    module = importlib.util.module_from_spec(spec)
+    sys.modules.setdefault("learning_curves", module)  # its dataclass looks its module up there
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_a_policy_scores_from_the_references_as_the_comparison_scores_it_with_the_bound():
+    from agents.clairvoyant import Clairvoyant
+
+    lc = learning_curves()
+    rows = lc.score_rows("ideal", {"ppo": [PRETRAINED_DIR]}, episodes=1, progress=False)
+    comp = compare([Passive(), SB3Policy.from_run(PRETRAINED_DIR, name="ppo"), Clairvoyant()], table2_conditions(),
+                   60.0)
+    solved = {int(r["row"]): float(r["bns"]) for r in episode_rows(comp) if r["controller"] == "ppo"}
+    assert [r["row"] for r in rows] == [1, 2, 3, 4, 5]
+    # the references hold the bound's cost to every digit; the bound solved again agrees to its solver's rounding
+    np.testing.assert_allclose([r["bns"] for r in rows], [solved[k] for k in range(1, 6)], rtol=1e-9)
+
+
+def test_the_curve_is_the_iqm_over_seeds_at_the_steps_every_seed_reached():
+    lc = learning_curves()
+
+    def rows(run, steps, score):
+        return [{"algo": "x", "run": run, "timesteps": steps, "train_seconds": steps / 1000, "row": k, "bns": score}
+                for k in range(1, 6)]
+
+    data = rows("a", 100, 0.8) + rows("b", 100, 0.8) + rows("a", 200, 0.95) + rows("b", 200, 0.93)
+    (points,) = lc.curves(data, reps=50).values()
+    assert [p.timesteps for p in points] == [100, 200] and points[0].seconds == pytest.approx(0.1)
+    assert points[0].score.estimate == pytest.approx(0.8) and points[1].score.estimate == pytest.approx(0.94)
+    assert lc.time_to(points) is points[1] and lc.reached(points) == "0.00M steps, 0 s"
+    assert lc.reached(points, 0.96) == "not reached (best 0.940)"
+    # runs stopped by a time budget at different steps: the common checkpoint, then their final policies
+    (points,) = lc.curves(rows("a", 100, 0.8) + rows("b", 100, 0.8) + rows("a", 150, 0.9) + rows("b", 170, 0.9),
+                          reps=50).values()
+    assert [p.timesteps for p in points] == [100, 160] and points[1].score.estimate == pytest.approx(0.9)
