@@ -169,7 +169,17 @@ def main(argv: list[str] | None = None) -> int:
             + "python benchmarks/leaderboard.py "
             + " ".join(argv if argv is not None else sys.argv[1:]) + "`" + " (verbatim). "
             f"{args.sea_time:g} s of sea per condition (60 s episodes from the comparison's held-out seeds); BNS: "
-            "passive 0, the clairvoyant bound 1, per episode; 95% stratified-bootstrap intervals.", ""]
+            "passive 0, the clairvoyant bound 1, per episode; 95% stratified-bootstrap intervals.", "",
+            "Columns: *Training budget* is the mean over a learned entry's runs of its env steps and wall-clock "
+            "seconds; *To BNS 0.9* the steps and seconds at which its checkpoints' IQM over seeds first reached 0.9 "
+            "(`benchmarks/learning_curves.py`, 4 episodes per row; the shipped policies keep no checkpoints); *Runs* "
+            "its training seeds, or for an entry that is not trained the episodes per condition, over which the "
+            "intervals resample.", "",
+            "To add an entry: a learned one is a run folder `agents/benchmark/<plant>/<algo>_seed<k>` (`--retrain "
+            "ALGO --seeds K ...` trains it: `train.py --algo ALGO --time-budget 300` on the plant's training id, "
+            f"{', '.join(f'`{i}` for {p}' for p, i in TRAIN_IDS.items())}), with `ALGO` one of "
+            f"{', '.join(ALGORITHMS)}; a classical design is one of `agents.classical.classical_controllers`. Then "
+            "rerun the command above.", ""]
     for plant in args.plants:
         controllers, pool, folders = entries(plant, args.runs)
         conditions = table2_conditions()
