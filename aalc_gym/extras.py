@@ -24,6 +24,7 @@ EXTRA_OF_MODULE = {
     "rl_zoo3": "zoo",
     "tensorboard": "tensorboard",
     "rliable": "benchmark",
+    "optuna": "tune",
 }
 """Top-level module -> the extra that installs it."""
 

@@ -4,6 +4,7 @@ training configuration, acting on the observation alone (the sensors and their h
     python -m agents.imitation --out runs/imitation          # 2-3 minutes on one core, then the comparison
     python evaluate.py compare --run runs/imitation          # the comparison again (its row: imitation)
     python -m agents.imitation --config agents/valve_slow.yaml --teacher probe_mpc --out runs/im_mpc
+    python -m agents.imitation --env-id aalc_gym/JeffBValveRandom-v1 --teacher probe_mpc --out runs/im_valve
 
 The teacher is one of the classical designs of the configuration's plant (:func:`agents.classical.
 classical_controllers`, with the weights tuned for that plant), by default the probe LQR
@@ -180,6 +181,7 @@ def main(argv=None) -> None:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--config", default=str(DEFAULT_CONFIG), help="training configuration: env, network, "
                    "normalisation (default: agents/ppo.yaml)")
+    p.add_argument("--env-id", help="Gymnasium id to imitate on (default: from the config)")
     p.add_argument("--teacher", default=DEFAULT_TEACHER, help="the classical design imitated, with its weights "
                    "for the configuration's plant (default: %(default)s; e.g. rate_probe_lqr, probe_mpc)")
     p.add_argument("--seed", type=int, default=0, help="seed (default: 0)")
@@ -193,7 +195,7 @@ def main(argv=None) -> None:
                    help="sea time per condition of the final comparison, s (default: %(default)s; 0 skips it)")
     args = p.parse_args(argv)
     try:
-        config = TrainConfig.from_yaml(args.config)
+        config = TrainConfig.from_yaml(args.config, env_id=args.env_id)
         out = imitate(config, args.seed, args.out, args.rounds, args.episodes, args.epochs, args.overwrite,
                       teacher=args.teacher)
     except (OSError, TypeError, ValueError) as err:

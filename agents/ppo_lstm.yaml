@@ -42,4 +42,4 @@ clip_obs: 10.0
 # Evaluation and checkpoints during training
 eval_freq_steps: 100_000
 n_eval_episodes: 8
-checkpoint_freq_steps: 250_000
+checkpoint_freq_steps: 50_000     # a 5-minute run does about 0.24M steps

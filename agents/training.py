@@ -164,7 +164,7 @@ class Checkpoints(BaseCallback):
             with temporary_folder(checkpoint) as tmp:  # renamed once written: a checkpoint is whole or absent
                 write_text(tmp / CONFIG_FILE, self.config)
                 run_folder.save_run(tmp, self.model, self.model.get_vec_normalize_env(), "checkpoint",
-                                    total_timesteps=self.total_timesteps, train_seconds=round(self.clock.seconds(), 1),
+                                    total_timesteps=self.total_timesteps, train_seconds=self.clock.seconds(),
                                     **self.status)
                 replace_folder(tmp, checkpoint)
         return True
@@ -380,7 +380,7 @@ def read_run_config(out: Path, **overrides) -> tuple[TrainConfig, int]:
 
 def train(config: TrainConfig, seed: int, out: str | Path, progress: bool = True, tensorboard: bool = False,
           overwrite: bool = False, resume: bool = False, init_from: str | Path | None = None,
-          time_budget_s: float | None = None) -> Path:
+          time_budget_s: float | None = None, after_eval: BaseCallback | None = None) -> Path:
     """Train ``config.algo`` with ``config`` from ``seed`` into the run folder ``out`` (see the module docstring; with
     ``resume`` the folder's own run continues to ``config.total_timesteps``); returns the folder.
 
@@ -391,6 +391,10 @@ def train(config: TrainConfig, seed: int, out: str | Path, progress: bool = True
 
     ``time_budget_s``: wall time of training, s (the sessions of a resumed run counted together), after which the
     run stops and is saved complete; ``config.total_timesteps`` stays the cap.
+
+    ``after_eval``: called after each evaluation during training (SB3's ``callback_after_eval``: its ``parent`` is
+    the evaluation, with ``last_mean_reward``); returning False stops the run, saved complete (e.g. a pruned
+    trial of :mod:`agents.tune`).
     """
     if init_from is not None and resume:
         raise ValueError("--init-from starts a new run: a resumed run continues from its own weights")
@@ -403,11 +407,12 @@ def train(config: TrainConfig, seed: int, out: str | Path, progress: bool = True
         real("--time-budget", time_budget_s, 0, MAX_TIME_BUDGET_S, low_open=True, unit="s")
     init = run_folder.load_run(init_from) if init_from is not None else None
     with writing(out, overwrite, resume) as folder:
-        return _train(config, seed, folder, progress, tensorboard, resume, init, init_from, time_budget_s)
+        return _train(config, seed, folder, progress, tensorboard, resume, init, init_from, time_budget_s, after_eval)
 
 
 def _train(config: TrainConfig, seed: int, out: Path, progress: bool, tensorboard: bool, resume: bool,
-           init: run_folder.Run | None, init_from: str | Path | None, time_budget_s: float | None) -> Path:
+           init: run_folder.Run | None, init_from: str | Path | None, time_budget_s: float | None,
+           after_eval: BaseCallback | None = None) -> Path:
     """:func:`train` in the prepared and locked folder ``out``."""
     start_from = resume_point(out) if resume else None
     if start_from is None:
@@ -438,7 +443,7 @@ def _train(config: TrainConfig, seed: int, out: Path, progress: bool, tensorboar
     per_env = lambda steps: max(steps // config.n_envs, 1)  # noqa: E731  (callbacks count vector steps)
     evaluation = HeldOutEvalCallback(eval_env, seed + EVAL_SEED_OFFSET, clock,
                                      n_eval_episodes=config.n_eval_episodes, eval_freq=per_env(config.eval_freq_steps),
-                                     log_path=str(out), verbose=0)
+                                     log_path=str(out), verbose=0, callback_after_eval=after_eval)
     stop = StopOnSignal()
     budget = TimeBudget(time_budget_s, clock) if time_budget_s is not None else None
     callbacks = [evaluation, Checkpoints(per_env(config.checkpoint_freq_steps), out / CHECKPOINTS_DIR,
@@ -476,7 +481,7 @@ def _train(config: TrainConfig, seed: int, out: Path, progress: bool, tensorboar
     budget_fields: dict[str, Any] = {} if budget is None else {"time_budget_s": time_budget_s,
                                                 **({"stopped_by": "time_budget"} if budget.spent else {})}
     run_folder.save_run(out, model, env, status, total_timesteps=config.total_timesteps,
-                        train_seconds=round(clock.seconds(), 1), loadavg_start=[round(x, 2) for x in load_start],
+                        train_seconds=clock.seconds(), loadavg_start=[round(x, 2) for x in load_start],
                         loadavg_end=[round(x, 2) for x in os.getloadavg()], **budget_fields, **started_from)
     env.close()
     eval_env.close()

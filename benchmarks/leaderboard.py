@@ -7,12 +7,15 @@
 Entries, on every plant: the passive craft, the classical designs of :func:`agents.classical.classical_controllers`,
 the shipped policies (``ppo``, ``imitation_ppo``), every run folder under ``--runs`` (``RUNS/<plant>/<algo>_seed<k>``,
 as ``--retrain`` writes them: ``train.py --algo ALGO --time-budget`` on the plant's training id; one entry per
-algorithm, its seeds pooled) and the clairvoyant bound. Each plant is compared three times on the comparison's
+algorithm, its seeds pooled) and the clairvoyant bound. Each plant is compared six times on the comparison's
 held-out episode seeds (:func:`agents.compare.compare`): at the Table 2 conditions; at them with the sensor noise
-at twice its documented figures; and at the held-out conditions (:data:`aalc_gym.envs.HELD_OUT`: 47.5 and 50 kn,
-sea state 3, the JONSWAP spectrum). The statistics are those of :mod:`agents.stats` (rliable's IQM, optimality
-gap and stratified bootstrap, seeded). Writes ``OUT/benchmark.md``, ``OUT/benchmark/episodes_<plant>.csv``
-(every episode, :mod:`agents.episodes`; ``_noise2`` and ``_heldout`` for the other two) and
+at 1, 2 and 4 times its documented figures (the plants' own sensors are exact); at them with a true craft drawn
+per episode off the nominal one (``model_error_band`` 0.2: every controller designed on the nominal model,
+the bound on the true craft); and at
+the held-out conditions (:data:`aalc_gym.envs.HELD_OUT`: 47.5 and 50 kn, sea state 3, the JONSWAP spectrum). The
+statistics are those of :mod:`agents.stats` (rliable's IQM, optimality gap and stratified bootstrap, seeded).
+Writes ``OUT/benchmark.md``, ``OUT/benchmark/episodes_<plant>.csv`` (every episode, :mod:`agents.episodes`;
+suffixed as :data:`VARIANTS` for the others) and
 ``OUT/benchmark/profile_<plant>.png``; for the stored runs, the learning curves of ``benchmarks/learning_curves.py``
 (``OUT/benchmark/learning_curves_<plant>.csv`` and ``.png``: every checkpoint scored on the first four episodes of
 each Table 2 row) and in the table the steps and seconds at which the seeds' IQM first reached BNS 0.9.
@@ -41,19 +44,41 @@ from agents.run_folder import read_status
 from agents.stats import aggregates, performance_profile, probability_of_improvement, score_matrices
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from learning_curves import curves, reached, score_rows  # noqa: E402
+from learning_curves import curves, prior, reached, score_rows, spent  # noqa: E402
 from learning_curves import write as write_curves  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 RUNS = ROOT / "agents" / "benchmark"
-ALGORITHMS = ("ppo", "sac", "tqc", "crossq", "ppo_lstm")
+ALGORITHMS = ("ppo", "sac", "tqc", "crossq", "ppo_lstm", "imitation_ppo", "ppo_tuned", "sac_tuned", "ppo_heldin")
+"""The learned entries: an algorithm's shipped configuration (``train.py --algo ALGO``) on the plant's training id;
+``imitation_ppo``, DAgger of a classical design (:data:`DAGGER`; ``python -m agents.imitation``, into
+``RUNS/<plant>/dagger_seed<k>``) then PPO from its policy (``agents/finetune.yaml``) for the rest of the budget;
+``ALGO_tuned``, its hyperparameters tuned by ``python -m agents.tune`` (``agents/tuned/ALGO.yaml``); ``ALGO_heldin``,
+its shipped configuration on :data:`HELD_IN_ID` (the ideal plant only)."""
+TUNED = ROOT / "agents" / "tuned"
+HELD_IN_ID = "aalc_gym/JeffBTrainHeldIn-v1"
+"""The training id without the held-out conditions (:data:`aalc_gym.envs.HELD_OUT`)."""
 TRAIN_IDS = {"ideal": "aalc_gym/JeffBTrain-v1", "valve": "aalc_gym/JeffBValveRandom-v1"}
 """The id each plant's runs train on (``--retrain``)."""
+DAGGER = {"ideal": ("aalc_gym/JeffBRandom-v1", "probe_lqr"),
+          "valve": ("aalc_gym/JeffBValveRandom-v1", "rate_probe_lqr")}
+"""Each plant's DAgger stage of ``imitation_ppo``: the id it imitates on and the teacher (on the valve, the rate
+probe LQR: the probe MPC labels an episode 12x slower, too slow for the budget)."""
 CURVE_EPISODES = 4
 """Reference episodes per Table 2 row that score each checkpoint of the learning curves."""
-NOISE_SCALE = 2.0
 HELD_OUT_CONDITIONS = [Condition(6, 47.5, 3, "design", *SEA_STATES[3]), Condition(7, 50.0, 3, "overweight",
                                                                                    *SEA_STATES[3])]
+MODEL_ERROR_BAND = 0.2
+"""The true craft's band in the model-error column (that of the randomised training ids)."""
+VARIANTS: dict[str, tuple[str, dict, list[Condition] | None]] = {
+    "_noise1": ("BNS at noise x1", {"sensor_noise_scale": 1.0}, None),
+    "_noise2": ("BNS at noise x2", {"sensor_noise_scale": 2.0}, None),
+    "_noise4": ("BNS at noise x4", {"sensor_noise_scale": 4.0}, None),
+    "_model_error": ("BNS with model error", {"model_error_band": MODEL_ERROR_BAND}, None),
+    "_heldout": ("Held-out BNS", {"spectrum": "jonswap"}, HELD_OUT_CONDITIONS),
+}
+"""The comparisons besides the plant's own at the Table 2 conditions: file suffix -> the table's column, the env
+arguments added to every entry's, the conditions (None: Table 2's)."""
 INFORMATION = {
     "passive": "none",
     "lqr": "craft state",
@@ -61,10 +86,17 @@ INFORMATION = {
     "rate_probe_lqr": "craft state, bow wave probe, the sea's spectrum, last command",
     "probe_mpc": "craft state, bow wave probe, the sea's spectrum, actuator limits",
     "probe_lqr_estimated": "craft state, bow wave probe",
-    "imitation_ppo": "observation (sensors and history); trained from the probe LQR",
+    "imitation_ppo (shipped)": "observation (sensors and history); trained from the probe_lqr",
     "clairvoyant": "the episode's future waves (a bound, not a controller)",
 }
-"""What each entry reads; a learned entry of no name here reads the observation."""
+"""What each entry reads; a learned entry of no name here reads the observation (:func:`information`)."""
+
+
+def information(name: str, plant: str) -> str:
+    """The information column of entry ``name`` on ``plant``."""
+    if name == "imitation_ppo":
+        return f"observation (sensors and history); trained from the {DAGGER[plant][1]}"
+    return INFORMATION.get(name, "observation (sensors and history)")
 
 
 def learned_runs(plant: str, runs: Path) -> dict[str, list[Path]]:
@@ -81,7 +113,7 @@ def learned_runs(plant: str, runs: Path) -> dict[str, list[Path]]:
 def entries(plant: str, runs: Path) -> tuple[list[Controller], dict[str, str], dict[str, list[Path]]]:
     """The controllers of a plant's comparison, the pooling of run names into entries, and each learned entry's
     run folders."""
-    shipped = {"ppo (shipped)": [PRETRAINED_DIR], "imitation_ppo": [PRETRAINED_IMITATION_PPO_DIR]}
+    shipped = {"ppo (shipped)": [PRETRAINED_DIR], "imitation_ppo (shipped)": [PRETRAINED_IMITATION_PPO_DIR]}
     folders = {**shipped, **learned_runs(plant, runs)}
     learned, pool = [], {}
     for entry, paths in folders.items():
@@ -93,35 +125,36 @@ def entries(plant: str, runs: Path) -> tuple[list[Controller], dict[str, str], d
 
 
 def budget(paths: list[Path]) -> str:
-    """Training steps and seconds of the run folders (mean over the seeds)."""
+    """Training steps and seconds of the run folders (mean over the seeds), with those of the runs they started
+    from (:func:`learning_curves.spent`), or a note where those are not stored."""
     if not paths:
         return "none"
-    status = [read_status(p) or {} for p in paths]
-    steps = np.mean([s.get("timesteps", np.nan) for s in status])
-    seconds = [s["train_seconds"] for s in status if "train_seconds" in s]
-    wall = f", {np.mean(seconds):.0f} s" if seconds else ""
-    return f"{steps / 1e6:.2f}M steps{wall}, 2 CPU cores"
+    steps, seconds = np.mean([spent(p) for p in paths], axis=0)
+    wall = f", {seconds:.0f} s" if np.isfinite(seconds) else ""
+    untold = any((read_status(p) or {}).get("init_from") and prior(p) is None for p in paths)
+    return f"{steps / 1e6:.2f}M steps{wall}, 2 CPU cores" + (" (after a policy not stored here)" if untold else "")
 
 
-def table(plant: str, rows: list[dict], noisy: list[dict], held: list[dict], pool: dict[str, str],
+def table(plant: str, rows: list[dict], variants: dict[str, list[dict]], pool: dict[str, str],
           folders: dict[str, list[Path]], to_target: dict[str, str], out: Path, seed: int, reps: int) -> str:
+    """The plant's headline table (``variants``: the episode rows of each of :data:`VARIANTS`) and its table of
+    the mean BNS per condition; writes the performance profile into ``out``."""
     tasks, matrices = score_matrices(rows, pool)
-    _, noise_m = score_matrices(noisy, pool)
-    _, held_m = score_matrices(held, pool)
-    stats, noise_s, held_s = (aggregates(m, seed, reps) for m in (matrices, noise_m, held_m))
+    stats = aggregates(matrices, seed, reps)
+    other = {suffix: aggregates(score_matrices(part, pool)[1], seed, reps) for suffix, part in variants.items()}
     contact: dict[str, list[float]] = {}
     for r in rows:
         contact.setdefault(pool.get(r["controller"], r["controller"]), []).append(float(r["contact_fraction"]))
     lines = ["| Controller | Information used | Training budget | To BNS 0.9 | Runs | BNS IQM [95% CI] | "
-             "Optimality gap | Worst-row BNS | P(> probe LQR) | Contact | BNS at noise x2 | Held-out BNS |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+             "Optimality gap | Worst-row BNS | P(> probe LQR) | Contact | "
+             + " | ".join(VARIANTS[s][0] for s in variants) + " |", "|---|" * (10 + len(variants))]
     for name, m in matrices.items():
         better = probability_of_improvement(m, matrices["probe_lqr"], seed, reps)
-        info = INFORMATION.get(name, "observation (sensors and history)")
+        info = information(name, plant)
         lines.append(f"| {name} | {info} | {budget(folders.get(name, []))} | {to_target.get(name, '-')} | "
                      f"{m.shape[0]} | {stats[name].iqm} | "
                      f"{stats[name].optimality_gap} | {m.mean(axis=0).min():.3f} | {better} | "
-                     f"{np.mean(contact[name]):.4f} | {noise_s[name].iqm} | {held_s[name].iqm} |")
+                     f"{np.mean(contact[name]):.4f} | " + " | ".join(str(o[name].iqm) for o in other.values()) + " |")
     per_row = ["| Controller | " + " | ".join(tasks) + " |", "|---|" + "---|" * len(tasks)]
     per_row += [f"| {name} | " + " | ".join(f"{v:.3f}" for v in m.mean(axis=0)) + " |" for name, m in matrices.items()]
     performance_profile(matrices, out / f"profile_{plant}.png", seed=seed, reps=reps)
@@ -135,15 +168,37 @@ def write_rows(rows: list[dict], path: Path) -> None:
         writer.writerows(rows)
 
 
+def train_arguments(entry: str, plant: str) -> list[str]:
+    """``train.py``'s configuration and env id of a learned entry (one of :data:`ALGORITHMS`) on ``plant``."""
+    if entry.endswith("_tuned"):
+        return ["--config", str(TUNED / f"{entry.removesuffix('_tuned')}.yaml"), "--env-id", TRAIN_IDS[plant]]
+    if entry == "imitation_ppo":
+        return ["--config", str(ROOT / "agents" / "finetune.yaml"), "--env-id", TRAIN_IDS[plant]]
+    if entry.endswith("_heldin"):
+        if plant != "ideal":
+            raise ValueError(f"{entry} trains on {HELD_IN_ID}, the ideal plant; not on {plant}")
+        return ["--algo", entry.removesuffix("_heldin"), "--env-id", HELD_IN_ID]
+    return ["--algo", entry, "--env-id", TRAIN_IDS[plant]]
+
+
 def retrain(algo: str, plant: str, seeds: list[int], runs: Path, seconds: float) -> None:
-    """``train.py --algo ALGO`` on the plant's training id for each seed, one at a time, into ``runs``."""
+    """``train.py`` with the entry's :func:`train_arguments` for each seed, one at a time, into ``runs``."""
     for seed in seeds:
-        out = runs / plant / f"{algo}_seed{seed}"
-        print(f"leaderboard: training {algo} seed {seed} on {TRAIN_IDS[plant]} for {seconds:g} s -> {out}",
-              flush=True)
-        subprocess.run([sys.executable, str(ROOT / "train.py"), "--algo", algo, "--seed", str(seed), "--env-id",
-                        TRAIN_IDS[plant], "--time-budget", str(seconds), "--compare-seconds", "0", "--out", str(out),
-                        "--overwrite"], check=True)
+        out, start, left = runs / plant / f"{algo}_seed{seed}", [], seconds
+        if algo == "imitation_ppo":  # DAgger first; PPO from its policy for the rest of the budget
+            dagger = (runs / plant / f"dagger_seed{seed}").resolve()
+            env_id, teacher = DAGGER[plant]
+            print(f"leaderboard: DAgger of the {teacher} on {env_id}, seed {seed} -> {dagger}", flush=True)
+            subprocess.run([sys.executable, "-m", "agents.imitation", "--env-id", env_id, "--teacher", teacher,
+                            "--seed", str(seed), "--out", str(dagger), "--overwrite", "--compare-seconds", "0"],
+                           cwd=ROOT, check=True)
+            left = seconds - (read_status(dagger) or {})["train_seconds"]
+            start = ["--init-from", os.path.relpath(dagger, ROOT) if dagger.is_relative_to(ROOT) else str(dagger)]
+        print(f"leaderboard: training {algo} seed {seed} ({' '.join(train_arguments(algo, plant))}) for {left:g} s "
+              f"-> {out}", flush=True)
+        subprocess.run([sys.executable, str(ROOT / "train.py"), *train_arguments(algo, plant), *start, "--seed",
+                        str(seed), "--time-budget", str(left), "--compare-seconds", "0", "--out", str(out),
+                        "--overwrite"], cwd=ROOT, check=True)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -159,6 +214,11 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--reps", type=int, default=2000, help="bootstrap resamples")
     parser.add_argument("--out", type=Path, default=ROOT / "docs", help="folder of benchmark.md")
     args = parser.parse_args(argv)
+    try:
+        for plant in args.plants if args.retrain else []:
+            train_arguments(args.retrain, plant)
+    except ValueError as err:
+        parser.error(f"--retrain: {err}")
     for plant in args.plants:
         if args.retrain:
             retrain(args.retrain, plant, args.seeds, args.runs, args.budget)
@@ -174,22 +234,30 @@ def main(argv: list[str] | None = None) -> int:
             "seconds; *To BNS 0.9* the steps and seconds at which its checkpoints' IQM over seeds first reached 0.9 "
             "(`benchmarks/learning_curves.py`, 4 episodes per row; the shipped policies keep no checkpoints); *Runs* "
             "its training seeds, or for an entry that is not trained the episodes per condition, over which the "
-            "intervals resample.", "",
+            "intervals resample; *BNS at noise xK* the same episodes with the sensors' noise at K times its "
+            "documented figures (the headline's sensors are exact: x0); *BNS with model error* the same waves on a "
+            f"true craft drawn per episode (`model_error_band` {MODEL_ERROR_BAND:g}) that every design knows only as "
+            "nominal, against the bound on the true craft; *Held-out BNS* the held-out conditions (47.5 kn, sea "
+            "state 3, design loading; 50 kn, sea state 3, overweight; in the JONSWAP spectrum): only the `_heldin` "
+            f"runs trained without them (on `{HELD_IN_ID}`); the other runs' training ids draw these speeds and sea "
+            "states, so for them only the spectrum is new.", "",
             "To add an entry: a learned one is a run folder `agents/benchmark/<plant>/<algo>_seed<k>` (`--retrain "
             "ALGO --seeds K ...` trains it: `train.py --algo ALGO --time-budget 300` on the plant's training id, "
             f"{', '.join(f'`{i}` for {p}' for p, i in TRAIN_IDS.items())}), with `ALGO` one of "
-            f"{', '.join(ALGORITHMS)}; a classical design is one of `agents.classical.classical_controllers`. Then "
+            f"{', '.join(ALGORITHMS)} (`ALGO_tuned`: `--config agents/tuned/ALGO.yaml`, the hyperparameters "
+            "`python -m agents.tune` chose, its command and budget in the file's header; `ALGO_heldin`: on "
+            f"`{HELD_IN_ID}`, which leaves the held-out conditions out); a classical design is "
+            "one of `agents.classical.classical_controllers`. Then "
             "rerun the command above.", ""]
     for plant in args.plants:
         controllers, pool, folders = entries(plant, args.runs)
         conditions = table2_conditions()
         comp = compare(controllers, conditions, args.sea_time, progress=True, plant=plant)
         rows = episode_rows(comp)
-        noisy = episode_rows(compare(with_env(entries(plant, args.runs)[0], {"sensor_noise_scale": NOISE_SCALE}),
-                                     conditions, args.sea_time, progress=True, plant=plant))
-        held = episode_rows(compare(with_env(entries(plant, args.runs)[0], {"spectrum": "jonswap"}),
-                                    HELD_OUT_CONDITIONS, args.sea_time, progress=True, plant=plant))
-        for suffix, part in (("", rows), ("_noise2", noisy), ("_heldout", held)):
+        variants = {suffix: episode_rows(compare(with_env(entries(plant, args.runs)[0], env), where or conditions,
+                                                 args.sea_time, progress=True, plant=plant))
+                    for suffix, (_, env, where) in VARIANTS.items()}
+        for suffix, part in {"": rows, **variants}.items():
             write_rows(part, data / f"episodes_{plant}{suffix}.csv")
         trained = learned_runs(plant, args.runs)
         to_target = {}
@@ -198,7 +266,7 @@ def main(argv: list[str] | None = None) -> int:
             curve = curves(points, args.bootstrap_seed, args.reps)
             write_curves(points, curve, data, plant)
             to_target = {algo: reached(c) for algo, c in curve.items()}
-        section = table(plant, rows, noisy, held, pool, folders, to_target, data, args.bootstrap_seed, args.reps)
+        section = table(plant, rows, variants, pool, folders, to_target, data, args.bootstrap_seed, args.reps)
         elsewhere = ", ".join(sorted(comp.trained_elsewhere))
         where = f"Trained on another plant (run here in their own observation layout): {elsewhere}." if elsewhere \
             else "Every learned entry was trained on this plant."
@@ -206,7 +274,7 @@ def main(argv: list[str] | None = None) -> int:
                  f"![performance profile](benchmark/profile_{plant}.png)", ""]
         if trained:
             text += [f"![learning curves](benchmark/learning_curves_{plant}.png)", ""]
-        print(text[-3], flush=True)
+        print(section, flush=True)
     (args.out / "benchmark.md").write_text("\n".join(text))
     print(f"wrote {args.out / 'benchmark.md'}")
     return 0

@@ -54,12 +54,33 @@ class Point:
     score: Interval
 
 
+def prior(run: Path) -> Path | None:
+    """The run folder whose policy ``run`` started from (``init_from`` in its status, a path relative to the
+    repository's root unless absolute), if it is there to read; None for a run that started afresh."""
+    init = (read_status(run) or {}).get("init_from")
+    if not init:
+        return None
+    path = Path(init) if Path(init).is_absolute() else ROOT / init
+    return path if (read_status(path) or {}).get("status") == "complete" else None
+
+
+def spent(run: Path) -> tuple[int, float]:
+    """The env steps and seconds of training of ``run``'s own status, plus those of its :func:`prior` run."""
+    status, before = read_status(run) or {}, prior(run)
+    steps, seconds = int(status.get("timesteps", 0)), float(status.get("train_seconds", np.nan))
+    if before is not None:
+        first = read_status(before) or {}
+        steps, seconds = steps + int(first["timesteps"]), seconds + float(first["train_seconds"])
+    return steps, seconds
+
+
 def checkpoints(run: Path) -> list[Path]:
-    """The policy folders of a run in training order: its checkpoints, then the final policy (unless a checkpoint
-    holds the same step)."""
+    """The policy folders of a run in training order: the policy it started from (:func:`prior`), its
+    checkpoints, then the final policy (unless a checkpoint holds the same step)."""
     saved = sorted((run / CHECKPOINTS_DIR).glob("[0-9]" * 9))
     last = int(saved[-1].name) if saved else -1
-    return [*saved, *([run] if (read_status(run) or {}).get("timesteps") != last else [])]
+    before, final = prior(run), (read_status(run) or {}).get("timesteps") != last
+    return [*([before] if before else []), *saved, *([run] if final else [])]
 
 
 def score_rows(plant: str, runs: dict[str, list[Path]], episodes: int, progress: bool = True) -> list[dict]:
@@ -72,15 +93,20 @@ def score_rows(plant: str, runs: dict[str, list[Path]], episodes: int, progress:
     out = []
     for algo, run, folder in points:
         status = read_status(folder) or {}
+        steps, seconds = int(status["timesteps"]), float(status["train_seconds"])
+        before = prior(run)
+        if before is not None and folder != before:  # counted from the start of the run it continues
+            more = spent(before)
+            steps, seconds = steps + more[0], seconds + more[1]
         with warnings.catch_warnings():  # a checkpoint is an unfinished run, as expected here
             warnings.filterwarnings("ignore", message=".*is an unfinished run")
             policy = SB3Policy.from_run(folder)
         for c in conditions:
             costs = run_episodes(policy, c, seeds, EPISODE_S, plant=env).episode_quadratic_costs()
             bns = np.mean([reference(plant, c.row, s).score(j) for s, j in zip(seeds, costs, strict=True)])
-            out.append({"algo": algo, "run": run.name, "timesteps": int(status["timesteps"]),
-                        "train_seconds": float(status["train_seconds"]), "row": c.row, "bns": float(bns)})
-        log.advance(note=f"{run.name} at {status['timesteps']:,} steps")
+            out.append({"algo": algo, "run": run.name, "timesteps": steps, "train_seconds": seconds, "row": c.row,
+                        "bns": float(bns)})
+        log.advance(note=f"{run.name} at {steps:,} steps")
     return out
 
 

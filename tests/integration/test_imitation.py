@@ -121,3 +121,20 @@ def test_finetune_configuration_is_the_default_but_for_its_marked_settings():
     finetune = TrainConfig.from_yaml(DEFAULT_CONFIG.with_name("finetune.yaml")).to_dict()
     changed = {k for k in default if default[k] != finetune[k]}
     assert changed == {"total_timesteps", "learning_rate", "log_std_init", "critic_warmup_steps"}
+
+
+def test_the_command_imitates_on_the_env_id_it_is_given(tmp_path, capsys):
+    """``--env-id`` replaces the configuration's id: the folder's configuration names it and the teacher is a
+    design of that id's plant; an unknown id is refused with one line before any folder is made."""
+    from agents.imitation import main
+
+    out = tmp_path / "valve"
+    main(["--env-id", "aalc_gym/JeffBValveRandom-v1", "--teacher", "rate_probe_lqr", "--rounds", "1",
+          "--episodes", "1", "--epochs", "1", "--out", str(out), "--compare-seconds", "0"])
+    recorded = yaml.safe_load((out / "config.yaml").read_text())
+    assert recorded.pop("seed") == 0 and recorded["env_id"] == "aalc_gym/JeffBValveRandom-v1"
+    assert TrainConfig.from_mapping(recorded, "recorded").plant() == "valve"
+    assert json.loads((out / "imitation.json").read_text())["teacher"] == "rate_probe_lqr"
+    with pytest.raises(SystemExit):
+        main(["--env-id", "aalc_gym/NoSuch-v1", "--out", str(tmp_path / "bad")])
+    assert "NoSuch-v1" in capsys.readouterr().err.splitlines()[-1] and not (tmp_path / "bad").exists()

@@ -26,13 +26,18 @@ def test_the_page_lists_every_entry_with_the_bound_at_one(tmp_path):
     for line in page.splitlines():
         if line.startswith("| "):
             rows.setdefault(line.split(" | ")[0].lstrip("| "), line)
-    names = ["passive", *(c.name for c in classical_controllers("ideal")), "ppo (shipped)", "imitation_ppo",
+    names = ["passive", *(c.name for c in classical_controllers("ideal")), "ppo (shipped)", "imitation_ppo (shipped)",
              "clairvoyant"]
     assert all(name in rows for name in names)
     assert "| 1.000 [1.000, 1.000] |" in rows["clairvoyant"] and "| 0.000 [0.000, 0.000] |" in rows["passive"]
-    for suffix in ("", "_noise2", "_heldout"):
+    for suffix in ("", *board.VARIANTS):
         episodes = read_episodes(tmp_path / "benchmark" / f"episodes_ideal{suffix}.csv")
         assert {r["controller"] for r in episodes} == set(names)
+        bound = [float(r["bns"]) for r in episodes if r["controller"] == "clairvoyant"]
+        assert bound and all(abs(b - 1) < 1e-6 for b in bound), suffix  # with model error: the true craft's bound
+    drawn = read_episodes(tmp_path / "benchmark" / "episodes_ideal_model_error.csv")
+    assert {r["j_passive"] for r in drawn}.isdisjoint(r["j_passive"] for r in read_episodes(
+        tmp_path / "benchmark" / "episodes_ideal.csv"))  # the same waves on other crafts
     held = read_episodes(tmp_path / "benchmark" / "episodes_ideal_heldout.csv")
     assert {float(r["speed_kn"]) for r in held} == {47.5, 50.0}
     assert (tmp_path / "benchmark" / "profile_ideal.png").stat().st_size > 0

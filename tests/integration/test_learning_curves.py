@@ -54,3 +54,20 @@ def test_the_curve_is_the_iqm_over_seeds_at_the_steps_every_seed_reached():
     (points,) = lc.curves(rows("a", 100, 0.8) + rows("b", 100, 0.8) + rows("a", 150, 0.9) + rows("b", 170, 0.9),
                           reps=50).values()
     assert [p.timesteps for p in points] == [100, 160] and points[1].score.estimate == pytest.approx(0.9)
+
+
+def test_a_run_started_from_another_counts_its_steps_and_seconds_and_starts_its_curve_there(tmp_path):
+    from agents.run_folder import write_status
+
+    lc = learning_curves()
+    first, run = tmp_path / "dagger_seed0", tmp_path / "imitation_ppo_seed0"
+    for folder in (first, run, run / "checkpoints" / "000000100"):
+        folder.mkdir(parents=True)
+    write_status(first, "complete", timesteps=300, train_seconds=120.0)
+    write_status(run, "complete", timesteps=200, train_seconds=80.0, init_from=str(first))
+    write_status(run / "checkpoints" / "000000100", "complete", timesteps=100, train_seconds=40.0)
+    assert lc.prior(run) == first and lc.prior(first) is None
+    assert lc.spent(run) == (500, 200.0) and lc.spent(first) == (300, 120.0)
+    assert lc.checkpoints(run) == [first, run / "checkpoints" / "000000100", run]
+    write_status(run, "complete", timesteps=200, train_seconds=80.0, init_from=str(tmp_path / "gone"))
+    assert lc.prior(run) is None and lc.spent(run) == (200, 80.0)  # not stored: only the run's own

@@ -31,6 +31,8 @@ TINY = {"n_envs": 2, "n_steps": 16, "batch_size": 32, "n_epochs": 1, "net_arch":
         "n_eval_episodes": 1, "checkpoint_freq_steps": 32, "total_timesteps": 128, "vec_env": "batched",
         "torch_threads": 1}
 """A run of 128 steps with a checkpoint and an evaluation every 32 (episodes of 1 s)."""
+KILLED = 1024
+"""Steps of the runs killed at random moments: 32 checkpoints, so most of a run's life is spent training."""
 LONG = 30_000
 """Steps of a tiny run that trains for minutes (938 checkpoints)."""
 
@@ -113,7 +115,7 @@ def test_sigkill_at_random_moments_then_resume(tmp_path, imported):
     """At least 20 seeded trials: each run is killed at a random moment of its life, then resumed; each either
     completes with a learning curve of strictly increasing steps or is refused with one line, and nothing
     outside its run folder changes."""
-    config = tiny_config(tmp_path)
+    config = tiny_config(tmp_path, total_timesteps=KILLED)
     for name in ("cold", "untouched"):  # the second run's length: without the first's caches to fill
         started = time.perf_counter()
         code, err = run_train(["--config", str(config), "--out", str(tmp_path / name)], tmp_path / name)
@@ -140,7 +142,7 @@ def test_sigkill_at_random_moments_then_resume(tmp_path, imported):
         if code == 0:
             assert json.loads((run / "status.json").read_text())["status"] == "complete"
             steps = curve_steps(run)
-            assert steps == sorted(set(steps)) and steps[-1] == TINY["total_timesteps"], steps
+            assert steps == sorted(set(steps)) and steps[-1] == KILLED, steps
             outcomes.append("resumed")
         else:
             assert is_one_line_refusal(code, err), err

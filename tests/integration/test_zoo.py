@@ -20,10 +20,10 @@ ROOT = Path(__file__).resolve().parents[2]
 ZOO = ROOT / "agents" / "zoo"
 
 
-def zoo_train(algo: str, steps: int, out: Path, *params: str) -> Path:
-    """A short ``python -m rl_zoo3.train`` with the shipped file; returns the run folder."""
+def zoo_train(algo: str, steps: int, out: Path, *params: str, file: str | None = None) -> Path:
+    """A short ``python -m rl_zoo3.train`` with the shipped file (default ``ALGO.yml``); returns the run folder."""
     command = [sys.executable, "-m", "rl_zoo3.train", "--algo", algo, "--env", "aalc_gym/JeffBTrain-v1",
-               "--gym-packages", "aalc_gym", "-conf", str(ZOO / f"{algo}.yml"), "-n", str(steps),
+               "--gym-packages", "aalc_gym", "-conf", str(ZOO / (file or f"{algo}.yml")), "-n", str(steps),
                "--num-threads", "1", "--vec-env", "dummy", "--eval-freq", "-1", "-f", str(out), "--seed", "0"]
     if params:
         command += ["-params", *params]
@@ -44,7 +44,7 @@ def test_zoo_files_name_the_ids_and_the_project_gamma():
         assert set(config) <= set(aalc_gym.ENV_IDS), path.name
         for hyper in config.values():
             assert hyper["gamma"] == 0.99 and "normalize" in hyper, path.name
-    assert {p.stem for p in ZOO.glob("*.yml")} == {"ppo", "sac", "tqc", "ppo_lstm"}
+    assert {p.stem for p in ZOO.glob("*.yml")} == {"ppo", "sac", "tqc", "ppo_lstm", "ppo_tuned", "sac_tuned"}
 
 
 def test_zoo_ppo_matches_the_shipped_settings():
@@ -54,6 +54,14 @@ def test_zoo_ppo_matches_the_shipped_settings():
                 "vf_coef", "max_grad_norm"):
         assert hyper[key] == shipped[key], key
     assert hyper["n_timesteps"] == shipped["total_timesteps"]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("algo", ["ppo", "sac"])
+def test_the_tuned_zoo_files_train(algo, tmp_path):
+    params = ("learning_starts:200",) if algo == "sac" else ()
+    run = zoo_train(algo, 2048, tmp_path, *params, file=f"{algo}_tuned.yml")
+    assert (run / "aalc_gym-JeffBTrain-v1.zip").stat().st_size > 0
 
 
 @pytest.mark.slow  # with the next test: about 20 s (the two zoo trainings)
