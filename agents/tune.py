@@ -191,7 +191,7 @@ def study(config: TrainConfig, out: Path, trials: int, time_budget_s: float, tim
         trial.set_user_attr("rows", rows)
         value = float(np.mean(rows))
         log(f"tune: trial {trial.number} relative cost {value:.4f} (rows {' '.join(f'{r:.3f}' for r in rows)}), "
-            f"{status.get('timesteps'):,} steps in {status.get('train_seconds')} s, {trial.params}")
+            f"{status.get('timesteps'):,} steps in {status.get('train_seconds', 0):.0f} s, {trial.params}")
         return value
 
     started = time.perf_counter()
@@ -254,7 +254,7 @@ def zoo_hyperparameters(config: TrainConfig) -> dict[str, Any]:
 
 
 def write_tuned(result, config: TrainConfig, out: Path, command: str, time_budget_s: float,
-                timesteps: int | None = None, sampler_seed: int = 0) -> TrainConfig:
+                timesteps: int | None = None, sampler_seed: int = 0, prune_warmup: int = 0) -> TrainConfig:
     """``tuned.yaml`` and ``tuned.yml`` of the best trial (with the trials' cap of steps ``timesteps``, default
     ``config``'s); returns its configuration."""
     best = result.best_trial
@@ -263,7 +263,8 @@ def write_tuned(result, config: TrainConfig, out: Path, command: str, time_budge
     done = complete(result)
     seconds = sum(float(t.user_attrs.get("train_seconds") or 0) for t in result.trials)
     header = [f"Tuned by: {command}",
-              f"Optuna TPE (sampler seed {sampler_seed}), median pruning; {len(result.trials)} trials "
+              f"Optuna TPE (sampler seed {sampler_seed}), median pruning after {PRUNE_AFTER} complete trials and "
+              f"{prune_warmup:,} steps; {len(result.trials)} trials "
               f"({len(done)} complete), each at most {timesteps or config.total_timesteps:,} steps and "
               f"{time_budget_s:g} s of training ({seconds:.0f} s of training in all) on {os.cpu_count()} cores, "
               f"training seeds {TRAIN_SEED}..{TRAIN_SEED + len(result.trials) - 1}",
@@ -315,16 +316,18 @@ def main(argv: list[str] | None = None) -> int:
     except (OSError, ValueError) as err:
         parser.error(str(err))
     args.out.mkdir(parents=True, exist_ok=True)
+    cap = args.timesteps or config.total_timesteps
+    warmup = int(WARMUP_SHARE * cap) if args.prune_warmup is None else args.prune_warmup
     command = shlex.join(["python", "-m", "agents.tune", *(argv if argv is not None else sys.argv[1:])])
-    print(f"tune: {config.algo} on {config.env_id}, {args.trials} trials of at most "
-          f"{args.timesteps or config.total_timesteps:,} steps and {args.time_budget:g} s -> {args.out}", flush=True)
+    print(f"tune: {config.algo} on {config.env_id}, {args.trials} trials of at most {cap:,} steps and "
+          f"{args.time_budget:g} s -> {args.out}", flush=True)
     result = study(config, args.out, args.trials, args.time_budget, args.timesteps, args.sampler_seed,
-                   prune_warmup=args.prune_warmup, log=lambda line: print(line, flush=True))
+                   prune_warmup=warmup, log=lambda line: print(line, flush=True))
     write_trials(result, args.out / "trials.csv")
     if not complete(result):
         print(f"tune: no trial completed (all pruned); {args.out / 'trials.csv'} lists them", file=sys.stderr)
         return 1
-    write_tuned(result, config, args.out, command, args.time_budget, args.timesteps, args.sampler_seed)
+    write_tuned(result, config, args.out, command, args.time_budget, args.timesteps, args.sampler_seed, warmup)
     print(f"tune: wrote {args.out / 'tuned.yaml'} and {args.out / 'tuned.yml'}")
     return 0
 

@@ -49,7 +49,8 @@ from learning_curves import write as write_curves  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 RUNS = ROOT / "agents" / "benchmark"
-ALGORITHMS = ("ppo", "sac", "tqc", "crossq", "ppo_lstm", "imitation_ppo", "ppo_tuned", "sac_tuned", "ppo_heldin")
+ALGORITHMS = ("ppo", "sac", "tqc", "crossq", "ppo_lstm", "imitation_ppo", "ppo_tuned", "sac_tuned", "tqc_tuned",
+              "crossq_tuned", "ppo_lstm_tuned", "ppo_heldin")
 """The learned entries: an algorithm's shipped configuration (``train.py --algo ALGO``) on the plant's training id;
 ``imitation_ppo``, DAgger of a classical design (:data:`DAGGER`; ``python -m agents.imitation``, into
 ``RUNS/<plant>/dagger_seed<k>``) then PPO from its policy (``agents/finetune.yaml``) for the rest of the budget;

@@ -1,5 +1,5 @@
-# Tuned by: python -m agents.tune --algo ppo --env-id aalc_gym/JeffBTrain-v1 --trials 10 --timesteps 1200000 --time-budget 200 --out runs/tune_ppo
-# Optuna TPE (sampler seed in the command), median pruning; 10 trials (6 complete), each at most 1,200,000 steps and 200 s of training (645 s of training in all) on 2 cores, training seeds 10000..10009
+# Tuned by: python -m agents.tune --algo ppo --env-id aalc_gym/JeffBTrain-v1 --trials 10 --timesteps 1200000 --time-budget 200 --prune-warmup 0 --out runs/tune_ppo
+# Optuna TPE (sampler seed 0), median pruning after 4 complete trials and 0 steps; 10 trials (6 complete), each at most 1,200,000 steps and 200 s of training (645 s of training in all) on 2 cores, training seeds 10000..10009
 # Objective: relative cost (passive 1) on 4 x 60 s episodes per Table 2 row, seeds 2000000..2000003: best trial 1, 0.2319 (rows 0.178 0.212 0.403 0.194 0.172); the starting point (trial 0) 0.2636
 # Tuned: batch_size, clip_range, gae_lambda, learning_rate, log_std_init, lr_schedule, n_epochs, n_steps, net_arch; total_timesteps 1,200,000 as the trials'; the rest as the configuration's (ppo).
 aalc_gym/JeffBTrain-v1:

@@ -127,7 +127,7 @@ def test_a_non_empty_out_is_refused(tmp_path, capsys):
     assert "not empty" in capsys.readouterr().err
 
 
-@pytest.mark.parametrize("algo", ["ppo", "sac"])
+@pytest.mark.parametrize("algo", ["ppo", "sac", "tqc", "crossq", "ppo_lstm"])
 def test_the_shipped_tuned_files_are_a_study_s_result_for_train_and_rl_zoo3(algo):
     path = ROOT / "agents" / "tuned" / f"{algo}.yaml"
     config = TrainConfig.from_yaml(path)

@@ -44,7 +44,8 @@ def test_zoo_files_name_the_ids_and_the_project_gamma():
         assert set(config) <= set(aalc_gym.ENV_IDS), path.name
         for hyper in config.values():
             assert hyper["gamma"] == 0.99 and "normalize" in hyper, path.name
-    assert {p.stem for p in ZOO.glob("*.yml")} == {"ppo", "sac", "tqc", "ppo_lstm", "ppo_tuned", "sac_tuned"}
+    untuned = {"ppo", "sac", "tqc", "ppo_lstm"}
+    assert {p.stem for p in ZOO.glob("*.yml")} == untuned | {f"{algo}_tuned" for algo in (*untuned, "crossq")}
 
 
 def test_zoo_ppo_matches_the_shipped_settings():
@@ -57,9 +58,9 @@ def test_zoo_ppo_matches_the_shipped_settings():
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("algo", ["ppo", "sac"])
+@pytest.mark.parametrize("algo", ["ppo", "sac", "tqc", "crossq", "ppo_lstm"])
 def test_the_tuned_zoo_files_train(algo, tmp_path):
-    params = ("learning_starts:200",) if algo == "sac" else ()
+    params = ("learning_starts:200",) if algo in ("sac", "tqc", "crossq") else ()
     run = zoo_train(algo, 2048, tmp_path, *params, file=f"{algo}_tuned.yml")
     assert (run / "aalc_gym-JeffBTrain-v1.zip").stat().st_size > 0
 

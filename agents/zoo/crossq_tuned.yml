@@ -1,0 +1,19 @@
+# Tuned by: python -m agents.tune --algo crossq --env-id aalc_gym/JeffBTrain-v1 --trials 8 --timesteps 1000000 --time-budget 120 --out runs/tune_crossq
+# Optuna TPE (sampler seed 0), median pruning after 4 complete trials and 250,000 steps; 8 trials (8 complete), each at most 1,000,000 steps and 120 s of training (960 s of training in all) on 2 cores, training seeds 10000..10007
+# Objective: relative cost (passive 1) on 4 x 60 s episodes per Table 2 row, seeds 2000000..2000003: best trial 1, 0.2975 (rows 0.223 0.261 0.428 0.302 0.274); the starting point (trial 0) 0.4206
+# Tuned: batch_size, gradient_steps, learning_rate, learning_starts, net_arch, policy_delay, train_freq; total_timesteps 1,000,000 as the trials'; the rest as the configuration's (crossq).
+aalc_gym/JeffBTrain-v1:
+  n_timesteps: 1000000.0
+  policy: MlpPolicy
+  n_envs: 8
+  normalize: '{''norm_obs'': True, ''norm_reward'': False, ''clip_obs'': 10.0}'
+  learning_rate: 0.0005176340429875835
+  buffer_size: 300000
+  learning_starts: 100
+  train_freq: 2
+  gradient_steps: 2
+  ent_coef: auto
+  policy_delay: 3
+  batch_size: 128
+  gamma: 0.99
+  policy_kwargs: 'dict(net_arch={''pi'': [64, 64], ''qf'': [128, 128]}, n_critics=2)'
