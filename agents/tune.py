@@ -131,13 +131,16 @@ class Objective:
                                                                              strict=True)]
 
 
+def warmup_steps(cap: int, warmup: int | None = None) -> int:
+    """Steps of a trial before it can be pruned: ``warmup``, by default :data:`WARMUP_SHARE` of the trials' ``cap``."""
+    return int(WARMUP_SHARE * cap) if warmup is None else warmup
+
+
 def median_pruner(cap: int, warmup: int | None = None):
-    """Optuna's median rule after :data:`PRUNE_AFTER` complete trials, for trials past ``warmup`` steps (default
-    :data:`WARMUP_SHARE` of the trials' ``cap``)."""
+    """Optuna's median rule after :data:`PRUNE_AFTER` complete trials, for trials past :func:`warmup_steps`."""
     import optuna
 
-    warmup = int(WARMUP_SHARE * cap) if warmup is None else warmup
-    return optuna.pruners.MedianPruner(n_startup_trials=PRUNE_AFTER, n_warmup_steps=warmup)
+    return optuna.pruners.MedianPruner(n_startup_trials=PRUNE_AFTER, n_warmup_steps=warmup_steps(cap, warmup))
 
 
 def study(config: TrainConfig, out: Path, trials: int, time_budget_s: float, timesteps: int | None = None,
@@ -317,7 +320,7 @@ def main(argv: list[str] | None = None) -> int:
         parser.error(str(err))
     args.out.mkdir(parents=True, exist_ok=True)
     cap = args.timesteps or config.total_timesteps
-    warmup = int(WARMUP_SHARE * cap) if args.prune_warmup is None else args.prune_warmup
+    warmup = warmup_steps(cap, args.prune_warmup)
     command = shlex.join(["python", "-m", "agents.tune", *(argv if argv is not None else sys.argv[1:])])
     print(f"tune: {config.algo} on {config.env_id}, {args.trials} trials of at most {cap:,} steps and "
           f"{args.time_budget:g} s -> {args.out}", flush=True)
