@@ -24,13 +24,18 @@ from __future__ import annotations
 import csv
 import json
 import math
+import multiprocessing
+import os
+import signal
 import sys
+from collections.abc import Iterator
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
 import gymnasium as gym
 import numpy as np
+from threadpoolctl import threadpool_limits
 
 import aalc_gym  # noqa: F401  (registers the env ids)
 from aalc_gym.craft import CONDITIONS, Craft
@@ -40,7 +45,7 @@ from aalc_gym.envs.control import ControlModel
 from aalc_gym.presets import SEA_STATES
 from aalc_gym.score import bound_normalised_score
 from aalc_gym.table2 import RUNS
-from aalc_gym.validation import one_of, real
+from aalc_gym.validation import integer, one_of, real
 
 from .config import COMPARE_SEED
 from .controller import Controller, batch, single
@@ -234,6 +239,49 @@ def single_rollouts(controller: Controller, condition: Condition, seeds: list[in
     return np.array(steps, float).reshape(*shape, -1), np.array(commands).reshape(*shape, -1), model
 
 
+Job = tuple[list[Controller], list[Condition], list[int], float, dict[str, Any]]
+"""The rollouts' controllers, conditions, seeds, episode length (s) and plant arguments."""
+_WORKER: Job | None = None
+"""The job of this process's rollouts."""
+
+
+def cores() -> int:
+    """The CPU cores this process may run on."""
+    return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
+
+
+def _start_worker(job: Job) -> None:
+    global _WORKER
+    _WORKER = job
+    threadpool_limits(1)  # for the worker's life; its matrices are small (see rollouts)
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C reaches the whole group: the parent ends the pool
+
+
+def _rollout(task: tuple[int, int]) -> tuple[tuple[int, int], Records]:
+    assert _WORKER is not None
+    controllers, conditions, seeds, episode_s, plant_args = _WORKER
+    i, j = task
+    return task, run_episodes(controllers[j], conditions[i], seeds, episode_s, plant=plant_args)
+
+
+def rollouts(controllers: list[Controller], conditions: list[Condition], seeds: list[int], episode_s: float,
+             plant_args: dict[str, Any], workers: int = 1) -> Iterator[tuple[tuple[int, int], Records]]:
+    """The :func:`run_episodes` of every condition ``i`` and controller ``j``, as ``((i, j), records)`` in the
+    order they finish: in this process, or in ``workers`` processes (spawned; each gets its own copy of the
+    controllers, once). Every rollout runs on one BLAS thread: the matrices are small, and a second thread made
+    the bound and the MPC slower, not faster; so the records are the same whatever ``workers``."""
+    workers = integer("workers", workers, 1, 1024)
+    tasks = [(i, j) for i in range(len(conditions)) for j in range(len(controllers))]
+    if workers == 1:
+        with threadpool_limits(1):
+            for i, j in tasks:
+                yield (i, j), run_episodes(controllers[j], conditions[i], seeds, episode_s, plant=plant_args)
+        return
+    job: Job = (controllers, conditions, seeds, episode_s, plant_args)
+    with multiprocessing.get_context("spawn").Pool(min(workers, len(tasks)), _start_worker, (job,)) as pool:
+        yield from pool.imap_unordered(_rollout, tasks)
+
+
 @dataclass
 class Comparison:
     conditions: list[Condition]
@@ -275,11 +323,13 @@ class Comparison:
 
 
 def compare(controllers: list[Controller], conditions: list[Condition], sea_time_s: float = DEFAULT_SEA_TIME_S,
-            first_seed: int = COMPARE_SEED, progress: bool = False, plant: str = "ideal") -> Comparison:
+            first_seed: int = COMPARE_SEED, progress: bool = False, plant: str = "ideal",
+            workers: int = 1) -> Comparison:
     """Evaluate every controller in every condition on the same seeds and ``plant`` (a name of
     :data:`agents.plants.PLANTS` or an env id); the first must be the passive one. A learned policy trained on
     another plant (its ``trained_env_kwargs``) gets a warning line on stderr naming the arguments that differ.
-    ``progress``: progress lines (:class:`~agents.progress.ProgressLog`) as each controller finishes."""
+    ``progress``: progress lines (:class:`~agents.progress.ProgressLog`) as each controller finishes a condition;
+    ``workers``: processes that share the rollouts (:func:`rollouts`; the same results)."""
     if not controllers or controllers[0].name != "passive":
         raise ValueError("the first controller must be the passive one (the % changes are relative to it)")
     names = [c.name for c in controllers]
@@ -299,11 +349,12 @@ def compare(controllers: list[Controller], conditions: list[Condition], sea_time
     seeds = list(range(first_seed, first_seed + math.ceil(sea_time_s / episode_s - 1e-9)))
     results, records = [], []
     log = ProgressLog("compare", len(conditions) * len(controllers) * len(seeds), "episodes", show=progress)
-    for condition in conditions:
-        recs = {}
-        for controller in controllers:
-            recs[controller.name] = run_episodes(controller, condition, seeds, episode_s, plant=plant_args)
-            log.advance(len(seeds), f"row {condition.row} {controller.name}")
+    done: dict[tuple[int, int], Records] = {}
+    for (i, j), recs_ij in rollouts(controllers, conditions, seeds, episode_s, plant_args, workers):
+        done[i, j] = recs_ij
+        log.advance(len(seeds), f"row {conditions[i].row} {names[j]}")
+    for i, condition in enumerate(conditions):
+        recs = {name: done[i, j] for j, name in enumerate(names)}
         for name in recs:
             try:
                 episode_scores(recs, name)

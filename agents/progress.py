@@ -43,13 +43,16 @@ class ProgressLog:
 
     :meth:`update` records the units done; it prints a line when they reach the next tenth of ``total`` or the
     last line is :data:`INTERVAL_S` old, with the rate and the time remaining estimated from the units done
-    since ``start`` (a resumed job's units done before). ``show=False`` prints nothing. Lines go to ``stream``
-    (default: ``sys.stdout`` at the time of printing); ``clock`` (s) is for tests.
+    since ``start`` (a resumed job's units done before), or the ``seconds_left()`` of a time budget where that
+    is sooner. ``show=False`` prints nothing. Lines go to ``stream`` (default: ``sys.stdout`` at the time of
+    printing); ``clock`` (s) is for tests.
     """
 
     def __init__(self, label: str, total: int, unit: str, *, start: int = 0, show: bool = True,
-                 stream: TextIO | None = None, clock: Callable[[], float] = time.perf_counter):
+                 stream: TextIO | None = None, clock: Callable[[], float] = time.perf_counter,
+                 seconds_left: Callable[[], float] | None = None):
         self.label, self.unit, self.show, self.stream, self.clock = label, unit, show, stream, clock
+        self.seconds_left = seconds_left
         self.total = integer("total", total, 1, 10**15)
         self.start = integer("start", start, 0, self.total)
         self.done = self.start
@@ -80,7 +83,10 @@ class ProgressLog:
         elapsed = now - self.started
         rate = (self.done - self.start) / elapsed if elapsed > 0 else 0.0
         left = self.total - self.done
-        remaining = "0:00" if left <= 0 else f"~{duration(left / rate)}" if rate > 0 else "unknown"
+        seconds = left / rate if rate > 0 else math.inf
+        budget = math.inf if self.seconds_left is None else max(self.seconds_left(), 0.0)
+        remaining = ("0:00" if left <= 0 else "unknown" if math.isinf(min(seconds, budget))
+                     else f"~{duration(seconds)}" if seconds <= budget else f"~{duration(budget)} (time budget)")
         text = (f"{self.label}: {self.done:,}/{self.total:,} {self.unit} ({100 * self.done / self.total:.0f}%), "
                 f"{rate_text(rate)} {self.unit}/s, elapsed {duration(elapsed)}, remaining {remaining}")
         return f"{text}, {note}" if note else text

@@ -7,7 +7,8 @@
 Each trial trains one run folder exactly as ``python train.py`` does (the same files) and writes
 ``sweep_result.json`` into it when it finishes; ``DIR/sweep.csv`` lists every trial's status. A trial that
 fails is reported with its error and the others carry on; running the same command again keeps the
-finished run folders, resumes the interrupted ones (``train.py --resume``) and restarts the other run folders
+finished run folders, resumes the interrupted ones (``train.py --resume``; those of SAC, TQC and CrossQ, whose
+replay buffer is not saved, start again) and restarts the other run folders
 (a folder in a trial's place that is not a run folder fails that trial and is kept), so an interrupted sweep
 resumes. On a cluster, ``DIR``
 must be on storage every node sees (e.g. NFS) and aalc-gym installed on every node (``pip install
@@ -115,7 +116,7 @@ def run_trial(config: TrainConfig, trial: Trial, out: str | Path, compare_second
     status = read_status(folder) if folder.is_dir() else None
     config = apply(config, trial.overrides)
     if status is None or status["status"] != "complete":  # an interrupted trial resumes, another run restarts
-        resume = status is not None and status["status"] == "interrupted"
+        resume = status is not None and status["status"] == "interrupted" and config.on_policy
         train(config, trial.seed, folder, progress=False, resume=resume, overwrite=not resume)
     seconds = time.perf_counter() - start
     if compare_seconds > 0:

@@ -103,6 +103,10 @@ class TimeBudget(BaseCallback):
         self.spent = self.clock.seconds() >= self.seconds
         return not self.spent
 
+    def seconds_left(self) -> float:
+        """Seconds of the budget not yet spent."""
+        return self.seconds - self.clock.seconds()
+
 
 class HeldOutEvalCallback(EvalCallback):
     """EvalCallback that replays the same held-out seeds at every evaluation, so the curve compares like
@@ -198,17 +202,19 @@ class FixedStats(RunningMeanStd):
 
 
 class ProgressLines(BaseCallback):
-    """Progress lines of the training (:class:`~agents.progress.ProgressLog`) up to ``total_timesteps``, each with
-    the mean cost per step of the latest evaluation of ``evaluation`` on the held-out episodes, if any."""
+    """Progress lines of the training (:class:`~agents.progress.ProgressLog`) up to ``total_timesteps`` or the end
+    of ``budget``, each with the mean cost per step of the latest evaluation of ``evaluation`` on the held-out
+    episodes, if any."""
 
-    def __init__(self, total_timesteps: int, evaluation: EvalCallback):
+    def __init__(self, total_timesteps: int, evaluation: EvalCallback, budget: TimeBudget | None = None):
         super().__init__()
-        self.total_timesteps, self.evaluation = total_timesteps, evaluation
+        self.total_timesteps, self.evaluation, self.budget = total_timesteps, evaluation, budget
         self.log: ProgressLog | None = None
         self.held_out, self.evaluations = "", 0  # the note, and the evaluations it reports
 
     def _on_training_start(self) -> None:
-        self.log = ProgressLog("train", self.total_timesteps, "steps", start=self.num_timesteps)
+        left = None if self.budget is None else self.budget.seconds_left
+        self.log = ProgressLog("train", self.total_timesteps, "steps", start=self.num_timesteps, seconds_left=left)
 
     def _on_step(self) -> bool:
         assert self.log is not None
@@ -453,7 +459,7 @@ def _train(config: TrainConfig, seed: int, out: Path, progress: bool, tensorboar
         callbacks.insert(0, CriticWarmup(config.critic_warmup_steps))
     bar = progress and sys.stdout.isatty()
     if progress and not bar:
-        callbacks.append(ProgressLines(config.total_timesteps, evaluation))
+        callbacks.append(ProgressLines(config.total_timesteps, evaluation, budget))
     model = config.algorithm_class()(config.policy_class(), env, seed=seed, verbose=0, **config.algorithm_kwargs())
     # SB3's default logger makes a folder in the system's temp directory: log into the run folder or nowhere
     model.set_logger(configure(str(out / "tensorboard"), ["tensorboard"]) if tensorboard

@@ -35,7 +35,8 @@ import numpy as np
 from aalc_gym.presets import SEA_STATES
 from agents.clairvoyant import Clairvoyant
 from agents.classical import classical_controllers
-from agents.compare import DEFAULT_SEA_TIME_S, Condition, compare, table2_conditions
+from agents.compare import DEFAULT_SEA_TIME_S, Condition, compare, cores, table2_conditions
+from agents.config import DEFAULT_CONFIG, TrainConfig
 from agents.controller import Controller, Passive, with_env
 from agents.episodes import COLUMNS, episode_rows
 from agents.plants import PLANTS
@@ -50,12 +51,20 @@ from learning_curves import write as write_curves  # noqa: E402
 ROOT = Path(__file__).resolve().parents[1]
 RUNS = ROOT / "agents" / "benchmark"
 ALGORITHMS = ("ppo", "sac", "tqc", "crossq", "ppo_lstm", "imitation_ppo", "ppo_tuned", "sac_tuned", "tqc_tuned",
-              "crossq_tuned", "ppo_lstm_tuned", "ppo_heldin")
+              "crossq_tuned", "ppo_lstm_tuned", "ppo_heldin", "ppo_long", "tqc_tuned_long")
 """The learned entries: an algorithm's shipped configuration (``train.py --algo ALGO``) on the plant's training id;
 ``imitation_ppo``, DAgger of a classical design (:data:`DAGGER`; ``python -m agents.imitation``, into
 ``RUNS/<plant>/dagger_seed<k>``) then PPO from its policy (``agents/finetune.yaml``) for the rest of the budget;
 ``ALGO_tuned``, its hyperparameters tuned by ``python -m agents.tune`` (``agents/tuned/ALGO.yaml``); ``ALGO_heldin``,
-its shipped configuration on :data:`HELD_IN_ID` (the ideal plant only)."""
+its shipped configuration on :data:`HELD_IN_ID` (the ideal plant only); ``ENTRY_long``, entry ``ENTRY`` for
+:data:`LONG_BUDGET_S` and :data:`LONG_FACTOR` times its cap of steps (the longer learning curves)."""
+BUDGET_S = 300.0
+"""Wall time of a training run of ``--retrain``, s."""
+LONG_BUDGET_S = 600.0
+"""Wall time of a run of an ``ENTRY_long`` entry, s."""
+LONG_FACTOR = 3
+"""An ``ENTRY_long`` run's cap of steps, in caps of ``ENTRY``'s configuration (its learning-rate schedule
+stretches with it)."""
 TUNED = ROOT / "agents" / "tuned"
 HELD_IN_ID = "aalc_gym/JeffBTrainHeldIn-v1"
 """The training id without the held-out conditions (:data:`aalc_gym.envs.HELD_OUT`)."""
@@ -171,6 +180,11 @@ def write_rows(rows: list[dict], path: Path) -> None:
 
 def train_arguments(entry: str, plant: str) -> list[str]:
     """``train.py``'s configuration and env id of a learned entry (one of :data:`ALGORITHMS`) on ``plant``."""
+    if entry.endswith("_long"):
+        base = train_arguments(entry.removesuffix("_long"), plant)
+        path = base[base.index("--config") + 1] if "--config" in base else DEFAULT_CONFIG.with_name(
+            f"{base[base.index('--algo') + 1]}.yaml")
+        return [*base, "--timesteps", str(LONG_FACTOR * TrainConfig.from_yaml(path).total_timesteps)]
     if entry.endswith("_tuned"):
         return ["--config", str(TUNED / f"{entry.removesuffix('_tuned')}.yaml"), "--env-id", TRAIN_IDS[plant]]
     if entry == "imitation_ppo":
@@ -180,6 +194,11 @@ def train_arguments(entry: str, plant: str) -> list[str]:
             raise ValueError(f"{entry} trains on {HELD_IN_ID}, the ideal plant; not on {plant}")
         return ["--algo", entry.removesuffix("_heldin"), "--env-id", HELD_IN_ID]
     return ["--algo", entry, "--env-id", TRAIN_IDS[plant]]
+
+
+def default_budget(entry: str) -> float:
+    """The wall time of a training run of ``entry``, s."""
+    return LONG_BUDGET_S if entry.endswith("_long") else BUDGET_S
 
 
 def retrain(algo: str, plant: str, seeds: list[int], runs: Path, seconds: float) -> None:
@@ -210,11 +229,20 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--runs", type=Path, default=RUNS, help="the stored run folders, RUNS/<plant>/<algo>_seed<k>")
     parser.add_argument("--retrain", choices=ALGORITHMS, help="train this algorithm's --seeds first, on each plant")
     parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2], help="training seeds of --retrain")
-    parser.add_argument("--budget", type=float, default=300.0, help="wall time per training run of --retrain, s")
+    parser.add_argument("--budget", type=float, default=argparse.SUPPRESS,
+                        help=f"wall time per training run of --retrain, s (default: {BUDGET_S:g}; for an ENTRY_long "
+                        f"entry {LONG_BUDGET_S:g})")
     parser.add_argument("--bootstrap-seed", type=int, default=0)
     parser.add_argument("--reps", type=int, default=2000, help="bootstrap resamples")
+    parser.add_argument("--workers", type=int, default=cores(),
+                        help="processes that share the rollouts (the same page with any number)")
     parser.add_argument("--out", type=Path, default=ROOT / "docs", help="folder of benchmark.md")
     args = parser.parse_args(argv)
+    budget = getattr(args, "budget", None)
+    if budget is not None and not budget > 0:
+        parser.error(f"--budget must be > 0 s, got {budget}")
+    if args.workers < 1:
+        parser.error(f"--workers must be at least 1, got {args.workers}")
     try:
         for plant in args.plants if args.retrain else []:
             train_arguments(args.retrain, plant)
@@ -222,7 +250,7 @@ def main(argv: list[str] | None = None) -> int:
         parser.error(f"--retrain: {err}")
     for plant in args.plants:
         if args.retrain:
-            retrain(args.retrain, plant, args.seeds, args.runs, args.budget)
+            retrain(args.retrain, plant, args.seeds, args.runs, budget or default_budget(args.retrain))
     data = args.out / "benchmark"
     data.mkdir(parents=True, exist_ok=True)
     threads = os.environ.get("OPENBLAS_NUM_THREADS")
@@ -247,23 +275,24 @@ def main(argv: list[str] | None = None) -> int:
             f"{', '.join(f'`{i}` for {p}' for p, i in TRAIN_IDS.items())}), with `ALGO` one of "
             f"{', '.join(ALGORITHMS)} (`ALGO_tuned`: `--config agents/tuned/ALGO.yaml`, the hyperparameters "
             "`python -m agents.tune` chose, its command and budget in the file's header; `ALGO_heldin`: on "
-            f"`{HELD_IN_ID}`, which leaves the held-out conditions out); a classical design is "
+            f"`{HELD_IN_ID}`, which leaves the held-out conditions out; `ENTRY_long`: entry `ENTRY` for "
+            f"{LONG_BUDGET_S:g} s and {LONG_FACTOR} times its cap of steps); a classical design is "
             "one of `agents.classical.classical_controllers`. Then "
             "rerun the command above.", ""]
     for plant in args.plants:
         controllers, pool, folders = entries(plant, args.runs)
         conditions = table2_conditions()
-        comp = compare(controllers, conditions, args.sea_time, progress=True, plant=plant)
+        comp = compare(controllers, conditions, args.sea_time, progress=True, plant=plant, workers=args.workers)
         rows = episode_rows(comp)
         variants = {suffix: episode_rows(compare(with_env(entries(plant, args.runs)[0], env), where or conditions,
-                                                 args.sea_time, progress=True, plant=plant))
+                                                 args.sea_time, progress=True, plant=plant, workers=args.workers))
                     for suffix, (_, env, where) in VARIANTS.items()}
         for suffix, part in {"": rows, **variants}.items():
             write_rows(part, data / f"episodes_{plant}{suffix}.csv")
         trained = learned_runs(plant, args.runs)
         to_target = {}
         if trained:  # the checkpoints' scores on the first curve episodes of each Table 2 row
-            points = score_rows(plant, trained, CURVE_EPISODES)
+            points = score_rows(plant, trained, CURVE_EPISODES, workers=args.workers)
             curve = curves(points, args.bootstrap_seed, args.reps)
             write_curves(points, curve, data, plant)
             to_target = {algo: reached(c) for algo, c in curve.items()}

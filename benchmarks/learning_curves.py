@@ -30,7 +30,7 @@ from pathlib import Path
 import numpy as np
 
 from aalc_gym.score import reference, references
-from agents.compare import EPISODE_S, run_episodes, table2_conditions
+from agents.compare import EPISODE_S, cores, rollouts, table2_conditions
 from agents.plants import plant_kwargs
 from agents.policy import SB3Policy
 from agents.progress import ProgressLog
@@ -83,31 +83,36 @@ def checkpoints(run: Path) -> list[Path]:
     return [*([before] if before else []), *saved, *([run] if final else [])]
 
 
-def score_rows(plant: str, runs: dict[str, list[Path]], episodes: int, progress: bool = True) -> list[dict]:
+def score_rows(plant: str, runs: dict[str, list[Path]], episodes: int, progress: bool = True,
+               workers: int = 1) -> list[dict]:
     """The mean BNS per Table 2 row of every checkpoint of ``runs`` (algorithm -> run folders) on ``plant``, over
-    the first ``episodes`` reference episode seeds: rows of :data:`COLUMNS`."""
+    the first ``episodes`` reference episode seeds: rows of :data:`COLUMNS`. ``workers``: processes that share
+    the rollouts (:func:`agents.compare.rollouts`)."""
     seeds = references()["seeds"][:episodes]
     conditions, env = table2_conditions(), plant_kwargs(plant)
     points = [(algo, run, folder) for algo, folders in runs.items() for run in folders for folder in checkpoints(run)]
-    log = ProgressLog("learning curves", len(points), "checkpoints", show=progress)
-    out = []
-    for algo, run, folder in points:
+    policies, spent_at = [], []
+    for _, run, folder in points:
         status = read_status(folder) or {}
         steps, seconds = int(status["timesteps"]), float(status["train_seconds"])
         before = prior(run)
         if before is not None and folder != before:  # counted from the start of the run it continues
             more = spent(before)
             steps, seconds = steps + more[0], seconds + more[1]
+        spent_at.append((steps, seconds))
         with warnings.catch_warnings():  # a checkpoint is an unfinished run, as expected here
             warnings.filterwarnings("ignore", message=".*is an unfinished run")
-            policy = SB3Policy.from_run(folder)
-        for c in conditions:
-            costs = run_episodes(policy, c, seeds, EPISODE_S, plant=env).episode_quadratic_costs()
-            bns = np.mean([reference(plant, c.row, s).score(j) for s, j in zip(seeds, costs, strict=True)])
-            out.append({"algo": algo, "run": run.name, "timesteps": steps, "train_seconds": seconds, "row": c.row,
-                        "bns": float(bns)})
-        log.advance(note=f"{run.name} at {steps:,} steps")
-    return out
+            policies.append(SB3Policy.from_run(folder))
+    log = ProgressLog("learning curves", len(points) * len(conditions), "rollouts", show=progress)
+    bns = {}
+    for (i, j), records in rollouts(policies, conditions, seeds, EPISODE_S, env, workers):
+        c = conditions[i]
+        bns[i, j] = np.mean([reference(plant, c.row, s).score(cost)
+                             for s, cost in zip(seeds, records.episode_quadratic_costs(), strict=True)])
+        log.advance(note=f"{points[j][1].name} at {spent_at[j][0]:,} steps, row {c.row}")
+    return [{"algo": algo, "run": run.name, "timesteps": spent_at[j][0], "train_seconds": spent_at[j][1],
+             "row": c.row, "bns": float(bns[i, j])}
+            for j, (algo, run, _) in enumerate(points) for i, c in enumerate(conditions)]
 
 
 def curves(rows: list[dict], seed: int = 0, reps: int = 2000) -> dict[str, list[Point]]:
@@ -180,7 +185,7 @@ def write(rows: list[dict], curve: dict[str, list[Point]], out: Path, plant: str
     with open(out / f"learning_curves_{plant}.csv", "w", newline="") as f:
         writer = csv.DictWriter(f, COLUMNS)
         writer.writeheader()
-        writer.writerows({**r, "bns": repr(r["bns"])} for r in rows)
+        writer.writerows({**r, "train_seconds": f"{r['train_seconds']:.1f}", "bns": repr(r["bns"])} for r in rows)
     plot(curve, out / f"learning_curves_{plant}.png", plant)
 
 
@@ -193,14 +198,17 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--plant", default="ideal", help="the plant of the runs (RUNS/<plant>) and of the rollouts")
     p.add_argument("--runs", type=Path, default=RUNS, help="the stored run folders, RUNS/<plant>/<algo>_seed<k>")
     p.add_argument("--episodes", type=int, default=4, help="reference episodes (60 s) per Table 2 row, 1-10")
+    p.add_argument("--workers", type=int, default=cores(), help="processes that share the rollouts")
     p.add_argument("--out", type=Path, default=ROOT / "docs" / "benchmark", help="folder of the CSV and the plot")
     args = p.parse_args(argv)
+    if args.workers < 1:
+        p.error(f"--workers must be at least 1, got {args.workers}")
     if not 1 <= args.episodes <= len(references()["seeds"]):
         p.error(f"--episodes must be 1 to {len(references()['seeds'])}, got {args.episodes}")
     runs = learned_runs(args.plant, args.runs)
     if not runs:
         p.error(f"no complete run folders under {args.runs / args.plant}")
-    rows = score_rows(args.plant, runs, args.episodes)
+    rows = score_rows(args.plant, runs, args.episodes, workers=args.workers)
     curve = curves(rows)
     write(rows, curve, args.out, args.plant)
     for algo, points in curve.items():

@@ -17,7 +17,7 @@ import sys
 from pathlib import Path
 
 from aalc_gym import extras, facts, presets, table2
-from aalc_gym.validation import real
+from aalc_gym.validation import integer, real
 
 from ..files import check_output_folder, staged_files
 from . import checked
@@ -121,7 +121,7 @@ def run_compare(args: argparse.Namespace) -> str:
         args.parser.error(str(err))
     try:
         comp = compare(controllers, conditions or table2_conditions(), args.sea_time, progress=True,
-                       plant=args.plant)
+                       plant=args.plant, workers=args.workers)
     except KeyboardInterrupt:
         raise interrupted(f"during the comparison: nothing written to {out}") from None
     except EvaluationError as err:  # an entry above the bound: its figures cannot be right
@@ -140,7 +140,7 @@ def run_compare(args: argparse.Namespace) -> str:
 def add_compare(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     from aalc_gym.envs import ENV_KWARGS
 
-    from ..compare import DEFAULT_SEA_TIME_S, MAX_SEA_TIME_S, step_s
+    from ..compare import DEFAULT_SEA_TIME_S, MAX_SEA_TIME_S, cores, step_s
     from ..plants import PLANTS
 
     p = subparsers.add_parser(
@@ -172,6 +172,9 @@ def add_compare(subparsers: argparse._SubParsersAction[argparse.ArgumentParser])
     p.add_argument("--sea-time", type=checked(lambda v: real("--sea-time", v, step_s(), MAX_SEA_TIME_S, unit="s")),
                    default=DEFAULT_SEA_TIME_S,
                    help="sea time per condition and controller, s (episodes of up to 60 s)")
+    p.add_argument("--workers", type=checked(lambda v: integer("--workers", v, 1, 1024)), default=cores(),
+                   help="processes that share the rollouts, one per CPU core by default (the same results with any "
+                   "number)")
     p.add_argument("--out", default="reports/compare", help="output directory")
     p.set_defaults(func=run_compare, parser=p)
 

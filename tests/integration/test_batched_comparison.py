@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from agents.clairvoyant import Clairvoyant
-from agents.compare import ENV_ID, Condition, Records, run_episodes
+from agents.compare import ENV_ID, Condition, Records, compare, run_episodes
 from agents.controller import Controller, Passive
 from agents.lqr import LQR, ProbeLQR
 from agents.policy import PRETRAINED_DIR, PRETRAINED_IMITATION_PPO_DIR, SB3Policy
@@ -92,3 +92,21 @@ def test_vector_env_declares_each_sub_env_s_control_model():
         single.passive_std, single.clearance_m, single.max_steps, single.sea)
     with pytest.raises(ValueError, match=r"index must be an integer \[0, 1\], got 2"):
         envs.unwrapped.control_model(2)
+
+
+def test_worker_processes_give_the_records_of_one_process():
+    """The rollouts shared by two spawned workers, each with its own copy of the controllers, against this
+    process's: the same arithmetic (one BLAS thread in both), so the same records to the last bits; ``workers``
+    out of range is refused before any rollout."""
+    controllers = [Passive(), ProbeLQR(), CONTROLLERS["ppo"](), Clairvoyant()]
+    conditions = [SEA_STATE_4, Condition(1, 40.0, 3, "design", 1.22, 7.0)]
+    here = compare(controllers, conditions, 2 * EPISODE_S)
+    shared = compare(controllers, conditions, 2 * EPISODE_S, workers=2)
+    for a, b in zip(shared.results, here.results, strict=True):
+        assert a == {name: pytest.approx(metrics, rel=1e-15, abs=1e-300) for name, metrics in b.items()}
+    for a, b in zip(shared.records, here.records, strict=True):
+        assert list(a) == list(b)
+        for name in a:
+            assert_same_records(a[name], b[name], rtol=1e-15)
+    with pytest.raises(ValueError, match=r"workers must be .*\[1, 1024\], got 0"):
+        compare(controllers, conditions, EPISODE_S, workers=0)

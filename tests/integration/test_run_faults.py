@@ -242,14 +242,21 @@ def test_the_checkpoint_bound_holds_what_a_checkpoint_writes(tmp_path, imported)
     assert budget.checkpoints(64, TrainConfig.from_yaml(config).checkpoint_freq_steps, 2) == 2
 
 
-def test_ctrl_c_ends_a_comparison_in_one_line_and_writes_nothing(tmp_path):
+@pytest.mark.parametrize(("workers", "group"), [("1", False), ("2", False), ("2", True)])
+def test_ctrl_c_ends_a_comparison_in_one_line_and_writes_nothing(tmp_path, workers, group):
+    """SIGINT to the command, or as a terminal's Ctrl-C to its whole process group (its worker processes too)."""
     out = tmp_path / "out"
     proc = subprocess.Popen([sys.executable, "evaluate.py", "compare", "--condition", "35/1.2/8", "--sea-time", "600",
-                             "--out", str(out)], cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                             "--workers", workers, "--out", str(out)], cwd=ROOT, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True, start_new_session=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))  # even if this ignores it
     assert proc.stdout is not None
     line = proc.stdout.readline()  # the first progress line: the comparison is under way
     assert line.startswith("compare"), (line, proc.communicate())
-    proc.send_signal(signal.SIGINT)
+    if group:
+        os.killpg(proc.pid, signal.SIGINT)
+    else:
+        proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=300)
     assert proc.returncode == 130 and "Traceback" not in err, err
     assert err.strip().splitlines()[-1] == f"interrupted during the comparison: nothing written to {out}"

@@ -111,6 +111,26 @@ def test_an_interrupted_trial_resumes_and_a_stray_folder_restarts(tmp_path):
         assert [int(r["timesteps"]) for r in csv.DictReader(f)] == [128, 256, 384, 512]  # continued, not restarted
 
 
+
+def test_an_interrupted_off_policy_trial_starts_again():
+    """SAC's replay buffer is not saved, so its run cannot continue: a rerun trains the trial afresh."""
+    config = TrainConfig.from_yaml(DEFAULT_CONFIG.with_name("sac.yaml"), total_timesteps=200, n_envs=1,
+                                   learning_starts=50, eval_freq_steps=100, n_eval_episodes=1,
+                                   checkpoint_freq_steps=10**6, env_kwargs={"max_duration_seconds": 2.0})
+    with tempfile.TemporaryDirectory() as out:
+        folder = Path(out) / "seed_0"
+        assert run_trial(config, Trial("seed_0", 0), Path(out))["status"] == "trained"
+        (folder / RESULT_FILE).unlink()
+        saved = json.loads((folder / "status.json").read_text())
+        (folder / "status.json").write_text(json.dumps({**saved, "status": "interrupted", "timesteps": 100}))
+        longer = dataclasses.replace(config, total_timesteps=300)
+        assert run_trial(longer, Trial("seed_0", 0), Path(out))["status"] == "trained"
+        done = json.loads((folder / "status.json").read_text())
+        assert done["status"] == "complete" and done["timesteps"] == 300
+        with open(folder / "learning_curve.csv") as f:
+            assert [int(r["timesteps"]) for r in csv.DictReader(f)] == [100, 200, 300]  # one run, from the start
+
+
 RAY_NODE = ["--node-ip-address", "127.0.0.1", "--num-cpus", "1", "--object-store-memory", str(100 * 10**6),
             "--disable-usage-stats", "--block"]
 """A node of one CPU on the loopback, reporting nothing to the network; ``--block`` keeps ``ray start`` running

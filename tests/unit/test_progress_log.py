@@ -59,6 +59,22 @@ def test_the_line_reports_rate_elapsed_remaining_and_the_note():
                                                  "remaining 0:00"
 
 
+def test_a_time_budget_caps_the_remaining_time():
+    """Remaining time: the units' estimate, or the budget's seconds left where those end the job sooner."""
+    left = [100.0]
+    log, stream, clock = logged(1000, seconds_left=lambda: left[0])
+    clock.now += 10.0
+    log.update(100, force=True)  # 10 steps/s: 90 s by the steps, within the budget's 100 s
+    left[0] = 20.0
+    clock.now += 10.0
+    log.update(200, force=True)  # 80 s by the steps; the budget ends in 20 s
+    left[0] = -1.0
+    clock.now += 10.0
+    log.update(300, force=True)  # the budget is spent: the job stops at its next step
+    assert [line.split("remaining ")[1] for line in stream.getvalue().splitlines()] == [
+        "~1:30", "~0:20 (time budget)", "~0:00 (time budget)"]
+
+
 def test_force_and_show():
     log, stream, clock = logged(1000)
     assert not log.advance(5) and log.advance(0, "round 1 fitted", force=True)
