@@ -250,6 +250,30 @@ def cores() -> int:
     return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
 
 
+PRELOAD = ("agents.compare", "torch", "stable_baselines3", "sb3_contrib")
+"""What the process the workers are forked from imports once (those installed)."""
+
+
+def _context() -> Any:
+    """The workers' start method: forkserver where the platform has it (a clean process that has done the
+    imports once; each pool forks from it in milliseconds), else spawn. Never a fork of this process, whose
+    torch and BLAS thread pools may be running."""
+    if "forkserver" not in multiprocessing.get_all_start_methods():
+        return multiprocessing.get_context("spawn")
+    context = multiprocessing.get_context("forkserver")
+    context.set_forkserver_preload(list(PRELOAD))
+    return context
+
+
+def start_workers() -> None:
+    """Start the process the workers of :func:`rollouts` fork from (where there is one), so that its imports
+    run beside the caller's set-up: a command calls this before it builds its controllers."""
+    if _context().get_start_method() == "forkserver":
+        from multiprocessing import forkserver
+
+        forkserver.ensure_running()
+
+
 def _start_worker(job: Job) -> None:
     global _WORKER
     _WORKER = job
@@ -267,8 +291,8 @@ def _rollout(task: tuple[int, int]) -> tuple[tuple[int, int], Records]:
 def rollouts(controllers: list[Controller], conditions: list[Condition], seeds: list[int], episode_s: float,
              plant_args: dict[str, Any], workers: int = 1) -> Iterator[tuple[tuple[int, int], Records]]:
     """The :func:`run_episodes` of every condition ``i`` and controller ``j``, as ``((i, j), records)`` in the
-    order they finish: in this process, or in ``workers`` processes (spawned; each gets its own copy of the
-    controllers, once). Every rollout runs on one BLAS thread: the matrices are small, and a second thread made
+    order they finish: in this process, or in ``workers`` processes (:func:`_context`; each gets its own copy of
+    the controllers, once). Every rollout runs on one BLAS thread: the matrices are small, and a second thread made
     the bound and the MPC slower, not faster; so the records are the same whatever ``workers``."""
     workers = integer("workers", workers, 1, 1024)
     tasks = [(i, j) for i in range(len(conditions)) for j in range(len(controllers))]
@@ -278,7 +302,7 @@ def rollouts(controllers: list[Controller], conditions: list[Condition], seeds: 
                 yield (i, j), run_episodes(controllers[j], conditions[i], seeds, episode_s, plant=plant_args)
         return
     job: Job = (controllers, conditions, seeds, episode_s, plant_args)
-    with multiprocessing.get_context("spawn").Pool(min(workers, len(tasks)), _start_worker, (job,)) as pool:
+    with _context().Pool(min(workers, len(tasks)), _start_worker, (job,)) as pool:
         yield from pool.imap_unordered(_rollout, tasks)
 
 

@@ -109,11 +109,14 @@ def run_compare(args: argparse.Namespace) -> str:
         compare,
         default_controllers,
         parse_condition,
+        start_workers,
         table2_conditions,
         write_outputs,
     )
 
     out = output_folder(args)
+    if args.workers > 1:
+        start_workers()
     try:
         conditions = [parse_condition(text, i + 1) for i, text in enumerate(args.condition or [])]
         controllers = default_controllers(args.run, trust_pickle=args.trust_pickle, algo=args.algo, plant=args.plant)

@@ -1,12 +1,14 @@
 """The comparison's batched path (every episode of a condition in one vector env) against its single-env path,
 controller by controller, and the commands it records: the applied ones."""
 
+import multiprocessing
+
 import gymnasium as gym
 import numpy as np
 import pytest
 
 from agents.clairvoyant import Clairvoyant
-from agents.compare import ENV_ID, Condition, Records, compare, run_episodes
+from agents.compare import ENV_ID, Condition, Records, _context, compare, run_episodes, start_workers
 from agents.controller import Controller, Passive
 from agents.lqr import LQR, ProbeLQR
 from agents.policy import PRETRAINED_DIR, PRETRAINED_IMITATION_PPO_DIR, SB3Policy
@@ -94,10 +96,17 @@ def test_vector_env_declares_each_sub_env_s_control_model():
         envs.unwrapped.control_model(2)
 
 
-def test_worker_processes_give_the_records_of_one_process():
-    """The rollouts shared by two spawned workers, each with its own copy of the controllers, against this
-    process's: the same arithmetic (one BLAS thread in both), so the same records to the last bits; ``workers``
-    out of range is refused before any rollout."""
+@pytest.mark.parametrize("start_method", ["forkserver", "spawn"])
+def test_worker_processes_give_the_records_of_one_process(start_method, monkeypatch):
+    """The rollouts shared by two workers (forked from a server where the platform has one, else spawned), each
+    with its own copy of the controllers, against this process's: the same arithmetic (one BLAS thread in
+    both), so the same records to the last bits; ``workers`` out of range is refused before any rollout."""
+    if start_method not in multiprocessing.get_all_start_methods():
+        pytest.skip(f"no {start_method} on this platform")
+    if start_method == "spawn":  # as on a platform without a fork server
+        monkeypatch.setattr(multiprocessing, "get_all_start_methods", lambda: ["spawn"])
+    assert _context().get_start_method() == start_method
+    start_workers()
     controllers = [Passive(), ProbeLQR(), CONTROLLERS["ppo"](), Clairvoyant()]
     conditions = [SEA_STATE_4, Condition(1, 40.0, 3, "design", 1.22, 7.0)]
     here = compare(controllers, conditions, 2 * EPISODE_S)
