@@ -26,6 +26,7 @@ import json
 import math
 import multiprocessing
 import os
+import pickle
 import signal
 import sys
 from collections.abc import Iterator
@@ -58,6 +59,9 @@ DEFAULT_SEA_TIME_S = 600.0
 
 MAX_SEA_TIME_S = 7200.0
 """Most sea time per condition and controller, s: the records of 4 controllers, about 150 MB."""
+
+MAX_WORKERS = 1024
+"""Most processes that may share the rollouts."""
 
 EPISODE_S = 60.0
 """Length of one comparison episode, s."""
@@ -274,9 +278,9 @@ def start_workers() -> None:
         forkserver.ensure_running()
 
 
-def _start_worker(job: Job) -> None:
+def _start_worker(job: bytes) -> None:
     global _WORKER
-    _WORKER = job
+    _WORKER = pickle.loads(job)
     threadpool_limits(1)  # for the worker's life; its matrices are small (see rollouts)
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C reaches the whole group: the parent ends the pool
 
@@ -294,14 +298,16 @@ def rollouts(controllers: list[Controller], conditions: list[Condition], seeds: 
     order they finish: in this process, or in ``workers`` processes (:func:`_context`; each gets its own copy of
     the controllers, once). Every rollout runs on one BLAS thread: the matrices are small, and a second thread made
     the bound and the MPC slower, not faster; so the records are the same whatever ``workers``."""
-    workers = integer("workers", workers, 1, 1024)
+    workers = integer("workers", workers, 1, MAX_WORKERS)
     tasks = [(i, j) for i in range(len(conditions)) for j in range(len(controllers))]
     if workers == 1:
         with threadpool_limits(1):
             for i, j in tasks:
                 yield (i, j), run_episodes(controllers[j], conditions[i], seeds, episode_s, plant=plant_args)
         return
-    job: Job = (controllers, conditions, seeds, episode_s, plant_args)
+    # pickled here, tensors by value: multiprocessing's pickler would hand each policy tensor over as a file
+    # descriptor of shared memory (torch's reductions), and a fork server passes at most 256 of them
+    job = pickle.dumps((controllers, conditions, seeds, episode_s, plant_args))
     with _context().Pool(min(workers, len(tasks)), _start_worker, (job,)) as pool:
         yield from pool.imap_unordered(_rollout, tasks)
 

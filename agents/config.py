@@ -20,6 +20,12 @@ from .files import read_yaml
 
 DEFAULT_CONFIG = Path(__file__).with_name("ppo.yaml")
 
+
+def config_path(algo: str) -> Path:
+    """The shipped configuration of ``algo``: ``agents/ALGO.yaml`` (``train.py --algo ALGO``)."""
+    return DEFAULT_CONFIG.with_name(f"{algo}.yaml")
+
+
 EVAL_SEED_OFFSET = 100_000
 """Evaluation during training uses seeds ``seed + EVAL_SEED_OFFSET + i``; training envs use ``seed + rank``."""
 
@@ -44,8 +50,8 @@ _REPLAY = ("buffer_size", "learning_starts", "train_freq", "gradient_steps", "en
 ALGO_FIELDS = {
     "ppo": (*COMMON_FIELDS, *_ROLLOUT, "critic_warmup_steps"),
     "ppo_lstm": (*COMMON_FIELDS, *_ROLLOUT, "lstm_hidden_size", "n_lstm_layers"),
-    "sac": (*COMMON_FIELDS, *_REPLAY, "tau"),
-    "tqc": (*COMMON_FIELDS, *_REPLAY, "tau", "n_quantiles", "top_quantiles_to_drop_per_net"),
+    "sac": (*COMMON_FIELDS, *_REPLAY, "tau", "library"),
+    "tqc": (*COMMON_FIELDS, *_REPLAY, "tau", "n_quantiles", "top_quantiles_to_drop_per_net", "library"),
     "crossq": (*COMMON_FIELDS, *_REPLAY, "policy_delay"),
 }
 """The fields each algorithm takes (stable-baselines3's names)."""
@@ -58,6 +64,8 @@ MAX_TIME_BUDGET_S = 30 * 24 * 3600.0
 VEC_ENVS = ("batched", "dummy", "subproc")
 LR_SCHEDULES = ("constant", "linear")
 ACTIVATIONS = ("tanh", "relu")
+LIBRARIES = ("sb3", "sbx")
+"""Who trains SAC and TQC: stable-baselines3 / sb3-contrib (torch) or SBX (JAX, :mod:`agents.sbx_models`)."""
 MAX_ROLLOUT = 2_000_000
 """Most transitions per rollout (n_steps or batch_size); the rollout buffer's bytes are bounded by
 :mod:`agents.budget`."""
@@ -116,6 +124,9 @@ class TrainConfig:
     n_quantiles: int = 25
     top_quantiles_to_drop_per_net: int = 2
     policy_delay: int = 3
+    library: str = "sb3"
+    """``sb3`` or, for SAC and TQC, ``sbx``: trained by SBX (:mod:`agents.sbx_models`), saved as the torch policy
+    of the same networks."""
 
     def __post_init__(self):
         algo = one_of("algo", self.algo, tuple(ALGOS))
@@ -127,6 +138,8 @@ class TrainConfig:
         if self.on_policy and self.batch_size > self.n_steps * self.n_envs:
             raise ValueError(f"batch_size {self.batch_size} is larger than a rollout (n_steps x n_envs = "
                              f"{self.n_steps * self.n_envs} transitions)")
+        if self.library == "sbx" and self.algo == "tqc" and self.n_critics != 2:
+            raise ValueError(f"n_critics {self.n_critics}: SBX's TQC has two critics")
         if self.algo == "tqc" and self.top_quantiles_to_drop_per_net >= self.n_quantiles:
             raise ValueError(f"top_quantiles_to_drop_per_net {self.top_quantiles_to_drop_per_net} must be below "
                              f"n_quantiles {self.n_quantiles}")
@@ -139,7 +152,8 @@ class TrainConfig:
         return self.algo in ON_POLICY
 
     def algorithm_class(self):
-        """The stable-baselines3 / sb3-contrib class of ``algo``."""
+        """The stable-baselines3 / sb3-contrib class of ``algo`` (also of ``library: sbx``: its policy is the one
+        a run folder holds)."""
         import sb3_contrib
         import stable_baselines3
 
@@ -216,7 +230,7 @@ class TrainConfig:
     def algorithm_kwargs(self) -> dict[str, Any]:
         """The algorithm's constructor arguments besides the policy, env and seed (SB3's names)."""
         skip = {*COMMON_FIELDS, "log_std_init", "critic_warmup_steps", "lstm_hidden_size", "n_lstm_layers",
-                "n_critics", "n_quantiles"}
+                "n_critics", "n_quantiles", "library"}
         kwargs = {name: getattr(self, name) for name in ALGO_FIELDS[self.algo] if name not in skip}
         return {**kwargs, "learning_rate": self.learning_rate_schedule(), "batch_size": self.batch_size,
                 "gamma": self.gamma, "policy_kwargs": self.policy_kwargs()}
@@ -341,5 +355,6 @@ FIELD_CHECKS = {
     "n_quantiles": _count(1, 1000),
     "top_quantiles_to_drop_per_net": _count(0, 1000),
     "policy_delay": _count(1, 1000),
+    "library": _choice(LIBRARIES),
 }
 """The check of each field: type and range (a check returns the value, normalised)."""

@@ -48,6 +48,7 @@ from stable_baselines3.common.vec_env import VecNormalize
 from aalc_gym.validation import show
 
 from .files import atomic_path, check_regular, read_bytes, read_text, read_yaml, write_bytes, write_text
+from .sbx_models import is_sbx, torch_policy
 
 POLICY_SPEC_FILE = "policy.json"
 WEIGHTS_FILE = "policy.safetensors"
@@ -259,14 +260,17 @@ def save_normalization(folder: str | Path, stats: Normalization | VecNormalize) 
 
 def save_run(folder: str | Path, model, venv: VecNormalize | None, status: str, optimizer: bool = True,
              **status_fields) -> None:
-    """The policy of ``model`` (an SB3 algorithm), the statistics of ``venv``, the optimizer's state (to resume)
-    and ``status.json`` (written last: a folder marked ``status`` holds everything it says)."""
+    """The policy of ``model`` (an SB3 algorithm; an SBX one's as its torch policy, :mod:`agents.sbx_models`), the
+    statistics of ``venv``, the optimizer's state (to resume; none for SBX) and ``status.json`` (written last: a
+    folder marked ``status`` holds everything it says)."""
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
-    save_policy(folder, type(model).__name__, model.policy, normalized=venv is not None and venv.norm_obs)
+    jax = is_sbx(model)
+    policy = torch_policy(model) if jax else model.policy
+    save_policy(folder, type(model).__name__, policy, normalized=venv is not None and venv.norm_obs)
     if venv is not None:
         save_normalization(folder, venv)
-    if optimizer:  # serialised in memory: torch reports a failed write as "unexpected pos", not as a full disk
+    if optimizer and not jax:  # in memory: torch reports a failed write as "unexpected pos", not as a full disk
         buffer = io.BytesIO()
         torch.save({name: opt.state_dict() for name, opt in optimizers(model.policy).items()}, buffer)
         write_bytes(folder / OPTIMIZER_FILE, buffer.getvalue())

@@ -1,5 +1,5 @@
 """Training of a ride-control policy by PPO, RecurrentPPO, SAC, TQC or CrossQ (stable-baselines3, sb3-contrib:
-the configuration's ``algo``), writing a self-contained run folder.
+the configuration's ``algo``; SAC and TQC also by SBX, ``library: sbx``), writing a self-contained run folder.
 
 A run folder (:mod:`agents.run_folder`) holds ``config.yaml`` (hyperparameters, seed, env), the policy
 (``policy.json``, ``policy.safetensors``) and its observation normalisation (``vecnormalize.json``), opened
@@ -460,11 +460,12 @@ def _train(config: TrainConfig, seed: int, out: Path, progress: bool, tensorboar
     bar = progress and sys.stdout.isatty()
     if progress and not bar:
         callbacks.append(ProgressLines(config.total_timesteps, evaluation, budget))
-    model = config.algorithm_class()(config.policy_class(), env, seed=seed, verbose=0, **config.algorithm_kwargs())
+    model = build_model(config, env, seed)
     # SB3's default logger makes a folder in the system's temp directory: log into the run folder or nowhere
     model.set_logger(configure(str(out / "tensorboard"), ["tensorboard"]) if tensorboard
                      else Logger(folder=None, output_formats=[]))
-    if init is not None:
+    if init is not None:  # PPO (train checked)
+        assert isinstance(model, PPO)
         start_with(model, env, init, config.log_std_init, Path(str(init_from)))
     if start_from is not None:
         restore(model, env, start_from)
@@ -496,6 +497,15 @@ def _train(config: TrainConfig, seed: int, out: Path, progress: bool, tensorboar
         raise KeyboardInterrupt(f"interrupted by {signal.Signals(stop.signal).name}: {out} saved after "
                                 f"{model.num_timesteps} steps, marked interrupted")
     return out
+
+
+def build_model(config: TrainConfig, env: VecNormalize, seed: int) -> BaseAlgorithm:
+    """The algorithm of ``config`` on ``env``: stable-baselines3 / sb3-contrib's, or SBX's for ``library: sbx``."""
+    if config.library == "sbx":
+        from .sbx_models import sbx_model
+
+        return sbx_model(config, env, seed)
+    return config.algorithm_class()(config.policy_class(), env, seed=seed, verbose=0, **config.algorithm_kwargs())
 
 
 def start_with(model: PPO, env: VecNormalize, init: run_folder.Run, log_std: float, folder: Path) -> None:

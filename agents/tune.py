@@ -40,7 +40,7 @@ from aalc_gym import extras
 from aalc_gym.validation import integer
 
 from .compare import EPISODE_S, run_episodes, table2_conditions
-from .config import DEFAULT_CONFIG, TUNE_SEED, TrainConfig
+from .config import TUNE_SEED, TrainConfig, config_path
 from .controller import Passive
 from .files import check_output_folder, write_text
 from .plants import plant_kwargs
@@ -310,7 +310,7 @@ def main(argv: list[str] | None = None) -> int:
             integer("--prune-warmup", args.prune_warmup, 0, 10**10)
         if not 0 < args.time_budget <= 30 * 24 * 3600:
             raise ValueError(f"--time-budget must be in (0, 2592000] s, got {args.time_budget!r}")
-        path = args.config or DEFAULT_CONFIG.with_name(f"{args.algo or 'ppo'}.yaml")
+        path = args.config or config_path(args.algo or "ppo")
         config = TrainConfig.from_yaml(path, env_id=args.env_id)
         starting_point(config, SPACES[config.algo])
         check_output_folder(args.out)

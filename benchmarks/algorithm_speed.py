@@ -11,9 +11,9 @@ clip, GAE), behind the same VecNormalize envs, and stops after ``--seconds`` of 
 prints the steps done, the steps/s over the whole training (JAX's compilation included) and over its second half,
 and the load average before each training: on a shared machine other load slows a training down.
 
-SBX (``pip install sbx-rl``, not a dependency of aalc-gym) is measured only: its policies are JAX parameters,
-which the run folder's format (torch tensors) does not hold, so ``train.py`` does not train with it. XLA sizes
-its own thread pool (all cores); torch's threads are set per training.
+SBX (extra ``sbx``) trains SAC and TQC in ``train.py`` with ``--library sbx`` (:mod:`agents.sbx_models`: the run
+folder holds the torch policy of the same networks); its PPO is measured here only. XLA sizes its own thread pool
+(all cores); torch's threads are set per training.
 """
 
 from __future__ import annotations
@@ -25,7 +25,8 @@ import time
 import torch
 from stable_baselines3.common.callbacks import BaseCallback
 
-from agents.config import DEFAULT_CONFIG, TrainConfig
+from agents import sbx_models
+from agents.config import TrainConfig, config_path
 from agents.training import normalized_env
 
 ENV_ID = "aalc_gym/JeffBTrain-v1"
@@ -54,7 +55,7 @@ class StopAfter(BaseCallback):
 
 def config(algo: str) -> TrainConfig:
     """The shipped configuration of ``algo`` on :data:`ENV_ID` with its registered settings."""
-    return TrainConfig.from_yaml(DEFAULT_CONFIG.with_name(f"{algo}.yaml"), env_id=ENV_ID, env_kwargs={},
+    return TrainConfig.from_yaml(config_path(algo), env_id=ENV_ID, env_kwargs={},
                                  total_timesteps=CAP, checkpoint_freq_steps=CAP)
 
 
@@ -63,20 +64,16 @@ def sb3_model(cfg: TrainConfig, env):
 
 
 def sbx_model(cfg: TrainConfig, env):
-    """SBX's SAC or PPO with ``cfg``'s hyperparameters (its policy arguments in JAX's terms)."""
+    """SBX's SAC (as ``train.py --library sbx`` builds it) or PPO with ``cfg``'s hyperparameters."""
+    if cfg.algo == "sac":
+        return sbx_models.sbx_model(cfg, env, seed=0)
     import flax.linen as nn
     import sbx
 
     kwargs = cfg.algorithm_kwargs()
-    torch_policy = kwargs.pop("policy_kwargs")
-    policy_kwargs = {"net_arch": torch_policy["net_arch"],
-                     "activation_fn": {"tanh": nn.tanh, "relu": nn.relu}[cfg.activation]}
-    if cfg.algo == "sac":
-        policy_kwargs["n_critics"] = cfg.n_critics
-    else:
-        policy_kwargs.update(log_std_init=cfg.log_std_init, ortho_init=True)
-    cls = {"sac": sbx.SAC, "ppo": sbx.PPO}[cfg.algo]
-    return cls("MlpPolicy", env, seed=0, policy_kwargs=policy_kwargs, **kwargs)
+    policy_kwargs = {"net_arch": kwargs.pop("policy_kwargs")["net_arch"], "log_std_init": cfg.log_std_init,
+                     "ortho_init": True, "activation_fn": {"tanh": nn.tanh, "relu": nn.relu}[cfg.activation]}
+    return sbx.PPO("MlpPolicy", env, seed=0, policy_kwargs=policy_kwargs, **kwargs)
 
 
 def measure(label: str, algo: str, library: str, seconds: float, threads: int) -> dict:

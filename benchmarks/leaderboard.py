@@ -35,8 +35,9 @@ import numpy as np
 from aalc_gym.presets import SEA_STATES
 from agents.clairvoyant import Clairvoyant
 from agents.classical import classical_controllers
-from agents.compare import DEFAULT_SEA_TIME_S, Condition, compare, cores, table2_conditions
-from agents.config import DEFAULT_CONFIG, TrainConfig
+from agents.cli import add_workers
+from agents.compare import DEFAULT_SEA_TIME_S, Condition, compare, table2_conditions
+from agents.config import TrainConfig, config_path
 from agents.controller import Controller, Passive, with_env
 from agents.episodes import COLUMNS, episode_rows
 from agents.plants import PLANTS
@@ -51,13 +52,15 @@ from learning_curves import write as write_curves  # noqa: E402
 ROOT = Path(__file__).resolve().parents[1]
 RUNS = ROOT / "agents" / "benchmark"
 ALGORITHMS = ("ppo", "sac", "tqc", "crossq", "ppo_lstm", "imitation_ppo", "ppo_tuned", "sac_tuned", "tqc_tuned",
-              "crossq_tuned", "ppo_lstm_tuned", "ppo_heldin", "ppo_long", "tqc_tuned_long")
+              "crossq_tuned", "ppo_lstm_tuned", "ppo_heldin", "ppo_long", "tqc_tuned_long", "sac_tuned_sbx",
+              "tqc_tuned_sbx")
 """The learned entries: an algorithm's shipped configuration (``train.py --algo ALGO``) on the plant's training id;
 ``imitation_ppo``, DAgger of a classical design (:data:`DAGGER`; ``python -m agents.imitation``, into
 ``RUNS/<plant>/dagger_seed<k>``) then PPO from its policy (``agents/finetune.yaml``) for the rest of the budget;
 ``ALGO_tuned``, its hyperparameters tuned by ``python -m agents.tune`` (``agents/tuned/ALGO.yaml``); ``ALGO_heldin``,
 its shipped configuration on :data:`HELD_IN_ID` (the ideal plant only); ``ENTRY_long``, entry ``ENTRY`` for
-:data:`LONG_BUDGET_S` and :data:`LONG_FACTOR` times its cap of steps (the longer learning curves)."""
+:data:`LONG_BUDGET_S` and :data:`LONG_FACTOR` times its cap of steps (the longer learning curves); ``ENTRY_sbx``,
+entry ``ENTRY`` (SAC or TQC) trained by SBX (``--library sbx``)."""
 BUDGET_S = 300.0
 """Wall time of a training run of ``--retrain``, s."""
 LONG_BUDGET_S = 600.0
@@ -178,17 +181,25 @@ def write_rows(rows: list[dict], path: Path) -> None:
         writer.writerows(rows)
 
 
+def configuration(entry: str) -> Path:
+    """The configuration file a learned entry trains (:data:`ALGORITHMS`)."""
+    entry = entry.removesuffix("_sbx").removesuffix("_long")
+    if entry.endswith("_tuned"):
+        return TUNED / f"{entry.removesuffix('_tuned')}.yaml"
+    if entry == "imitation_ppo":
+        return ROOT / "agents" / "finetune.yaml"
+    return config_path(entry.removesuffix("_heldin"))
+
+
 def train_arguments(entry: str, plant: str) -> list[str]:
     """``train.py``'s configuration and env id of a learned entry (one of :data:`ALGORITHMS`) on ``plant``."""
+    if entry.endswith("_sbx"):
+        return [*train_arguments(entry.removesuffix("_sbx"), plant), "--library", "sbx"]
     if entry.endswith("_long"):
-        base = train_arguments(entry.removesuffix("_long"), plant)
-        path = base[base.index("--config") + 1] if "--config" in base else DEFAULT_CONFIG.with_name(
-            f"{base[base.index('--algo') + 1]}.yaml")
-        return [*base, "--timesteps", str(LONG_FACTOR * TrainConfig.from_yaml(path).total_timesteps)]
-    if entry.endswith("_tuned"):
-        return ["--config", str(TUNED / f"{entry.removesuffix('_tuned')}.yaml"), "--env-id", TRAIN_IDS[plant]]
-    if entry == "imitation_ppo":
-        return ["--config", str(ROOT / "agents" / "finetune.yaml"), "--env-id", TRAIN_IDS[plant]]
+        steps = LONG_FACTOR * TrainConfig.from_yaml(configuration(entry)).total_timesteps
+        return [*train_arguments(entry.removesuffix("_long"), plant), "--timesteps", str(steps)]
+    if entry.endswith("_tuned") or entry == "imitation_ppo":
+        return ["--config", str(configuration(entry)), "--env-id", TRAIN_IDS[plant]]
     if entry.endswith("_heldin"):
         if plant != "ideal":
             raise ValueError(f"{entry} trains on {HELD_IN_ID}, the ideal plant; not on {plant}")
@@ -234,15 +245,12 @@ def main(argv: list[str] | None = None) -> int:
                         f"entry {LONG_BUDGET_S:g})")
     parser.add_argument("--bootstrap-seed", type=int, default=0)
     parser.add_argument("--reps", type=int, default=2000, help="bootstrap resamples")
-    parser.add_argument("--workers", type=int, default=cores(),
-                        help="processes that share the rollouts (the same page with any number)")
+    add_workers(parser)
     parser.add_argument("--out", type=Path, default=ROOT / "docs", help="folder of benchmark.md")
     args = parser.parse_args(argv)
     budget = getattr(args, "budget", None)
     if budget is not None and not budget > 0:
         parser.error(f"--budget must be > 0 s, got {budget}")
-    if args.workers < 1:
-        parser.error(f"--workers must be at least 1, got {args.workers}")
     try:
         for plant in args.plants if args.retrain else []:
             train_arguments(args.retrain, plant)
@@ -276,7 +284,8 @@ def main(argv: list[str] | None = None) -> int:
             f"{', '.join(ALGORITHMS)} (`ALGO_tuned`: `--config agents/tuned/ALGO.yaml`, the hyperparameters "
             "`python -m agents.tune` chose, its command and budget in the file's header; `ALGO_heldin`: on "
             f"`{HELD_IN_ID}`, which leaves the held-out conditions out; `ENTRY_long`: entry `ENTRY` for "
-            f"{LONG_BUDGET_S:g} s and {LONG_FACTOR} times its cap of steps); a classical design is "
+            f"{LONG_BUDGET_S:g} s and {LONG_FACTOR} times its cap of steps; `ENTRY_sbx`: entry `ENTRY` trained by "
+            "SBX, in JAX, `--library sbx`); a classical design is "
             "one of `agents.classical.classical_controllers`. Then "
             "rerun the command above.", ""]
     for plant in args.plants:

@@ -30,7 +30,8 @@ from pathlib import Path
 import numpy as np
 
 from aalc_gym.score import reference, references
-from agents.compare import EPISODE_S, cores, rollouts, table2_conditions
+from agents.cli import add_workers
+from agents.compare import EPISODE_S, rollouts, table2_conditions
 from agents.plants import plant_kwargs
 from agents.policy import SB3Policy
 from agents.progress import ProgressLog
@@ -198,11 +199,9 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--plant", default="ideal", help="the plant of the runs (RUNS/<plant>) and of the rollouts")
     p.add_argument("--runs", type=Path, default=RUNS, help="the stored run folders, RUNS/<plant>/<algo>_seed<k>")
     p.add_argument("--episodes", type=int, default=4, help="reference episodes (60 s) per Table 2 row, 1-10")
-    p.add_argument("--workers", type=int, default=cores(), help="processes that share the rollouts")
+    add_workers(p)
     p.add_argument("--out", type=Path, default=ROOT / "docs" / "benchmark", help="folder of the CSV and the plot")
     args = p.parse_args(argv)
-    if args.workers < 1:
-        p.error(f"--workers must be at least 1, got {args.workers}")
     if not 1 <= args.episodes <= len(references()["seeds"]):
         p.error(f"--episodes must be 1 to {len(references()['seeds'])}, got {args.episodes}")
     runs = learned_runs(args.plant, args.runs)

@@ -31,6 +31,17 @@ def checked(check: Callable[[float], T]) -> Callable[[str], T]:
     return parse
 
 
+def add_workers(p: argparse.ArgumentParser) -> None:
+    """``--workers``: the processes that share a comparison's rollouts (:func:`agents.compare.rollouts`)."""
+    from aalc_gym.validation import integer
+
+    from ..compare import MAX_WORKERS, cores
+
+    p.add_argument("--workers", type=checked(lambda v: integer("--workers", v, 1, MAX_WORKERS)), default=cores(),
+                   help="processes that share the rollouts, one per CPU core by default (the same results with any "
+                   "number)")
+
+
 def rerun(prog: str) -> str:
     """The command line that runs the command of parser ``prog`` again: ``python train.py`` for a script."""
     return f"python {prog}" if prog.endswith(".py") else prog

@@ -17,10 +17,10 @@ import sys
 from pathlib import Path
 
 from aalc_gym import extras, facts, presets, table2
-from aalc_gym.validation import integer, real
+from aalc_gym.validation import real
 
 from ..files import check_output_folder, staged_files
-from . import checked
+from . import add_workers, checked
 
 
 def run_passive(args: argparse.Namespace) -> dict:
@@ -143,7 +143,7 @@ def run_compare(args: argparse.Namespace) -> str:
 def add_compare(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     from aalc_gym.envs import ENV_KWARGS
 
-    from ..compare import DEFAULT_SEA_TIME_S, MAX_SEA_TIME_S, cores, step_s
+    from ..compare import DEFAULT_SEA_TIME_S, MAX_SEA_TIME_S, step_s
     from ..plants import PLANTS
 
     p = subparsers.add_parser(
@@ -175,9 +175,7 @@ def add_compare(subparsers: argparse._SubParsersAction[argparse.ArgumentParser])
     p.add_argument("--sea-time", type=checked(lambda v: real("--sea-time", v, step_s(), MAX_SEA_TIME_S, unit="s")),
                    default=DEFAULT_SEA_TIME_S,
                    help="sea time per condition and controller, s (episodes of up to 60 s)")
-    p.add_argument("--workers", type=checked(lambda v: integer("--workers", v, 1, 1024)), default=cores(),
-                   help="processes that share the rollouts, one per CPU core by default (the same results with any "
-                   "number)")
+    add_workers(p)
     p.add_argument("--out", default="reports/compare", help="output directory")
     p.set_defaults(func=run_compare, parser=p)
 

@@ -3,6 +3,7 @@
     python train.py                               # the default run (ppo.yaml), about 5 min on 2 cores
     python train.py --timesteps 20000 --out runs/quick
     python train.py --algo sac --time-budget 300 --out runs/sac   # sac.yaml, stopped after 5 min of training
+    python train.py --algo sac --library sbx --out runs/sac_sbx   # the same SAC trained by SBX (JAX)
     python train.py --env-id aalc_gym/JeffB-v1 --seed 3
     python train.py --resume --out runs/quick     # continue an interrupted run (Ctrl-C saves it)
     python train.py --config finetune.yaml --init-from runs/imitation --out runs/imitation_ppo
@@ -30,7 +31,7 @@ from aalc_gym import extras
 from aalc_gym.validation import integer, real
 
 from ..compare import DEFAULT_SEA_TIME_S, MAX_SEA_TIME_S, compare_to_files, step_s
-from ..config import ALGOS, DEFAULT_CONFIG, MAX_TIME_BUDGET_S, TrainConfig
+from ..config import ALGOS, DEFAULT_CONFIG, LIBRARIES, MAX_TIME_BUDGET_S, TrainConfig, config_path
 from ..files import DiskFullError
 from ..lock import locked
 from ..sweep import grid_item, sweep
@@ -72,6 +73,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--env-id", help="Gymnasium id to train on (default: from the config)")
     p.add_argument("--n-envs", type=checked(lambda v: integer("--n-envs", v, 1, 1024)),
                    help="parallel envs (default: from the config)")
+    p.add_argument("--library", choices=LIBRARIES, help="train SAC or TQC with stable-baselines3 (sb3) or with "
+                   "SBX, the same algorithms in JAX (sbx: more steps/s on a CPU; extra sbx); the run folder holds a "
+                   "torch policy either way (default: from the config, sb3)")
     p.add_argument("--out", default="runs/ppo", help="run folder (default: %(default)s)")
     mode = p.add_mutually_exclusive_group()
     mode.add_argument("--overwrite", action="store_true", help="clear a non-empty --out first")
@@ -110,7 +114,8 @@ def run(args: argparse.Namespace) -> None:
         parser.error("--init-from starts a new run: --resume continues a run from its own weights")
     try:
         if args.resume:
-            fixed = [name for name in ("config", "algo", "seed", "env_id", "n_envs") if getattr(args, name) is not None]
+            fixed = [name for name in ("config", "algo", "seed", "env_id", "n_envs", "library")
+                     if getattr(args, name) is not None]
             if fixed:
                 parser.error(f"--resume continues the run in --out with its own config.yaml: "
                              f"{', '.join('--' + n.replace('_', '-') for n in fixed)} cannot be changed")
@@ -118,9 +123,9 @@ def run(args: argparse.Namespace) -> None:
                 from ..training import read_run_config
             config, seed = read_run_config(Path(args.out), total_timesteps=args.timesteps)
         else:
-            path = config_file(args.config) if args.config else DEFAULT_CONFIG.with_name(f"{args.algo or 'ppo'}.yaml")
+            path = config_file(args.config) if args.config else config_path(args.algo or "ppo")
             config = TrainConfig.from_yaml(path, total_timesteps=args.timesteps, env_id=args.env_id,
-                                           n_envs=args.n_envs)
+                                           n_envs=args.n_envs, library=args.library)
             seed = 0 if args.seed is None else args.seed
     except (OSError, TypeError, ValueError) as err:
         parser.error(str(err))

@@ -13,13 +13,13 @@ import yaml
 from agents import training
 from agents.cli import evaluate
 from agents.cli import train as train_cli
-from agents.config import ALGO_FIELDS, ALGOS, DEFAULT_CONFIG, ON_POLICY, TrainConfig
+from agents.config import ALGO_FIELDS, ALGOS, ON_POLICY, TrainConfig, config_path
 from agents.policy import SB3Policy
 
 
 def tiny(algo: str, **fields) -> dict:
     """The shipped configuration of ``algo`` on 2 envs of 5 s episodes, 256 steps, small batches."""
-    data = yaml.safe_load(DEFAULT_CONFIG.with_name(f"{algo}.yaml").read_text())
+    data = yaml.safe_load(config_path(algo).read_text())
     data.update(env_kwargs={**data["env_kwargs"], "max_duration_seconds": 5.0}, n_envs=2, total_timesteps=256,
                 batch_size=64, eval_freq_steps=128, n_eval_episodes=1, checkpoint_freq_steps=256)
     data.update({"n_steps": 64, "n_epochs": 2} if algo in ON_POLICY else {"learning_starts": 64, "buffer_size": 1000})
@@ -28,7 +28,7 @@ def tiny(algo: str, **fields) -> dict:
 
 def test_shipped_configurations_name_their_algorithm_and_take_its_fields_only():
     for algo in ALGOS:
-        data = yaml.safe_load(DEFAULT_CONFIG.with_name(f"{algo}.yaml").read_text())
+        data = yaml.safe_load(config_path(algo).read_text())
         assert data["algo"] == algo and set(data) <= set(ALGO_FIELDS[algo])
         config = TrainConfig.from_mapping(data, algo)
         assert set(config.to_dict()) == set(ALGO_FIELDS[algo])

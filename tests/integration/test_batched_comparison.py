@@ -96,6 +96,16 @@ def test_vector_env_declares_each_sub_env_s_control_model():
         envs.unwrapped.control_model(2)
 
 
+def test_workers_take_many_policies():
+    """Thirty policies (about 400 tensors) reach the workers: by value, not as file descriptors of shared memory,
+    of which a fork server passes at most 256."""
+    policies = [SB3Policy.from_run(PRETRAINED_DIR, name=f"ppo_{i}") for i in range(30)]
+    assert sum(len(p.policy.state_dict()) for p in policies) > 256
+    comp = compare([Passive(), *policies], [SEA_STATE_4], EPISODE_S / 10, workers=2)
+    costs = {comp.results[0][p.name]["cost"] for p in policies}
+    assert len(costs) == 1 and costs.pop() < 1  # the same policy, better than passive
+
+
 @pytest.mark.parametrize("start_method", ["forkserver", "spawn"])
 def test_worker_processes_give_the_records_of_one_process(start_method, monkeypatch):
     """The rollouts shared by two workers (forked from a server where the platform has one, else spawned), each
