@@ -286,7 +286,7 @@ def gram_matrix(markov: np.ndarray) -> np.ndarray:
                 running[p, 1:] += running[p - 1, :-1]
             block = running[::-1, ::-1]
             if j == m:
-                block = np.triu(block) + np.triu(block, 1).T
+                mirror_upper(block)
             gram[j * steps:(j + 1) * steps, m * steps:(m + 1) * steps] = block
             gram[m * steps:(m + 1) * steps, j * steps:(j + 1) * steps] = block.T
     return gram
@@ -299,13 +299,24 @@ def normal_matrices(gram: np.ndarray, effort: float) -> tuple[np.ndarray, np.nda
     factor, info = lapack.dpotrf(hessian, lower=False)
     if info:
         raise np.linalg.LinAlgError(f"the plan's Hessian is not positive definite (LAPACK dpotrf info {info})")
-    upper, info = lapack.dpotri(factor, lower=False)
+    inverse, info = lapack.dpotri(factor, lower=False)
     if info:
         raise np.linalg.LinAlgError(f"the plan's Hessian is singular (LAPACK dpotri info {info})")
-    inverse = np.triu(upper) + np.triu(upper, 1).T
+    mirror_upper(inverse)
+    inverse = inverse.T  # symmetric: the C-ordered view of LAPACK's Fortran-ordered array, for the row-major products
     for m in (hessian, inverse):
         m.setflags(write=False)
     return hessian, inverse
+
+
+def mirror_upper(matrix: np.ndarray, block: int = 256) -> None:
+    """Make the square ``matrix`` symmetric in place, its lower triangle a copy of its upper one; by blocks of
+    ``block`` rows, without the whole-matrix temporaries of ``np.triu`` (tens of ms at the plan's 2400 x 2400)."""
+    for i in range(0, len(matrix), block):
+        rows = slice(i, i + block)
+        matrix[rows, :i] = matrix[:i, rows].T
+        diagonal = matrix[rows, rows]
+        diagonal[...] = np.triu(diagonal) + np.triu(diagonal, 1).T
 
 
 def difference_matrix(n_inputs: int, steps: int) -> sp.csc_matrix:

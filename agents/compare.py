@@ -299,7 +299,9 @@ def rollouts(controllers: list[Controller], conditions: list[Condition], seeds: 
     the controllers, once). Every rollout runs on one BLAS thread: the matrices are small, and a second thread made
     the bound and the MPC slower, not faster; so the records are the same whatever ``workers``."""
     workers = integer("workers", workers, 1, MAX_WORKERS)
-    tasks = [(i, j) for i in range(len(conditions)) for j in range(len(controllers))]
+    # the controllers in reverse: the bound and the learned policies, the longest to run, start first, so that the
+    # pool's last tasks are short ones
+    tasks = [(i, j) for j in reversed(range(len(controllers))) for i in range(len(conditions))]
     if workers == 1:
         with threadpool_limits(1):
             for i, j in tasks:

@@ -16,9 +16,12 @@ in the LQR.
 Condensed (z_k written as the free response of z_0 plus the lifted map of U), the plan is a QP in H n
 variables, U' G U + 2 U' (F z_0 + E u_{-1}), with bounds on U and, with a slew limit, on its differences. Its
 Hessian G depends on the design model only (one per condition: every sub-env of a comparison's batch shares
-it). :class:`BatchQP` first tries the unconstrained minimiser, exact where it is feasible, and otherwise solves
-the QPs of all the sub-envs at once by a primal-dual interior-point method (Mehrotra's predictor-corrector, the
-N Newton systems inverted together by numpy): about ten iterations, to a complementarity gap of 1e-8.
+it). :class:`BatchQP` first tries the unconstrained minimiser, exact where it is feasible, then the active set
+of the sub-env's plan of the step before, shifted by a step (the equality-constrained minimiser on it, exact where
+it meets the optimality conditions), and otherwise solves the remaining QPs at once by a primal-dual interior-point
+method (Mehrotra's predictor-corrector, the N Newton systems inverted together by numpy): about ten iterations,
+to a complementarity gap of 1e-8. On the ideal actuator the step before's active set solves about 99% of the
+constrained plans, on the vent valves 60-75%.
 ``benchmarks/mpc_solver.py`` measures its time per step and its error against OSQP solved to high accuracy
 (when OSQP is installed: ``pip install osqp``; the controller does not need it).
 """
@@ -64,8 +67,9 @@ class BatchQP:
     rounding), as OSQP polishes its ADMM solutions.
 
     The interior point stops when every problem's residuals (inf-norm) and complementarity gap are below
-    ``tolerance`` or after ``max_iterations``; ``iterations`` holds the count of the last solve (0: the
-    unconstrained minimisers were feasible) and ``polished`` how many of its problems were polished.
+    ``tolerance`` or after ``max_iterations``; ``iterations`` holds the count of the last solve (0: no problem
+    needed it), ``warm`` how many of its problems the guessed active sets solved and ``polished`` how many of
+    those the interior point found were polished.
     """
 
     TOLERANCE = 1e-8
@@ -79,17 +83,30 @@ class BatchQP:
         self.schur = a @ self.hinv_at  # A H^{-1} A'
         self.ridge = 1e-12 * np.diag(self.schur).max()
         self.tolerance, self.max_iterations = tolerance, max_iterations
-        self.iterations = self.polished = 0
+        self.iterations = self.polished = self.warm = 0
+        self.active = np.zeros((0, 2 * a.shape[0]), bool)
 
-    def solve(self, q: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> np.ndarray:
-        """The minimisers (N, m) for linear terms ``q`` (N, m) and bounds (N, rows of A)."""
+    def solve(self, q: np.ndarray, lower: np.ndarray, upper: np.ndarray,
+              guess: np.ndarray | None = None) -> np.ndarray:
+        """The minimisers (N, m) for linear terms ``q`` (N, m) and bounds (N, rows of A). ``guess``: active sets
+        (N, 2 rows of A: upper bounds, then lower) to polish first, e.g. the plans of the step before shifted by a
+        step; the problems where that gives no minimiser go to the interior point. :attr:`active` then holds the
+        minimisers' active sets."""
         x = q @ self.unconstrained  # G symmetric
         az = x @ self.a.T
         todo = np.flatnonzero(~np.all((az >= lower) & (az <= upper), axis=1))
-        self.iterations = self.polished = 0
+        self.active = np.zeros((len(q), 2 * self.a.shape[0]), bool)
+        self.iterations = self.polished = self.warm = 0
+        if todo.size and guess is not None:
+            exact, active, ok = self._polish(x[todo], lower[todo], upper[todo], guess[todo])
+            x[todo[ok]], self.active[todo[ok]] = exact[ok], active[ok]
+            todo, self.warm = todo[~ok], int(ok.sum())
         if todo.size:
             approx, active = self._interior_point(q[todo], np.hstack([upper, -lower])[todo], x[todo])
-            x[todo] = self._polish(x[todo], lower[todo], upper[todo], approx, active)
+            exact, polished, ok = self._polish(x[todo], lower[todo], upper[todo], active)
+            x[todo] = np.where(ok[:, None], exact, approx)
+            self.active[todo] = np.where(ok[:, None], polished, active)
+            self.polished = int(ok.sum())
         return x
 
     def _interior_point(self, q: np.ndarray, h: np.ndarray, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -137,15 +154,17 @@ class BatchQP:
         g_dx = dx @ self.g.T
         return dx, -r_primal - g_dx, w * (g_dx + r_primal) - target
 
-    def _polish(self, free: np.ndarray, lower: np.ndarray, upper: np.ndarray, x: np.ndarray,
-                active: np.ndarray) -> np.ndarray:
-        """The exact minimisers on the active sets ``active`` (N, 2 rows of A: upper bounds, then lower) where they
-        satisfy the optimality conditions (feasible, multipliers of the right sign), the sets corrected up to
-        :data:`POLISH_ROUNDS` times (violated bounds added, multipliers of the wrong sign dropped); ``x``
-        elsewhere."""
+    def _polish(self, free: np.ndarray, lower: np.ndarray, upper: np.ndarray,
+                active: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The exact minimisers on the active sets ``active`` (N, 2 rows of A: upper bounds, then lower), the sets
+        corrected up to :data:`POLISH_ROUNDS` times (violated bounds added, multipliers of the wrong sign dropped),
+        for the unconstrained minimisers ``free``: (minimisers, their active sets, ok), the first two valid where
+        ``ok``: where a set satisfied the optimality conditions (feasible, multipliers of the right sign; the
+        minimiser is then exact to rounding)."""
         n_rows = self.a.shape[0]
         at_upper, at_lower = active[:, :n_rows], active[:, n_rows:]
-        out, todo = x.copy(), np.arange(len(x))
+        out, sets, ok_all = np.empty_like(free), np.empty_like(active), np.zeros(len(free), bool)
+        todo = np.arange(len(free))
         for _ in range(POLISH_ROUNDS):
             on = at_upper | at_lower
             bound = np.where(at_upper, upper, lower)
@@ -158,15 +177,21 @@ class BatchQP:
             above, below = ax > upper + POLISH_SLACK, ax < lower - POLISH_SLACK
             wrong_sign = (at_upper & (mu < -POLISH_SLACK)) | (at_lower & (mu > POLISH_SLACK))
             ok = ~np.any(above | below | wrong_sign, axis=1)
-            out[todo[ok]] = exact[ok]
+            out[todo[ok]], sets[todo[ok]], ok_all[todo[ok]] = exact[ok], np.hstack([at_upper, at_lower])[ok], True
             keep = ~ok
             at_upper = (at_upper & ~wrong_sign | above)[keep]
             at_lower = (at_lower & ~wrong_sign | below)[keep]
             todo, free, lower, upper = todo[keep], free[keep], lower[keep], upper[keep]
             if not todo.size:
                 break
-        self.polished = len(x) - todo.size
-        return out
+        return out, sets, ok_all
+
+
+def shifted(active: np.ndarray, horizon: int, n: int) -> np.ndarray:
+    """Active sets (N, rows) of plans whose constraint rows come in blocks of ``horizon`` steps of ``n`` commands
+    each, a step later: each block's steps 1 .. H-1 moved to 0 .. H-2, its last step kept."""
+    steps = active.reshape(len(active), -1, horizon, n)
+    return np.concatenate([steps[:, :, 1:], steps[:, :, -1:]], axis=2).reshape(active.shape)
 
 
 def _step(slack: np.ndarray, d_slack: np.ndarray, dual: np.ndarray, d_dual: np.ndarray,
@@ -284,6 +309,8 @@ class ProbeMPC(ProbeLQR):
                        for key in dict.fromkeys(keys)]
         self.gains = np.stack([self._designs[key].gain for key in keys])
         self.box = np.tile(model.command_lower, self.horizon), np.tile(model.command_upper, self.horizon)
+        rows = self.groups[0][0].qp.a.shape[0]
+        self.active = np.zeros((len(models), 2 * rows), bool)  # each plan's active set, last step
 
     def _design(self, model: ControlModel) -> bytes:
         phi, gamma, rows, effort = probe_model(model, self.taps)
@@ -308,7 +335,8 @@ class ProbeMPC(ProbeLQR):
         plans = np.empty_like(z, shape=(len(z), low.size))
         for design, index in self.groups:
             q = z[index] @ design.state_map.T + applied[index] @ design.command_map.T
-            plans[index] = design.qp.solve(q, lower[index], upper[index])
+            plans[index] = design.qp.solve(q, lower[index], upper[index], shifted(self.active[index], self.horizon, n))
+            self.active[index] = design.qp.active
         first_low = np.maximum(low[:n], applied - self.slew)  # the QP's tolerance off the limits
         first_high = np.minimum(high[:n], applied + self.slew)
         return np.clip(plans[:, :n], first_low, first_high).astype(np.float32)

@@ -65,7 +65,7 @@ def clearance_plot(comp, path: Path, seconds: float = 30.0) -> None:
     the focus condition and at the one where the passive craft touches the water most."""
     contact = [recs["passive"].contact.mean() for recs in comp.records]
     shown = sorted({_focus(comp), int(np.argmax(contact))})
-    fig, axes = plt.subplots(len(shown), 1, figsize=(8, 3.2 * len(shown)), squeeze=False)
+    fig, axes = plt.subplots(len(shown), 1, figsize=(10, 3.2 * len(shown)), squeeze=False)
     for ax, i in zip(axes[:, 0], shown, strict=True):
         cond, recs = comp.conditions[i], comp.records[i]
         for j, (name, rec) in enumerate(recs.items()):
@@ -74,7 +74,7 @@ def clearance_plot(comp, path: Path, seconds: float = 30.0) -> None:
             ax.plot(t, rec.clearance_m - rec.rel_bow_motion_m[:steps], label=name, lw=1, color=f"C{j}")
         ax.axhline(0, color="k", lw=0.8)
         ax.set(xlabel="time (s)", ylabel="bow clearance (m)", title=f"Bow clearance, row {cond.row}: {cond.label}")
-        ax.legend(fontsize=8, ncol=len(recs))
+    axes[0][0].legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0))  # one legend, beside the panels
     fig.tight_layout()
     fig.savefig(path, dpi=100)
     plt.close(fig)

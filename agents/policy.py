@@ -4,6 +4,7 @@ interface, loaded from a run folder (:mod:`agents.run_folder`; the layouts of :m
 from __future__ import annotations
 
 import warnings
+from collections.abc import Callable
 from pathlib import Path
 
 import gymnasium as gym
@@ -115,12 +116,13 @@ class SB3Policy(Controller):
         import torch
 
         policy = self.policy
-        policy.set_training_mode(False)
-        forward = deterministic_forward(policy)
+        if policy.training:  # a live model's policy, between its updates
+            policy.set_training_mode(False)
+        forward, device = deterministic_forward(policy), policy.device
         with torch.no_grad():
             # each row copied into an array of its own, as predict does: a vectorised kernel may round a row
             # differently at another alignment in memory
-            rows = [forward(torch.as_tensor(np.array(row[None]), device=policy.device)) for row in obs]
+            rows = [forward(torch.as_tensor(np.array(row[None]), device=device)) for row in obs]
         actions = torch.cat(rows).cpu().numpy().reshape(-1, *policy.action_space.shape)
         if policy.squash_output:
             return policy.unscale_action(actions)
@@ -141,16 +143,59 @@ class SB3Policy(Controller):
 
 def deterministic_forward(policy):
     """``policy._predict(obs, deterministic=True)``; for an actor-critic policy of diagonal Gaussian actions (PPO's)
-    the same calls without building the distribution, whose mode is the action network's output."""
+    the same calls without building the distribution, whose mode is the action network's output, and where its
+    networks are plain (:func:`plain_actor`) the same functions without torch's module calls."""
     from stable_baselines3.common.distributions import DiagGaussianDistribution
     from stable_baselines3.common.policies import ActorCriticPolicy, BasePolicy
 
     if isinstance(policy, ActorCriticPolicy) and type(policy.action_dist) is DiagGaussianDistribution:
+        layers = plain_actor(policy)
+        if layers is not None:
+            def plain(obs):
+                x = obs.float().flatten(1)  # preprocess_obs of a Box, then FlattenExtractor
+                for layer in layers:
+                    x = layer(x)
+                return x
+            return plain
+
         def forward(obs):
             features = BasePolicy.extract_features(policy, obs, policy.pi_features_extractor)
             return policy.action_net(policy.mlp_extractor.forward_actor(features))
         return forward
     return lambda obs: policy._predict(obs, deterministic=True)
+
+
+def plain_actor(policy) -> list[Callable] | None:
+    """The functions the actor of an actor-critic ``policy`` applies after flattening its Box observation: the
+    ``torch.nn.functional`` calls its Linear, Tanh and ReLU modules make (so the same floats, without the module
+    machinery's per-call cost); None for any other architecture."""
+    import torch
+    from gymnasium import spaces
+    from stable_baselines3.common.torch_layers import FlattenExtractor, MlpExtractor
+
+    extractor = policy.mlp_extractor
+    if not (isinstance(policy.observation_space, spaces.Box) and type(policy.pi_features_extractor) is FlattenExtractor
+            and type(extractor) is MlpExtractor and type(extractor.policy_net) is torch.nn.Sequential
+            and type(policy.action_net) is torch.nn.Linear):
+        return None
+    layers: list[Callable[[torch.Tensor], torch.Tensor]] = []
+    for module in (*extractor.policy_net, policy.action_net):
+        if type(module) is torch.nn.Linear:
+            layers.append(_linear(module.weight, module.bias))
+        elif type(module) is torch.nn.Tanh:
+            layers.append(torch.tanh)
+        elif type(module) is torch.nn.ReLU and not module.inplace:
+            layers.append(torch.nn.functional.relu)
+        else:
+            return None
+    return layers
+
+
+def _linear(weight, bias) -> Callable:
+    """What ``torch.nn.Linear.forward`` computes with these parameters."""
+    import torch
+
+    return lambda x: torch.nn.functional.linear(x, weight, bias)
 
 
 def env_layout(kwargs: dict) -> dict:

@@ -20,7 +20,9 @@ up to the Nyquist frequency); the estimate is the grid's Tp whose mean frequency
 
 from __future__ import annotations
 
+import hashlib
 import math
+import pickle
 from functools import lru_cache
 
 import numpy as np
@@ -88,11 +90,13 @@ class EstimatedProbeLQR(ProbeLQR):
         self.spectrum = one_of("spectrum", spectrum, SPECTRA)
         self.first_estimate_s = real("first_estimate_s", first_estimate_s, 0.0, 3600.0, unit="s", low_open=True)
         self.redesign_s = real("redesign_s", redesign_s, 0.0, 3600.0, unit="s", low_open=True)
+        self._sea_gains: dict[tuple[bytes, float], np.ndarray] = {}  # by model (digest of its pickle) and Tp
 
     def design(self, models: list[ControlModel]) -> None:
         """The prior's gains for the episodes of ``models``, their records emptied."""
         super().design(models)
         self.models = models
+        self.model_keys = [hashlib.sha256(pickle.dumps(m)).digest() for m in models]  # equal models, equal keys
         self.record = np.zeros((len(models), models[0].max_steps))
         self.steps = 0
         self.estimates_tp_s = np.full(len(models), self.prior_tp_s)
@@ -124,4 +128,7 @@ class EstimatedProbeLQR(ProbeLQR):
             tp = modal_period(record[i], model.dt_s, model.passive.speed_m_s, self.spectrum)
             if math.isfinite(tp) and tp != self.estimates_tp_s[i]:
                 self.estimates_tp_s[i] = tp
-                self.gains[i] = self.sea_gain(model, tp)
+                key = (self.model_keys[i], tp)  # sub-envs of one condition share their designs
+                if key not in self._sea_gains:
+                    self._sea_gains[key] = self.sea_gain(model, tp)
+                self.gains[i] = self._sea_gains[key]

@@ -4,8 +4,10 @@
     python benchmarks/mpc_solver.py --plant valve_slow --row 3 --horizon 20
 
 Steps ``--envs`` episodes of a Table 2 row on a plant with :class:`agents.mpc.ProbeMPC` and prints the
-controller's wall time per step (the whole batch: probe history, QP, clipping), the share of steps whose plan
-needed the interior point (the unconstrained plan infeasible) and its iterations. With OSQP installed
+controller's wall time per step (the whole batch: probe history, QP, clipping), the share of the plans that
+were constrained (the unconstrained plan infeasible), of those the share the step before's active set
+solved (``--cold``: none, every constrained plan from the interior point), and the interior point's
+iterations. With OSQP installed
 (``pip install osqp``; the controller does not use it) it also solves every recorded QP with OSQP, one solver
 per sub-env with its factorisation kept and warm-started, at its default accuracy and polished to 1e-10, and
 prints OSQP's time per step and the largest differences of the first command and of the whole plan. Wall
@@ -28,7 +30,8 @@ from agents.mpc import BatchQP, ProbeMPC
 from agents.plants import plant_kwargs
 
 
-def rollout(plant: str, row: int, horizon: int, n_envs: int, steps: int, seed: int, tolerance: float):
+def rollout(plant: str, row: int, horizon: int, n_envs: int, steps: int, seed: int, tolerance: float,
+            cold: bool = False):
     """Print the MPC's time per step; return the QPs it solved (hessian, constraint rows, [(q, lower, upper,
     plans)]) and the number of commands."""
     condition = compare.table2_conditions()[row - 1]
@@ -40,13 +43,15 @@ def rollout(plant: str, row: int, horizon: int, n_envs: int, steps: int, seed: i
     design = mpc.groups[0][0]
     qp, solve = design.qp, design.qp.solve
     qp.tolerance = tolerance
-    recorded, iterations, polished = [], [], []
+    recorded, iterations, constrained, warm = [], [], 0, 0
 
-    def recording(q, lower, upper):
-        plans = solve(q, lower, upper)
+    def recording(q, lower, upper, guess=None):
+        nonlocal constrained, warm
+        plans = solve(q, lower, upper, None if cold else guess)
         recorded.append((q.copy(), lower.copy(), upper.copy(), plans.copy()))
         iterations.append(qp.iterations)
-        polished.append(qp.polished / len(q) if qp.iterations else np.nan)
+        constrained += int(qp.active.any(axis=1).sum())
+        warm += qp.warm
         return plans
 
     qp.solve = recording
@@ -59,9 +64,10 @@ def rollout(plant: str, row: int, horizon: int, n_envs: int, steps: int, seed: i
     envs.close()
     its = np.array(iterations)
     print(f"ProbeMPC horizon {horizon}, {n_envs} sub-envs, row {row}, plant {plant}: {1e3 * elapsed / steps:.2f} ms "
-          f"per step; interior point at {np.mean(its > 0):.0%} of the steps, iterations mean "
-          f"{its[its > 0].mean() if (its > 0).any() else 0:.1f}, max {its.max()} (tolerance {tolerance:g}), "
-          f"share of its plans polished {np.nanmean(polished):.1%}")
+          f"per step; plans constrained {constrained / (steps * n_envs):.0%}, of those solved by the step before's "
+          f"active set {warm / max(constrained, 1):.0%}; interior point at {np.mean(its > 0):.0%} of the steps, "
+          f"iterations mean {its[its > 0].mean() if (its > 0).any() else 0:.1f}, max {its.max()} "
+          f"(tolerance {tolerance:g})")
     return qp.hessian, qp.a, recorded, mpc.gains.shape[1]
 
 
@@ -108,9 +114,12 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--steps", type=int, default=200)
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--tolerance", type=float, default=BatchQP.TOLERANCE, help="the interior point's")
+    parser.add_argument("--cold", action="store_true", help="no warm start: every constrained plan from the "
+                        "interior point")
     args = parser.parse_args(argv)
     print(f"load average {os.getloadavg()[0]:.2f} on {os.cpu_count()} CPUs")
-    osqp_comparison(*rollout(args.plant, args.row, args.horizon, args.envs, args.steps, args.seed, args.tolerance))
+    osqp_comparison(*rollout(args.plant, args.row, args.horizon, args.envs, args.steps, args.seed, args.tolerance,
+                                   args.cold))
 
 
 if __name__ == "__main__":

@@ -17,6 +17,7 @@ from agents.clairvoyant import (
     gram_matrix,
     kkt_violation,
     lifted_map,
+    mirror_upper,
     normal_matrices,
     plan_episode,
     slew_kkt_violation,
@@ -129,6 +130,27 @@ def test_the_gram_matrix_of_the_toeplitz_recursion_is_the_dense_product(n_compar
     changed = markov.copy()
     changed[10, 1, 0] += 1e-6
     assert not np.allclose(gram_matrix(changed), gram, rtol=0, atol=1e-12)
+
+
+@pytest.mark.parametrize("n", [1, 7, 600])
+def test_mirror_upper_copies_the_upper_triangle_below_it(n):
+    """By blocks of 3 and of the default 256 (the last block short): the lower triangle becomes the upper's
+    mirror, the upper one is left as it was."""
+    matrix = np.random.default_rng(n).normal(size=(n, n))
+    expected = np.triu(matrix) + np.triu(matrix, 1).T
+    for block in (3, 256):
+        mirrored = matrix.copy()
+        mirror_upper(mirrored, block)
+        np.testing.assert_array_equal(mirrored, expected)
+
+
+def test_the_plan_hessians_inverse_is_symmetric_and_c_ordered():
+    rng = np.random.default_rng(3)
+    lifted = rng.normal(size=(90, 60))
+    hessian, inverse = normal_matrices(lifted.T @ lifted, 0.01)
+    assert inverse.flags.c_contiguous and not inverse.flags.writeable
+    np.testing.assert_array_equal(inverse, inverse.T)
+    np.testing.assert_allclose(inverse @ hessian, np.eye(60), atol=1e-10)
 
 
 @pytest.mark.parametrize("upper", [1.0, 0.5])

@@ -12,7 +12,7 @@ import aalc_gym  # noqa: F401
 from agents import compare
 from agents.controller import batch, single
 from agents.lqr import ProbeLQR
-from agents.mpc import POLISH_SLACK, BatchQP, ProbeMPC
+from agents.mpc import POLISH_SLACK, BatchQP, ProbeMPC, shifted
 from agents.plants import plant_kwargs
 
 ROW1 = compare.table2_conditions()[0]
@@ -48,6 +48,53 @@ def test_interior_point_matches_slsqp_on_bounds_and_differences():
         # at most about 4 m 1e-8 above the optimum
         assert objective(x[i]) <= objective(ref) + 4 * m * 1e-8
         np.testing.assert_allclose(x[i], ref, atol=1e-5)
+
+
+def test_shifted_moves_every_block_a_step_earlier_and_keeps_its_last_step():
+    horizon, n = 3, 2
+    active = np.zeros((1, 2 * 2 * horizon * n), bool)  # upper and lower rows of [U; differences]
+    active[0, [2, 3, 4, 12 + 1]] = True  # U step 1 (both), U step 2 (first), differences step 0 (second)
+    moved = shifted(active, horizon, n)
+    assert np.flatnonzero(moved[0]).tolist() == [0, 1, 2, 4]
+
+
+@pytest.mark.parametrize("plant", ["ideal", "valve_slow"])
+def test_warm_started_plans_are_optimal(plant):
+    """Along episodes, the plans solved with the step before's active sets are feasible and no worse than the
+    interior point's (cold) plans of the same QPs; where they differ, by no more than the cold plans' excess cost
+    allows (strong convexity: |x - x*|^2 <= (f(x) - f(x*)) / lambda_min(G)): the cold plans that the polish did not
+    make exact are the interior point's approximations. On the ideal plant the warm start solves most plans."""
+    envs = batch(gym.make_vec("aalc_gym/JeffB-v1", num_envs=4, vectorization_mode="vector_entry_point",
+                              max_duration_seconds=10.0, **plant_kwargs(plant)))
+    obs, _ = envs.reset(seed=[1, 2, 3, 4], options=compare.table2_conditions()[2].reset_options)
+    mpc = ProbeMPC(horizon=10)
+    mpc.reset_batch(envs)
+    qp = mpc.groups[0][0].qp
+    solve, smallest, counts = qp.solve, np.linalg.eigvalsh(qp.hessian).min(), np.zeros(3, int)
+
+    def both(q, lower, upper, guess=None):
+        hot = solve(q, lower, upper, guess)
+        counts[:] += qp.warm, int(qp.active.any(axis=1).sum()), 0
+        cold = solve(q, lower, upper)
+        for x in (hot, cold):
+            ax = x @ qp.a.T
+            assert np.all(ax >= lower - POLISH_SLACK) and np.all(ax <= upper + POLISH_SLACK)
+        f_hot, f_cold = (np.einsum("ij,jk,ik->i", x, qp.hessian, x) + 2 * np.einsum("ij,ij->i", q, x)
+                         for x in (hot, cold))
+        # the cold plans may leave a bound by POLISH_SLACK, gaining at most that times the gradient's 1-norm
+        slack = POLISH_SLACK * np.abs(2 * (hot @ qp.hessian + q)).sum(axis=1)
+        assert np.all(f_hot <= f_cold + slack)
+        assert np.all(((hot - cold) ** 2).sum(axis=1) <= (f_cold - f_hot + slack) / smallest)
+        counts[2] += int((np.abs(hot - cold).max(axis=1) > 1e-9).sum())
+        return hot
+
+    qp.solve = both
+    for _ in range(120):
+        obs, *_ = envs.step(mpc.act_batch(obs, envs))
+    envs.close()
+    warm, constrained, differing = counts
+    assert constrained > 0 and warm > (0.9 if plant == "ideal" else 0.3) * constrained
+    assert differing < 0.1 * constrained  # elsewhere both are the exact minimiser
 
 
 def _wide(model):

@@ -109,6 +109,29 @@ def test_estimated_probe_lqr_never_reads_the_declared_sea():
     assert abs(right.estimates_tp_s[0] / ROW4.tp_s - 1) < 0.1 < abs(PRIOR_TP_S / ROW4.tp_s - 1)
 
 
+def test_estimated_probe_lqr_shares_designs_between_equal_models_only():
+    """Sub-envs of equal models share the gain of a modal period: no (model, Tp) is designed twice, and after
+    every redesign each gain is the one designed afresh for its sub-env's model and estimate; a model that
+    differs has designs of its own."""
+    c = EstimatedProbeLQR(first_estimate_s=2.0, redesign_s=2.0)
+    envs = gym.make_vec("aalc_gym/JeffB-v1", num_envs=4, vectorization_mode="vector_entry_point",
+                        max_duration_seconds=12.0)
+    obs, _ = envs.reset(seed=[5, 6, 7, 8], options=ROW4.reset_options)
+    c.reset_batch(envs)
+    designs, fresh = [], c.sea_gain
+    c.sea_gain = lambda model, tp: designs.append(tp) or fresh(model, tp)
+    for step in range(1, 240):
+        obs, *_ = envs.step(c.act_batch(obs, envs))
+        if step % 40 == 0:
+            for i, model in enumerate(c.models):
+                np.testing.assert_array_equal(c.gains[i], fresh(model, c.estimates_tp_s[i]))
+    assert len(set(c.model_keys)) == 1 and len(designs) == len(set(designs)) > 4
+    other = dataclasses.replace(c.models[0], clearance_m=c.models[0].clearance_m + 0.1)
+    c.design([c.models[0], other])
+    assert len(set(c.model_keys)) == 2
+    envs.close()
+
+
 def test_estimated_probe_lqr_starts_from_the_prior_and_resets():
     c = EstimatedProbeLQR()
     episode_commands(c, 15.0)

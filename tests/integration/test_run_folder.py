@@ -41,7 +41,8 @@ def tiny_model(algorithm=PPO, norm_obs=True, **kwargs):
     venv = VecNormalize(DummyVecEnv([lambda: gym.make(aalc_gym.ENV_IDS[0], max_duration_seconds=1.0)]),
                         norm_obs=norm_obs)
     extra = {"n_steps": 16, "batch_size": 16} if algorithm is PPO else {"learning_starts": 8, "buffer_size": 64}
-    model = algorithm("MlpPolicy", venv, seed=0, policy_kwargs={"net_arch": [8]}, **extra, **kwargs)
+    policy_kwargs = {"net_arch": [8], **kwargs.pop("policy_kwargs", {})}
+    model = algorithm("MlpPolicy", venv, seed=0, policy_kwargs=policy_kwargs, **extra, **kwargs)
     model.learn(32)
     return model, venv
 
@@ -174,6 +175,26 @@ def test_round_trip_of_any_sb3_algorithm(algorithm, tmp_path):
     for o in run.normalization.normalize_obs(obs):
         np.testing.assert_array_equal(run.policy.predict(o, deterministic=True)[0],
                                       model.predict(o, deterministic=True)[0])
+
+
+@pytest.mark.parametrize("activation", [torch.nn.Tanh, torch.nn.ReLU, torch.nn.ELU])
+def test_the_plain_actor_gives_the_module_calls_floats(activation):
+    """A PPO actor of Linear, Tanh and ReLU modules runs as their functional calls, with the floats of the module
+    path (this process: equal); another activation (ELU) keeps the module path, and acts as SB3's predict."""
+    from agents.policy import deterministic_forward, plain_actor
+
+    model, venv = tiny_model(policy_kwargs={"net_arch": [8, 8], "activation_fn": activation})
+    policy = model.policy.set_training_mode(False) or model.policy
+    obs = torch.as_tensor(np.random.default_rng(2).normal(size=(30,) + venv.observation_space.shape),
+                          dtype=torch.float32)
+    assert (plain_actor(policy) is None) == (activation is torch.nn.ELU)
+    with torch.no_grad():
+        for row in obs:
+            expected = policy.action_net(policy.mlp_extractor.forward_actor(policy.extract_features(row[None])))
+            np.testing.assert_array_equal(deterministic_forward(policy)(row[None]), expected)
+    actions = SB3Policy(policy, name="tiny").predict(obs.numpy())
+    expected = [model.predict(row, deterministic=True)[0] for row in obs.numpy()]
+    np.testing.assert_array_equal(actions, np.clip(expected, -1, 1))
 
 
 def test_round_trip_of_a_run_normalising_only_its_rewards(tmp_path):
