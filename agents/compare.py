@@ -25,7 +25,6 @@ import csv
 import json
 import math
 import multiprocessing
-import os
 import pickle
 import signal
 import sys
@@ -247,11 +246,6 @@ Job = tuple[list[Controller], list[Condition], list[int], float, dict[str, Any]]
 """The rollouts' controllers, conditions, seeds, episode length (s) and plant arguments."""
 _WORKER: Job | None = None
 """The job of this process's rollouts."""
-
-
-def cores() -> int:
-    """The CPU cores this process may run on."""
-    return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
 
 
 PRELOAD = ("agents.compare", "torch", "stable_baselines3", "sb3_contrib")

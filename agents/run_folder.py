@@ -5,7 +5,8 @@
 - ``policy.safetensors``: the policy's weights (safetensors: tensors only);
 - ``vecnormalize.json``: the VecNormalize statistics (observation mean, variance and count, clips, epsilon,
   gamma, flags);
-- ``status.json``: ``running``, ``interrupted``, ``checkpoint`` or ``complete``, and the steps done and asked for;
+- ``status.json``: ``running``, ``interrupted``, ``checkpoint`` or ``complete``, and the steps done and asked for
+  (a finished training also its seconds, load averages and CPU);
 - ``config.yaml``: the training configuration (read with ``yaml.safe_load``);
 - ``optimizer.pt``: the optimizers' state, read only to resume training (``torch.load(weights_only=True)``).
 

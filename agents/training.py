@@ -68,6 +68,7 @@ from .files import (
     write_text,
 )
 from .lock import LOCK_FILE, locked
+from .machine import cores, cpu_model
 from .progress import ProgressLog
 from .run_folder import CONFIG_FILE
 
@@ -489,7 +490,8 @@ def _train(config: TrainConfig, seed: int, out: Path, progress: bool, tensorboar
                                                 **({"stopped_by": "time_budget"} if budget.spent else {})}
     run_folder.save_run(out, model, env, status, total_timesteps=config.total_timesteps,
                         train_seconds=clock.seconds(), loadavg_start=[round(x, 2) for x in load_start],
-                        loadavg_end=[round(x, 2) for x in os.getloadavg()], **budget_fields, **started_from)
+                        loadavg_end=[round(x, 2) for x in os.getloadavg()], cpu=cpu_model(), cpu_cores=cores(),
+                        **budget_fields, **started_from)
     env.close()
     eval_env.close()
     write_learning_curve(out, episode_steps(config), config.algorithm_class().__name__)

@@ -28,6 +28,7 @@ import csv
 import os
 import subprocess
 import sys
+from collections import Counter
 from pathlib import Path
 
 import numpy as np
@@ -145,7 +146,18 @@ def budget(paths: list[Path]) -> str:
     steps, seconds = np.mean([spent(p) for p in paths], axis=0)
     wall = f", {seconds:.0f} s" if np.isfinite(seconds) else ""
     untold = any((read_status(p) or {}).get("init_from") and prior(p) is None for p in paths)
-    return f"{steps / 1e6:.2f}M steps{wall}, 2 CPU cores" + (" (after a policy not stored here)" if untold else "")
+    return (f"{steps / 1e6:.2f}M steps{wall}, 2 CPU cores" + cpus(paths)
+            + (" (after a policy not stored here)" if untold else ""))
+
+
+def cpus(paths: list[Path]) -> str:
+    """The CPUs the run folders trained on (their ``status.json``'s ``cpu``), with how many runs each: "" if none
+    records it (runs before the field)."""
+    recorded = [(read_status(p) or {}).get("cpu") for p in paths]
+    counts = Counter(c if isinstance(c, str) else "not recorded" for c in recorded)
+    if set(counts) == {"not recorded"}:
+        return ""
+    return " (" + "; ".join(f"{name}: {n}" for name, n in sorted(counts.items())) + ")"
 
 
 def table(plant: str, rows: list[dict], variants: dict[str, list[dict]], pool: dict[str, str],

@@ -2,6 +2,7 @@
 and per-episode files that read back."""
 
 import importlib.util
+import json
 from pathlib import Path
 
 import pytest
@@ -43,6 +44,18 @@ def test_the_page_lists_every_entry_with_the_bound_at_one(tmp_path):
     held = read_episodes(tmp_path / "benchmark" / "episodes_ideal_heldout.csv")
     assert {float(r["speed_kn"]) for r in held} == {47.5, 50.0}
     assert (tmp_path / "benchmark" / "profile_ideal.png").stat().st_size > 0
+
+
+def test_the_budget_column_says_which_cpus_the_runs_trained_on(tmp_path):
+    board = leaderboard()
+    runs = []
+    for i, (steps, cpu) in enumerate([(100_000, None), (300_000, "AMD EPYC"), (200_000, "AMD EPYC")]):
+        runs.append(tmp_path / f"ppo_seed{i}")
+        runs[-1].mkdir()
+        status = {"status": "complete", "timesteps": steps, "train_seconds": steps / 1e4}
+        (runs[-1] / "status.json").write_text(json.dumps(status | ({"cpu": cpu} if cpu else {})))
+    assert board.budget(runs[:1]) == "0.10M steps, 10 s, 2 CPU cores"  # runs from before the field: nothing said
+    assert board.budget(runs) == "0.20M steps, 20 s, 2 CPU cores (AMD EPYC: 2; not recorded: 1)"
 
 
 def test_entry_arguments_name_the_configuration_plant_and_budget():

@@ -18,6 +18,7 @@ import yaml
 
 from agents.classical import classical_controllers
 from agents.config import DEFAULT_CONFIG, TrainConfig
+from agents.machine import cores, cpu_model
 from agents.policy import SB3Policy
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -52,7 +53,9 @@ def test_run_folder(run):
                  "reductions.png"):
         assert (run / name).stat().st_size > 0, name
     assert not list(run.rglob("*.pkl")) and not list(run.rglob("*.zip")) and not list(run.rglob(".*.tmp*"))
-    assert json.loads((run / "status.json").read_text())["status"] == "complete"
+    status = json.loads((run / "status.json").read_text())
+    assert status["status"] == "complete"
+    assert status["cpu"] == cpu_model() != "" and status["cpu_cores"] == cores() >= 1  # what the budget bought
     assert sorted(p.name for p in (run / "checkpoints").iterdir()) == ["000000256", "000000512"]
     assert not list((run.parent / "tmp").glob("SB3-*"))  # SB3's logger left no folder in the temp directory
     config = yaml.safe_load((run / "config.yaml").read_text())
