@@ -52,12 +52,13 @@ from learning_curves import write as write_curves  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 RUNS = ROOT / "agents" / "benchmark"
-ALGORITHMS = ("ppo", "sac", "tqc", "crossq", "ppo_lstm", "imitation_ppo", "ppo_tuned", "sac_tuned", "tqc_tuned",
-              "crossq_tuned", "ppo_lstm_tuned", "ppo_heldin", "ppo_long", "tqc_tuned_long", "sac_tuned_sbx",
-              "tqc_tuned_sbx")
+ALGORITHMS = ("ppo", "sac", "tqc", "crossq", "ppo_lstm", "dagger", "imitation_ppo", "ppo_tuned", "sac_tuned",
+              "tqc_tuned", "crossq_tuned", "ppo_lstm_tuned", "ppo_heldin", "ppo_long", "tqc_tuned_long",
+              "sac_tuned_sbx", "tqc_tuned_sbx")
 """The learned entries: an algorithm's shipped configuration (``train.py --algo ALGO``) on the plant's training id;
 ``imitation_ppo``, DAgger of a classical design (:data:`DAGGER`; ``python -m agents.imitation``, into
 ``RUNS/<plant>/dagger_seed<k>``) then PPO from its policy (``agents/finetune.yaml``) for the rest of the budget;
+``dagger``, that DAgger stage alone;
 ``ALGO_tuned``, its hyperparameters tuned by ``python -m agents.tune`` (``agents/tuned/ALGO.yaml``); ``ALGO_heldin``,
 its shipped configuration on :data:`HELD_IN_ID` (the ideal plant only); ``ENTRY_long``, entry ``ENTRY`` for
 :data:`LONG_BUDGET_S` and :data:`LONG_FACTOR` times its cap of steps (the longer learning curves); ``ENTRY_sbx``,
@@ -108,7 +109,7 @@ INFORMATION = {
 
 def information(name: str, plant: str) -> str:
     """The information column of entry ``name`` on ``plant``."""
-    if name == "imitation_ppo":
+    if name in ("dagger", "imitation_ppo"):
         return f"observation (sensors and history); trained from the {DAGGER[plant][1]}"
     return INFORMATION.get(name, "observation (sensors and history)")
 
@@ -225,16 +226,19 @@ def default_budget(entry: str) -> float:
 
 
 def retrain(algo: str, plant: str, seeds: list[int], runs: Path, seconds: float) -> None:
-    """``train.py`` with the entry's :func:`train_arguments` for each seed, one at a time, into ``runs``."""
+    """``train.py`` with the entry's :func:`train_arguments` for each seed, one at a time, into ``runs`` (for
+    ``dagger``, ``python -m agents.imitation`` alone)."""
     for seed in seeds:
         out, start, left = runs / plant / f"{algo}_seed{seed}", [], seconds
-        if algo == "imitation_ppo":  # DAgger first; PPO from its policy for the rest of the budget
+        if algo in ("dagger", "imitation_ppo"):  # DAgger first; PPO from its policy for the rest of the budget
             dagger = (runs / plant / f"dagger_seed{seed}").resolve()
             env_id, teacher = DAGGER[plant]
             print(f"leaderboard: DAgger of the {teacher} on {env_id}, seed {seed} -> {dagger}", flush=True)
             subprocess.run([sys.executable, "-m", "agents.imitation", "--env-id", env_id, "--teacher", teacher,
                             "--seed", str(seed), "--out", str(dagger), "--overwrite", "--compare-seconds", "0"],
                            cwd=ROOT, check=True)
+            if algo == "dagger":
+                continue
             left = seconds - (read_status(dagger) or {})["train_seconds"]
             start = ["--init-from", os.path.relpath(dagger, ROOT) if dagger.is_relative_to(ROOT) else str(dagger)]
         print(f"leaderboard: training {algo} seed {seed} ({' '.join(train_arguments(algo, plant))}) for {left:g} s "
@@ -264,7 +268,7 @@ def main(argv: list[str] | None = None) -> int:
     if budget is not None and not budget > 0:
         parser.error(f"--budget must be > 0 s, got {budget}")
     try:
-        for plant in args.plants if args.retrain else []:
+        for plant in args.plants if args.retrain not in (None, "dagger") else []:
             train_arguments(args.retrain, plant)
     except ValueError as err:
         parser.error(f"--retrain: {err}")

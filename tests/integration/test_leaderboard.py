@@ -58,6 +58,25 @@ def test_the_budget_column_says_which_cpus_the_runs_trained_on(tmp_path):
     assert board.budget(runs) == "0.20M steps, 20 s, 2 CPU cores (AMD EPYC: 2; not recorded: 1)"
 
 
+def test_dagger_retrains_the_imitation_stage_alone_and_imitation_ppo_continues_it(tmp_path, monkeypatch):
+    board, commands = leaderboard(), []
+
+    def run(command, **kwargs):  # what each stage would write: a complete run folder of its --out
+        commands.append(command)
+        out = Path(command[command.index("--out") + 1])
+        out.mkdir(parents=True, exist_ok=True)
+        (out / "status.json").write_text('{"status": "complete", "timesteps": 1000, "train_seconds": 100.0}')
+
+    monkeypatch.setattr(board.subprocess, "run", run)
+    board.retrain("dagger", "valve", [1], tmp_path, 300.0)
+    assert len(commands) == 1 and commands[0][1:3] == ["-m", "agents.imitation"]
+    assert commands[0][commands[0].index("--teacher") + 1] == board.DAGGER["valve"][1]
+    board.retrain("imitation_ppo", "valve", [1], tmp_path, 300.0)
+    ppo = commands[-1]
+    assert len(commands) == 3 and ppo[1].endswith("train.py") and ppo[ppo.index("--time-budget") + 1] == "200.0"
+    assert Path(ppo[ppo.index("--init-from") + 1]).name == "dagger_seed1"
+
+
 def test_entry_arguments_name_the_configuration_plant_and_budget():
     """``ALGO_tuned`` trains the tuned file, ``ENTRY_long`` the entry with three times its configuration's cap of
     steps (the same learning-rate schedule, stretched) for the longer budget, ``ENTRY_sbx`` the entry by SBX;
