@@ -293,9 +293,7 @@ def rollouts(controllers: list[Controller], conditions: list[Condition], seeds: 
     the controllers, once). Every rollout runs on one BLAS thread: the matrices are small, and a second thread made
     the bound and the MPC slower, not faster; so the records are the same whatever ``workers``."""
     workers = integer("workers", workers, 1, MAX_WORKERS)
-    # the controllers in reverse: the bound and the learned policies, the longest to run, start first, so that the
-    # pool's last tasks are short ones
-    tasks = [(i, j) for j in reversed(range(len(controllers))) for i in range(len(conditions))]
+    tasks = [(i, j) for i in range(len(conditions)) for j in range(len(controllers))]
     if workers == 1:
         with threadpool_limits(1):
             for i, j in tasks:
@@ -304,8 +302,11 @@ def rollouts(controllers: list[Controller], conditions: list[Condition], seeds: 
     # pickled here, tensors by value: multiprocessing's pickler would hand each policy tensor over as a file
     # descriptor of shared memory (torch's reductions), and a fork server passes at most 256 of them
     job = pickle.dumps((controllers, conditions, seeds, episode_s, plant_args))
+    # the controllers in reverse: the bound and the learned policies, the longest to run, start first, so that the
+    # pool's last tasks are short ones
+    longest_first = sorted(tasks, key=lambda task: -task[1])
     with _context().Pool(min(workers, len(tasks)), _start_worker, (job,)) as pool:
-        yield from pool.imap_unordered(_rollout, tasks)
+        yield from pool.imap_unordered(_rollout, longest_first)
 
 
 @dataclass
