@@ -53,7 +53,7 @@ def test_interior_point_matches_slsqp_on_bounds_and_differences():
 def test_shifted_moves_every_block_a_step_earlier_and_keeps_its_last_step():
     horizon, n = 3, 2
     active = np.zeros((1, 2 * 2 * horizon * n), bool)  # upper and lower rows of [U; differences]
-    active[0, [2, 3, 4, 12 + 1]] = True  # U step 1 (both), U step 2 (first), differences step 0 (second)
+    active[0, [2, 3, 4, 12 + 1]] = True  # upper rows: U step 1 (both), step 2 (first); lower rows: U step 0 (second)
     moved = shifted(active, horizon, n)
     assert np.flatnonzero(moved[0]).tolist() == [0, 1, 2, 4]
 

@@ -184,7 +184,8 @@ def test_the_plain_actor_gives_the_module_calls_floats(activation):
     from agents.policy import deterministic_forward, plain_actor
 
     model, venv = tiny_model(policy_kwargs={"net_arch": [8, 8], "activation_fn": activation})
-    policy = model.policy.set_training_mode(False) or model.policy
+    policy = model.policy
+    policy.set_training_mode(False)
     obs = torch.as_tensor(np.random.default_rng(2).normal(size=(30,) + venv.observation_space.shape),
                           dtype=torch.float32)
     assert (plain_actor(policy) is None) == (activation is torch.nn.ELU)
