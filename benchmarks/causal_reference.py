@@ -1,0 +1,82 @@
+"""The analytic causal reference at the Table 2 rows (docs/model.md section 12), and its checks through the env.
+
+Per row (the comparison's conditions: speed, loading, basin Hs, the sea state's Tp; the ideal actuator), the
+stationary, unconstrained cost J (minus the reward's quadratic part per step; passive about 1) of:
+
+* passive, the plain LQR and the probe LQR (the comparison's design: 30 taps), analytic (``aalc_gym.causal``);
+  the probe LQR also with the probe's documented white noise (0.03 m) on its wave elevation;
+* the optimal causal law on the probe's record at that noise floor, the same probe measured over all time
+  (non-causal), and the law that knows every wave in advance (the unconstrained counterpart of the
+  clairvoyant bound);
+* the probe LQR simulated through the env, unclipped: ``--seeds`` episodes of ``--sea-time`` seconds in a sea
+  ``--hs-scale`` times the row's Hs (its commands far inside the actuator's range; the reward's motion terms
+  are scale-free and its effort term is rescaled by 1 / hs_scale^2), the first ``--burn-in`` seconds unscored,
+  as mean and standard error over the seeds, and the ratio to the analytic figure;
+* with ``--clipped``, the same law simulated at the row's own Hs, where the actuator clips it.
+
+    OPENBLAS_NUM_THREADS=1 python benchmarks/causal_reference.py [--seeds 8] [--sea-time 300] [--clipped]
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import gymnasium as gym
+import numpy as np
+
+import aalc_gym.envs  # noqa: F401  (registers the envs)
+from aalc_gym import causal
+from aalc_gym.envs.linear_law import run_law
+from agents.compare import table2_conditions
+from agents.lqr import ProbeLQR
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--seeds", type=int, default=8)
+    parser.add_argument("--sea-time", type=float, default=300.0, help="seconds of sea per simulated episode")
+    parser.add_argument("--burn-in", type=float, default=10.0, help="unscored seconds at each episode's start")
+    parser.add_argument("--hs-scale", type=float, default=0.01)
+    parser.add_argument("--noise", type=float, default=causal.PROBE_NOISE_M, help="probe white noise, m")
+    parser.add_argument("--clipped", action="store_true", help="also simulate at the row's own Hs")
+    args = parser.parse_args()
+    sim_env = gym.make("aalc_gym/JeffB-v1", max_duration_seconds=args.sea_time).unwrapped
+    burn_in = int(round(args.burn_in / sim_env.dt_s))
+    print(f"probe noise floor {args.noise:g} m; simulation: {args.seeds} seeds x {args.sea_time:g} s at "
+          f"{args.hs_scale:g} x Hs, first {args.burn_in:g} s unscored")
+    header = ("row", "passive", "LQR", "probeLQR", "probeLQR+noise", "causal opt", "non-causal probe",
+              "non-causal", "sim probeLQR", "sim/analytic")
+    print(" | ".join(header))
+    for c in table2_conditions():
+        start = time.perf_counter()
+        sim_env.reset(seed=0, options=c.reset_options)
+        model = sim_env.control_model()
+        problem = causal.from_control_model(model)
+        lqr_gain, _ = causal.lqr(problem)
+        gain = ProbeLQR()._gain(model)
+        k, taps = gain[:, : problem.n_x], gain[:, problem.n_x :].T
+        probe = causal.law_cost(problem, k, taps)
+        optimum = causal.causal_optimum(problem, args.noise)
+        runs = [run_law(sim_env, seed, c.reset_options, k, taps, args.hs_scale, burn_in) for seed in range(args.seeds)]
+        sim = np.array([r["cost"] for r in runs])
+        peak = max(r["peak_command"] for r in runs)
+        if peak >= 1:
+            raise RuntimeError(f"row {c.row}: the law's command reached {peak:.3f}: the run clipped; lower --hs-scale")
+        se = sim.std(ddof=1) / np.sqrt(sim.size)
+        figures = [problem.passive_cost(), causal.law_cost(problem, lqr_gain), probe,
+                   causal.law_cost(problem, k, taps, args.noise), optimum.cost, optimum.noncausal_cost,
+                   causal.noncausal_optimum(problem)]
+        print(f"{c.row} | " + " | ".join(f"{f:.4f}" for f in figures)
+              + f" | {sim.mean():.4f} +- {se:.4f} | {sim.mean() / probe:.4f} +- {se / probe:.4f}"
+              + f"  (peak |u| {peak:.3f}, {time.perf_counter() - start:.1f} s)", flush=True)
+        if args.clipped:
+            full = np.array([run_law(sim_env, seed, c.reset_options, k, taps, 1.0, burn_in)["cost"]
+                             for seed in range(args.seeds)])
+            full_se = full.std(ddof=1) / np.sqrt(full.size)
+            print(f"  row {c.row} at its own Hs (clipped): {full.mean():.4f} +- {full_se:.4f} = "
+                  f"{full.mean() / probe:.3f} x analytic", flush=True)
+
+
+if __name__ == "__main__":
+    main()
