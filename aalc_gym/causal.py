@@ -17,7 +17,8 @@ up to the passive sigmas' own quadrature. The measurement is the bow probe, y_k 
 noise of std ``probe_noise_m``.
 
 * :func:`law_cost`: J of a given law u_k = -K x_k - sum_j F_j y_{k-j} (state feedback plus an FIR filter of
-  the probe, e.g. the probe LQR).
+  the probe, e.g. the probe LQR); :func:`law_transfer` its closed loop per frequency and :func:`realised_cost`
+  its stationary cost step by step in one realisation of harmonic waves (the env's), for checks by simulation.
 * :func:`causal_optimum`: the optimal causal linear law whose wave information is the probe's record, u = Q(z) y
   (Q causal; the controller knows the model and its own commands, not the waves' part of the state), by
   Wiener-Hopf: with Z = G u + P v the cost outputs, M^* M = G^* G from the Riccati equation and
@@ -46,7 +47,7 @@ spans 1638 s of impulse response."""
 
 PROBE_NOISE_M = 0.03
 """Default white noise of the probe, m (std per sample): the bow wave probe's typical figure
-(:data:`aalc_gym.envs.sensors.TYPICAL_NOISE`, docs/environment.md, Sensors)."""
+(:data:`aalc_gym.envs.sensors.TYPICAL_NOISE`, docs/environment.md, Sensors; a test checks they agree)."""
 
 
 @dataclass(frozen=True)
@@ -206,6 +207,8 @@ def causal_optimum(problem: Problem, probe_noise_m: float = PROBE_NOISE_M) -> Op
     """The optimal causal linear law on the probe's record at white noise ``probe_noise_m`` (m, > 0)."""
     if not (np.isfinite(probe_noise_m) and probe_noise_m > 0):
         raise ValueError(f"probe_noise_m must be a finite value > 0 (m), got {probe_noise_m!r}")
+    if len(problem.theta) % 2:
+        raise ValueError(f"the causal optimum splits the grid at N / 2: N must be even, got {len(problem.theta)}")
     g, p = problem.outputs()
     m = control_factor(problem)
     phi_yy = problem.probe_spectrum(probe_noise_m)

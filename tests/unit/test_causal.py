@@ -1,11 +1,14 @@
 """The analytic causal reference (aalc_gym.causal): its factorisations and the ordering of its costs."""
 
+import dataclasses
+
 import gymnasium as gym
 import numpy as np
 import pytest
 
 import aalc_gym
 from aalc_gym import causal
+from aalc_gym.envs.sensors import TYPICAL_NOISE
 from aalc_gym.presets import SEA_STATES
 from aalc_gym.table2 import RUNS
 
@@ -79,6 +82,10 @@ def test_reference_between_bound_and_causal_laws(problem):
     assert bound < finer.cost < optimum.cost
 
 
+def test_default_noise_floor_is_the_documented_probe_noise():
+    assert causal.PROBE_NOISE_M == TYPICAL_NOISE["rel_bow_motion_m"][0]
+
+
 def test_bad_inputs():
     model, _ = row_model(1)
     problem = causal.from_control_model(model, 256)
@@ -90,3 +97,7 @@ def test_bad_inputs():
         causal.law_cost(problem, np.ones((3, 3)))
     with pytest.raises(ValueError, match="n must be"):
         causal.from_control_model(model, 10)
+    with pytest.raises(ValueError, match="even"):
+        causal.causal_optimum(causal.from_control_model(model, 255))
+    with pytest.raises(ValueError, match="regular wave"):
+        causal.from_control_model(dataclasses.replace(model, sea=None))
