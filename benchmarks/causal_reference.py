@@ -1,6 +1,7 @@
 """The analytic causal reference at the Table 2 rows (docs/model.md section 12), and its checks through the env.
 
-Per row (the comparison's conditions: speed, loading, basin Hs, the sea state's Tp; the ideal actuator), the
+Per row (the comparison's conditions: speed, loading, basin Hs, the sea state's Tp; the env ``--env``, by default
+the ideal actuator's), the
 stationary, unconstrained cost J (minus the reward's quadratic part per step; passive about 1) of:
 
 * passive, the plain LQR and the probe LQR (the comparison's design: 30 taps), analytic (``aalc_gym.causal``);
@@ -14,7 +15,7 @@ stationary, unconstrained cost J (minus the reward's quadratic part per step; pa
   as mean and standard error over the seeds, and the ratio to the analytic figure;
 * with ``--clipped``, the same law simulated at the row's own Hs, where the actuator clips it.
 
-    OPENBLAS_NUM_THREADS=1 python benchmarks/causal_reference.py [--seeds 8] [--sea-time 300] [--clipped]
+    OPENBLAS_NUM_THREADS=1 python benchmarks/causal_reference.py [--env ID] [--seeds 8] [--sea-time 300] [--clipped]
 """
 
 from __future__ import annotations
@@ -34,6 +35,7 @@ from agents.lqr import ProbeLQR
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--env", default="aalc_gym/JeffB-v1", help="env id, e.g. aalc_gym/JeffBValve-v1 (linear)")
     parser.add_argument("--seeds", type=int, default=8)
     parser.add_argument("--sea-time", type=float, default=300.0, help="seconds of sea per simulated episode")
     parser.add_argument("--burn-in", type=float, default=10.0, help="unscored seconds at each episode's start")
@@ -41,9 +43,9 @@ def main() -> None:
     parser.add_argument("--noise", type=float, default=causal.PROBE_NOISE_M, help="probe white noise, m")
     parser.add_argument("--clipped", action="store_true", help="also simulate at the row's own Hs")
     args = parser.parse_args()
-    sim_env = gym.make("aalc_gym/JeffB-v1", max_duration_seconds=args.sea_time).unwrapped
+    sim_env = gym.make(args.env, max_duration_seconds=args.sea_time).unwrapped
     burn_in = int(round(args.burn_in / sim_env.dt_s))
-    print(f"probe noise floor {args.noise:g} m; simulation: {args.seeds} seeds x {args.sea_time:g} s at "
+    print(f"{args.env}: probe noise floor {args.noise:g} m; simulation: {args.seeds} seeds x {args.sea_time:g} s at "
           f"{args.hs_scale:g} x Hs, first {args.burn_in:g} s unscored")
     header = ("row", "passive", "LQR", "probeLQR", "probeLQR+noise", "causal opt", "non-causal probe",
               "non-causal", "sim probeLQR", "sim/analytic")
