@@ -35,6 +35,7 @@ def realised(env, transfer_of, steps):
                                 waves.phase_rad, steps)
 
 
+@pytest.mark.slow  # 4 x 300 s of sea per row: about 5 s a row on one core
 @pytest.mark.parametrize("run", RUNS, ids=lambda r: f"row{r.row}")
 def test_law_cost_matches_unclipped_simulation(run):
     """A probe-LQR-like law (the LQR's state feedback with the optimal causal law's probe taps halved) run
