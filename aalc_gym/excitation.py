@@ -45,7 +45,7 @@ class Excitation:
         return 1 / (1 + 1j * np.asarray(omega_e_rad_s, dtype=float) * self.lag_time_constant_s)
 
 
-def wave_motion(k_rad_m, length_m: float) -> np.ndarray:
+def wave_motion(k_rad_m, length_m: float | np.ndarray) -> np.ndarray:
     """Equivalent wave heave (m, down) and pitch (rad, bow-up) per metre of amplitude, shape (..., 2).
 
     Cushion average and least-squares slope of eta0 e^{i k x} over x in [-L/2, L/2].

@@ -172,3 +172,60 @@ def synthesise(omega_e_rad_s: np.ndarray, gain: np.ndarray, phase_rad: np.ndarra
         record = np.fft.irfft(block, n=m, axis=-1)[..., : out.shape[0]]
         out[:, :, i : i + SYNTHESIS_CHUNK] = record.transpose(2, 1, 0)
     return initial
+
+
+def synthesise_many(omega_e_rad_s: np.ndarray, gain: np.ndarray, phase_rad: np.ndarray, count: np.ndarray,
+                    dt_s: float, period_s: float, out: np.ndarray, start: np.ndarray) -> np.ndarray:
+    """:func:`synthesise` of N episodes of irregular seas, each with its own components: ``omega_e_rad_s`` (N, J),
+    ``gain`` (N, J, C), ``phase_rad`` (N, J) and ``start`` (N, J, S) hold the first ``count`` (N,) components of
+    each episode (the rest is padding, ignored); writes ``out`` (n_samples, C, N) and returns (N, S).
+
+    Each episode's spectrum is built as :func:`synthesise` builds it, in the same float32 arithmetic (each bin
+    written by its harmonic below the Nyquist frequency, then the folded one added), and all take one inverse
+    real FFT per chunk of :data:`SYNTHESIS_CHUNK` episodes.
+    """
+    n_envs, n_comp = phase_rad.shape
+    m = int(round(period_s / dt_s))
+    used = np.arange(n_comp) < np.asarray(count)[:, None]
+    harmonic = np.rint(omega_e_rad_s * period_s / (2 * np.pi)).astype(int) % m
+    folded = harmonic > m // 2
+    bins = np.where(folded, m - harmonic, harmonic)
+    weight = np.where((bins == 0) | (2 * bins == m), m, m / 2)
+    spectral_gain = (gain * weight[..., None]).astype(np.complex64)
+    np.negative(spectral_gain.imag, out=spectral_gain.imag, where=folded[..., None])  # conj of folded harmonics
+    sign = np.where(folded, -1, 1).astype(np.float32)
+    spare = m // 2 + 1  # a bin past the spectrum that the padding writes to
+    direct_bins = np.where(used & ~folded, bins, spare)
+    folded_bins = np.where(used & folded, bins, spare)
+    # each bin at most one harmonic of each kind, else they are summed one by one (np.add.at)
+    unique = all(_distinct(b, spare) for b in (direct_bins, folded_bins))
+    spectrum = np.zeros((min(SYNTHESIS_CHUNK, n_envs), gain.shape[2], spare + 1), np.complex64)
+    initial = np.empty((n_envs, start.shape[2]))
+    for i in range(0, n_envs, SYNTHESIS_CHUNK):
+        rows = slice(i, i + SYNTHESIS_CHUNK)
+        phase = phase_rad[rows].astype(np.float32)
+        cos, sin = np.cos(phase), np.sin(phase)
+        unused = ~used[rows]
+        initial[rows] = (np.where(unused, 0, cos)[:, None] @ start[rows].real
+                         - np.where(unused, 0, sin)[:, None] @ start[rows].imag)[:, 0]
+        phasor = np.empty(phase.shape, np.complex64)
+        phasor.real, phasor.imag = cos, sign[rows] * sin
+        terms = phasor[..., None] * spectral_gain[rows]  # (n, J, C)
+        block = spectrum[: phase.shape[0]]
+        block[:] = 0
+        env = np.arange(phase.shape[0])[:, None]
+        if unique:
+            block[env, :, direct_bins[rows]] = terms
+            block[env, :, folded_bins[rows]] += terms
+        else:
+            terms[unused] = 0
+            np.add.at(block, (env, slice(None), bins[rows]), terms)  # type: ignore[arg-type]
+        record = np.fft.irfft(block[..., :spare], n=m, axis=-1)[..., : out.shape[0]]
+        out[:, :, rows] = record.transpose(2, 1, 0)
+    return initial
+
+
+def _distinct(bins: np.ndarray, spare: int) -> bool:
+    """Whether each row of ``bins`` (N, J) holds every bin but ``spare`` at most once."""
+    ordered = np.sort(bins, axis=1)
+    return not ((ordered[:, 1:] == ordered[:, :-1]) & (ordered[:, 1:] != spare)).any()

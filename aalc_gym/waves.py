@@ -83,8 +83,8 @@ def wavenumber(omega_rad_s) -> np.ndarray:
     return np.asarray(omega_rad_s, dtype=float) ** 2 / GRAVITY_M_S2
 
 
-def encounter_frequency(omega_rad_s, speed_m_s: float) -> np.ndarray:
-    """Head-sea encounter frequency omega_e = omega + omega^2 U / g, rad/s."""
+def encounter_frequency(omega_rad_s, speed_m_s: float | np.ndarray) -> np.ndarray:
+    """Head-sea encounter frequency omega_e = omega + omega^2 U / g, rad/s (U a speed, or speeds that broadcast)."""
     omega = np.asarray(omega_rad_s, dtype=float)
     return omega + omega**2 * speed_m_s / GRAVITY_M_S2
 

@@ -14,7 +14,13 @@ each episode's waves synthesised at its reset):
   transitions only (its autoreset steps are timed, not counted); CartPole counts N per step, as usual;
 * the same vector env on the vent valves at N = 4096, beside the ideal actuator's: ``aalc_gym/JeffBValve-v1``
   (the linear valve) and ``aalc_gym/JeffBValveNonlinear-v1`` (the orifice valve, its ODE integrated per step);
+* ``aalc_gym/JeffBTrain-v1`` (the training id: speeds, conditions and seas drawn, 600-step episodes) as a
+  vector env at N = 4096 over whole episodes: env-steps/s with its autoresets (each sub-env's episode set-up
+  built at the reset, in one batch) beside the same steps alone, and CartPole-v1's with its own autoresets;
+* the median of ``--resets`` single-env resets (``gymnasium.make``) of every id, ms;
 * the memory of a JeffB sub-env's episode arrays (wave record, state, constants), bytes.
+
+``--autoreset`` times the training id's vector env, CartPole-v1's and the reset medians alone.
 
 Each figure is the best of ``--repeats`` timed runs (each run printed), the usual convention for timings on a
 shared machine: other load only ever slows a run down. The runs are interleaved round by round, so that the
@@ -35,9 +41,11 @@ import gymnasium as gym
 import numpy as np
 
 import aalc_gym  # noqa: F401  (registers the ids)
+from aalc_gym.envs import ENV_IDS
 from agents.progress import ProgressLog
 
 JEFFB = "aalc_gym/JeffB-v1"
+TRAIN = "aalc_gym/JeffBTrain-v1"
 VALVE_IDS = ("aalc_gym/JeffBValve-v1", "aalc_gym/JeffBValveNonlinear-v1")
 VECTOR_SIZES = (1, 64, 1024, 4096)
 CARTPOLE_ENVS = 4096
@@ -107,6 +115,50 @@ def jeffb_vector(num_envs: int, episodes: int, env_id: str = JEFFB) -> Callable[
     return transitions
 
 
+def train_vector(num_envs: int, episodes: int, env_id: str = TRAIN) -> Callable[[], tuple[int, float]]:
+    """A vector env over whole episodes of its id's length, each ended by its autoreset step (drawn speeds,
+    conditions and seas: every sub-env's set-up built at the reset); returns the transitions and the seconds of
+    the steps and autoresets together, and keeps the seconds of the steps alone in ``run.step_seconds``."""
+    probe = gym.make(env_id).unwrapped
+    action = np.tile(probe.action_space.sample(), (num_envs, 1))
+    max_steps = probe.max_steps
+    envs = gym.make_vec(env_id, num_envs=num_envs, vectorization_mode="vector_entry_point")
+    envs.reset(seed=0)
+
+    def run() -> tuple[int, float]:
+        stepping = resetting = 0.0
+        for _ in range(episodes):
+            start = time.perf_counter()
+            for _ in range(max_steps):
+                envs.step(action)
+            ended = time.perf_counter()
+            envs.step(action)  # the autoreset
+            stepping, resetting = stepping + ended - start, resetting + time.perf_counter() - ended
+        run.step_seconds.append(stepping)
+        return episodes * max_steps * num_envs, stepping + resetting
+
+    run.step_seconds = []
+    run.transitions = episodes * max_steps * num_envs
+    return run
+
+
+def reset_medians(env_ids: tuple[str, ...], resets: int) -> dict[str, float]:
+    """The median seconds of ``resets`` resets of a single env of each id (``gymnasium.make``; after a first
+    seeded reset), printed in ms."""
+    medians = {}
+    for env_id in env_ids:
+        env = gym.make(env_id)
+        env.reset(seed=0)
+        seconds = []
+        for _ in range(resets):
+            start = time.perf_counter()
+            env.reset()
+            seconds.append(time.perf_counter() - start)
+        medians[env_id] = float(np.median(seconds))
+        print(f"  reset {env_id:36s} median {medians[env_id] * 1e3:8.3f} ms of {resets}")
+    return medians
+
+
 def profile(runs: dict[str, tuple[Callable[[], tuple[int, float]], int]], top: int) -> None:
     """Print the ``top`` functions by own time of one (untimed) call of each run (after a warm-up call), per
     step: each run is given with its env-steps per step (1, or N for a vector env). cProfile's own overhead per
@@ -126,11 +178,39 @@ def profile(runs: dict[str, tuple[Callable[[], tuple[int, float]], int]], top: i
             print(f"{own_s / steps * 1e6:8.2f} {cumulative_s / steps * 1e6:8.2f} {calls / steps:6.2f}  {where}")
 
 
+def autoreset_figures(args) -> None:
+    """Print (and with ``--json`` write) the training id's vector env with and without its autoresets beside
+    CartPole-v1's, and the single-env reset medians."""
+    n = VECTOR_SIZES[-1]
+    train = train_vector(n, 1)
+    runs = {f"JeffBTrain-v1 vector N={n} autoreset": train,
+            f"CartPole-v1 vector N={CARTPOLE_ENVS}": vector_env("CartPole-v1", CARTPOLE_ENVS, 1000,
+                                                                 np.arange(CARTPOLE_ENVS) % 2)}
+    rates = best_rates(runs, args.repeats)
+    print("single-env resets:")
+    medians = reset_medians(ENV_IDS, args.resets)
+    load = os.getloadavg()[0]
+    figures = {"train_vector_4096_autoreset_steps_per_s": rates[f"JeffBTrain-v1 vector N={n} autoreset"],
+               "train_vector_4096_step_only_steps_per_s": train.transitions / min(train.step_seconds),
+               "cartpole_vector_4096_steps_per_s": rates[f"CartPole-v1 vector N={CARTPOLE_ENVS}"],
+               "reset_median_s": medians, "load_average_1min_after": load, "repeats": args.repeats}
+    print(f"JeffBTrain-v1 vector N={n}: {figures['train_vector_4096_autoreset_steps_per_s']:,.0f} env-steps/s with "
+          f"its autoresets, {figures['train_vector_4096_step_only_steps_per_s']:,.0f} steps alone; CartPole-v1 "
+          f"{figures['cartpole_vector_4096_steps_per_s']:,.0f} with its own; load average {load:.2f} after")
+    if args.json:
+        with open(args.json, "w") as f:
+            json.dump(figures, f, indent=2)
+
+
 def main(argv=None) -> None:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--json", metavar="PATH", help="also write the figures to PATH")
     p.add_argument("--repeats", type=int, default=3, help="timed runs per figure, best kept (default: %(default)s)")
     p.add_argument("--single-episodes", type=int, default=10, help="JeffB episodes per single-env run")
+    p.add_argument("--resets", type=int, default=100,
+                   help="single-env resets per id for the median (default: %(default)s)")
+    p.add_argument("--autoreset", action="store_true",
+                   help="only the training id's autoreset figures beside CartPole-v1's, and the reset medians")
     p.add_argument("--profile", action="store_true",
                    help="instead of the figures, profile one single-env run and one vector run at N=4096")
     p.add_argument("--top", type=int, default=15, help="entries printed per profile (default: %(default)s)")
@@ -144,6 +224,9 @@ def main(argv=None) -> None:
 
     load_before = os.getloadavg()
     print(f"{os.cpu_count()} CPUs, load average {load_before[0]:.2f} (1 min) before the runs")
+    if args.autoreset:
+        autoreset_figures(args)
+        return
     max_steps = gym.make(JEFFB).unwrapped.max_steps
     single_steps = args.single_episodes * max_steps
     runs = {"JeffB-v1 single (make)": single_env(JEFFB, single_steps),
@@ -154,6 +237,7 @@ def main(argv=None) -> None:
     n = VECTOR_SIZES[-1]
     for env_id in VALVE_IDS:
         runs[f"{env_id.split('/')[1]} vector N={n}"] = jeffb_vector(n, 1, env_id)
+    train = runs[f"JeffBTrain-v1 vector N={n} autoreset"] = train_vector(n, 1)
     cartpole_action = np.arange(CARTPOLE_ENVS) % 2  # constant pushes: episodes of about ten steps
     runs[f"CartPole-v1 vector N={CARTPOLE_ENVS}"] = vector_env("CartPole-v1", CARTPOLE_ENVS, 1000, cartpole_action)
     rates = best_rates(runs, args.repeats)
@@ -161,6 +245,10 @@ def main(argv=None) -> None:
     vector = {str(n): rates[f"JeffB-v1 vector N={n}"] for n in VECTOR_SIZES}
     cartpole = rates[f"CartPole-v1 vector N={CARTPOLE_ENVS}"]
     valves = {env_id: rates[f"{env_id.split('/')[1]} vector N={VECTOR_SIZES[-1]}"] for env_id in VALVE_IDS}
+    train_rate = rates[f"JeffBTrain-v1 vector N={n} autoreset"]
+    train_steps_only = train.transitions / min(train.step_seconds)
+    print("single-env resets:")
+    medians = reset_medians(ENV_IDS, args.resets)
     bytes_per_env = runs[f"JeffB-v1 vector N={VECTOR_SIZES[-1]}"].envs.unwrapped.bytes_per_env
     load_after = os.getloadavg()
 
@@ -171,6 +259,9 @@ def main(argv=None) -> None:
         "cartpole_vector_4096_steps_per_s": cartpole,
         "valve_vector_4096_steps_per_s": valves,
         "valve_vector_4096_vs_ideal": {env_id: rate / vector["4096"] for env_id, rate in valves.items()},
+        "train_vector_4096_autoreset_steps_per_s": train_rate,
+        "train_vector_4096_step_only_steps_per_s": train_steps_only,
+        "reset_median_s": medians,
         "bytes_per_env": bytes_per_env,
         "single_vs_pendulum": single / pendulum,
         "vector_4096_vs_cartpole_4096": vector["4096"] / cartpole,
@@ -186,6 +277,10 @@ def main(argv=None) -> None:
     for env_id, rate in valves.items():
         print(f"{env_id.split('/')[1]:<22s} vector N=4096 {rate:14,.0f} env-steps/s = {rate / vector['4096']:.2f} x "
               f"the ideal actuator's")
+    print(f"JeffBTrain-v1 vector N={n}: {train_rate:14,.0f} env-steps/s with its autoresets "
+          f"({train.transitions // n}-step episodes), {train_steps_only:,.0f} steps alone; CartPole-v1 "
+          f"{cartpole:,.0f} with its own (about ten steps an episode)")
+    print(f"single-env reset medians: worst {max(medians.values()) * 1e3:.3f} ms ({max(medians, key=medians.get)})")
     print(f"memory          {bytes_per_env:14,.0f} bytes per env (wave record of a {max_steps}-step episode + state)")
     print(f"load average    {load_before[0]:.2f} -> {load_after[0]:.2f} (1 min) on {os.cpu_count()} CPUs")
     if args.json:

@@ -8,11 +8,11 @@ from functools import lru_cache
 import numpy as np
 
 from ..actuators import Actuators, CommandPath, IdealActuator
-from ..constants import GRAVITY_M_S2
+from ..batch_setup import CraftArrays, bow_sigmas, discretise_many
 from ..parameters import NOMINAL, ModelParameters
 from ..presets import passive_model
 from ..responses import PassiveModel
-from ..state_space import DiscreteModel, continuous_model, discretise
+from ..state_space import DiscreteModel, continuous_model
 from ..valves import LinearValve, NonlinearValve
 from ..waves import Sea
 
@@ -34,17 +34,21 @@ def craft_dynamics(speed_kn: float, condition: str, actuators: Actuators, dt_s: 
     """The :class:`CraftDynamics` at ``speed_kn`` (kn) and ``condition`` of the craft off the nominal one by
     ``parameters`` (its derivatives, mass, CG and actuator authority); cached per configuration (an episode's drawn
     craft calls ``craft_dynamics.__wrapped__``)."""
-    model = passive_model(speed_kn, condition, parameters)
-    if parameters.authority_scale != 1:
-        actuators = replace(actuators, max_pressure_ratio=actuators.max_pressure_ratio * parameters.authority_scale)
-    cont = continuous_model(model, actuators)
-    return CraftDynamics(
-        model,
-        actuators,
-        discretise(cont, dt_s),
-        cont.bow @ cont.accel,
-        actuators.max_pressure_pa(model.craft),
-    )
+    return crafts_dynamics([passive_model(speed_kn, condition, parameters)], actuators, dt_s, [parameters])[0]
+
+
+def crafts_dynamics(models: list[PassiveModel], actuators: Actuators, dt_s: float,
+                    parameters: list[ModelParameters]) -> list[CraftDynamics]:
+    """The :class:`CraftDynamics` of each passive model with ``actuators``, its authority scaled by its
+    ``parameters``, discretised at ``dt_s`` (s) in one batched matrix exponential
+    (:func:`~aalc_gym.batch_setup.discretise_many`)."""
+    scaled = [actuators if p.authority_scale == 1 else
+              replace(actuators, max_pressure_ratio=actuators.max_pressure_ratio * p.authority_scale)
+              for p in parameters]
+    conts = [continuous_model(m, a) for m, a in zip(models, scaled, strict=True)]
+    phi, gamma = discretise_many(conts, dt_s)
+    return [CraftDynamics(m, a, DiscreteModel(c, float(dt_s), p, g), c.bow @ c.accel, a.max_pressure_pa(m.craft))
+            for m, a, c, p, g in zip(models, scaled, conts, phi, gamma, strict=True)]
 
 
 def command_slew(dyn: CraftDynamics) -> float:
@@ -64,9 +68,9 @@ def command_path(valve: LinearValve | NonlinearValve | None, dynamics: list[Craf
 @lru_cache(maxsize=256)
 def passive_sigmas(model: PassiveModel, sea: Sea) -> tuple[float, float]:
     """Standard deviations of the passive craft's bow acceleration (m/s^2) and relative bow motion (m)
-    in an irregular ``sea``, from the frequency domain."""
-    sig = model.significant_values(sea)
-    return sig["bow_accel_g"] * GRAVITY_M_S2 / 4, sig["rel_bow_motion_m"] / 4
+    in an irregular ``sea``, from the frequency domain (:func:`~aalc_gym.batch_setup.bow_sigmas`)."""
+    sigma_a, sigma_s = bow_sigmas(CraftArrays.of([model]), sea)[0].tolist()
+    return sigma_a, sigma_s
 
 
 def regular_sigmas(model: PassiveModel, omega_rad_s: float, amplitude_m: float) -> tuple[float, float]:

@@ -15,22 +15,23 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from ..actuators import Actuators
+from ..batch_setup import CraftArrays, bow_sigmas, wave_transfers
+from ..constants import knots_to_m_s
 from ..craft import CONDITIONS
 from ..derivatives import check_speed
 from ..parameters import DERIVATIVE_BAND, LCG_BAND_M, MASS_BAND, NOMINAL, ModelParameters
-from ..presets import SEA_STATES, sea_state
+from ..presets import SEA_STATES, passive_model, sea_state
 from ..realisations import (
     WaveComponents,
     WaveTransfer,
     harmonic_grid,
     record_samples,
     regular_components,
-    wave_transfer,
 )
 from ..validation import one_of
 from ..waves import SPECTRA, Sea
 from . import bounds
-from .dynamics import CraftDynamics, craft_dynamics, passive_sigmas, regular_sigmas
+from .dynamics import CraftDynamics, crafts_dynamics, regular_sigmas
 from .sensors import MEASURED_MOTION_CHANNELS, draw_sensor_errors
 
 if TYPE_CHECKING:  # the settings import the stepper and the episode draw
@@ -115,29 +116,77 @@ def draw_episode(settings: EnvSettings, rng: np.random.Generator, options: dict[
     max_steps, model error band, sensor noise) and ``rng``, with the reset ``options``: speed, condition, sea,
     the wave phases, the true craft (with ``model_error_band`` > 0 and no ``model_parameters`` option), then
     the sensor errors (with ``sensor_noise_scale`` > 0), in that order, so that the draws of an env without
-    model error or sensor noise are unchanged. The nominal craft's set-up is cached per configuration; a drawn
-    or given craft's is built for its episode alone (the caches stay the configurations')."""
+    model error or sensor noise are unchanged. :func:`draw_episodes` of one generator."""
+    return draw_episodes(settings, [rng], options)[0]
+
+
+def draw_episodes(settings: EnvSettings, rngs: list[np.random.Generator],
+                  options: dict[str, Any] | None) -> list[Episode]:
+    """:func:`draw_episode` from each generator, the episodes' set-ups built together.
+
+    A set-up at a fixed speed (one speed, or the ``speed_kn`` option) is the configuration's, cached on its exact
+    inputs (:func:`episode_setup`); the set-ups at speeds drawn from a range, and those of drawn or given crafts,
+    are each episode's own, built in one batch (:func:`episode_setups`: the same set-up to rounding)."""
     opts = bounds.reset_options(options, tuple(SEA_STATES), CONDITIONS, SPECTRA)
-    speed_kn = check_speed(opts.get("speed_kn", rng.uniform(*settings.speed_range_kn)))
-    condition = one_of("condition", opts.get("condition", _draw(rng, settings.conditions)), CONDITIONS)
+    cached = "speed_kn" in opts or settings.speed_range_kn[0] == settings.speed_range_kn[1]
+    config = settings.actuators, settings.dt_s, settings.max_steps, settings.trough_depth_ratio
+    draws = []
+    for rng in rngs:
+        speed_kn = check_speed(opts.get("speed_kn", rng.uniform(*settings.speed_range_kn)))
+        condition = one_of("condition", opts.get("condition", _draw(rng, settings.conditions)), CONDITIONS)
+        waves: Sea | tuple[float, float]
+        if opts.get("waves") == "regular":
+            waves = (opts["wave_height_m"], opts["wavelength_m"])
+        else:
+            waves = _sea(settings, rng, opts)
+        setup = episode_setup(speed_kn, condition, waves, *config) if cached else None
+        components = setup.components if setup else wave_components(speed_kn, waves, settings.dt_s,
+                                                                        settings.max_steps)
+        phases = np.zeros(1) if components.period_s is None else rng.random(components.phase_rad.size) * (2 * np.pi)
+        parameters: ModelParameters | None = opts.get("model_parameters")
+        if parameters is None and settings.model_error_band > 0:
+            parameters = ModelParameters.draw(rng, *model_error_bands(settings.model_error_band))
+        errors = None
+        if settings.sensor_noise_scale > 0:
+            errors = draw_sensor_errors(rng, settings.n_compartments + MEASURED_MOTION_CHANNELS, settings.max_steps)
+        draws.append((SetupInputs(speed_kn, condition, waves, components), setup, phases, parameters, errors))
+    # the set-ups to build: the nominal craft's of the uncached draws, then every drawn or given craft's
+    todo = [(inputs, NOMINAL) for inputs, setup, *_ in draws if setup is None]
+    todo += [(inputs, p) for inputs, _, _, p, _ in draws if p is not None and not p.is_nominal]
+    built = iter(episode_setups(todo, *config))
+    nominals = [next(built) if setup is None else setup for _, setup, *_ in draws]  # todo's order
+    episodes = []
+    for nominal, (_, _, phases, parameters, errors) in zip(nominals, draws, strict=True):
+        true = nominal if parameters is None or parameters.is_nominal else next(built)
+        episodes.append(Episode(true, phases, None if true is nominal else nominal, parameters is not None, errors))
+    return episodes
+
+
+@dataclass(frozen=True)
+class SetupInputs:
+    """What an episode set-up is built from besides the craft: speed (kn), condition, waves (an irregular sea, or
+    a regular wave's height and length, m) and the waves' components (phase 0)."""
+
+    speed_kn: float
+    condition: str
     waves: Sea | tuple[float, float]
-    if opts.get("waves") == "regular":
-        waves = (opts["wave_height_m"], opts["wavelength_m"])
-    else:
-        waves = _sea(settings, rng, opts)
-    setup = episode_setup(speed_kn, condition, waves, settings.actuators, settings.dt_s, settings.max_steps,
-                          settings.trough_depth_ratio)
-    phases = np.zeros(1) if setup.sea is None else rng.random(setup.components.phase_rad.size) * (2 * np.pi)
-    parameters: ModelParameters | None = opts.get("model_parameters")
-    if parameters is None and settings.model_error_band > 0:
-        parameters = ModelParameters.draw(rng, *model_error_bands(settings.model_error_band))
-    true = setup if parameters is None or parameters.is_nominal else episode_setup.__wrapped__(
-        speed_kn, condition, waves, settings.actuators, settings.dt_s, settings.max_steps,
-        settings.trough_depth_ratio, parameters)
-    errors = None
-    if settings.sensor_noise_scale > 0:
-        errors = draw_sensor_errors(rng, settings.n_compartments + MEASURED_MOTION_CHANNELS, settings.max_steps)
-    return Episode(true, phases, None if true is setup else setup, parameters is not None, errors)
+    components: WaveComponents
+
+
+def wave_components(speed_kn: float, waves: Sea | tuple[float, float], dt_s: float,
+                    max_steps: int) -> WaveComponents:
+    """The components (phase 0) of ``waves`` met at ``speed_kn`` (kn) over a record of ``max_steps`` steps of
+    ``dt_s`` (s): an irregular sea's harmonics of the record period, or a regular wave (height, length m)."""
+    if not isinstance(waves, Sea):
+        return regular_components(*waves)
+    period_s = record_samples(max_steps, dt_s) * dt_s
+    omega, amplitude = harmonic_grid(waves, knots_to_m_s(speed_kn), period_s)
+    if omega.size > bounds.MAX_WAVE_COMPONENTS:
+        raise ValueError(
+            f"a sea of tp_s = {waves.tp_s:g} s at {speed_kn:g} kn over a {period_s:g}-s record needs {omega.size} "
+            f"wave components, more than {bounds.MAX_WAVE_COMPONENTS}: use a longer tp_s or a shorter "
+            f"episode (max_duration_seconds)")
+    return WaveComponents(omega, amplitude, np.zeros(omega.size), period_s)
 
 
 def model_error_bands(band: float) -> tuple[float, float, float]:
@@ -154,40 +203,73 @@ def episode_setup(speed_kn: float, condition: str, waves: Sea | tuple[float, flo
                   parameters: ModelParameters = NOMINAL) -> EpisodeSetup:
     """The :class:`EpisodeSetup` at ``speed_kn`` (kn) and ``condition`` in ``waves``: an irregular sea, or a regular
     wave's (height m, length m); for ``max_steps`` steps of ``dt_s`` (s); of the craft off the nominal one by
-    ``parameters`` (its dynamics, wave excitation and passive sigmas; uncached below this function for a craft
-    off the nominal). The bow clearance is H_c minus the trough depth: ``trough_depth_ratio`` x Hs in an
-    irregular sea, half the height of a regular wave."""
-    nominal = parameters.is_nominal
-    dyn = (craft_dynamics if nominal else craft_dynamics.__wrapped__)(speed_kn, condition, actuators, dt_s,
-                                                                     parameters)
-    if isinstance(waves, Sea):
-        sea = waves
-        period_s = record_samples(max_steps, dt_s) * dt_s
-        omega, amplitude = harmonic_grid(sea, dyn.model.speed_m_s, period_s)
-        if omega.size > bounds.MAX_WAVE_COMPONENTS:
-            raise ValueError(
-                f"a sea of tp_s = {sea.tp_s:g} s at {speed_kn:g} kn over a {period_s:g}-s record needs {omega.size} "
-                f"wave components, more than {bounds.MAX_WAVE_COMPONENTS}: use a longer tp_s or a shorter "
-                f"episode (max_duration_seconds)")
-        components = WaveComponents(omega, amplitude, np.zeros(omega.size), period_s)
-        sigmas = (passive_sigmas if nominal else passive_sigmas.__wrapped__)(dyn.model, sea)
-        trough_m = trough_depth_ratio * sea.hs_m
-    else:
-        sea = None
-        components = regular_components(*waves)
-        sigmas = regular_sigmas(dyn.model, components.omega_rad_s[0], components.amplitude_m[0])
-        trough_m = components.amplitude_m[0]
-    cushion_height_m = dyn.model.craft.cushion_height_m
-    clearance_m = cushion_height_m - trough_m
-    if clearance_m <= 0:
-        raise ValueError(
-            f"waves too high for the cushion: the trough depth (trough_depth_ratio x hs_m, or wave_height_m / 2 "
-            f"of a regular wave) must stay below the cushion height {cushion_height_m} m, got {trough_m:.3f} m"
-        )
-    transfer = wave_transfer(dyn.model, dyn.discrete, components.omega_rad_s)
-    for array in (*vars(transfer).values(), components.omega_rad_s, components.amplitude_m, components.phase_rad):
-        array.setflags(write=False)  # shared by every episode of this setup
-    return EpisodeSetup(speed_kn, condition, dyn, sea, components, transfer, sigmas, float(clearance_m), parameters)
+    ``parameters``; cached on these exact inputs (an episode's own set-ups come from :func:`episode_setups`)."""
+    inputs = SetupInputs(speed_kn, condition, waves, wave_components(speed_kn, waves, dt_s, max_steps))
+    return episode_setups([(inputs, parameters)], actuators, dt_s, max_steps, trough_depth_ratio)[0]
+
+
+TRANSFER_CHUNK = 256
+"""Set-ups whose wave transfers are computed together (their working arrays a few tens of MB)."""
+
+
+def episode_setups(todo: list[tuple[SetupInputs, ModelParameters]], actuators: Actuators, dt_s: float,
+                   max_steps: int, trough_depth_ratio: float = 0.5) -> list[EpisodeSetup]:
+    """The :class:`EpisodeSetup` of each (inputs, craft) of ``todo``, for ``max_steps`` steps of ``dt_s`` (s), built
+    together: one matrix exponential for all discretisations, the passive sigmas of each sea in one batch and
+    the wave transfers in batches (:mod:`aalc_gym.batch_setup`). The bow clearance is H_c minus the trough
+    depth: ``trough_depth_ratio`` x Hs in an irregular sea, half the height of a regular wave."""
+    if not todo:
+        return []
+    models = [passive_model(i.speed_kn, i.condition, p) for i, p in todo]
+    dynamics = crafts_dynamics(models, actuators, dt_s, [p for _, p in todo])
+    crafts = CraftArrays.of(models)
+    sigmas: list[tuple[float, float]] = [(0.0, 0.0)] * len(todo)
+    seas: dict[Sea, list[int]] = {}
+    for n, (inputs, _) in enumerate(todo):
+        if isinstance(inputs.waves, Sea):
+            seas.setdefault(inputs.waves, []).append(n)
+        else:
+            c = inputs.components
+            sigmas[n] = regular_sigmas(models[n], c.omega_rad_s[0], c.amplitude_m[0])
+    for sea, members in seas.items():
+        for n, sigma in zip(members, bow_sigmas(crafts.rows(np.array(members)), sea).tolist(), strict=True):
+            sigmas[n] = (sigma[0], sigma[1])
+    setups = []
+    for start in range(0, len(todo), TRANSFER_CHUNK):
+        rows = slice(start, start + TRANSFER_CHUNK)
+        for n, transfer in enumerate(_transfers(crafts.rows(rows), dynamics[rows],
+                                                [i.components for i, _ in todo[rows]], dt_s), start):
+            inputs, parameters = todo[n]
+            waves, c, model = inputs.waves, inputs.components, models[n]
+            trough_m = trough_depth_ratio * waves.hs_m if isinstance(waves, Sea) else c.amplitude_m[0]
+            clearance_m = model.craft.cushion_height_m - trough_m
+            if clearance_m <= 0:
+                raise ValueError(
+                    f"waves too high for the cushion: the trough depth (trough_depth_ratio x hs_m, or wave_height_m "
+                    f"/ 2 of a regular wave) must stay below the cushion height {model.craft.cushion_height_m} m, "
+                    f"got {trough_m:.3f} m")
+            for array in (*vars(transfer).values(), c.omega_rad_s, c.amplitude_m, c.phase_rad):
+                array.setflags(write=False)  # shared by every episode of this setup
+            setups.append(EpisodeSetup(inputs.speed_kn, inputs.condition, dynamics[n],
+                                       waves if isinstance(waves, Sea) else None, c, transfer, sigmas[n],
+                                       float(clearance_m), parameters))
+    return setups
+
+
+def _transfers(crafts: CraftArrays, dynamics: list[CraftDynamics], components: list[WaveComponents],
+               dt_s: float) -> list[WaveTransfer]:
+    """The :class:`~aalc_gym.realisations.WaveTransfer` of each craft's components, computed on the components
+    padded to the longest (with the first one's frequency)."""
+    sizes = [c.omega_rad_s.size for c in components]
+    omega = np.empty((len(sizes), max(sizes)))
+    for row, c in zip(omega, components, strict=True):
+        row[: c.omega_rad_s.size] = c.omega_rad_s
+        row[c.omega_rad_s.size :] = c.omega_rad_s[0]
+    phi = np.stack([d.discrete.phi for d in dynamics])
+    accel_w = np.stack([d.discrete.continuous.accel_w for d in dynamics])
+    we, channels, initial = wave_transfers(crafts, phi, accel_w, dt_s, omega)
+    return [WaveTransfer(we[n, :size].copy(), channels[n, :size].copy(), initial[n, :size].copy())
+            for n, size in enumerate(sizes)]
 
 
 def _draw(rng: np.random.Generator, choices: tuple):

@@ -38,16 +38,18 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from ..actuators import CommandPath, IdealActuator, clip
-from ..realisations import synthesise
+from ..realisations import SYNTHESIS_CHUNK, synthesise, synthesise_many
 from .dynamics import CraftDynamics, command_path
 from .episode import Episode
 from .sensors import noise_std
 from .task import (
+    HEAVE_RATE_SCALE_M_S,
     HEAVE_SCALE_M,
     INFO_ROWS,
     N_MOTION_STATES,
     OBS_BOUND,
     OUTPUT_SCALE,
+    PITCH_RATE_SCALE_RAD_S,
     PITCH_SCALE_RAD,
     PRESSURE_ROWS,
     REFERENCE_SPEED_KN,
@@ -92,6 +94,19 @@ def record_gain(setup) -> np.ndarray:
     outputs = increment @ output_matrix(dyn)[:, :N_WAVE_STATES].T + ahead * waves
     gain = np.hstack([increment * observation_scale(dyn)[:N_WAVE_STATES], outputs * OUTPUT_SCALE[:, 0]])
     return setup.components.amplitude_m[:, None] * gain
+
+
+def record_gains(channels: np.ndarray, omega_e_rad_s: np.ndarray, amplitude_m: np.ndarray, outputs: np.ndarray,
+                 dt_s: float) -> np.ndarray:
+    """:func:`record_gain` of N set-ups from their transfers' ``channels`` (N, J, 6) at encounter frequencies
+    ``omega_e_rad_s`` (N, J) (rad/s), the components' amplitudes (N, J) (m), and the transposed motion columns of
+    their output matrices ``outputs`` (N, 4, 2) (:func:`.task.output_matrix`), at steps of ``dt_s`` (s)."""
+    increment, waves = channels[..., :N_WAVE_STATES], channels[..., N_WAVE_STATES:]
+    ahead = np.exp(1j * omega_e_rad_s * dt_s)[..., None]  # w at t_{k+1}
+    bow = increment @ outputs + ahead * waves
+    scale = np.array([1 / HEAVE_SCALE_M, 1 / PITCH_SCALE_RAD, 1 / HEAVE_RATE_SCALE_M_S, 1 / PITCH_RATE_SCALE_RAD_S])
+    gain = np.concatenate([increment * scale, bow * OUTPUT_SCALE[:, 0]], axis=-1)
+    return amplitude_m[..., None] * gain
 
 
 class BatchStepper:
@@ -178,6 +193,9 @@ class BatchStepper:
         groups: dict[int, list[int]] = {}
         for i, s in enumerate(setups):
             groups.setdefault(id(s), []).append(i)
+        if len(groups) > 1 and all(s.components.period_s is not None for s in setups):
+            initial[:] = self._synthesise_each(episodes).T
+            groups = {}
         for members in groups.values():
             s = setups[members[0]]
             phases = np.stack([episodes[i].phase_rad for i in members])
@@ -203,6 +221,36 @@ class BatchStepper:
         if self.history_steps:  # before the first step the history holds the first samples
             self._sense(self._history[:, 0])
             self._history[:, 1:] = self._history[:, :1]
+
+    def _synthesise_each(self, episodes: list[Episode]) -> np.ndarray:
+        """Write the records of episodes of irregular seas with set-ups of their own, synthesised together in
+        chunks (:func:`~aalc_gym.realisations.synthesise_many`, their components padded to the chunk's longest);
+        returns their values at t = 0 (N, 6)."""
+        initial = np.empty((self.n, RECORD_CHANNELS))
+        for first in range(0, self.n, SYNTHESIS_CHUNK):
+            rows = slice(first, first + SYNTHESIS_CHUNK)
+            chunk = episodes[rows]
+            count = np.array([e.phase_rad.size for e in chunk])
+            shape = (len(chunk), int(count.max()))
+            omega_e, phases, amplitude = np.zeros(shape), np.zeros(shape), np.zeros(shape)
+            channels = np.zeros(shape + (RECORD_CHANNELS,), complex)
+            start = np.zeros(shape + (RECORD_CHANNELS,), complex)
+            outputs = np.empty((len(chunk), N_WAVE_STATES, 2))
+            for i, (e, size) in enumerate(zip(chunk, count.tolist(), strict=True)):
+                s = e.setup
+                omega_e[i, :size], phases[i, :size] = s.transfer.omega_e_rad_s, e.phase_rad
+                amplitude[i, :size] = s.components.amplitude_m
+                channels[i, :size] = s.transfer.channels
+                start[i, :size, :N_WAVE_STATES] = s.transfer.initial_state
+                outputs[i] = output_matrix(s.dynamics)[:, :N_WAVE_STATES].T
+            start[..., N_WAVE_STATES:] = channels[..., N_WAVE_STATES:]
+            start *= amplitude[..., None]
+            gain = record_gains(channels, omega_e, amplitude, outputs, self.dt_s)
+            period_s = chunk[0].setup.components.period_s
+            assert period_s is not None  # irregular seas
+            initial[rows] = synthesise_many(omega_e, gain, phases, count, self.dt_s, period_s,
+                                            self._record[:, :, rows], start)
+        return initial
 
     @property
     def _raw_observation(self) -> np.ndarray:

@@ -12,7 +12,7 @@ from gymnasium.vector.utils import batch_space
 from ..validation import integer
 from . import bounds
 from .control import ControlModel, control_model
-from .episode import draw_episode
+from .episode import draw_episodes
 from .jeffb import env_spaces
 from .settings import EnvSettings
 from .stepper import BatchStepper
@@ -99,7 +99,7 @@ class JeffBVectorEnv(VectorEnv):
 
     def _start(self, options: dict[str, Any] | None) -> tuple[np.ndarray, dict[str, Any]]:
         assert self._generators is not None  # made by reset
-        self.episodes = [draw_episode(self.settings, rng, options) for rng in self._generators]
+        self.episodes = draw_episodes(self.settings, self._generators, options)
         self._stepper.start(self.episodes)
         self._autoreset = False
         info: dict[str, Any] = self._info(np.zeros(self.num_envs, bool))
