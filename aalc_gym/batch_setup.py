@@ -20,6 +20,7 @@ from functools import lru_cache
 import numpy as np
 from scipy.linalg import expm
 
+from .actuators import Actuators
 from .excitation import wave_motion
 from .responses import PassiveModel, spectral_grid
 from .state_space import ContinuousModel
@@ -188,6 +189,30 @@ def _sea_grid(sea: Sea, length_m: np.ndarray, bow_x_m: np.ndarray) -> tuple[np.n
 def _shared(values: np.ndarray) -> np.ndarray:
     """``values`` (N,), or its first entry alone (1,) if all are equal (a row that broadcasts)."""
     return values[:1] if (values == values[0]).all() else values
+
+
+def continuous_models(models: list[PassiveModel], actuators: list[Actuators]) -> list[ContinuousModel]:
+    """:func:`~aalc_gym.state_space.continuous_model` of each passive model with its actuators (all of one
+    layout and lag), the matrices formed for all crafts at once."""
+    n_u, tau = actuators[0].n_compartments, actuators[0].time_constant_s
+    if any(a.n_compartments != n_u or a.time_constant_s != tau for a in actuators):
+        raise ValueError("continuous_models takes actuators of one layout and time constant")
+    crafts = CraftArrays.of(models)
+    m_inv = np.linalg.inv(crafts.mass)
+    force_maps = [a.force_map(m.craft) for m, a in zip(models, actuators, strict=True)]
+    accel = np.concatenate([-m_inv @ crafts.stiffness, -m_inv @ crafts.damping, m_inv @ np.stack(force_maps)],
+                           axis=2)
+    n, n_x = len(models), 4 + n_u
+    a = np.zeros((n, n_x, n_x))
+    a[:, 0:2, 2:4] = np.eye(2)
+    a[:, 2:4] = accel
+    a[:, 4:, 4:] = -np.eye(n_u) / tau
+    b_u = np.zeros((n, n_x, n_u))
+    max_pressure_pa = np.array([act.max_pressure_pa(m.craft) for m, act in zip(models, actuators, strict=True)])
+    b_u[:, 4:] = np.eye(n_u) * (max_pressure_pa / tau)[:, None, None]
+    b_w = np.zeros((n, n_x, 2))
+    b_w[:, 2:4] = m_inv
+    return [ContinuousModel(a[i], b_u[i], b_w[i], accel[i], m_inv[i], m.craft.bow_x_m) for i, m in enumerate(models)]
 
 
 def discretise_many(continuous: list[ContinuousModel], dt_s: float) -> tuple[np.ndarray, np.ndarray]:

@@ -8,11 +8,11 @@ from functools import lru_cache
 import numpy as np
 
 from ..actuators import Actuators, CommandPath, IdealActuator
-from ..batch_setup import CraftArrays, bow_sigmas, discretise_many
+from ..batch_setup import CraftArrays, bow_sigmas, continuous_models, discretise_many
 from ..parameters import NOMINAL, ModelParameters
 from ..presets import passive_model
 from ..responses import PassiveModel
-from ..state_space import DiscreteModel, continuous_model
+from ..state_space import DiscreteModel
 from ..valves import LinearValve, NonlinearValve
 from ..waves import Sea
 
@@ -45,7 +45,7 @@ def crafts_dynamics(models: list[PassiveModel], actuators: Actuators, dt_s: floa
     scaled = [actuators if p.authority_scale == 1 else
               replace(actuators, max_pressure_ratio=actuators.max_pressure_ratio * p.authority_scale)
               for p in parameters]
-    conts = [continuous_model(m, a) for m, a in zip(models, scaled, strict=True)]
+    conts = continuous_models(models, scaled)
     phi, gamma = discretise_many(conts, dt_s)
     return [CraftDynamics(m, a, DiscreteModel(c, float(dt_s), p, g), c.bow @ c.accel, a.max_pressure_pa(m.craft))
             for m, a, c, p, g in zip(models, scaled, conts, phi, gamma, strict=True)]

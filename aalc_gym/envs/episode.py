@@ -208,8 +208,8 @@ def episode_setup(speed_kn: float, condition: str, waves: Sea | tuple[float, flo
     return episode_setups([(inputs, parameters)], actuators, dt_s, max_steps, trough_depth_ratio)[0]
 
 
-TRANSFER_CHUNK = 256
-"""Set-ups whose wave transfers are computed together (their working arrays a few tens of MB)."""
+TRANSFER_CHUNK = 16
+"""Set-ups whose wave transfers are computed together: their working arrays (about 100 kB each) stay in cache."""
 
 
 def episode_setups(todo: list[tuple[SetupInputs, ModelParameters]], actuators: Actuators, dt_s: float,

@@ -38,7 +38,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from ..actuators import CommandPath, IdealActuator, clip
-from ..realisations import SYNTHESIS_CHUNK, synthesise, synthesise_many
+from ..realisations import synthesise, synthesise_many
 from .dynamics import CraftDynamics, command_path
 from .episode import Episode
 from .sensors import noise_std
@@ -69,20 +69,28 @@ N_WAVE_STATES = N_MOTION_STATES
 RECORD_CHANNELS = 6
 """Channels of the record r_k: the first four states' and the two outputs' rows of the observation."""
 
-
-def scaled_outputs(dyn: CraftDynamics) -> np.ndarray:
-    """C_o = Y C D^-1 (2, n_x): Y y - Y w from D x."""
-    return OUTPUT_SCALE * output_matrix(dyn) / observation_scale(dyn)
+EACH_CHUNK = 16
+"""Episodes with set-ups of their own synthesised together: their padded working arrays stay in cache."""
 
 
-def step_matrix(dyn: CraftDynamics) -> np.ndarray:
-    """M (n_x + 2, n_x + 3 + n): [D x_{k+1}, Y y_{k+1}] - r_k from the working column z_k = [o_k, u_k]."""
-    n_x, n_u = dyn.discrete.gamma.shape
-    scale = observation_scale(dyn)
-    a = np.zeros((n_x, n_x + 3 + n_u))
-    a[:, :n_x] = scale[:, None] * dyn.discrete.phi / scale
-    a[:, n_x + 3 :] = scale[:, None] * dyn.discrete.gamma
-    return np.vstack([a, scaled_outputs(dyn) @ a])
+def step_matrices(dynamics: list[CraftDynamics]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Of crafts with ``dynamics``, stacked: the step matrices M (N, n_x + 2, n_x + 3 + n), [D x_{k+1}, Y y_{k+1}] - r_k
+    from the working column z_k = [o_k, u_k]; the scaled outputs C_o = Y C D^-1 (N, 2, n_x), Y y - Y w from D x;
+    and the observation scales D (N, n_x) (:func:`.task.observation_scale`)."""
+    phi = np.stack([d.discrete.phi for d in dynamics])
+    gamma = np.stack([d.discrete.gamma for d in dynamics])
+    n, n_x, n_u = gamma.shape
+    scale = np.empty((n, n_x))
+    scale[:, :N_WAVE_STATES] = observation_scale(dynamics[0])[:N_WAVE_STATES]
+    scale[:, N_WAVE_STATES:] = 1 / np.array([d.max_pressure_pa for d in dynamics])[:, None]
+    c = np.zeros((n, 2, n_x))
+    c[:, 0] = [d.bow_accel for d in dynamics]
+    c[:, 1, :2] = [d.discrete.continuous.bow for d in dynamics]  # s = h - x_B theta + eta_B
+    outputs = OUTPUT_SCALE * c / scale[:, None]
+    a = np.zeros((n, n_x, n_x + 3 + n_u))
+    a[:, :, :n_x] = scale[:, :, None] * phi / scale[:, None]
+    a[:, :, n_x + 3 :] = scale[:, :, None] * gamma
+    return np.concatenate([a, outputs @ a], axis=1), outputs, scale
 
 
 def record_gain(setup) -> np.ndarray:
@@ -161,9 +169,9 @@ class BatchStepper:
         setups = [e.setup for e in episodes]
         shared = all(s.dynamics is setups[0].dynamics for s in setups)
         per_craft = [s.dynamics for s in (setups[:1] if shared else setups)]
-        self._step = _product(_stack([step_matrix(d) for d in per_craft]))
-        outputs = _product(_stack([scaled_outputs(d) for d in per_craft]))
-        scale = np.stack([observation_scale(d) for d in per_craft], axis=1)  # (n_x, N or 1)
+        steps, scaled_outputs, scales = step_matrices(per_craft)
+        self._step, outputs = _product(_stack(steps)), _product(_stack(scaled_outputs))
+        scale = scales.T  # (n_x, N or 1)
         self._state_scale = scale
         # the info from the raw observation's rows: h, theta (deg), rates, dp (Pa), then a_B (g) and s (m)
         info_scale = 1 / scale
@@ -227,8 +235,8 @@ class BatchStepper:
         chunks (:func:`~aalc_gym.realisations.synthesise_many`, their components padded to the chunk's longest);
         returns their values at t = 0 (N, 6)."""
         initial = np.empty((self.n, RECORD_CHANNELS))
-        for first in range(0, self.n, SYNTHESIS_CHUNK):
-            rows = slice(first, first + SYNTHESIS_CHUNK)
+        for first in range(0, self.n, EACH_CHUNK):
+            rows = slice(first, first + EACH_CHUNK)
             chunk = episodes[rows]
             count = np.array([e.phase_rad.size for e in chunk])
             shape = (len(chunk), int(count.max()))
@@ -410,9 +418,9 @@ def _finite_sum(a: np.ndarray) -> bool:
     return math.isfinite(sum(a.tolist()) if a.ndim == 1 else np.add.reduce(a, axis=None))
 
 
-def _stack(matrices: list[np.ndarray]) -> np.ndarray:
-    """The one shared matrix, or the crafts' matrices stacked (N, ., .)."""
-    return matrices[0] if len(matrices) == 1 else np.stack(matrices)
+def _stack(matrices: np.ndarray) -> np.ndarray:
+    """The one shared matrix of a stack (1, ., .), or the crafts' stacked matrices (N, ., .)."""
+    return matrices[0] if len(matrices) == 1 else matrices
 
 
 def _product(matrix: np.ndarray):

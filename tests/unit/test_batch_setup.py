@@ -149,3 +149,17 @@ def test_a_batch_of_draws_is_each_draw_alone(kwargs):
         np.testing.assert_allclose(together._record[:, :, i], single._record[:, :, 0], rtol=0,
                                    atol=1e-6 * np.abs(single._record).max())
         np.testing.assert_allclose(together.observation()[i], single.observation()[0], rtol=1e-5, atol=1e-6)
+
+
+def test_batched_continuous_models_are_each_crafts():
+    from aalc_gym.batch_setup import continuous_models
+
+    models = crafts(20, seed=3, drawn=True)
+    actuators = [Actuators(2, max_pressure_ratio=0.1 + 0.01 * i) for i in range(len(models))]
+    for model, a, batch in zip(models, actuators, continuous_models(models, actuators), strict=True):
+        one = continuous_model(model, a)
+        for name in ("a", "b_u", "b_w", "accel", "accel_w"):
+            np.testing.assert_allclose(getattr(batch, name), getattr(one, name), rtol=1e-14, atol=0, err_msg=name)
+        assert batch.bow_x_m == one.bow_x_m
+    with pytest.raises(ValueError, match="one layout"):
+        continuous_models(models[:2], [Actuators(2), Actuators(4)])
