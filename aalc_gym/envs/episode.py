@@ -9,7 +9,7 @@ i reproduces the single env seeded alike.
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
-from functools import lru_cache
+from functools import cached_property, lru_cache
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -75,10 +75,14 @@ class Episode:
     Attributes:
         setup: the true plant's set-up: its dynamics, wave excitation and passive sigmas drive the episode.
         phase_rad: the wave components' phases, rad.
-        nominal: the nominal craft's set-up (the cached one of the configuration), or None if ``setup`` is it.
+        nominal: the nominal craft's set-up (the cached one of the configuration), or None if ``setup`` is it or
+            it is built when first asked for (``design``).
         reports_parameters: whether the reset info reports ``setup.parameters`` (drawn or given).
         sensor_errors: with sensor noise, the episode's standard normals of the measured channels' bias and
             white noise (:func:`~aalc_gym.envs.sensors.draw_sensor_errors`), else None.
+        design: for a craft off the nominal one at a speed of its own, what the nominal craft's set-up is built
+            from when :attr:`nominal_setup` is first asked for (its :class:`SetupInputs` and the arguments of
+            :func:`episode_setups` after them); nothing in the episode's steps needs it.
     """
 
     setup: EpisodeSetup
@@ -86,11 +90,17 @@ class Episode:
     nominal: EpisodeSetup | None = None
     reports_parameters: bool = False
     sensor_errors: np.ndarray | None = None
+    design: tuple | None = None
 
-    @property
+    @cached_property
     def nominal_setup(self) -> EpisodeSetup:
         """The nominal craft's set-up in the episode's waves: the design model's."""
-        return self.setup if self.nominal is None else self.nominal
+        if self.nominal is not None:
+            return self.nominal
+        if self.design is not None:
+            inputs, *config = self.design
+            return episode_setups([(inputs, NOMINAL)], *config)[0]
+        return self.setup
 
     @property
     def waves(self) -> WaveComponents:
@@ -150,15 +160,20 @@ def draw_episodes(settings: EnvSettings, rngs: list[np.random.Generator],
         if settings.sensor_noise_scale > 0:
             errors = draw_sensor_errors(rng, settings.n_compartments + MEASURED_MOTION_CHANNELS, settings.max_steps)
         draws.append((SetupInputs(speed_kn, condition, waves, components), setup, phases, parameters, errors))
-    # the set-ups to build: the nominal craft's of the uncached draws, then every drawn or given craft's
-    todo = [(inputs, NOMINAL) for inputs, setup, *_ in draws if setup is None]
-    todo += [(inputs, p) for inputs, _, _, p, _ in draws if p is not None and not p.is_nominal]
+    # the set-ups to build: every drawn or given craft's, and the nominal craft's of the uncached draws that sail it
+    # (a drawn craft's nominal one is built if its control model is asked for: Episode.design)
+    def off_nominal(parameters: ModelParameters | None) -> bool:
+        return parameters is not None and not parameters.is_nominal
+
+    todo = [(inputs, p if p is not None and off_nominal(p) else NOMINAL) for inputs, setup, _, p, _ in draws
+            if off_nominal(p) or setup is None]
     built = iter(episode_setups(todo, *config))
-    nominals = [next(built) if setup is None else setup for _, setup, *_ in draws]  # todo's order
     episodes = []
-    for nominal, (_, _, phases, parameters, errors) in zip(nominals, draws, strict=True):
-        true = nominal if parameters is None or parameters.is_nominal else next(built)
-        episodes.append(Episode(true, phases, None if true is nominal else nominal, parameters is not None, errors))
+    for inputs, setup, phases, parameters, errors in draws:
+        true = next(built) if off_nominal(parameters) or setup is None else setup
+        nominal = setup if true is not setup else None
+        design = (inputs, *config) if setup is None and off_nominal(parameters) else None
+        episodes.append(Episode(true, phases, nominal, parameters is not None, errors, design))
     return episodes
 
 

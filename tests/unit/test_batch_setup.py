@@ -9,7 +9,7 @@ from scipy.linalg import expm
 from aalc_gym.actuators import Actuators
 from aalc_gym.batch_setup import CraftArrays, bow_sigmas, discretise_many, motion_frf, wave_transfers
 from aalc_gym.constants import GRAVITY_M_S2
-from aalc_gym.envs.episode import draw_episodes
+from aalc_gym.envs.episode import draw_episodes, episode_setup
 from aalc_gym.envs.settings import EnvSettings
 from aalc_gym.envs.stepper import BatchStepper, record_gain
 from aalc_gym.parameters import ModelParameters
@@ -142,6 +142,13 @@ def test_a_batch_of_draws_is_each_draw_alone(kwargs):
         np.testing.assert_allclose(b.setup.passive_std, a.setup.passive_std, rtol=1e-14)
         np.testing.assert_allclose(b.setup.transfer.channels, a.setup.transfer.channels, rtol=1e-12, atol=0)
         assert (b.nominal is None) == (a.nominal is None)
+        nominal = b.nominal_setup  # a drawn craft's nominal set-up, built when asked for
+        assert nominal.parameters.is_nominal and nominal.speed_kn == b.setup.speed_kn
+        reference = episode_setup(nominal.speed_kn, nominal.condition, nominal.sea, settings.actuators, DT_S,
+                                  settings.max_steps, settings.trough_depth_ratio)
+        assert nominal.passive_std == pytest.approx(reference.passive_std, rel=1e-14)
+        np.testing.assert_array_equal(nominal.dynamics.discrete.phi, reference.dynamics.discrete.phi)
+        assert (nominal is b.setup) == (not settings.model_error_band)
     together, single = BatchStepper(settings, len(batch)), BatchStepper(settings, 1)
     together.start(batch)
     for i, a in enumerate(alone):
