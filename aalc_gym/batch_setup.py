@@ -73,7 +73,8 @@ def motion_frf(crafts: CraftArrays, omega_rad_s: np.ndarray) -> tuple[np.ndarray
     Cramer's rule."""
     omega = np.broadcast_to(omega_rad_s, (crafts.speed_m_s.size, np.shape(omega_rad_s)[-1]))
     we = encounter_frequency(omega, crafts.speed_m_s[:, None])
-    x_w = wave_motion(wavenumber(omega), crafts.length_m[:, None])  # (N, J, 2)
+    x_w = wave_motion(wavenumber(omega), crafts.length_m[:, None])  # (N, J, 2): [x_0, i y_1]
+    x0, y1 = x_w[..., 0].real, x_w[..., 1].imag
     lag = 1 / (1 + 1j * we * crafts.lag_s[:, None])
     w2 = we * we
 
@@ -83,12 +84,16 @@ def motion_frf(crafts: CraftArrays, omega_rad_s: np.ndarray) -> tuple[np.ndarray
     force = np.empty(x_w.shape, complex)
     k = np.empty((2, 2) + we.shape, complex)  # the dynamic stiffness C - w^2 M + i w B
     for i in range(2):
-        relative = [entry(crafts.stiffness, i, j) + 1j * we * entry(crafts.damping, i, j)
-                    - w2 * entry(crafts.added_mass, i, j) for j in range(2)]
-        force[..., i] = lag * (relative[0] * x_w[..., 0] + relative[1] * x_w[..., 1])
+        # (C_i0 - w^2 A_i0 + i w B_i0) x_0 + (C_i1 - w^2 A_i1 + i w B_i1) i y_1
+        g = np.empty(we.shape, complex)
+        g.real = (entry(crafts.stiffness, i, 0) - w2 * entry(crafts.added_mass, i, 0)) * x0
+        g.real -= we * entry(crafts.damping, i, 1) * y1
+        g.imag = we * entry(crafts.damping, i, 0) * x0
+        g.imag += (entry(crafts.stiffness, i, 1) - w2 * entry(crafts.added_mass, i, 1)) * y1
+        np.multiply(lag, g, out=force[..., i])
         for j in range(2):
-            k[i, j] = entry(crafts.stiffness, i, j) - w2 * entry(crafts.mass, i, j) + 1j * we * entry(crafts.damping,
-                                                                                                    i, j)
+            k[i, j].real = entry(crafts.stiffness, i, j) - w2 * entry(crafts.mass, i, j)
+            k[i, j].imag = we * entry(crafts.damping, i, j)
     det = k[0, 0] * k[1, 1] - k[0, 1] * k[1, 0]
     motion = np.empty_like(force)
     motion[..., 0] = (k[1, 1] * force[..., 0] - k[0, 1] * force[..., 1]) / det
@@ -236,9 +241,12 @@ def wave_transfers(crafts: CraftArrays, phi: np.ndarray, accel_w: np.ndarray, dt
     discrete ``phi`` (N, n_x, n_x) and ``accel_w`` (N, 2, 2) (accelerations per unit wave force) at ``dt_s``
     (s)."""
     we, force, motion = motion_frf(crafts, omega_rad_s)
-    state = np.concatenate([motion, 1j * we[..., None] * motion], axis=-1)  # (N, J, 4): [x_w, i w x_w]
-    phi_motion = phi[:, :4, :4]
-    increment = np.exp(1j * we * dt_s)[..., None] * state - state @ phi_motion.transpose(0, 2, 1)
+    n, n_comp = we.shape
+    state = np.empty((n, n_comp, 4), complex)  # [x_w, i w x_w]
+    state[..., :2] = motion
+    state[..., 2:].real = -we[..., None] * motion.imag
+    state[..., 2:].imag = we[..., None] * motion.real
+    increment = np.exp(1j * we * dt_s)[..., None] * state - state @ phi[:, :4, :4].transpose(0, 2, 1)
     bow = np.stack([np.ones_like(crafts.bow_x_m), -crafts.bow_x_m], axis=1)  # q_B = q_h - x_B q_theta
     accel = (force @ (bow[:, None] @ accel_w).transpose(0, 2, 1))[..., 0]
     wave_at_bow = np.exp(1j * wavenumber(omega_rad_s) * crafts.bow_x_m[:, None])

@@ -54,8 +54,9 @@ def wave_motion(k_rad_m, length_m: float | np.ndarray) -> np.ndarray:
     u = 0.5 * k * length_m
     small = u < 1e-3
     us = np.where(small, 1.0, u)
-    mean = np.where(small, 1 - u**2 / 6, np.sin(us) / us)
-    slope_shape = np.where(small, 1 / 3 - u**2 / 30, (np.sin(us) - us * np.cos(us)) / us**3)
+    sin = np.sin(us)
+    mean = np.where(small, 1 - u**2 / 6, sin / us)
+    slope_shape = np.where(small, 1 / 3 - u**2 / 30, (sin - us * np.cos(us)) / us**3)
     return np.stack([-mean + 0j, 3j * k * slope_shape], axis=-1)
 
 

@@ -3,7 +3,8 @@ drawn from the env's settings (:class:`~aalc_gym.envs.settings.EnvSettings`) and
 
 :class:`~aalc_gym.envs.jeffb.JeffBEnv` draws one per reset; each sub-env of
 :class:`~aalc_gym.envs.vector.JeffBVectorEnv` draws its own from its own generator, the same way, so sub-env
-i reproduces the single env seeded alike.
+i reproduces the single env seeded alike. The sub-envs' set-ups are built together (:func:`draw_episodes`,
+:mod:`aalc_gym.batch_setup`).
 """
 
 from __future__ import annotations

@@ -51,8 +51,11 @@ class JeffBVectorEnv(VectorEnv):
       time, 4.8 kB per further second), reported by :attr:`bytes_per_env`.
     * **Cost**: sub-envs that share speed and condition (``JeffB-v1``) share one matrix product per step and
       one cached episode set-up; each reset synthesises every sub-env's waves by FFT. A speed drawn from a
-      range (``JeffBRandom-v1``) gives every sub-env its own model, discretised with its FRFs and passive
-      variances at each reset (milliseconds per sub-env), so there the resets dominate.
+      range (``JeffBRandom-v1``, ``JeffBTrain-v1``) gives every sub-env its own model at each reset: the
+      set-ups of all the sub-envs are built in one batch (:func:`~aalc_gym.envs.episode.draw_episodes`:
+      one matrix exponential call, the passive sigmas and wave transfers on stacked arrays, the records
+      synthesised together; :mod:`aalc_gym.batch_setup`), the same set-ups to rounding as one env's.
+      ``python benchmarks/throughput.py --autoreset`` prints the env-steps/s with these resets.
     * No rendering: render a :class:`~aalc_gym.envs.jeffb.JeffBEnv` with the same seed.
 
     For stable-baselines3, wrap it in :class:`~aalc_gym.envs.sb3.SB3VecEnv`.
