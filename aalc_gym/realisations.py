@@ -69,11 +69,29 @@ def record_samples(n_steps: int, dt_s: float) -> int:
 def harmonic_grid(sea: Sea, speed_m_s: float, period_s: float) -> tuple[np.ndarray, np.ndarray]:
     """Wave frequencies (rad/s) and amplitudes (m) of the harmonics of ``period_s`` (s) in encounter
     frequency whose wave frequency lies in :data:`BAND` of ``sea``, for a craft at ``speed_m_s`` (m/s)."""
+    first, count = harmonic_range(sea, speed_m_s, period_s)
+    omega, amplitude = harmonic_grids(sea, np.array([speed_m_s]), period_s, np.array([first]), count)
+    return omega[0], amplitude[0]
+
+
+def harmonic_range(sea: Sea, speed_m_s: float, period_s: float) -> tuple[int, int]:
+    """The first harmonic number and the number of harmonics of :func:`harmonic_grid`."""
     step = 2 * np.pi / period_s
-    lo, hi = (encounter_frequency(f * sea.peak_frequency_rad_s, speed_m_s) for f in BAND)
-    omega_e = step * np.arange(math.ceil(lo / step), math.floor(hi / step) + 1)
-    amplitude = np.sqrt(2 * encounter_density(sea, omega_e, speed_m_s) * step)
-    return wave_frequency(omega_e, speed_m_s), amplitude
+    lo, hi = (float(encounter_frequency(f * sea.peak_frequency_rad_s, speed_m_s)) for f in BAND)
+    first = math.ceil(lo / step)
+    return first, math.floor(hi / step) + 1 - first
+
+
+def harmonic_grids(sea: Sea, speed_m_s: np.ndarray, period_s: float, first: np.ndarray,
+                   size: int) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`harmonic_grid` of crafts at speeds ``speed_m_s`` (N,) (m/s), each from its ``first`` harmonic (N,)
+    (:func:`harmonic_range`): wave frequencies (rad/s) and amplitudes (m), (N, size); a row runs on past its
+    craft's last harmonic if ``size`` is larger."""
+    step = 2 * np.pi / period_s
+    omega_e = step * (first[:, None] + np.arange(size))
+    speed = speed_m_s[:, None]
+    amplitude = np.sqrt(2 * encounter_density(sea, omega_e, speed) * step)
+    return wave_frequency(omega_e, speed), amplitude
 
 
 def regular_components(wave_height_m: float, wavelength_m: float, phase_rad: float = 0.0) -> WaveComponents:

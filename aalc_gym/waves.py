@@ -89,16 +89,16 @@ def encounter_frequency(omega_rad_s, speed_m_s: float | np.ndarray) -> np.ndarra
     return omega + omega**2 * speed_m_s / GRAVITY_M_S2
 
 
-def wave_frequency(omega_e_rad_s, speed_m_s: float) -> np.ndarray:
-    """Inverse of :func:`encounter_frequency` for head seas (unique), rad/s."""
+def wave_frequency(omega_e_rad_s, speed_m_s: float | np.ndarray) -> np.ndarray:
+    """Inverse of :func:`encounter_frequency` for head seas (unique), rad/s (U a speed, or speeds that broadcast)."""
     we = np.asarray(omega_e_rad_s, dtype=float)
-    if speed_m_s == 0:
+    if np.ndim(speed_m_s) == 0 and speed_m_s == 0:
         return we
     a = speed_m_s / GRAVITY_M_S2
     return 2 * we / (1 + np.sqrt(1 + 4 * a * we))
 
 
-def encounter_density(sea: Sea, omega_e_rad_s, speed_m_s: float) -> np.ndarray:
+def encounter_density(sea: Sea, omega_e_rad_s, speed_m_s: float | np.ndarray) -> np.ndarray:
     """Spectral density at encounter frequency, S(omega_e) = S(omega) / (1 + 2 omega U / g), m^2 s."""
     omega = wave_frequency(omega_e_rad_s, speed_m_s)
     return sea.density(omega) / (1 + 2 * omega * speed_m_s / GRAVITY_M_S2)

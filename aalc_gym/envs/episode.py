@@ -26,6 +26,8 @@ from ..realisations import (
     WaveComponents,
     WaveTransfer,
     harmonic_grid,
+    harmonic_grids,
+    harmonic_range,
     record_samples,
     regular_components,
 )
@@ -141,7 +143,7 @@ def draw_episodes(settings: EnvSettings, rngs: list[np.random.Generator],
     opts = bounds.reset_options(options, tuple(SEA_STATES), CONDITIONS, SPECTRA)
     cached = "speed_kn" in opts or settings.speed_range_kn[0] == settings.speed_range_kn[1]
     config = settings.actuators, settings.dt_s, settings.max_steps, settings.trough_depth_ratio
-    draws = []
+    drawn: list[tuple] = []
     for rng in rngs:
         speed_kn = check_speed(opts.get("speed_kn", rng.uniform(*settings.speed_range_kn)))
         condition = one_of("condition", opts.get("condition", _draw(rng, settings.conditions)), CONDITIONS)
@@ -151,16 +153,23 @@ def draw_episodes(settings: EnvSettings, rngs: list[np.random.Generator],
         else:
             waves = _sea(settings, rng, opts)
         setup = episode_setup(speed_kn, condition, waves, *config) if cached else None
-        components = setup.components if setup else wave_components(speed_kn, waves, settings.dt_s,
-                                                                        settings.max_steps)
-        phases = np.zeros(1) if components.period_s is None else rng.random(components.phase_rad.size) * (2 * np.pi)
+        components: WaveComponents | tuple[int, int]  # the harmonics' range, until built below
+        if setup is not None:
+            components = setup.components
+        elif isinstance(waves, Sea):
+            components = _harmonics(speed_kn, waves, settings.dt_s, settings.max_steps)
+        else:
+            components = regular_components(*waves)
+        size = components[1] if isinstance(components, tuple) else components.phase_rad.size
+        phases = np.zeros(1) if isinstance(waves, tuple) else rng.random(size) * (2 * np.pi)
         parameters: ModelParameters | None = opts.get("model_parameters")
         if parameters is None and settings.model_error_band > 0:
             parameters = ModelParameters.draw(rng, *model_error_bands(settings.model_error_band))
         errors = None
         if settings.sensor_noise_scale > 0:
             errors = draw_sensor_errors(rng, settings.n_compartments + MEASURED_MOTION_CHANNELS, settings.max_steps)
-        draws.append((SetupInputs(speed_kn, condition, waves, components), setup, phases, parameters, errors))
+        drawn.append((speed_kn, condition, waves, components, setup, phases, parameters, errors))
+    draws = _with_components(drawn, settings.dt_s, settings.max_steps)
     # the set-ups to build: every drawn or given craft's, and the nominal craft's of the uncached draws that sail it
     # (a drawn craft's nominal one is built if its control model is asked for: Episode.design)
     def off_nominal(parameters: ModelParameters | None) -> bool:
@@ -195,14 +204,43 @@ def wave_components(speed_kn: float, waves: Sea | tuple[float, float], dt_s: flo
     ``dt_s`` (s): an irregular sea's harmonics of the record period, or a regular wave (height, length m)."""
     if not isinstance(waves, Sea):
         return regular_components(*waves)
+    _harmonics(speed_kn, waves, dt_s, max_steps)  # checks their number
     period_s = record_samples(max_steps, dt_s) * dt_s
     omega, amplitude = harmonic_grid(waves, knots_to_m_s(speed_kn), period_s)
-    if omega.size > bounds.MAX_WAVE_COMPONENTS:
+    return WaveComponents(omega, amplitude, np.zeros(omega.size), period_s)
+
+
+def _harmonics(speed_kn: float, sea: Sea, dt_s: float, max_steps: int) -> tuple[int, int]:
+    """The first harmonic and the number of harmonics of ``sea``'s components at ``speed_kn`` (kn) over a record of
+    ``max_steps`` steps of ``dt_s`` (s) (:func:`~aalc_gym.realisations.harmonic_range`); ValueError if more than
+    :data:`~aalc_gym.envs.bounds.MAX_WAVE_COMPONENTS`."""
+    period_s = record_samples(max_steps, dt_s) * dt_s
+    first, count = harmonic_range(sea, knots_to_m_s(speed_kn), period_s)
+    if count > bounds.MAX_WAVE_COMPONENTS:
         raise ValueError(
-            f"a sea of tp_s = {waves.tp_s:g} s at {speed_kn:g} kn over a {period_s:g}-s record needs {omega.size} "
+            f"a sea of tp_s = {sea.tp_s:g} s at {speed_kn:g} kn over a {period_s:g}-s record needs {count} "
             f"wave components, more than {bounds.MAX_WAVE_COMPONENTS}: use a longer tp_s or a shorter "
             f"episode (max_duration_seconds)")
-    return WaveComponents(omega, amplitude, np.zeros(omega.size), period_s)
+    return first, count
+
+
+def _with_components(draws: list[tuple], dt_s: float, max_steps: int) -> list[tuple]:
+    """``draws`` (speed, condition, waves, components or harmonic range, ...) as (:class:`SetupInputs`, ...), the
+    components of the harmonic ranges built for each sea at once (:func:`~aalc_gym.realisations.harmonic_grids`)."""
+    period_s = record_samples(max_steps, dt_s) * dt_s
+    seas: dict[Sea, list[int]] = {}
+    for n, draw in enumerate(draws):
+        if isinstance(draw[3], tuple):
+            seas.setdefault(draw[2], []).append(n)
+    built: dict[int, WaveComponents] = {}
+    for sea, members in seas.items():
+        first, count = (np.array([draws[n][3][i] for n in members]) for i in range(2))
+        speeds = np.array([knots_to_m_s(draws[n][0]) for n in members])
+        omega, amplitude = harmonic_grids(sea, speeds, period_s, first, int(count.max()))
+        for n, w, a, size in zip(members, omega, amplitude, count.tolist(), strict=True):
+            built[n] = WaveComponents(w[:size].copy(), a[:size].copy(), np.zeros(size), period_s)
+    return [(SetupInputs(speed, condition, waves, built.get(n, components)), *rest)
+            for n, (speed, condition, waves, components, *rest) in enumerate(draws)]
 
 
 def model_error_bands(band: float) -> tuple[float, float, float]:

@@ -170,3 +170,18 @@ def test_batched_continuous_models_are_each_crafts():
         assert batch.bow_x_m == one.bow_x_m
     with pytest.raises(ValueError, match="one layout"):
         continuous_models(models[:2], [Actuators(2), Actuators(4)])
+
+
+def test_harmonic_grids_are_each_crafts_harmonic_grid():
+    from aalc_gym.realisations import harmonic_grids, harmonic_range
+
+    sea, period_s = sea_state(3), record_samples(600, DT_S) * DT_S
+    speeds = np.array([12.9, 20.0, 25.7])
+    ranges = [harmonic_range(sea, v, period_s) for v in speeds]
+    size = max(count for _, count in ranges)
+    omega, amplitude = harmonic_grids(sea, speeds, period_s, np.array([first for first, _ in ranges]), size)
+    for v, (_, count), w, a in zip(speeds, ranges, omega, amplitude, strict=True):
+        ref_w, ref_a = harmonic_grid(sea, v, period_s)
+        assert ref_w.size == count
+        np.testing.assert_array_equal(w[:count], ref_w)
+        np.testing.assert_array_equal(a[:count], ref_a)
