@@ -277,8 +277,9 @@ def main(argv=None) -> None:
     for env_id, rate in valves.items():
         print(f"{env_id.split('/')[1]:<22s} vector N=4096 {rate:14,.0f} env-steps/s = {rate / vector['4096']:.2f} x "
               f"the ideal actuator's")
-    print(f"JeffBTrain-v1 vector N={n}: {train_rate:14,.0f} env-steps/s with its autoresets "
-          f"({train.transitions // n}-step episodes), {train_steps_only:,.0f} steps alone; CartPole-v1 "
+    size = VECTOR_SIZES[-1]
+    print(f"JeffBTrain-v1 vector N={size}: {train_rate:14,.0f} env-steps/s with its autoresets "
+          f"({train.transitions // size}-step episodes), {train_steps_only:,.0f} steps alone; CartPole-v1 "
           f"{cartpole:,.0f} with its own (about ten steps an episode)")
     print(f"single-env reset medians: worst {max(medians.values()) * 1e3:.3f} ms ({max(medians, key=medians.get)})")
     print(f"memory          {bytes_per_env:14,.0f} bytes per env (wave record of a {max_steps}-step episode + state)")
