@@ -185,3 +185,25 @@ def test_harmonic_grids_are_each_crafts_harmonic_grid():
         assert ref_w.size == count
         np.testing.assert_array_equal(w[:count], ref_w)
         np.testing.assert_array_equal(a[:count], ref_a)
+
+
+def test_ragged_synthesis_sums_harmonics_that_share_a_bin():
+    """Two components on one harmonic (and one folded onto another's bin) take the np.add.at route, as in
+    synthesise."""
+    m, n_steps = 1200, 600
+    period_s = m * DT_S
+    step = 2 * np.pi / period_s
+    omega_e = step * np.array([[30.0, 30.0, 40.0, m - 40.0], [50.0, 51.0, 52.0, 52.0]])
+    rng = np.random.default_rng(4)
+    gain = rng.normal(size=(2, 4, 6)) + 1j * rng.normal(size=(2, 4, 6))
+    start = rng.normal(size=(2, 4, 6)) + 1j * rng.normal(size=(2, 4, 6))
+    phases = rng.uniform(0, 2 * np.pi, (2, 4))
+    count = np.array([4, 3])
+    out = np.empty((n_steps, 6, 2), np.float32)
+    initial = synthesise_many(omega_e, gain, phases, count, DT_S, period_s, out, start)
+    for i in range(2):
+        ref = np.empty((n_steps, 6, 1), np.float32)
+        c = count[i]
+        x0 = synthesise(omega_e[i, :c], gain[i, :c], phases[i : i + 1, :c], DT_S, period_s, ref, start[i, :c])
+        np.testing.assert_array_equal(out[:, :, i], ref[:, :, 0])
+        np.testing.assert_allclose(initial[i], x0[0], rtol=1e-12)
