@@ -1,20 +1,18 @@
-"""Per-configuration quantities of the environment, built once and cached (not per step)."""
+"""The crafts' dynamics of the environment and their command paths: built with each episode set-up (cached with it at
+a fixed speed), not per step."""
 
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
-from functools import lru_cache
 
 import numpy as np
 
 from ..actuators import Actuators, CommandPath, IdealActuator
-from ..batch_setup import CraftArrays, bow_sigmas, continuous_models, discretise_many
-from ..parameters import NOMINAL, ModelParameters
-from ..presets import passive_model
+from ..batch_setup import continuous_models, discretise_many
+from ..parameters import ModelParameters
 from ..responses import PassiveModel
 from ..state_space import DiscreteModel
 from ..valves import LinearValve, NonlinearValve
-from ..waves import Sea
 
 
 @dataclass(frozen=True)
@@ -26,15 +24,6 @@ class CraftDynamics:
     discrete: DiscreteModel
     bow_accel: np.ndarray  # (n_x,): bow acceleration (m/s^2, down) = bow_accel @ x + wave part
     max_pressure_pa: float
-
-
-@lru_cache(maxsize=64)
-def craft_dynamics(speed_kn: float, condition: str, actuators: Actuators, dt_s: float,
-                   parameters: ModelParameters = NOMINAL) -> CraftDynamics:
-    """The :class:`CraftDynamics` at ``speed_kn`` (kn) and ``condition`` of the craft off the nominal one by
-    ``parameters`` (its derivatives, mass, CG and actuator authority); cached per configuration (an episode's drawn
-    craft calls ``craft_dynamics.__wrapped__``)."""
-    return crafts_dynamics([passive_model(speed_kn, condition, parameters)], actuators, dt_s, [parameters])[0]
 
 
 def crafts_dynamics(models: list[PassiveModel], actuators: Actuators, dt_s: float,
@@ -63,14 +52,6 @@ def command_path(valve: LinearValve | NonlinearValve | None, dynamics: list[Craf
     if valve is None:
         return IdealActuator(n_u, np.array([command_slew(d) for d in dynamics]))
     return valve.batch(dt_s, n_u)
-
-
-@lru_cache(maxsize=256)
-def passive_sigmas(model: PassiveModel, sea: Sea) -> tuple[float, float]:
-    """Standard deviations of the passive craft's bow acceleration (m/s^2) and relative bow motion (m)
-    in an irregular ``sea``, from the frequency domain (:func:`~aalc_gym.batch_setup.bow_sigmas`)."""
-    sigma_a, sigma_s = bow_sigmas(CraftArrays.of([model]), sea)[0].tolist()
-    return sigma_a, sigma_s
 
 
 def regular_sigmas(model: PassiveModel, omega_rad_s: float, amplitude_m: float) -> tuple[float, float]:

@@ -95,13 +95,12 @@ def step_matrices(dynamics: list[CraftDynamics]) -> tuple[np.ndarray, np.ndarray
 
 def record_gain(setup) -> np.ndarray:
     """(n, 6) complex: the record r_k's channels per unit phasor of each wave component of ``setup``
-    (an :class:`~aalc_gym.envs.episode.EpisodeSetup`): D d_k on h, theta and their rates, then Y (C d_k + w_{k+1})."""
+    (an :class:`~aalc_gym.envs.episode.EpisodeSetup`): D d_k on h, theta and their rates, then Y (C d_k + w_{k+1})
+    (:func:`record_gains` of one set-up)."""
     transfer, dyn = setup.transfer, setup.dynamics
-    increment, waves = transfer.channels[:, :N_WAVE_STATES], transfer.channels[:, N_WAVE_STATES:]
-    ahead = np.exp(1j * transfer.omega_e_rad_s * dyn.discrete.dt_s)[:, None]  # w at t_{k+1}
-    outputs = increment @ output_matrix(dyn)[:, :N_WAVE_STATES].T + ahead * waves
-    gain = np.hstack([increment * observation_scale(dyn)[:N_WAVE_STATES], outputs * OUTPUT_SCALE[:, 0]])
-    return setup.components.amplitude_m[:, None] * gain
+    outputs = output_matrix(dyn)[:, :N_WAVE_STATES].T
+    return record_gains(transfer.channels[None], transfer.omega_e_rad_s[None], setup.components.amplitude_m[None],
+                        outputs[None], dyn.discrete.dt_s)[0]
 
 
 def record_gains(channels: np.ndarray, omega_e_rad_s: np.ndarray, amplitude_m: np.ndarray, outputs: np.ndarray,

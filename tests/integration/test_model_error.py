@@ -7,7 +7,6 @@ import pytest
 
 from aalc_gym.constants import GRAVITY_M_S2
 from aalc_gym.envs import JeffBEnv, JeffBVectorEnv
-from aalc_gym.envs.dynamics import craft_dynamics
 from aalc_gym.envs.episode import episode_setup, model_error_bands
 from aalc_gym.parameters import ModelParameters
 from aalc_gym.presets import passive_model
@@ -78,10 +77,10 @@ def test_nominal_parameters_reproduce_the_nominal_episode_to_the_bit():
 def test_drawn_crafts_leave_the_caches_to_the_configurations():
     env = JeffBEnv(model_error_band=0.2)
     env.reset(seed=0)
-    setups, dynamics = episode_setup.cache_info().currsize, craft_dynamics.cache_info().currsize
+    setups = episode_setup.cache_info().currsize
     for _ in range(20):
         env.reset()
-    assert (episode_setup.cache_info().currsize, craft_dynamics.cache_info().currsize) == (setups, dynamics)
+    assert episode_setup.cache_info().currsize == setups
 
 
 def test_vector_env_steps_each_sub_envs_own_craft():

@@ -55,11 +55,11 @@ def test_mass_and_cg_apply_to_the_loading_condition():
 
 def test_authority_scales_the_pressure_per_unit_command_and_nothing_else():
     from aalc_gym.actuators import Actuators
-    from aalc_gym.envs.dynamics import craft_dynamics
+    from aalc_gym.envs.dynamics import crafts_dynamics
 
-    actuators = Actuators(2)
-    base = craft_dynamics(40.0, "design", actuators, 0.05)
-    weak = craft_dynamics.__wrapped__(40.0, "design", actuators, 0.05, ModelParameters(authority_scale=0.8))
+    actuators, weaker = Actuators(2), ModelParameters(authority_scale=0.8)
+    base, weak = crafts_dynamics([passive_model(40.0, "design", p) for p in (NOMINAL, weaker)], actuators, 0.05,
+                                 [NOMINAL, weaker])
     assert weak.max_pressure_pa == pytest.approx(0.8 * base.max_pressure_pa, rel=1e-12)
     np.testing.assert_allclose(weak.discrete.gamma, 0.8 * base.discrete.gamma, rtol=1e-12, atol=0)
     np.testing.assert_allclose(weak.discrete.phi, base.discrete.phi, rtol=1e-12, atol=1e-15)  # expm rounding
