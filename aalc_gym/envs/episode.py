@@ -16,7 +16,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from ..actuators import Actuators
-from ..batch_setup import CraftArrays, bow_sigmas, wave_transfers
+from ..batch_setup import CraftArrays, bow_sigmas, size_chunks, wave_transfers
 from ..constants import knots_to_m_s
 from ..craft import CONDITIONS
 from ..derivatives import check_speed
@@ -288,25 +288,26 @@ def episode_setups(todo: list[tuple[SetupInputs, ModelParameters]], actuators: A
     for sea, members in seas.items():
         for n, sigma in zip(members, bow_sigmas(crafts.rows(np.array(members)), sea).tolist(), strict=True):
             sigmas[n] = (sigma[0], sigma[1])
+    transfers: dict[int, WaveTransfer] = {}
+    for rows in size_chunks([i.components.omega_rad_s.size for i, _ in todo], TRANSFER_CHUNK):
+        components = [todo[n][0].components for n in rows]
+        transfers.update(zip(rows.tolist(), _transfers(crafts.rows(rows), [dynamics[n] for n in rows], components,
+                                                       dt_s), strict=True))
     setups = []
-    for start in range(0, len(todo), TRANSFER_CHUNK):
-        rows = slice(start, start + TRANSFER_CHUNK)
-        for n, transfer in enumerate(_transfers(crafts.rows(rows), dynamics[rows],
-                                                [i.components for i, _ in todo[rows]], dt_s), start):
-            inputs, parameters = todo[n]
-            waves, c, model = inputs.waves, inputs.components, models[n]
-            trough_m = trough_depth_ratio * waves.hs_m if isinstance(waves, Sea) else c.amplitude_m[0]
-            clearance_m = model.craft.cushion_height_m - trough_m
-            if clearance_m <= 0:
-                raise ValueError(
-                    f"waves too high for the cushion: the trough depth (trough_depth_ratio x hs_m, or wave_height_m "
-                    f"/ 2 of a regular wave) must stay below the cushion height {model.craft.cushion_height_m} m, "
-                    f"got {trough_m:.3f} m")
-            for array in (*vars(transfer).values(), c.omega_rad_s, c.amplitude_m, c.phase_rad):
-                array.setflags(write=False)  # shared by every episode of this setup
-            setups.append(EpisodeSetup(inputs.speed_kn, inputs.condition, dynamics[n],
-                                       waves if isinstance(waves, Sea) else None, c, transfer, sigmas[n],
-                                       float(clearance_m), parameters))
+    for n, (inputs, parameters) in enumerate(todo):
+        waves, c, model, transfer = inputs.waves, inputs.components, models[n], transfers[n]
+        trough_m = trough_depth_ratio * waves.hs_m if isinstance(waves, Sea) else c.amplitude_m[0]
+        clearance_m = model.craft.cushion_height_m - trough_m
+        if clearance_m <= 0:
+            raise ValueError(
+                f"waves too high for the cushion: the trough depth (trough_depth_ratio x hs_m, or wave_height_m "
+                f"/ 2 of a regular wave) must stay below the cushion height {model.craft.cushion_height_m} m, "
+                f"got {trough_m:.3f} m")
+        for array in (*vars(transfer).values(), c.omega_rad_s, c.amplitude_m, c.phase_rad):
+            array.setflags(write=False)  # shared by every episode of this setup
+        setups.append(EpisodeSetup(inputs.speed_kn, inputs.condition, dynamics[n],
+                                   waves if isinstance(waves, Sea) else None, c, transfer, sigmas[n],
+                                   float(clearance_m), parameters))
     return setups
 
 

@@ -38,6 +38,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from ..actuators import CommandPath, IdealActuator, clip
+from ..batch_setup import size_chunks
 from ..realisations import synthesise, synthesise_many
 from .dynamics import CraftDynamics, command_path
 from .episode import Episode
@@ -234,9 +235,8 @@ class BatchStepper:
         chunks (:func:`~aalc_gym.realisations.synthesise_many`, their components padded to the chunk's longest);
         returns their values at t = 0 (N, 6)."""
         initial = np.empty((self.n, RECORD_CHANNELS))
-        for first in range(0, self.n, EACH_CHUNK):
-            rows = slice(first, first + EACH_CHUNK)
-            chunk = episodes[rows]
+        for rows in size_chunks([e.phase_rad.size for e in episodes], EACH_CHUNK):
+            chunk = [episodes[i] for i in rows]
             count = np.array([e.phase_rad.size for e in chunk])
             shape = (len(chunk), int(count.max()))
             omega_e, phases, amplitude = np.zeros(shape), np.zeros(shape), np.zeros(shape)
@@ -255,8 +255,9 @@ class BatchStepper:
             gain = record_gains(channels, omega_e, amplitude, outputs, self.dt_s)
             period_s = chunk[0].setup.components.period_s
             assert period_s is not None  # irregular seas
-            initial[rows] = synthesise_many(omega_e, gain, phases, count, self.dt_s, period_s,
-                                            self._record[:, :, rows], start)
+            out = np.empty(self._record.shape[:2] + (len(rows),), self._record.dtype)
+            initial[rows] = synthesise_many(omega_e, gain, phases, count, self.dt_s, period_s, out, start)
+            self._record[:, :, rows] = out
         return initial
 
     @property
