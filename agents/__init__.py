@@ -2,8 +2,8 @@
 LQR with the bow wave probe, and trained PPO policies; the clairvoyant bound; plus PPO training and the Table 2
 comparison."""
 
-from .clairvoyant import Clairvoyant
-from .controller import Controller, Passive
-from .lqr import LQR, ProbeLQR
+from .controllers.clairvoyant import Clairvoyant
+from .controllers.controller import Controller, Passive
+from .controllers.lqr import LQR, ProbeLQR
 
 __all__ = ["LQR", "Clairvoyant", "Controller", "Passive", "ProbeLQR"]

@@ -11,7 +11,7 @@ clip, GAE), behind the same VecNormalize envs, and stops after ``--seconds`` of 
 prints the steps done, the steps/s over the whole training (JAX's compilation included) and over its second half,
 and the load average before each training: on a shared machine other load slows a training down.
 
-SBX (extra ``sbx``) trains SAC and TQC in ``train.py`` with ``--library sbx`` (:mod:`agents.sbx_models`: the run
+SBX (extra ``sbx``) trains SAC and TQC in ``train.py`` with ``--library sbx`` (:mod:`agents.runs.sbx_models`: the run
 folder holds the torch policy of the same networks); its PPO is measured here only. XLA sizes its own thread pool
 (all cores); torch's threads are set per training.
 """
@@ -26,8 +26,8 @@ import torch
 from stable_baselines3.common.callbacks import BaseCallback
 
 from agents import sbx_models
-from agents.config import TrainConfig, config_path
-from agents.training import normalized_env
+from agents.runs.config import TrainConfig, config_path
+from agents.training.train import normalized_env
 
 ENV_ID = "aalc_gym/JeffBTrain-v1"
 CAP = 10**9

@@ -4,12 +4,13 @@
 
 For the linear vent valves (bounds [-1, 0.5], slew 0.5 or 0.25 per 0.05 s step) and the first comparison
 episode (seed 1000000, 60 s: 1200 steps x 2 commands) of each Table 2 row, it builds the plan's QP
-(:mod:`agents.clairvoyant`) and prints, for PIQP on the sparse state-space form (:func:`agents.clairvoyant.slew_qp`)
+(:mod:`agents.controllers.clairvoyant`) and prints, for PIQP on the sparse state-space form
+(:func:`agents.controllers.clairvoyant.slew_qp`)
 at two tolerances (the package's, 1e-9, and 1e-12):
 
 - the wall time of one solve, set-up included (the machine's load average is printed beside: the figures are
   of a shared machine unless it reads below 1);
-- the optimality conditions' worst residual (:func:`agents.clairvoyant.slew_kkt_violation`, relative) of the
+- the optimality conditions' worst residual (:func:`agents.controllers.clairvoyant.slew_kkt_violation`, relative) of the
   plan passed through the actuator's clip and slew, as the env applies it;
 - the objective's gap to the tighter tolerance's, relative, and the share of steps where the slew and the
   bounds bind.
@@ -32,8 +33,8 @@ from scipy.sparse.linalg import LinearOperator
 
 import aalc_gym  # noqa: F401  (registers the env ids)
 from agents import clairvoyant
-from agents.compare import table2_conditions
-from agents.config import COMPARE_SEED
+from agents.evaluation.comparison import table2_conditions
+from agents.runs.config import COMPARE_SEED
 
 TOLERANCES = (1e-9, 1e-12)
 

@@ -16,8 +16,14 @@ import math
 import os
 import time
 
-from agents.compare import DEFAULT_SEA_TIME_S, EPISODE_S, default_controllers, run_episodes, table2_conditions
-from agents.config import COMPARE_SEED
+from agents.evaluation.comparison import (
+    DEFAULT_SEA_TIME_S,
+    EPISODE_S,
+    default_controllers,
+    run_episodes,
+    table2_conditions,
+)
+from agents.runs.config import COMPARE_SEED
 
 
 def seconds(controller, seeds: list[int], episode_s: float, batched: bool) -> float:

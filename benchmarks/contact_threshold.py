@@ -22,7 +22,7 @@ import numpy as np
 import aalc_gym  # noqa: F401  (registers the ids)
 from aalc_gym.presets import passive_model
 from aalc_gym.table2 import RUNS
-from agents.progress import ProgressLog
+from agents.common.progress import ProgressLog
 
 ROWS = (2, 3, 4)
 RATIOS = (0.25, 0.3133, 0.4, 0.5)

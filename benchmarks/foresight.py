@@ -3,8 +3,10 @@
     python benchmarks/foresight.py [--sea-time 120] [--replan 0.25] [--entries lqr probe_lqr ppo]
     python benchmarks/foresight.py --horizons 0 0.05 0.1 0.15 0.25 0.5 1 2 4 8 16   # finer below 0.5 s
 
-At the five Table 2 conditions, on the comparison's seeds and episodes (:func:`agents.compare.compare`, the ideal
-actuator), it prints J*(H) of :class:`agents.preview.Preview` for H in ``--horizons`` (:data:`HORIZONS_S`) and the
+At the five Table 2 conditions, on the comparison's seeds and episodes (:func:`agents.evaluation.comparison.compare`,
+the ideal
+actuator), it prints J*(H) of :class:`agents.controllers.preview.Preview` for H in ``--horizons`` (:data:`HORIZONS_S`)
+and the
 episode's length, beside the clairvoyant bound, and for each entry its cost and equivalent preview H_eq: the H at which
 J*(H) equals the entry's cost, interpolated on log H between the bracketing horizons ("0..0.5" between no
 preview and the first horizon, where log H has no value; "< 0" for a cost above J*(0); "> T" below J*(T), which
@@ -26,10 +28,10 @@ from __future__ import annotations
 import argparse
 import math
 
-from agents.clairvoyant import Clairvoyant
-from agents.compare import DEFAULT_SEA_TIME_S, EPISODE_S, compare, default_controllers, table2_conditions
-from agents.controller import Controller, Passive
-from agents.preview import Preview
+from agents.controllers.clairvoyant import Clairvoyant
+from agents.controllers.controller import Controller, Passive
+from agents.controllers.preview import Preview
+from agents.evaluation.comparison import DEFAULT_SEA_TIME_S, EPISODE_S, compare, default_controllers, table2_conditions
 
 HORIZONS_S = (0.0, 0.5, 1.0, 2.0, 4.0, 8.0, 16.0)
 """The default preview horizons (``--horizons``), s; those shorter than the episode are run, and the episode's

@@ -20,11 +20,11 @@ import argparse
 import gymnasium as gym
 import numpy as np
 
-from agents.compare import ENV_ID, EPISODE_S, Condition, compare, table2_conditions
-from agents.controller import Controller, Passive
-from agents.imitation import labelled_episode
-from agents.lqr import ProbeLQR
-from agents.progress import ProgressLog
+from agents.common.progress import ProgressLog
+from agents.controllers.controller import Controller, Passive
+from agents.controllers.lqr import ProbeLQR
+from agents.evaluation.comparison import ENV_ID, EPISODE_S, Condition, compare, table2_conditions
+from agents.training.imitation import labelled_episode
 
 FIT_SEED = 500
 

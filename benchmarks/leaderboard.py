@@ -4,17 +4,19 @@
     python benchmarks/leaderboard.py --plants ideal --sea-time 60 --out /tmp/board   # a quick look
     python benchmarks/leaderboard.py --retrain sac --seeds 0 1 2     # train those runs first (5 min each)
 
-Entries, on every plant: the passive craft, the classical designs of :func:`agents.classical.classical_controllers`,
+Entries, on every plant: the passive craft, the classical designs of
+:func:`agents.controllers.classical.classical_controllers`,
 the shipped policies (``ppo``, ``imitation_ppo``), every run folder under ``--runs`` (``RUNS/<plant>/<algo>_seed<k>``,
 as ``--retrain`` writes them: ``train.py --algo ALGO --time-budget`` on the plant's training id; one entry per
 algorithm, its seeds pooled) and the clairvoyant bound. Each plant is compared six times on the comparison's
-held-out episode seeds (:func:`agents.compare.compare`): at the Table 2 conditions; at them with the sensor noise
+held-out episode seeds (:func:`agents.evaluation.comparison.compare`): at the Table 2 conditions; at them with the
+sensor noise
 at 1, 2 and 4 times its documented figures (the plants' own sensors are exact); at them with a true craft drawn
 per episode off the nominal one (``model_error_band`` 0.2: every controller designed on the nominal model,
 the bound on the true craft); and at
 the held-out conditions (:data:`aalc_gym.envs.HELD_OUT`: 47.5 and 50 kn, sea state 3, the JONSWAP spectrum). The
-statistics are those of :mod:`agents.stats` (rliable's IQM, optimality gap and stratified bootstrap, seeded).
-Writes ``OUT/benchmark.md``, ``OUT/benchmark/episodes_<plant>.csv`` (every episode, :mod:`agents.episodes`;
+statistics are those of :mod:`agents.evaluation.stats` (rliable's IQM, optimality gap and stratified bootstrap, seeded).
+Writes ``OUT/benchmark.md``, ``OUT/benchmark/episodes_<plant>.csv`` (every episode, :mod:`agents.evaluation.episodes`;
 suffixed as :data:`VARIANTS` for the others) and
 ``OUT/benchmark/profile_<plant>.png``; for the stored runs, the learning curves of ``benchmarks/learning_curves.py``
 (``OUT/benchmark/learning_curves_<plant>.csv`` and ``.png``: every checkpoint scored on the first four episodes of
@@ -34,17 +36,17 @@ from pathlib import Path
 import numpy as np
 
 from aalc_gym.presets import SEA_STATES
-from agents.clairvoyant import Clairvoyant
-from agents.classical import classical_controllers
 from agents.cli import add_workers
-from agents.compare import DEFAULT_SEA_TIME_S, Condition, compare, table2_conditions
-from agents.config import TrainConfig, config_path
-from agents.controller import Controller, Passive, with_env
-from agents.episodes import COLUMNS, episode_rows
-from agents.plants import PLANTS
-from agents.policy import PRETRAINED_DIR, PRETRAINED_IMITATION_PPO_DIR, SB3Policy
-from agents.run_folder import read_status
-from agents.stats import aggregates, performance_profile, probability_of_improvement, score_matrices
+from agents.common.plants import PLANTS
+from agents.controllers.clairvoyant import Clairvoyant
+from agents.controllers.classical import classical_controllers
+from agents.controllers.controller import Controller, Passive, with_env
+from agents.controllers.policy import PRETRAINED_DIR, PRETRAINED_IMITATION_PPO_DIR, SB3Policy
+from agents.evaluation.comparison import DEFAULT_SEA_TIME_S, Condition, compare, table2_conditions
+from agents.evaluation.episodes import COLUMNS, episode_rows
+from agents.evaluation.stats import aggregates, performance_profile, probability_of_improvement, score_matrices
+from agents.runs.config import TrainConfig, config_path
+from agents.runs.run_folder import read_status
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from learning_curves import curves, prior, reached, score_rows, spent  # noqa: E402
@@ -56,10 +58,11 @@ ALGORITHMS = ("ppo", "sac", "tqc", "crossq", "ppo_lstm", "dagger", "imitation_pp
               "tqc_tuned", "crossq_tuned", "ppo_lstm_tuned", "ppo_heldin", "ppo_long", "tqc_tuned_long",
               "sac_tuned_sbx", "tqc_tuned_sbx")
 """The learned entries: an algorithm's shipped configuration (``train.py --algo ALGO``) on the plant's training id;
-``imitation_ppo``, DAgger of a classical design (:data:`DAGGER`; ``python -m agents.imitation``, into
+``imitation_ppo``, DAgger of a classical design (:data:`DAGGER`; ``python -m agents.training.imitation``, into
 ``RUNS/<plant>/dagger_seed<k>``) then PPO from its policy (``agents/finetune.yaml``) for the rest of the budget;
 ``dagger``, that DAgger stage alone;
-``ALGO_tuned``, its hyperparameters tuned by ``python -m agents.tune`` (``agents/tuned/ALGO.yaml``); ``ALGO_heldin``,
+``ALGO_tuned``, its hyperparameters tuned by ``python -m agents.training.tune`` (``agents/tuned/ALGO.yaml``);
+``ALGO_heldin``,
 its shipped configuration on :data:`HELD_IN_ID` (the ideal plant only); ``ENTRY_long``, entry ``ENTRY`` for
 :data:`LONG_BUDGET_S` and :data:`LONG_FACTOR` times its cap of steps (the longer learning curves); ``ENTRY_sbx``,
 entry ``ENTRY`` (SAC or TQC) trained by SBX (``--library sbx``)."""
@@ -227,14 +230,14 @@ def default_budget(entry: str) -> float:
 
 def retrain(algo: str, plant: str, seeds: list[int], runs: Path, seconds: float) -> None:
     """``train.py`` with the entry's :func:`train_arguments` for each seed, one at a time, into ``runs`` (for
-    ``dagger``, ``python -m agents.imitation`` alone)."""
+    ``dagger``, ``python -m agents.training.imitation`` alone)."""
     for seed in seeds:
         out, start, left = runs / plant / f"{algo}_seed{seed}", [], seconds
         if algo in ("dagger", "imitation_ppo"):  # DAgger first; PPO from its policy for the rest of the budget
             dagger = (runs / plant / f"dagger_seed{seed}").resolve()
             env_id, teacher = DAGGER[plant]
             print(f"leaderboard: DAgger of the {teacher} on {env_id}, seed {seed} -> {dagger}", flush=True)
-            subprocess.run([sys.executable, "-m", "agents.imitation", "--env-id", env_id, "--teacher", teacher,
+            subprocess.run([sys.executable, "-m", "agents.training.imitation", "--env-id", env_id, "--teacher", teacher,
                             "--seed", str(seed), "--out", str(dagger), "--overwrite", "--compare-seconds", "0"],
                            cwd=ROOT, check=True)
             if algo == "dagger":
@@ -298,11 +301,11 @@ def main(argv: list[str] | None = None) -> int:
             "ALGO --seeds K ...` trains it: `train.py --algo ALGO --time-budget 300` on the plant's training id, "
             f"{', '.join(f'`{i}` for {p}' for p, i in TRAIN_IDS.items())}), with `ALGO` one of "
             f"{', '.join(ALGORITHMS)} (`ALGO_tuned`: `--config agents/tuned/ALGO.yaml`, the hyperparameters "
-            "`python -m agents.tune` chose, its command and budget in the file's header; `ALGO_heldin`: on "
+            "`python -m agents.training.tune` chose, its command and budget in the file's header; `ALGO_heldin`: on "
             f"`{HELD_IN_ID}`, which leaves the held-out conditions out; `ENTRY_long`: entry `ENTRY` for "
             f"{LONG_BUDGET_S:g} s and {LONG_FACTOR} times its cap of steps; `ENTRY_sbx`: entry `ENTRY` trained by "
             "SBX, in JAX, `--library sbx`); a classical design is "
-            "one of `agents.classical.classical_controllers`. Then "
+            "one of `agents.controllers.classical.classical_controllers`. Then "
             "rerun the command above.", ""]
     for plant in args.plants:
         controllers, pool, folders = entries(plant, args.runs)

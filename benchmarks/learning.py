@@ -7,9 +7,9 @@ clairvoyant bound.
     python benchmarks/learning.py --jobs 0 --ray-address auto   # on a Ray cluster, as many at once as it has CPUs
     python benchmarks/learning.py --imitation     # also the model-informed agent on each seed (~5 min per seed)
 
-The seeds train as one sweep on Ray Tune (agents/sweep.py: OUT/seed_K, finished seeds kept on a rerun).
+The seeds train as one sweep on Ray Tune (agents/training/sweep.py: OUT/seed_K, finished seeds kept on a rerun).
 With ``--imitation`` each seed also trains the model-informed agent, in turn: the probe LQR imitated by
-DAgger (``python -m agents.imitation``, OUT/imitation_seed_K), then PPO from that policy
+DAgger (``python -m agents.training.imitation``, OUT/imitation_seed_K), then PPO from that policy
 (``train.py --config agents/finetune.yaml --init-from``, OUT/imitation_ppo_seed_K, reported as
 ``ppo:imitation_ppo_seed_K``); it learned from the probe LQR, so it is a row of its own, not a PPO seed.
 
@@ -27,12 +27,18 @@ import argparse
 import time
 from pathlib import Path
 
-from agents.compare import DEFAULT_SEA_TIME_S, compare, default_controllers, table2_conditions, write_outputs
-from agents.config import DEFAULT_CONFIG, TrainConfig
-from agents.imitation import imitate
-from agents.run_folder import is_complete
-from agents.sweep import sweep
-from agents.training import train
+from agents.evaluation.comparison import (
+    DEFAULT_SEA_TIME_S,
+    compare,
+    default_controllers,
+    table2_conditions,
+    write_outputs,
+)
+from agents.runs.config import DEFAULT_CONFIG, TrainConfig
+from agents.runs.run_folder import is_complete
+from agents.training.imitation import imitate
+from agents.training.sweep import sweep
+from agents.training.train import train
 
 FINETUNE_CONFIG = DEFAULT_CONFIG.with_name("finetune.yaml")
 

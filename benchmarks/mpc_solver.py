@@ -3,7 +3,7 @@
     python benchmarks/mpc_solver.py                     # 10 sub-envs, 200 steps, row 1, central valve
     python benchmarks/mpc_solver.py --plant valve_slow --row 3 --horizon 20
 
-Steps ``--envs`` episodes of a Table 2 row on a plant with :class:`agents.mpc.ProbeMPC` and prints the
+Steps ``--envs`` episodes of a Table 2 row on a plant with :class:`agents.controllers.mpc.ProbeMPC` and prints the
 controller's wall time per step (the whole batch: probe history, QP, clipping), the share of the plans that
 were constrained (the unconstrained plan infeasible), of those the share the step before's active set
 solved (``--cold``: none, every constrained plan from the interior point), and the interior point's
@@ -25,9 +25,9 @@ import numpy as np
 
 import aalc_gym  # noqa: F401  (registers the ids)
 from agents import compare
-from agents.controller import batch
-from agents.mpc import BatchQP, ProbeMPC
-from agents.plants import plant_kwargs
+from agents.common.plants import plant_kwargs
+from agents.controllers.controller import batch
+from agents.controllers.mpc import BatchQP, ProbeMPC
 
 
 def rollout(plant: str, row: int, horizon: int, n_envs: int, steps: int, seed: int, tolerance: float,

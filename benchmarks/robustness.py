@@ -2,7 +2,7 @@
 
     python benchmarks/robustness.py [--plant valve] [--sea-time 240] [--controllers lqr,probe_lqr] [--out FILE]
 
-On a plant of :mod:`agents.plants` (default: the central linear vent valve), at the five Table 2 conditions,
+On a plant of :mod:`agents.common.plants` (default: the central linear vent valve), at the five Table 2 conditions,
 over ``--sea-time`` seconds per row (60 s episodes from the comparison's first seed), it prints three tables of
 cost (minus the env's reward per step over the passive craft's in the same waves and on the same craft):
 
@@ -31,13 +31,13 @@ from pathlib import Path
 import numpy as np
 
 from aalc_gym.parameters import ModelParameters
-from agents.classical import classical_controllers
-from agents.compare import Condition, compare, table2_conditions
-from agents.config import COMPARE_SEED
-from agents.controller import Controller, ModelController, Passive, with_env
-from agents.plants import PLANTS
-from agents.progress import ProgressLog
-from agents.sea_estimate import EstimatedProbeLQR
+from agents.common.plants import PLANTS
+from agents.common.progress import ProgressLog
+from agents.controllers.classical import classical_controllers
+from agents.controllers.controller import Controller, ModelController, Passive, with_env
+from agents.controllers.sea_estimate import EstimatedProbeLQR
+from agents.evaluation.comparison import Condition, compare, table2_conditions
+from agents.runs.config import COMPARE_SEED
 
 NOISE_SCALES = (0.0, 1.0, 2.0, 4.0)
 """Sensor noise, multiples of the typical figures."""
@@ -169,7 +169,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--plant", default="valve", choices=tuple(PLANTS), help="plant (default: valve)")
     parser.add_argument("--sea-time", type=float, default=240.0, help="sea time per row, s (default: 240)")
     parser.add_argument("--controllers", help="comma-separated names of the classical controllers to study "
-                        "(default: all of agents.classical)")
+                        "(default: all of agents.controllers.classical)")
     parser.add_argument("--out", type=Path, help="also write the tables to this Markdown file")
     args = parser.parse_args(argv)
     global SELECTED

@@ -2,9 +2,10 @@
 
     python benchmarks/score_references.py [--out aalc_gym/data/score_references.json]
 
-For each plant with a bound (``ideal``, ``valve``, ``valve_slow`` of :mod:`agents.plants`), each Table 2 row
+For each plant with a bound (``ideal``, ``valve``, ``valve_slow`` of :mod:`agents.common.plants`), each Table 2 row
 and each comparison episode (seeds 1000000 to 1000009, 60 s), it rolls out the passive craft and the clairvoyant
-bound as ``evaluate.py compare`` does (:func:`agents.compare.run_episodes`) and writes their quadratic costs,
+bound as ``evaluate.py compare`` does (:func:`agents.evaluation.comparison.run_episodes`) and writes their quadratic
+costs,
 episode by episode (mean per step of minus the reward without the contact term), with every digit. It prints
 per plant and row the costs' ranges and the bound's share of the passive cost. Deterministic; about three
 minutes (2.6 min on two shared cores at load 2.9).
@@ -19,13 +20,13 @@ from pathlib import Path
 
 import aalc_gym
 from aalc_gym.score import REFERENCE_FILE
-from agents.clairvoyant import Clairvoyant
-from agents.compare import ENV_ID, EPISODE_S, run_episodes, table2_conditions
-from agents.config import COMPARE_SEED
-from agents.controller import Passive
-from agents.files import write_text
-from agents.plants import PLANTS
-from agents.progress import ProgressLog
+from agents.common.files import write_text
+from agents.common.plants import PLANTS
+from agents.common.progress import ProgressLog
+from agents.controllers.clairvoyant import Clairvoyant
+from agents.controllers.controller import Passive
+from agents.evaluation.comparison import ENV_ID, EPISODE_S, run_episodes, table2_conditions
+from agents.runs.config import COMPARE_SEED
 
 REFERENCE_PLANTS = ("ideal", "valve", "valve_slow")
 """The plants whose clairvoyant plan is a bound (the orifice valve's is an estimate)."""

@@ -26,7 +26,7 @@ import numpy as np
 
 import aalc_gym
 from aalc_gym.envs.episode import episode_setup
-from agents.progress import ProgressLog
+from agents.common.progress import ProgressLog
 
 WARM_UP = 0.1
 """Fraction of each run before the memory baseline is taken..."""

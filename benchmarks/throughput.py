@@ -35,7 +35,7 @@ import gymnasium as gym
 import numpy as np
 
 import aalc_gym  # noqa: F401  (registers the ids)
-from agents.progress import ProgressLog
+from agents.common.progress import ProgressLog
 
 JEFFB = "aalc_gym/JeffB-v1"
 VALVE_IDS = ("aalc_gym/JeffBValve-v1", "aalc_gym/JeffBValveNonlinear-v1")

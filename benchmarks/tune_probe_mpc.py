@@ -6,7 +6,7 @@
 For each plant, a coordinate search in a fixed order: the horizon (10, 20 steps) at effort scale 1 and no
 rate weight, then the effort scale (0.5, 2) at the best horizon, then the rate weight (0.005, 0.02: once and
 four times the reward's effort weight per compartment) at the best of those. Each candidate runs ``--episodes``
-60-s episodes per Table 2 condition, seeded from ``agents.config.TUNE_SEED`` (never the comparison's seeds);
+60-s episodes per Table 2 condition, seeded from ``agents.runs.config.TUNE_SEED`` (never the comparison's seeds);
 its objective is the mean over the five conditions of its cost relative to the passive craft's on the same
 episodes. It prints every candidate's costs and objective, the choice and the budget (candidates, episodes,
 seconds), and stores the choice with its objective.
@@ -22,10 +22,10 @@ from pathlib import Path
 import numpy as np
 
 from agents import compare
-from agents.config import TUNE_SEED
-from agents.controller import Controller, Passive
-from agents.mpc import TUNED, ProbeMPC
-from agents.plants import plant_kwargs
+from agents.common.plants import plant_kwargs
+from agents.controllers.controller import Controller, Passive
+from agents.controllers.mpc import TUNED, ProbeMPC
+from agents.runs.config import TUNE_SEED
 
 HORIZONS = (10, 20)
 EFFORT_SCALES = (0.5, 2.0)

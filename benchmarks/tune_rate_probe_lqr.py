@@ -2,9 +2,10 @@
 
     python benchmarks/tune_rate_probe_lqr.py [--plants ideal valve valve_slow] [--dry-run]
 
-For each plant (``agents.plants.PLANTS``) it evaluates every pair of the grid ``EFFORT_SCALES`` x
-``RATE_WEIGHTS`` (:class:`agents.lqr.RateProbeLQR`; rate weight 0 is the plain probe LQR with its effort weight
-scaled) over the five Table 2 conditions, 4 episodes of 60 s each (seeds ``agents.config.TUNE_SEED`` ..
+For each plant (``agents.common.plants.PLANTS``) it evaluates every pair of the grid ``EFFORT_SCALES`` x
+``RATE_WEIGHTS`` (:class:`agents.controllers.lqr.RateProbeLQR`; rate weight 0 is the plain probe LQR with its effort
+weight
+scaled) over the five Table 2 conditions, 4 episodes of 60 s each (seeds ``agents.runs.config.TUNE_SEED`` ..
 +3, never the comparison seeds), prints the cost per row (passive = 1) and the mean over the rows of every
 pair, and chooses the pair of the lowest mean. ``--dry-run`` prints without writing the file.
 """
@@ -15,11 +16,11 @@ import argparse
 import itertools
 import json
 
-from agents.compare import compare, table2_conditions
-from agents.config import TUNE_SEED
-from agents.controller import Passive
-from agents.lqr import TUNED_DIR, RateProbeLQR
-from agents.plants import PLANTS, plant_kwargs
+from agents.common.plants import PLANTS, plant_kwargs
+from agents.controllers.controller import Passive
+from agents.controllers.lqr import TUNED_DIR, RateProbeLQR
+from agents.evaluation.comparison import compare, table2_conditions
+from agents.runs.config import TUNE_SEED
 
 EFFORT_SCALES = (1.0, 2.0, 4.0, 8.0)
 RATE_WEIGHTS = (0.0, 0.03, 0.1, 0.3)

@@ -19,7 +19,7 @@ from pathlib import Path
 from aalc_gym import extras, facts, presets, table2
 from aalc_gym.validation import real
 
-from ..files import check_output_folder, staged_files
+from ..common.files import check_output_folder, staged_files
 from . import add_workers, checked
 
 
@@ -75,7 +75,7 @@ def run_passive(args: argparse.Namespace) -> dict:
 
 
 def output_folder(args: argparse.Namespace) -> Path:
-    """``args.out``, checked before any computation (:func:`~agents.files.check_output_folder`); a folder that
+    """``args.out``, checked before any computation (:func:`~agents.common.files.check_output_folder`); a folder that
     cannot be written ends the command with argparse's one line."""
     try:
         return check_output_folder(args.out)
@@ -104,7 +104,7 @@ def add_passive(subparsers: argparse._SubParsersAction[argparse.ArgumentParser])
 
 def run_compare(args: argparse.Namespace) -> str:
     """Controllers compared over the Table 2 conditions (or ``--condition``s); writes the table and plots."""
-    from ..compare import (
+    from ..evaluation.comparison import (
         EvaluationError,
         compare,
         default_controllers,
@@ -143,8 +143,8 @@ def run_compare(args: argparse.Namespace) -> str:
 def add_compare(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     from aalc_gym.envs import ENV_KWARGS
 
-    from ..compare import DEFAULT_SEA_TIME_S, MAX_SEA_TIME_S, step_s
-    from ..plants import PLANTS
+    from ..common.plants import PLANTS
+    from ..evaluation.comparison import DEFAULT_SEA_TIME_S, MAX_SEA_TIME_S, step_s
 
     p = subparsers.add_parser(
         "compare", help="passive, LQR, probe LQR, learned policies and the clairvoyant bound, Table 2 conditions",

@@ -7,7 +7,7 @@
     python train.py --env-id aalc_gym/JeffB-v1 --seed 3
     python train.py --resume --out runs/quick     # continue an interrupted run (Ctrl-C saves it)
     python train.py --config finetune.yaml --init-from runs/imitation --out runs/imitation_ppo
-                                                  # PPO from a policy of python -m agents.imitation
+                                                  # PPO from a policy of python -m agents.training.imitation
 
 ``aalc-gym train`` (``python -m aalc_gym train``) is the same command, from any folder once installed.
 The run folder holds config.yaml, the policy (policy.json, policy.safetensors, vecnormalize.json: opened
@@ -30,15 +30,15 @@ from pathlib import Path
 from aalc_gym import extras
 from aalc_gym.validation import integer, real
 
-from ..compare import DEFAULT_SEA_TIME_S, MAX_SEA_TIME_S, compare_to_files, step_s
-from ..config import ALGOS, DEFAULT_CONFIG, LIBRARIES, MAX_TIME_BUDGET_S, TrainConfig, config_path
-from ..files import DiskFullError
-from ..lock import locked
-from ..sweep import grid_item, sweep
+from ..common.files import DiskFullError
+from ..evaluation.comparison import DEFAULT_SEA_TIME_S, MAX_SEA_TIME_S, compare_to_files, step_s
+from ..runs.config import ALGOS, DEFAULT_CONFIG, LIBRARIES, MAX_TIME_BUDGET_S, TrainConfig, config_path
+from ..runs.lock import locked
+from ..training.sweep import grid_item, sweep
 from . import checked, rerun
 
 SHIPPED_CONFIGS = ("ppo.yaml", "finetune.yaml", *(f"{algo}.yaml" for algo in ALGOS if algo != "ppo"))
-"""The configurations shipped beside :data:`~agents.config.DEFAULT_CONFIG`, which ``--config`` takes by name."""
+"""The configurations shipped beside :data:`~agents.runs.config.DEFAULT_CONFIG`, which ``--config`` takes by name."""
 
 
 def config_file(text: str) -> Path:
@@ -82,7 +82,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     mode.add_argument("--resume", action="store_true",
                       help="continue the run in --out (interrupted, or complete with a larger --timesteps)")
     p.add_argument("--init-from", metavar="RUN", help="start from the policy of a run folder, e.g. one made by "
-                   "python -m agents.imitation (its weights and fixed observation statistics)")
+                   "python -m agents.training.imitation (its weights and fixed observation statistics)")
     p.add_argument("--time-budget", metavar="SECONDS", type=checked(time_budget),
                    help="stop training at the first step after this much wall time (evaluations included), s, "
                    "and save the run complete (--timesteps stays the cap; a resumed run's sessions count together)")
@@ -120,7 +120,7 @@ def run(args: argparse.Namespace) -> None:
                 parser.error(f"--resume continues the run in --out with its own config.yaml: "
                              f"{', '.join('--' + n.replace('_', '-') for n in fixed)} cannot be changed")
             with extras.hint(exit=True):  # the run folder's files need the train extra
-                from ..training import read_run_config
+                from ..training.train import read_run_config
             config, seed = read_run_config(Path(args.out), total_timesteps=args.timesteps)
         else:
             path = config_file(args.config) if args.config else config_path(args.algo or "ppo")
@@ -140,7 +140,7 @@ def run(args: argparse.Namespace) -> None:
                             compare_seconds=args.compare_seconds)
         raise SystemExit(any(r["status"] in ("failed", "not run") for r in results))
     with extras.hint(exit=True):  # without the train extra: one line naming it
-        from ..training import train
+        from ..training.train import train
     start = time.perf_counter()
     try:
         out = train(config, seed, args.out, progress=not args.no_progress, tensorboard=args.tensorboard,
@@ -154,7 +154,7 @@ def run(args: argparse.Namespace) -> None:
         parser.error(f"{err}; the checkpoints written are kept: free some space, then continue with --resume")
     except (OSError, ValueError) as err:  # the folder: not empty, not a run folder, in use, nothing to resume
         parser.error(str(err))
-    from ..run_folder import read_status
+    from ..runs.run_folder import read_status
 
     status = read_status(out) or {}
     steps, seconds = status.get("timesteps", 0), status.get("train_seconds", time.perf_counter() - start)

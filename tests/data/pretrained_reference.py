@@ -15,7 +15,7 @@ import gymnasium as gym
 import numpy as np
 
 import aalc_gym
-from agents.policy import SB3Policy
+from agents.controllers.policy import SB3Policy
 
 
 def main(run_dir: str, name: str = "pretrained_reference.npz") -> None:

@@ -11,12 +11,12 @@ import numpy as np
 import pytest
 
 from aalc_gym.presets import SEA_STATES
-from agents.classical import classical_controllers
-from agents.compare import Condition, compare, parse_condition, table2_conditions, to_json
-from agents.controller import Passive
-from agents.lqr import LQR, ProbeLQR
-from agents.policy import PRETRAINED_DIR, PRETRAINED_IMITATION_PPO_DIR, SB3Policy
-from agents.run_folder import STATS_FILE, WEIGHTS_FILE, Normalization, save_normalization
+from agents.controllers.classical import classical_controllers
+from agents.controllers.controller import Passive
+from agents.controllers.lqr import LQR, ProbeLQR
+from agents.controllers.policy import PRETRAINED_DIR, PRETRAINED_IMITATION_PPO_DIR, SB3Policy
+from agents.evaluation.comparison import Condition, compare, parse_condition, table2_conditions, to_json
+from agents.runs.run_folder import STATS_FILE, WEIGHTS_FILE, Normalization, save_normalization
 
 CLASSICAL = [c.name for c in classical_controllers()]
 

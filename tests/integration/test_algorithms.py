@@ -13,8 +13,8 @@ import yaml
 from agents import training
 from agents.cli import evaluate
 from agents.cli import train as train_cli
-from agents.config import ALGO_FIELDS, ALGOS, ON_POLICY, TrainConfig, config_path
-from agents.policy import SB3Policy
+from agents.controllers.policy import SB3Policy
+from agents.runs.config import ALGO_FIELDS, ALGOS, ON_POLICY, TrainConfig, config_path
 
 
 def tiny(algo: str, **fields) -> dict:

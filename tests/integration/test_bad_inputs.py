@@ -329,7 +329,7 @@ def alias_bomb(levels: int = 9) -> str:
 
 
 def config(**fields):
-    from agents.config import TrainConfig
+    from agents.runs.config import TrainConfig
 
     return TrainConfig.from_mapping(fields, "ppo.yaml")
 
@@ -422,7 +422,7 @@ case("YAML field", "file: a list, not a mapping", lambda tmp: yaml_file(tmp, "- 
 
 
 def yaml_file(tmp: Path, text: str):
-    from agents.config import TrainConfig
+    from agents.runs.config import TrainConfig
 
     path = tmp / "ppo.yaml"
     path.write_bytes(text.encode(errors="surrogateescape"))
@@ -444,7 +444,7 @@ def special_file(tmp: Path, path: Path, link: str | None, text: str = "") -> Non
 
 
 def special_yaml(tmp: Path, link: str | None):
-    from agents.config import TrainConfig
+    from agents.runs.config import TrainConfig
 
     special_file(tmp, tmp / "ppo.yaml", link)
     return TrainConfig.from_yaml(tmp / "ppo.yaml")
@@ -566,7 +566,7 @@ def run_folder(tmp: Path, name: str, edit) -> None:
     :class:`Special` file or :class:`Tensors`)."""
     import safetensors.torch
 
-    from agents.run_folder import load_run
+    from agents.runs.run_folder import load_run
 
     folder = tmp / "run"
     folder.mkdir()
@@ -746,7 +746,7 @@ def torch_dtype(name: str):
 
 def evaluations(tmp: Path, write) -> None:
     """A run folder whose ``evaluations.npz`` ``write(path)`` writes, turned into its learning curve."""
-    from agents.training import write_learning_curve
+    from agents.training.train import write_learning_curve
 
     folder = tmp / "run"
     folder.mkdir()
@@ -784,7 +784,7 @@ for label, write, names in [
 
 def optimizer_state(tmp: Path, write) -> None:
     """The shipped policy's optimizer restored from an ``optimizer.pt`` that ``write(path)`` writes."""
-    from agents.run_folder import load_run, restore_optimizers
+    from agents.runs.run_folder import load_run, restore_optimizers
 
     folder = tmp / "run"
     folder.mkdir()
@@ -815,7 +815,7 @@ def trusted_pickled_model(tmp: Path, cut: bool) -> None:
     import io
     import zipfile
 
-    from agents.run_folder import load_run
+    from agents.runs.run_folder import load_run
 
     folder = tmp / "zipped"
     folder.mkdir()
@@ -849,7 +849,7 @@ def busy(tmp: Path, argv: list[str]):
     """``train.py argv`` while another writer holds the lock of the run folder ``TMP/shipped``."""
     import fcntl
 
-    from agents.lock import LOCK_FILE
+    from agents.runs.lock import LOCK_FILE
 
     fd = os.open(shipped_run(tmp) / LOCK_FILE, os.O_RDWR | os.O_CREAT)
     try:
@@ -919,18 +919,18 @@ for label, argv, names in [
 ]:
     case("evaluate.py argument", label, lambda tmp, a=argv: cli("evaluate", a, tmp), SystemExit, names)
 
-# -- statistics of the comparison's scores (agents.stats) ------------------------------------------------------
+# -- statistics of the comparison's scores (agents.evaluation.stats) ----------------------------------------------
 
 
 def stats_cli(tmp: Path, argv: list[str], bns: str = "0.5"):
-    """``python -m agents.stats`` on an episodes.csv of two controllers in one condition (score ``bns``)."""
-    from agents.episodes import COLUMNS
+    """``python -m agents.evaluation.stats`` on an episodes.csv of two controllers in one condition (score ``bns``)."""
+    from agents.evaluation.episodes import COLUMNS
 
     path = tmp / "episodes.csv"
     rows = [{**dict.fromkeys(COLUMNS, "1"), "controller": name, "training_seed": "", "bns": bns, "loading": "design"}
             for name in ("probe_lqr", "lqr")]
     path.write_text(",".join(COLUMNS) + "\n" + "".join(",".join(r[c] for c in COLUMNS) + "\n" for r in rows))
-    cli("agents.stats", [a.replace("FILE", str(path)) for a in argv], tmp)
+    cli("agents.evaluation.stats", [a.replace("FILE", str(path)) for a in argv], tmp)
 
 
 def statistic(call: str, *args, **kwargs):
@@ -1012,8 +1012,8 @@ def _alarm(signum, frame):
 def imported():
     """The modules the commands import once their arguments parse and a policy's first build imports (torch:
     seconds, more under tracemalloc), loaded before the cases, so that a case times its refusal alone."""
-    import agents.training  # noqa: F401
-    from agents.run_folder import load_run
+    import agents.training.train  # noqa: F401
+    from agents.runs.run_folder import load_run
 
     load_run(PRETRAINED)
 

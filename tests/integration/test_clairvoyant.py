@@ -8,7 +8,8 @@ import pytest
 from scipy.optimize import lsq_linear
 
 from aalc_gym.constants import GRAVITY_M_S2
-from agents.clairvoyant import (
+from agents.common.plants import PLANTS
+from agents.controllers.clairvoyant import (
     ESTIMATE_NAME,
     Clairvoyant,
     SetUp,
@@ -23,11 +24,10 @@ from agents.clairvoyant import (
     slew_kkt_violation,
     slew_qp,
 )
-from agents.classical import classical_controllers
-from agents.compare import Condition, compare, table2_conditions, to_json, to_markdown
-from agents.controller import Passive
-from agents.lqr import LQR, ProbeLQR
-from agents.plants import PLANTS
+from agents.controllers.classical import classical_controllers
+from agents.controllers.controller import Passive
+from agents.controllers.lqr import LQR, ProbeLQR
+from agents.evaluation.comparison import Condition, compare, table2_conditions, to_json, to_markdown
 
 SEA_STATE_4 = {"speed_kn": 30.0, "condition": "design", "hs_m": 1.98, "tp_s": 8.8}  # saturates the actuators
 

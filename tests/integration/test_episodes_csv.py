@@ -1,6 +1,7 @@
-"""The comparison's per-episode rows (episodes.csv, agents.episodes): written by evaluate.py compare, read back,
+"""The comparison's per-episode rows (episodes.csv, agents.evaluation.episodes): written by evaluate.py compare, read
+back,
 each score recomputed from its costs, the passive and bound costs those of the recorded references, and the
-statistics (agents.stats) read from it."""
+statistics (agents.evaluation.stats) read from it."""
 
 import json
 import math
@@ -11,13 +12,13 @@ import pytest
 import aalc_gym
 from aalc_gym.score import bound_normalised_score, reference
 from agents import stats
-from agents.clairvoyant import Clairvoyant
 from agents.cli.evaluate import main as evaluate
-from agents.compare import compare, table2_conditions, write_outputs
-from agents.controller import Passive
-from agents.episodes import COLUMNS, FILE, read_episodes
-from agents.lqr import LQR, ProbeLQR
-from agents.policy import PRETRAINED_DIR, SB3Policy
+from agents.controllers.clairvoyant import Clairvoyant
+from agents.controllers.controller import Passive
+from agents.controllers.lqr import LQR, ProbeLQR
+from agents.controllers.policy import PRETRAINED_DIR, SB3Policy
+from agents.evaluation.comparison import compare, table2_conditions, write_outputs
+from agents.evaluation.episodes import COLUMNS, FILE, read_episodes
 
 REFERENCE_RTOL = 1e-9
 """As tests/integration/test_score_rollouts.py: a fresh solve's costs against the recorded references."""
@@ -34,7 +35,7 @@ def rows(tmp_path_factory):
 @pytest.fixture
 def short_episodes(monkeypatch):
     """Comparison episodes of 2 s, so that a few seconds of sea time make several."""
-    monkeypatch.setattr("agents.compare.EPISODE_S", 2.0)
+    monkeypatch.setattr("agents.evaluation.comparison.EPISODE_S", 2.0)
 
 
 def test_one_row_per_controller_and_episode_with_its_provenance(tmp_path, short_episodes):
@@ -86,7 +87,7 @@ def test_the_per_episode_costs_average_to_the_comparison_table(tmp_path, short_e
 
 def test_evaluate_compare_writes_episodes_csv_and_the_statistics_read_it(monkeypatch, tmp_path, capsys,
                                                                         short_episodes):
-    monkeypatch.setattr("agents.compare.default_controllers",
+    monkeypatch.setattr("agents.evaluation.comparison.default_controllers",
                         lambda *args, **kwargs: [Passive(), LQR(), ProbeLQR(), Clairvoyant()])
     out = tmp_path / "report"
     evaluate(["compare", "--out", str(out), "--sea-time", "6", "--condition", "35/1.2/8", "--condition",

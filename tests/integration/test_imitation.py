@@ -1,4 +1,4 @@
-"""Imitation of the probe LQR (agents.imitation) and PPO started from its policy (train --init-from)."""
+"""Imitation of the probe LQR (agents.training.imitation) and PPO started from its policy (train --init-from)."""
 
 import json
 
@@ -8,14 +8,14 @@ import pytest
 import torch
 import yaml
 
-from agents.compare import default_controllers
-from agents.config import DEFAULT_CONFIG, TrainConfig
-from agents.imitation import imitate, teacher_for
-from agents.lqr import ProbeLQR
-from agents.mpc import ProbeMPC
-from agents.policy import SB3Policy
-from agents.run_folder import load_run
-from agents.training import train
+from agents.controllers.lqr import ProbeLQR
+from agents.controllers.mpc import ProbeMPC
+from agents.controllers.policy import SB3Policy
+from agents.evaluation.comparison import default_controllers
+from agents.runs.config import DEFAULT_CONFIG, TrainConfig
+from agents.runs.run_folder import load_run
+from agents.training.imitation import imitate, teacher_for
+from agents.training.train import train
 
 
 def tiny_config(**fields) -> TrainConfig:
@@ -126,7 +126,7 @@ def test_finetune_configuration_is_the_default_but_for_its_marked_settings():
 def test_the_command_imitates_on_the_env_id_it_is_given(tmp_path, capsys):
     """``--env-id`` replaces the configuration's id: the folder's configuration names it and the teacher is a
     design of that id's plant; an unknown id is refused with one line before any folder is made."""
-    from agents.imitation import main
+    from agents.training.imitation import main
 
     out = tmp_path / "valve"
     main(["--env-id", "aalc_gym/JeffBValveRandom-v1", "--teacher", "rate_probe_lqr", "--rounds", "1",

@@ -7,8 +7,8 @@ from pathlib import Path
 
 import pytest
 
-from agents.classical import classical_controllers
-from agents.episodes import read_episodes
+from agents.controllers.classical import classical_controllers
+from agents.evaluation.episodes import read_episodes
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -69,7 +69,7 @@ def test_dagger_retrains_the_imitation_stage_alone_and_imitation_ppo_continues_i
 
     monkeypatch.setattr(board.subprocess, "run", run)
     board.retrain("dagger", "valve", [1], tmp_path, 300.0)
-    assert len(commands) == 1 and commands[0][1:3] == ["-m", "agents.imitation"]
+    assert len(commands) == 1 and commands[0][1:3] == ["-m", "agents.training.imitation"]
     assert commands[0][commands[0].index("--teacher") + 1] == board.DAGGER["valve"][1]
     board.retrain("imitation_ppo", "valve", [1], tmp_path, 300.0)
     ppo = commands[-1]

@@ -8,10 +8,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from agents.compare import compare, table2_conditions
-from agents.controller import Passive
-from agents.episodes import episode_rows
-from agents.policy import PRETRAINED_DIR, SB3Policy
+from agents.controllers.controller import Passive
+from agents.controllers.policy import PRETRAINED_DIR, SB3Policy
+from agents.evaluation.comparison import compare, table2_conditions
+from agents.evaluation.episodes import episode_rows
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -25,7 +25,7 @@ def learning_curves():
 
 
 def test_a_policy_scores_from_the_references_as_the_comparison_scores_it_with_the_bound():
-    from agents.clairvoyant import Clairvoyant
+    from agents.controllers.clairvoyant import Clairvoyant
 
     lc = learning_curves()
     rows = lc.score_rows("ideal", {"ppo": [PRETRAINED_DIR]}, episodes=1, progress=False)
@@ -57,7 +57,7 @@ def test_the_curve_is_the_iqm_over_seeds_at_the_steps_every_seed_reached():
 
 
 def test_a_run_started_from_another_counts_its_steps_and_seconds_and_starts_its_curve_there(tmp_path):
-    from agents.run_folder import write_status
+    from agents.runs.run_folder import write_status
 
     lc = learning_curves()
     first, run = tmp_path / "dagger_seed0", tmp_path / "imitation_ppo_seed0"

@@ -10,10 +10,10 @@ from scipy.optimize import minimize
 
 import aalc_gym  # noqa: F401
 from agents import compare
-from agents.controller import batch, single
-from agents.lqr import ProbeLQR
-from agents.mpc import POLISH_SLACK, BatchQP, ProbeMPC, shifted
-from agents.plants import plant_kwargs
+from agents.common.plants import plant_kwargs
+from agents.controllers.controller import batch, single
+from agents.controllers.lqr import ProbeLQR
+from agents.controllers.mpc import POLISH_SLACK, BatchQP, ProbeMPC, shifted
 
 ROW1 = compare.table2_conditions()[0]
 
@@ -190,7 +190,7 @@ def test_bad_arguments_and_plants():
 
 
 def test_a_newton_matrix_singular_to_working_precision_gets_its_pseudo_inverse_the_others_their_inverse():
-    from agents.mpc import newton_inverse
+    from agents.controllers.mpc import newton_inverse
 
     regular = np.array([[2.0, 0.5], [0.5, 1.0]])
     singular = np.array([[1.0, 1.0], [1.0, 1.0]])

@@ -8,13 +8,13 @@ import pytest
 import yaml
 
 from aalc_gym.envs import JeffBEnv
-from agents.classical import classical_controllers
 from agents.cli.evaluate import main as evaluate
-from agents.compare import Comparison, Condition, compare, default_controllers, to_json, to_markdown
-from agents.controller import Passive
-from agents.lqr import LQR
-from agents.plants import PLANTS, differences, plant_kwargs, plant_of
-from agents.policy import PRETRAINED_DIR, SB3Policy, env_layout
+from agents.common.plants import PLANTS, differences, plant_kwargs, plant_of
+from agents.controllers.classical import classical_controllers
+from agents.controllers.controller import Passive
+from agents.controllers.lqr import LQR
+from agents.controllers.policy import PRETRAINED_DIR, SB3Policy, env_layout
+from agents.evaluation.comparison import Comparison, Condition, compare, default_controllers, to_json, to_markdown
 
 SEA_STATE_4 = Condition(3, 30.0, 4, "design", 1.98, 8.8)  # saturates the actuators
 UP, DOWN = 0.5, -1.0

@@ -8,10 +8,10 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
-from agents.clairvoyant import Clairvoyant
-from agents.compare import Condition, run_episodes
-from agents.lqr import LQR
-from agents.preview import Preview
+from agents.controllers.clairvoyant import Clairvoyant
+from agents.controllers.lqr import LQR
+from agents.controllers.preview import Preview
+from agents.evaluation.comparison import Condition, run_episodes
 
 EPISODE_S = 6.0
 SATURATING = Condition(3, 30.0, 4, "design", 1.98, 8.8)  # the actuators saturate

@@ -10,11 +10,11 @@ import numpy as np
 import pytest
 import yaml
 
-from agents.compare import compare, parse_condition
-from agents.config import DEFAULT_CONFIG, TrainConfig
-from agents.controller import Passive
-from agents.imitation import imitate
-from agents.lqr import LQR
+from agents.controllers.controller import Passive
+from agents.controllers.lqr import LQR
+from agents.evaluation.comparison import compare, parse_condition
+from agents.runs.config import DEFAULT_CONFIG, TrainConfig
+from agents.training.imitation import imitate
 
 ROOT = Path(__file__).resolve().parents[2]
 STEPS, EVAL_STEPS = 1024, 256

@@ -39,7 +39,7 @@ LONG = 30_000
 
 def tiny_config(folder: Path, **fields) -> Path:
     """The :data:`TINY` configuration (with ``fields``) as a YAML file in ``folder``."""
-    from agents.config import DEFAULT_CONFIG
+    from agents.runs.config import DEFAULT_CONFIG
 
     config = yaml.safe_load(DEFAULT_CONFIG.read_text())
     config.update(TINY, env_kwargs={**config["env_kwargs"], "max_duration_seconds": 1.0}, **fields)
@@ -106,8 +106,8 @@ def imported():
     import torch._dynamo  # noqa: F401
 
     import agents.cli.train  # noqa: F401
-    import agents.plots  # noqa: F401
-    import agents.training  # noqa: F401
+    import agents.evaluation.plots  # noqa: F401
+    import agents.training.train  # noqa: F401
 
 
 @pytest.mark.slow  # two minutes on two busy cores
@@ -179,7 +179,7 @@ def test_a_second_writer_is_refused_while_a_run_trains(tmp_path, imported):
 
 
 def test_overwrite_only_clears_a_run_folder(tmp_path, imported):
-    from agents.training import prepare_folder, writing
+    from agents.training.train import prepare_folder, writing
 
     precious = tmp_path / "precious"
     (precious / ".git").mkdir(parents=True)
@@ -221,11 +221,11 @@ def test_resume_skips_a_cut_checkpoint(tmp_path, imported):
 
 
 def test_the_checkpoint_bound_holds_what_a_checkpoint_writes(tmp_path, imported):
-    """The bytes :mod:`agents.budget` counts per checkpoint bound those a checkpoint of the default network
+    """The bytes :mod:`agents.runs.budget` counts per checkpoint bound those a checkpoint of the default network
     takes (after an update: Adam's moments written), and not by more than a third."""
     from agents import budget
-    from agents.config import TrainConfig
-    from agents.run_folder import load_run
+    from agents.runs.config import TrainConfig
+    from agents.runs.run_folder import load_run
 
     config = tiny_config(tmp_path, net_arch=[64, 64])
     run = tmp_path / "run"
@@ -314,7 +314,7 @@ def test_a_full_disk_is_reported_and_the_last_checkpoint_resumes(tmp_path):
     assert is_one_line_refusal(result["first"], result["first_err"]), result["first_err"]
     message = result["first_err"].strip().splitlines()[-1]
     assert "no space left on device: " + str(mount / "run") in message, message
-    from agents.training import unreadable_save
+    from agents.training.train import unreadable_save
 
     checkpoints = sorted((tmp_path / "after_full" / "checkpoints").iterdir())
     assert [p.name for p in checkpoints if p.name.startswith(".")] == []  # no half-written checkpoint

@@ -20,8 +20,8 @@ from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
 import aalc_gym
 from agents import run_folder
-from agents.policy import PRETRAINED_DIR, PRETRAINED_IMITATION_PPO_DIR, SB3Policy
-from agents.run_folder import PickledRunError, convert_pickled_run, load_run, save_run
+from agents.controllers.policy import PRETRAINED_DIR, PRETRAINED_IMITATION_PPO_DIR, SB3Policy
+from agents.runs.run_folder import PickledRunError, convert_pickled_run, load_run, save_run
 from tests.references import assert_float32_close
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -181,7 +181,7 @@ def test_round_trip_of_any_sb3_algorithm(algorithm, tmp_path):
 def test_the_plain_actor_gives_the_module_calls_floats(activation):
     """A PPO actor of Linear, Tanh and ReLU modules runs as their functional calls, with the floats of the module
     path (this process: equal); another activation (ELU) keeps the module path, and acts as SB3's predict."""
-    from agents.policy import deterministic_forward, plain_actor
+    from agents.controllers.policy import deterministic_forward, plain_actor
 
     model, venv = tiny_model(policy_kwargs={"net_arch": [8, 8], "activation_fn": activation})
     policy = model.policy

@@ -8,12 +8,12 @@ import pytest
 import torch
 
 from agents import run_folder
-from agents.config import TrainConfig
-from agents.training import normalized_env
+from agents.runs.config import TrainConfig
+from agents.training.train import normalized_env
 
 pytest.importorskip("sbx")
 
-from agents.sbx_models import sbx_model, torch_policy  # noqa: E402
+from agents.runs.sbx_models import sbx_model, torch_policy  # noqa: E402
 
 RTOL = 1e-5
 """float32 networks: XLA and torch sum a layer's products in different orders (about 1e-7 relative each)."""

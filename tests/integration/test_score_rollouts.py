@@ -9,18 +9,18 @@ import numpy as np
 import pytest
 
 from aalc_gym.score import TOLERANCE, bound_normalised_score, reference
-from agents.clairvoyant import ESTIMATE_NAME, Clairvoyant, plan_episode
 from agents.cli.evaluate import main as evaluate
-from agents.compare import (
+from agents.common.plants import PLANTS
+from agents.controllers.clairvoyant import ESTIMATE_NAME, Clairvoyant, plan_episode
+from agents.controllers.controller import Controller, Passive
+from agents.controllers.lqr import ProbeLQR
+from agents.evaluation.comparison import (
     EvaluationError,
     compare,
     run_episodes,
     table2_conditions,
     to_json,
 )
-from agents.controller import Controller, Passive
-from agents.lqr import ProbeLQR
-from agents.plants import PLANTS
 
 ROW_3 = table2_conditions()[2]
 SEEDS = [11, 12]
@@ -112,7 +112,7 @@ def test_reference_costs_agree_with_a_fresh_solve(plant, row, seed):
 
 
 def test_evaluate_compare_stops_on_an_entry_above_the_bound_and_writes_nothing(monkeypatch, tmp_path, capsys):
-    monkeypatch.setattr("agents.compare.default_controllers",
+    monkeypatch.setattr("agents.evaluation.comparison.default_controllers",
                         lambda *args, **kwargs: [Passive(), MoreAuthority(), Clairvoyant()])
     out = tmp_path / "report"
     with pytest.raises(SystemExit) as stop:

@@ -17,8 +17,8 @@ from pathlib import Path
 import pytest
 import yaml
 
-from agents.config import DEFAULT_CONFIG, TrainConfig
-from agents.sweep import RESULT_FILE, SUMMARY_FILE, Trial, apply, grid_item, run_trial, trials
+from agents.runs.config import DEFAULT_CONFIG, TrainConfig
+from agents.training.sweep import RESULT_FILE, SUMMARY_FILE, Trial, apply, grid_item, run_trial, trials
 
 ROOT = Path(__file__).resolve().parents[2]
 

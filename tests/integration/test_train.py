@@ -16,10 +16,10 @@ import numpy as np
 import pytest
 import yaml
 
-from agents.classical import classical_controllers
-from agents.config import DEFAULT_CONFIG, TrainConfig
-from agents.machine import cores, cpu_model
-from agents.policy import SB3Policy
+from agents.common.machine import cores, cpu_model
+from agents.controllers.classical import classical_controllers
+from agents.controllers.policy import SB3Policy
+from agents.runs.config import DEFAULT_CONFIG, TrainConfig
 
 ROOT = Path(__file__).resolve().parents[2]
 

@@ -1,4 +1,4 @@
-"""Hyperparameter tuning (agents.tune): the first trial is the configuration as it stands, the objective is the
+"""Hyperparameter tuning (agents.training.tune): the first trial is the configuration as it stands, the objective is the
 relative cost the single env measures too, the best trial's configuration is written for train.py and rl-zoo3,
 pruning stops a run, and bad requests are refused before any training."""
 
@@ -10,11 +10,11 @@ import pytest
 import yaml
 
 from agents import tune
-from agents.compare import EPISODE_S, run_episodes, table2_conditions
-from agents.config import TUNE_SEED, TrainConfig
-from agents.controller import Passive
-from agents.policy import SB3Policy
-from agents.run_folder import read_status
+from agents.controllers.controller import Passive
+from agents.controllers.policy import SB3Policy
+from agents.evaluation.comparison import EPISODE_S, run_episodes, table2_conditions
+from agents.runs.config import TUNE_SEED, TrainConfig
+from agents.runs.run_folder import read_status
 
 ROOT = Path(__file__).resolve().parents[2]
 SMALL = {"total_timesteps": 2048, "n_envs": 8, "n_steps": 64, "batch_size": 128, "n_epochs": 5,
@@ -44,7 +44,7 @@ def test_the_first_trial_is_the_configuration_and_the_best_is_written_for_train_
         assert first[name] == value, name
     tuned = TrainConfig.from_yaml(study_folder / "tuned.yaml")
     header = (study_folder / "tuned.yaml").read_text().splitlines()[0]
-    assert header.startswith("# Tuned by: python -m agents.tune --config")
+    assert header.startswith("# Tuned by: python -m agents.training.tune --config")
     costs = {int(r.split(",")[0]): float(r.split(",")[2]) for r in rows[1:]}
     best = min(costs, key=costs.get)
     trained = yaml.safe_load((study_folder / "trials" / str(best) / "config.yaml").read_text())
@@ -80,7 +80,7 @@ def test_a_pruned_trial_stops_its_run(tmp_path):
 
 
 def test_every_algorithm_has_a_search_space_holding_its_shipped_configuration():
-    from agents.config import ALGOS
+    from agents.runs.config import ALGOS
 
     assert set(tune.SPACES) == set(ALGOS)
     for algo, space in tune.SPACES.items():  # the first trial of a study of the shipped file
@@ -132,7 +132,7 @@ def test_the_shipped_tuned_files_are_a_study_s_result_for_train_and_rl_zoo3(algo
     path = ROOT / "agents" / "tuned" / f"{algo}.yaml"
     config = TrainConfig.from_yaml(path)
     header = [line for line in path.read_text().splitlines() if line.startswith("# ")]
-    assert config.algo == algo and header[0].startswith(f"# Tuned by: python -m agents.tune --algo {algo} ")
+    assert config.algo == algo and header[0].startswith(f"# Tuned by: python -m agents.training.tune --algo {algo} ")
     assert any(line.startswith("# Objective: relative cost") for line in header)
     assert yaml.safe_load((ROOT / "agents" / "zoo" / f"{algo}_tuned.yml").read_text()) == tune.zoo_hyperparameters(
         config)
@@ -142,8 +142,8 @@ def test_without_optuna_the_command_names_the_tune_extra(tmp_path):
     import subprocess
     import sys
 
-    code = ("import runpy, sys\nsys.modules['optuna'] = None\nsys.argv = ['agents.tune', '--out', 'x']\n"
-            "runpy.run_module('agents.tune', run_name='__main__')\n")
+    code = ("import runpy, sys\nsys.modules['optuna'] = None\nsys.argv = ['agents.training.tune', '--out', 'x']\n"
+            "runpy.run_module('agents.training.tune', run_name='__main__')\n")
     result = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, timeout=300)
     line = result.stderr.strip()
     assert result.returncode == 1 and "\n" not in line and 'pip install "aalc-gym[tune]"' in line, result.stderr

@@ -52,8 +52,9 @@ def run(installed: dict, *command: str) -> subprocess.CompletedProcess:
 
 
 def test_the_packages_come_from_the_install(installed):
-    found = run(installed, sys.executable, "-c", "import json, aalc_gym, agents, agents.config, agents.policy as p; "
-                "print(json.dumps([aalc_gym.__file__, agents.__file__, str(agents.config.DEFAULT_CONFIG), "
+    found = run(installed, sys.executable, "-c",
+                "import json, aalc_gym, agents, agents.runs.config, agents.controllers.policy as p; "
+                "print(json.dumps([aalc_gym.__file__, agents.__file__, str(agents.runs.config.DEFAULT_CONFIG), "
                 "str(p.PRETRAINED_DIR)]))")
     assert found.returncode == 0, found.stderr
     site = installed["site"].resolve()

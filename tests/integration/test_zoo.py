@@ -12,9 +12,9 @@ import yaml
 
 import aalc_gym
 from agents import run_layouts
-from agents.classical import classical_controllers
-from agents.policy import SB3Policy
-from agents.run_layouts import algo_from_model, locate
+from agents.controllers.classical import classical_controllers
+from agents.controllers.policy import SB3Policy
+from agents.runs.run_layouts import algo_from_model, locate
 
 ROOT = Path(__file__).resolve().parents[2]
 ZOO = ROOT / "agents" / "zoo"

@@ -1,4 +1,5 @@
-"""agents.files and agents.lock: atomic and staged writes, a full disk named as such, one writer per folder."""
+"""agents.common.files and agents.runs.lock: atomic and staged writes, a full disk named as such, one writer per
+folder."""
 
 from __future__ import annotations
 
@@ -8,8 +9,8 @@ from pathlib import Path
 
 import pytest
 
-from agents.files import DiskFullError, atomic_path, check_output_folder, staged_files, write_text
-from agents.lock import LOCK_FILE, FolderInUseError, locked
+from agents.common.files import DiskFullError, atomic_path, check_output_folder, staged_files, write_text
+from agents.runs.lock import LOCK_FILE, FolderInUseError, locked
 
 fcntl = pytest.importorskip("fcntl")  # the lock's own: POSIX
 

@@ -1,11 +1,12 @@
-"""agents.progress.ProgressLog: a line at each tenth of the job and every 30 s between, with rate and time left."""
+"""agents.common.progress.ProgressLog: a line at each tenth of the job and every 30 s between, with rate and time
+left."""
 
 import io
 import re
 
 import pytest
 
-from agents.progress import INTERVAL_S, ProgressLog, duration
+from agents.common.progress import INTERVAL_S, ProgressLog, duration
 
 
 class Clock:

@@ -10,7 +10,7 @@ from gymnasium.wrappers import TimeAwareObservation
 import aalc_gym
 from aalc_gym.envs import ENV_IDS, ENV_KWARGS, JeffBEnv, JeffBVectorEnv, episode_steps
 from aalc_gym.envs.settings import ARGUMENTS, EnvSettings
-from agents.policy import PRETRAINED_DIR
+from agents.controllers.policy import PRETRAINED_DIR
 
 
 def episode_length(env) -> int:

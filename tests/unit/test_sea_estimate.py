@@ -8,7 +8,7 @@ import pytest
 from aalc_gym.constants import knots_to_m_s
 from aalc_gym.realisations import harmonic_grid
 from aalc_gym.waves import Sea, encounter_frequency
-from agents.sea_estimate import PRIOR_TP_S, TP_GRID_S, mean_frequencies, modal_period
+from agents.controllers.sea_estimate import PRIOR_TP_S, TP_GRID_S, mean_frequencies, modal_period
 
 DT_S = 0.05
 

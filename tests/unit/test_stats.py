@@ -1,10 +1,11 @@
-"""Aggregate statistics of score matrices (agents.stats, rliable): hand values, the bootstrap's intervals and their
+"""Aggregate statistics of score matrices (agents.evaluation.stats, rliable): hand values, the bootstrap's intervals
+and their
 seed, the probability of improvement's fixed points, the performance profile, and bad matrices refused by name."""
 
 import numpy as np
 import pytest
 
-from agents.stats import (
+from agents.evaluation.stats import (
     aggregates,
     check_entries,
     improvement,

@@ -16,9 +16,9 @@ import aalc_gym
 from aalc_gym.validation import boolean, integer, one_of, real, show
 
 from . import budget
-from .files import read_yaml
+from ..common.files import read_yaml
 
-DEFAULT_CONFIG = Path(__file__).with_name("ppo.yaml")
+DEFAULT_CONFIG = Path(__file__).parents[1] / "ppo.yaml"
 
 
 def config_path(algo: str) -> Path:
@@ -65,10 +65,10 @@ VEC_ENVS = ("batched", "dummy", "subproc")
 LR_SCHEDULES = ("constant", "linear")
 ACTIVATIONS = ("tanh", "relu")
 LIBRARIES = ("sb3", "sbx")
-"""Who trains SAC and TQC: stable-baselines3 / sb3-contrib (torch) or SBX (JAX, :mod:`agents.sbx_models`)."""
+"""Who trains SAC and TQC: stable-baselines3 / sb3-contrib (torch) or SBX (JAX, :mod:`agents.runs.sbx_models`)."""
 MAX_ROLLOUT = 2_000_000
 """Most transitions per rollout (n_steps or batch_size); the rollout buffer's bytes are bounded by
-:mod:`agents.budget`."""
+:mod:`agents.runs.budget`."""
 
 
 @dataclass(frozen=True)
@@ -113,7 +113,7 @@ class TrainConfig:
     lstm_hidden_size: int = 256
     n_lstm_layers: int = 1
     buffer_size: int = 1_000_000
-    """Transitions the replay buffer holds (bounded in bytes by :mod:`agents.budget`)."""
+    """Transitions the replay buffer holds (bounded in bytes by :mod:`agents.runs.budget`)."""
     learning_starts: int = 100
     """Transitions collected before the first gradient step."""
     train_freq: int = 1
@@ -125,7 +125,7 @@ class TrainConfig:
     top_quantiles_to_drop_per_net: int = 2
     policy_delay: int = 3
     library: str = "sb3"
-    """``sb3`` or, for SAC and TQC, ``sbx``: trained by SBX (:mod:`agents.sbx_models`), saved as the torch policy
+    """``sb3`` or, for SAC and TQC, ``sbx``: trained by SBX (:mod:`agents.runs.sbx_models`), saved as the torch policy
     of the same networks."""
 
     def __post_init__(self):
@@ -242,9 +242,9 @@ class TrainConfig:
         return lambda remaining: self.learning_rate * remaining
 
     def plant(self) -> str:
-        """The plant (a name of :data:`agents.plants.PLANTS`) of the env this configuration trains on: the one a
+        """The plant (a name of :data:`agents.common.plants.PLANTS`) of the env this configuration trains on: the one a
         comparison of its policy runs on."""
-        from .plants import plant_of
+        from ..common.plants import plant_of
 
         return plant_of({**aalc_gym.envs.ENV_KWARGS[self.env_id], **self.make_env_kwargs()})
 

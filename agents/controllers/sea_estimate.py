@@ -1,6 +1,6 @@
 """The probe LQR without the sea oracle: the modal period estimated from the craft's own probe record.
 
-:class:`EstimatedProbeLQR` is :class:`~agents.lqr.ProbeLQR` designed from an estimated sea instead of the
+:class:`EstimatedProbeLQR` is :class:`~agents.controllers.lqr.ProbeLQR` designed from an estimated sea instead of the
 episode's Hs and Tp (``ControlModel.sea``, which it never reads). It records eta_B (probe minus the bow motion,
 as the probe LQR computes it) from the episode's first step; it starts from the wave model of a prior sea,
 Tp = :data:`PRIOR_TP_S`, and once the record is ``first_estimate_s`` long, and every ``redesign_s`` after,
@@ -79,7 +79,7 @@ def modal_period(record_m: np.ndarray, dt_s: float, speed_m_s: float, spectrum: 
 
 class EstimatedProbeLQR(ProbeLQR):
     """The probe LQR designed from the modal period estimated from its probe record (see the module docstring);
-    batched like :class:`~agents.lqr.ProbeLQR`, one record and estimate per sub-env."""
+    batched like :class:`~agents.controllers.lqr.ProbeLQR`, one record and estimate per sub-env."""
 
     name = "probe_lqr_estimated"
 

@@ -44,8 +44,8 @@ from aalc_gym.state_space import DiscreteModel
 from aalc_gym.validation import real
 from aalc_gym.waves import Sea
 
+from ..common.plants import plant_kwargs
 from .controller import ModelController, batch, single
-from .plants import plant_kwargs
 
 PROBE_TAPS = 30
 """Length of the probe's eta_B history (steps): 1.5 s at dt = 0.05 s, longer than a wave takes from the
@@ -58,7 +58,7 @@ NUGGET = 1e-2
 """White-noise share added to the probe autocorrelation at lag 0: keeps the AR predictor well conditioned
 and stable for narrow-band seas."""
 
-TUNED_DIR = Path(__file__).with_name("tuned")
+TUNED_DIR = Path(__file__).parents[1] / "tuned"
 """The weights tuned per plant, ``<controller name>.json`` (package data)."""
 
 RIDGE = 1e-3
@@ -186,7 +186,7 @@ class RateProbeLQR(ProbeLQR):
 
     @classmethod
     def tuned(cls, plant: str) -> RateProbeLQR:
-        """The controller with the weights tuned for ``plant`` (a name of :data:`agents.plants.PLANTS`)."""
+        """The controller with the weights tuned for ``plant`` (a name of :data:`agents.common.plants.PLANTS`)."""
         weights = tuned_weights(cls.name, plant)
         return cls(weights["rate_weight"], weights["effort_scale"])
 

@@ -1,4 +1,4 @@
-"""The classical designs a comparison fields, each with its weights for the plant (:mod:`agents.plants`)."""
+"""The classical designs a comparison fields, each with its weights for the plant (:mod:`agents.common.plants`)."""
 
 from __future__ import annotations
 

@@ -1,5 +1,5 @@
-"""A trained stable-baselines3 / sb3-contrib policy behind the :class:`~agents.controller.Controller`
-interface, loaded from a run folder (:mod:`agents.run_folder`; the layouts of :mod:`agents.run_layouts`)."""
+"""A trained stable-baselines3 / sb3-contrib policy behind the :class:`~agents.controllers.controller.Controller`
+interface, loaded from a run folder (:mod:`agents.runs.run_folder`; the layouts of :mod:`agents.runs.run_layouts`)."""
 
 from __future__ import annotations
 
@@ -13,10 +13,10 @@ from gymnasium.vector import VectorEnv
 
 from .controller import Controller
 
-PRETRAINED_DIR = Path(__file__).with_name("pretrained")
+PRETRAINED_DIR = Path(__file__).parents[1] / "pretrained"
 """The shipped default policy: the run folder of the default ``python train.py``, without checkpoints."""
-PRETRAINED_IMITATION_PPO_DIR = Path(__file__).with_name("pretrained_imitation_ppo")
-"""The shipped model-informed policy: PPO started from the imitated probe LQR (``python -m agents.imitation``,
+PRETRAINED_IMITATION_PPO_DIR = Path(__file__).parents[1] / "pretrained_imitation_ppo"
+"""The shipped model-informed policy: PPO started from the imitated probe LQR (``python -m agents.training.imitation``,
 then ``train.py --config agents/finetune.yaml --init-from``), the run folder without checkpoints."""
 
 LAYOUT_KWARGS = ("n_compartments", "history_steps", "observe_command")
@@ -26,7 +26,7 @@ LAYOUT_KWARGS = ("n_compartments", "history_steps", "observe_command")
 class SB3Policy(Controller):
     """The deterministic action of a trained SB3 / sb3-contrib policy (its ``BasePolicy``: ``model.policy``)
     on observations normalised by ``stats`` (anything with ``normalize_obs``, e.g. a
-    :class:`~agents.run_folder.Normalization`) if given; a recurrent policy (sb3-contrib's LSTM policies)
+    :class:`~agents.runs.run_folder.Normalization`) if given; a recurrent policy (sb3-contrib's LSTM policies)
     carries its state from step to step and starts afresh at each ``reset``. It acts on a batch of sub-envs too."""
 
     batched = True
@@ -44,10 +44,10 @@ class SB3Policy(Controller):
     @classmethod
     def from_run(cls, folder: str | Path, algo: str | None = None, name: str = "policy",
                  trust_pickle: bool = False) -> SB3Policy:
-        """The policy of the run folder ``folder`` (:func:`agents.run_folder.load_run`): a folder of pickles
+        """The policy of the run folder ``folder`` (:func:`agents.runs.run_folder.load_run`): a folder of pickles
         (SB3's ``model.zip``, ``vecnormalize.pkl``; rl-zoo3's layout) only with ``trust_pickle=True``, which
         runs any code they carry: only for files whose source you trust. Warns if the run is unfinished."""
-        from .run_folder import load_run
+        from ..runs.run_folder import load_run
 
         run = load_run(folder, trust_pickle=trust_pickle, algorithm=algo)
         shape = run.policy.observation_space.shape
@@ -216,8 +216,8 @@ def trained_env(config: dict, folder: Path) -> dict | None:
     folder names (its ``<env>/args.yml``, with its ``env_kwargs``); None if the folder records no aalc-gym id."""
     from aalc_gym.envs import ENV_KWARGS
 
-    from .config import TrainConfig
-    from .run_layouts import _zoo_yaml
+    from ..runs.config import TrainConfig
+    from ..runs.run_layouts import _zoo_yaml
 
     env_id, kwargs = None, None
     if isinstance(config, dict) and config:

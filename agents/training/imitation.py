@@ -1,14 +1,14 @@
 """A model-informed learned controller: a classical design imitated by DAgger into the PPO policy network of a
 training configuration, acting on the observation alone (the sensors and their history).
 
-    python -m agents.imitation --out runs/imitation          # 2-3 minutes on one core, then the comparison
+    python -m agents.training.imitation --out runs/imitation          # 2-3 minutes on one core, then the comparison
     python evaluate.py compare --run runs/imitation          # the comparison again (its row: imitation)
-    python -m agents.imitation --config agents/valve_slow.yaml --teacher probe_mpc --out runs/im_mpc
-    python -m agents.imitation --env-id aalc_gym/JeffBValveRandom-v1 --teacher probe_mpc --out runs/im_valve
+    python -m agents.training.imitation --config agents/valve_slow.yaml --teacher probe_mpc --out runs/im_mpc
+    python -m agents.training.imitation --env-id aalc_gym/JeffBValveRandom-v1 --teacher probe_mpc --out runs/im_valve
 
-The teacher is one of the classical designs of the configuration's plant (:func:`agents.classical.
+The teacher is one of the classical designs of the configuration's plant (:func:`agents.controllers.classical.
 classical_controllers`, with the weights tuned for that plant), by default the probe LQR
-(:class:`~agents.lqr.ProbeLQR`: full state, bow probe, the sea's Hs and Tp, the nominal craft model); the
+(:class:`~agents.controllers.lqr.ProbeLQR`: full state, bow probe, the sea's Hs and Tp, the nominal craft model); the
 student is the actor of the PPO policy ``train.py`` would build from the same configuration (network,
 observation layout, normalisation), so the run folder is an ordinary one: ``evaluate.py compare --run``
 opens it and ``train.py`` could continue from its weights. DAgger (Ross et al. 2011): in round 0 the
@@ -38,13 +38,13 @@ from stable_baselines3.common.vec_env import VecNormalize
 
 from aalc_gym.validation import integer
 
-from . import run_folder
-from .config import DEFAULT_CONFIG, TrainConfig
-from .controller import Controller
-from .files import write_text
-from .progress import ProgressLog
-from .run_folder import CONFIG_FILE
-from .training import normalized_env, writing
+from ..common.files import write_text
+from ..common.progress import ProgressLog
+from ..controllers.controller import Controller
+from ..runs import run_folder
+from ..runs.config import DEFAULT_CONFIG, TrainConfig
+from ..runs.run_folder import CONFIG_FILE
+from .train import normalized_env, writing
 
 LEARNING_RATE = 1e-3
 """Adam's step size of the fit."""
@@ -60,7 +60,7 @@ DEFAULT_TEACHER = "probe_lqr"
 def teacher_for(config: TrainConfig, name: str = DEFAULT_TEACHER) -> Controller:
     """A fresh classical design ``name`` for the plant of ``config``'s env (:meth:`TrainConfig.plant`), with
     that plant's weights; ValueError naming the designs there are."""
-    from .classical import classical_controllers
+    from ..controllers.classical import classical_controllers
 
     plant = config.plant()
     designs = {c.name: c for c in classical_controllers(plant)}
@@ -74,7 +74,7 @@ def imitate(config: TrainConfig, seed: int, out: str | Path, rounds: int = ROUND
             epochs: int = EPOCHS, overwrite: bool = False, progress: bool = True,
             teacher: str = DEFAULT_TEACHER) -> Path:
     """DAgger of the classical design ``teacher`` (:func:`teacher_for`) into the policy of ``config`` (see the
-    module docstring); returns the folder. ``progress``: progress lines (:class:`~agents.progress.ProgressLog`),
+    module docstring); returns the folder. ``progress``: progress lines (:class:`~agents.common.progress.ProgressLog`),
     one at least after each round's fit."""
     rounds, episodes, epochs = (integer(name, value, 1, high) for name, value, high in
                                 (("rounds", rounds, 100), ("episodes", episodes, 10_000), ("epochs", epochs, 1000)))
@@ -176,7 +176,7 @@ def fit(policy, obs: torch.Tensor, target: torch.Tensor, optimizer: torch.optim.
 
 
 def main(argv=None) -> None:
-    from .compare import DEFAULT_SEA_TIME_S, compare_to_files
+    from ..evaluation.comparison import DEFAULT_SEA_TIME_S, compare_to_files
 
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--config", default=str(DEFAULT_CONFIG), help="training configuration: env, network, "

@@ -1,6 +1,6 @@
 """Folders of stable-baselines3's pickled files, of any SB3 or sb3-contrib algorithm: where the model, the
 optional VecNormalize statistics and the algorithm's name are, in ``train.py``'s old layout and in rl-zoo3's
-(the controller that runs a policy is :class:`agents.policy.SB3Policy`).
+(the controller that runs a policy is :class:`agents.controllers.policy.SB3Policy`).
 
 * ``train.py`` before the safe format: ``DIR/model.zip``, ``DIR/vecnormalize.pkl``, ``DIR/config.yaml``
   (``algo`` if not PPO).
@@ -10,8 +10,8 @@ optional VecNormalize statistics and the algorithm's name are, in ``train.py``'s
 
 The algorithm is ``--algo`` if given, else the folder's record of it, else read from the model's ``data``
 (JSON, no unpickling). Reading the names is safe; loading the model and statistics unpickles them
-(stable-baselines3's ``load`` and ``VecNormalize``), so :func:`agents.run_folder.load_run` does it only for
-folders it is told to trust. ``train.py`` itself writes the safe format of :mod:`agents.run_folder`.
+(stable-baselines3's ``load`` and ``VecNormalize``), so :func:`agents.runs.run_folder.load_run` does it only for
+folders it is told to trust. ``train.py`` itself writes the safe format of :mod:`agents.runs.run_folder`.
 """
 
 from __future__ import annotations
@@ -27,7 +27,7 @@ import yaml
 
 from aalc_gym.validation import show
 
-from .files import PlainLoader, check_regular, read_yaml
+from ..common.files import PlainLoader, check_regular, read_yaml
 
 ALGOS = {  # name (rl-zoo3's) -> (module, class)
     "a2c": ("stable_baselines3", "A2C"),

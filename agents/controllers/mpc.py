@@ -1,7 +1,8 @@
 """Receding-horizon ride control within the actuator's limits: the box-constrained probe MPC.
 
 At every step :class:`ProbeMPC` plans the next H commands U = [u_0 .. u_{H-1}] on the probe LQR's augmented
-model z = [x, eta_B history] (:func:`agents.lqr.probe_model`: the nominal craft and the AR wave predictor), with
+model z = [x, eta_B history] (:func:`agents.controllers.lqr.probe_model`: the nominal craft and the AR wave predictor),
+with
 the probe LQR's stage cost |C z|^2 + r |u|^2 and the Riccati solution P of that LQR as terminal cost:
 
     min  sum_{k=1}^{H-1} |C z_k|^2 + z_H' P z_H + sum_{k=0}^{H-1} r |u_k|^2 + w_d |u_k - u_{k-1}|^2
@@ -39,10 +40,10 @@ from scipy.linalg import solve_discrete_are
 from aalc_gym.envs.control import ControlModel
 from aalc_gym.validation import integer, real
 
+from ..common.plants import plant_kwargs
 from .lqr import PROBE_TAPS, ProbeLQR, probe_model
-from .plants import plant_kwargs
 
-TUNED = Path(__file__).with_name("tuned") / "probe_mpc.json"
+TUNED = Path(__file__).parents[1] / "tuned" / "probe_mpc.json"
 """The tuned horizon and weights per plant (``benchmarks/tune_probe_mpc.py`` writes it)."""
 
 MAX_HORIZON = 100
@@ -287,7 +288,7 @@ class ProbeMPC(ProbeLQR):
 
     @classmethod
     def tuned(cls, plant: str) -> ProbeMPC:
-        """The MPC with the horizon and weights tuned for ``plant`` (a name of :data:`agents.plants.PLANTS`),
+        """The MPC with the horizon and weights tuned for ``plant`` (a name of :data:`agents.common.plants.PLANTS`),
         on the env of that plant (``env_kwargs``)."""
         kwargs = plant_kwargs(plant)
         table = json.loads(TUNED.read_text()) if TUNED.exists() else {}

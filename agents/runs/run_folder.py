@@ -12,12 +12,12 @@
 
 :func:`load_run` rebuilds the policy from ``policy.json``: classes are named there, and only library classes
 (stable-baselines3, sb3-contrib, torch.nn, torch.optim) are accepted, each checked to be a policy, a network
-module or an optimizer. Only regular files are read, each up to a bound of bytes (:mod:`agents.files`); the
+module or an optimizer. Only regular files are read, each up to a bound of bytes (:mod:`agents.common.files`); the
 policy's parameters are counted in full on torch's meta device (no memory) and bounded before it is built,
 and its weights must have the dtype of the policy's own and be finite. Every file is written atomically.
 
 **Trust boundary.** A folder of stable-baselines3's own format (``model.zip``, ``vecnormalize.pkl``, as
-``model.save`` and rl-zoo3 write them: :mod:`agents.run_layouts` finds them) is a pickle: loading it runs
+``model.save`` and rl-zoo3 write them: :mod:`agents.runs.run_layouts` finds them) is a pickle: loading it runs
 whatever code the file carries. :func:`load_run` refuses such a folder with :class:`PickledRunError` unless
 ``trust_pickle=True``; only pass it for files whose source you trust. :func:`convert_pickled_run` turns a
 trusted one into this format.
@@ -48,7 +48,7 @@ from stable_baselines3.common.vec_env import VecNormalize
 
 from aalc_gym.validation import show
 
-from .files import atomic_path, check_regular, read_bytes, read_text, read_yaml, write_bytes, write_text
+from ..common.files import atomic_path, check_regular, read_bytes, read_text, read_yaml, write_bytes, write_text
 from .sbx_models import is_sbx, torch_policy
 
 POLICY_SPEC_FILE = "policy.json"
@@ -58,7 +58,7 @@ STATUS_FILE = "status.json"
 CONFIG_FILE = "config.yaml"
 OPTIMIZER_FILE = "optimizer.pt"
 IMITATION_FILE = "imitation.json"
-"""Written by :mod:`agents.imitation`: the folder's policy was learned by imitation, not by its algorithm."""
+"""Written by :mod:`agents.training.imitation`: the folder's policy was learned by imitation, not by its algorithm."""
 PICKLED_MODEL_FILE = "model.zip"
 PICKLED_STATS_FILE = "vecnormalize.pkl"
 
@@ -261,7 +261,7 @@ def save_normalization(folder: str | Path, stats: Normalization | VecNormalize) 
 
 def save_run(folder: str | Path, model, venv: VecNormalize | None, status: str, optimizer: bool = True,
              **status_fields) -> None:
-    """The policy of ``model`` (an SB3 algorithm; an SBX one's as its torch policy, :mod:`agents.sbx_models`), the
+    """The policy of ``model`` (an SB3 algorithm; an SBX one's as its torch policy, :mod:`agents.runs.sbx_models`), the
     statistics of ``venv``, the optimizer's state (to resume; none for SBX) and ``status.json`` (written last: a
     folder marked ``status`` holds everything it says)."""
     folder = Path(folder)
@@ -293,7 +293,7 @@ def write_json(path: Path, data: Any) -> None:
 
 def load_run(folder: str | Path, trust_pickle: bool = False, algorithm: str | None = None) -> Run:
     """Open the run folder ``folder`` (see the module docstring). A folder of pickles (SB3's ``model.zip``
-    and ``vecnormalize.pkl``, in ``train.py``'s old layout or rl-zoo3's: :mod:`agents.run_layouts`) opens
+    and ``vecnormalize.pkl``, in ``train.py``'s old layout or rl-zoo3's: :mod:`agents.runs.run_layouts`) opens
     only with ``trust_pickle=True``; ``algorithm`` (e.g. ``"ppo"``, ``"sac"``) overrides the one it records."""
     from . import run_layouts
 
@@ -320,7 +320,7 @@ def load_run(folder: str | Path, trust_pickle: bool = False, algorithm: str | No
             raise PickledRunError(
                 f"{folder} holds pickles ({', '.join(pickles)}), not a safe run folder: unpickling runs any code a "
                 f"file carries, so it is refused. Only if you trust its source, open it with --trust-pickle "
-                f"(trust_pickle=True), or convert it once with agents.run_folder.convert_pickled_run")
+                f"(trust_pickle=True), or convert it once with agents.runs.run_folder.convert_pickled_run")
         files = run_layouts.locate(folder, algorithm)
         run = load_pickled_run(files.model, files.stats, run_layouts.algo_class(files.algo).__name__)
         run.path, run.status, run.config = folder, status, config

@@ -4,7 +4,7 @@ its numerical libraries, the training seed of a learned entry) and what it measu
 
 Columns (costs are means per step, dimensionless: about 1 for the passive craft, docs/environment.md):
 
-- ``env_id``, ``env_version`` (the id's ``vN``), ``plant`` (:mod:`agents.plants`) and ``plant_kwargs`` (JSON);
+- ``env_id``, ``env_version`` (the id's ``vN``), ``plant`` (:mod:`agents.common.plants`) and ``plant_kwargs`` (JSON);
 - ``aalc_gym_version``, ``numpy_version``, ``scipy_version``, ``gymnasium_version``,
   ``stable_baselines3_version``, ``torch_version`` (empty if not installed);
 - ``controller``, ``training_seed`` (empty for an entry that was not trained, the classical designs and the
@@ -34,10 +34,10 @@ import numpy as np
 
 import aalc_gym
 
-from .files import read_text
+from ..common.files import read_text
 
 if TYPE_CHECKING:
-    from .compare import Comparison
+    from .comparison import Comparison
 
 FILE = "episodes.csv"
 
@@ -67,7 +67,7 @@ def versions() -> dict[str, str]:
 
 def episode_rows(comp: Comparison) -> list[dict[str, str]]:
     """One row per controller, condition and episode seed of ``comp``, as :data:`COLUMNS` strings."""
-    from .compare import ENV_ID, episode_scores
+    from .comparison import ENV_ID, episode_scores
 
     common = {"env_id": ENV_ID, "env_version": ENV_ID.rsplit("-", 1)[1], "plant": comp.plant,
               "plant_kwargs": json.dumps(comp.plant_kwargs, sort_keys=True), **versions()}

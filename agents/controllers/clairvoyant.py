@@ -58,8 +58,8 @@ from aalc_gym.constants import GRAVITY_M_S2
 from aalc_gym.envs import JeffBEnv, JeffBVectorEnv
 from aalc_gym.envs.control import ControlModel
 
+from ..common.plants import plant_kwargs
 from .controller import Controller, batch, control_models, single
-from .plants import plant_kwargs
 
 MAX_ITERATIONS = 500
 """Pivoting iterations before falling back to ``lsq_linear``."""
@@ -152,7 +152,7 @@ class Clairvoyant(Controller):
 
     @classmethod
     def for_plant(cls, plant: str) -> Clairvoyant:
-        """The entry for the plant named ``plant`` (:data:`agents.plants.PLANTS`)."""
+        """The entry for the plant named ``plant`` (:data:`agents.common.plants.PLANTS`)."""
         return cls(linearised=plant_kwargs(plant).get("actuator") == "nonlinear")
 
     def reset(self, env: gym.Env) -> None:

@@ -1,7 +1,7 @@
-"""Hyperparameter tuning of a training configuration with Optuna: ``python -m agents.tune --help``.
+"""Hyperparameter tuning of a training configuration with Optuna: ``python -m agents.training.tune --help``.
 
-    python -m agents.tune --algo sac --trials 12 --time-budget 120 --out runs/tune_sac
-    python -m agents.tune --config my.yaml --env-id aalc_gym/JeffBTrain-v1 --trials 20 --out runs/tune
+    python -m agents.training.tune --algo sac --trials 12 --time-budget 120 --out runs/tune_sac
+    python -m agents.training.tune --config my.yaml --env-id aalc_gym/JeffBTrain-v1 --trials 20 --out runs/tune
 
 Each trial trains the configuration (the shipped ``ALGO.yaml`` or ``--config``) with hyperparameters drawn by
 Optuna's TPE sampler from the algorithm's search space (:data:`SPACES`), for at most ``--time-budget`` seconds of
@@ -11,7 +11,7 @@ first trial is the configuration as it stands, so the study measures its startin
 
 The objective is the trained policy's *relative cost*: its quadratic cost J (:mod:`aalc_gym.score`) over the
 passive craft's on the same waves, averaged over the five Table 2 conditions, :data:`EPISODES` episodes of 60 s
-each from ``agents.config.TUNE_SEED`` (never the comparison's seeds), on the configuration's plant. Passive is 1,
+each from ``agents.runs.config.TUNE_SEED`` (never the comparison's seeds), on the configuration's plant. Passive is 1,
 lower is better. A trial whose held-out evaluation during training is worse than the median of the earlier
 trials' at the same step is pruned (Optuna's median rule, once :data:`PRUNE_AFTER` trials are complete and the
 trial is past ``--prune-warmup`` steps, by default :data:`WARMUP_SHARE` of its cap).
@@ -39,11 +39,11 @@ import yaml
 from aalc_gym import extras
 from aalc_gym.validation import integer
 
-from .compare import EPISODE_S, run_episodes, table2_conditions
-from .config import TUNE_SEED, TrainConfig, config_path
-from .controller import Passive
-from .files import check_output_folder, write_text
-from .plants import plant_kwargs
+from ..common.files import check_output_folder, write_text
+from ..common.plants import plant_kwargs
+from ..controllers.controller import Passive
+from ..evaluation.comparison import EPISODE_S, run_episodes, table2_conditions
+from ..runs.config import TUNE_SEED, TrainConfig, config_path
 
 TRAIN_SEED = 10_000
 """Training seed of trial 0 (trial k: ``TRAIN_SEED + k``). Its training envs take ``seed + rank`` and its
@@ -151,9 +151,9 @@ def study(config: TrainConfig, out: Path, trials: int, time_budget_s: float, tim
     import optuna
     from stable_baselines3.common.callbacks import BaseCallback, EvalCallback
 
-    from .policy import SB3Policy
-    from .run_folder import read_status
-    from .training import train
+    from ..controllers.policy import SB3Policy
+    from ..runs.run_folder import read_status
+    from .train import train
 
     space = SPACES[config.algo]
     objective = Objective(config.plant())
@@ -284,7 +284,7 @@ def write_tuned(result, config: TrainConfig, out: Path, command: str, time_budge
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m agents.tune", description=__doc__,
+    parser = argparse.ArgumentParser(prog="python -m agents.training.tune", description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     source = parser.add_mutually_exclusive_group()
     source.add_argument("--algo", choices=sorted(SPACES), help="tune the shipped ALGO.yaml (default: ppo)")
@@ -321,7 +321,7 @@ def main(argv: list[str] | None = None) -> int:
     args.out.mkdir(parents=True, exist_ok=True)
     cap = args.timesteps or config.total_timesteps
     warmup = warmup_steps(cap, args.prune_warmup)
-    command = shlex.join(["python", "-m", "agents.tune", *(argv if argv is not None else sys.argv[1:])])
+    command = shlex.join(["python", "-m", "agents.training.tune", *(argv if argv is not None else sys.argv[1:])])
     print(f"tune: {config.algo} on {config.env_id}, {args.trials} trials of at most {cap:,} steps and "
           f"{args.time_budget:g} s -> {args.out}", flush=True)
     result = study(config, args.out, args.trials, args.time_budget, args.timesteps, args.sampler_seed,

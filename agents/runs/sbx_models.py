@@ -18,7 +18,7 @@ INSTALL = "pip install 'aalc-gym[sbx]'"
 
 def sbx_model(config, env, seed: int):
     """SBX's SAC or TQC on ``env`` with the hyperparameters of ``config`` (a
-    :class:`~agents.config.TrainConfig`, ``library: sbx``) and its networks in JAX's terms."""
+    :class:`~agents.runs.config.TrainConfig`, ``library: sbx``) and its networks in JAX's terms."""
     try:
         import flax.linen as nn
         import sbx

@@ -7,14 +7,14 @@ command is the normalised compartment command (1 = dp_max on every compartment a
 
 The cost is the env's default reward per step with its sign turned (all its terms: the two normalised motion
 terms, effort and contact), averaged over the episodes and divided by the passive craft's, so passive = 1;
-the quadratic cost leaves out the contact term. The clairvoyant bound (:mod:`agents.clairvoyant`) minimises
+the quadratic cost leaves out the contact term. The clairvoyant bound (:mod:`agents.controllers.clairvoyant`) minimises
 that quadratic part with the whole episode's waves known: the share of the achievable cut,
 (1 - quadratic cost) / (1 - the bound's quadratic cost), is 0 for the passive craft and 1 for the bound. The
 best classical entry of a condition is the one of least cost among the classical designs (``classical``).
 Per episode, the bound-normalised score (:mod:`aalc_gym.score`) is the same share on that episode's waves; an
 entry scoring above 1 beyond the solver's tolerance is refused (:class:`EvaluationError`).
 
-Every entry runs on one plant (:mod:`agents.plants`: the ideal actuator by default, or a vent valve), in the env
+Every entry runs on one plant (:mod:`agents.common.plants`: the ideal actuator by default, or a vent valve), in the env
 made with the plant's arguments and the entry's own ``env_kwargs`` (its observation layout); a learned policy
 trained on another plant is run in its own layout and named, with the arguments that differ.
 """
@@ -47,11 +47,11 @@ from aalc_gym.score import bound_normalised_score
 from aalc_gym.table2 import RUNS
 from aalc_gym.validation import integer, one_of, real
 
-from .config import COMPARE_SEED
-from .controller import Controller, batch, single
-from .files import staged_files
-from .plants import describe, differences, plant_kwargs
-from .progress import ProgressLog
+from ..common.files import staged_files
+from ..common.plants import describe, differences, plant_kwargs
+from ..common.progress import ProgressLog
+from ..controllers.controller import Controller, batch, single
+from ..runs.config import COMPARE_SEED
 
 DEFAULT_SEA_TIME_S = 600.0
 """Sea time per condition and controller, s (10 episodes of 60 s)."""
@@ -188,7 +188,7 @@ STEP_KEYS = ("heave_m", "pitch_deg", "bow_accel_g", "rel_bow_motion_m", "contact
 def run_episodes(controller: Controller, condition: Condition, seeds: list[int], episode_s: float,
                  batched: bool | None = None, plant: dict[str, Any] | None = None) -> Records:
     """Roll ``controller`` out for one episode per seed in ``condition``, in the env made with the ``plant``'s
-    arguments (:func:`agents.plants.plant_kwargs`; default: none, the ideal actuator) and the controller's
+    arguments (:func:`agents.common.plants.plant_kwargs`; default: none, the ideal actuator) and the controller's
     ``env_kwargs``: all episodes at once in the vector env if ``batched`` (default: if the controller acts on a
     batch), else one after the other in the single env (sub-env i of the vector env reproduces the single env
     seeded ``seeds[i]``)."""
@@ -248,7 +248,7 @@ _WORKER: Job | None = None
 """The job of this process's rollouts."""
 
 
-PRELOAD = ("agents.compare", "torch", "stable_baselines3", "sb3_contrib")
+PRELOAD = ("agents.evaluation.comparison", "torch", "stable_baselines3", "sb3_contrib")
 """What the process the workers are forked from imports once (those installed)."""
 
 
@@ -321,7 +321,7 @@ class Comparison:
     dt_s: float
     bounds: list[str]  # the entries that are bounds (non-causal references), not controllers
     classical: list[str]  # the classical designs, among which best_classical is chosen
-    plant: str  # the plant's name (agents/plants.py) or env id
+    plant: str  # the plant's name (agents/common/plants.py) or env id
     plant_kwargs: dict[str, Any]  # the env arguments that make it
     trained_elsewhere: dict[str, dict[str, tuple[Any, Any]]]  # learned entry -> plant argument -> (trained, here)
     training_seeds: dict[str, int] = field(default_factory=dict)  # learned entry -> its run's training seed
@@ -353,9 +353,9 @@ def compare(controllers: list[Controller], conditions: list[Condition], sea_time
             first_seed: int = COMPARE_SEED, progress: bool = False, plant: str = "ideal",
             workers: int = 1) -> Comparison:
     """Evaluate every controller in every condition on the same seeds and ``plant`` (a name of
-    :data:`agents.plants.PLANTS` or an env id); the first must be the passive one. A learned policy trained on
+    :data:`agents.common.plants.PLANTS` or an env id); the first must be the passive one. A learned policy trained on
     another plant (its ``trained_env_kwargs``) gets a warning line on stderr naming the arguments that differ.
-    ``progress``: progress lines (:class:`~agents.progress.ProgressLog`) as each controller finishes a condition;
+    ``progress``: progress lines (:class:`~agents.common.progress.ProgressLog`) as each controller finishes a condition;
     ``workers``: processes that share the rollouts (:func:`rollouts`; the same results)."""
     if not controllers or controllers[0].name != "passive":
         raise ValueError("the first controller must be the passive one (the % changes are relative to it)")
@@ -494,7 +494,8 @@ def write_csv(comp: Comparison, path: Path) -> None:
 
 
 def write_outputs(comp: Comparison, out: str | Path) -> str:
-    """comparison.md, comparison.csv, comparison.json, the per-episode rows (:mod:`agents.episodes`) and the plots
+    """comparison.md, comparison.csv, comparison.json, the per-episode rows (:mod:`agents.evaluation.episodes`) and the
+    plots
     in ``out``; returns the Markdown."""
     from .episodes import FILE, write_episodes
     from .plots import clearance_plot, reduction_plot, spectra_plot
@@ -536,20 +537,22 @@ def plant_label(comp: Comparison) -> str:
 
 def default_controllers(runs: list[str | Path] | None = None, trust_pickle: bool = False,
                         algo: str | None = None, plant: str = "ideal") -> list[Controller]:
-    """Passive, the classical designs (:func:`agents.classical.classical_controllers`), the learned policies and
-    the clairvoyant bound (an estimate on the orifice valve), for a comparison on ``plant`` (:mod:`agents.plants`).
+    """Passive, the classical designs (:func:`agents.controllers.classical.classical_controllers`), the learned
+    policies and
+    the clairvoyant bound (an estimate on the orifice valve), for a comparison on ``plant``
+    (:mod:`agents.common.plants`).
 
-    The learned policies are one per run folder in ``runs`` (:func:`agents.run_folder.load_run`: any SB3 /
+    The learned policies are one per run folder in ``runs`` (:func:`agents.runs.run_folder.load_run`: any SB3 /
     sb3-contrib algorithm; folders of pickles, e.g. rl-zoo3's, only if ``trust_pickle``), named after its
-    algorithm (``ppo``, ``sac``, ...; ``imitation`` for a policy learned by :mod:`agents.imitation`), with the
+    algorithm (``ppo``, ``sac``, ...; ``imitation`` for a policy learned by :mod:`agents.training.imitation`), with the
     folder's name if there are several; without ``runs``, the shipped ones: ``ppo`` (the default training
     run) and ``imitation_ppo`` (PPO from the imitated probe LQR, a model-informed agent)."""
-    from . import run_folder
-    from .clairvoyant import Clairvoyant
-    from .classical import classical_controllers
-    from .controller import Passive
-    from .policy import PRETRAINED_DIR, PRETRAINED_IMITATION_PPO_DIR, SB3Policy
-    from .run_layouts import algo_key
+    from ..controllers.clairvoyant import Clairvoyant
+    from ..controllers.classical import classical_controllers
+    from ..controllers.controller import Passive
+    from ..controllers.policy import PRETRAINED_DIR, PRETRAINED_IMITATION_PPO_DIR, SB3Policy
+    from ..runs import run_folder
+    from ..runs.run_layouts import algo_key
 
     plant_kwargs(plant)  # first, so that a bad plant is refused before any run is read
     if runs is None:
@@ -575,7 +578,8 @@ def default_controllers(runs: list[str | Path] | None = None, trust_pickle: bool
 
 
 def check_learned(policy) -> None:
-    """Refuse a learned :class:`~agents.policy.SB3Policy` that cannot run in the comparison's env of its layout
+    """Refuse a learned :class:`~agents.controllers.policy.SB3Policy` that cannot run in the comparison's env of its
+    layout
     (``policy.env_kwargs``), before any episode: weights that are not finite, spaces that are not the env's."""
     import torch
 

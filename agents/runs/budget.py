@@ -74,7 +74,7 @@ def checkpoints(total_timesteps: int, checkpoint_freq_steps: int, n_envs: int) -
 
 
 def check(config, observation_space, action_space) -> None:
-    """Refuse a :class:`~agents.config.TrainConfig` whose rollout or replay buffer or checkpoints exceed their
+    """Refuse a :class:`~agents.runs.config.TrainConfig` whose rollout or replay buffer or checkpoints exceed their
     bounds, with the figure, the bound and the setting to change."""
     n_obs, n_act = observation_space.shape[0], action_space.shape[0]
     if config.on_policy:

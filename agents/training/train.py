@@ -1,7 +1,7 @@
 """Training of a ride-control policy by PPO, RecurrentPPO, SAC, TQC or CrossQ (stable-baselines3, sb3-contrib:
 the configuration's ``algo``; SAC and TQC also by SBX, ``library: sbx``), writing a self-contained run folder.
 
-A run folder (:mod:`agents.run_folder`) holds ``config.yaml`` (hyperparameters, seed, env), the policy
+A run folder (:mod:`agents.runs.run_folder`) holds ``config.yaml`` (hyperparameters, seed, env), the policy
 (``policy.json``, ``policy.safetensors``) and its observation normalisation (``vecnormalize.json``), opened
 without unpickling, ``optimizer.pt`` (to resume), ``status.json`` (``running``, ``interrupted`` or
 ``complete``, with the steps done, the seconds of training, the load average at its start and end and
@@ -16,8 +16,8 @@ not saved, and training on from a fresh buffer would not be the same run.
 Training refuses a non-empty folder unless told to clear it (``overwrite``, only a run folder: one that holds
 ``status.json`` and nothing but the files a run writes) or to continue its run (``resume``, from the newest
 complete save: the folder's own or a checkpoint's, skipping any that cannot be read). It holds the folder's lock
-(:mod:`agents.lock`) while it writes, so a second writer is refused; writes every file atomically, each checkpoint
-as a whole folder, never through a symbolic link. A full disk stops it with :class:`~agents.files.DiskFullError`,
+(:mod:`agents.runs.lock`) while it writes, so a second writer is refused; writes every file atomically, each checkpoint
+as a whole folder, never through a symbolic link. A full disk stops it with :class:`~agents.common.files.DiskFullError`,
 the checkpoints already written intact. SIGINT or SIGTERM stops it at the next step and saves the run marked
 ``interrupted``; a second signal stops it at once without saving.
 """
@@ -56,9 +56,7 @@ from aalc_gym.envs import JeffBEnv
 from aalc_gym.envs.sb3 import SB3VecEnv
 from aalc_gym.validation import real
 
-from . import run_folder
-from .config import EVAL_SEED_OFFSET, MAX_TIME_BUDGET_S, TrainConfig
-from .files import (
+from ..common.files import (
     atomic_path,
     check_no_escaping_links,
     check_output_folder,
@@ -67,10 +65,12 @@ from .files import (
     temporary_folder,
     write_text,
 )
-from .lock import LOCK_FILE, locked
-from .machine import cores, cpu_model
-from .progress import ProgressLog
-from .run_folder import CONFIG_FILE
+from ..common.machine import cores, cpu_model
+from ..common.progress import ProgressLog
+from ..runs import run_folder
+from ..runs.config import EVAL_SEED_OFFSET, MAX_TIME_BUDGET_S, TrainConfig
+from ..runs.lock import LOCK_FILE, locked
+from ..runs.run_folder import CONFIG_FILE
 
 CURVE_FILE = "learning_curve.csv"
 EVALUATIONS_FILE = "evaluations.npz"
@@ -203,7 +203,8 @@ class FixedStats(RunningMeanStd):
 
 
 class ProgressLines(BaseCallback):
-    """Progress lines of the training (:class:`~agents.progress.ProgressLog`) up to ``total_timesteps`` or the end
+    """Progress lines of the training (:class:`~agents.common.progress.ProgressLog`) up to ``total_timesteps`` or the
+    end
     of ``budget``, each with the mean cost per step of the latest evaluation of ``evaluation`` on the held-out
     episodes, if any."""
 
@@ -282,14 +283,16 @@ def normalized_env(config: TrainConfig, n_envs: int, seed: int, vec_env: str = "
 RUN_FILES = (CONFIG_FILE, run_folder.POLICY_SPEC_FILE, run_folder.WEIGHTS_FILE, run_folder.STATS_FILE,
              run_folder.STATUS_FILE, run_folder.OPTIMIZER_FILE, run_folder.IMITATION_FILE, EVALUATIONS_FILE, CURVE_FILE,
              "learning_curve.png", CHECKPOINTS_DIR, "tensorboard", LOCK_FILE)
-"""What a run folder holds besides the comparison's outputs (:data:`agents.compare.OUTPUT_FILES`), a sweep's
-result (:data:`agents.sweep.RESULT_FILE`) and the temporary files of writes under way (hidden, ``.tmp`` in their
+"""What a run folder holds besides the comparison's outputs (:data:`agents.evaluation.comparison.OUTPUT_FILES`), a
+sweep's
+result (:data:`agents.training.sweep.RESULT_FILE`) and the temporary files of writes under way (hidden, ``.tmp`` in
+their
 names)."""
 
 
 def foreign_entries(folder: Path) -> list[str]:
     """The names in ``folder`` that no run writes: a folder with any of them is not a run folder."""
-    from .compare import OUTPUT_FILES
+    from ..evaluation.comparison import OUTPUT_FILES
     from .sweep import RESULT_FILE
 
     return sorted(p.name for p in folder.iterdir() if p.name not in (*RUN_FILES, *OUTPUT_FILES, RESULT_FILE)
@@ -297,7 +300,7 @@ def foreign_entries(folder: Path) -> list[str]:
 
 
 def run_output_folder(out: str | Path, resume: bool = False) -> Path:
-    """The folder ``out`` to train into, checked (:func:`~agents.files.check_output_folder`) and, unless
+    """The folder ``out`` to train into, checked (:func:`~agents.common.files.check_output_folder`) and, unless
     ``resume`` (which needs a run there), created."""
     out = check_output_folder(out)
     if resume:
@@ -308,7 +311,7 @@ def run_output_folder(out: str | Path, resume: bool = False) -> Path:
 
 @contextlib.contextmanager
 def writing(out: str | Path, overwrite: bool = False, resume: bool = False) -> Iterator[Path]:
-    """The run folder ``out`` checked, created, locked (:mod:`agents.lock`) and prepared (:func:`prepare_folder`)
+    """The run folder ``out`` checked, created, locked (:mod:`agents.runs.lock`) and prepared (:func:`prepare_folder`)
     for the block, which writes ``status.json`` first: a folder a run has started in is a run folder."""
     folder = run_output_folder(out, resume)
     with locked(folder):
@@ -393,7 +396,7 @@ def train(config: TrainConfig, seed: int, out: str | Path, progress: bool = True
 
     ``progress``: SB3's progress bar if stdout is a terminal, else progress lines (:class:`ProgressLines`).
 
-    ``init_from``: a run folder whose policy (e.g. one of :mod:`agents.imitation`) PPO starts from, with its
+    ``init_from``: a run folder whose policy (e.g. one of :mod:`agents.training.imitation`) PPO starts from, with its
     weights and observation statistics, which stay fixed; the exploration std restarts at ``log_std_init``.
 
     ``time_budget_s``: wall time of training, s (the sessions of a resumed run counted together), after which the
@@ -401,7 +404,7 @@ def train(config: TrainConfig, seed: int, out: str | Path, progress: bool = True
 
     ``after_eval``: called after each evaluation during training (SB3's ``callback_after_eval``: its ``parent`` is
     the evaluation, with ``last_mean_reward``); returning False stops the run, saved complete (e.g. a pruned
-    trial of :mod:`agents.tune`).
+    trial of :mod:`agents.training.tune`).
     """
     if init_from is not None and resume:
         raise ValueError("--init-from starts a new run: a resumed run continues from its own weights")
@@ -504,7 +507,7 @@ def _train(config: TrainConfig, seed: int, out: Path, progress: bool, tensorboar
 def build_model(config: TrainConfig, env: VecNormalize, seed: int) -> BaseAlgorithm:
     """The algorithm of ``config`` on ``env``: stable-baselines3 / sb3-contrib's, or SBX's for ``library: sbx``."""
     if config.library == "sbx":
-        from .sbx_models import sbx_model
+        from ..runs.sbx_models import sbx_model
 
         return sbx_model(config, env, seed)
     return config.algorithm_class()(config.policy_class(), env, seed=seed, verbose=0, **config.algorithm_kwargs())
@@ -586,7 +589,7 @@ def write_learning_curve(out: Path, steps_per_episode: int, algorithm: str = "PP
         writer.writerow(["timesteps", "train_seconds", "mean_cost_per_step", "std_cost_per_step"])
         writer.writerows((t, "" if math.isnan(s) else float(s), m, sd) for (t, m, sd), s in zip(rows, seconds,
                                                                                                  strict=True))
-    from .plots import learning_curve_plot
+    from ..evaluation.plots import learning_curve_plot
 
     with atomic_path(out / "learning_curve.png") as tmp:
         learning_curve_plot(rows, tmp, algorithm)

@@ -33,8 +33,8 @@ from typing import Any
 
 import yaml
 
-from .config import TrainConfig
-from .files import PlainLoader, atomic_path, write_text
+from ..common.files import PlainLoader, atomic_path, write_text
+from ..runs.config import TrainConfig
 
 RESULT_FILE = "sweep_result.json"
 SUMMARY_FILE = "sweep.csv"
@@ -104,9 +104,9 @@ def apply(config: TrainConfig, overrides) -> TrainConfig:
 def run_trial(config: TrainConfig, trial: Trial, out: str | Path, compare_seconds: float = 0.0) -> dict:
     """Train ``trial`` into ``out / trial.name`` (and compare it, if ``compare_seconds`` > 0) unless that
     folder already holds a finished trial; returns its result (also ``sweep_result.json``)."""
-    from .compare import compare_to_files
-    from .run_folder import read_status
-    from .training import train
+    from ..evaluation.comparison import compare_to_files
+    from ..runs.run_folder import read_status
+    from .train import train
 
     folder = Path(out) / trial.name
     done = folder / RESULT_FILE

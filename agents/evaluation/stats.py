@@ -19,8 +19,8 @@ replacement within each task; for P(X > Y), X's and Y's runs independently). rli
 indices from numpy's global generator, so each estimate seeds it with its ``seed`` for the call and restores
 its state after: the same seed gives the same interval.
 
-``python -m agents.stats DIR/episodes.csv`` (the per-episode rows of ``evaluate.py compare``,
-:mod:`agents.episodes`) prints them per entry and writes the performance profile.
+``python -m agents.evaluation.stats DIR/episodes.csv`` (the per-episode rows of ``evaluate.py compare``,
+:mod:`agents.evaluation.episodes`) prints them per entry and writes the performance profile.
 """
 
 from __future__ import annotations
@@ -37,7 +37,7 @@ import numpy as np
 from aalc_gym.extras import hint
 from aalc_gym.validation import integer, show
 
-from .files import staged_files
+from ..common.files import staged_files
 
 DEFAULT_REPS = 2000
 """Bootstrap resamples per estimate (rliable's default for the performance profile)."""
@@ -198,7 +198,8 @@ def _plot_profile(tau: np.ndarray, profiles: dict, intervals: dict, path: Path) 
 def score_matrices(rows: Sequence[Mapping[str, str]], entries: Mapping[str, str] | None = None,
                    ) -> tuple[list[str], dict[str, np.ndarray]]:
     """The tasks (condition labels, in first-seen order) and each entry's (runs, tasks) scores from the rows of
-    ``episodes.csv`` (:mod:`agents.episodes`). An entry is a controller, or the controllers ``entries`` maps to
+    ``episodes.csv`` (:mod:`agents.evaluation.episodes`). An entry is a controller, or the controllers ``entries`` maps
+    to
     one name (the policies of several training runs, e.g. ``{"ppo:seed_0": "ppo", "ppo:seed_1": "ppo"}``). An
     entry with several training seeds has one run per seed (its mean score over the episodes of each condition),
     any other one run per episode seed. ValueError for rows without a score (a comparison without the bound) or
@@ -259,10 +260,10 @@ def report(rows: Sequence[Mapping[str, str]], against: str = "probe_lqr", out: s
 
 
 def main(argv: list[str] | None = None) -> None:
+    from ..common.files import check_output_folder
     from .episodes import read_episodes
-    from .files import check_output_folder
 
-    parser = argparse.ArgumentParser(prog="python -m agents.stats", description=__doc__.split("\n\n")[0])
+    parser = argparse.ArgumentParser(prog="python -m agents.evaluation.stats", description=__doc__.split("\n\n")[0])
     parser.add_argument("episodes", help="episodes.csv of evaluate.py compare")
     parser.add_argument("--against", default="probe_lqr", help="the entry of P(entry > against)")
     parser.add_argument("--out", help=f"folder for {PROFILE_FILE} (default: none written)")
