@@ -27,7 +27,7 @@ MAX_DEMO_S = 60.0
 
 def demo_seconds(value: float) -> float:
     """``--seconds``: at least one control step, at most :data:`MAX_DEMO_S`."""
-    from .evaluation.comparison import step_s
+    from .evaluation.rollouts import step_s
 
     return real("--seconds", value, step_s(), MAX_DEMO_S, unit="s")
 
@@ -56,7 +56,9 @@ def run_demo(args: argparse.Namespace) -> str:
     from .common.files import staged_files
     from .controllers.controller import Passive
     from .controllers.policy import PRETRAINED_DIR, SB3Policy
-    from .evaluation.comparison import check_learned, compare, table2_conditions, to_markdown
+    from .evaluation.comparison import check_learned, compare
+    from .evaluation.reports import to_markdown
+    from .evaluation.rollouts import table2_conditions
     from .runs.run_layouts import algo_key
 
     start = time.perf_counter()
@@ -90,7 +92,7 @@ def episode_frames(controller, condition, seconds: float, seed: int) -> list[np.
 
     from aalc_gym.envs.render import draw_text
 
-    from .evaluation.comparison import ENV_ID
+    from .evaluation.rollouts import ENV_ID
 
     env = gym.make(ENV_ID, max_duration_seconds=seconds, render_mode="rgb_array", **controller.env_kwargs)
     obs, _ = env.reset(seed=seed, options=condition.reset_options)

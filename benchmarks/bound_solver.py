@@ -33,7 +33,7 @@ from scipy.sparse.linalg import LinearOperator
 
 import aalc_gym  # noqa: F401  (registers the env ids)
 from agents import clairvoyant
-from agents.evaluation.comparison import table2_conditions
+from agents.evaluation.rollouts import table2_conditions
 from agents.runs.config import COMPARE_SEED
 
 TOLERANCES = (1e-9, 1e-12)

@@ -16,13 +16,8 @@ import math
 import os
 import time
 
-from agents.evaluation.comparison import (
-    DEFAULT_SEA_TIME_S,
-    EPISODE_S,
-    default_controllers,
-    run_episodes,
-    table2_conditions,
-)
+from agents.evaluation.comparison import DEFAULT_SEA_TIME_S, default_controllers
+from agents.evaluation.rollouts import EPISODE_S, run_episodes, table2_conditions
 from agents.runs.config import COMPARE_SEED
 
 

@@ -31,7 +31,8 @@ import math
 from agents.controllers.clairvoyant import Clairvoyant
 from agents.controllers.controller import Controller, Passive
 from agents.controllers.preview import Preview
-from agents.evaluation.comparison import DEFAULT_SEA_TIME_S, EPISODE_S, compare, default_controllers, table2_conditions
+from agents.evaluation.comparison import DEFAULT_SEA_TIME_S, compare, default_controllers
+from agents.evaluation.rollouts import EPISODE_S, table2_conditions
 
 HORIZONS_S = (0.0, 0.5, 1.0, 2.0, 4.0, 8.0, 16.0)
 """The default preview horizons (``--horizons``), s; those shorter than the episode are run, and the episode's

@@ -23,7 +23,8 @@ import numpy as np
 from agents.common.progress import ProgressLog
 from agents.controllers.controller import Controller, Passive
 from agents.controllers.lqr import ProbeLQR
-from agents.evaluation.comparison import ENV_ID, EPISODE_S, Condition, compare, table2_conditions
+from agents.evaluation.comparison import compare
+from agents.evaluation.rollouts import ENV_ID, EPISODE_S, Condition, table2_conditions
 from agents.training.imitation import labelled_episode
 
 FIT_SEED = 500

@@ -42,8 +42,9 @@ from agents.controllers.clairvoyant import Clairvoyant
 from agents.controllers.classical import classical_controllers
 from agents.controllers.controller import Controller, Passive, with_env
 from agents.controllers.policy import PRETRAINED_DIR, PRETRAINED_IMITATION_PPO_DIR, SB3Policy
-from agents.evaluation.comparison import DEFAULT_SEA_TIME_S, Condition, compare, table2_conditions
+from agents.evaluation.comparison import DEFAULT_SEA_TIME_S, compare
 from agents.evaluation.episodes import COLUMNS, episode_rows
+from agents.evaluation.rollouts import Condition, table2_conditions
 from agents.evaluation.stats import aggregates, performance_profile, probability_of_improvement, score_matrices
 from agents.runs.config import TrainConfig, config_path
 from agents.runs.run_folder import read_status

@@ -27,13 +27,9 @@ import argparse
 import time
 from pathlib import Path
 
-from agents.evaluation.comparison import (
-    DEFAULT_SEA_TIME_S,
-    compare,
-    default_controllers,
-    table2_conditions,
-    write_outputs,
-)
+from agents.evaluation.comparison import DEFAULT_SEA_TIME_S, compare, default_controllers
+from agents.evaluation.reports import write_outputs
+from agents.evaluation.rollouts import table2_conditions
 from agents.runs.config import DEFAULT_CONFIG, TrainConfig
 from agents.runs.run_folder import is_complete
 from agents.training.imitation import imitate

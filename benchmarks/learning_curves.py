@@ -7,7 +7,7 @@ Table 2 conditions, against env steps and against training seconds, over the see
 For each algorithm with complete run folders ``RUNS/<plant>/<algo>_seed<k>`` (``benchmarks/leaderboard.py
 --retrain`` writes them), each checkpoint (``checkpoints/<steps>``, with the training seconds it was saved at)
 and the final policy are rolled out on the first ``--episodes`` of the comparison's episode seeds in every
-Table 2 row (:func:`agents.evaluation.comparison.run_episodes`, the plant's env) and each episode is scored against the
+Table 2 row (:func:`agents.evaluation.rollouts.run_episodes`, the plant's env) and each episode is scored against the
 stored
 passive and bound costs of the same waves (:func:`aalc_gym.score.reference`: no bound is solved). A point of a
 curve is the interquartile mean over the seeds and rows of the seeds' mean scores per row, with its 95%
@@ -36,7 +36,7 @@ from agents.cli import add_workers
 from agents.common.plants import plant_kwargs
 from agents.common.progress import ProgressLog
 from agents.controllers.policy import SB3Policy
-from agents.evaluation.comparison import EPISODE_S, rollouts, table2_conditions
+from agents.evaluation.rollouts import EPISODE_S, rollouts, table2_conditions
 from agents.evaluation.stats import Interval, aggregates
 from agents.runs.run_folder import read_status
 from agents.training.train import CHECKPOINTS_DIR
@@ -90,7 +90,7 @@ def score_rows(plant: str, runs: dict[str, list[Path]], episodes: int, progress:
                workers: int = 1) -> list[dict]:
     """The mean BNS per Table 2 row of every checkpoint of ``runs`` (algorithm -> run folders) on ``plant``, over
     the first ``episodes`` reference episode seeds: rows of :data:`COLUMNS`. ``workers``: processes that share
-    the rollouts (:func:`agents.evaluation.comparison.rollouts`)."""
+    the rollouts (:func:`agents.evaluation.rollouts.rollouts`)."""
     seeds = references()["seeds"][:episodes]
     conditions, env = table2_conditions(), plant_kwargs(plant)
     points = [(algo, run, folder) for algo, folders in runs.items() for run in folders for folder in checkpoints(run)]

@@ -36,7 +36,8 @@ from agents.common.progress import ProgressLog
 from agents.controllers.classical import classical_controllers
 from agents.controllers.controller import Controller, ModelController, Passive, with_env
 from agents.controllers.sea_estimate import EstimatedProbeLQR
-from agents.evaluation.comparison import Condition, compare, table2_conditions
+from agents.evaluation.comparison import compare
+from agents.evaluation.rollouts import Condition, table2_conditions
 from agents.runs.config import COMPARE_SEED
 
 NOISE_SCALES = (0.0, 1.0, 2.0, 4.0)

@@ -4,7 +4,7 @@
 
 For each plant with a bound (``ideal``, ``valve``, ``valve_slow`` of :mod:`agents.common.plants`), each Table 2 row
 and each comparison episode (seeds 1000000 to 1000009, 60 s), it rolls out the passive craft and the clairvoyant
-bound as ``evaluate.py compare`` does (:func:`agents.evaluation.comparison.run_episodes`) and writes their quadratic
+bound as ``evaluate.py compare`` does (:func:`agents.evaluation.rollouts.run_episodes`) and writes their quadratic
 costs,
 episode by episode (mean per step of minus the reward without the contact term), with every digit. It prints
 per plant and row the costs' ranges and the bound's share of the passive cost. Deterministic; about three
@@ -25,7 +25,7 @@ from agents.common.plants import PLANTS
 from agents.common.progress import ProgressLog
 from agents.controllers.clairvoyant import Clairvoyant
 from agents.controllers.controller import Passive
-from agents.evaluation.comparison import ENV_ID, EPISODE_S, run_episodes, table2_conditions
+from agents.evaluation.rollouts import ENV_ID, EPISODE_S, run_episodes, table2_conditions
 from agents.runs.config import COMPARE_SEED
 
 REFERENCE_PLANTS = ("ideal", "valve", "valve_slow")

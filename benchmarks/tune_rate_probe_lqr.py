@@ -19,7 +19,8 @@ import json
 from agents.common.plants import PLANTS, plant_kwargs
 from agents.controllers.controller import Passive
 from agents.controllers.lqr import TUNED_DIR, RateProbeLQR
-from agents.evaluation.comparison import compare, table2_conditions
+from agents.evaluation.comparison import compare
+from agents.evaluation.rollouts import table2_conditions
 from agents.runs.config import TUNE_SEED
 
 EFFORT_SCALES = (1.0, 2.0, 4.0, 8.0)

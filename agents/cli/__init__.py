@@ -33,11 +33,11 @@ def checked(check: Callable[[float], T]) -> Callable[[str], T]:
 
 def add_workers(p: argparse.ArgumentParser) -> None:
     """``--workers``: the processes that share a comparison's rollouts
-    (:func:`agents.evaluation.comparison.rollouts`)."""
+    (:func:`agents.evaluation.rollouts.rollouts`)."""
     from aalc_gym.validation import integer
 
     from ..common.machine import cores
-    from ..evaluation.comparison import MAX_WORKERS
+    from ..evaluation.rollouts import MAX_WORKERS
 
     p.add_argument("--workers", type=checked(lambda v: integer("--workers", v, 1, MAX_WORKERS)), default=cores(),
                    help="processes that share the rollouts, one per CPU core by default (the same results with any "

@@ -104,15 +104,9 @@ def add_passive(subparsers: argparse._SubParsersAction[argparse.ArgumentParser])
 
 def run_compare(args: argparse.Namespace) -> str:
     """Controllers compared over the Table 2 conditions (or ``--condition``s); writes the table and plots."""
-    from ..evaluation.comparison import (
-        EvaluationError,
-        compare,
-        default_controllers,
-        parse_condition,
-        start_workers,
-        table2_conditions,
-        write_outputs,
-    )
+    from ..evaluation.comparison import EvaluationError, compare, default_controllers
+    from ..evaluation.reports import write_outputs
+    from ..evaluation.rollouts import parse_condition, start_workers, table2_conditions
 
     out = output_folder(args)
     if args.workers > 1:
@@ -144,7 +138,8 @@ def add_compare(subparsers: argparse._SubParsersAction[argparse.ArgumentParser])
     from aalc_gym.envs import ENV_KWARGS
 
     from ..common.plants import PLANTS
-    from ..evaluation.comparison import DEFAULT_SEA_TIME_S, MAX_SEA_TIME_S, step_s
+    from ..evaluation.comparison import DEFAULT_SEA_TIME_S, MAX_SEA_TIME_S
+    from ..evaluation.rollouts import step_s
 
     p = subparsers.add_parser(
         "compare", help="passive, LQR, probe LQR, learned policies and the clairvoyant bound, Table 2 conditions",

@@ -31,7 +31,9 @@ from aalc_gym import extras
 from aalc_gym.validation import integer, real
 
 from ..common.files import DiskFullError
-from ..evaluation.comparison import DEFAULT_SEA_TIME_S, MAX_SEA_TIME_S, compare_to_files, step_s
+from ..evaluation.comparison import DEFAULT_SEA_TIME_S, MAX_SEA_TIME_S
+from ..evaluation.reports import compare_to_files
+from ..evaluation.rollouts import step_s
 from ..runs.config import ALGOS, DEFAULT_CONFIG, LIBRARIES, MAX_TIME_BUDGET_S, TrainConfig, config_path
 from ..runs.lock import locked
 from ..training.sweep import grid_item, sweep

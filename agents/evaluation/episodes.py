@@ -67,7 +67,8 @@ def versions() -> dict[str, str]:
 
 def episode_rows(comp: Comparison) -> list[dict[str, str]]:
     """One row per controller, condition and episode seed of ``comp``, as :data:`COLUMNS` strings."""
-    from .comparison import ENV_ID, episode_scores
+    from .comparison import episode_scores
+    from .rollouts import ENV_ID
 
     common = {"env_id": ENV_ID, "env_version": ENV_ID.rsplit("-", 1)[1], "plant": comp.plant,
               "plant_kwargs": json.dumps(comp.plant_kwargs, sort_keys=True), **versions()}

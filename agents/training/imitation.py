@@ -176,7 +176,8 @@ def fit(policy, obs: torch.Tensor, target: torch.Tensor, optimizer: torch.optim.
 
 
 def main(argv=None) -> None:
-    from ..evaluation.comparison import DEFAULT_SEA_TIME_S, compare_to_files
+    from ..evaluation.comparison import DEFAULT_SEA_TIME_S
+    from ..evaluation.reports import compare_to_files
 
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--config", default=str(DEFAULT_CONFIG), help="training configuration: env, network, "

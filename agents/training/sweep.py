@@ -104,7 +104,7 @@ def apply(config: TrainConfig, overrides) -> TrainConfig:
 def run_trial(config: TrainConfig, trial: Trial, out: str | Path, compare_seconds: float = 0.0) -> dict:
     """Train ``trial`` into ``out / trial.name`` (and compare it, if ``compare_seconds`` > 0) unless that
     folder already holds a finished trial; returns its result (also ``sweep_result.json``)."""
-    from ..evaluation.comparison import compare_to_files
+    from ..evaluation.reports import compare_to_files
     from ..runs.run_folder import read_status
     from .train import train
 

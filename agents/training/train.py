@@ -283,7 +283,7 @@ def normalized_env(config: TrainConfig, n_envs: int, seed: int, vec_env: str = "
 RUN_FILES = (CONFIG_FILE, run_folder.POLICY_SPEC_FILE, run_folder.WEIGHTS_FILE, run_folder.STATS_FILE,
              run_folder.STATUS_FILE, run_folder.OPTIMIZER_FILE, run_folder.IMITATION_FILE, EVALUATIONS_FILE, CURVE_FILE,
              "learning_curve.png", CHECKPOINTS_DIR, "tensorboard", LOCK_FILE)
-"""What a run folder holds besides the comparison's outputs (:data:`agents.evaluation.comparison.OUTPUT_FILES`), a
+"""What a run folder holds besides the comparison's outputs (:data:`agents.evaluation.reports.OUTPUT_FILES`), a
 sweep's
 result (:data:`agents.training.sweep.RESULT_FILE`) and the temporary files of writes under way (hidden, ``.tmp`` in
 their
@@ -292,7 +292,7 @@ names)."""
 
 def foreign_entries(folder: Path) -> list[str]:
     """The names in ``folder`` that no run writes: a folder with any of them is not a run folder."""
-    from ..evaluation.comparison import OUTPUT_FILES
+    from ..evaluation.reports import OUTPUT_FILES
     from .sweep import RESULT_FILE
 
     return sorted(p.name for p in folder.iterdir() if p.name not in (*RUN_FILES, *OUTPUT_FILES, RESULT_FILE)

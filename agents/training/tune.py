@@ -42,7 +42,7 @@ from aalc_gym.validation import integer
 from ..common.files import check_output_folder, write_text
 from ..common.plants import plant_kwargs
 from ..controllers.controller import Passive
-from ..evaluation.comparison import EPISODE_S, run_episodes, table2_conditions
+from ..evaluation.rollouts import EPISODE_S, run_episodes, table2_conditions
 from ..runs.config import TUNE_SEED, TrainConfig, config_path
 
 TRAIN_SEED = 10_000

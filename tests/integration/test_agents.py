@@ -15,7 +15,9 @@ from agents.controllers.classical import classical_controllers
 from agents.controllers.controller import Passive
 from agents.controllers.lqr import LQR, ProbeLQR
 from agents.controllers.policy import PRETRAINED_DIR, PRETRAINED_IMITATION_PPO_DIR, SB3Policy
-from agents.evaluation.comparison import Condition, compare, parse_condition, table2_conditions, to_json
+from agents.evaluation.comparison import compare
+from agents.evaluation.reports import to_json
+from agents.evaluation.rollouts import Condition, parse_condition, table2_conditions
 from agents.runs.run_folder import STATS_FILE, WEIGHTS_FILE, Normalization, save_normalization
 
 CLASSICAL = [c.name for c in classical_controllers()]

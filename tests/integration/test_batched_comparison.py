@@ -11,7 +11,8 @@ from agents.controllers.clairvoyant import Clairvoyant
 from agents.controllers.controller import Controller, Passive
 from agents.controllers.lqr import LQR, ProbeLQR
 from agents.controllers.policy import PRETRAINED_DIR, PRETRAINED_IMITATION_PPO_DIR, SB3Policy
-from agents.evaluation.comparison import ENV_ID, Condition, Records, _context, compare, run_episodes, start_workers
+from agents.evaluation.comparison import compare
+from agents.evaluation.rollouts import ENV_ID, Condition, Records, _context, run_episodes, start_workers
 
 SEA_STATE_4 = Condition(3, 30.0, 4, "design", 1.98, 8.8)  # saturates the actuators
 SEEDS = [5, 6, 7]

@@ -27,7 +27,9 @@ from agents.controllers.clairvoyant import (
 from agents.controllers.classical import classical_controllers
 from agents.controllers.controller import Passive
 from agents.controllers.lqr import LQR, ProbeLQR
-from agents.evaluation.comparison import Condition, compare, table2_conditions, to_json, to_markdown
+from agents.evaluation.comparison import compare
+from agents.evaluation.reports import to_json, to_markdown
+from agents.evaluation.rollouts import Condition, table2_conditions
 
 SEA_STATE_4 = {"speed_kn": 30.0, "condition": "design", "hs_m": 1.98, "tp_s": 8.8}  # saturates the actuators
 

@@ -17,8 +17,10 @@ from agents.controllers.clairvoyant import Clairvoyant
 from agents.controllers.controller import Passive
 from agents.controllers.lqr import LQR, ProbeLQR
 from agents.controllers.policy import PRETRAINED_DIR, SB3Policy
-from agents.evaluation.comparison import compare, table2_conditions, write_outputs
+from agents.evaluation.comparison import compare
 from agents.evaluation.episodes import COLUMNS, FILE, read_episodes
+from agents.evaluation.reports import write_outputs
+from agents.evaluation.rollouts import table2_conditions
 
 REFERENCE_RTOL = 1e-9
 """As tests/integration/test_score_rollouts.py: a fresh solve's costs against the recorded references."""
@@ -87,7 +89,7 @@ def test_the_per_episode_costs_average_to_the_comparison_table(tmp_path, short_e
 
 def test_evaluate_compare_writes_episodes_csv_and_the_statistics_read_it(monkeypatch, tmp_path, capsys,
                                                                         short_episodes):
-    monkeypatch.setattr("agents.evaluation.comparison.default_controllers",
+    monkeypatch.setattr("agents.evaluation.reports.default_controllers",
                         lambda *args, **kwargs: [Passive(), LQR(), ProbeLQR(), Clairvoyant()])
     out = tmp_path / "report"
     evaluate(["compare", "--out", str(out), "--sea-time", "6", "--condition", "35/1.2/8", "--condition",

@@ -10,8 +10,9 @@ import pytest
 
 from agents.controllers.controller import Passive
 from agents.controllers.policy import PRETRAINED_DIR, SB3Policy
-from agents.evaluation.comparison import compare, table2_conditions
+from agents.evaluation.comparison import compare
 from agents.evaluation.episodes import episode_rows
+from agents.evaluation.rollouts import table2_conditions
 
 ROOT = Path(__file__).resolve().parents[2]
 

@@ -14,7 +14,9 @@ from agents.controllers.classical import classical_controllers
 from agents.controllers.controller import Passive
 from agents.controllers.lqr import LQR
 from agents.controllers.policy import PRETRAINED_DIR, SB3Policy, env_layout
-from agents.evaluation.comparison import Comparison, Condition, compare, default_controllers, to_json, to_markdown
+from agents.evaluation.comparison import Comparison, compare, default_controllers
+from agents.evaluation.reports import to_json, to_markdown
+from agents.evaluation.rollouts import Condition
 
 SEA_STATE_4 = Condition(3, 30.0, 4, "design", 1.98, 8.8)  # saturates the actuators
 UP, DOWN = 0.5, -1.0

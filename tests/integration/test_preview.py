@@ -11,7 +11,7 @@ import pytest
 from agents.controllers.clairvoyant import Clairvoyant
 from agents.controllers.lqr import LQR
 from agents.controllers.preview import Preview
-from agents.evaluation.comparison import Condition, run_episodes
+from agents.evaluation.rollouts import Condition, run_episodes
 
 EPISODE_S = 6.0
 SATURATING = Condition(3, 30.0, 4, "design", 1.98, 8.8)  # the actuators saturate

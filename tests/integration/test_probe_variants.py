@@ -11,7 +11,8 @@ from agents.common.plants import plant_kwargs
 from agents.controllers.controller import Passive
 from agents.controllers.lqr import ProbeLQR, RateProbeLQR, lqr_gain, probe_system, rate_gain
 from agents.controllers.sea_estimate import PRIOR_TP_S, EstimatedProbeLQR
-from agents.evaluation.comparison import compare, table2_conditions
+from agents.evaluation.comparison import compare
+from agents.evaluation.rollouts import table2_conditions
 
 ROW4 = table2_conditions()[3]  # 40 kn, sea state 2, Tp 5.99 s
 

@@ -12,7 +12,8 @@ import yaml
 
 from agents.controllers.controller import Passive
 from agents.controllers.lqr import LQR
-from agents.evaluation.comparison import compare, parse_condition
+from agents.evaluation.comparison import compare
+from agents.evaluation.rollouts import parse_condition
 from agents.runs.config import DEFAULT_CONFIG, TrainConfig
 from agents.training.imitation import imitate
 

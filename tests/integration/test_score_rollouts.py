@@ -14,13 +14,9 @@ from agents.common.plants import PLANTS
 from agents.controllers.clairvoyant import ESTIMATE_NAME, Clairvoyant, plan_episode
 from agents.controllers.controller import Controller, Passive
 from agents.controllers.lqr import ProbeLQR
-from agents.evaluation.comparison import (
-    EvaluationError,
-    compare,
-    run_episodes,
-    table2_conditions,
-    to_json,
-)
+from agents.evaluation.comparison import EvaluationError, compare
+from agents.evaluation.reports import to_json
+from agents.evaluation.rollouts import run_episodes, table2_conditions
 
 ROW_3 = table2_conditions()[2]
 SEEDS = [11, 12]
@@ -112,7 +108,7 @@ def test_reference_costs_agree_with_a_fresh_solve(plant, row, seed):
 
 
 def test_evaluate_compare_stops_on_an_entry_above_the_bound_and_writes_nothing(monkeypatch, tmp_path, capsys):
-    monkeypatch.setattr("agents.evaluation.comparison.default_controllers",
+    monkeypatch.setattr("agents.evaluation.reports.default_controllers",
                         lambda *args, **kwargs: [Passive(), MoreAuthority(), Clairvoyant()])
     out = tmp_path / "report"
     with pytest.raises(SystemExit) as stop:

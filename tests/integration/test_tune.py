@@ -12,7 +12,7 @@ import yaml
 from agents import tune
 from agents.controllers.controller import Passive
 from agents.controllers.policy import SB3Policy
-from agents.evaluation.comparison import EPISODE_S, run_episodes, table2_conditions
+from agents.evaluation.rollouts import EPISODE_S, run_episodes, table2_conditions
 from agents.runs.config import TUNE_SEED, TrainConfig
 from agents.runs.run_folder import read_status
 
