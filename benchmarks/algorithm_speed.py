@@ -25,7 +25,7 @@ import time
 import torch
 from stable_baselines3.common.callbacks import BaseCallback
 
-from agents import sbx_models
+from agents.runs import sbx_models
 from agents.runs.config import TrainConfig, config_path
 from agents.training.train import normalized_env
 

@@ -32,7 +32,7 @@ import scipy.sparse as sp
 from scipy.sparse.linalg import LinearOperator
 
 import aalc_gym  # noqa: F401  (registers the env ids)
-from agents import clairvoyant
+from agents.controllers import clairvoyant
 from agents.evaluation.rollouts import table2_conditions
 from agents.runs.config import COMPARE_SEED
 

@@ -24,18 +24,18 @@ import gymnasium as gym
 import numpy as np
 
 import aalc_gym  # noqa: F401  (registers the ids)
-from agents import compare
 from agents.common.plants import plant_kwargs
 from agents.controllers.controller import batch
 from agents.controllers.mpc import BatchQP, ProbeMPC
+from agents.evaluation import rollouts
 
 
 def rollout(plant: str, row: int, horizon: int, n_envs: int, steps: int, seed: int, tolerance: float,
             cold: bool = False):
     """Print the MPC's time per step; return the QPs it solved (hessian, constraint rows, [(q, lower, upper,
     plans)]) and the number of commands."""
-    condition = compare.table2_conditions()[row - 1]
-    envs = batch(gym.make_vec(compare.ENV_ID, num_envs=n_envs, vectorization_mode="vector_entry_point",
+    condition = rollouts.table2_conditions()[row - 1]
+    envs = batch(gym.make_vec(rollouts.ENV_ID, num_envs=n_envs, vectorization_mode="vector_entry_point",
                               **plant_kwargs(plant)))
     obs, _ = envs.reset(seed=list(range(seed, seed + n_envs)), options=condition.reset_options)
     mpc = ProbeMPC(horizon=horizon)

@@ -21,10 +21,10 @@ from pathlib import Path
 
 import numpy as np
 
-from agents import compare
 from agents.common.plants import plant_kwargs
 from agents.controllers.controller import Controller, Passive
 from agents.controllers.mpc import TUNED, ProbeMPC
+from agents.evaluation import rollouts
 from agents.runs.config import TUNE_SEED
 
 HORIZONS = (10, 20)
@@ -36,8 +36,8 @@ EPISODE_S = 60.0
 def costs(controller: Controller, plant: str, seeds: list[int]) -> np.ndarray:
     """(5,) the controller's cost (minus the reward per step) at the Table 2 conditions on ``plant``."""
     controller.env_kwargs = plant_kwargs(plant)
-    return np.array([compare.run_episodes(controller, c, seeds, EPISODE_S).significant()["cost"]
-                     for c in compare.table2_conditions()])
+    return np.array([rollouts.run_episodes(controller, c, seeds, EPISODE_S).significant()["cost"]
+                     for c in rollouts.table2_conditions()])
 
 
 def tune(plant: str, seeds: list[int]) -> dict:

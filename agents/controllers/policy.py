@@ -26,7 +26,7 @@ LAYOUT_KWARGS = ("n_compartments", "history_steps", "observe_command")
 class SB3Policy(Controller):
     """The deterministic action of a trained SB3 / sb3-contrib policy (its ``BasePolicy``: ``model.policy``)
     on observations normalised by ``stats`` (anything with ``normalize_obs``, e.g. a
-    :class:`~agents.runs.run_folder.Normalization`) if given; a recurrent policy (sb3-contrib's LSTM policies)
+    :class:`~agents.runs.normalization.Normalization`) if given; a recurrent policy (sb3-contrib's LSTM policies)
     carries its state from step to step and starts afresh at each ``reset``. It acts on a batch of sub-envs too."""
 
     batched = True

@@ -15,8 +15,8 @@ from typing import Any
 import aalc_gym
 from aalc_gym.validation import boolean, integer, one_of, real, show
 
-from . import budget
 from ..common.files import read_yaml
+from . import budget
 
 DEFAULT_CONFIG = Path(__file__).parents[1] / "ppo.yaml"
 

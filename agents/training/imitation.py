@@ -41,7 +41,7 @@ from aalc_gym.validation import integer
 from ..common.files import write_text
 from ..common.progress import ProgressLog
 from ..controllers.controller import Controller
-from ..runs import run_folder
+from ..runs import normalization, run_folder
 from ..runs.config import DEFAULT_CONFIG, TrainConfig
 from ..runs.run_folder import CONFIG_FILE
 from .train import normalized_env, writing
@@ -111,7 +111,7 @@ def _imitate(config: TrainConfig, seed: int, out: Path, rounds: int, episodes: i
             lines.advance(note=f"round {r + 1}/{rounds}")
         data = np.array(observations)
         if r == 0 and config.norm_obs:
-            obs = run_folder.observation_stats(stats)
+            obs = normalization.observation_stats(stats)
             obs.mean, obs.var, obs.count = data.mean(0), data.var(0), float(len(data))
         loss = fit(policy, torch.as_tensor(stats.normalize_obs(data), dtype=torch.float32),
                    torch.as_tensor(np.array(commands)), optimizer, epochs)

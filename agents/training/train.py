@@ -67,7 +67,7 @@ from ..common.files import (
 )
 from ..common.machine import cores, cpu_model
 from ..common.progress import ProgressLog
-from ..runs import run_folder
+from ..runs import normalization, run_folder
 from ..runs.config import EVAL_SEED_OFFSET, MAX_TIME_BUDGET_S, TrainConfig
 from ..runs.lock import LOCK_FILE, locked
 from ..runs.run_folder import CONFIG_FILE
@@ -538,7 +538,7 @@ def start_with(model: PPO, env: VecNormalize, init: run_folder.Run, log_std: flo
 
 def fix_observation_statistics(env: VecNormalize, mean: np.ndarray, var: np.ndarray, count: float) -> None:
     """Give ``env`` these observation statistics, which training does not update (:class:`FixedStats`)."""
-    stats = FixedStats(shape=run_folder.observation_shape(env))
+    stats = FixedStats(shape=normalization.observation_shape(env))
     stats.mean, stats.var, stats.count = mean, var, count
     env.obs_rms = stats  # type: ignore[assignment]  # SB3 types obs_rms by its first assignment, a Dict space's dict
 
@@ -557,7 +557,7 @@ def restore(model: BaseAlgorithm, env: VecNormalize, folder: Path) -> None:
     if stats.exists():
         run_folder.load_normalization(stats).apply_to(env)
     if "init_from" in status and env.norm_obs:  # a run started from a learned policy keeps its statistics
-        obs = run_folder.observation_stats(env)
+        obs = normalization.observation_stats(env)
         fix_observation_statistics(env, obs.mean, obs.var, obs.count)
 
 

@@ -10,11 +10,11 @@ import numpy as np
 import pytest
 import yaml
 
-from agents import training
 from agents.cli import evaluate
 from agents.cli import train as train_cli
 from agents.controllers.policy import SB3Policy
 from agents.runs.config import ALGO_FIELDS, ALGOS, ON_POLICY, TrainConfig, config_path
+from agents.training import train as training
 
 
 def tiny(algo: str, **fields) -> dict:

@@ -934,7 +934,7 @@ def stats_cli(tmp: Path, argv: list[str], bns: str = "0.5"):
 
 
 def statistic(call: str, *args, **kwargs):
-    from agents import stats
+    from agents.evaluation import stats
 
     getattr(stats, call)(*args, **kwargs)
 

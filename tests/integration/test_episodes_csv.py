@@ -11,12 +11,12 @@ import pytest
 
 import aalc_gym
 from aalc_gym.score import bound_normalised_score, reference
-from agents import stats
 from agents.cli.evaluate import main as evaluate
 from agents.controllers.clairvoyant import Clairvoyant
 from agents.controllers.controller import Passive
 from agents.controllers.lqr import LQR, ProbeLQR
 from agents.controllers.policy import PRETRAINED_DIR, SB3Policy
+from agents.evaluation import stats
 from agents.evaluation.comparison import compare
 from agents.evaluation.episodes import COLUMNS, FILE, read_episodes
 from agents.evaluation.reports import write_outputs

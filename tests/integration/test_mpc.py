@@ -9,13 +9,13 @@ import pytest
 from scipy.optimize import minimize
 
 import aalc_gym  # noqa: F401
-from agents import compare
 from agents.common.plants import plant_kwargs
 from agents.controllers.controller import batch, single
 from agents.controllers.lqr import ProbeLQR
 from agents.controllers.mpc import POLISH_SLACK, BatchQP, ProbeMPC, shifted
+from agents.evaluation import rollouts
 
-ROW1 = compare.table2_conditions()[0]
+ROW1 = rollouts.table2_conditions()[0]
 
 
 def test_interior_point_matches_slsqp_on_bounds_and_differences():
@@ -66,7 +66,7 @@ def test_warm_started_plans_are_optimal(plant):
     make exact are the interior point's approximations. On the ideal plant the warm start solves most plans."""
     envs = batch(gym.make_vec("aalc_gym/JeffB-v1", num_envs=4, vectorization_mode="vector_entry_point",
                               max_duration_seconds=10.0, **plant_kwargs(plant)))
-    obs, _ = envs.reset(seed=[1, 2, 3, 4], options=compare.table2_conditions()[2].reset_options)
+    obs, _ = envs.reset(seed=[1, 2, 3, 4], options=rollouts.table2_conditions()[2].reset_options)
     mpc = ProbeMPC(horizon=10)
     mpc.reset_batch(envs)
     qp = mpc.groups[0][0].qp
@@ -128,7 +128,7 @@ def test_commands_within_bounds_and_slew(plant):
     it is; the limits bind (the plan is constrained)."""
     envs = batch(gym.make_vec("aalc_gym/JeffB-v1", num_envs=3, vectorization_mode="vector_entry_point",
                               max_duration_seconds=10.0, **plant_kwargs(plant)))
-    obs, _ = envs.reset(seed=[5, 6, 7], options=compare.table2_conditions()[1].reset_options)
+    obs, _ = envs.reset(seed=[5, 6, 7], options=rollouts.table2_conditions()[1].reset_options)
     mpc = ProbeMPC(horizon=6)
     mpc.reset_batch(envs)
     model = envs.control_model()
@@ -170,11 +170,11 @@ def test_single_env_matches_sub_env():
 def test_mpc_costs_no_more_than_the_probe_lqr_on_the_valve(row):
     """On the central vent valve the MPC, which plans within its limits, costs no more than the probe LQR, which
     clips (two 20 s episodes)."""
-    condition = compare.table2_conditions()[row - 1]
+    condition = rollouts.table2_conditions()[row - 1]
     costs = {}
     for controller in (ProbeLQR(), ProbeMPC(horizon=10)):
         controller.env_kwargs = plant_kwargs("valve")
-        costs[controller.name] = compare.run_episodes(controller, condition, [21, 22], 20.0).significant()["cost"]
+        costs[controller.name] = rollouts.run_episodes(controller, condition, [21, 22], 20.0).significant()["cost"]
     assert costs["probe_mpc"] <= costs["probe_lqr"]
 
 

@@ -223,7 +223,7 @@ def test_resume_skips_a_cut_checkpoint(tmp_path, imported):
 def test_the_checkpoint_bound_holds_what_a_checkpoint_writes(tmp_path, imported):
     """The bytes :mod:`agents.runs.budget` counts per checkpoint bound those a checkpoint of the default network
     takes (after an update: Adam's moments written), and not by more than a third."""
-    from agents import budget
+    from agents.runs import budget
     from agents.runs.config import TrainConfig
     from agents.runs.run_folder import load_run
 

@@ -19,8 +19,8 @@ from stable_baselines3 import PPO, SAC
 from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
 import aalc_gym
-from agents import run_folder
 from agents.controllers.policy import PRETRAINED_DIR, PRETRAINED_IMITATION_PPO_DIR, SB3Policy
+from agents.runs import run_folder
 from agents.runs.run_folder import PickledRunError, convert_pickled_run, load_run, save_run
 from tests.references import assert_float32_close
 

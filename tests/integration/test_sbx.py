@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 import torch
 
-from agents import run_folder
+from agents.runs import run_folder
 from agents.runs.config import TrainConfig
 from agents.training.train import normalized_env
 

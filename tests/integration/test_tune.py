@@ -9,12 +9,12 @@ import optuna
 import pytest
 import yaml
 
-from agents import tune
 from agents.controllers.controller import Passive
 from agents.controllers.policy import SB3Policy
 from agents.evaluation.rollouts import EPISODE_S, run_episodes, table2_conditions
 from agents.runs.config import TUNE_SEED, TrainConfig
 from agents.runs.run_folder import read_status
+from agents.training import tune
 
 ROOT = Path(__file__).resolve().parents[2]
 SMALL = {"total_timesteps": 2048, "n_envs": 8, "n_steps": 64, "batch_size": 128, "n_epochs": 5,

@@ -11,9 +11,9 @@ import pytest
 import yaml
 
 import aalc_gym
-from agents import run_layouts
 from agents.controllers.classical import classical_controllers
 from agents.controllers.policy import SB3Policy
+from agents.runs import run_layouts
 from agents.runs.run_layouts import algo_from_model, locate
 
 ROOT = Path(__file__).resolve().parents[2]
