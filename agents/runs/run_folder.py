@@ -71,6 +71,8 @@ CONFIG_FILE = "config.yaml"
 OPTIMIZER_FILE = "optimizer.pt"
 IMITATION_FILE = "imitation.json"
 """Written by :mod:`agents.training.imitation`: the folder's policy was learned by imitation, not by its algorithm."""
+SWEEP_RESULT_FILE = "sweep_result.json"
+"""Written by a sweep (:mod:`agents.training.sweep`) into each of its trials' run folders."""
 PICKLED_MODEL_FILE = "model.zip"
 PICKLED_STATS_FILE = "vecnormalize.pkl"
 

@@ -36,7 +36,6 @@ import yaml
 from ..common.files import PlainLoader, atomic_path, write_text
 from ..runs.config import TrainConfig
 
-RESULT_FILE = "sweep_result.json"
 SUMMARY_FILE = "sweep.csv"
 ENV_PREFIX = "env_kwargs."
 """Grid keys starting with this set an env argument, e.g. ``env_kwargs.motion_weight``."""
@@ -105,11 +104,11 @@ def run_trial(config: TrainConfig, trial: Trial, out: str | Path, compare_second
     """Train ``trial`` into ``out / trial.name`` (and compare it, if ``compare_seconds`` > 0) unless that
     folder already holds a finished trial; returns its result (also ``sweep_result.json``)."""
     from ..evaluation.reports import compare_to_files
-    from ..runs.run_folder import read_status
+    from ..runs.run_folder import SWEEP_RESULT_FILE, read_status
     from .train import train
 
     folder = Path(out) / trial.name
-    done = folder / RESULT_FILE
+    done = folder / SWEEP_RESULT_FILE
     if done.is_file():
         return {**json.loads(done.read_text()), "status": "kept"}
     start = time.perf_counter()

@@ -18,7 +18,8 @@ import pytest
 import yaml
 
 from agents.runs.config import DEFAULT_CONFIG, TrainConfig
-from agents.training.sweep import RESULT_FILE, SUMMARY_FILE, Trial, apply, grid_item, run_trial, trials
+from agents.runs.run_folder import SWEEP_RESULT_FILE
+from agents.training.sweep import SUMMARY_FILE, Trial, apply, grid_item, run_trial, trials
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -73,7 +74,7 @@ def test_seed_sweep_makes_run_folders_reports_failures_and_resumes(tmp_path):
     assert yaml.safe_load((run / "config.yaml").read_text())["seed"] == 0
     assert (run / "policy.safetensors").is_file() and (run / "learning_curve.csv").is_file()
     assert json.loads((run / "status.json").read_text())["status"] == "complete"
-    result = json.loads((run / RESULT_FILE).read_text())
+    result = json.loads((run / SWEEP_RESULT_FILE).read_text())
     assert result["seed"] == 0 and result["settings"] == {} and 0 < result["final_cost_per_step"]
     model = (run / "policy.safetensors").stat().st_mtime_ns
 
@@ -100,7 +101,7 @@ def test_an_interrupted_trial_resumes_and_a_stray_folder_restarts(tmp_path):
     (folder / "stale.txt").unlink()
     (folder / "status.json").write_text('{"status": "running"}')  # a run killed before any save
     assert run_trial(config, Trial("seed_0", 0), tmp_path)["status"] == "trained"
-    (folder / RESULT_FILE).unlink()
+    (folder / SWEEP_RESULT_FILE).unlink()
     saved = json.loads((folder / "status.json").read_text())
     (folder / "status.json").write_text(json.dumps({**saved, "status": "interrupted"}))
     longer = dataclasses.replace(config, total_timesteps=512)
@@ -120,7 +121,7 @@ def test_an_interrupted_off_policy_trial_starts_again():
     with tempfile.TemporaryDirectory() as out:
         folder = Path(out) / "seed_0"
         assert run_trial(config, Trial("seed_0", 0), Path(out))["status"] == "trained"
-        (folder / RESULT_FILE).unlink()
+        (folder / SWEEP_RESULT_FILE).unlink()
         saved = json.loads((folder / "status.json").read_text())
         (folder / "status.json").write_text(json.dumps({**saved, "status": "interrupted", "timesteps": 100}))
         longer = dataclasses.replace(config, total_timesteps=300)
@@ -202,7 +203,7 @@ def test_seed_sweep_on_a_two_node_cluster(two_node_cluster, tmp_path):
         run = out / f"seed_{seed}"
         assert json.loads((run / "status.json").read_text())["status"] == "complete"
         assert yaml.safe_load((run / "config.yaml").read_text())["seed"] == seed
-        assert json.loads((run / RESULT_FILE).read_text())["seed"] == seed
+        assert json.loads((run / SWEEP_RESULT_FILE).read_text())["seed"] == seed
     nodes = {n["NodeID"] for n in ray.nodes() if n["Alive"]}
     trials_on = [a["Address"]["NodeID"] for a in state.actors().values() if a["ActorClassName"] == "ImplicitFunc"]
     assert len(nodes) == 2 and len(trials_on) == 2 and set(trials_on) == nodes
