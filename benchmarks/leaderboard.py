@@ -50,23 +50,11 @@ from agents.runs.config import TrainConfig, config_path
 from agents.runs.run_folder import read_status
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
+from benchmark_runs import ALGORITHMS, RUNS, learned_runs  # noqa: E402
 from learning_curves import curves, prior, reached, score_rows, spent  # noqa: E402
 from learning_curves import write as write_curves  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
-RUNS = ROOT / "agents" / "benchmark"
-ALGORITHMS = ("ppo", "sac", "tqc", "crossq", "ppo_lstm", "dagger", "imitation_ppo", "ppo_tuned", "sac_tuned",
-              "tqc_tuned", "crossq_tuned", "ppo_lstm_tuned", "ppo_heldin", "ppo_long", "tqc_tuned_long",
-              "sac_tuned_sbx", "tqc_tuned_sbx")
-"""The learned entries: an algorithm's shipped configuration (``train.py --algo ALGO``) on the plant's training id;
-``imitation_ppo``, DAgger of a classical design (:data:`DAGGER`; ``python -m agents.training.imitation``, into
-``RUNS/<plant>/dagger_seed<k>``) then PPO from its policy (``agents/finetune.yaml``) for the rest of the budget;
-``dagger``, that DAgger stage alone;
-``ALGO_tuned``, its hyperparameters tuned by ``python -m agents.training.tune`` (``agents/tuned/ALGO.yaml``);
-``ALGO_heldin``,
-its shipped configuration on :data:`HELD_IN_ID` (the ideal plant only); ``ENTRY_long``, entry ``ENTRY`` for
-:data:`LONG_BUDGET_S` and :data:`LONG_FACTOR` times its cap of steps (the longer learning curves); ``ENTRY_sbx``,
-entry ``ENTRY`` (SAC or TQC) trained by SBX (``--library sbx``)."""
 BUDGET_S = 300.0
 """Wall time of a training run of ``--retrain``, s."""
 LONG_BUDGET_S = 600.0
@@ -116,17 +104,6 @@ def information(name: str, plant: str) -> str:
     if name in ("dagger", "imitation_ppo"):
         return f"observation (sensors and history); trained from the {DAGGER[plant][1]}"
     return INFORMATION.get(name, "observation (sensors and history)")
-
-
-def learned_runs(plant: str, runs: Path) -> dict[str, list[Path]]:
-    """algorithm -> its complete run folders ``runs/<plant>/<algo>_seed<k>``, seeds in order."""
-    out: dict[str, list[Path]] = {}
-    for algo in ALGORITHMS:
-        folders = sorted((runs / plant).glob(f"{algo}_seed*"), key=lambda p: int(p.name.rsplit("seed", 1)[1]))
-        done = [f for f in folders if (read_status(f) or {}).get("status") == "complete"]
-        if done:
-            out[algo] = done
-    return out
 
 
 def entries(plant: str, runs: Path) -> tuple[list[Controller], dict[str, str], dict[str, list[Path]]]:

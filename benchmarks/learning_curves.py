@@ -194,7 +194,7 @@ def write(rows: list[dict], curve: dict[str, list[Point]], out: Path, plant: str
 
 def main(argv: list[str] | None = None) -> int:
     sys.path.insert(0, str(Path(__file__).resolve().parent))
-    from leaderboard import RUNS, learned_runs  # the benchmark's run folders
+    from benchmark_runs import RUNS, learned_runs  # the benchmark's run folders
 
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
                                 formatter_class=argparse.ArgumentDefaultsHelpFormatter)
