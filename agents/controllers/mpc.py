@@ -2,8 +2,7 @@
 
 At every step :class:`ProbeMPC` plans the next H commands U = [u_0 .. u_{H-1}] on the probe LQR's augmented
 model z = [x, eta_B history] (:func:`agents.controllers.lqr.probe_model`: the nominal craft and the AR wave predictor),
-with
-the probe LQR's stage cost |C z|^2 + r |u|^2 and the Riccati solution P of that LQR as terminal cost:
+with the probe LQR's stage cost |C z|^2 + r |u|^2 and the Riccati solution P of that LQR as terminal cost:
 
     min  sum_{k=1}^{H-1} |C z_k|^2 + z_H' P z_H + sum_{k=0}^{H-1} r |u_k|^2 + w_d |u_k - u_{k-1}|^2
     s.t. lower <= u_k <= upper,  |u_k - u_{k-1}| <= s  (k = 0 .. H-1),

@@ -2,8 +2,7 @@
 ``replan_s``; the family J*(H) between the causal LQR (H = 0) and the clairvoyant bound (H = the episode).
 
 It reads the waves as :mod:`agents.controllers.clairvoyant` does (the passive craft stepped on a copy of the env, and
-the
-episode's true plant), so it is not causal; but it does not know the whole episode, so it is a preview
+the episode's true plant), so it is not causal; but it does not know the whole episode, so it is a preview
 controller, neither a bound nor a classical design. In deviation coordinates z = x - x_p (x_p the passive
 craft's state, z_{k+1} = phi z_k + gamma u_k), a plan made at step k over a window of M steps, with the
 commands u = (u_k .. u_{k+M-1}) stacked input by input, predicts
@@ -22,8 +21,7 @@ is x_{k+M}' S x_{k+M} with S = P - rows' rows, P the discrete Riccati solution o
         = u' (G'G + e I + Gamma' S Gamma) u + 2 (G' t + Gamma' S s)' u + const,
 
 the box QP of :func:`~agents.controllers.clairvoyant.box_qp` with that Hessian and linear term, solved within the
-command
-bounds. The window is cut at the episode's end, and when the known waves reach it the terminal cost is left out
+command bounds. The window is cut at the episode's end, and when the known waves reach it the terminal cost is left out
 (the episode's cost stops there): with the whole episode known it is the clairvoyant plan. With H = 0 the plan
 is the next command with that step's waves unknown too (M = 1, t = rows phi x_k, s = phi x_k): it minimises
 e |u|^2 + (phi x_k + gamma u)' P (phi x_k + gamma u), whose minimiser is the LQR's -K x_k

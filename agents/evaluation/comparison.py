@@ -160,9 +160,8 @@ def compare(controllers: list[Controller], conditions: list[Condition], sea_time
 
 def default_controllers(runs: list[str | Path] | None = None, trust_pickle: bool = False,
                         algo: str | None = None, plant: str = "ideal") -> list[Controller]:
-    """Passive, the classical designs (:func:`agents.controllers.classical.classical_controllers`), the learned
-    policies and
-    the clairvoyant bound (an estimate on the orifice valve), for a comparison on ``plant``
+    """Passive, the classical designs (:func:`agents.controllers.classical.classical_controllers`), the learned policies
+    and the clairvoyant bound (an estimate on the orifice valve), for a comparison on ``plant``
     (:mod:`agents.common.plants`).
 
     The learned policies are one per run folder in ``runs`` (:func:`agents.runs.run_folder.load_run`: any SB3 /
@@ -202,8 +201,7 @@ def default_controllers(runs: list[str | Path] | None = None, trust_pickle: bool
 
 def check_learned(policy) -> None:
     """Refuse a learned :class:`~agents.controllers.policy.SB3Policy` that cannot run in the comparison's env of its
-    layout
-    (``policy.env_kwargs``), before any episode: weights that are not finite, spaces that are not the env's."""
+    layout (``policy.env_kwargs``), before any episode: weights that are not finite, spaces that are not the env's."""
     import torch
 
     from aalc_gym.envs.jeffb import env_spaces

@@ -123,8 +123,7 @@ def write_csv(comp: Comparison, path: Path) -> None:
 
 def write_outputs(comp: Comparison, out: str | Path) -> str:
     """comparison.md, comparison.csv, comparison.json, the per-episode rows (:mod:`agents.evaluation.episodes`) and the
-    plots
-    in ``out``; returns the Markdown."""
+    plots in ``out``; returns the Markdown."""
     from .episodes import FILE, write_episodes
     from .plots import clearance_plot, reduction_plot, spectra_plot
 
