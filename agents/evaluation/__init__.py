@@ -1,2 +1,2 @@
-"""The controller comparison and what it reports: the comparison (comparison), its per-episode rows (episodes),
-their statistics (stats) and the figures (plots)."""
+"""The controller comparison: its episodes (rollouts), the table's figures (comparison), its files (reports), the
+per-episode rows (episodes), their statistics (stats) and the figures (plots)."""
