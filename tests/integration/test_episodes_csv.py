@@ -89,7 +89,7 @@ def test_the_per_episode_costs_average_to_the_comparison_table(tmp_path, short_e
 
 def test_evaluate_compare_writes_episodes_csv_and_the_statistics_read_it(monkeypatch, tmp_path, capsys,
                                                                         short_episodes):
-    monkeypatch.setattr("agents.evaluation.reports.default_controllers",
+    monkeypatch.setattr("agents.evaluation.comparison.default_controllers",
                         lambda *args, **kwargs: [Passive(), LQR(), ProbeLQR(), Clairvoyant()])
     out = tmp_path / "report"
     evaluate(["compare", "--out", str(out), "--sea-time", "6", "--condition", "35/1.2/8", "--condition",

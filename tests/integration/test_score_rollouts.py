@@ -108,7 +108,7 @@ def test_reference_costs_agree_with_a_fresh_solve(plant, row, seed):
 
 
 def test_evaluate_compare_stops_on_an_entry_above_the_bound_and_writes_nothing(monkeypatch, tmp_path, capsys):
-    monkeypatch.setattr("agents.evaluation.reports.default_controllers",
+    monkeypatch.setattr("agents.evaluation.comparison.default_controllers",
                         lambda *args, **kwargs: [Passive(), MoreAuthority(), Clairvoyant()])
     out = tmp_path / "report"
     with pytest.raises(SystemExit) as stop:
