@@ -217,7 +217,8 @@ def train(config: TrainConfig, seed: int, out: str | Path, progress: bool = True
     """Train ``config.algo`` with ``config`` from ``seed`` into the run folder ``out`` (see the module docstring; with
     ``resume`` the folder's own run continues to ``config.total_timesteps``); returns the folder.
 
-    ``progress``: SB3's progress bar if stdout is a terminal, else progress lines (:class:`ProgressLines`).
+    ``progress``: SB3's progress bar if stdout is a terminal, else progress lines
+    (:class:`~agents.training.callbacks.ProgressLines`).
 
     ``init_from``: a run folder whose policy (e.g. one of :mod:`agents.training.imitation`) PPO starts from, with its
     weights and observation statistics, which stay fixed; the exploration std restarts at ``log_std_init``.
