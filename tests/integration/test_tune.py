@@ -132,7 +132,9 @@ def test_the_shipped_tuned_files_are_a_study_s_result_for_train_and_rl_zoo3(algo
     path = ROOT / "agents" / "tuned" / f"{algo}.yaml"
     config = TrainConfig.from_yaml(path)
     header = [line for line in path.read_text().splitlines() if line.startswith("# ")]
-    assert config.algo == algo and header[0].startswith(f"# Tuned by: python -m agents.training.tune --algo {algo} ")
+    # the shipped studies ran before the module moved to agents/training/: their header records agents.tune
+    commands = tuple(f"# Tuned by: python -m {m} --algo {algo} " for m in ("agents.tune", "agents.training.tune"))
+    assert config.algo == algo and header[0].startswith(commands)
     assert any(line.startswith("# Objective: relative cost") for line in header)
     assert yaml.safe_load((ROOT / "agents" / "zoo" / f"{algo}_tuned.yml").read_text()) == tune.zoo_hyperparameters(
         config)
