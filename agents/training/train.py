@@ -1,7 +1,7 @@
 """Training of a ride-control policy by PPO, RecurrentPPO, SAC, TQC or CrossQ (stable-baselines3, sb3-contrib:
 the configuration's ``algo``; SAC and TQC also by SBX, ``library: sbx``), writing a self-contained run folder.
 
-A run folder (:mod:`agents.run_folder`) holds ``config.yaml`` (hyperparameters, seed, env), the policy
+A run folder (:mod:`agents.runs.run_folder`) holds ``config.yaml`` (hyperparameters, seed, env), the policy
 (``policy.json``, ``policy.safetensors``) and its observation normalisation (``vecnormalize.json``), opened
 without unpickling, ``optimizer.pt`` (to resume), ``status.json`` (``running``, ``interrupted`` or
 ``complete``, with the steps done, the seconds of training, the load average at its start and end and
@@ -16,8 +16,8 @@ not saved, and training on from a fresh buffer would not be the same run.
 Training refuses a non-empty folder unless told to clear it (``overwrite``, only a run folder: one that holds
 ``status.json`` and nothing but the files a run writes) or to continue its run (``resume``, from the newest
 complete save: the folder's own or a checkpoint's, skipping any that cannot be read). It holds the folder's lock
-(:mod:`agents.lock`) while it writes, so a second writer is refused; writes every file atomically, each checkpoint
-as a whole folder, never through a symbolic link. A full disk stops it with :class:`~agents.files.DiskFullError`,
+(:mod:`agents.runs.lock`) while it writes, so a second writer is refused; writes every file atomically, each checkpoint
+as a whole folder, never through a symbolic link. A full disk stops it with :class:`~agents.common.files.DiskFullError`,
 the checkpoints already written intact. SIGINT or SIGTERM stops it at the next step and saves the run marked
 ``interrupted``; a second signal stops it at once without saving.
 """
@@ -31,9 +31,6 @@ import os
 import pickle
 import signal
 import sys
-import threading
-import time
-import zipfile
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
@@ -44,10 +41,9 @@ import torch
 import yaml
 from stable_baselines3 import PPO
 from stable_baselines3.common.base_class import BaseAlgorithm
-from stable_baselines3.common.callbacks import BaseCallback, EvalCallback
+from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.env_util import make_vec_env
 from stable_baselines3.common.logger import Logger, configure
-from stable_baselines3.common.policies import ActorCriticPolicy
 from stable_baselines3.common.running_mean_std import RunningMeanStd
 from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecMonitor, VecNormalize
 
@@ -56,143 +52,31 @@ from aalc_gym.envs import JeffBEnv
 from aalc_gym.envs.sb3 import SB3VecEnv
 from aalc_gym.validation import real
 
-from . import run_folder
-from .config import EVAL_SEED_OFFSET, MAX_TIME_BUDGET_S, TrainConfig
-from .files import (
+from ..common.files import (
     atomic_path,
     check_no_escaping_links,
     check_output_folder,
     clear_folder,
-    replace_folder,
-    temporary_folder,
     write_text,
 )
-from .lock import LOCK_FILE, locked
-from .machine import cores, cpu_model
-from .progress import ProgressLog
-from .run_folder import CONFIG_FILE
+from ..common.machine import cores, cpu_model
+from ..runs import normalization, run_folder
+from ..runs.config import EVAL_SEED_OFFSET, MAX_TIME_BUDGET_S, TrainConfig
+from ..runs.lock import LOCK_FILE, locked
+from ..runs.run_folder import CONFIG_FILE, SWEEP_RESULT_FILE
+from .callbacks import (
+    Checkpoints,
+    CriticWarmup,
+    HeldOutEvalCallback,
+    ProgressLines,
+    StopOnSignal,
+    TimeBudget,
+    WallClock,
+)
 
 CURVE_FILE = "learning_curve.csv"
 EVALUATIONS_FILE = "evaluations.npz"
 CHECKPOINTS_DIR = "checkpoints"
-
-
-class WallClock:
-    """The seconds of training of a run: ``before`` (those of the sessions it continues), then this session's since
-    :meth:`start`."""
-
-    def __init__(self, before: float = 0.0):
-        self.before = before
-        self.started: float | None = None
-
-    def start(self) -> None:
-        self.started = time.perf_counter()
-
-    def seconds(self) -> float:
-        return self.before + (0.0 if self.started is None else time.perf_counter() - self.started)
-
-
-class TimeBudget(BaseCallback):
-    """Stops training at the first env step once ``clock`` reads ``seconds`` or more: an update under way (PPO's
-    epochs over a rollout, an off-policy algorithm's gradient steps) finishes first."""
-
-    def __init__(self, seconds: float, clock: WallClock):
-        super().__init__()
-        self.seconds, self.clock, self.spent = seconds, clock, False
-
-    def _on_step(self) -> bool:
-        self.spent = self.clock.seconds() >= self.seconds
-        return not self.spent
-
-    def seconds_left(self) -> float:
-        """Seconds of the budget not yet spent."""
-        return self.seconds - self.clock.seconds()
-
-
-class HeldOutEvalCallback(EvalCallback):
-    """EvalCallback that replays the same held-out seeds at every evaluation, so the curve compares like
-    with like, records the seconds of training at each (``train_seconds`` in ``evaluations.npz``, by ``clock``)
-    and continues the evaluations of a resumed run."""
-
-    def __init__(self, eval_env, eval_seed: int, clock: WallClock, **kwargs):
-        super().__init__(eval_env, **kwargs)
-        self.eval_seed, self.clock = eval_seed, clock
-        self.evaluations_seconds: list[float] = []
-
-    def continue_from(self, path: Path, steps: int) -> None:
-        """Start from the evaluations in ``path`` (an ``evaluations.npz``) up to ``steps`` (those of the run
-        that continues); with a note, afresh if it cannot be read."""
-        try:
-            data = run_folder.read_evaluations(path)
-            timesteps, results, lengths = (data[k].tolist() for k in ("timesteps", "results", "ep_lengths"))
-            seconds = data["train_seconds"].tolist() if "train_seconds" in data else [math.nan] * len(timesteps)
-            kept = [i for i, t in enumerate(timesteps) if t <= steps]
-            self.evaluations_timesteps = [timesteps[i] for i in kept]
-            self.evaluations_results = [results[i] for i in kept]
-            self.evaluations_length = [lengths[i] for i in kept]
-            self.evaluations_seconds = [seconds[i] for i in kept]
-        except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile) as err:
-            print(f"--resume: {path} cannot be read ({type(err).__name__}): the learning curve restarts at "
-                  f"{steps} steps", file=sys.stderr)
-
-    def _on_step(self) -> bool:
-        if self.eval_freq > 0 and self.n_calls % self.eval_freq == 0:
-            self.eval_env.seed(self.eval_seed)
-            self.evaluations_seconds.append(round(self.clock.seconds(), 3))
-            if self.log_path is not None:  # EvalCallback's np.savez, made atomic, with the seconds
-                with atomic_path(self.log_path + ".npz") as tmp:
-                    self.log_path, final = str(tmp), self.log_path
-                    try:
-                        going_on = super()._on_step()
-                    finally:
-                        self.log_path = final
-                    np.savez(tmp, timesteps=self.evaluations_timesteps, results=self.evaluations_results,
-                             ep_lengths=self.evaluations_length, train_seconds=self.evaluations_seconds)
-                return going_on
-        return super()._on_step()
-
-
-class Checkpoints(BaseCallback):
-    """Every ``freq`` calls, the run so far as a run folder ``checkpoints/<steps>`` with the run's
-    ``config.yaml`` text ``config``, ``status`` fields and the seconds of training by ``clock`` (each opens like a
-    run, in an env of its layout)."""
-
-    def __init__(self, freq: int, folder: Path, total_timesteps: int, config: str, status: dict, clock: WallClock):
-        super().__init__()
-        self.freq, self.folder, self.total_timesteps = freq, folder, total_timesteps
-        self.config, self.status, self.clock = config, status, clock
-
-    def _on_step(self) -> bool:
-        if self.n_calls % self.freq == 0:
-            self.folder.mkdir(exist_ok=True)
-            checkpoint = self.folder / f"{self.num_timesteps:09d}"
-            with temporary_folder(checkpoint) as tmp:  # renamed once written: a checkpoint is whole or absent
-                write_text(tmp / CONFIG_FILE, self.config)
-                run_folder.save_run(tmp, self.model, self.model.get_vec_normalize_env(), "checkpoint",
-                                    total_timesteps=self.total_timesteps, train_seconds=self.clock.seconds(),
-                                    **self.status)
-                replace_folder(tmp, checkpoint)
-        return True
-
-
-class CriticWarmup(BaseCallback):
-    """Freezes the actor (its network, action layer and log std) for the rollouts that start before ``steps``
-    transitions: only the critic learns from them."""
-
-    def __init__(self, steps: int):
-        super().__init__()
-        self.steps = steps
-
-    def _on_rollout_start(self) -> None:
-        policy = self.model.policy
-        if not isinstance(policy, ActorCriticPolicy):
-            raise TypeError(f"the critic warmup needs an actor-critic policy, got {type(policy).__name__}")
-        frozen = self.model.num_timesteps < self.steps
-        for p in [*policy.mlp_extractor.policy_net.parameters(), *policy.action_net.parameters(), policy.log_std]:
-            p.requires_grad_(not frozen)
-
-    def _on_step(self) -> bool:
-        return True
 
 
 class FixedStats(RunningMeanStd):
@@ -200,63 +84,6 @@ class FixedStats(RunningMeanStd):
 
     def update(self, arr: np.ndarray) -> None:
         pass
-
-
-class ProgressLines(BaseCallback):
-    """Progress lines of the training (:class:`~agents.progress.ProgressLog`) up to ``total_timesteps`` or the end
-    of ``budget``, each with the mean cost per step of the latest evaluation of ``evaluation`` on the held-out
-    episodes, if any."""
-
-    def __init__(self, total_timesteps: int, evaluation: EvalCallback, budget: TimeBudget | None = None):
-        super().__init__()
-        self.total_timesteps, self.evaluation, self.budget = total_timesteps, evaluation, budget
-        self.log: ProgressLog | None = None
-        self.held_out, self.evaluations = "", 0  # the note, and the evaluations it reports
-
-    def _on_training_start(self) -> None:
-        left = None if self.budget is None else self.budget.seconds_left
-        self.log = ProgressLog("train", self.total_timesteps, "steps", start=self.num_timesteps, seconds_left=left)
-
-    def _on_step(self) -> bool:
-        assert self.log is not None
-        results = self.evaluation.evaluations_results
-        if len(results) != self.evaluations:
-            rewards, steps = np.asarray(results[-1], float), np.asarray(self.evaluation.evaluations_length[-1], float)
-            self.held_out = (f"held-out cost {float(np.mean(-rewards / steps)):.3f}/step "
-                             f"(at {int(self.evaluation.evaluations_timesteps[-1]):,} steps)")
-            self.evaluations = len(results)
-        self.log.update(self.num_timesteps, self.held_out)
-        return True
-
-
-class StopOnSignal(BaseCallback):
-    """Stops training at the next step after SIGINT or SIGTERM (a second signal interrupts at once)."""
-
-    def __init__(self):
-        super().__init__()
-        self.signal: int | None = None
-
-    def _on_step(self) -> bool:
-        return self.signal is None
-
-    @contextlib.contextmanager
-    def installed(self):
-        def handler(signum, frame):
-            if self.signal is not None:
-                raise KeyboardInterrupt
-            self.signal = signum
-            print(f"\n{signal.Signals(signum).name}: saving the run at the next step (again to stop now)",
-                  flush=True)
-
-        if threading.current_thread() is not threading.main_thread():  # e.g. a Ray Tune trial: no handlers
-            yield self
-            return
-        previous = {s: signal.signal(s, handler) for s in (signal.SIGINT, signal.SIGTERM)}
-        try:
-            yield self
-        finally:
-            for s, h in previous.items():
-                signal.signal(s, h)
 
 
 def make_env(config: TrainConfig, n_envs: int, seed: int, vec_env: str = "dummy"):
@@ -282,22 +109,21 @@ def normalized_env(config: TrainConfig, n_envs: int, seed: int, vec_env: str = "
 RUN_FILES = (CONFIG_FILE, run_folder.POLICY_SPEC_FILE, run_folder.WEIGHTS_FILE, run_folder.STATS_FILE,
              run_folder.STATUS_FILE, run_folder.OPTIMIZER_FILE, run_folder.IMITATION_FILE, EVALUATIONS_FILE, CURVE_FILE,
              "learning_curve.png", CHECKPOINTS_DIR, "tensorboard", LOCK_FILE)
-"""What a run folder holds besides the comparison's outputs (:data:`agents.compare.OUTPUT_FILES`), a sweep's
-result (:data:`agents.sweep.RESULT_FILE`) and the temporary files of writes under way (hidden, ``.tmp`` in their
-names)."""
+"""What a run folder holds besides the comparison's outputs (:data:`agents.evaluation.reports.OUTPUT_FILES`), a
+sweep's result (:data:`~agents.runs.run_folder.SWEEP_RESULT_FILE`) and the temporary files of writes under way
+(hidden, ``.tmp`` in their names)."""
 
 
 def foreign_entries(folder: Path) -> list[str]:
     """The names in ``folder`` that no run writes: a folder with any of them is not a run folder."""
-    from .compare import OUTPUT_FILES
-    from .sweep import RESULT_FILE
+    from ..evaluation.reports import OUTPUT_FILES
 
-    return sorted(p.name for p in folder.iterdir() if p.name not in (*RUN_FILES, *OUTPUT_FILES, RESULT_FILE)
+    return sorted(p.name for p in folder.iterdir() if p.name not in (*RUN_FILES, *OUTPUT_FILES, SWEEP_RESULT_FILE)
                   and not (p.name.startswith(".") and ".tmp" in p.name))
 
 
 def run_output_folder(out: str | Path, resume: bool = False) -> Path:
-    """The folder ``out`` to train into, checked (:func:`~agents.files.check_output_folder`) and, unless
+    """The folder ``out`` to train into, checked (:func:`~agents.common.files.check_output_folder`) and, unless
     ``resume`` (which needs a run there), created."""
     out = check_output_folder(out)
     if resume:
@@ -308,7 +134,7 @@ def run_output_folder(out: str | Path, resume: bool = False) -> Path:
 
 @contextlib.contextmanager
 def writing(out: str | Path, overwrite: bool = False, resume: bool = False) -> Iterator[Path]:
-    """The run folder ``out`` checked, created, locked (:mod:`agents.lock`) and prepared (:func:`prepare_folder`)
+    """The run folder ``out`` checked, created, locked (:mod:`agents.runs.lock`) and prepared (:func:`prepare_folder`)
     for the block, which writes ``status.json`` first: a folder a run has started in is a run folder."""
     folder = run_output_folder(out, resume)
     with locked(folder):
@@ -391,9 +217,10 @@ def train(config: TrainConfig, seed: int, out: str | Path, progress: bool = True
     """Train ``config.algo`` with ``config`` from ``seed`` into the run folder ``out`` (see the module docstring; with
     ``resume`` the folder's own run continues to ``config.total_timesteps``); returns the folder.
 
-    ``progress``: SB3's progress bar if stdout is a terminal, else progress lines (:class:`ProgressLines`).
+    ``progress``: SB3's progress bar if stdout is a terminal, else progress lines
+    (:class:`~agents.training.callbacks.ProgressLines`).
 
-    ``init_from``: a run folder whose policy (e.g. one of :mod:`agents.imitation`) PPO starts from, with its
+    ``init_from``: a run folder whose policy (e.g. one of :mod:`agents.training.imitation`) PPO starts from, with its
     weights and observation statistics, which stay fixed; the exploration std restarts at ``log_std_init``.
 
     ``time_budget_s``: wall time of training, s (the sessions of a resumed run counted together), after which the
@@ -401,7 +228,7 @@ def train(config: TrainConfig, seed: int, out: str | Path, progress: bool = True
 
     ``after_eval``: called after each evaluation during training (SB3's ``callback_after_eval``: its ``parent`` is
     the evaluation, with ``last_mean_reward``); returning False stops the run, saved complete (e.g. a pruned
-    trial of :mod:`agents.tune`).
+    trial of :mod:`agents.training.tune`).
     """
     if init_from is not None and resume:
         raise ValueError("--init-from starts a new run: a resumed run continues from its own weights")
@@ -504,7 +331,7 @@ def _train(config: TrainConfig, seed: int, out: Path, progress: bool, tensorboar
 def build_model(config: TrainConfig, env: VecNormalize, seed: int) -> BaseAlgorithm:
     """The algorithm of ``config`` on ``env``: stable-baselines3 / sb3-contrib's, or SBX's for ``library: sbx``."""
     if config.library == "sbx":
-        from .sbx_models import sbx_model
+        from ..runs.sbx_models import sbx_model
 
         return sbx_model(config, env, seed)
     return config.algorithm_class()(config.policy_class(), env, seed=seed, verbose=0, **config.algorithm_kwargs())
@@ -535,7 +362,7 @@ def start_with(model: PPO, env: VecNormalize, init: run_folder.Run, log_std: flo
 
 def fix_observation_statistics(env: VecNormalize, mean: np.ndarray, var: np.ndarray, count: float) -> None:
     """Give ``env`` these observation statistics, which training does not update (:class:`FixedStats`)."""
-    stats = FixedStats(shape=run_folder.observation_shape(env))
+    stats = FixedStats(shape=normalization.observation_shape(env))
     stats.mean, stats.var, stats.count = mean, var, count
     env.obs_rms = stats  # type: ignore[assignment]  # SB3 types obs_rms by its first assignment, a Dict space's dict
 
@@ -554,7 +381,7 @@ def restore(model: BaseAlgorithm, env: VecNormalize, folder: Path) -> None:
     if stats.exists():
         run_folder.load_normalization(stats).apply_to(env)
     if "init_from" in status and env.norm_obs:  # a run started from a learned policy keeps its statistics
-        obs = run_folder.observation_stats(env)
+        obs = normalization.observation_stats(env)
         fix_observation_statistics(env, obs.mean, obs.var, obs.count)
 
 
@@ -586,7 +413,7 @@ def write_learning_curve(out: Path, steps_per_episode: int, algorithm: str = "PP
         writer.writerow(["timesteps", "train_seconds", "mean_cost_per_step", "std_cost_per_step"])
         writer.writerows((t, "" if math.isnan(s) else float(s), m, sd) for (t, m, sd), s in zip(rows, seconds,
                                                                                                  strict=True))
-    from .plots import learning_curve_plot
+    from ..evaluation.plots import learning_curve_plot
 
     with atomic_path(out / "learning_curve.png") as tmp:
         learning_curve_plot(rows, tmp, algorithm)
