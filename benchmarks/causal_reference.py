@@ -56,7 +56,7 @@ def main() -> None:
         model = sim_env.control_model()
         problem = causal.from_control_model(model)
         lqr_gain, _ = causal.lqr(problem)
-        gain = ProbeLQR()._gain(model)
+        gain = ProbeLQR().design_gain(model)
         k, taps = gain[:, : problem.n_x], gain[:, problem.n_x :].T
         probe = causal.law_cost(problem, k, taps)
         optimum = causal.causal_optimum(problem, args.noise)

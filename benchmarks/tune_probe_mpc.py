@@ -1,11 +1,14 @@
-"""Tune the probe MPC's horizon and weights per plant on the tuning seeds; write ``agents/tuned/probe_mpc.json``.
+"""Tune the long-predictor probe MPC's horizon and weights per plant on the tuning seeds; write
+``agents/tuned/probe_mpc.json``.
 
     python benchmarks/tune_probe_mpc.py                       # the plants ideal, valve, valve_slow
     python benchmarks/tune_probe_mpc.py --plants valve --episodes 4
 
-For each plant, a coordinate search in a fixed order: the horizon (10, 20 steps) at effort scale 1 and no
-rate weight, then the effort scale (0.5, 2) at the best horizon, then the rate weight (0.005, 0.02: once and
-four times the reward's effort weight per compartment) at the best of those. Each candidate runs ``--episodes``
+The design tuned is the probe MPC with the long predictor (``agents.controllers.lqr.LONG_TAPS`` taps, nugget
+``LONG_NUGGET``) and the backcast of the history at the episode start (``ProbeMPC.tuned``). For each plant, a
+coordinate search in a fixed order: the horizon (10, 20 steps) at effort scale 1 and no rate weight, then the
+effort scale (0.5, 2, 4) at the best horizon, then the rate weight (0.005, 0.02: once and four times the
+reward's effort weight per compartment) at the best of those. Each candidate runs ``--episodes``
 60-s episodes per Table 2 condition, seeded from ``agents.runs.config.TUNE_SEED`` (never the comparison's seeds);
 its objective is the mean over the five conditions of its cost relative to the passive craft's on the same
 episodes. It prints every candidate's costs and objective, the choice and the budget (candidates, episodes,
@@ -18,17 +21,20 @@ import argparse
 import json
 import time
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
 from agents.common.plants import plant_kwargs
 from agents.controllers.controller import Controller, Passive
+from agents.controllers.lqr import LONG_NUGGET, LONG_TAPS
 from agents.controllers.mpc import TUNED, ProbeMPC
 from agents.evaluation import rollouts
 from agents.runs.config import TUNE_SEED
 
 HORIZONS = (10, 20)
-EFFORT_SCALES = (0.5, 2.0)
+EFFORT_SCALES = (0.5, 2.0, 4.0)
+PREDICTOR: dict[str, Any] = {"taps": LONG_TAPS, "nugget": LONG_NUGGET, "backcast": True}
 RATE_WEIGHTS = (0.005, 0.02)
 EPISODE_S = 60.0
 
@@ -48,7 +54,7 @@ def tune(plant: str, seeds: list[int]) -> dict:
     def objective(horizon: int, effort_scale: float, rate_weight: float) -> float:
         key = (horizon, effort_scale, rate_weight)
         if key not in tried:
-            relative = costs(ProbeMPC(horizon, effort_scale, rate_weight), plant, seeds) / passive
+            relative = costs(ProbeMPC(horizon, effort_scale, rate_weight, **PREDICTOR), plant, seeds) / passive
             tried[key] = float(relative.mean())
             print(f"  {plant}: horizon {horizon:2d} effort_scale {effort_scale:4g} rate_weight {rate_weight:5g}: "
                   f"costs {' / '.join(f'{c:.4f}' for c in relative)}, mean {tried[key]:.4f}", flush=True)
@@ -57,7 +63,7 @@ def tune(plant: str, seeds: list[int]) -> dict:
     horizon = min(HORIZONS, key=lambda h: objective(h, 1.0, 0.0))
     effort = min((1.0, *EFFORT_SCALES), key=lambda e: objective(horizon, e, 0.0))
     rate = min((0.0, *RATE_WEIGHTS), key=lambda r: objective(horizon, effort, r))
-    best = {"horizon": horizon, "effort_scale": effort, "rate_weight": rate}
+    best = {"horizon": horizon, "effort_scale": effort, "rate_weight": rate, **PREDICTOR}
     print(f"  {plant}: chose {best}, mean relative cost {tried[(horizon, effort, rate)]:.4f} "
           f"({len(tried)} candidates)", flush=True)
     return {"weights": best, "objective": tried[(horizon, effort, rate)], "candidates": len(tried)}

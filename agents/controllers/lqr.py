@@ -58,6 +58,13 @@ NUGGET = 1e-2
 """White-noise share added to the probe autocorrelation at lag 0: keeps the AR predictor well conditioned
 and stable for narrow-band seas."""
 
+LONG_TAPS = 300
+"""The long predictor's history (steps): 15 s at dt = 0.05 s, several wave periods."""
+
+LONG_NUGGET = 1e-6
+"""The long predictor's white-noise share: a near-exact predictor of the band-limited probe signal (the
+comparison's probe is noise-free)."""
+
 TUNED_DIR = Path(__file__).parents[1] / "tuned"
 """The weights tuned per plant, ``<controller name>.json`` (package data)."""
 
@@ -104,32 +111,51 @@ class LQR(ModelController):
 class ProbeLQR(ModelController):
     """LQR on [x, eta_B history] with a wave model designed from the spectrum (see the module docstring); one
     gain and probe history per sub-env of a batch. ``effort_scale`` multiplies the reward's effort weight in
-    the design (1: the reward's own cost)."""
+    the design (1: the reward's own cost); ``nugget`` is the AR predictor's white-noise share; with
+    ``backcast`` the history's samples from before the episode start are their conditional means given the
+    samples measured so far (:class:`Backcast`), else zeros."""
 
     name = "probe_lqr"
 
-    def __init__(self, taps: int = PROBE_TAPS, effort_scale: float = 1.0):
+    def __init__(self, taps: int = PROBE_TAPS, effort_scale: float = 1.0, nugget: float = NUGGET,
+                 backcast: bool = False):
         if taps < 1:
             raise ValueError(f"taps must be >= 1, got {taps!r}")
         self.taps = int(taps)
         self.effort_scale = real("effort_scale", effort_scale, 0.0, 1e6, low_open=True)
+        self.nugget = real("nugget", nugget, 0.0, 1.0, low_open=True)
+        self.backcast = bool(backcast)
+        self._backcasts: dict[bytes, Backcast] = {}
 
     def design(self, models: list[ControlModel]) -> None:
         """The gains (N, n, n_z) of the episodes of ``models``, their probe histories emptied."""
-        self.gains = np.stack([self._gain(model) for model in models])
+        self.gains = np.stack([self.design_gain(model) for model in models])
         self.start_probe(models)
 
     def start_probe(self, models: list[ControlModel]) -> None:
         """Empty the probe histories of the episodes of ``models`` and read the probe's channel and the bounds."""
         self.history = np.zeros((len(models), self.taps))
+        self.samples = 0  # the samples each history holds since the episode start
+        if self.backcast:
+            keys = [self._backcast(m) for m in models]
+            self.backcast_groups = [(self._backcasts[key], np.array([i for i, k in enumerate(keys) if k == key]))
+                                    for key in dict.fromkeys(keys)]
         model = models[0]  # the layout and the bow's position are the env's, the same in every episode
         self.bow_row = model.output_rows[1]
         index = model.observation_index["rel_bow_motion"]
         self.probe = (index, model.observation_scale[index])
         self.command_bounds = model.command_lower, model.command_upper
 
-    def _gain(self, model: ControlModel) -> np.ndarray:
-        return self.solve(*probe_model(model, self.taps))
+    def _backcast(self, model: ControlModel) -> bytes:
+        """The key of the :class:`Backcast` of ``model``'s sea (built once per sea, speed and step)."""
+        autocorr = probe_autocorrelation(model.passive, model.dt_s, probe_sea(model), self.taps)
+        key = autocorr.tobytes()
+        if key not in self._backcasts:
+            self._backcasts[key] = Backcast(autocorr, self.nugget)
+        return key
+
+    def design_gain(self, model: ControlModel) -> np.ndarray:
+        return self.solve(*probe_model(model, self.taps, self.nugget))
 
     def solve(self, phi: np.ndarray, gamma: np.ndarray, rows: np.ndarray, effort: float) -> np.ndarray:
         """The gain of the design problem of :func:`probe_system`."""
@@ -168,7 +194,13 @@ class ProbeLQR(ModelController):
         eta_bow = obs[:, index].astype(float) / scale - states @ self.bow_row
         self.history = np.roll(self.history, 1, axis=1)
         self.history[:, 0] = eta_bow
-        return self.history
+        self.samples = min(self.samples + 1, self.taps)
+        if not self.backcast or self.samples == self.taps:
+            return self.history
+        filled = self.history.copy()
+        for backcast, rows in self.backcast_groups:
+            filled[rows] = backcast.fill(self.history[rows], self.samples)
+        return filled
 
 
 class RateProbeLQR(ProbeLQR):
@@ -180,8 +212,9 @@ class RateProbeLQR(ProbeLQR):
 
     name = "rate_probe_lqr"
 
-    def __init__(self, rate_weight: float = 0.0, effort_scale: float = 1.0, taps: int = PROBE_TAPS):
-        super().__init__(taps, effort_scale)
+    def __init__(self, rate_weight: float = 0.0, effort_scale: float = 1.0, taps: int = PROBE_TAPS,
+                 nugget: float = NUGGET, backcast: bool = False):
+        super().__init__(taps, effort_scale, nugget, backcast)
         self.rate_weight = real("rate_weight", rate_weight, 0.0, 1e6)
 
     @classmethod
@@ -206,18 +239,25 @@ class RateProbeLQR(ProbeLQR):
         return np.clip(u, *self.command_bounds).astype(np.float32)
 
 
-def probe_model(model: ControlModel, taps: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
-    """:func:`probe_system` with the wave model of the episode's sea (``model.sea``: the sea oracle)."""
+def probe_sea(model: ControlModel) -> Sea:
+    """The episode's sea (``model.sea``: the sea oracle); ValueError for a regular wave."""
     if model.sea is None:
         raise ValueError("the probe's wave model is designed from the sea spectrum: it needs irregular waves")
-    return probe_system(model, model.sea, taps)
+    return model.sea
 
 
-def probe_system(model: ControlModel, sea: Sea, taps: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
+def probe_model(model: ControlModel, taps: int,
+                nugget: float = NUGGET) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
+    """:func:`probe_system` with the wave model of the episode's sea (:func:`probe_sea`)."""
+    return probe_system(model, probe_sea(model), taps, nugget)
+
+
+def probe_system(model: ControlModel, sea: Sea, taps: int,
+                 nugget: float = NUGGET) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
     """The probe LQR's design problem for ``model`` with the wave model of ``sea``: the augmented (phi, gamma)
     on [x, eta_B history (taps)], the cost rows on that state and the reward's effort weight per compartment."""
     d = model.discrete
-    fir, ar = wave_model(model.passive, d, sea, taps)
+    fir, ar = wave_model(model.passive, d, sea, taps, nugget)
     n_x, p = d.phi.shape[0], taps
     companion = np.zeros((p, p))
     companion[0] = ar
@@ -252,12 +292,14 @@ def tuned_weights(name: str, plant: str) -> dict[str, float]:
     return dict(table[plant]["weights"])
 
 
-def wave_model(passive: PassiveModel, discrete: DiscreteModel, sea: Sea, taps: int) -> tuple[np.ndarray, np.ndarray]:
+def wave_model(passive: PassiveModel, discrete: DiscreteModel, sea: Sea, taps: int,
+               nugget: float = NUGGET) -> tuple[np.ndarray, np.ndarray]:
     """Disturbance model of the probe's wave elevation eta_B (m) at steps k, k-1, .., k-taps+1.
 
     Returns ``fir`` (n_x + 1, taps): the wave's state increment d_k (first n_x rows) and bow acceleration
     (m/s^2, last row) ~ fir @ history, fitted by spectrum-weighted least squares; and ``ar`` (taps,): the
-    one-step predictor eta_{k+1} ~ ar @ history from the encounter-time autocorrelation of eta_B.
+    one-step predictor eta_{k+1} ~ ar @ history from the encounter-time autocorrelation of eta_B, its lag 0
+    times 1 + ``nugget``.
     """
     lo, hi = (f * sea.peak_frequency_rad_s for f in BAND)
     omega = np.linspace(lo, hi, SPECTRUM_POINTS)
@@ -275,9 +317,46 @@ def wave_model(passive: PassiveModel, discrete: DiscreteModel, sea: Sea, taps: i
     ridge = RIDGE * np.trace(normal) / taps * np.eye(taps)
     fir = np.linalg.solve(normal + ridge, design.T @ rhs).T
 
-    lags = discrete.dt_s * np.arange(taps + 1)
-    autocorr = np.cos(np.outer(lags, frf.omega_e_rad_s)) @ weight
+    autocorr = probe_autocorrelation(passive, discrete.dt_s, sea, taps + 1)
     column = autocorr[:taps].copy()
-    column[0] *= 1 + NUGGET
+    column[0] *= 1 + nugget
     ar = solve_toeplitz(column, autocorr[1:])
     return fir, ar
+
+
+def probe_autocorrelation(passive: PassiveModel, dt_s: float, sea: Sea, lags: int) -> np.ndarray:
+    """(lags,) the autocorrelation R(j dt) of eta_B in encounter time (m^2), j = 0 .. lags - 1: the sea's
+    density over its band (:data:`SPECTRUM_POINTS` frequencies) times cos(omega_e j dt)."""
+    lo, hi = (f * sea.peak_frequency_rad_s for f in BAND)
+    omega = np.linspace(lo, hi, SPECTRUM_POINTS)
+    weight = sea.density(omega) * (omega[1] - omega[0])
+    omega_e = passive.wave_frf(omega).omega_e_rad_s
+    return np.cos(np.outer(dt_s * np.arange(lags), omega_e)) @ weight
+
+
+class Backcast:
+    """The conditional mean of a probe history's samples from before the episode start given those measured
+    since, for a Gaussian eta_B of autocorrelation ``autocorr`` (taps,) with lag 0 times 1 + ``nugget``: with
+    m samples known (history positions 0 .. m-1, newest first), positions m .. taps-1 are R_um R_mm^-1 of them
+    (R the Toeplitz matrix of the autocorrelation). A linear law on the filled history is a law on the known
+    samples with gains of its own for each m, causal. The maps are built once per m and kept."""
+
+    def __init__(self, autocorr: np.ndarray, nugget: float):
+        column = np.asarray(autocorr, float).copy()
+        column[0] *= 1 + nugget
+        lag = np.abs(np.subtract.outer(np.arange(column.size), np.arange(column.size)))
+        self.covariance = column[lag]
+        self._maps: dict[int, np.ndarray] = {}
+
+    def map(self, known: int) -> np.ndarray:
+        """(taps - known, known) the unknown positions' conditional means per known sample."""
+        if known not in self._maps:
+            c = self.covariance
+            self._maps[known] = np.linalg.solve(c[:known, :known], c[:known, known:]).T
+        return self._maps[known]
+
+    def fill(self, histories: np.ndarray, known: int) -> np.ndarray:
+        """The histories (N, taps) with their positions from ``known`` on replaced by the conditional means."""
+        out = histories.copy()
+        out[:, known:] = histories[:, :known] @ self.map(known).T
+        return out

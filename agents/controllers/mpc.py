@@ -40,10 +40,13 @@ from aalc_gym.envs.control import ControlModel
 from aalc_gym.validation import integer, real
 
 from ..common.plants import plant_kwargs
-from .lqr import PROBE_TAPS, ProbeLQR, probe_model
+from .lqr import NUGGET, PROBE_TAPS, ProbeLQR, probe_model
 
 TUNED = Path(__file__).parents[1] / "tuned" / "probe_mpc.json"
 """The tuned horizon and weights per plant (``benchmarks/tune_probe_mpc.py`` writes it)."""
+
+TUNED_NAME = "probe_mpc_long"
+"""The comparison's name of the tuned MPC (:meth:`ProbeMPC.tuned`)."""
 
 MAX_HORIZON = 100
 """Longest horizon, steps (5 s at dt = 0.05 s): the QP's size grows with it."""
@@ -272,14 +275,15 @@ class ProbeMPC(ProbeLQR):
         horizon: H, steps planned (1 .. :data:`MAX_HORIZON`).
         effort_scale: the effort weight r over the reward's w_u / n, > 0.
         rate_weight: w_d, the weight of |u_k - u_{k-1}|^2 (u in fractions of dp_max), >= 0.
-        taps: the probe history's length, steps (as the probe LQR's).
+        taps, nugget, backcast: the probe history's length (steps), the predictor's white-noise share and the
+            start-up fill of the history (as the probe LQR's).
     """
 
     name = "probe_mpc"
 
     def __init__(self, horizon: int = 10, effort_scale: float = 1.0, rate_weight: float = 0.0,
-                 taps: int = PROBE_TAPS):
-        super().__init__(taps)
+                 taps: int = PROBE_TAPS, nugget: float = NUGGET, backcast: bool = False):
+        super().__init__(taps, nugget=nugget, backcast=backcast)
         self.horizon = integer("horizon", horizon, 1, MAX_HORIZON)
         self.effort_scale = real("effort_scale", effort_scale, 0.0, math.inf, low_open=True)
         self.rate_weight = real("rate_weight", rate_weight, 0.0, math.inf)
@@ -287,14 +291,16 @@ class ProbeMPC(ProbeLQR):
 
     @classmethod
     def tuned(cls, plant: str) -> ProbeMPC:
-        """The MPC with the horizon and weights tuned for ``plant`` (a name of :data:`agents.common.plants.PLANTS`),
-        on the env of that plant (``env_kwargs``)."""
+        """The MPC with the horizon, weights and predictor tuned for ``plant`` (a name of
+        :data:`agents.common.plants.PLANTS`), on the env of that plant (``env_kwargs``), named
+        :data:`TUNED_NAME`: the long predictor with the backcast (``benchmarks/tune_probe_mpc.py``)."""
         kwargs = plant_kwargs(plant)
         table = json.loads(TUNED.read_text()) if TUNED.exists() else {}
         if plant not in table:
             raise ValueError(f"no tuned probe MPC for plant {plant!r} in {TUNED} (tuned for {sorted(table)}): "
                              "run benchmarks/tune_probe_mpc.py")
         mpc = cls(**table[plant]["weights"])
+        mpc.name = TUNED_NAME
         mpc.env_kwargs = kwargs
         return mpc
 
@@ -313,7 +319,7 @@ class ProbeMPC(ProbeLQR):
         self.active = np.zeros((len(models), 2 * rows), bool)  # each plan's active set, last step
 
     def _design(self, model: ControlModel) -> bytes:
-        phi, gamma, rows, effort = probe_model(model, self.taps)
+        phi, gamma, rows, effort = probe_model(model, self.taps, self.nugget)
         key = b"".join(a.tobytes() for a in (phi, gamma, rows, np.array([effort, self.slew])))
         if key not in self._designs:
             self._designs[key] = condense(phi, gamma, rows, self.effort_scale * effort, self.horizon,

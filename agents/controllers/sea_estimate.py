@@ -102,7 +102,7 @@ class EstimatedProbeLQR(ProbeLQR):
         self.estimates_tp_s = np.full(len(models), self.prior_tp_s)
         """The modal period of each sub-env's current design, s."""
 
-    def _gain(self, model: ControlModel) -> np.ndarray:
+    def design_gain(self, model: ControlModel) -> np.ndarray:
         return self.sea_gain(model, self.prior_tp_s)
 
     def sea_gain(self, model: ControlModel, tp_s: float) -> np.ndarray:

@@ -14,6 +14,13 @@ best classical entry of a condition is the one of least cost among the classical
 Per episode, the bound-normalised score (:mod:`aalc_gym.score`) is the same share on that episode's waves; an
 entry scoring above 1 beyond the solver's tolerance is refused (:class:`EvaluationError`).
 
+The causal reference of a condition (:func:`causal_reference`, a reference, not a controller) is the analytic,
+unconstrained, stationary quadratic cost of the optimal causal law on the bow probe's record at the probe's
+documented noise floor (:func:`aalc_gym.causal.causal_optimum`, docs/model.md section 12), relative to the
+analytic passive cost. Nothing clips in it, so at Table 2 heights it can fall below the clairvoyant bound; the
+causal floor is the larger of the two (the bound's quadratic cost, where the comparison has the bound), and each
+entry's gap to the causal floor is its quadratic cost over the floor, minus 1.
+
 Every entry runs on one plant (:mod:`agents.common.plants`: the ideal actuator by default, or a vent valve), in the env
 made with the plant's arguments and the entry's own ``env_kwargs`` (its observation layout); a learned policy
 trained on another plant is run in its own layout and named, with the arguments that differ.
@@ -30,13 +37,14 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
+from aalc_gym import causal
 from aalc_gym.envs import ENV_KWARGS
 from aalc_gym.score import bound_normalised_score
 from aalc_gym.validation import real
 
 from ..common.plants import describe, differences, plant_kwargs
 from ..common.progress import ProgressLog
-from ..controllers.controller import Controller
+from ..controllers.controller import Controller, single
 from ..runs.config import COMPARE_SEED
 from .rollouts import ENV_ID, EPISODE_S, Condition, Records, rollouts, step_s
 
@@ -80,6 +88,21 @@ class Comparison:
     plant_kwargs: dict[str, Any]  # the env arguments that make it
     trained_elsewhere: dict[str, dict[str, tuple[Any, Any]]]  # learned entry -> plant argument -> (trained, here)
     training_seeds: dict[str, int] = field(default_factory=dict)  # learned entry -> its run's training seed
+    references: list[dict[str, float] | None] = field(default_factory=list)  # per condition: causal_reference
+
+    def causal_floor(self, i: int) -> float | None:
+        """The larger of condition ``i``'s causal reference and the clairvoyant bound's quadratic cost (where the
+        comparison has the bound); None without the reference."""
+        reference = self.references[i] if i < len(self.references) else None
+        if reference is None:
+            return None
+        bound = self.results[i].get("clairvoyant", {}).get("quadratic_cost", -math.inf)
+        return max(reference["cost"], bound)
+
+    def gap_to_floor_pct(self, i: int, controller: str) -> float | None:
+        """100 (quadratic cost / :meth:`causal_floor` - 1) of ``controller`` in condition ``i``, None without it."""
+        floor = self.causal_floor(i)
+        return None if floor is None else 100 * (self.results[i][controller]["quadratic_cost"] / floor - 1)
 
     def best_classical(self, i: int) -> str | None:
         """The classical entry of least cost in condition ``i`` (the first of equals), None without one."""
@@ -154,8 +177,26 @@ def compare(controllers: list[Controller], conditions: list[Condition], sea_time
     classical = [c.name for c in controllers if c.classical]
     seeds_of = {c.name: getattr(c, "training_seed", None) for c in controllers}  # a learned policy's run's seed
     training_seeds = {name: seed for name, seed in seeds_of.items() if seed is not None}
+    references = [causal_reference(c, plant_args, seeds[0]) for c in conditions]
     return Comparison(list(conditions), names, results, records, len(seeds) * episode_s, episode_s, seeds, dt_s,
-                      bounds, classical, plant, plant_args, trained_elsewhere, training_seeds)
+                      bounds, classical, plant, plant_args, trained_elsewhere, training_seeds, references)
+
+
+def causal_reference(condition: Condition, plant_args: dict[str, Any], seed: int) -> dict[str, float] | None:
+    """The causal reference of ``condition`` (see the module docstring): ``cost`` (relative to the analytic
+    passive cost), ``noncausal_cost`` (the same probe measured over all time) and ``probe_noise_m``, from the
+    nominal design model of the episode ``seed`` on the plant; None in a regular wave."""
+    env = single(gym.make(ENV_ID, **plant_args))
+    env.reset(seed=seed, options=condition.reset_options)
+    model = env.control_model()
+    env.close()
+    if model.sea is None:
+        return None
+    problem = causal.from_control_model(model)
+    optimum = causal.causal_optimum(problem)
+    passive = problem.passive_cost()
+    return {"cost": optimum.cost / passive, "noncausal_cost": optimum.noncausal_cost / passive,
+            "probe_noise_m": optimum.probe_noise_m}
 
 
 def default_controllers(runs: list[str | Path] | None = None, trust_pickle: bool = False,

@@ -37,8 +37,9 @@ PHYSICAL = ("heave_m", "pitch_deg", "bow_accel_g", "rel_bow_motion_m")
 def to_json(comp: Comparison) -> dict:
     """The ``comparison.json`` document: the plant (its name and env arguments) and the learned entries trained on
     another (argument -> trained and here values); per condition, each entry's metrics (with the relative costs),
-    % changes vs passive, share of the achievable cut and bound-normalised score (its mean and per episode), and
-    the best classical entry's; ``bounds`` names the entries that are not controllers, ``classical`` the classical
+    % changes vs passive, share of the achievable cut, bound-normalised score (its mean and per episode) and gap
+    to the causal floor (%), and the best classical entry's; the causal reference and floor (quadratic costs,
+    relative to passive); ``bounds`` names the entries that are not controllers, ``classical`` the classical
     designs."""
     return {
         "plant": comp.plant,
@@ -57,6 +58,9 @@ def to_json(comp: Comparison) -> dict:
              "change_pct_vs_passive": {name: comp.change_pct(i, name) for name in comp.controllers[1:]},
              "achievable_cut_share": {name: comp.cut_share(i, name) for name in comp.controllers},
              "bound_normalised_score": {name: comp.scores(i, name) for name in comp.controllers},
+             "causal_reference": comp.references[i] if i < len(comp.references) else None,
+             "causal_floor": comp.causal_floor(i),
+             "gap_to_causal_floor_pct": {name: comp.gap_to_floor_pct(i, name) for name in comp.controllers},
              "best_classical": _best_classical_json(comp, i)}
             for i, c in enumerate(comp.conditions)
         ],
@@ -81,15 +85,25 @@ def _best_classical_json(comp: Comparison, i: int) -> dict | None:
     if best is None:
         return None
     return {"controller": best, "results": comp.results[i][best], "change_pct_vs_passive": comp.change_pct(i, best),
-            "achievable_cut_share": comp.cut_share(i, best), "bound_normalised_score": comp.scores(i, best)}
+            "achievable_cut_share": comp.cut_share(i, best), "bound_normalised_score": comp.scores(i, best),
+            "gap_to_causal_floor_pct": comp.gap_to_floor_pct(i, best)}
 
 
 def to_markdown(comp: Comparison) -> str:
     with_bound = "clairvoyant" in comp.controllers
-    head = ["Row", "Condition", "Controller", *(h for h, _ in METRICS.values()), *(["Cut share"] * with_bound)]
+    with_floor = any(comp.causal_floor(i) is not None for i in range(len(comp.conditions)))
+    head = ["Row", "Condition", "Controller", *(h for h, _ in METRICS.values()), *(["Cut share"] * with_bound),
+            *(["vs causal floor"] * with_floor)]
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for i, cond in enumerate(comp.conditions):
         best = comp.best_classical(i)
+        reference = comp.references[i] if i < len(comp.references) else None
+        if reference is not None:
+            cells = ["-"] * len(METRICS)
+            cells[list(METRICS).index("quadratic_cost")] = METRICS["quadratic_cost"][1].format(reference["cost"])
+            label = f"causal reference (probe noise {reference['probe_noise_m']:g} m, unconstrained)"
+            lines.append(f"| {cond.row} | {cond.label} | {label} | " + " | ".join(cells + ["-"] * with_bound)
+                         + " | - |")
         entries = [(name, f"{name} (bound)" if name in comp.bounds else name) for name in comp.controllers]
         for name, label in entries + ([(best, f"best classical: {best}")] if best else []):
             values = comp.results[i][name]
@@ -102,6 +116,9 @@ def to_markdown(comp: Comparison) -> str:
                 cells.append(cell)
             if with_bound:
                 cells.append(f"{comp.cut_share(i, name):.2f}")
+            if with_floor:
+                gap = comp.gap_to_floor_pct(i, name)
+                cells.append("-" if gap is None else f"{gap:+.1f}%")
             lines.append(f"| {cond.row} | {cond.label} | {label} | " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"
 
@@ -135,6 +152,11 @@ def write_outputs(comp: Comparison, out: str | Path) -> str:
             f"without the contact term).")
     if comp.classical:
         note += " Best classical: the classical design of least cost in the condition."
+    if any(r is not None for r in comp.references):
+        note += (" Causal reference: the optimal causal law on the bow probe's record at the probe's documented "
+                 "noise, unconstrained and stationary (analytic, docs/model.md section 12; a reference, not a "
+                 "controller); vs causal floor: the entry's quadratic cost over the larger of that reference and "
+                 "the bound's, minus 1.")
     if comp.bounds:
         note += (" The clairvoyant bound knows each episode's waves in advance (not a controller); the cut share "
                  "is (1 - quadratic cost) / (1 - the bound's).")

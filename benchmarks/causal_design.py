@@ -1,0 +1,126 @@
+"""The long-predictor probe MPC against the probe MPC and the causal reference, at the Table 2 rows.
+
+    OPENBLAS_NUM_THREADS=1 python benchmarks/causal_design.py [--plant ideal] [--sea-time 240] [--first-seed S]
+    OPENBLAS_NUM_THREADS=1 python benchmarks/causal_design.py --analytic
+
+Comparison (``agents.evaluation.comparison.compare``, on ``--plant``, ``--sea-time`` s of 60-s episodes per row
+from ``--first-seed``, by default the comparison's held-out seeds): per row the cost (minus the reward per step,
+passive = 1) of today's probe MPC (``ProbeMPC()``: 30 taps, nugget 1e-2, empty history at the start) and of the
+tuned long-predictor MPC (``ProbeMPC.tuned``: ``probe_mpc_long``), the change of the second vs the first paired
+per episode (mean and standard error over the episodes of the per-episode change), the clairvoyant bound's cost
+where the plant has it, and the causal reference and floor (quadratic costs; the comparison's
+``causal_reference``).
+
+``--analytic``: per row, the stationary cost (``aalc_gym.causal.law_cost``) of the long predictor's linear law
+(the MPC's terminal law, which it applies where nothing binds; effort scales 1 and the tuned plant's) with white
+probe noise at the predictor's own noise floor (std sqrt(nugget R(0))), against the optimal causal law on the
+probe's record at that floor (``causal_optimum``); and the same law simulated through the env unclipped
+(``aalc_gym.envs.linear_law.run_law``: a sea 0.01 times the row's Hs, 4 seeds x 300 s, the first 10 s unscored,
+noise-free probe) against its noise-free analytic cost.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import gymnasium as gym
+import numpy as np
+
+import aalc_gym.envs  # noqa: F401  (registers the envs)
+from aalc_gym import causal
+from aalc_gym.envs.control import ControlModel
+from aalc_gym.envs.linear_law import run_law
+from agents.controllers.clairvoyant import Clairvoyant
+from agents.controllers.controller import Passive, single
+from agents.controllers.lqr import LONG_NUGGET, LONG_TAPS, ProbeLQR, probe_autocorrelation, probe_sea
+from agents.controllers.mpc import ProbeMPC
+from agents.evaluation.comparison import compare
+from agents.evaluation.rollouts import table2_conditions
+from agents.runs.config import COMPARE_SEED
+
+
+def comparison(plant: str, sea_time_s: float, first_seed: int) -> None:
+    start = time.perf_counter()
+    new = ProbeMPC.tuned(plant)
+    controllers = [Passive(), ProbeMPC(), new, Clairvoyant.for_plant(plant)]
+    comp = compare(controllers, table2_conditions(), sea_time_s, first_seed, plant=plant)
+    print(f"plant {plant}: {len(comp.seeds)} x {comp.episode_s:g} s per row, seeds {comp.seeds[0]}..{comp.seeds[-1]}; "
+          f"{new.name}: horizon {new.horizon}, effort_scale {new.effort_scale:g}, rate_weight {new.rate_weight:g}, "
+          f"{new.taps} taps, nugget {new.nugget:g}, backcast {new.backcast}")
+    bound = "clairvoyant" in comp.controllers
+    print("| row | probe_mpc | " + new.name + " | change, paired (mean +- se) | "
+          + ("bound | " if bound else "") + "causal reference (quadratic) | causal floor | new vs floor |")
+    print("|---|---|---|---|" + "---|" * (3 + bound))
+    for i, c in enumerate(comp.conditions):
+        old, ours = (comp.records[i][name] for name in ("probe_mpc", new.name))
+        per_old, per_new = (r.cost.reshape(-1, r.episode_steps).mean(axis=1) for r in (old, ours))
+        change = 100 * (per_new / per_old - 1)
+        se = change.std(ddof=1) / np.sqrt(change.size) if change.size > 1 else float("nan")
+        cells = [f"{comp.results[i][n]['cost']:.4f}" for n in ("probe_mpc", new.name)]
+        cells.append(f"{change.mean():+.1f}% +- {se:.1f}")
+        if bound:
+            cells.append(f"{comp.results[i]['clairvoyant']['cost']:.4f}")
+        reference, floor, gap = comp.references[i], comp.causal_floor(i), comp.gap_to_floor_pct(i, new.name)
+        if reference is not None and floor is not None and gap is not None:
+            cells += [f"{reference['cost']:.4f}", f"{floor:.4f}", f"{gap:+.1f}%"]
+        print(f"| {c.row} | " + " | ".join(cells) + " |", flush=True)
+    print(f"({time.perf_counter() - start:.0f} s)")
+
+
+def analytic(plant: str) -> None:
+    effort = ProbeMPC.tuned(plant).effort_scale
+    env = single(gym.make("aalc_gym/JeffB-v1", max_duration_seconds=300.0))
+    noise = causal.PROBE_NOISE_M
+    print(f"the long predictor's law ({LONG_TAPS} taps; the MPC's own law where nothing binds) against the causal "
+          f"optimum (aalc_gym.causal.causal_optimum) at the same probe noise floor sigma; the floor of the shipped "
+          f"nugget {LONG_NUGGET:g} is sqrt(nugget R(0)); at the module's default {noise:g} m the predictor's nugget "
+          f"is sigma^2 / R(0); simulated unclipped at 0.01 x Hs (4 seeds x 300 s, first 10 s unscored, noise-free)")
+    print(f"| row | sigma (m) | causal optimum | law, effort 1 | gap | law, effort {effort:g} | gap | "
+          f"optimum at {noise:g} m | law at {noise:g} m, nugget matched | gap | shipped law at {noise:g} m | "
+          "shipped law noise-free | simulated / analytic |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+    for c in table2_conditions():
+        env.reset(seed=0, options=c.reset_options)
+        model = env.control_model()
+        problem = causal.from_control_model(model)
+        variance = float(probe_autocorrelation(model.passive, model.dt_s, probe_sea(model), 1)[0])
+        floor = float(np.sqrt(LONG_NUGGET * variance))
+        optimum = causal.causal_optimum(problem, floor).cost
+        cells = [f"{floor:.2e}", f"{optimum:.4f}"]
+        for scale in (1.0, effort):
+            k, taps = law(model, problem, scale, LONG_NUGGET)
+            cost = causal.law_cost(problem, k, taps, floor)
+            cells += [f"{cost:.4f}", f"{100 * (cost / optimum - 1):+.2f}%"]
+        at_noise = causal.causal_optimum(problem, noise).cost
+        matched = causal.law_cost(problem, *law(model, problem, 1.0, noise**2 / variance), noise)
+        cells += [f"{at_noise:.4f}", f"{matched:.4f}", f"{100 * (matched / at_noise - 1):+.2f}%",
+                  f"{causal.law_cost(problem, k, taps, noise):.4f}"]
+        clean = causal.law_cost(problem, k, taps)
+        sim = np.array([run_law(env, seed, c.reset_options, k, taps, 0.01, 200)["cost"] for seed in range(4)])
+        cells += [f"{clean:.4f}", f"{sim.mean() / clean:.4f} +- {sim.std(ddof=1) / np.sqrt(sim.size) / clean:.4f}"]
+        print(f"| {c.row} | " + " | ".join(cells) + " |", flush=True)
+
+
+def law(model: ControlModel, problem: causal.Problem, effort_scale: float,
+        nugget: float) -> tuple[np.ndarray, np.ndarray]:
+    """The long predictor's probe LQR law (state gain K, probe taps F) of :func:`aalc_gym.causal.law_cost`."""
+    gain = ProbeLQR(LONG_TAPS, effort_scale, nugget).design_gain(model)
+    return gain[:, : problem.n_x], gain[:, problem.n_x:].T
+
+
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--plant", default="ideal")
+    parser.add_argument("--sea-time", type=float, default=240.0)
+    parser.add_argument("--first-seed", type=int, default=COMPARE_SEED)
+    parser.add_argument("--analytic", action="store_true")
+    args = parser.parse_args(argv)
+    if args.analytic:
+        analytic(args.plant)
+    else:
+        comparison(args.plant, args.sea_time, args.first_seed)
+
+
+if __name__ == "__main__":
+    main()
