@@ -31,41 +31,65 @@ import aalc_gym.envs  # noqa: F401  (registers the envs)
 from aalc_gym import causal
 from aalc_gym.envs.control import ControlModel
 from aalc_gym.envs.linear_law import run_law
-from agents.controllers.clairvoyant import Clairvoyant
+from agents.controllers.classical import classical_controllers
 from agents.controllers.controller import Passive, single
-from agents.controllers.lqr import LONG_NUGGET, LONG_TAPS, ProbeLQR, probe_autocorrelation, probe_sea
-from agents.controllers.mpc import ProbeMPC
+from agents.controllers.lqr import LONG_NAME, LONG_NUGGET, LONG_TAPS, ProbeLQR, probe_autocorrelation, probe_sea
+from agents.controllers.mpc import TUNED_NAME, ProbeMPC
 from agents.evaluation.comparison import compare
-from agents.evaluation.rollouts import table2_conditions
+from agents.evaluation.reports import write_outputs
+from agents.evaluation.rollouts import Records, table2_conditions
 from agents.runs.config import COMPARE_SEED
 
 
-def comparison(plant: str, sea_time_s: float, first_seed: int) -> None:
+def comparison(plant: str, sea_time_s: float, first_seed: int, out: str | None, pairs_only: bool) -> None:
     start = time.perf_counter()
-    new = ProbeMPC.tuned(plant)
-    controllers = [Passive(), ProbeMPC(), new, Clairvoyant.for_plant(plant)]
-    comp = compare(controllers, table2_conditions(), sea_time_s, first_seed, plant=plant)
-    print(f"plant {plant}: {len(comp.seeds)} x {comp.episode_s:g} s per row, seeds {comp.seeds[0]}..{comp.seeds[-1]}; "
-          f"{new.name}: horizon {new.horizon}, effort_scale {new.effort_scale:g}, rate_weight {new.rate_weight:g}, "
-          f"{new.taps} taps, nugget {new.nugget:g}, backcast {new.backcast}")
-    bound = "clairvoyant" in comp.controllers
-    print("| row | probe_mpc | " + new.name + " | change, paired (mean +- se) | "
-          + ("bound | " if bound else "") + "causal reference (quadratic) | causal floor | new vs floor |")
-    print("|---|---|---|---|" + "---|" * (3 + bound))
+    entries = [c for c in classical_controllers(plant) if not pairs_only or c.name in {*PAIRS, *PAIRS.values()}]
+    comp = compare([Passive(), *entries], table2_conditions(), sea_time_s, first_seed, plant=plant)
+    print(f"plant {plant}: {len(comp.seeds)} x {comp.episode_s:g} s per row, seeds {comp.seeds[0]}..{comp.seeds[-1]}")
+    for e in entries:
+        if isinstance(e, ProbeLQR) and e.name in PAIRS.values():
+            print(f"  {e.name}: {design_text(e)}")
+    names = comp.controllers[1:]
+    print("\ncost (minus the reward per step, passive = 1); quadratic cost and its gap to the causal reference:")
+    print("| row | " + " | ".join(names) + " | best classical | causal reference (quadratic) | "
+          + " | ".join(f"{n} quadratic (gap)" for n in PAIRS.values()) + " |")
+    print("|---|" + "---|" * (len(names) + 2 + len(PAIRS)))
     for i, c in enumerate(comp.conditions):
-        old, ours = (comp.records[i][name] for name in ("probe_mpc", new.name))
-        per_old, per_new = (r.cost.reshape(-1, r.episode_steps).mean(axis=1) for r in (old, ours))
-        change = 100 * (per_new / per_old - 1)
-        se = change.std(ddof=1) / np.sqrt(change.size) if change.size > 1 else float("nan")
-        cells = [f"{comp.results[i][n]['cost']:.4f}" for n in ("probe_mpc", new.name)]
-        cells.append(f"{change.mean():+.1f}% +- {se:.1f}")
-        if bound:
-            cells.append(f"{comp.results[i]['clairvoyant']['cost']:.4f}")
-        reference, floor, gap = comp.references[i], comp.causal_floor(i), comp.gap_to_floor_pct(i, new.name)
-        if reference is not None and floor is not None and gap is not None:
-            cells += [f"{reference['cost']:.4f}", f"{floor:.4f}", f"{gap:+.1f}%"]
-        print(f"| {c.row} | " + " | ".join(cells) + " |", flush=True)
+        reference = comp.references[i]
+        cells = [f"{comp.results[i][n]['cost']:.4f}" for n in names] + [str(comp.best_classical(i))]
+        cells.append("-" if reference is None else f"{reference['cost']:.4f}")
+        for n in PAIRS.values():
+            gap = comp.gap_to_reference_pct(i, n)
+            cells.append(f"{comp.results[i][n]['quadratic_cost']:.4f}" + ("" if gap is None else f" ({gap:+.1f}%)"))
+        print(f"| {c.row} | " + " | ".join(cells) + " |")
+    print("\nchange of cost, paired per episode (mean +- standard error over the episodes):")
+    print("| row | " + " | ".join(f"{new} vs {old}" for old, new in PAIRS.items()) + " |")
+    print("|---|" + "---|" * len(PAIRS))
+    for i, c in enumerate(comp.conditions):
+        cells = []
+        for old, new in PAIRS.items():
+            change = 100 * (episode_costs(comp.records[i][new]) / episode_costs(comp.records[i][old]) - 1)
+            se = change.std(ddof=1) / np.sqrt(change.size) if change.size > 1 else float("nan")
+            cells.append(f"{change.mean():+.1f}% +- {se:.1f}")
+        print(f"| {c.row} | " + " | ".join(cells) + " |")
+    if out:
+        write_outputs(comp, out)
+        print(f"wrote the comparison's files to {out}")
     print(f"({time.perf_counter() - start:.0f} s)")
+
+
+PAIRS = {"probe_mpc": TUNED_NAME, "probe_lqr": LONG_NAME}
+"""Today's design -> the new one with the long predictor and the backcast."""
+
+
+def episode_costs(records: Records) -> np.ndarray:
+    """(episodes,) the mean cost per step of each episode."""
+    return records.cost.reshape(-1, records.episode_steps).mean(axis=1)
+
+
+def design_text(c: ProbeLQR) -> str:
+    weights = (f"horizon {c.horizon}, rate_weight {c.rate_weight:g}, " if isinstance(c, ProbeMPC) else "")
+    return weights + f"effort_scale {c.effort_scale:g}, {c.taps} taps, nugget {c.nugget:g}, backcast {c.backcast}"
 
 
 def analytic(plant: str) -> None:
@@ -115,11 +139,13 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--sea-time", type=float, default=240.0)
     parser.add_argument("--first-seed", type=int, default=COMPARE_SEED)
     parser.add_argument("--analytic", action="store_true")
+    parser.add_argument("--pairs-only", action="store_true", help="only today's designs and the new ones")
+    parser.add_argument("--out", help="also write the comparison's files (comparison.md, .json, ...) there")
     args = parser.parse_args(argv)
     if args.analytic:
         analytic(args.plant)
     else:
-        comparison(args.plant, args.sea_time, args.first_seed)
+        comparison(args.plant, args.sea_time, args.first_seed, args.out, args.pairs_only)
 
 
 if __name__ == "__main__":

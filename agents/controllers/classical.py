@@ -12,11 +12,12 @@ from .sea_estimate import EstimatedProbeLQR
 
 def classical_controllers(plant: str = "ideal") -> list[Controller]:
     """Fresh instances of every classical design for ``plant``, in the comparison's order: LQR, the probe LQR,
-    the rate-penalised probe LQR (with its weights tuned for ``plant``), the probe MPC (the reward's own weights,
-    horizon 10 steps, the 30-tap predictor), the probe MPC with the long predictor, the backcast and its horizon
-    and weights tuned for ``plant`` (``probe_mpc_long``) and the probe LQR that estimates the sea; a tuned design
-    is left out of a plant it was not tuned for."""
+    the probe LQR with the longer predictor and the backcast (``probe_lqr_long``), the rate-penalised probe LQR
+    (with its weights tuned for ``plant``), the probe MPC (the reward's own weights, horizon 10 steps, the 30-tap
+    predictor), the probe MPC with the long predictor, the backcast and its horizon and weights tuned for
+    ``plant`` (``probe_mpc_long``) and the probe LQR that estimates the sea; a tuned design is left out of a
+    plant it was not tuned for."""
     tuned = json.loads((TUNED_DIR / f"{RateProbeLQR.name}.json").read_text())
     rate = [RateProbeLQR.tuned(plant)] if plant in tuned else []
     long = [ProbeMPC.tuned(plant)] if plant in json.loads(TUNED.read_text()) else []
-    return [LQR(), ProbeLQR(), *rate, ProbeMPC(), *long, EstimatedProbeLQR()]
+    return [LQR(), ProbeLQR(), ProbeLQR.long(), *rate, ProbeMPC(), *long, EstimatedProbeLQR()]

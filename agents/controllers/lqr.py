@@ -65,6 +65,9 @@ LONG_NUGGET = 1e-6
 """The long predictor's white-noise share: a near-exact predictor of the band-limited probe signal (the
 comparison's probe is noise-free)."""
 
+LONG_NAME = "probe_lqr_long"
+"""The comparison's name of the probe LQR with the long predictor and the backcast (:meth:`ProbeLQR.long`)."""
+
 TUNED_DIR = Path(__file__).parents[1] / "tuned"
 """The weights tuned per plant, ``<controller name>.json`` (package data)."""
 
@@ -126,6 +129,14 @@ class ProbeLQR(ModelController):
         self.nugget = real("nugget", nugget, 0.0, 1.0, low_open=True)
         self.backcast = bool(backcast)
         self._backcasts: dict[bytes, Backcast] = {}
+
+    @staticmethod
+    def long() -> ProbeLQR:
+        """The probe LQR with the long predictor (:data:`LONG_TAPS`, :data:`LONG_NUGGET`) and the backcast, the
+        reward's own weights, named :data:`LONG_NAME`."""
+        lqr = ProbeLQR(LONG_TAPS, nugget=LONG_NUGGET, backcast=True)
+        lqr.name = LONG_NAME
+        return lqr
 
     def design(self, models: list[ControlModel]) -> None:
         """The gains (N, n, n_z) of the episodes of ``models``, their probe histories emptied."""

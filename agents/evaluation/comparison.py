@@ -17,9 +17,9 @@ entry scoring above 1 beyond the solver's tolerance is refused (:class:`Evaluati
 The causal reference of a condition (:func:`causal_reference`, a reference, not a controller) is the analytic,
 unconstrained, stationary quadratic cost of the optimal causal law on the bow probe's record at the probe's
 documented noise floor (:func:`aalc_gym.causal.causal_optimum`, docs/model.md section 12), relative to the
-analytic passive cost. Nothing clips in it, so at Table 2 heights it can fall below the clairvoyant bound; the
-causal floor is the larger of the two (the bound's quadratic cost, where the comparison has the bound), and each
-entry's gap to the causal floor is its quadratic cost over the floor, minus 1.
+analytic passive cost; each entry's gap to it is its quadratic cost over the reference, minus 1. Nothing clips
+in the reference and its probe is noisy, so an entry whose actuator clips sits above it by clipping's cost too
+(read with the bound-normalised score), and an entry on the env's noise-free probe can sit below it.
 
 Every entry runs on one plant (:mod:`agents.common.plants`: the ideal actuator by default, or a vent valve), in the env
 made with the plant's arguments and the entry's own ``env_kwargs`` (its observation layout); a learned policy
@@ -90,19 +90,13 @@ class Comparison:
     training_seeds: dict[str, int] = field(default_factory=dict)  # learned entry -> its run's training seed
     references: list[dict[str, float] | None] = field(default_factory=list)  # per condition: causal_reference
 
-    def causal_floor(self, i: int) -> float | None:
-        """The larger of condition ``i``'s causal reference and the clairvoyant bound's quadratic cost (where the
-        comparison has the bound); None without the reference."""
+    def gap_to_reference_pct(self, i: int, controller: str) -> float | None:
+        """100 (quadratic cost / the causal reference - 1) of ``controller`` in condition ``i``, None without the
+        reference."""
         reference = self.references[i] if i < len(self.references) else None
         if reference is None:
             return None
-        bound = self.results[i].get("clairvoyant", {}).get("quadratic_cost", -math.inf)
-        return max(reference["cost"], bound)
-
-    def gap_to_floor_pct(self, i: int, controller: str) -> float | None:
-        """100 (quadratic cost / :meth:`causal_floor` - 1) of ``controller`` in condition ``i``, None without it."""
-        floor = self.causal_floor(i)
-        return None if floor is None else 100 * (self.results[i][controller]["quadratic_cost"] / floor - 1)
+        return 100 * (self.results[i][controller]["quadratic_cost"] / reference["cost"] - 1)
 
     def best_classical(self, i: int) -> str | None:
         """The classical entry of least cost in condition ``i`` (the first of equals), None without one."""
@@ -185,7 +179,20 @@ def compare(controllers: list[Controller], conditions: list[Condition], sea_time
 def causal_reference(condition: Condition, plant_args: dict[str, Any], seed: int) -> dict[str, float] | None:
     """The causal reference of ``condition`` (see the module docstring): ``cost`` (relative to the analytic
     passive cost), ``noncausal_cost`` (the same probe measured over all time) and ``probe_noise_m``, from the
-    nominal design model of the episode ``seed`` on the plant; None in a regular wave."""
+    nominal design model of the episode ``seed`` on the plant; None in a regular wave. Computed once per
+    condition, plant and seed in a process (a few seconds each)."""
+    key = repr((sorted(condition.reset_options.items()), sorted(plant_args.items()), seed))
+    if key not in _REFERENCES:
+        _REFERENCES[key] = _reference(condition, plant_args, seed)
+    reference = _REFERENCES[key]
+    return None if reference is None else dict(reference)
+
+
+_REFERENCES: dict[str, dict[str, float] | None] = {}
+"""The causal references computed in this process, by condition, plant and seed."""
+
+
+def _reference(condition: Condition, plant_args: dict[str, Any], seed: int) -> dict[str, float] | None:
     env = single(gym.make(ENV_ID, **plant_args))
     env.reset(seed=seed, options=condition.reset_options)
     model = env.control_model()

@@ -38,8 +38,8 @@ def to_json(comp: Comparison) -> dict:
     """The ``comparison.json`` document: the plant (its name and env arguments) and the learned entries trained on
     another (argument -> trained and here values); per condition, each entry's metrics (with the relative costs),
     % changes vs passive, share of the achievable cut, bound-normalised score (its mean and per episode) and gap
-    to the causal floor (%), and the best classical entry's; the causal reference and floor (quadratic costs,
-    relative to passive); ``bounds`` names the entries that are not controllers, ``classical`` the classical
+    to the causal reference (%), and the best classical entry's; the causal reference (quadratic costs relative
+    to passive, and its probe noise); ``bounds`` names the entries that are not controllers, ``classical`` the classical
     designs."""
     return {
         "plant": comp.plant,
@@ -59,8 +59,7 @@ def to_json(comp: Comparison) -> dict:
              "achievable_cut_share": {name: comp.cut_share(i, name) for name in comp.controllers},
              "bound_normalised_score": {name: comp.scores(i, name) for name in comp.controllers},
              "causal_reference": comp.references[i] if i < len(comp.references) else None,
-             "causal_floor": comp.causal_floor(i),
-             "gap_to_causal_floor_pct": {name: comp.gap_to_floor_pct(i, name) for name in comp.controllers},
+             "gap_to_causal_reference_pct": {name: comp.gap_to_reference_pct(i, name) for name in comp.controllers},
              "best_classical": _best_classical_json(comp, i)}
             for i, c in enumerate(comp.conditions)
         ],
@@ -86,14 +85,14 @@ def _best_classical_json(comp: Comparison, i: int) -> dict | None:
         return None
     return {"controller": best, "results": comp.results[i][best], "change_pct_vs_passive": comp.change_pct(i, best),
             "achievable_cut_share": comp.cut_share(i, best), "bound_normalised_score": comp.scores(i, best),
-            "gap_to_causal_floor_pct": comp.gap_to_floor_pct(i, best)}
+            "gap_to_causal_reference_pct": comp.gap_to_reference_pct(i, best)}
 
 
 def to_markdown(comp: Comparison) -> str:
     with_bound = "clairvoyant" in comp.controllers
-    with_floor = any(comp.causal_floor(i) is not None for i in range(len(comp.conditions)))
+    with_reference = any(r is not None for r in comp.references)
     head = ["Row", "Condition", "Controller", *(h for h, _ in METRICS.values()), *(["Cut share"] * with_bound),
-            *(["vs causal floor"] * with_floor)]
+            *(["vs causal reference"] * with_reference)]
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for i, cond in enumerate(comp.conditions):
         best = comp.best_classical(i)
@@ -101,7 +100,7 @@ def to_markdown(comp: Comparison) -> str:
         if reference is not None:
             cells = ["-"] * len(METRICS)
             cells[list(METRICS).index("quadratic_cost")] = METRICS["quadratic_cost"][1].format(reference["cost"])
-            label = f"causal reference (probe noise {reference['probe_noise_m']:g} m, unconstrained)"
+            label = f"causal reference (not a controller: unconstrained, probe noise {reference['probe_noise_m']:g} m)"
             lines.append(f"| {cond.row} | {cond.label} | {label} | " + " | ".join(cells + ["-"] * with_bound)
                          + " | - |")
         entries = [(name, f"{name} (bound)" if name in comp.bounds else name) for name in comp.controllers]
@@ -116,26 +115,36 @@ def to_markdown(comp: Comparison) -> str:
                 cells.append(cell)
             if with_bound:
                 cells.append(f"{comp.cut_share(i, name):.2f}")
-            if with_floor:
-                gap = comp.gap_to_floor_pct(i, name)
+            if with_reference:
+                gap = comp.gap_to_reference_pct(i, name)
                 cells.append("-" if gap is None else f"{gap:+.1f}%")
             lines.append(f"| {cond.row} | {cond.label} | {label} | " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"
 
 
 def write_csv(comp: Comparison, path: Path) -> None:
+    """One row per condition and entry (and the best classical); the condition's causal reference first, a row
+    of its own (``controller`` causal_reference, ``best_of`` "reference, not a controller") holding its quadratic
+    cost alone."""
     with open(path, "w", newline="") as f:
         writer = csv.writer(f)
         writer.writerow(["row", "speed_kn", "sea_state", "condition", "hs_m", "tp_s", "controller", *METRICS,
-                         *(f"{k}_change_pct" for k in METRICS), "best_of"])
+                         *(f"{k}_change_pct" for k in METRICS), "gap_to_causal_reference_pct", "best_of"])
         for i, c in enumerate(comp.conditions):
+            head = [c.row, c.speed_kn, c.sea_state, c.condition, c.hs_m, c.tp_s]
+            reference = comp.references[i] if i < len(comp.references) else None
+            if reference is not None:
+                writer.writerow([*head, "causal_reference",
+                                 *(f"{reference['cost']:.6g}" if k == "quadratic_cost" else "" for k in METRICS),
+                                 *([""] * len(METRICS)), "", "reference, not a controller"])
             best = comp.best_classical(i)
             rows = [(name, name) for name in comp.controllers] + ([("best_classical", best)] if best else [])
             for entry, name in rows:
                 change = comp.change_pct(i, name)
-                writer.writerow([c.row, c.speed_kn, c.sea_state, c.condition, c.hs_m, c.tp_s, entry,
-                                 *(f"{comp.results[i][name][k]:.6g}" for k in METRICS),
-                                 *(f"{change[k]:.3f}" for k in METRICS), name if entry != name else ""])
+                gap = comp.gap_to_reference_pct(i, name)
+                writer.writerow([*head, entry, *(f"{comp.results[i][name][k]:.6g}" for k in METRICS),
+                                 *(f"{change[k]:.3f}" for k in METRICS), "" if gap is None else f"{gap:.3f}",
+                                 name if entry != name else ""])
 
 
 def write_outputs(comp: Comparison, out: str | Path) -> str:
@@ -155,8 +164,8 @@ def write_outputs(comp: Comparison, out: str | Path) -> str:
     if any(r is not None for r in comp.references):
         note += (" Causal reference: the optimal causal law on the bow probe's record at the probe's documented "
                  "noise, unconstrained and stationary (analytic, docs/model.md section 12; a reference, not a "
-                 "controller); vs causal floor: the entry's quadratic cost over the larger of that reference and "
-                 "the bound's, minus 1.")
+                 "controller; it does not clip, so entries that clip sit above it by clipping's cost too); vs "
+                 "causal reference: the entry's quadratic cost over the reference's, minus 1.")
     if comp.bounds:
         note += (" The clairvoyant bound knows each episode's waves in advance (not a controller); the cut share "
                  "is (1 - quadratic cost) / (1 - the bound's).")

@@ -11,11 +11,12 @@ from scipy.optimize import minimize
 import aalc_gym  # noqa: F401
 from agents.common.plants import plant_kwargs
 from agents.controllers.controller import batch, single
-from agents.controllers.lqr import ProbeLQR
+from agents.controllers.lqr import LONG_NUGGET, LONG_TAPS, ProbeLQR
 from agents.controllers.mpc import POLISH_SLACK, BatchQP, ProbeMPC, shifted
 from agents.evaluation import rollouts
 
 ROW1 = rollouts.table2_conditions()[0]
+LONG = {"taps": LONG_TAPS, "nugget": LONG_NUGGET, "backcast": True}
 
 
 def test_interior_point_matches_slsqp_on_bounds_and_differences():
@@ -103,13 +104,14 @@ def _wide(model):
     return dataclasses.replace(model, command_lower=-wide, command_upper=wide, command_slew_per_step=math.inf)
 
 
-@pytest.mark.parametrize("horizon", [1, 8])
-def test_unconstrained_mpc_is_the_probe_lqr(horizon):
-    """With bounds that never bind the plan's first command is the probe LQR's, step after step."""
+@pytest.mark.parametrize(("horizon", "predictor"), [(1, {}), (8, {}), (8, LONG)])
+def test_unconstrained_mpc_is_the_probe_lqr(horizon, predictor):
+    """With bounds that never bind the plan's first command is the probe LQR's, step after step; also with the
+    long predictor, whose history is backcast throughout these 2 s."""
     envs = batch(gym.make_vec("aalc_gym/JeffB-v1", num_envs=2, vectorization_mode="vector_entry_point",
                               max_duration_seconds=5.0))
     obs, _ = envs.reset(seed=[3, 4], options=ROW1.reset_options)
-    lqr, mpc = ProbeLQR(), ProbeMPC(horizon=horizon)
+    lqr, mpc = ProbeLQR(**predictor), ProbeMPC(horizon=horizon, **predictor)
     models = [_wide(envs.control_model(i)) for i in range(2)]
     lqr.design(models)
     mpc.design(models)
@@ -122,14 +124,14 @@ def test_unconstrained_mpc_is_the_probe_lqr(horizon):
     envs.close()
 
 
-@pytest.mark.parametrize("plant", ["valve", "valve_slow"])
-def test_commands_within_bounds_and_slew(plant):
+@pytest.mark.parametrize(("plant", "predictor"), [("valve", {}), ("valve_slow", {}), ("valve", LONG)])
+def test_commands_within_bounds_and_slew(plant, predictor):
     """Every command is within the valve's bounds and slew of the last applied one, so the valve applies it as
-    it is; the limits bind (the plan is constrained)."""
+    it is; the limits bind (the plan is constrained); also with the long predictor."""
     envs = batch(gym.make_vec("aalc_gym/JeffB-v1", num_envs=3, vectorization_mode="vector_entry_point",
                               max_duration_seconds=10.0, **plant_kwargs(plant)))
     obs, _ = envs.reset(seed=[5, 6, 7], options=rollouts.table2_conditions()[1].reset_options)
-    mpc = ProbeMPC(horizon=6)
+    mpc = ProbeMPC(horizon=6, **predictor)
     mpc.reset_batch(envs)
     model = envs.control_model()
     slew, bound_hits, slew_hits = model.command_slew_per_step, 0, 0
