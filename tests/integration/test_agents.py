@@ -196,3 +196,41 @@ def test_evaluate_compare_on_the_shipped_policy(tmp_path):
     assert data["bounds"] == ["clairvoyant"]
     for name in ("comparison.md", "comparison.csv", "bow_accel_spectra.png", "bow_clearance.png", "reductions.png"):
         assert (tmp_path / name).stat().st_size > 0
+
+
+def test_the_causal_reference_is_a_row_of_its_own_with_each_entry_s_gap_to_it(short_comparison, tmp_path):
+    """The condition's causal reference (the analytic causal optimum on the probe at its documented noise,
+    computed here from the episode's design model directly) heads the condition's rows in comparison.md and
+    .csv, marked as no controller; the JSON holds it and each entry's quadratic cost over it, minus 1."""
+    import csv
+
+    from aalc_gym import causal
+    from agents.controllers.controller import single
+    from agents.evaluation.reports import write_outputs
+
+    comp = short_comparison
+    env = single(gym.make("aalc_gym/JeffB-v1"))
+    env.reset(seed=comp.seeds[0], options=FORTY_KNOTS.reset_options)
+    problem = causal.from_control_model(env.control_model())
+    optimum = causal.causal_optimum(problem)
+    reference = comp.references[0]
+    assert reference["cost"] == pytest.approx(optimum.cost / problem.passive_cost(), rel=1e-12)
+    assert reference["probe_noise_m"] == causal.PROBE_NOISE_M
+    assert reference["noncausal_cost"] < reference["cost"] < comp.results[0]["probe_lqr"]["quadratic_cost"]
+
+    write_outputs(comp, tmp_path)
+    lines = (tmp_path / "comparison.md").read_text().splitlines()
+    rows = [i for i, line in enumerate(lines) if "| causal reference (not a controller" in line]
+    assert len(rows) == 1 and f"| {reference['cost']:.3f} |" in lines[rows[0]]
+    assert "| passive |" in lines[rows[0] + 1]  # the condition's first row
+    condition = to_json(comp)["conditions"][0]
+    assert condition["causal_reference"] == reference
+    for name in comp.controllers:
+        expected = 100 * (comp.results[0][name]["quadratic_cost"] / reference["cost"] - 1)
+        assert condition["gap_to_causal_reference_pct"][name] == pytest.approx(expected)
+    table = list(csv.DictReader((tmp_path / "comparison.csv").open()))
+    assert table[0]["controller"] == "causal_reference" and table[0]["best_of"] == "reference, not a controller"
+    assert float(table[0]["quadratic_cost"]) == pytest.approx(reference["cost"], rel=1e-5)
+    probe = next(r for r in table if r["controller"] == "probe_lqr")
+    assert float(probe["gap_to_causal_reference_pct"]) == pytest.approx(
+        condition["gap_to_causal_reference_pct"]["probe_lqr"], abs=1e-3)
