@@ -17,6 +17,7 @@ from threadpoolctl import threadpool_limits
 
 import aalc_gym  # noqa: F401  (registers the env ids)
 from aalc_gym.craft import CONDITIONS, Craft
+from aalc_gym.envs import episode_steps
 from aalc_gym.envs.bounds import TP_RANGE_S, speed
 from aalc_gym.envs.control import ControlModel
 from aalc_gym.presets import SEA_STATES
@@ -141,7 +142,7 @@ def batch_rollout(controller: Controller, condition: Condition, seeds: list[int]
     :data:`STEP_KEYS` and the cost, (episodes, steps, n) the applied commands, and the first episode's control
     model."""
     envs = batch(gym.make_vec(ENV_ID, num_envs=len(seeds), vectorization_mode="vector_entry_point",
-                              max_duration_seconds=episode_s, **env_kwargs))
+                              **episode_kwargs(episode_s, env_kwargs)))
     obs, _ = envs.reset(seed=seeds, options=condition.reset_options)
     controller.reset_batch(envs)
     model = envs.control_model()
@@ -155,10 +156,18 @@ def batch_rollout(controller: Controller, condition: Condition, seeds: list[int]
     return steps.transpose(2, 0, 1), commands.transpose(1, 0, 2), model
 
 
+def episode_kwargs(episode_s: float, env_kwargs: dict[str, Any]) -> dict[str, Any]:
+    """The env arguments of ``episode_s``-long episodes: ``max_duration_seconds`` and the matching
+    ``max_episode_steps`` (the id's own, 60 s, would cut a longer episode short: the single env truncates it, the
+    vector env autoresets there with its constructor's settings)."""
+    kwargs = {**env_kwargs, "max_duration_seconds": episode_s}
+    return {**kwargs, "max_episode_steps": episode_steps(kwargs)}
+
+
 def single_rollouts(controller: Controller, condition: Condition, seeds: list[int], episode_s: float,
                     env_kwargs: dict[str, Any]) -> tuple[np.ndarray, np.ndarray, ControlModel]:
     """As :func:`batch_rollout`, one episode after the other in the single env."""
-    env = gym.make(ENV_ID, max_duration_seconds=episode_s, **env_kwargs)
+    env = gym.make(ENV_ID, **episode_kwargs(episode_s, env_kwargs))
     steps, commands = [], []
     for seed in seeds:
         obs, _ = env.reset(seed=seed, options=condition.reset_options)

@@ -130,3 +130,12 @@ def test_worker_processes_give_the_records_of_one_process(start_method, monkeypa
             assert_same_records(a[name], b[name], rtol=1e-15)
     with pytest.raises(ValueError, match=r"workers must be .*\[1, 1024\], got 0"):
         compare(controllers, conditions, EPISODE_S, workers=0)
+
+
+def test_an_episode_longer_than_the_id_s_60_s_runs_whole_in_its_condition():
+    """A 61-s episode is not cut at the id's 60 s (the single env would truncate it, the vector env autoreset it
+    into its default sea): batched and single rollouts agree step for step past 60 s, with LQR acting."""
+    batched, alone = (run_episodes(LQR(), SEA_STATE_4, [5], 61.0, batched=b) for b in (True, False))
+    assert batched.episode_steps == alone.episode_steps == 1220 and batched.cost.size == 1220
+    np.testing.assert_allclose(batched.cost, alone.cost, rtol=1e-6, atol=1e-9)
+    np.testing.assert_allclose(batched.bow_accel_g[1200:], alone.bow_accel_g[1200:], rtol=1e-6, atol=1e-9)
