@@ -1,22 +1,26 @@
-"""The long-predictor probe MPC against the probe MPC and the causal reference, at the Table 2 rows.
+"""The long-predictor probe designs against today's and the causal reference, at the Table 2 rows.
 
     OPENBLAS_NUM_THREADS=1 python benchmarks/causal_design.py [--plant ideal] [--sea-time 240] [--first-seed S]
+        [--pairs-only] [--out DIR]
     OPENBLAS_NUM_THREADS=1 python benchmarks/causal_design.py --analytic
 
-Comparison (``agents.evaluation.comparison.compare``, on ``--plant``, ``--sea-time`` s of 60-s episodes per row
-from ``--first-seed``, by default the comparison's held-out seeds): per row the cost (minus the reward per step,
-passive = 1) of today's probe MPC (``ProbeMPC()``: 30 taps, nugget 1e-2, empty history at the start) and of the
-tuned long-predictor MPC (``ProbeMPC.tuned``: ``probe_mpc_long``), the change of the second vs the first paired
-per episode (mean and standard error over the episodes of the per-episode change), the clairvoyant bound's cost
-where the plant has it, and the causal reference and floor (quadratic costs; the comparison's
-``causal_reference``).
+Comparison (``agents.evaluation.comparison.compare`` on ``--plant``, ``--sea-time`` s of 60-s episodes per row
+from ``--first-seed``, by default the comparison's held-out seeds): every classical design of the comparison
+(``--pairs-only``: today's probe LQR and probe MPC, 30 taps, nugget 1e-2, an empty history at the start, and the
+new ones, ``probe_lqr_long`` and the tuned ``probe_mpc_long``: 300 taps, nugget 1e-6, the backcast), per row
+their cost (minus the reward per step, passive = 1), the best classical design, the causal reference
+(``agents.evaluation.comparison.causal_reference``) and the new designs' quadratic cost and gap to it; then each
+new design's change of cost against today's, paired per episode (mean and standard error over the episodes of
+the per-episode change). ``--out`` also writes the comparison's files there.
 
-``--analytic``: per row, the stationary cost (``aalc_gym.causal.law_cost``) of the long predictor's linear law
-(the MPC's terminal law, which it applies where nothing binds; effort scales 1 and the tuned plant's) with white
-probe noise at the predictor's own noise floor (std sqrt(nugget R(0))), against the optimal causal law on the
-probe's record at that floor (``causal_optimum``); and the same law simulated through the env unclipped
-(``aalc_gym.envs.linear_law.run_law``: a sea 0.01 times the row's Hs, 4 seeds x 300 s, the first 10 s unscored,
-noise-free probe) against its noise-free analytic cost.
+``--analytic`` (the ideal actuator; the design model of every plant): per row, the stationary cost
+(``aalc_gym.causal.law_cost``) of the long predictor's linear law, the probe MPC's own where nothing binds
+(effort scales 1 and the tuned plant's), against the optimal causal law on the probe's record
+(``aalc_gym.causal.causal_optimum``) at the same white-noise floor: the floor sqrt(nugget R(0)) its nugget
+stands for, and the module's default 0.03 m with the nugget matched to it (sigma^2 / R(0)); the shipped law with
+that noise and without; and the shipped law simulated through the env unclipped
+(``aalc_gym.envs.linear_law.run_law``: a sea 0.01 times the row's Hs, 4 seeds x 300 s, the first 30 s unscored,
+noise-free probe) over its noise-free analytic cost.
 """
 
 from __future__ import annotations
@@ -99,7 +103,7 @@ def analytic(plant: str) -> None:
     print(f"the long predictor's law ({LONG_TAPS} taps; the MPC's own law where nothing binds) against the causal "
           f"optimum (aalc_gym.causal.causal_optimum) at the same probe noise floor sigma; the floor of the shipped "
           f"nugget {LONG_NUGGET:g} is sqrt(nugget R(0)); at the module's default {noise:g} m the predictor's nugget "
-          f"is sigma^2 / R(0); simulated unclipped at 0.01 x Hs (4 seeds x 300 s, first 10 s unscored, noise-free)")
+          f"is sigma^2 / R(0); simulated unclipped at 0.01 x Hs (4 seeds x 300 s, first 30 s unscored, noise-free)")
     print(f"| row | sigma (m) | causal optimum | law, effort 1 | gap | law, effort {effort:g} | gap | "
           f"optimum at {noise:g} m | law at {noise:g} m, nugget matched | gap | shipped law at {noise:g} m | "
           "shipped law noise-free | simulated / analytic |")
@@ -121,9 +125,13 @@ def analytic(plant: str) -> None:
         cells += [f"{at_noise:.4f}", f"{matched:.4f}", f"{100 * (matched / at_noise - 1):+.2f}%",
                   f"{causal.law_cost(problem, k, taps, noise):.4f}"]
         clean = causal.law_cost(problem, k, taps)
-        sim = np.array([run_law(env, seed, c.reset_options, k, taps, 0.01, 200)["cost"] for seed in range(4)])
+        sim = np.array([run_law(env, seed, c.reset_options, k, taps, 0.01, BURN_IN_STEPS)["cost"] for seed in range(4)])
         cells += [f"{clean:.4f}", f"{sim.mean() / clean:.4f} +- {sim.std(ddof=1) / np.sqrt(sim.size) / clean:.4f}"]
         print(f"| {c.row} | " + " | ".join(cells) + " |", flush=True)
+
+
+BURN_IN_STEPS = 2 * LONG_TAPS
+"""Unscored steps at the start of a simulated unclipped episode (30 s): the law's history filled twice over."""
 
 
 def law(model: ControlModel, problem: causal.Problem, effort_scale: float,
