@@ -202,3 +202,22 @@ def test_a_newton_matrix_singular_to_working_precision_gets_its_pseudo_inverse_t
     np.testing.assert_array_equal(out[0], np.linalg.inv(regular))
     np.testing.assert_allclose(out[1], np.linalg.pinv(singular), rtol=1e-12)
     np.testing.assert_array_equal(newton_inverse(regular[None]), np.linalg.inv(regular[None]))
+
+
+def test_the_shipped_tuned_mpc_was_tuned_apart_from_the_comparison_s_seeds():
+    """agents/tuned/probe_mpc.json: per plant the long predictor with the backcast, tuned on seeds from
+    TUNE_SEED (none a comparison seed); ProbeMPC.tuned builds it under its own name."""
+    import json
+
+    from agents.controllers.mpc import TUNED, TUNED_NAME
+    from agents.runs.config import COMPARE_SEED, TUNE_SEED
+
+    table = json.loads(TUNED.read_text())
+    assert {"ideal", "valve"} <= set(table)
+    for plant, entry in table.items():
+        first, last = entry["seeds"]
+        assert COMPARE_SEED < TUNE_SEED <= first <= last < TUNE_SEED + 1000
+        assert entry["weights"]["taps"] == LONG_TAPS and entry["weights"]["nugget"] == LONG_NUGGET
+        mpc = ProbeMPC.tuned(plant)
+        assert mpc.name == TUNED_NAME and mpc.backcast and mpc.env_kwargs == plant_kwargs(plant)
+        assert mpc.horizon == entry["weights"]["horizon"] and mpc.effort_scale == entry["weights"]["effort_scale"]
