@@ -100,7 +100,7 @@ class Problem:
     def passive_cost(self) -> float:
         """J of u = 0."""
         _, p = self.outputs()
-        return _mean_trace(p @ self.waves @ _h(p))
+        return mean_trace(p @ self.waves @ adjoint(p))
 
     def probe_spectrum(self, probe_noise_m: float) -> np.ndarray:
         """(N,) Phi_yy of the probe y = eta_B + n, m^2 per (rad per step), two-sided."""
@@ -214,8 +214,8 @@ def causal_optimum(problem: Problem, probe_noise_m: float = PROBE_NOISE_M) -> Op
     phi_yy = problem.probe_spectrum(probe_noise_m)
     l_factor = spectral_factor(phi_yy)
     phi_zy = (p @ problem.waves[:, :, -1:])[:, :, 0]  # P Phi_v,eta (N, 2 + n_u)
-    t = np.linalg.solve(_h(m), (_h(g) @ phi_zy[:, :, None]))[:, :, 0] / l_factor.conj()[:, None]
-    zz = _mean_trace(p @ problem.waves @ _h(p))
+    t = np.linalg.solve(adjoint(m), (adjoint(g) @ phi_zy[:, :, None]))[:, :, 0] / l_factor.conj()[:, None]
+    zz = mean_trace(p @ problem.waves @ adjoint(p))
     noncausal = zz - float(np.mean(np.sum(np.abs(t) ** 2, axis=1)))
     n = len(problem.theta)
     impulse_t = np.fft.ifft(t, axis=0)
@@ -230,13 +230,13 @@ def noncausal_transfer(problem: Problem, theta: np.ndarray | None = None) -> np.
     """(N, 2 + n_u, m) the cost outputs per unit v under the best law that knows the whole wave record (past and
     future, every channel), unconstrained: per frequency u = -(G^* G)^-1 G^* P v; on the grid or at ``theta``."""
     g, p = problem.outputs(theta)
-    return p - g @ np.linalg.solve(_h(g) @ g, _h(g) @ p)
+    return p - g @ np.linalg.solve(adjoint(g) @ g, adjoint(g) @ p)
 
 
 def noncausal_optimum(problem: Problem) -> float:
     """J of the law of :func:`noncausal_transfer`: the unconstrained counterpart of the clairvoyant bound."""
     z = noncausal_transfer(problem)
-    return _mean_trace(z @ problem.waves @ _h(z))
+    return mean_trace(z @ problem.waves @ adjoint(z))
 
 
 def law_transfer(problem: Problem, state_gain: np.ndarray | None = None, probe_taps: np.ndarray | None = None,
@@ -270,7 +270,7 @@ def law_cost(problem: Problem, state_gain: np.ndarray | None = None, probe_taps:
     """J of the law of :func:`law_transfer` with white probe noise of std ``probe_noise_m`` (m)."""
     z_v, z_n = law_transfer(problem, state_gain, probe_taps)
     noise = float(np.mean(np.sum(np.abs(z_n) ** 2, axis=(1, 2))))
-    return _mean_trace(z_v @ problem.waves @ _h(z_v)) + probe_noise_m**2 * noise
+    return mean_trace(z_v @ problem.waves @ adjoint(z_v)) + probe_noise_m**2 * noise
 
 
 def realised_cost(transfer: np.ndarray, waves: np.ndarray, dt_s: float, omega_e_rad_s: np.ndarray,
@@ -285,9 +285,11 @@ def realised_cost(transfer: np.ndarray, waves: np.ndarray, dt_s: float, omega_e_
     return np.sum((phasor @ residual).real ** 2, axis=1)
 
 
-def _h(a: np.ndarray) -> np.ndarray:
+def adjoint(a: np.ndarray) -> np.ndarray:
+    """The conjugate transpose of the last two axes."""
     return np.conj(np.swapaxes(a, -1, -2))
 
 
-def _mean_trace(a: np.ndarray) -> float:
+def mean_trace(a: np.ndarray) -> float:
+    """The mean over the grid of the real trace of (N, k, k)."""
     return float(np.mean(np.trace(a, axis1=-2, axis2=-1).real))

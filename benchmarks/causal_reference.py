@@ -9,13 +9,17 @@ stationary, unconstrained cost J (minus the reward's quadratic part per step; pa
 * the optimal causal law on the probe's record at that noise floor, the same probe measured over all time
   (non-causal), and the law that knows every wave in advance (the unconstrained counterpart of the
   clairvoyant bound);
+* on every measured channel with ``--sensor-noise`` times the sensors' documented white noise
+  (``aalc_gym.envs.reference``): the probe LQR's law as it reads them (measured state, the probe less the
+  measured bow motion) and the optimal causal law (the all-sensor causal reference);
 * the probe LQR simulated through the env, unclipped: ``--seeds`` episodes of ``--sea-time`` seconds in a sea
   ``--hs-scale`` times the row's Hs (its commands far inside the actuator's range; the reward's motion terms
   are scale-free and its effort term is rescaled by 1 / hs_scale^2), the first ``--burn-in`` seconds unscored,
   as mean and standard error over the seeds, and the ratio to the analytic figure;
 * with ``--clipped``, the same law simulated at the row's own Hs, where the actuator clips it.
 
-    OPENBLAS_NUM_THREADS=1 python benchmarks/causal_reference.py [--env ID] [--seeds 8] [--sea-time 300] [--clipped]
+    OPENBLAS_NUM_THREADS=1 python benchmarks/causal_reference.py [--env ID] [--seeds 8] [--sea-time 300]
+        [--sensor-noise 1] [--clipped]
 """
 
 from __future__ import annotations
@@ -28,7 +32,9 @@ import numpy as np
 
 import aalc_gym.envs  # noqa: F401  (registers the envs)
 from aalc_gym import causal
+from aalc_gym import causal_sensors as cs
 from aalc_gym.envs.linear_law import run_law
+from aalc_gym.envs.reference import causal_reference, measured_sensors
 from agents.controllers.lqr import ProbeLQR
 from agents.evaluation.rollouts import table2_conditions
 
@@ -41,14 +47,17 @@ def main() -> None:
     parser.add_argument("--burn-in", type=float, default=10.0, help="unscored seconds at each episode's start")
     parser.add_argument("--hs-scale", type=float, default=0.01)
     parser.add_argument("--noise", type=float, default=causal.PROBE_NOISE_M, help="probe white noise, m")
+    parser.add_argument("--sensor-noise", type=float, default=1.0,
+                        help="every measured channel's white noise, times its documented figure")
     parser.add_argument("--clipped", action="store_true", help="also simulate at the row's own Hs")
     args = parser.parse_args()
     sim_env = gym.make(args.env, max_duration_seconds=args.sea_time).unwrapped
     burn_in = int(round(args.burn_in / sim_env.dt_s))
-    print(f"{args.env}: probe noise floor {args.noise:g} m; simulation: {args.seeds} seeds x {args.sea_time:g} s at "
-          f"{args.hs_scale:g} x Hs, first {args.burn_in:g} s unscored")
+    print(f"{args.env}: probe noise floor {args.noise:g} m; sensors at {args.sensor_noise:g} x their documented "
+          f"white noise; simulation: {args.seeds} seeds x {args.sea_time:g} s at {args.hs_scale:g} x Hs, first "
+          f"{args.burn_in:g} s unscored")
     header = ("row", "passive", "LQR", "probeLQR", "probeLQR+noise", "causal opt", "non-causal probe",
-              "non-causal", "sim probeLQR", "sim/analytic")
+              "probeLQR sensors", "causal opt sensors", "non-causal", "sim probeLQR", "sim/analytic")
     print(" | ".join(header))
     for c in table2_conditions():
         start = time.perf_counter()
@@ -56,8 +65,13 @@ def main() -> None:
         model = sim_env.control_model()
         problem = causal.from_control_model(model)
         lqr_gain, _ = causal.lqr(problem)
-        gain = ProbeLQR()._gain(model)
+        design = ProbeLQR()
+        design.design([model])
+        gain = design.gains[0]
         k, taps = gain[:, : problem.n_x], gain[:, problem.n_x :].T
+        sensors = measured_sensors(model, args.sensor_noise)
+        on_sensors = cs.sensor_law_cost(problem, sensors, cs.probe_law_taps(k, taps, model.output_rows))
+        reference = causal_reference(model, args.sensor_noise)
         probe = causal.law_cost(problem, k, taps)
         optimum = causal.causal_optimum(problem, args.noise)
         runs = [run_law(sim_env, seed, c.reset_options, k, taps, args.hs_scale, burn_in) for seed in range(args.seeds)]
@@ -67,8 +81,8 @@ def main() -> None:
             raise RuntimeError(f"row {c.row}: the law's command reached {peak:.3f}: the run clipped; lower --hs-scale")
         se = sim.std(ddof=1) / np.sqrt(sim.size)
         figures = [problem.passive_cost(), causal.law_cost(problem, lqr_gain), probe,
-                   causal.law_cost(problem, k, taps, args.noise), optimum.cost, optimum.noncausal_cost,
-                   causal.noncausal_optimum(problem)]
+                   causal.law_cost(problem, k, taps, args.noise), optimum.cost, optimum.noncausal_cost, on_sensors,
+                   reference.cost, reference.noncausal_cost]
         print(f"{c.row} | " + " | ".join(f"{f:.4f}" for f in figures)
               + f" | {sim.mean():.4f} +- {se:.4f} | {sim.mean() / probe:.4f} +- {se / probe:.4f}"
               + f"  (peak |u| {peak:.3f}, {time.perf_counter() - start:.1f} s)", flush=True)

@@ -1,5 +1,7 @@
-"""The analytic causal reference (aalc_gym.causal) against the env: a given linear law simulated unclipped, and
-the non-causal optimum against the clairvoyant bound's QP where nothing binds."""
+"""The analytic causal reference (aalc_gym.causal, aalc_gym.envs.reference) against the env and the agents: a
+given linear law simulated unclipped, the non-causal optimum against the clairvoyant bound's QP where nothing
+binds, the measured channels' noise as the env draws it, and the probe LQR on those channels above the
+all-sensor reference."""
 
 import dataclasses
 
@@ -9,11 +11,16 @@ import pytest
 
 import aalc_gym
 from aalc_gym import causal
+from aalc_gym import causal_sensors as cs
+from aalc_gym.constants import GRAVITY_M_S2
 from aalc_gym.envs.linear_law import run_law
+from aalc_gym.envs.reference import causal_reference, measured_sensors
 from aalc_gym.presets import SEA_STATES
 from aalc_gym.realisations import record_samples
 from aalc_gym.table2 import RUNS
 from aalc_gym.waves import encounter_frequency
+from agents.controllers import clairvoyant
+from agents.controllers.lqr import LQR, ProbeLQR
 
 SEA_TIME_S = 300.0
 SEEDS = 4
@@ -75,7 +82,6 @@ def test_noncausal_optimum_matches_the_clairvoyant_qp():
     the episode's ends (5 s at each) its per-step cost equals that of the stationary non-causal optimal law on
     the same waves to 1e-4 (relative; measured 2.5e-6), and that law's expected cost over the record's harmonics
     is the analytic optimum on the fine grid to 1e-5."""
-    clairvoyant = pytest.importorskip("agents.controllers.clairvoyant")
     env = gym.make(aalc_gym.ENV_IDS[0], max_duration_seconds=60).unwrapped
     run = RUNS[0]
     env.reset(seed=0, options=options(run))
@@ -96,3 +102,44 @@ def test_noncausal_optimum_matches_the_clairvoyant_qp():
     on_record = causal.from_control_model(model, record_samples(model.max_steps, model.dt_s))
     fine = causal.from_control_model(model)
     assert causal.noncausal_optimum(on_record) == pytest.approx(causal.noncausal_optimum(fine), rel=1e-5)
+
+
+def test_measured_channels_carry_the_reference_noise():
+    """The env with its sensors' documented noise (``sensor_noise_scale`` 1), 100 s of the passive craft: on every
+    measured channel, sensed minus true is the bias plus white noise whose std (from the steps' differences)
+    is the reference's noise_std for that channel to 6% (2000 samples)."""
+    env = gym.make(aalc_gym.ENV_IDS[0], max_duration_seconds=100.0, sensor_noise_scale=1.0).unwrapped
+    obs, info = env.reset(seed=3, options=options(RUNS[0]))
+    model = env.control_model()
+    index, scale = model.observation_index, model.observation_scale
+    errors = []
+    for _ in range(model.max_steps):
+        sensed = np.r_[env.measured_state, obs[index["bow_accel"]] / scale[index["bow_accel"]],
+                       obs[index["rel_bow_motion"]] / scale[index["rel_bow_motion"]]]
+        true = np.r_[env.state, info["bow_accel_g"] * GRAVITY_M_S2, info["rel_bow_motion_m"]]
+        errors.append(sensed - true)
+        obs, _, _, _, info = env.step(np.zeros(model.n_compartments, np.float32))
+    white = np.std(np.diff(np.array(errors), axis=0), axis=0) / np.sqrt(2)
+    np.testing.assert_allclose(white, measured_sensors(model).noise_std, rtol=0.06)
+
+
+@pytest.mark.parametrize("row", [1, 4])
+def test_designs_on_the_noisy_channels_are_above_the_reference(row):
+    """The comparison's LQR and probe LQR (designed by the agents from the control model), their laws run on the
+    measured channels with the documented white noise (the probe's eta_B from the probe less the measured bow
+    motion, as they read it): each costs more than the all-sensor causal reference, which is above the
+    non-causal optimum."""
+    env = gym.make(aalc_gym.ENV_IDS[0]).unwrapped
+    env.reset(seed=0, options=options(RUNS[row - 1]))
+    model = env.control_model()
+    reference = causal_reference(model)
+    problem = causal.from_control_model(model)
+    sensors = measured_sensors(model)
+    lqr, probe = LQR(), ProbeLQR()
+    lqr.design([model])
+    probe.design([model])
+    n_x = problem.n_x
+    laws = [cs.probe_law_taps(lqr.gains[0], np.zeros((1, problem.n_u)), model.output_rows),
+            cs.probe_law_taps(probe.gains[0][:, :n_x], probe.gains[0][:, n_x:].T, model.output_rows)]
+    costs = [cs.sensor_law_cost(problem, sensors, taps) for taps in laws]
+    assert reference.noncausal_cost < reference.cost < min(costs)

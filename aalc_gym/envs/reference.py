@@ -1,0 +1,73 @@
+"""The causal reference of an episode (docs/model.md section 12): the best stationary cost a causal controller
+could reach on the env's measured channels at their documented white noise, unconstrained, beside the
+non-causal optimum.
+
+The measured channels are the observation's first rows [h, theta, dh/dt, dtheta/dt, dp_1..dp_n, a_B, s]
+(:mod:`aalc_gym.envs.sensors`); the rest of the observation adds no wave information (the speed; the valve
+positions, the controller's own commands; the history, made of the same channels).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .. import causal
+from ..causal_sensors import Sensors, sensor_optimum, state_sensors
+from ..validation import real
+from .control import ControlModel
+from .sensors import MAX_NOISE_SCALE, noise_std
+
+
+@dataclass(frozen=True)
+class CausalReference:
+    """The reference figures of one condition and plant, in the cost J of :mod:`aalc_gym.causal` (minus the
+    reward's quadratic part per step; divide by ``passive_cost`` for the comparison's passive = 1).
+
+    Attributes:
+        cost: the unconstrained causal optimum on every measured channel at the noise floor.
+        noncausal_cost: the unconstrained optimum of a controller that knows every wave in advance (the
+            clairvoyant bound's counterpart without the actuator's limits).
+        passive_cost: J of the passive craft (about 1).
+        noise_scale: the noise floor, in multiples of the sensors' documented white noise.
+        noise_std: (n_x + 2,) the white noise's std per channel at that floor, SI.
+        channels: the measured channels' names (the observation's).
+    """
+
+    cost: float
+    noncausal_cost: float
+    passive_cost: float
+    noise_scale: float
+    noise_std: np.ndarray
+    channels: tuple[str, ...]
+
+
+def measured_sensors(model: ControlModel, noise_scale: float = 1.0) -> Sensors:
+    """The env's measured channels of ``model`` with ``noise_scale`` times their documented white noise."""
+    n = model.n_compartments
+    index = model.observation_index
+    names = sorted((name for name, i in index.items() if i < n + 6), key=lambda name: index[name])
+    return state_sensors(model.output_rows, noise_std(n, noise_scale)[0], tuple(names))
+
+
+def causal_reference(model: ControlModel, noise_scale: float = 1.0, n: int = causal.GRID_POINTS) -> CausalReference:
+    """The :class:`CausalReference` of the episode of ``model`` (``JeffBEnv.control_model()``: its craft, sea and
+    cost) with every measured channel's white noise at ``noise_scale`` (in (0, 10]) times its documented figure,
+    on a grid of ``n`` frequencies.
+
+    What it bounds: the stationary expected cost of every causal controller, linear or (for a Gaussian sea)
+    not, with or without the actuator's limits (a law within them is one of all causal laws), on a plant
+    whose sensors carry at least this white noise (``sensor_noise_scale`` >= ``noise_scale``: their bias and
+    delay only add to it), stepped exactly by ``model.discrete`` (not ``model.linearised``) and with ``model``
+    its true craft (``control_model(true_plant=True)`` where the craft is drawn with model error). On a plant
+    with exact sensors (the ideal plant's default) it is a reference at the documented noise, not a bound:
+    with noise-free channels the causal optimum falls to the non-causal one. Within the actuator's limits,
+    the clairvoyant bound is a lower bound too, and the larger of the two is the tighter.
+    """
+    noise_scale = real("noise_scale", noise_scale, 0.0, MAX_NOISE_SCALE, low_open=True)
+    problem = causal.from_control_model(model, n)
+    sensors = measured_sensors(model, noise_scale)
+    optimum = sensor_optimum(problem, sensors)
+    return CausalReference(optimum.cost, causal.noncausal_optimum(problem), problem.passive_cost(), noise_scale,
+                           sensors.noise_std, sensors.names)
