@@ -27,6 +27,8 @@ class CausalReference:
 
     Attributes:
         cost: the unconstrained causal optimum on every measured channel at the noise floor.
+        sensor_noncausal_cost: the best law on the same channels at the same noise measured over all time (past
+            and future).
         noncausal_cost: the unconstrained optimum of a controller that knows every wave in advance (the
             clairvoyant bound's counterpart without the actuator's limits).
         passive_cost: J of the passive craft (about 1).
@@ -36,11 +38,25 @@ class CausalReference:
     """
 
     cost: float
+    sensor_noncausal_cost: float
     noncausal_cost: float
     passive_cost: float
     noise_scale: float
     noise_std: np.ndarray
     channels: tuple[str, ...]
+
+    @property
+    def relative_cost(self) -> float:
+        """``cost`` on the comparison's scale, passive = 1 (``cost / passive_cost``)."""
+        return self.cost / self.passive_cost
+
+    def lower_bound(self, clairvoyant_cost: float) -> float:
+        """The lower bound on a causal controller's cost within the actuator's limits, passive = 1: the larger
+        of ``clairvoyant_cost`` (the clairvoyant bound's quadratic cost, passive = 1: it includes the limits but
+        knows the future) and :attr:`relative_cost` (causal, but without the limits); each bounds it alone.
+        Stationary: for long episodes (an episode's end lets a finite-horizon plan spend what follows it)."""
+        clairvoyant_cost = real("clairvoyant_cost", clairvoyant_cost, 0.0, np.inf)
+        return max(clairvoyant_cost, self.relative_cost)
 
 
 def measured_sensors(model: ControlModel, noise_scale: float = 1.0) -> Sensors:
@@ -62,12 +78,17 @@ def causal_reference(model: ControlModel, noise_scale: float = 1.0, n: int = cau
     delay only add to it), stepped exactly by ``model.discrete`` (not ``model.linearised``) and with ``model``
     its true craft (``control_model(true_plant=True)`` where the craft is drawn with model error). On a plant
     with exact sensors (the ideal plant's default) it is a reference at the documented noise, not a bound:
-    with noise-free channels the causal optimum falls to the non-causal one. Within the actuator's limits,
-    the clairvoyant bound is a lower bound too, and the larger of the two is the tighter.
+    with noise-free channels the causal optimum falls to the non-causal one. Unconstrained, it can lie below
+    the clairvoyant bound, which includes the actuator's limits: within them both bound a causal controller,
+    and :meth:`CausalReference.lower_bound` gives the larger.
+
+    The stable entry point for reports: ``causal_reference(model, noise_scale=1.0, n=GRID_POINTS) ->
+    CausalReference`` (``relative_cost`` on the comparison's passive = 1 scale). About 10 s on one core at the
+    default grid.
     """
     noise_scale = real("noise_scale", noise_scale, 0.0, MAX_NOISE_SCALE, low_open=True)
     problem = causal.from_control_model(model, n)
     sensors = measured_sensors(model, noise_scale)
     optimum = sensor_optimum(problem, sensors)
-    return CausalReference(optimum.cost, causal.noncausal_optimum(problem), problem.passive_cost(), noise_scale,
-                           sensors.noise_std, sensors.names)
+    return CausalReference(optimum.cost, optimum.noncausal_cost, causal.noncausal_optimum(problem),
+                           problem.passive_cost(), noise_scale, sensors.noise_std, sensors.names)

@@ -42,21 +42,12 @@ def realised(env, transfer_of, steps):
                                 waves.phase_rad, steps)
 
 
-@pytest.mark.slow  # 4 x 300 s of sea per row: about 5 s a row on one core
-@pytest.mark.parametrize("run", RUNS, ids=lambda r: f"row{r.row}")
-def test_law_cost_matches_unclipped_simulation(run):
+def simulate_law(run, seeds, sea_time_s):
     """A probe-LQR-like law (the LQR's state feedback with the optimal causal law's probe taps halved) run
-    through the env in a sea 100 times lower (commands far inside the actuator's range; the reward's motion
-    terms are scale-free, the effort is rescaled):
-
-    * each episode's simulated cost equals the law's stationary cost on that episode's waves to 1e-4 (measured:
-      2e-5; the records are float32 and the start has decayed in the 10 s burn-in);
-    * the expectation of that cost over the phases, J on the record's own harmonics, is the analytic J on the
-      fine grid to 1e-5 (measured: 1e-6);
-    * so the mean of 4 x 290 s differs from the analytic J by the phases' sampling alone: per episode about 2.5%,
-      so within 2% (measured: 0.0 to 0.4%)."""
-    sim_env = gym.make(aalc_gym.ENV_IDS[0], max_duration_seconds=SEA_TIME_S).unwrapped
-    full_env = gym.make(aalc_gym.ENV_IDS[0], max_duration_seconds=SEA_TIME_S).unwrapped
+    through the env at row ``run`` in a sea 100 times lower, ``seeds`` episodes of ``sea_time_s``: checks each
+    episode against the law's stationary cost on its waves and returns (the simulated costs, the analytic J)."""
+    sim_env = gym.make(aalc_gym.ENV_IDS[0], max_duration_seconds=sea_time_s).unwrapped
+    full_env = gym.make(aalc_gym.ENV_IDS[0], max_duration_seconds=sea_time_s).unwrapped
     full_env.reset(seed=0, options=options(run))
     model = full_env.control_model()
     problem = causal.from_control_model(model)
@@ -66,7 +57,7 @@ def test_law_cost_matches_unclipped_simulation(run):
     on_record = causal.from_control_model(model, record_samples(model.max_steps, model.dt_s))
     assert causal.law_cost(on_record, k, taps) == pytest.approx(analytic, rel=1e-5)
     simulated = []
-    for seed in range(SEEDS):
+    for seed in range(seeds):
         result = run_law(sim_env, seed, options(run), k, taps, HS_SCALE, BURN_IN_STEPS)
         assert result["peak_command"] < 0.2 and result["contact_steps"] == 0
         full_env.reset(seed=seed, options=options(run))
@@ -74,6 +65,28 @@ def test_law_cost_matches_unclipped_simulation(run):
                             full_env.max_steps)
         assert result["cost"] == pytest.approx(per_step[BURN_IN_STEPS:].mean(), rel=1e-4)
         simulated.append(result["cost"])
+    return np.array(simulated), analytic
+
+
+def test_law_cost_matches_one_unclipped_episode():
+    """Row 1, one 300 s episode of :func:`simulate_law`: its simulated cost is the law's stationary cost on its
+    waves to 1e-4, whose expectation over the phases (J on the record's harmonics) is the analytic J to 1e-5."""
+    simulate_law(RUNS[0], 1, SEA_TIME_S)
+
+
+@pytest.mark.slow  # 4 x 300 s of sea per row: about 5 s a row on one core
+@pytest.mark.parametrize("run", RUNS, ids=lambda r: f"row{r.row}")
+def test_law_cost_matches_unclipped_simulation(run):
+    """:func:`simulate_law` at every row, 4 x 300 s (nothing clips: the reward's motion terms are scale-free,
+    the effort is rescaled):
+
+    * each episode's simulated cost equals the law's stationary cost on that episode's waves to 1e-4 (measured:
+      2e-5; the records are float32 and the start has decayed in the 10 s burn-in);
+    * the expectation of that cost over the phases, J on the record's own harmonics, is the analytic J on the
+      fine grid to 1e-5 (measured: 1e-6);
+    * so the mean of 4 x 290 s differs from the analytic J by the phases' sampling alone: per episode about 2.5%,
+      so within 2% (measured: 0.0 to 0.4%)."""
+    simulated, analytic = simulate_law(run, SEEDS, SEA_TIME_S)
     assert np.mean(simulated) == pytest.approx(analytic, rel=0.02)
 
 
@@ -123,7 +136,8 @@ def test_measured_channels_carry_the_reference_noise():
     np.testing.assert_allclose(white, measured_sensors(model).noise_std, rtol=0.06)
 
 
-@pytest.mark.parametrize("row", [1, 4])
+@pytest.mark.parametrize("row", [1, pytest.param(2, marks=pytest.mark.slow), pytest.param(3, marks=pytest.mark.slow),
+                                 pytest.param(4, marks=pytest.mark.slow), pytest.param(5, marks=pytest.mark.slow)])
 def test_designs_on_the_noisy_channels_are_above_the_reference(row):
     """The comparison's LQR and probe LQR (designed by the agents from the control model), their laws run on the
     measured channels with the documented white noise (the probe's eta_B from the probe less the measured bow

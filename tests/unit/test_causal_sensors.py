@@ -6,6 +6,7 @@ import dataclasses
 import gymnasium as gym
 import numpy as np
 import pytest
+from scipy.linalg import solve_discrete_are
 
 import aalc_gym
 from aalc_gym import causal
@@ -148,7 +149,10 @@ def test_reference_between_bound_and_causal_laws(case):
 def test_causal_reference(case):
     model, problem, sensors, optimum = case
     reference = causal_reference(model, n=GRID)
-    assert reference.cost == optimum.cost
+    assert reference.cost == optimum.cost and reference.sensor_noncausal_cost == optimum.noncausal_cost
+    assert reference.relative_cost == reference.cost / reference.passive_cost
+    assert reference.lower_bound(0.3) == 0.3
+    assert reference.lower_bound(0.01) == reference.relative_cost
     assert reference.noncausal_cost == causal.noncausal_optimum(problem)
     assert reference.passive_cost == problem.passive_cost()
     assert reference.noise_scale == 1.0 and reference.channels == sensors.names
@@ -163,6 +167,8 @@ def test_bad_inputs():
         causal_reference(model, 0.0)
     with pytest.raises(ValueError, match="noise_scale"):
         causal_reference(model, 11.0)
+    with pytest.raises(ValueError, match="clairvoyant_cost"):
+        causal_reference(model, n=256).lower_bound(float("nan"))
     with pytest.raises(ValueError, match="regular wave"):
         causal_reference(dataclasses.replace(model, sea=None))
     with pytest.raises(ValueError, match="noise_std"):
@@ -178,3 +184,57 @@ def test_bad_inputs():
                                                                np.zeros((1, problem.n_u)), model.output_rows))
     with pytest.raises(ValueError, match="taps must be"):
         cs.sensor_law_cost(problem, sensors, np.ones((3, 3)))
+
+
+def test_matrix_factor_of_a_rational_spectrum_is_the_kalman_factor():
+    """A rational spectrum, x_{k+1} = A x_k + B w_k, y_k = C x_k + v_k (w, v white, covariances I and R): the
+    Kalman predictor's innovations form (the filter Riccati equation) gives Phi = L_K L_K^* with
+    L_K = (I + C (zI - A)^-1 K) Re^1/2, causal and minimum phase; Wilson's factor is L_K times a constant unitary
+    matrix (to 1e-9), its inverse causal to rounding (negative lags below 1e-12 of the peak)."""
+    rng = np.random.default_rng(0)
+    n_x, p, n = 4, 3, 1024
+    a = rng.standard_normal((n_x, n_x))
+    a *= 0.9 / np.max(np.abs(np.linalg.eigvals(a)))
+    b, c = rng.standard_normal((n_x, 2)), rng.standard_normal((p, n_x))
+    r = np.diag([0.2, 0.5, 1.0])
+    z = np.exp(2j * np.pi * np.arange(n) / n)[:, None, None]
+    resolvent = np.linalg.inv(z * np.eye(n_x) - a)
+    h = c @ resolvent @ b
+    spectrum = h @ adjoint(h) + r
+    riccati = solve_discrete_are(a.T, c.T, b @ b.T, r)
+    innovation = c @ riccati @ c.T + r
+    gain = a @ riccati @ c.T @ np.linalg.inv(innovation)
+    kalman = (np.eye(p) + c @ resolvent @ gain) @ np.linalg.cholesky(innovation)
+    np.testing.assert_allclose(kalman @ adjoint(kalman), spectrum, atol=1e-10 * np.max(np.abs(spectrum)))
+    assert np.max(np.abs(np.linalg.eigvals(a - gain @ c))) < 1  # L_K minimum phase
+    factor = cs.matrix_spectral_factor(spectrum)
+    np.testing.assert_allclose(factor @ adjoint(factor), spectrum, atol=1e-12 * np.max(np.abs(spectrum)))
+    unitary = np.linalg.solve(kalman, factor)
+    np.testing.assert_allclose(unitary, np.broadcast_to(unitary[0], unitary.shape), atol=1e-9)
+    np.testing.assert_allclose(unitary[0] @ adjoint(unitary[0]), np.eye(p), atol=1e-9)
+    for f in (factor, np.linalg.inv(factor)):
+        impulse = np.fft.ifft(f, axis=0)
+        assert np.max(np.abs(impulse[n // 2 + 1 :])) < 1e-12 * np.max(np.abs(impulse))
+
+
+def probe_and_others(problem, sensors, scale):
+    """The probe's wave elevation eta_B at its 0.03 m beside the measured channels other than the relative bow
+    motion (the state, the bow acceleration) at ``scale`` times their documented noise."""
+    probe = cs.probe_sensor(problem.n_x, causal.PROBE_NOISE_M)
+    keep = slice(0, -1)
+    return cs.Sensors(np.vstack([sensors.rows[keep], probe.rows]), np.vstack([sensors.wave[keep], probe.wave]),
+                      np.r_[scale * sensors.noise_std[keep], probe.noise_std], (*sensors.names[:-1], "eta_B"))
+
+
+def test_other_channels_only_lower_the_probe_optimum(case):
+    """The probe's optimum with the other measured channels added: equal to the probe-only optimum (1e-6) when
+    their noise is 1e6 times the documented figure, and falling as it falls (1e3, 10, 1 times), each below the
+    probe-only optimum; their non-causal counterparts likewise."""
+    _, problem, sensors, _ = case
+    alone = causal.causal_optimum(problem)
+    far = cs.sensor_optimum(problem, probe_and_others(problem, sensors, 1e6))
+    assert far.cost == pytest.approx(alone.cost, rel=1e-6)
+    assert far.noncausal_cost == pytest.approx(alone.noncausal_cost, rel=1e-6)
+    costs = [cs.sensor_optimum(problem, probe_and_others(problem, sensors, s)) for s in (1e3, 10.0, 1.0)]
+    assert alone.cost > costs[0].cost > costs[1].cost > costs[2].cost
+    assert alone.noncausal_cost > costs[0].noncausal_cost > costs[1].noncausal_cost > costs[2].noncausal_cost
