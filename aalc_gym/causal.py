@@ -26,6 +26,10 @@ noise of std ``probe_noise_m``.
   J_causal = J_noncausal + mean |[T]_-|^2, Q = -M^{-1} [T]_+ / L.
 * :func:`noncausal_optimum`: the optimum of a controller that knows every wave in advance (per frequency,
   u = -(G^* G)^{-1} G^* P v), the unconstrained counterpart of the clairvoyant bound.
+
+The optimum on every measured channel (the state, the bow accelerometer, the probe) is
+:mod:`aalc_gym.causal_sensors`'s; an episode's reference at the sensors' documented noise,
+:func:`aalc_gym.envs.reference.causal_reference`.
 """
 
 from __future__ import annotations

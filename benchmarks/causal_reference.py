@@ -48,9 +48,9 @@ def clairvoyant_cost(env, options: dict, seeds: int) -> float:
     """The clairvoyant bound's mean quadratic cost over ``seeds`` episodes of ``env``, passive = 1 (the passive
     craft's on the same waves)."""
     bound = passive = 0.0
-    rows, scale, _ = env.control_model().cost_rows()
     for seed in range(seeds):
         env.reset(seed=seed, options=options)
+        _, scale, _ = env.control_model().cost_rows()
         plan = plan_episode(env)
         bound += plan.quadratic_cost
         passive += float(np.mean(np.sum((plan.passive_outputs * scale) ** 2, axis=1)))

@@ -83,8 +83,8 @@ def causal_reference(model: ControlModel, noise_scale: float = 1.0, n: int = cau
     and :meth:`CausalReference.lower_bound` gives the larger.
 
     The stable entry point for reports: ``causal_reference(model, noise_scale=1.0, n=GRID_POINTS) ->
-    CausalReference`` (``relative_cost`` on the comparison's passive = 1 scale). About 10 s on one core at the
-    default grid.
+    CausalReference`` (``relative_cost`` on the comparison's passive = 1 scale); a few seconds of CPU time at
+    the default grid.
     """
     noise_scale = real("noise_scale", noise_scale, 0.0, MAX_NOISE_SCALE, low_open=True)
     problem = causal.from_control_model(model, n)

@@ -20,7 +20,7 @@ from aalc_gym.realisations import record_samples
 from aalc_gym.table2 import RUNS
 from aalc_gym.waves import encounter_frequency
 from agents.controllers import clairvoyant
-from agents.controllers.lqr import LQR, ProbeLQR
+from agents.controllers.lqr import LQR, ProbeLQR, RateProbeLQR
 
 SEA_TIME_S = 300.0
 SEEDS = 4
@@ -136,13 +136,30 @@ def test_measured_channels_carry_the_reference_noise():
     np.testing.assert_allclose(white, measured_sensors(model).noise_std, rtol=0.06)
 
 
+def rate_law_taps(gain, n_x, model, steps=4000):
+    """The taps on the measured channels of the rate-penalised probe LQR's law, unclipped: du_k = -G [x_k, eta_B
+    history, u_{k-1}], u_k = u_{k-1} + du_k, so u_k = A u_{k-1} + v_k (A = I - G_u) with v the probe LQR's form,
+    and the taps of u are those of v filtered by (I - A z^-1)^-1, cut at ``steps`` (A^steps below 1e-9)."""
+    n_u = gain.shape[0]
+    k, f, g_u = gain[:, :n_x], gain[:, n_x:-n_u].T, gain[:, -n_u:]
+    a = np.eye(n_u) - g_u
+    assert np.max(np.abs(np.linalg.matrix_power(a, steps))) < 1e-9
+    v = cs.probe_law_taps(k, f, model.output_rows)
+    taps = np.zeros((steps, *v.shape[1:]))
+    taps[: len(v)] = v
+    for j in range(1, steps):
+        taps[j] += a @ taps[j - 1]
+    return taps
+
+
 @pytest.mark.parametrize("row", [1, pytest.param(2, marks=pytest.mark.slow), pytest.param(3, marks=pytest.mark.slow),
                                  pytest.param(4, marks=pytest.mark.slow), pytest.param(5, marks=pytest.mark.slow)])
 def test_designs_on_the_noisy_channels_are_above_the_reference(row):
-    """The comparison's LQR and probe LQR (designed by the agents from the control model), their laws run on the
-    measured channels with the documented white noise (the probe's eta_B from the probe less the measured bow
-    motion, as they read it): each costs more than the all-sensor causal reference, which is above the
-    non-causal optimum."""
+    """The comparison's linear classical designs (designed by the agents from the control model: the LQR, the
+    probe LQR and the rate-penalised probe LQR with the weights tuned for each plant), their laws run unclipped
+    on the measured channels with the documented white noise (the probe's eta_B from the probe less the
+    measured bow motion, as they read it): each costs more than the all-sensor causal reference, which is
+    above the same channels measured over all time and that above the non-causal optimum."""
     env = gym.make(aalc_gym.ENV_IDS[0]).unwrapped
     env.reset(seed=0, options=options(RUNS[row - 1]))
     model = env.control_model()
@@ -150,10 +167,12 @@ def test_designs_on_the_noisy_channels_are_above_the_reference(row):
     problem = causal.from_control_model(model)
     sensors = measured_sensors(model)
     lqr, probe = LQR(), ProbeLQR()
-    lqr.design([model])
-    probe.design([model])
+    rates = [RateProbeLQR.tuned(plant) for plant in ("ideal", "valve", "valve_slow")]
+    for design in (lqr, probe, *rates):
+        design.design([model])
     n_x = problem.n_x
     laws = [cs.probe_law_taps(lqr.gains[0], np.zeros((1, problem.n_u)), model.output_rows),
-            cs.probe_law_taps(probe.gains[0][:, :n_x], probe.gains[0][:, n_x:].T, model.output_rows)]
+            cs.probe_law_taps(probe.gains[0][:, :n_x], probe.gains[0][:, n_x:].T, model.output_rows),
+            *(rate_law_taps(rate.gains[0], n_x, model) for rate in rates)]
     costs = [cs.sensor_law_cost(problem, sensors, taps) for taps in laws]
-    assert reference.noncausal_cost < reference.cost < min(costs)
+    assert reference.noncausal_cost < reference.sensor_noncausal_cost < reference.cost < min(costs)
