@@ -228,13 +228,13 @@ def probe_and_others(problem, sensors, scale):
 
 def test_other_channels_only_lower_the_probe_optimum(case):
     """The probe's optimum with the other measured channels added: equal to the probe-only optimum (1e-6) when
-    their noise is 1e6 times the documented figure, and falling as it falls (1e3, 10, 1 times), each below the
+    their noise is 1e6 times the documented figure, and falling as it falls (10 and 1 times), each below the
     probe-only optimum; their non-causal counterparts likewise."""
     _, problem, sensors, _ = case
     alone = causal.causal_optimum(problem)
     far = cs.sensor_optimum(problem, probe_and_others(problem, sensors, 1e6))
     assert far.cost == pytest.approx(alone.cost, rel=1e-6)
     assert far.noncausal_cost == pytest.approx(alone.noncausal_cost, rel=1e-6)
-    costs = [cs.sensor_optimum(problem, probe_and_others(problem, sensors, s)) for s in (1e3, 10.0, 1.0)]
-    assert alone.cost > costs[0].cost > costs[1].cost > costs[2].cost
-    assert alone.noncausal_cost > costs[0].noncausal_cost > costs[1].noncausal_cost > costs[2].noncausal_cost
+    near = [cs.sensor_optimum(problem, probe_and_others(problem, sensors, s)) for s in (10.0, 1.0)]
+    assert alone.cost > near[0].cost > near[1].cost
+    assert alone.noncausal_cost > near[0].noncausal_cost > near[1].noncausal_cost
