@@ -2,9 +2,8 @@
 :mod:`agents.cli.evaluate`, also ``aalc-gym passive`` and ``aalc-gym compare``)."""
 
 from aalc_gym import extras
-
-with extras.hint(exit=True):  # a missing extra: one line naming it
-    from agents.cli.evaluate import main
+from agents.cli.evaluate import main  # its parser needs no extra; its work may: one line naming it
 
 if __name__ == "__main__":
-    main()
+    with extras.hint(exit=True):
+        main()

@@ -2,9 +2,8 @@
 also ``aalc-gym train``)."""
 
 from aalc_gym import extras
-
-with extras.hint(exit=True):  # without the train extra: one line naming it
-    from agents.cli.train import main
+from agents.cli.train import main  # its parser needs no extra; its work may: one line naming it
 
 if __name__ == "__main__":
-    main()
+    with extras.hint(exit=True):
+        main()

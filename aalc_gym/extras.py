@@ -15,6 +15,7 @@ EXTRA_OF_MODULE = {
     "sb3_contrib": "train",
     "torch": "train",
     "safetensors": "train",
+    "threadpoolctl": "train",
     "yaml": "train",
     "tqdm": "train",
     "rich": "train",

@@ -43,7 +43,9 @@ def real(name: str, value: Any, low: float = -math.inf, high: float = math.inf, 
          low_open: bool = False, high_open: bool = False, allow_inf: bool = False) -> float:
     """``value`` as a float if it is a real number (not a bool) in the interval from ``low`` to ``high`` (open
     at an end if ``low_open`` / ``high_open``), finite unless ``allow_inf``; ``unit`` is for the message."""
-    interval = f"{'(' if low_open else '['}{low:g}, {high:g}{')' if high_open else ']'}{' ' + unit if unit else ''}"
+    opening = "(" if low_open or (math.isinf(low) and not allow_inf) else "["
+    closing = ")" if high_open or (math.isinf(high) and not allow_inf) else "]"  # inf itself refused: open
+    interval = f"{opening}{low:g}, {high:g}{closing}{' ' + unit if unit else ''}"
     if isinstance(value, bool) or not isinstance(value, numbers.Real):
         raise TypeError(f"{name} must be a real number in {interval}, got {show(value)} "
                         f"({type(value).__name__})")

@@ -35,7 +35,6 @@ from typing import Any
 
 import gymnasium as gym
 import numpy as np
-from threadpoolctl import threadpool_limits
 
 import aalc_gym  # noqa: F401  (registers the env ids)
 from aalc_gym.craft import CONDITIONS, Craft
@@ -275,6 +274,8 @@ def start_workers() -> None:
 def _start_worker(job: bytes) -> None:
     global _WORKER
     _WORKER = pickle.loads(job)
+    from threadpoolctl import threadpool_limits  # the train extra's (the commands' parsers import this module)
+
     threadpool_limits(1)  # for the worker's life; its matrices are small (see rollouts)
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C reaches the whole group: the parent ends the pool
 
@@ -295,6 +296,8 @@ def rollouts(controllers: list[Controller], conditions: list[Condition], seeds: 
     workers = integer("workers", workers, 1, MAX_WORKERS)
     tasks = [(i, j) for i in range(len(conditions)) for j in range(len(controllers))]
     if workers == 1:
+        from threadpoolctl import threadpool_limits
+
         with threadpool_limits(1):
             for i, j in tasks:
                 yield (i, j), run_episodes(controllers[j], conditions[i], seeds, episode_s, plant=plant_args)

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import contextlib
 import errno
+import functools
 import os
 import shutil
 import signal
@@ -20,9 +21,10 @@ import tempfile
 import threading
 from collections.abc import Iterator
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-import yaml
+if TYPE_CHECKING:
+    import yaml
 
 _UMASK = os.umask(0)
 os.umask(_UMASK)
@@ -71,27 +73,44 @@ MAX_YAML_DEPTH = 32
 """Deepest nesting of a YAML document read (PyYAML's time grows with the square of the depth)."""
 
 
-class PlainLoader(yaml.SafeLoader):
-    """``yaml.safe_load`` without aliases (``*name``: a few hundred bytes of nested aliases stand for billions of
-    values, and no file of this project holds one) and at most :data:`MAX_YAML_DEPTH` deep."""
+@functools.cache
+def plain_loader() -> type[yaml.SafeLoader]:
+    """``yaml.safe_load``'s loader without aliases (``*name``: a few hundred bytes of nested aliases stand for
+    billions of values, and no file of this project holds one) and at most :data:`MAX_YAML_DEPTH` deep; also
+    ``files.PlainLoader``. Built on first use: PyYAML comes with the train and plots extras, and the commands'
+    parsers (``python -m aalc_gym --help``) import this module on the core install."""
+    import yaml
 
-    depth = 0
+    class PlainLoader(yaml.SafeLoader):
+        depth = 0
 
-    def compose_node(self, parent, index):
-        problem = ("aliases (*name) are not allowed" if self.check_event(yaml.AliasEvent) else
-                   f"nested more than {MAX_YAML_DEPTH} deep" if self.depth >= MAX_YAML_DEPTH else None)
-        if problem:
-            raise yaml.composer.ComposerError(None, None, problem, self.peek_event().start_mark)
-        self.depth += 1
-        try:
-            return super().compose_node(parent, index)
-        finally:
-            self.depth -= 1
+        def compose_node(self, parent, index):
+            problem = ("aliases (*name) are not allowed" if self.check_event(yaml.AliasEvent) else
+                       f"nested more than {MAX_YAML_DEPTH} deep" if self.depth >= MAX_YAML_DEPTH else None)
+            if problem:
+                raise yaml.composer.ComposerError(None, None, problem, self.peek_event().start_mark)
+            self.depth += 1
+            try:
+                return super().compose_node(parent, index)
+            finally:
+                self.depth -= 1
+
+    return PlainLoader
 
 
-def read_yaml(path: str | Path, max_bytes: int = MAX_YAML_BYTES, loader: type[yaml.SafeLoader] = PlainLoader) -> Any:
-    """The YAML document in the regular file ``path`` (:func:`read_text`), read by ``loader`` (safe, without
-    aliases); ValueError naming the file and the place of an error, never its text."""
+def __getattr__(name: str) -> Any:
+    if name == "PlainLoader":
+        return plain_loader()
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def read_yaml(path: str | Path, max_bytes: int = MAX_YAML_BYTES, loader: type[yaml.SafeLoader] | None = None) -> Any:
+    """The YAML document in the regular file ``path`` (:func:`read_text`), read by ``loader`` (default
+    :func:`plain_loader`: safe, without aliases); ValueError naming the file and the place of an error, never its
+    text."""
+    import yaml
+
+    loader = plain_loader() if loader is None else loader
     text = read_text(path, max_bytes)
     try:
         return yaml.load(text, Loader=loader)  # noqa: S506  (a safe loader)

@@ -31,10 +31,8 @@ import time
 from pathlib import Path
 from typing import Any
 
-import yaml
-
 from .config import TrainConfig
-from .files import PlainLoader, atomic_path, write_text
+from .files import atomic_path, plain_loader, write_text
 
 RESULT_FILE = "sweep_result.json"
 SUMMARY_FILE = "sweep.csv"
@@ -61,8 +59,10 @@ def grid_item(item: str) -> tuple[str, list]:
     if not sep or not (key in fields or (key.startswith(ENV_PREFIX) and len(key) > len(ENV_PREFIX))):
         raise argparse.ArgumentTypeError(f"{item!r}: expected KEY=[V1, V2, ...] with KEY a training setting "
                                          f"({', '.join(sorted(fields))}) or env_kwargs.NAME")
+    import yaml  # the train extra's: the parser that takes this type imports this module on the core install
+
     try:
-        values = yaml.load(text, Loader=PlainLoader)  # noqa: S506  (safe, without aliases)
+        values = yaml.load(text, Loader=plain_loader())  # noqa: S506  (safe, without aliases)
     except yaml.YAMLError as err:
         raise argparse.ArgumentTypeError(f"{item!r}: the values are not YAML ({err})") from None
     if not isinstance(values, list) or not values:

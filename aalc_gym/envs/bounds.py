@@ -25,6 +25,12 @@ MAX_WAVE_COMPONENTS = 50_000
 """Most wave components of an irregular sea (about 3 kB each while an episode is set up: 150 MB). A 60-s
 episode at 50 kn has 480 at tp_s = 7.5 s and 2 800 at 3 s; a 3600-s episode 28 600 at 7.5 s."""
 
+MAX_HS_M = 6.0
+"""Largest significant wave height of an irregular sea, m: the top of sea state 6 (4-6 m), beyond which a 24-m
+craft does not operate. The bow clearance refuses seas sooner, at trough_depth_ratio x Hs >= the cushion height
+(Hs 3.048 m at the default ratio 0.5); down to the smallest positive float the reward stays well posed (its
+normalising sigmas have a floor, :data:`aalc_gym.envs.task.STD_FLOOR`)."""
+
 WAVELENGTH_RANGE_M = (10.0, 1000.0)
 """Length of a regular wave, m: 0.4 to 40 craft lengths (wave periods 2.5 s to 25 s)."""
 
@@ -211,7 +217,7 @@ def reset_options(options: Any, sea_states: tuple, conditions: tuple, spectra: t
         "sea_state": lambda name, v: one_of(name, v, sea_states),
         "condition": lambda name, v: one_of(name, v, conditions),
         "spectrum": lambda name, v: one_of(name, v, spectra),
-        "hs_m": lambda name, v: real(name, v, 0.0, math.inf, unit="m", low_open=True),
+        "hs_m": lambda name, v: real(name, v, 0.0, MAX_HS_M, unit="m", low_open=True),
         "tp_s": lambda name, v: real(name, v, *TP_RANGE_S, unit="s"),
         "wave_height_m": lambda name, v: real(name, v, 0.0, math.inf, unit="m", low_open=True),
         "wavelength_m": lambda name, v: real(name, v, *WAVELENGTH_RANGE_M, unit="m"),
@@ -224,5 +230,5 @@ def reset_options(options: Any, sea_states: tuple, conditions: tuple, spectra: t
         opts = {**REGULAR_DEFAULTS, **opts}
         steepness = opts["wave_height_m"] / opts["wavelength_m"]
         if steepness > MAX_STEEPNESS:
-            raise ValueError(f"wave_height_m / wavelength_m = {steepness:.3f}: a wave steeper than 1/7 breaks")
+            raise ValueError(f"wave_height_m / wavelength_m = {steepness:.3g}: a wave steeper than 1/7 breaks")
     return opts

@@ -32,6 +32,7 @@ from ..waves import SPECTRA, Sea
 from . import bounds
 from .dynamics import CraftDynamics, craft_dynamics, passive_sigmas, regular_sigmas
 from .sensors import MEASURED_MOTION_CHANNELS, draw_sensor_errors
+from .task import normalising_std
 
 if TYPE_CHECKING:  # the settings import the stepper and the episode draw
     from .settings import EnvSettings
@@ -49,7 +50,8 @@ class EpisodeSetup:
         components: the waves' components with phase 0 (the phases are drawn per episode).
         transfer: their :class:`~aalc_gym.realisations.WaveTransfer`.
         passive_std: the passive craft's standard deviations of bow acceleration (m/s^2) and relative bow
-            motion (m) in these waves, from the frequency domain.
+            motion (m) in these waves, from the frequency domain, each at least its
+            :data:`~aalc_gym.envs.task.STD_FLOOR` (calm seas): the reward's normalisation.
         clearance_m: relative bow motion at which the bow's hard structure touches the water, m.
         parameters: the craft's deviations from the nominal model (docs/model.md section 11).
     """
@@ -187,7 +189,8 @@ def episode_setup(speed_kn: float, condition: str, waves: Sea | tuple[float, flo
     transfer = wave_transfer(dyn.model, dyn.discrete, components.omega_rad_s)
     for array in (*vars(transfer).values(), components.omega_rad_s, components.amplitude_m, components.phase_rad):
         array.setflags(write=False)  # shared by every episode of this setup
-    return EpisodeSetup(speed_kn, condition, dyn, sea, components, transfer, sigmas, float(clearance_m), parameters)
+    return EpisodeSetup(speed_kn, condition, dyn, sea, components, transfer, normalising_std(sigmas),
+                        float(clearance_m), parameters)
 
 
 def _draw(rng: np.random.Generator, choices: tuple):

@@ -15,6 +15,7 @@ import numpy as np
 
 from ..constants import GRAVITY_M_S2
 from .dynamics import CraftDynamics
+from .sensors import TYPICAL_NOISE
 
 OBS_BOUND = 10.0
 """Observations are scaled so that typical values are O(1) and clipped to [-OBS_BOUND, OBS_BOUND]."""
@@ -38,6 +39,20 @@ PRESSURE_ROWS = slice(N_MOTION_STATES, -2)
 REWARD_TERMS = ("accel", "motion", "effort", "contact")
 """The reward's terms, in ``info["reward_terms"]``: -w_a/W (a_B/sigma_a)^2, -w_s/W (s/sigma_s)^2,
 -w_u mean(u^2) and -w_c if the bow touched the water (W = w_a + w_s). They add up to the reward."""
+
+
+STD_FLOOR = (TYPICAL_NOISE["bow_accel_m_s2"][0], TYPICAL_NOISE["rel_bow_motion_m"][0])
+"""The least normalising sigmas of a_B (m/s^2) and s (m): the bow accelerometer's and the bow wave probe's
+typical white noise (0.0075 g, 0.03 m; :data:`~aalc_gym.envs.sensors.TYPICAL_NOISE`), the smallest motion the
+craft's own sensors resolve. In calm seas, whose passive motions fall below it, the ride is measured against
+this instead of against a vanishing passive motion; every Table 2 sea's passive sigmas are far above it (at
+least 1.9 m/s^2 and 0.27 m over 25-50 kn and the three loading conditions)."""
+
+
+def normalising_std(passive_std: tuple[float, float]) -> tuple[float, float]:
+    """The reward's normalising sigmas of a_B (m/s^2) and s (m): the passive craft's ``passive_std``, each at
+    least its :data:`STD_FLOOR`."""
+    return max(float(passive_std[0]), STD_FLOOR[0]), max(float(passive_std[1]), STD_FLOOR[1])
 
 
 @dataclass(frozen=True)

@@ -210,7 +210,7 @@ def test_wrong_action_shape_raises():
         ({"speed_kn": 60.0}, r"speed_kn must be in \[25, 50\] kn, got 60.0"),
         ({"speed_kn": 24.0}, r"speed_kn must be in \[25, 50\] kn, got 24.0"),
         ({"sea_state": 7}, "unknown sea_state 7; valid values: 2, 3, 4"),
-        ({"hs_m": -1.0, "tp_s": 7.0}, r"hs_m must be in \(0, inf\] m, got -1.0"),
+        ({"hs_m": -1.0, "tp_s": 7.0}, r"hs_m must be in \(0, 6\] m, got -1.0"),
         ({"hs_m": 1.0, "tp_s": 0.0}, r"tp_s must be in \[3, 20\] s, got 0.0"),
         ({"hs_m": 1.0}, "hs_m and tp_s go together"),
         ({"condition": "heavy"}, "unknown condition 'heavy'; valid values: design"),

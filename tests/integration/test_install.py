@@ -41,8 +41,11 @@ print(frame.shape, [name for name, module in sys.modules.items() if module is no
     assert result.stdout.strip() == "(320, 640, 3) []"
 
 
-@pytest.mark.parametrize("argv", [["train.py", "--help"], ["evaluate.py", "passive"], ["-m", "aalc_gym", "demo"]])
+@pytest.mark.parametrize("argv", [["train.py", "--timesteps", "8", "--out", "{tmp}"], ["evaluate.py", "passive"],
+                                  ["-m", "aalc_gym", "demo"]])
 def test_a_missing_extra_is_one_line_naming_it(argv, tmp_path):
+    """(Each command's help needs no extra: tests/integration/test_wheel.py runs them on the light install.)"""
+    argv = [a.format(tmp=tmp_path / "run") for a in argv]
     run = "runpy.run_module(argv[1], run_name='__main__')" if argv[0] == "-m" else \
         "runpy.run_path(argv[0], run_name='__main__')"
     code = f"import runpy\nargv = {argv!r}\nsys.argv = argv[1:] if argv[0] == '-m' else argv\n{run}\n"
@@ -50,6 +53,16 @@ def test_a_missing_extra_is_one_line_naming_it(argv, tmp_path):
     assert result.returncode == 1
     line = result.stderr.strip()
     assert "\n" not in line and 'pip install "aalc-gym[' in line, result.stderr
+    assert not (tmp_path / "run").exists()
+
+
+@pytest.mark.parametrize("command", [[], ["demo"], ["passive"], ["compare"], ["train"]])
+def test_every_help_needs_no_extra(command):
+    code = (f"import runpy\nsys.argv = ['python', *{command!r}, '--help']\n"
+            "runpy.run_module('aalc_gym', run_name='__main__')\n")
+    result = run_without_extras(code)
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.startswith(" ".join(["usage: python -m aalc_gym", *command]))
 
 
 def test_message_names_the_extra():

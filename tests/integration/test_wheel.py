@@ -1,6 +1,8 @@
 """The installed commands work outside a clone: a wheel built from the sources, installed into a folder of its own,
 runs ``aalc-gym`` from an empty folder with the repository off the path (the shipped policies, the default
-training configuration and the package's data found in the installed package)."""
+training configuration and the package's data found in the installed package); and installed alone into a fresh
+virtual environment (``pip install`` of the wheel with its dependencies numpy, scipy and gymnasium: the light
+install), it runs the env and every command's help, and with the plots extra ``passive``."""
 
 import importlib.util
 import json
@@ -20,9 +22,12 @@ SOURCES = ("pyproject.toml", "README.md", "LICENSE", "aalc_gym", "agents")
 pytestmark = pytest.mark.slow
 
 
+PIP = [sys.executable, "-m", "pip", "--disable-pip-version-check", "--no-input"]
+
+
 @pytest.fixture(scope="module")
-def installed(tmp_path_factory) -> dict:
-    """The wheel installed into ``site``: the environment to run it in, its console script and an empty folder."""
+def wheel(tmp_path_factory) -> Path:
+    """The wheel built from a copy of the sources."""
     if not all(importlib.util.find_spec(name) for name in ("pip", "setuptools")):
         pytest.skip("building the wheel needs pip and setuptools")
     tmp = tmp_path_factory.mktemp("wheel")
@@ -33,11 +38,17 @@ def installed(tmp_path_factory) -> dict:
             shutil.copytree(source, tmp / "src" / name, ignore=shutil.ignore_patterns("__pycache__"))
         else:
             shutil.copy2(source, tmp / "src" / name)
-    pip = [sys.executable, "-m", "pip", "--disable-pip-version-check", "--no-input"]
-    subprocess.run([*pip, "wheel", "--no-deps", "--no-build-isolation", "--no-index", "-q", "-w", str(tmp / "dist"),
+    subprocess.run([*PIP, "wheel", "--no-deps", "--no-build-isolation", "--no-index", "-q", "-w", str(tmp / "dist"),
                     str(tmp / "src")], check=True, capture_output=True, text=True, timeout=300)
-    (wheel,) = (tmp / "dist").glob("aalc_gym-*.whl")
-    subprocess.run([*pip, "install", "--no-deps", "--no-index", "-q", "--target", str(tmp / "site"), str(wheel)],
+    (built,) = (tmp / "dist").glob("aalc_gym-*.whl")
+    return built
+
+
+@pytest.fixture(scope="module")
+def installed(wheel, tmp_path_factory) -> dict:
+    """The wheel installed into ``site``: the environment to run it in, its console script and an empty folder."""
+    tmp = tmp_path_factory.mktemp("installed")
+    subprocess.run([*PIP, "install", "--no-deps", "--no-index", "-q", "--target", str(tmp / "site"), str(wheel)],
                    check=True, capture_output=True, text=True, timeout=300)
     dependencies = sorted({sysconfig.get_paths()[key] for key in ("purelib", "platlib")})  # this env's packages
     env = {key: value for key, value in os.environ.items() if key != "PYTHONPATH"}
@@ -89,3 +100,48 @@ def test_compare_and_train_from_an_empty_folder(installed):
     assert status["status"] == "complete" and status["timesteps"] >= 512
     assert (installed["cwd"] / "y" / "policy.safetensors").stat().st_size > 0
     assert sorted(p.name for p in installed["cwd"].iterdir()) == ["x", "y"]  # the default paths: under the cwd
+
+
+LIGHT_ENV = """
+import gymnasium as gym
+import numpy as np
+import aalc_gym
+env = gym.make("aalc_gym/JeffBValveRandom-v1")
+env.reset(seed=0)
+_, reward, *_ = env.step(np.ones(env.action_space.shape, np.float32))
+print(np.isfinite(reward), sorted(name for name in __import__("sys").modules if name.split(".")[0] in
+                                  ("agents", "yaml", "matplotlib", "torch")))
+"""
+
+
+def test_the_light_install_runs_the_env_and_every_help(wheel, tmp_path):
+    """A fresh venv, ``pip install`` of the wheel alone (its dependencies from the configured index), then the
+    plots extra's packages: the env and each command's help need no extra; ``passive`` the plots extra only."""
+    subprocess.run([sys.executable, "-m", "venv", str(tmp_path / "venv")], check=True, capture_output=True,
+                   timeout=300)
+    python = str(tmp_path / "venv" / "bin" / "python")
+    pip = [python, "-m", "pip", "--disable-pip-version-check", "--no-input", "install", "-q"]
+    subprocess.run([*pip, str(wheel)], check=True, capture_output=True, text=True, timeout=600)
+    env = {key: value for key, value in os.environ.items() if key != "PYTHONPATH"}
+    (tmp_path / "empty").mkdir()
+
+    def run(*args: str) -> subprocess.CompletedProcess:
+        return subprocess.run([python, *args], cwd=tmp_path / "empty", env=env, capture_output=True, text=True,
+                              timeout=600)
+
+    listed = run("-m", "pip", "list", "--format", "json")
+    names = {p["name"].lower().replace("_", "-") for p in json.loads(listed.stdout)}
+    assert {"aalc-gym", "gymnasium", "numpy", "scipy"} <= names
+    assert not names & {"pyyaml", "matplotlib", "pillow", "torch", "threadpoolctl", "stable-baselines3"}, names
+    ran = run("-c", LIGHT_ENV)
+    assert ran.returncode == 0 and ran.stdout.strip() == "True []", ran.stderr
+    for command in ([], ["demo"], ["passive"], ["compare"], ["train"]):
+        helped = run("-m", "aalc_gym", *command, "--help")
+        assert helped.returncode == 0, helped.stderr
+        assert helped.stdout.startswith(" ".join(["usage: python -m aalc_gym", *command])), helped.stdout
+    missing = run("-m", "aalc_gym", "passive", "--out", "out")
+    assert missing.returncode == 1 and missing.stderr.strip().endswith('pip install "aalc-gym[plots]"')
+    subprocess.run([*pip, f"{wheel}[plots]"], check=True, capture_output=True, text=True, timeout=600)
+    passive = run("-m", "aalc_gym", "passive", "--out", "out")
+    assert passive.returncode == 0, passive.stderr
+    assert (tmp_path / "empty" / "out" / "table2.md").is_file()
