@@ -64,6 +64,12 @@ MAX_WORKERS = 1024
 EPISODE_S = 60.0
 """Length of one comparison episode, s."""
 
+MIN_CONDITION_HS_M = 0.01
+"""Least Hs of a ``--condition``, m. Every cost is a ratio to the passive craft's, which vanishes as Hs^2 once its
+motions fall below the reward's floor (:data:`aalc_gym.envs.task.STD_FLOOR`, the sensors' noise): at Hs 1e-7 m a
+learned policy's small calm-water commands cost 1e11 times the passive craft's, and at 1e-300 m the passive cost
+is 0. The env itself takes any Hs."""
+
 ENV_ID = "aalc_gym/JeffB-v1"
 
 OUTPUT_FILES = ("comparison.md", "comparison.csv", "comparison.json", "episodes.csv", "bow_accel_spectra.png",
@@ -119,8 +125,8 @@ def parse_condition(text: str, row: int) -> Condition:
         raise ValueError(f"condition {text!r}: expected speed_kn/hs_m/tp_s[/loading], e.g. 35/1.2/8/design")
     try:
         speed_kn, hs, tp = (float(p) for p in parts[:3])
-        checked = (speed("speed", speed_kn), real("Hs", hs, 0, 2 * Craft().cushion_height_m, unit="m",
-                                                     low_open=True, high_open=True),
+        checked = (speed("speed", speed_kn), real("Hs", hs, MIN_CONDITION_HS_M, 2 * Craft().cushion_height_m,
+                                                     unit="m", high_open=True),
                    real("Tp", tp, *TP_RANGE_S, unit="s"))
         loading = one_of("loading", parts[3] if len(parts) == 4 else "design", CONDITIONS)
     except ValueError as err:

@@ -30,6 +30,7 @@ quadratic and is left out; the command is clipped to the actuator's range (``Con
 from __future__ import annotations
 
 import json
+from dataclasses import replace
 from pathlib import Path
 
 import gymnasium as gym
@@ -257,11 +258,13 @@ def wave_model(passive: PassiveModel, discrete: DiscreteModel, sea: Sea, taps: i
 
     Returns ``fir`` (n_x + 1, taps): the wave's state increment d_k (first n_x rows) and bow acceleration
     (m/s^2, last row) ~ fir @ history, fitted by spectrum-weighted least squares; and ``ar`` (taps,): the
-    one-step predictor eta_{k+1} ~ ar @ history from the encounter-time autocorrelation of eta_B.
+    one-step predictor eta_{k+1} ~ ar @ history from the encounter-time autocorrelation of eta_B. Both fits are
+    per metre of eta_B, the same at any Hs: they weigh the spectrum's shape at Hs 1 m (whose density does not
+    underflow in a calm sea).
     """
     lo, hi = (f * sea.peak_frequency_rad_s for f in BAND)
     omega = np.linspace(lo, hi, SPECTRUM_POINTS)
-    weight = sea.density(omega) * (omega[1] - omega[0])
+    weight = replace(sea, hs_m=1.0).density(omega) * (omega[1] - omega[0])
     frf = passive.wave_frf(omega)
     cont = discrete.continuous
     increment = discrete.wave_input(frf.omega_e_rad_s, frf.force)

@@ -51,7 +51,8 @@ class ControlModel:
             with eta_B the wave elevation at the bow (m, up).
         weights: the reward's weights.
         passive_std: the passive craft's standard deviations of a_B (m/s^2) and s (m) in the episode's waves,
-            which normalise the reward's motion terms.
+            each at least its floor (:data:`~aalc_gym.envs.task.STD_FLOOR`), which normalise the reward's motion
+            terms.
         clearance_m: relative bow motion at which the bow's hard structure touches the water, m.
         max_steps: steps before the episode is truncated.
         observation_index: index of each named channel in the observation.

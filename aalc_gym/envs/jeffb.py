@@ -99,8 +99,14 @@ class JeffBEnv(gym.Env):
 
         r = -(w_a (a_B / sigma_a)^2 + w_s (s / sigma_s)^2) / (w_a + w_s) - w_u mean(u^2) - w_c contact
 
-    so the passive craft scores about -1 per step and -0.5 means half the passive cost. Bow contact
-    occurs when the relative bow motion uses up the clearance: s > H_c - (trough depth), the craft
+    so the passive craft scores about -1 per step and -0.5 means half the passive cost. Each sigma is at least
+    its floor, the bow accelerometer's and wave probe's typical noise (0.0075 g, 0.03 m;
+    :data:`~aalc_gym.envs.task.STD_FLOOR`; every Table 2 sea's sigmas are 9 times it or more): in calm seas,
+    whose passive motions fall below it, the passive craft scores above -1, tending to 0, and a step of full
+    commands at least -1000 at the default weights on every id. The reward is finite and <= 0 at any accepted
+    sea, the observation in [-10, 10].
+
+    Bow contact occurs when the relative bow motion uses up the clearance: s > H_c - (trough depth), the craft
     settling so that its hard structure rides its cushion height H_c above the wave troughs (paper,
     Figs. 14-15): half the wave height of a regular wave, `trough_depth_ratio` x Hs in an irregular sea
     (default Hs/2, the trough of the significant wave). Waves whose trough depth reaches H_c are refused.
@@ -189,7 +195,7 @@ class JeffBEnv(gym.Env):
     :class:`~aalc_gym.envs.settings.EnvSettings`, and an unknown argument is a TypeError listing the valid ones.
 
     `reset(options=...)` overrides for one episode: `speed_kn`, `condition`, and either irregular waves
-    (the default, `waves="irregular"`) with `sea_state` or `hs_m` (> 0 m) and `tp_s` (3-20 s), and
+    (the default, `waves="irregular"`) with `sea_state` or `hs_m` ((0, 6] m) and `tp_s` (3-20 s), and
     `spectrum`; or `waves="regular"` with `wave_height_m` (> 0 m, default 0.70) and `wavelength_m`
     (10-1000 m, default 49.1; height / length at most 1/7). Options of the other kind of waves are refused.
     `model_parameters`: the episode's true craft, a dict as `ModelParameters.as_dict()` gives (missing keys

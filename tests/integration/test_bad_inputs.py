@@ -188,6 +188,7 @@ for label, options, error, names in [
     ("hs_m=True", {"hs_m": True, "tp_s": 7.0}, TypeError, "hs_m"),
     ("hs_m='1'", {"hs_m": "1", "tp_s": 7.0}, TypeError, "hs_m"),
     ("hs_m=3.2 (above the cushion)", {"hs_m": 3.2, "tp_s": 9.0}, ValueError, "hs_m"),
+    ("hs_m=1e300 (was an OverflowError)", {"hs_m": 1e300, "tp_s": 8.0}, ValueError, "hs_m must be in (0, 6] m"),
     ("tp_s=0.1 (2M wave components)", {"hs_m": 1.0, "tp_s": 0.1}, ValueError, "tp_s"),
     ("tp_s=0", {"hs_m": 1.0, "tp_s": 0.0}, ValueError, "tp_s"),
     ("tp_s=3 at 50 kn over 3600 s (171 000 components)", {"hs_m": 1.0, "tp_s": 3.0, "speed_kn": 50.0}, ValueError,
@@ -218,6 +219,8 @@ for label, options, error, names in [
     ("regular wavelength_m=True", {"waves": "regular", "wavelength_m": True}, TypeError, "wavelength_m"),
     ("regular wave steeper than 1/7", {"waves": "regular", "wave_height_m": 2.5, "wavelength_m": 12.0},
      ValueError, "wave_height_m / wavelength_m"),
+    ("regular wave_height_m=1e300", {"waves": "regular", "wave_height_m": 1e300}, ValueError,
+     "wave_height_m / wavelength_m = 2.04e+298"),
     ("regular with hs_m", {"waves": "regular", "hs_m": 1.0}, ValueError, "hs_m"),
     ("regular with tp_s", {"waves": "regular", "tp_s": 8.0}, ValueError, "tp_s"),
     ("regular with sea_state", {"waves": "regular", "sea_state": 3}, ValueError, "sea_state"),
@@ -243,6 +246,8 @@ for label, options, error, names in [
     long = "3600" in label
     case("reset option", label, lambda tmp, o=options, d=3600.0 if long else 60.0:
          JeffBEnv(max_duration_seconds=d).reset(seed=0, options=o), error, names)
+case("reset option", "hs_m=6.5 with trough_depth_ratio=0 (no cushion limit)", lambda tmp: JeffBEnv(
+    trough_depth_ratio=0.0).reset(seed=0, options={"hs_m": 6.5, "tp_s": 9.0}), ValueError, "hs_m must be in (0, 6] m")
 
 for label, seed, error in [("seed=-1", -1, gym.error.Error), ("seed=1.5", 1.5, gym.error.Error)]:
     case("reset option", label, lambda tmp, s=seed: JeffBEnv().reset(seed=s), error, "Seed")
@@ -531,6 +536,8 @@ for label, argv, names in [
     ("--condition 60/1.2/8", ["--condition", "60/1.2/8"], "speed"),
     ("--condition 35/-1/8", ["--condition", "35/-1/8"], "Hs"),
     ("--condition 35/4/8", ["--condition", "35/4/8"], "Hs"),
+    ("--condition 35/1e-7/8 (calm: costs relative to a vanishing passive cost)", ["--condition", "35/1e-7/8"],
+     "Hs must be in [0.01"),
     ("--condition 35/nan/8", ["--condition", "35/nan/8"], "Hs"),
     ("--condition 35/1.2/8/heavy", ["--condition", "35/1.2/8/heavy"], "loading"),
     ("--run missing", ["--run", "TMP/missing"], "missing"),
