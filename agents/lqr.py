@@ -7,7 +7,11 @@ With the bow acceleration a_B = c_a x (+ a wave part) and the relative bow motio
 
 and the discrete algebraic Riccati equation on (phi, gamma) gives u = -K x. The contact penalty is not
 quadratic and is left out; the command is clipped to the actuator's range (``ControlModel.command_lower``,
-``command_upper``).
+``command_upper``). Clipping lowers the loop's gain, so each design must stay stable with its gain scaled by any
+factor in (0, 1] (:func:`stable_under_saturation`); one that does not, a cheap-control design that only its full
+gain stabilises, is redone with the effort weight doubled until it does (:func:`saturation_safe_gain`). In calm
+seas, where the reward's sigmas are small and effort nearly free, such designs saturated into limit cycles
+(50 times the passive cost at 30 kn, Hs 0.05 m, Tp 5 s); at the Table 2 seas the first design passes.
 
 * :class:`LQR` feeds back the full state only (inertial unit + pressure transducers); the waves are an
   unmeasured disturbance to it.
@@ -68,6 +72,33 @@ a band-limited probe signal are nearly collinear, and an unregularised fit has l
 amplify the difference between a realisation and the spectrum."""
 
 
+GAIN_FACTORS = np.linspace(0.01, 1.0, 100)
+"""The factors on a design's gain at which :func:`stable_under_saturation` checks the closed loop: a clipped
+command is the linear law's times a factor in (0, 1]."""
+
+MAX_EFFORT_DOUBLINGS = 60
+
+
+def stable_under_saturation(phi: np.ndarray, gamma: np.ndarray, gain: np.ndarray) -> bool:
+    """Whether x+ = (phi - f gamma K) x is stable (spectral radius < 1) for every factor f of :data:`GAIN_FACTORS`."""
+    return all(np.abs(np.linalg.eigvals(phi - f * gamma @ gain)).max() < 1 for f in GAIN_FACTORS)
+
+
+def saturation_safe_gain(phi: np.ndarray, gamma: np.ndarray, rows: np.ndarray, effort: float,
+                         rate: float | None = None) -> np.ndarray:
+    """:func:`lqr_gain` (or with ``rate``, :func:`rate_gain`) with the effort weight doubled until the design is
+    :func:`stable_under_saturation` (the rate design on its state augmented with u_{k-1})."""
+    a, b = (phi, gamma) if rate is None else rate_system(phi, gamma)
+    weight = effort
+    for _ in range(MAX_EFFORT_DOUBLINGS):
+        gain = lqr_gain(phi, gamma, rows, weight) if rate is None else rate_gain(phi, gamma, rows, weight, rate)
+        if stable_under_saturation(a, b, gain):
+            return gain
+        weight = max(2 * weight, 1e-9)
+    raise ValueError(f"no effort weight up to 2^{MAX_EFFORT_DOUBLINGS} x {effort:g} gives a design stable under "
+                     f"saturation")
+
+
 def lqr_gain(phi: np.ndarray, gamma: np.ndarray, rows: np.ndarray, effort: float) -> np.ndarray:
     """Gain K of u = -K x minimising sum |rows x|^2 + effort |u|^2 for x+ = phi x + gamma u."""
     q = rows.T @ rows
@@ -86,7 +117,7 @@ class LQR(ModelController):
         gains = []
         for model in models:
             rows, _, effort = model.cost_rows()
-            gains.append(lqr_gain(model.discrete.phi, model.discrete.gamma, rows, effort))
+            gains.append(saturation_safe_gain(model.discrete.phi, model.discrete.gamma, rows, effort))
         self.gains = np.stack(gains)
         self.command_bounds = models[0].command_lower, models[0].command_upper
 
@@ -134,7 +165,7 @@ class ProbeLQR(ModelController):
 
     def solve(self, phi: np.ndarray, gamma: np.ndarray, rows: np.ndarray, effort: float) -> np.ndarray:
         """The gain of the design problem of :func:`probe_system`."""
-        return lqr_gain(phi, gamma, rows, self.effort_scale * effort)
+        return saturation_safe_gain(phi, gamma, rows, self.effort_scale * effort)
 
     def act(self, obs: np.ndarray, env: gym.Env) -> np.ndarray:
         e = single(env)
@@ -196,7 +227,7 @@ class RateProbeLQR(ProbeLQR):
         self.slew = models[0].command_slew_per_step
 
     def solve(self, phi: np.ndarray, gamma: np.ndarray, rows: np.ndarray, effort: float) -> np.ndarray:
-        return rate_gain(phi, gamma, rows, self.effort_scale * effort, self.rate_weight)
+        return saturation_safe_gain(phi, gamma, rows, self.effort_scale * effort, self.rate_weight)
 
     def commands(self, obs: np.ndarray, states: np.ndarray, applied: np.ndarray) -> np.ndarray:
         """The commands (N, n) float32 from the observations, states and last applied commands (N, n): u_{k-1}
@@ -234,14 +265,19 @@ def rate_gain(phi: np.ndarray, gamma: np.ndarray, rows: np.ndarray, effort: floa
     """Gain K of du = -K [z, u_{k-1}] minimising sum |rows z|^2 + effort |u|^2 + rate |du|^2 for
     z+ = phi z + gamma u, u = u_{k-1} + du (the state augmented with the last command)."""
     n_z, n = gamma.shape
-    a = np.block([[phi, gamma], [np.zeros((n, n_z)), np.eye(n)]])
-    b = np.vstack([gamma, np.eye(n)])
+    a, b = rate_system(phi, gamma)
     last = np.hstack([np.zeros((n, n_z)), np.eye(n)])  # u_{k-1} from the augmented state
     q = np.pad(rows.T @ rows, ((0, n), (0, n))) + effort * last.T @ last
     s = effort * last.T
     r = (effort + rate) * np.eye(n)
     p = solve_discrete_are(a, b, q, r, s=s)
     return np.linalg.solve(r + b.T @ p @ b, b.T @ p @ a + s.T)
+
+
+def rate_system(phi: np.ndarray, gamma: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The system on [z, u_{k-1}] with input du: z+ = phi z + gamma (u_{k-1} + du), u_k = u_{k-1} + du."""
+    n_z, n = gamma.shape
+    return np.block([[phi, gamma], [np.zeros((n, n_z)), np.eye(n)]]), np.vstack([gamma, np.eye(n)])
 
 
 def tuned_weights(name: str, plant: str) -> dict[str, float]:

@@ -114,7 +114,8 @@ def test_out_of_range_seas_are_one_line_naming_the_bound(options, bound):
 def test_the_comparison_refuses_a_calm_condition_by_its_bound_and_finishes_at_it(tmp_path):
     """``--condition 35/1e-7/8`` was a LinAlgError from the LQR design after the work began; a comparison's costs
     are ratios to the passive craft's, which vanishes in calm water, so its conditions start at 1 cm. At that
-    bound the clairvoyant bound's solver finishes (it ran for minutes at Hs 0.05-0.1 m) and costs least."""
+    bound and at Hs 0.05 m the clairvoyant bound's solver finishes (it ran for minutes at Hs 0.05-0.1 m) and
+    costs least, and at 0.05 m every classical design costs less than the passive craft."""
     command = [sys.executable, "evaluate.py", "compare", "--sea-time", "3", "--workers", "1"]
     refused = subprocess.run([*command, "--condition", "35/1e-7/8", "--out", str(tmp_path / "refused")], cwd=ROOT,
                              capture_output=True, text=True, timeout=600)
@@ -122,14 +123,17 @@ def test_the_comparison_refuses_a_calm_condition_by_its_bound_and_finishes_at_it
         "condition '35/1e-7/8': Hs must be in [0.01, 3.048) m, got 1e-07")
     assert not (tmp_path / "refused").exists()
     out = tmp_path / "calm"
-    result = subprocess.run([*command, "--condition", "50/0.01/3", "--out", str(out)], cwd=ROOT,
-                            capture_output=True, text=True, timeout=600)
+    result = subprocess.run([*command, "--condition", "50/0.01/3", "--condition", "30/0.05/5", "--out", str(out)],
+                            cwd=ROOT, capture_output=True, text=True, timeout=600)
     assert result.returncode == 0, result.stderr[-2000:]
-    (condition,) = json.loads((out / "comparison.json").read_text())["conditions"]
-    costs = {name: entry["cost"] for name, entry in condition["results"].items()}
-    assert all(np.isfinite(c) for c in costs.values()), costs
-    bound = costs.pop("clairvoyant")
-    assert bound < min(costs.values()), (bound, costs)
+    comparison = json.loads((out / "comparison.json").read_text())
+    for condition in comparison["conditions"]:
+        costs = {name: entry["cost"] for name, entry in condition["results"].items()}
+        assert all(np.isfinite(c) for c in costs.values()), costs
+        bound = costs.pop("clairvoyant")
+        assert bound < min(costs.values()), (bound, costs)
+        if condition["hs_m"] == 0.05:  # no classical design saturates into a limit cycle (lqr: 50, now 0.57)
+            assert max(costs[name] for name in comparison["classical"]) < 1, costs
 
 
 @pytest.mark.parametrize("options", [{"speed_kn": 35.0, "hs_m": 1e-7, "tp_s": 8.0},
@@ -147,3 +151,24 @@ def test_every_classical_design_commands_finitely_in_calm_water(options):
             action = controller.act(obs, env)
             assert np.isfinite(action).all() and (np.abs(action) <= 1).all(), controller.name
             obs, *_ = env.step(action)
+
+
+def test_designs_that_saturation_destabilises_are_redone_and_table_2_designs_are_not():
+    """The plain LQR at 30 kn, Hs 0.05 m, Tp 5 s is stable only at its full gain (a clipped command lowers it: it
+    cost 50 times the passive craft); the saturation-safe design is stable at every factor; at the Table 2 seas
+    (and at Hs 0.1 m) the first design already is, so those designs are unchanged."""
+    from agents.lqr import lqr_gain, probe_model, saturation_safe_gain, stable_under_saturation
+
+    env = JeffBEnv()
+    for options, first_passes in [({"speed_kn": 30.0, "hs_m": 0.05, "tp_s": 5.0}, False),
+                                  ({"speed_kn": 40.0, "hs_m": 0.1, "tp_s": 6.0}, True),
+                                  *(({"speed_kn": v, "sea_state": s}, True) for v in (25.0, 50.0) for s in (2, 4))]:
+        env.reset(seed=0, options=options)
+        model = env.control_model()
+        for phi, gamma, rows, effort in [(model.discrete.phi, model.discrete.gamma, *model.cost_rows()[::2]),
+                                         probe_model(model, 30)]:
+            first = lqr_gain(phi, gamma, rows, effort)
+            assert stable_under_saturation(phi, gamma, first) is first_passes, options
+            safe = saturation_safe_gain(phi, gamma, rows, effort)
+            assert stable_under_saturation(phi, gamma, safe)
+            assert bool((safe == first).all()) is first_passes
