@@ -216,7 +216,7 @@ def test_wrong_action_shape_raises():
         ({"condition": "heavy"}, "unknown condition 'heavy'; valid values: design"),
         ({"spectrum": "pm"}, "unknown spectrum 'pm'; valid values: bretschneider"),
         ({"waves": "tsunami"}, "unknown waves 'tsunami'; valid values: irregular, regular"),
-        ({"waves": "regular", "wave_height_m": -0.5}, r"wave_height_m must be in \(0, inf\] m, got -0.5"),
+        ({"waves": "regular", "wave_height_m": -0.5}, r"wave_height_m must be in \(0, inf\) m, got -0.5"),
         ({"speed": 40}, r"unknown reset option\(s\) \['speed'\]; valid options: speed_kn"),
         ({"hs_m": 3.2, "tp_s": 9.0}, "too high.*1.524 m"),
     ],
