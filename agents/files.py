@@ -76,9 +76,9 @@ MAX_YAML_DEPTH = 32
 @functools.cache
 def plain_loader() -> type[yaml.SafeLoader]:
     """``yaml.safe_load``'s loader without aliases (``*name``: a few hundred bytes of nested aliases stand for
-    billions of values, and no file of this project holds one) and at most :data:`MAX_YAML_DEPTH` deep; also
-    ``files.PlainLoader``. Built on first use: PyYAML comes with the train and plots extras, and the commands'
-    parsers (``python -m aalc_gym --help``) import this module on the core install."""
+    billions of values, and no file of this project holds one) and at most :data:`MAX_YAML_DEPTH` deep. Built
+    on first use: PyYAML comes with the train extra, and the commands' parsers (``python -m aalc_gym --help``)
+    import this module on the core install."""
     import yaml
 
     class PlainLoader(yaml.SafeLoader):
@@ -99,6 +99,7 @@ def plain_loader() -> type[yaml.SafeLoader]:
 
 
 def __getattr__(name: str) -> Any:
+    """``files.PlainLoader``, :func:`plain_loader`'s class (which ``run_layouts`` subclasses)."""
     if name == "PlainLoader":
         return plain_loader()
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
