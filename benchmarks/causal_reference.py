@@ -11,7 +11,8 @@ stationary, unconstrained cost J (minus the reward's quadratic part per step; pa
   clairvoyant bound);
 * the probe LQR simulated through the env, unclipped: ``--seeds`` episodes of ``--sea-time`` seconds in a sea
   ``--hs-scale`` times the row's Hs (its commands far inside the actuator's range; the reward's motion terms
-  are scale-free and its effort term is rescaled by 1 / hs_scale^2), the first ``--burn-in`` seconds unscored,
+  are scale-free, the calm-sea floor on their sigmas undone, and its effort term is rescaled by
+  1 / hs_scale^2), the first ``--burn-in`` seconds unscored,
   as mean and standard error over the seeds, and the ratio to the analytic figure;
 * with ``--clipped``, the same law simulated at the row's own Hs, where the actuator clips it.
 

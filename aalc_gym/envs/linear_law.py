@@ -4,7 +4,9 @@ The law u_k = -K x_k - sum_j F_j eta_B,k-j acts on the true state and the probe'
 the inertial bow motion), as the probe LQR does. The craft is linear in the command and the waves, so a run
 in a sea ``hs_scale`` times lower (where the command stays far inside the actuator's range) gives the
 unclipped cost in the full sea: the reward's motion terms are normalised by the passive sigmas, which scale
-with Hs, and the effort term scales with Hs^2 (docs/model.md section 12).
+with Hs, and the effort term scales with Hs^2 (docs/model.md section 12). Where the lowered sea's passive
+sigmas fall below the reward's floor (:data:`~aalc_gym.envs.task.STD_FLOOR`, e.g. Hs 0.0067 m), the motion terms
+are brought back to the passive sigmas' normalisation.
 """
 
 from __future__ import annotations
@@ -12,6 +14,8 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
+
+from .dynamics import passive_sigmas
 
 
 def run_law(env: Any, seed: int, options: dict, state_gain: np.ndarray, probe_taps: np.ndarray,
@@ -49,4 +53,8 @@ def run_law(env: Any, seed: int, options: dict, state_gain: np.ndarray, probe_ta
             break
     parts = {name: -value / scored for name, value in totals.items()}
     parts["effort"] /= hs_scale**2
+    true = e.control_model(true_plant=True)  # the reward's normalisation: the true craft's sigmas, floored
+    floored = np.array(true.passive_std) / np.array(passive_sigmas(true.passive, true.sea))
+    parts["accel"] *= floored[0] ** 2
+    parts["motion"] *= floored[1] ** 2
     return {"cost": sum(parts.values()), **parts, "contact_steps": contacts, "peak_command": peak}
