@@ -15,7 +15,7 @@ from typing import Any
 
 import numpy as np
 
-from .dynamics import passive_sigmas
+from ..batch_setup import CraftArrays, bow_sigmas
 
 
 def run_law(env: Any, seed: int, options: dict, state_gain: np.ndarray, probe_taps: np.ndarray,
@@ -54,7 +54,7 @@ def run_law(env: Any, seed: int, options: dict, state_gain: np.ndarray, probe_ta
     parts = {name: -value / scored for name, value in totals.items()}
     parts["effort"] /= hs_scale**2
     true = e.control_model(true_plant=True)  # the reward's normalisation: the true craft's sigmas, floored
-    floored = np.array(true.passive_std) / np.array(passive_sigmas(true.passive, true.sea))
+    floored = np.array(true.passive_std) / bow_sigmas(CraftArrays.of([true.passive]), true.sea)[0]
     parts["accel"] *= floored[0] ** 2
     parts["motion"] *= floored[1] ** 2
     return {"cost": sum(parts.values()), **parts, "contact_steps": contacts, "peak_command": peak}

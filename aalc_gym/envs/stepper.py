@@ -38,16 +38,19 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from ..actuators import CommandPath, IdealActuator, clip
-from ..realisations import synthesise
+from ..batch_setup import size_chunks
+from ..realisations import synthesise, synthesise_many
 from .dynamics import CraftDynamics, command_path
 from .episode import Episode
 from .sensors import noise_std
 from .task import (
+    HEAVE_RATE_SCALE_M_S,
     HEAVE_SCALE_M,
     INFO_ROWS,
     N_MOTION_STATES,
     OBS_BOUND,
     OUTPUT_SCALE,
+    PITCH_RATE_SCALE_RAD_S,
     PITCH_SCALE_RAD,
     PRESSURE_ROWS,
     REFERENCE_SPEED_KN,
@@ -67,31 +70,51 @@ N_WAVE_STATES = N_MOTION_STATES
 RECORD_CHANNELS = 6
 """Channels of the record r_k: the first four states' and the two outputs' rows of the observation."""
 
-
-def scaled_outputs(dyn: CraftDynamics) -> np.ndarray:
-    """C_o = Y C D^-1 (2, n_x): Y y - Y w from D x."""
-    return OUTPUT_SCALE * output_matrix(dyn) / observation_scale(dyn)
+EACH_CHUNK = 16
+"""Episodes with set-ups of their own synthesised together: their padded working arrays stay in cache."""
 
 
-def step_matrix(dyn: CraftDynamics) -> np.ndarray:
-    """M (n_x + 2, n_x + 3 + n): [D x_{k+1}, Y y_{k+1}] - r_k from the working column z_k = [o_k, u_k]."""
-    n_x, n_u = dyn.discrete.gamma.shape
-    scale = observation_scale(dyn)
-    a = np.zeros((n_x, n_x + 3 + n_u))
-    a[:, :n_x] = scale[:, None] * dyn.discrete.phi / scale
-    a[:, n_x + 3 :] = scale[:, None] * dyn.discrete.gamma
-    return np.vstack([a, scaled_outputs(dyn) @ a])
+def step_matrices(dynamics: list[CraftDynamics]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Of crafts with ``dynamics``, stacked: the step matrices M (N, n_x + 2, n_x + 3 + n), [D x_{k+1}, Y y_{k+1}] - r_k
+    from the working column z_k = [o_k, u_k]; the scaled outputs C_o = Y C D^-1 (N, 2, n_x), Y y - Y w from D x;
+    and the observation scales D (N, n_x) (:func:`.task.observation_scale`)."""
+    phi = np.stack([d.discrete.phi for d in dynamics])
+    gamma = np.stack([d.discrete.gamma for d in dynamics])
+    n, n_x, n_u = gamma.shape
+    scale = np.empty((n, n_x))
+    scale[:, :N_WAVE_STATES] = observation_scale(dynamics[0])[:N_WAVE_STATES]
+    scale[:, N_WAVE_STATES:] = 1 / np.array([d.max_pressure_pa for d in dynamics])[:, None]
+    c = np.zeros((n, 2, n_x))
+    c[:, 0] = [d.bow_accel for d in dynamics]
+    c[:, 1, :2] = [d.discrete.continuous.bow for d in dynamics]  # s = h - x_B theta + eta_B
+    outputs = OUTPUT_SCALE * c / scale[:, None]
+    a = np.zeros((n, n_x, n_x + 3 + n_u))
+    a[:, :, :n_x] = scale[:, :, None] * phi / scale[:, None]
+    a[:, :, n_x + 3 :] = scale[:, :, None] * gamma
+    return np.concatenate([a, outputs @ a], axis=1), outputs, scale
 
 
 def record_gain(setup) -> np.ndarray:
     """(n, 6) complex: the record r_k's channels per unit phasor of each wave component of ``setup``
-    (an :class:`~aalc_gym.envs.episode.EpisodeSetup`): D d_k on h, theta and their rates, then Y (C d_k + w_{k+1})."""
+    (an :class:`~aalc_gym.envs.episode.EpisodeSetup`): D d_k on h, theta and their rates, then Y (C d_k + w_{k+1})
+    (:func:`record_gains` of one set-up)."""
     transfer, dyn = setup.transfer, setup.dynamics
-    increment, waves = transfer.channels[:, :N_WAVE_STATES], transfer.channels[:, N_WAVE_STATES:]
-    ahead = np.exp(1j * transfer.omega_e_rad_s * dyn.discrete.dt_s)[:, None]  # w at t_{k+1}
-    outputs = increment @ output_matrix(dyn)[:, :N_WAVE_STATES].T + ahead * waves
-    gain = np.hstack([increment * observation_scale(dyn)[:N_WAVE_STATES], outputs * OUTPUT_SCALE[:, 0]])
-    return setup.components.amplitude_m[:, None] * gain
+    outputs = output_matrix(dyn)[:, :N_WAVE_STATES].T
+    return record_gains(transfer.channels[None], transfer.omega_e_rad_s[None], setup.components.amplitude_m[None],
+                        outputs[None], dyn.discrete.dt_s)[0]
+
+
+def record_gains(channels: np.ndarray, omega_e_rad_s: np.ndarray, amplitude_m: np.ndarray, outputs: np.ndarray,
+                 dt_s: float) -> np.ndarray:
+    """:func:`record_gain` of N set-ups from their transfers' ``channels`` (N, J, 6) at encounter frequencies
+    ``omega_e_rad_s`` (N, J) (rad/s), the components' amplitudes (N, J) (m), and the transposed motion columns of
+    their output matrices ``outputs`` (N, 4, 2) (:func:`.task.output_matrix`), at steps of ``dt_s`` (s)."""
+    increment, waves = channels[..., :N_WAVE_STATES], channels[..., N_WAVE_STATES:]
+    ahead = np.exp(1j * omega_e_rad_s * dt_s)[..., None]  # w at t_{k+1}
+    bow = increment @ outputs + ahead * waves
+    scale = np.array([1 / HEAVE_SCALE_M, 1 / PITCH_SCALE_RAD, 1 / HEAVE_RATE_SCALE_M_S, 1 / PITCH_RATE_SCALE_RAD_S])
+    gain = np.concatenate([increment * scale, bow * OUTPUT_SCALE[:, 0]], axis=-1)
+    return amplitude_m[..., None] * gain
 
 
 class BatchStepper:
@@ -146,9 +169,9 @@ class BatchStepper:
         setups = [e.setup for e in episodes]
         shared = all(s.dynamics is setups[0].dynamics for s in setups)
         per_craft = [s.dynamics for s in (setups[:1] if shared else setups)]
-        self._step = _product(_stack([step_matrix(d) for d in per_craft]))
-        outputs = _product(_stack([scaled_outputs(d) for d in per_craft]))
-        scale = np.stack([observation_scale(d) for d in per_craft], axis=1)  # (n_x, N or 1)
+        steps, scaled_outputs, scales = step_matrices(per_craft)
+        self._step, outputs = _product(_stack(steps)), _product(_stack(scaled_outputs))
+        scale = scales.T  # (n_x, N or 1)
         self._state_scale = scale
         # the info from the raw observation's rows: h, theta (deg), rates, dp (Pa), then a_B (g) and s (m)
         info_scale = 1 / scale
@@ -178,6 +201,9 @@ class BatchStepper:
         groups: dict[int, list[int]] = {}
         for i, s in enumerate(setups):
             groups.setdefault(id(s), []).append(i)
+        if len(groups) > 1 and all(s.components.period_s is not None for s in setups):
+            initial[:] = self._synthesise_each(episodes).T
+            groups = {}
         for members in groups.values():
             s = setups[members[0]]
             phases = np.stack([episodes[i].phase_rad for i in members])
@@ -203,6 +229,36 @@ class BatchStepper:
         if self.history_steps:  # before the first step the history holds the first samples
             self._sense(self._history[:, 0])
             self._history[:, 1:] = self._history[:, :1]
+
+    def _synthesise_each(self, episodes: list[Episode]) -> np.ndarray:
+        """Write the records of episodes of irregular seas with set-ups of their own, synthesised together in
+        chunks (:func:`~aalc_gym.realisations.synthesise_many`, their components padded to the chunk's longest);
+        returns their values at t = 0 (N, 6)."""
+        initial = np.empty((self.n, RECORD_CHANNELS))
+        for rows in size_chunks([e.phase_rad.size for e in episodes], EACH_CHUNK):
+            chunk = [episodes[i] for i in rows]
+            count = np.array([e.phase_rad.size for e in chunk])
+            shape = (len(chunk), int(count.max()))
+            omega_e, phases, amplitude = np.zeros(shape), np.zeros(shape), np.zeros(shape)
+            channels = np.zeros(shape + (RECORD_CHANNELS,), complex)
+            start = np.zeros(shape + (RECORD_CHANNELS,), complex)
+            outputs = np.empty((len(chunk), N_WAVE_STATES, 2))
+            for i, (e, size) in enumerate(zip(chunk, count.tolist(), strict=True)):
+                s = e.setup
+                omega_e[i, :size], phases[i, :size] = s.transfer.omega_e_rad_s, e.phase_rad
+                amplitude[i, :size] = s.components.amplitude_m
+                channels[i, :size] = s.transfer.channels
+                start[i, :size, :N_WAVE_STATES] = s.transfer.initial_state
+                outputs[i] = output_matrix(s.dynamics)[:, :N_WAVE_STATES].T
+            start[..., N_WAVE_STATES:] = channels[..., N_WAVE_STATES:]
+            start *= amplitude[..., None]
+            gain = record_gains(channels, omega_e, amplitude, outputs, self.dt_s)
+            period_s = chunk[0].setup.components.period_s
+            assert period_s is not None  # irregular seas
+            out = np.empty(self._record.shape[:2] + (len(rows),), self._record.dtype)
+            initial[rows] = synthesise_many(omega_e, gain, phases, count, self.dt_s, period_s, out, start)
+            self._record[:, :, rows] = out
+        return initial
 
     @property
     def _raw_observation(self) -> np.ndarray:
@@ -362,9 +418,9 @@ def _finite_sum(a: np.ndarray) -> bool:
     return math.isfinite(sum(a.tolist()) if a.ndim == 1 else np.add.reduce(a, axis=None))
 
 
-def _stack(matrices: list[np.ndarray]) -> np.ndarray:
-    """The one shared matrix, or the crafts' matrices stacked (N, ., .)."""
-    return matrices[0] if len(matrices) == 1 else np.stack(matrices)
+def _stack(matrices: np.ndarray) -> np.ndarray:
+    """The one shared matrix of a stack (1, ., .), or the crafts' stacked matrices (N, ., .)."""
+    return matrices[0] if len(matrices) == 1 else matrices
 
 
 def _product(matrix: np.ndarray):

@@ -13,10 +13,10 @@ import numpy as np
 import pytest
 
 import aalc_gym  # noqa: F401  (registers the ids)
+from aalc_gym.constants import GRAVITY_M_S2
 from aalc_gym.craft import CONDITIONS
 from aalc_gym.derivatives import SPEED_RANGE_KN
 from aalc_gym.envs import ENV_IDS, JeffBEnv
-from aalc_gym.envs.dynamics import passive_sigmas
 from aalc_gym.envs.task import OBS_BOUND, STD_FLOOR
 from aalc_gym.presets import SEA_STATES, passive_model
 from aalc_gym.waves import SPECTRA, Sea
@@ -95,7 +95,9 @@ def test_the_floor_is_below_every_table_2_sea():
             model = passive_model(float(speed_kn), condition)
             for hs_m, tp_s in SEA_STATES.values():
                 for spectrum in SPECTRA:
-                    lowest = np.minimum(lowest, passive_sigmas(model, Sea(hs_m, tp_s, spectrum)))
+                    significant = model.significant_values(Sea(hs_m, tp_s, spectrum))
+                    sigmas = significant["bow_accel_g"] * GRAVITY_M_S2 / 4, significant["rel_bow_motion_m"] / 4
+                    lowest = np.minimum(lowest, sigmas)
     assert (lowest > 9 * np.array(STD_FLOOR)).all(), lowest
 
 
