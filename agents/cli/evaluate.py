@@ -171,7 +171,8 @@ def add_compare(subparsers: argparse._SubParsersAction[argparse.ArgumentParser])
                    help=f"the plant every entry runs on: {plants}; or an env id (its actuator, model-error and sensor "
                    "arguments); the clairvoyant bound runs on every plant (on the orifice valve, an estimate)")
     p.add_argument("--condition", action="append", metavar="SPEED/HS/TP[/LOADING]",
-                   help="a condition in kn/m/s instead of the Table 2 ones, e.g. 35/1.2/8/design; repeatable")
+                   help="a condition in kn/m/s instead of the Table 2 ones, e.g. 35/1.2/8/design (Hs from 0.01 m "
+                        "to below twice the cushion height); repeatable")
     p.add_argument("--sea-time", type=checked(lambda v: real("--sea-time", v, step_s(), MAX_SEA_TIME_S, unit="s")),
                    default=DEFAULT_SEA_TIME_S,
                    help="sea time per condition and controller, s (episodes of up to 60 s)")
