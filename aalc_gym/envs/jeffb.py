@@ -103,9 +103,9 @@ class JeffBEnv(gym.Env):
     its floor, the bow accelerometer's and wave probe's typical noise (0.0075 g, 0.03 m;
     :data:`~aalc_gym.envs.task.STD_FLOOR`; every Table 2 sea's sigmas are 9 times it or more): in calm seas,
     whose passive motions fall below it, the passive craft scores above -1, tending to 0, and a step of full
-    commands at least -1000 at the default weights on every id (-724 at worst for +-1 alternating each second,
-    Hs 1e-300 m to the cushion's limit). The reward is finite and <= 0 at any accepted sea, the observation in
-    [-10, 10].
+    commands at least -1e5 at the default weights (the commands' peak gain to a_B and s, against the floor, bounds a
+    step from rest at 3e4 on the nominal crafts; full commands reach -2.1e4 at worst on the ids). The reward is
+    finite and <= 0 at any accepted sea, the observation in [-10, 10].
 
     Bow contact occurs when the relative bow motion uses up the clearance: s > H_c - (trough depth), the craft
     settling so that its hard structure rides its cushion height H_c above the wave troughs (paper,

@@ -24,15 +24,18 @@ from aalc_gym.waves import SPECTRA, Sea
 ROOT = Path(__file__).resolve().parents[2]
 CUSHION_LIMIT_M = 2 * 1.524
 """The largest Hs whose trough (Hs / 2 at the default trough_depth_ratio) stays below the cushion height."""
-MIN_STEP_REWARD = -1000.0
+MIN_STEP_REWARD = -1e5
 """The manual's bound on a step's reward at the default weights, full commands in calm water included."""
 
 
 def full_commands(env: JeffBEnv, steps: int):
-    """Full commands, -1 and +1 in turn for 1 s each (near the craft's heave-pitch resonance): rewards and obs."""
-    ones = np.ones(env.action_space.shape, np.float32)
+    """Full commands, -1 and +1 in turn for 1 s each (near the craft's heave-pitch resonance), every compartment
+    alike for 10 s, then fore and aft opposed for 10 s (pitch), and so on: the rewards and observations."""
+    alike = np.ones(env.action_space.shape, np.float32)
+    opposed = np.where(np.arange(alike.size) % 2, -1, 1).astype(np.float32)
     for k in range(steps):
-        obs, reward, *_ = env.step(ones if (k // 20) % 2 else -ones)
+        command = opposed if (k // 200) % 2 else alike
+        obs, reward, *_ = env.step(command if (k // 20) % 2 else -command)
         yield reward, obs
 
 
@@ -42,9 +45,9 @@ def test_every_sea_from_calm_to_the_cushion_is_refused_by_its_bound_or_well_pose
     accepted = 0
     with warnings.catch_warnings():
         warnings.simplefilter("error")  # no divide-by-zero or overflow on the way
-        for hs in np.logspace(-300, np.log10(CUSHION_LIMIT_M), 40):
+        for seed, hs in enumerate(np.logspace(-300, np.log10(CUSHION_LIMIT_M), 40)):
             try:
-                obs, _ = env.reset(seed=0, options={"hs_m": float(hs), "tp_s": 8.0})
+                obs, _ = env.reset(seed=seed, options={"hs_m": float(hs), "tp_s": 8.0})  # the ids' draws vary
             except ValueError as err:
                 message = str(err)
                 assert "\n" not in message and "hs_m" in message and "cushion height 1.524 m" in message
@@ -174,3 +177,21 @@ def test_designs_that_saturation_destabilises_are_redone_and_table_2_designs_are
             safe = saturation_safe_gain(phi, gamma, rows, effort)
             assert stable_under_saturation(phi, gamma, safe)
             assert bool((safe == first).all()) is first_passes
+
+
+def test_the_reward_bound_follows_from_the_commands_peak_gain():
+    """The manual's -1e5: from rest in calm water, |a_B| and |s| stay below the l1 norms of the impulse responses
+    from the commands (|u| <= 1), so a step costs at most w_a/W (l1_a / floor_a)^2 + w_s/W (l1_s / floor_s)^2 + w_u:
+    below 3e4 for the nominal crafts at 25-50 kn, a third of the bound (the drawn crafts' margin)."""
+    env = JeffBEnv()
+    for speed_kn in (25.0, 37.5, 50.0):
+        for condition in CONDITIONS:
+            env.reset(seed=0, options={"speed_kn": speed_kn, "condition": condition, "hs_m": 1e-300, "tp_s": 8.0})
+            model = env.control_model()
+            response, l1 = model.discrete.gamma, np.zeros(2)
+            for _ in range(3000):  # the slowest mode decays as 0.98^k
+                l1 += np.abs(model.output_rows @ response).sum(axis=1)
+                response = model.discrete.phi @ response
+            shares = np.array(model.weights.output_shares())
+            bound = shares @ (l1 / np.array(STD_FLOOR)) ** 2 + model.weights.effort
+            assert bound < -MIN_STEP_REWARD / 3, (speed_kn, condition, bound)
