@@ -30,8 +30,8 @@ import numpy as np
 import aalc_gym.envs  # noqa: F401  (registers the envs)
 from aalc_gym import causal
 from aalc_gym.envs.linear_law import run_law
-from agents.compare import table2_conditions
-from agents.lqr import ProbeLQR
+from agents.controllers.lqr import ProbeLQR
+from agents.evaluation.rollouts import table2_conditions
 
 
 def main() -> None:

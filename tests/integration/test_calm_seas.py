@@ -146,7 +146,7 @@ def test_the_comparison_refuses_a_calm_condition_by_its_bound_and_finishes_at_it
 def test_every_classical_design_commands_finitely_in_calm_water(options):
     """The designs from the env's control model at calm seas (the LQR's Riccati equation was singular at Hs
     1e-7 m, the probe's wave model at 1e-300 m): finite commands within the bounds."""
-    from agents.classical import classical_controllers
+    from agents.controllers.classical import classical_controllers
 
     env = JeffBEnv(max_duration_seconds=3.0)
     for controller in classical_controllers():
@@ -162,7 +162,7 @@ def test_designs_that_saturation_destabilises_are_redone_and_table_2_designs_are
     """The plain LQR at 30 kn, Hs 0.05 m, Tp 5 s is stable only at its full gain (a clipped command lowers it: it
     cost 50 times the passive craft); the saturation-safe design is stable at every factor; at the Table 2 seas
     (and at Hs 0.1 m) the first design already is, so those designs are unchanged."""
-    from agents.lqr import lqr_gain, probe_model, saturation_safe_gain, stable_under_saturation
+    from agents.controllers.lqr import lqr_gain, probe_model, saturation_safe_gain, stable_under_saturation
 
     env = JeffBEnv()
     for options, first_passes in [({"speed_kn": 30.0, "hs_m": 0.05, "tp_s": 5.0}, False),
