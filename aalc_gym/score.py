@@ -4,7 +4,7 @@ An episode's quadratic cost J is the mean per step of the reward's quadratic par
 the reward without the contact term (the two normalised motion terms and the effort term; dimensionless,
 about 1 for the passive craft, docs/environment.md). On the same waves (the same env arguments, condition and
 episode seed) the passive craft has J_passive and the clairvoyant bound J_bound, the least J any command sequence
-within the actuator's limits reaches knowing the whole episode's waves (``agents/clairvoyant.py``). The score
+within the actuator's limits reaches knowing the whole episode's waves (``agents/controllers/clairvoyant.py``). The score
 
     BNS = (J_passive - J) / (J_passive - J_bound)
 
@@ -14,7 +14,7 @@ entry saw what the bound cannot improve on (another plant, more authority) or it
 
 :func:`reference` reads the passive and bound costs of the comparison's episodes (``data/score_references.json``,
 written by ``python benchmarks/score_references.py``): every Table 2 condition, episode seeds 1000000 to
-1000009 of 60 s, on the plants ``ideal``, ``valve`` and ``valve_slow`` (``agents/plants.py``).
+1000009 of 60 s, on the plants ``ideal``, ``valve`` and ``valve_slow`` (``agents/common/plants.py``).
 """
 
 from __future__ import annotations

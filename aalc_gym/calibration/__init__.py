@@ -87,12 +87,5 @@ def calibrate() -> dict:
     }
 
 
-def main(argv=None) -> dict:
-    """The command line (see :mod:`aalc_gym.calibration.cli`)."""
-    from .cli import main as cli_main
-
-    return cli_main(argv)
-
-
 __all__ = ["FREE_PARAMETERS", "TARGET_RMS_LOG_ERROR", "TARGET_ROWS_2_5_ERROR_PCT", "Bound", "calibrate", "fit",
-           "leave_one_row_out", "main", "row1_diagnostics", "trade_off"]
+           "leave_one_row_out", "row1_diagnostics", "trade_off"]

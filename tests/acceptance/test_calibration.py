@@ -86,7 +86,7 @@ def test_calibration_command_reproduces_the_package_default(tmp_path):
     """``python -m aalc_gym.calibration --out DIR`` writes what the package ships. The fit rounds its parameters
     to 6 significant digits, so another machine's last bits may flip the sixth digit; a flip of every parameter
     of the fits changes the errors by less than 4e-5 relative, hence 1e-4."""
-    calibration.main(["--out", str(tmp_path)])
+    cli.main(["--out", str(tmp_path)])
     written = json.loads((tmp_path / "calibration.json").read_text())
     assert written["free_parameters"].keys() == STORED["free_parameters"].keys()
     for name, p in written["free_parameters"].items():

@@ -126,19 +126,12 @@ BENCHMARKS = {module_name(p): p for p in sorted(ROOT.glob("benchmarks/*.py"))}
 
 
 SIBLINGS = {name.split(".")[-1] for name in BENCHMARKS}
-KNOWN_EDGES = {("aalc_gym.calibration", "aalc_gym.calibration.cli")}
-"""Imports left out of the cycle check, each closing a cycle still to be untangled: the calibration package's
-``main`` imports its command in a function, and the command imports ``calibrate`` from the package."""
 
 
 def test_no_import_cycles():
     """No cycle among the modules of aalc_gym/, agents/ and benchmarks/, counting every import (also those in
-    functions: a cycle there is still a tangle, and a reordering away from a failing import), but
-    :data:`KNOWN_EDGES`."""
+    functions: a cycle there is still a tangle, and a reordering away from a failing import)."""
     graph = import_graph({**MODULES, **BENCHMARKS}, SIBLINGS)
-    for a, b in KNOWN_EDGES:
-        assert b in graph[a], f"{a} no longer imports {b}: drop it from KNOWN_EDGES"
-        graph[a] = graph[a] - {b}
     cycle = find_cycle(graph)
     assert cycle is None, "import cycle: " + " -> ".join(cycle or [])
 
