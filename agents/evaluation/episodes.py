@@ -52,6 +52,8 @@ COLUMNS = ("env_id", "env_version", "plant", "plant_kwargs", "aalc_gym_version",
 
 MAX_BYTES = 64 * 2**20
 """Largest ``episodes.csv`` read (a row is about 400 bytes: 160 000 rows)."""
+MAX_FIELD_CHARS = 4096
+"""Longest field of an ``episodes.csv`` read (the longest written, ``plant_kwargs``, is some 200 characters)."""
 
 
 def versions() -> dict[str, str]:
@@ -107,16 +109,25 @@ def write_episodes(comp: Comparison, path: str | Path) -> None:
 
 def read_episodes(path: str | Path) -> list[dict[str, str]]:
     """The rows of an ``episodes.csv`` (a regular file of at most :data:`MAX_BYTES`), column -> text; ValueError
-    for a file without the :data:`COLUMNS` header or with a row of another length."""
+    for a file without the :data:`COLUMNS` header, with a row of another length, a field longer than
+    :data:`MAX_FIELD_CHARS` or text the csv module cannot read."""
     reader = csv.reader(io.StringIO(read_text(path, MAX_BYTES), newline=""))
-    header = next(reader, None)
-    if header is None or tuple(header) != COLUMNS:
-        raise ValueError(f"{path}: not an {FILE} of this version: the header must be {', '.join(COLUMNS)}")
     rows = []
-    for line, fields in enumerate(reader, start=2):
-        if len(fields) != len(COLUMNS):
-            raise ValueError(f"{path}, line {line}: {len(fields)} fields, the header has {len(COLUMNS)}")
-        rows.append(dict(zip(COLUMNS, fields, strict=True)))
+    try:
+        header = next(reader, None)
+        if header is None or tuple(header) != COLUMNS:
+            raise ValueError(f"{path}: not an {FILE} of this version: the header must be {', '.join(COLUMNS)}")
+        for fields in reader:
+            line = reader.line_num
+            if len(fields) != len(COLUMNS):
+                raise ValueError(f"{path}, line {line}: {len(fields)} fields, the header has {len(COLUMNS)}")
+            longest = max(map(len, fields))
+            if longest > MAX_FIELD_CHARS:
+                raise ValueError(f"{path}, line {line}: a field of {longest} characters, more than the "
+                                 f"{MAX_FIELD_CHARS} a field may have")
+            rows.append(dict(zip(COLUMNS, fields, strict=True)))
+    except csv.Error as err:  # a field above the csv module's limit, a NUL byte, ...
+        raise ValueError(f"{path}, line {reader.line_num}: not CSV ({err})") from None
     return rows
 
 

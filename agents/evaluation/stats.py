@@ -1,8 +1,8 @@
 """Aggregate statistics of bound-normalised scores over runs and conditions, after Agarwal et al. (2021), "Deep
 reinforcement learning at the edge of the statistical precipice" (NeurIPS), computed by their library rliable
 (``pip install "aalc-gym[benchmark]"``): its stratified bootstrap and estimators, and for the probability of
-improvement its formula in one array operation (:func:`improvement`: rliable runs a Mann-Whitney test per task
-and resample, minutes for a comparison's entries).
+improvement its formula by rank sums (:func:`improvement`: rliable runs a Mann-Whitney test per task and resample,
+minutes for a comparison's entries).
 
 A score matrix is (runs, tasks): a task is a comparison condition, a run a training seed of a learned entry or,
 for an entry without several training seeds (a classical design, one learned run), an episode seed. The scores
@@ -46,6 +46,15 @@ CONFIDENCE = 0.95
 """Coverage of the confidence intervals."""
 
 PROFILE_FILE = "performance_profile.png"
+
+MAX_CONTROLLERS = 500
+"""Most controllers (distinct ``controller`` values) an ``episodes.csv`` read for statistics may hold; a comparison
+fields about ten, a leaderboard's plant a few dozen (one per training run)."""
+MAX_CONDITIONS = 500
+"""Most conditions (tasks) it may hold; the comparison runs five (Table 2) or the ``--condition``s given."""
+MAX_RUNS = 10_000
+"""Most runs (training seeds, or episode seeds) of one entry in one condition: 7200 s of sea, the comparison's
+longest, is 120 episodes."""
 
 
 @dataclass(frozen=True)
@@ -149,10 +158,15 @@ def probability_of_improvement(x: Any, y: Any, seed: int = 0, reps: int = DEFAUL
 
 def improvement(x: np.ndarray, y: np.ndarray) -> float:
     """P(X > Y) of two (runs, tasks) matrices: per task the share of run pairs in which X scores above Y, ties
-    half (the Mann-Whitney U statistic over m n, as rliable's ``metrics.probability_of_improvement``, in one
-    array operation instead of a test per task), averaged over the tasks."""
-    above, tied = x[:, None, :] > y[None, :, :], x[:, None, :] == y[None, :, :]
-    return float(np.mean(above.mean(axis=(0, 1)) + 0.5 * tied.mean(axis=(0, 1))))
+    half (the Mann-Whitney U statistic over m n, as rliable's ``metrics.probability_of_improvement``), averaged
+    over the tasks. U is computed from the midranks of the pooled runs, U = R_x - m (m + 1) / 2 (time
+    (m + n) log(m + n) and memory m + n per task, where the pairs' m x n comparison would take m n)."""
+    from scipy.stats import rankdata
+
+    m, n = x.shape[0], y.shape[0]
+    ranks = rankdata(np.concatenate([x, y]), axis=0)  # ties share their mean rank: each tied pair counts half
+    u = ranks[:m].sum(axis=0) - m * (m + 1) / 2
+    return float(np.mean(u / (m * n)))
 
 
 def performance_profile(scores: Mapping[str, Any], path: str | Path | None = None, taus: Sequence[float] | None = None,
@@ -207,19 +221,26 @@ def score_matrices(rows: Sequence[Mapping[str, str]], entries: Mapping[str, str]
     from .episodes import condition_label
 
     entries = entries or {}
-
     cells: dict[str, dict[str, dict[str, list[float]]]] = {}  # entry -> task -> run -> scores
-    tasks: list[str] = []
+    tasks: dict[str, None] = {}  # in first-seen order
+    controllers: set[str] = set()
     for row in rows:
         if row["bns"] == "":
             raise ValueError(f"{row['controller']} in {condition_label(row)}: no bound-normalised score (the "
                              f"comparison ran without the clairvoyant bound)")
         task = condition_label(row)
-        if task not in tasks:
-            tasks.append(task)
+        tasks.setdefault(task)
+        controllers.add(row["controller"])
+        if len(tasks) > MAX_CONDITIONS or len(controllers) > MAX_CONTROLLERS:
+            raise ValueError(f"more than {MAX_CONDITIONS} conditions or {MAX_CONTROLLERS} controllers "
+                             f"({len(tasks)} and {len(controllers)} so far): more than the statistics take")
         entry = cells.setdefault(entries.get(row["controller"], row["controller"]), {})
-        entry.setdefault(task, {}).setdefault(f"{row['training_seed']}/{row['episode_seed']}", []).append(
-            float(row["bns"]))
+        runs = entry.setdefault(task, {})
+        key = f"{row['training_seed']}/{row['episode_seed']}"
+        if key not in runs and len(runs) >= MAX_RUNS:
+            raise ValueError(f"{row['controller']} in {task}: more than {MAX_RUNS} runs (training and episode "
+                             f"seeds): more than the statistics take")
+        runs.setdefault(key, []).append(score(row))
     matrices = {}
     for name, by_task in cells.items():
         missing = [t for t in tasks if t not in by_task]
@@ -235,7 +256,15 @@ def score_matrices(rows: Sequence[Mapping[str, str]], entries: Mapping[str, str]
         if len({len(r) for r in per_run}) != 1:
             raise ValueError(f"{name}: unequal numbers of runs across the conditions ({[len(r) for r in per_run]})")
         matrices[name] = np.array(per_run).T
-    return tasks, matrices
+    return list(tasks), matrices
+
+
+def score(row: Mapping[str, str]) -> float:
+    """A row's ``bns``, a number; ValueError naming its controller otherwise."""
+    try:
+        return float(row["bns"])
+    except ValueError:
+        raise ValueError(f"{row['controller']}: bns must be a number, got {show(row['bns'], 40)}") from None
 
 
 def report(rows: Sequence[Mapping[str, str]], against: str = "probe_lqr", out: str | Path | None = None,

@@ -1,9 +1,12 @@
-"""What a training configuration costs before it runs: the bytes of its rollout or replay buffer and of its
-checkpoints, each bounded, so that a configuration that passes its checks cannot exhaust memory or disk."""
+"""What a training configuration costs before it runs: its policy's parameters, the bytes of its rollout or replay
+buffer and of its checkpoints, each bounded, so that a configuration that passes its checks cannot exhaust memory
+or disk."""
 
 from __future__ import annotations
 
 import math
+
+from aalc_gym.validation import show
 
 MAX_ROLLOUT_BYTES = 256 * 2**20
 """Largest rollout buffer, bytes."""
@@ -74,8 +77,8 @@ def checkpoints(total_timesteps: int, checkpoint_freq_steps: int, n_envs: int) -
 
 
 def check(config, observation_space, action_space) -> None:
-    """Refuse a :class:`~agents.runs.config.TrainConfig` whose rollout or replay buffer or checkpoints exceed their
-    bounds, with the figure, the bound and the setting to change."""
+    """Refuse a :class:`~agents.runs.config.TrainConfig` whose policy (the bound the run-folder loader applies),
+    rollout or replay buffer or checkpoints exceed their bounds, with the figure, the bound and the setting to change."""
     n_obs, n_act = observation_space.shape[0], action_space.shape[0]
     if config.on_policy:
         lstm = 4 * config.n_lstm_layers * config.lstm_hidden_size if config.algo == "ppo_lstm" else 0
@@ -90,7 +93,15 @@ def check(config, observation_space, action_space) -> None:
             raise ValueError(f"buffer_size {config.buffer_size} transitions of {n_obs} observations and {n_act} "
                              f"actions: a replay buffer of {buffer / 2**20:.0f} MiB, more than the "
                              f"{MAX_REPLAY_BYTES / 2**20:.0f} MiB bound; lower buffer_size")
-    each = checkpoint_bytes(policy_parameters(config, observation_space, action_space), n_obs)
+    from .policy_spec import MAX_PARAMETERS
+
+    parameters = policy_parameters(config, observation_space, action_space)
+    if parameters > MAX_PARAMETERS:
+        raise ValueError(f"net_arch {show(list(config.net_arch), 60)}"
+                         + (f", pi_net_arch {show(list(config.pi_net_arch), 60)}" if config.pi_net_arch is not None else "")
+                         + f": a policy of {parameters:.3g} parameters (all its networks), more than the "
+                         f"{MAX_PARAMETERS:.3g} a run folder's policy may have; use fewer or narrower layers")
+    each = checkpoint_bytes(parameters, n_obs)
     count = checkpoints(config.total_timesteps, config.checkpoint_freq_steps, config.n_envs)
     if count > MAX_CHECKPOINTS or count * each > MAX_CHECKPOINT_BYTES:
         allowed = min(MAX_CHECKPOINTS, MAX_CHECKPOINT_BYTES // each)

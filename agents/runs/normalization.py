@@ -14,6 +14,13 @@ from aalc_gym.validation import show
 
 from .policy_spec import _finite, _finite_array
 
+MAX_SCALE = 1e6
+"""Largest factor 1 / sqrt(obs_var + epsilon) by which a normalisation multiplies an observation's departure from
+its mean (VecNormalize's epsilon 1e-8 on a constant channel gives 1e4): a larger one is refused, not run."""
+MAX_CLIP = 1e4
+"""Largest ``clip_obs`` and ``clip_reward`` (VecNormalize's default is 10); a normalised observation stays far
+inside float32's range."""
+
 
 @dataclass(frozen=True)
 class Normalization:
@@ -76,7 +83,9 @@ class Normalization:
 
     @classmethod
     def from_json(cls, data: Any, source: Path) -> Normalization:
-        """Checked: every field present, finite, of its type, variances >= 0, counts and clips > 0."""
+        """Checked: every field present, finite, of its type, variances >= 0, counts and clips > 0, clips at most
+        :data:`MAX_CLIP`, each observation's scale 1 / sqrt(obs_var + epsilon) finite and at most
+        :data:`MAX_SCALE`."""
         names = list(cls.__dataclass_fields__)
         if not isinstance(data, dict) or set(data) != set(names):
             got = sorted(data) if isinstance(data, dict) else type(data).__name__
@@ -100,6 +109,15 @@ class Normalization:
         for name in ("obs_count", "ret_count", "clip_obs", "clip_reward", "epsilon"):
             if not values[name] > 0:
                 raise ValueError(f"{source}: {name} must be > 0, got {values[name]!r}")
+        for name in ("clip_obs", "clip_reward"):
+            if values[name] > MAX_CLIP:
+                raise ValueError(f"{source}: {name} must be at most {MAX_CLIP:g}, got {values[name]!r}")
+        spread = values["obs_var"] + values["epsilon"]
+        if values["norm_obs"] and spread.size and not (np.isfinite(spread).all() and spread.min() >= MAX_SCALE**-2):
+            i = int(np.argmin(np.where(np.isfinite(spread), spread, -1.0)))
+            raise ValueError(f"{source}: obs_var[{i}] + epsilon = {float(spread[i])!r}: the observation would be "
+                             f"scaled by 1/sqrt(obs_var + epsilon): obs_var + epsilon must be finite and at least "
+                             f"{MAX_SCALE**-2:g} (a scale of at most {MAX_SCALE:g})")
         if not 0 < values["gamma"] <= 1:
             raise ValueError(f"{source}: gamma must be in (0, 1], got {values['gamma']!r}")
         return cls(**values)
