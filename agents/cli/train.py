@@ -36,7 +36,7 @@ from ..evaluation.reports import compare_to_files
 from ..evaluation.rollouts import step_s
 from ..runs.config import ALGOS, DEFAULT_CONFIG, LIBRARIES, MAX_TIME_BUDGET_S, TrainConfig, config_path
 from ..runs.lock import locked
-from ..training.sweep import grid_item, sweep
+from ..training.sweep import grid_item, plan, sweep
 from . import checked, rerun
 
 SHIPPED_CONFIGS = ("ppo.yaml", "finetune.yaml", *(f"{algo}.yaml" for algo in ALGOS if algo != "ppo"))
@@ -93,7 +93,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="sea time per condition of the final comparison, s (default: %(default)s; 0 skips it)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar nor progress lines")
     p.add_argument("--tensorboard", action="store_true", help="log to OUT/tensorboard (needs tensorboard)")
-    p.add_argument("--seeds", type=int, nargs="+", help="sweep on Ray Tune: a run per seed in OUT/seed_K")
+    p.add_argument("--seeds", type=checked(lambda v: integer("--seeds", v, 0, 2**31 - 1)), nargs="+",
+                   help="sweep on Ray Tune: a run per seed in OUT/seed_K")
     p.add_argument("--grid", action="append", type=grid_item, metavar="KEY=[V1,...]", help="sweep also over a "
                    "setting, e.g. 'gamma=[0.9, 0.95]' or 'env_kwargs.motion_weight=[1, 2]'; repeatable")
     p.add_argument("--ray-address", help="Ray cluster to sweep on, e.g. auto (default: a local Ray)")
@@ -137,6 +138,10 @@ def run(args: argparse.Namespace) -> None:
                          "or restarts the others")
         if args.init_from:
             parser.error("--init-from applies to one run, not to a sweep")
+        try:
+            plan(config, args.seeds or [seed], dict(args.grid or []))
+        except (TypeError, ValueError) as err:
+            parser.error(str(err))
         with extras.hint(exit=True):  # the sweep extra
             results = sweep(config, args.seeds or [seed], args.out, dict(args.grid or []), args.ray_address,
                             compare_seconds=args.compare_seconds)

@@ -199,6 +199,16 @@ def check_output_folder(folder: str | Path, flag: str = "--out") -> Path:
     return folder
 
 
+def check_apart(source: str | Path, dest: str | Path, source_flag: str, dest_flag: str) -> None:
+    """Refuse writing into ``dest`` when it is the folder ``source`` read from, or one holds the other (links
+    resolved): the source would be replaced, or written into."""
+    a, b = Path(source).resolve(), Path(dest).resolve()
+    if a == b or a.is_relative_to(b) or b.is_relative_to(a):
+        relation = "is" if a == b else "is inside" if a.is_relative_to(b) else "holds"
+        raise ValueError(f"{source_flag} {source} {relation} {dest_flag} {dest} ({a}): writing there would replace "
+                         f"or change what it reads; give another {dest_flag}")
+
+
 @contextlib.contextmanager
 def signals_held() -> Iterator[None]:
     """SIGINT and SIGTERM held back (in the main thread, where the platform can) until the block ends."""

@@ -26,12 +26,15 @@ import dataclasses
 import itertools
 import json
 import logging
+import math
 import os
 import time
 from pathlib import Path
 from typing import Any
 
 import yaml
+
+from aalc_gym.validation import show
 
 from ..common.files import PlainLoader, atomic_path, write_text
 from ..runs.config import TrainConfig
@@ -69,13 +72,20 @@ def grid_item(item: str) -> tuple[str, list]:
     return key, values
 
 
+MAX_TRIALS = 10_000
+"""Most trials (grid points x seeds) of a sweep."""
+
+
 def trials(seeds: list[int], grid: dict[str, list] | None = None) -> list[Trial]:
     """Every grid point (the Cartesian product of ``grid``) with every seed."""
     if not seeds:
         raise ValueError("a sweep needs at least one seed")
     if len(set(seeds)) != len(seeds):
-        raise ValueError(f"seeds must be distinct, got {seeds}")
+        raise ValueError(f"--seeds must be distinct, got {show(seeds, 100)}")
     grid = grid or {}
+    count = math.prod(len(v) for v in grid.values()) * len(seeds)
+    if count > MAX_TRIALS:
+        raise ValueError(f"--seeds and --grid make {count} trials, more than the {MAX_TRIALS} a sweep may have")
     out = []
     for values in itertools.product(*grid.values()):
         overrides = tuple(zip(grid, values, strict=True))
@@ -98,6 +108,22 @@ def apply(config: TrainConfig, overrides) -> TrainConfig:
         else:
             changes[key] = value
     return dataclasses.replace(config, env_kwargs=env_kwargs, **changes)
+
+
+def plan(config: TrainConfig, seeds: list[int], grid: dict[str, list] | None = None) -> list[Trial]:
+    """The :func:`trials` of a sweep, each trial's configuration checked (ValueError or TypeError naming its
+    setting), before anything starts."""
+    todo = trials(seeds, grid)
+    checked: set[tuple] = set()
+    for trial in todo:
+        if trial.overrides not in checked:  # the seeds of a grid point share its configuration
+            try:
+                apply(config, trial.overrides)
+            except (TypeError, ValueError) as err:
+                raise type(err)(f"--grid {', '.join(f'{k}={show(v, 40)}' for k, v in trial.overrides)}: {err}") \
+                    from None
+            checked.add(trial.overrides)
+    return todo
 
 
 def run_trial(config: TrainConfig, trial: Trial, out: str | Path, compare_seconds: float = 0.0) -> dict:
@@ -142,10 +168,10 @@ def sweep(config: TrainConfig, seeds: list[int], out: str | Path, grid: dict[str
     """Run every trial of ``seeds`` x ``grid`` on Ray Tune (a local Ray, or the cluster at ``ray_address``);
     prints each trial as it ends, writes ``DIR/sweep.csv`` and returns one result per trial (in trial
     order) with its ``status``: ``trained``, ``kept`` (finished before) or ``failed`` (with ``error``)."""
+    todo = plan(config, seeds, grid)  # every trial checked before Ray starts
     import ray  # the sweep extra, imported only here
     from ray import tune
 
-    todo = trials(seeds, grid)
     out = Path(out).resolve()
     out.mkdir(parents=True, exist_ok=True)
     os.environ.setdefault("RAY_AIR_NEW_OUTPUT", "0")

@@ -56,6 +56,7 @@ from ..common.files import (
     atomic_path,
     check_no_escaping_links,
     check_output_folder,
+    check_apart,
     clear_folder,
     write_text,
 )
@@ -239,6 +240,8 @@ def train(config: TrainConfig, seed: int, out: str | Path, progress: bool = True
                          f"buffer is not saved); only PPO and RecurrentPPO runs resume")
     if time_budget_s is not None:
         real("--time-budget", time_budget_s, 0, MAX_TIME_BUDGET_S, low_open=True, unit="s")
+    if init_from is not None:
+        check_apart(init_from, out, "--init-from", "--out")
     init = run_folder.load_run(init_from) if init_from is not None else None
     with writing(out, overwrite, resume) as folder:
         return _train(config, seed, folder, progress, tensorboard, resume, init, init_from, time_budget_s, after_eval)

@@ -312,11 +312,12 @@ def main(argv: list[str] | None = None) -> int:
             raise ValueError(f"--time-budget must be in (0, 2592000] s, got {args.time_budget!r}")
         path = args.config or config_path(args.algo or "ppo")
         config = TrainConfig.from_yaml(path, env_id=args.env_id)
-        starting_point(config, SPACES[config.algo])
+        TrainConfig.from_mapping({**config.to_dict(), "total_timesteps": args.timesteps or config.total_timesteps,
+                                  **fields(starting_point(config, SPACES[config.algo]))}, path)  # the first trial
         check_output_folder(args.out)
         if args.out.exists() and any(args.out.iterdir()):
             raise ValueError(f"--out {args.out} is not empty: a study starts in a new or empty folder")
-    except (OSError, ValueError) as err:
+    except (OSError, TypeError, ValueError) as err:
         parser.error(str(err))
     args.out.mkdir(parents=True, exist_ok=True)
     cap = args.timesteps or config.total_timesteps
