@@ -84,3 +84,23 @@ def one_of(name: str, value: Any, valid: tuple) -> Any:
             if v == value:
                 return v
     raise ValueError(f"unknown {name} {show(value)}; valid values: {', '.join(map(str, valid))}")
+
+
+MAX_NUMBER_CHARS = 500
+"""Longest text :func:`number` reads (Python converts at most 4300 digits to an int, slowly near that)."""
+
+
+def number(name: str, text: str) -> int | float:
+    """The number written in ``text``: an int if it reads as one, else a float ("1e-3", "nan" and "inf" too, for
+    the range checks to name); ValueError naming ``name`` for text that is not a number in ASCII (Python's
+    ``int`` and ``float`` would read full-width and other Unicode digits) or longer than
+    :data:`MAX_NUMBER_CHARS`."""
+    stripped = text.strip()
+    if not stripped.isascii() or len(stripped) > MAX_NUMBER_CHARS:
+        raise ValueError(f"{name}: not a number in ASCII digits: {show(text)}")
+    for convert in (int, float):
+        try:
+            return convert(stripped)
+        except ValueError:
+            continue
+    raise ValueError(f"{name}: not a number: {show(text)}")

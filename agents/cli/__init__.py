@@ -12,17 +12,16 @@ T = TypeVar("T")
 
 
 def checked(check: Callable[[float], T]) -> Callable[[str], T]:
-    """An argparse type: the number in the text, integer if it reads as one, passed through ``check`` (one of
-    :mod:`aalc_gym.validation`'s, whose message becomes argparse's)."""
+    """An argparse type: the number in the text (ASCII; integer if it reads as one:
+    :func:`aalc_gym.validation.number`), passed through ``check`` (one of :mod:`aalc_gym.validation`'s, whose
+    message becomes argparse's)."""
+    from aalc_gym.validation import number, show
+
     def parse(text: str) -> T:
-        for convert in (int, float):
-            try:
-                value: float = convert(text)
-                break
-            except ValueError:
-                continue
-        else:
-            raise argparse.ArgumentTypeError(f"not a number: {text!r}")
+        try:
+            value = number("the value", text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"not a number in ASCII digits: {show(text)}") from None
         try:
             return check(value)
         except (TypeError, ValueError) as err:

@@ -114,7 +114,7 @@ def run_compare(args: argparse.Namespace) -> str:
     try:
         conditions = [parse_condition(text, i + 1) for i, text in enumerate(args.condition or [])]
         controllers = default_controllers(args.run, trust_pickle=args.trust_pickle, algo=args.algo, plant=args.plant)
-    except (OSError, ValueError) as err:  # a bad --condition, a run folder that cannot be opened
+    except (OSError, ValueError) as err:  # a bad --condition, a run folder that cannot be opened, --algo alone
         args.parser.error(str(err))
     try:
         comp = compare(controllers, conditions or table2_conditions(), args.sea_time, progress=True,
@@ -138,8 +138,7 @@ def add_compare(subparsers: argparse._SubParsersAction[argparse.ArgumentParser])
     from aalc_gym.envs import ENV_KWARGS
 
     from ..common.plants import PLANTS
-    from ..evaluation.comparison import DEFAULT_SEA_TIME_S, MAX_SEA_TIME_S
-    from ..evaluation.rollouts import step_s
+    from ..evaluation.comparison import DEFAULT_SEA_TIME_S, MAX_SEA_TIME_S, MIN_SEA_TIME_S
 
     p = subparsers.add_parser(
         "compare", help="passive, LQR, probe LQR, learned policies and the clairvoyant bound, Table 2 conditions",
@@ -167,7 +166,8 @@ def add_compare(subparsers: argparse._SubParsersAction[argparse.ArgumentParser])
                    "arguments); the clairvoyant bound runs on every plant (on the orifice valve, an estimate)")
     p.add_argument("--condition", action="append", metavar="SPEED/HS/TP[/LOADING]",
                    help="a condition in kn/m/s instead of the Table 2 ones, e.g. 35/1.2/8/design; repeatable")
-    p.add_argument("--sea-time", type=checked(lambda v: real("--sea-time", v, step_s(), MAX_SEA_TIME_S, unit="s")),
+    p.add_argument("--sea-time", type=checked(lambda v: real("--sea-time", v, MIN_SEA_TIME_S, MAX_SEA_TIME_S,
+                                                              unit="s")),
                    default=DEFAULT_SEA_TIME_S,
                    help="sea time per condition and controller, s (episodes of up to 60 s)")
     add_workers(p)

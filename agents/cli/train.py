@@ -31,9 +31,8 @@ from aalc_gym import extras
 from aalc_gym.validation import integer, real
 
 from ..common.files import DiskFullError
-from ..evaluation.comparison import DEFAULT_SEA_TIME_S, MAX_SEA_TIME_S
+from ..evaluation.comparison import DEFAULT_SEA_TIME_S, MAX_SEA_TIME_S, MIN_SEA_TIME_S
 from ..evaluation.reports import compare_to_files
-from ..evaluation.rollouts import step_s
 from ..runs.config import ALGOS, DEFAULT_CONFIG, LIBRARIES, MAX_TIME_BUDGET_S, TrainConfig, config_path
 from ..runs.lock import locked
 from ..training.sweep import grid_item, plan, sweep
@@ -53,8 +52,8 @@ def config_file(text: str) -> Path:
 
 
 def compare_seconds(value: float) -> float:
-    """``--compare-seconds``: 0 (no comparison) or a sea time of at least one control step."""
-    return 0.0 if value == 0 else real("--compare-seconds", value, step_s(), MAX_SEA_TIME_S, unit="s")
+    """``--compare-seconds``: 0 (no comparison) or a sea time the comparison takes."""
+    return 0.0 if value == 0 else real("--compare-seconds", value, MIN_SEA_TIME_S, MAX_SEA_TIME_S, unit="s")
 
 
 def time_budget(value: float) -> float:

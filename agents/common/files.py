@@ -224,11 +224,13 @@ def signals_held() -> Iterator[None]:
 
 @contextlib.contextmanager
 def temporary_folder(beside: Path) -> Iterator[Path]:
-    """A new empty folder beside the path ``beside`` (hidden, named after it), removed with what it still holds
-    when the block ends; running out of space raises :class:`DiskFullError` naming ``beside``."""
+    """A new empty folder beside the path ``beside`` (hidden, named after it and this process's id), removed with
+    what it still holds when the block ends; running out of space raises :class:`DiskFullError` naming
+    ``beside``. Such folders left by a process that no longer runs (killed) are removed first."""
+    remove_stale(beside)
     folder = None
     try:
-        folder = Path(tempfile.mkdtemp(prefix=f".{beside.name}.", suffix=".tmp", dir=beside.parent))
+        folder = Path(tempfile.mkdtemp(prefix=f".{beside.name}.{os.getpid()}.", suffix=".tmp", dir=beside.parent))
         os.chmod(folder, 0o777 & ~_UMASK)
         yield folder
     except Exception as err:
@@ -239,19 +241,50 @@ def temporary_folder(beside: Path) -> Iterator[Path]:
             shutil.rmtree(folder, ignore_errors=True)
 
 
+def remove_stale(beside: Path) -> None:
+    """Remove the temporary folders of :func:`temporary_folder` beside ``beside`` whose process has ended (a
+    SIGKILL, or a SIGTERM during a write, leaves one; the files it replaces are whole either way)."""
+    prefix = f".{beside.name}."
+    with contextlib.suppress(FileNotFoundError):
+        for entry in beside.parent.iterdir():
+            pid = entry.name[len(prefix):].split(".", 1)[0]
+            if (entry.name.startswith(prefix) and entry.name.endswith(".tmp") and pid.isascii() and pid.isdigit()
+                    and not _running(int(pid)) and entry.is_dir() and not entry.is_symlink()):
+                shutil.rmtree(entry, ignore_errors=True)
+
+
+def _running(pid: int) -> bool:
+    """Whether a process of id ``pid`` runs (ours or another user's)."""
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except (PermissionError, OverflowError):
+        return True
+    return True
+
+
 @contextlib.contextmanager
 def staged_files(folder: str | Path) -> Iterator[Path]:
-    """A temporary folder inside ``folder`` to write a set of files to; on success they replace their namesakes
-    in ``folder`` together (each in one rename, signals held until the last is in place), else none does.
-    Running out of space raises :class:`DiskFullError`."""
+    """A temporary folder inside ``folder`` to write a set of files to (also in sub-folders); on success they
+    replace their namesakes in ``folder`` together (each in one rename, signals held until the last is in
+    place), else none does. A sub-folder of ``folder`` that is a symbolic link or a file is refused before any
+    file is replaced. Running out of space raises :class:`DiskFullError`."""
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
     with temporary_folder(folder / ".staged") as stage:
         yield stage
+        files = sorted(p.relative_to(stage) for p in stage.rglob("*") if not p.is_dir())
+        for sub in sorted({a for p in files for a in p.parents} - {Path(".")}):
+            target = folder / sub
+            if target.is_symlink() or (target.exists() and not target.is_dir()):
+                raise ValueError(f"{target} is a symbolic link or a file: refusing to write the files of {sub} "
+                                 f"there")
         with signals_held():
-            for path in sorted(stage.iterdir()):
-                os.chmod(path, 0o666 & ~_UMASK)
-                os.replace(path, folder / path.name)
+            for name in files:
+                os.chmod(stage / name, 0o666 & ~_UMASK)
+                (folder / name).parent.mkdir(parents=True, exist_ok=True)
+                os.replace(stage / name, folder / name)
 
 
 def replace_folder(source: Path, dest: Path) -> None:

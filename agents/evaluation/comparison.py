@@ -38,10 +38,15 @@ from ..common.plants import describe, differences, plant_kwargs
 from ..common.progress import ProgressLog
 from ..controllers.controller import Controller
 from ..runs.config import COMPARE_SEED
-from .rollouts import ENV_ID, EPISODE_S, Condition, Records, rollouts, step_s
+from .rollouts import ENV_ID, EPISODE_S, Condition, Records, rollouts
 
 DEFAULT_SEA_TIME_S = 600.0
 """Sea time per condition and controller, s (10 episodes of 60 s)."""
+
+MIN_SEA_TIME_S = 1.0
+"""Least sea time per condition and controller, s: 20 control steps, over which every significant value (4
+sigma) is defined; figures from so short a time are for smoke tests (one step gives sigmas of 0 and NaN
+changes)."""
 
 MAX_SEA_TIME_S = 7200.0
 """Most sea time per condition and controller, s: the records of 4 controllers, about 150 MB."""
@@ -117,7 +122,7 @@ def compare(controllers: list[Controller], conditions: list[Condition], sea_time
     names = [c.name for c in controllers]
     if len(set(names)) != len(names):
         raise ValueError(f"controller names must be distinct, got {names}")
-    sea_time_s = real("sea_time_s", sea_time_s, step_s(), MAX_SEA_TIME_S, unit="s")
+    sea_time_s = real("sea_time_s", sea_time_s, MIN_SEA_TIME_S, MAX_SEA_TIME_S, unit="s")
     plant_args = plant_kwargs(plant)
     trained_elsewhere = {}
     for c in controllers:
@@ -177,6 +182,9 @@ def default_controllers(runs: list[str | Path] | None = None, trust_pickle: bool
     from ..runs.run_layouts import algo_key
 
     plant_kwargs(plant)  # first, so that a bad plant is refused before any run is read
+    if algo is not None and not runs:
+        raise ValueError(f"--algo {algo!r} names the algorithm of the --run folders: give --run DIR (the shipped "
+                         f"policies record their own)")
     if runs is None:
         learned = [SB3Policy.from_run(PRETRAINED_DIR, name="ppo"),
                    SB3Policy.from_run(PRETRAINED_IMITATION_PPO_DIR, name="imitation_ppo")]

@@ -10,6 +10,7 @@ from dataclasses import asdict
 from pathlib import Path
 from typing import Any
 
+from ..common import markdown
 from ..common.files import staged_files
 from ..common.plants import describe
 from .comparison import DEFAULT_SEA_TIME_S, Comparison, compare, default_controllers
@@ -87,7 +88,7 @@ def _best_classical_json(comp: Comparison, i: int) -> dict | None:
 def to_markdown(comp: Comparison) -> str:
     with_bound = "clairvoyant" in comp.controllers
     head = ["Row", "Condition", "Controller", *(h for h, _ in METRICS.values()), *(["Cut share"] * with_bound)]
-    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    rows = []
     for i, cond in enumerate(comp.conditions):
         best = comp.best_classical(i)
         entries = [(name, f"{name} (bound)" if name in comp.bounds else name) for name in comp.controllers]
@@ -96,14 +97,14 @@ def to_markdown(comp: Comparison) -> str:
             change = comp.change_pct(i, name) if name != "passive" else {}
             cells = []
             for key, (_, fmt) in METRICS.items():
-                cell = fmt.format(values[key])
+                text = fmt.format(values[key])
                 if key in change and math.isfinite(change[key]) and key in PHYSICAL:
-                    cell += f" ({change[key]:+.0f}%)"
-                cells.append(cell)
+                    text += f" ({change[key]:+.0f}%)"
+                cells.append(text)
             if with_bound:
                 cells.append(f"{comp.cut_share(i, name):.2f}")
-            lines.append(f"| {cond.row} | {cond.label} | {label} | " + " | ".join(cells) + " |")
-    return "\n".join(lines) + "\n"
+            rows.append([cond.row, cond.label, label, *cells])
+    return "\n".join(markdown.table(head, rows)) + "\n"
 
 
 def write_csv(comp: Comparison, path: Path) -> None:
@@ -142,7 +143,7 @@ def write_outputs(comp: Comparison, out: str | Path) -> str:
         note += (" On this plant the clairvoyant plan is made on the linearised valve: its replay estimates the "
                  "optimum, it is not a bound, so no cut share.")
     for name, diff in comp.trained_elsewhere.items():
-        note += f"\n\n{name} was trained on another plant, run here in its own observation layout: {describe(diff)}."
+        note += f"\n\n{markdown.cell(name)} was trained on another plant, run here in its own observation layout: {describe(diff)}."
     note += "\n\n"
     with staged_files(out) as stage:  # a set of files replaced together, never followed through a link
         (stage / "comparison.md").write_text(note + table)

@@ -21,7 +21,7 @@ from aalc_gym.envs.bounds import TP_RANGE_S, speed
 from aalc_gym.envs.control import ControlModel
 from aalc_gym.presets import SEA_STATES
 from aalc_gym.table2 import RUNS
-from aalc_gym.validation import integer, one_of, real
+from aalc_gym.validation import integer, number, one_of, real
 
 from ..controllers.controller import Controller, batch, single
 
@@ -67,7 +67,7 @@ def parse_condition(text: str, row: int) -> Condition:
     if len(parts) not in (3, 4):
         raise ValueError(f"condition {text!r}: expected speed_kn/hs_m/tp_s[/loading], e.g. 35/1.2/8/design")
     try:
-        speed_kn, hs, tp = (float(p) for p in parts[:3])
+        speed_kn, hs, tp = (number(name, p) for name, p in zip(("speed", "Hs", "Tp"), parts[:3], strict=True))
         checked = (speed("speed", speed_kn), real("Hs", hs, 0, 2 * Craft().cushion_height_m, unit="m",
                                                      low_open=True, high_open=True),
                    real("Tp", tp, *TP_RANGE_S, unit="s"))

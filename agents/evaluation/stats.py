@@ -37,6 +37,7 @@ import numpy as np
 from aalc_gym.extras import hint
 from aalc_gym.validation import integer, show
 
+from ..common import markdown
 from ..common.files import staged_files
 
 DEFAULT_REPS = 2000
@@ -277,11 +278,12 @@ def report(rows: Sequence[Mapping[str, str]], against: str = "probe_lqr", out: s
     if against not in matrices:
         raise ValueError(f"against {against!r}: not an entry of the comparison; entries: {', '.join(matrices)}")
     stats = aggregates(matrices, seed, reps)
-    lines = [f"{len(tasks)} conditions; 95% stratified-bootstrap intervals ({reps} resamples, seed {seed})", "",
-             f"| entry | runs | IQM | optimality gap | P(entry > {against}) |", "|---|---|---|---|---|"]
+    rows = []
     for name, matrix in matrices.items():
         better = probability_of_improvement(matrix, matrices[against], seed, reps)
-        lines.append(f"| {name} | {matrix.shape[0]} | {stats[name].iqm} | {stats[name].optimality_gap} | {better} |")
+        rows.append([name, matrix.shape[0], stats[name].iqm, stats[name].optimality_gap, better])
+    lines = [f"{len(tasks)} conditions; 95% stratified-bootstrap intervals ({reps} resamples, seed {seed})", "",
+             *markdown.table(["entry", "runs", "IQM", "optimality gap", f"P(entry > {against})"], rows)]
     if out is not None:
         with staged_files(out) as stage:
             performance_profile(matrices, stage / PROFILE_FILE, seed=seed, reps=reps)
