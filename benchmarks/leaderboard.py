@@ -1,14 +1,17 @@
 """The benchmark page: every entry's bound-normalised score (BNS) with confidence intervals, on each plant.
 
-    python benchmarks/leaderboard.py                         # docs/benchmark.md from the stored runs
+    python benchmarks/leaderboard.py                         # reports/benchmark/benchmark.md from the stored runs
+    python benchmarks/leaderboard.py --out docs              # the repository's docs/benchmark.md, refreshed
     python benchmarks/leaderboard.py --plants ideal --sea-time 60 --out /tmp/board   # a quick look
-    python benchmarks/leaderboard.py --retrain sac --seeds 0 1 2     # train those runs first (5 min each)
+    python benchmarks/leaderboard.py --retrain sac --seeds 0 1 2 --runs runs/board   # train those runs first
+                                                             # (5 min each), into --runs, named always
 
 Entries, on every plant: the passive craft, the classical designs of
 :func:`agents.controllers.classical.classical_controllers`,
 the shipped policies (``ppo``, ``imitation_ppo``), every run folder under ``--runs`` (``RUNS/<plant>/<algo>_seed<k>``,
 as ``--retrain`` writes them: ``train.py --algo ALGO --time-budget`` on the plant's training id; one entry per
-algorithm, its seeds pooled) and the clairvoyant bound. Each plant is compared six times on the comparison's
+algorithm, its seeds pooled) and the clairvoyant bound (``--retrain`` trains into the ``--runs`` given: the stored runs, ``agents/benchmark``,
+are replaced only if that is named). Each plant is compared six times on the comparison's
 held-out episode seeds (:func:`agents.evaluation.comparison.compare`): at the Table 2 conditions; at them with the
 sensor noise
 at 1, 2 and 4 times its documented figures (the plants' own sensors are exact); at them with a true craft drawn
@@ -16,7 +19,9 @@ per episode off the nominal one (``model_error_band`` 0.2: every controller desi
 the bound on the true craft); and at
 the held-out conditions (:data:`aalc_gym.envs.HELD_OUT`: 47.5 and 50 kn, sea state 3, the JONSWAP spectrum). The
 statistics are those of :mod:`agents.evaluation.stats` (rliable's IQM, optimality gap and stratified bootstrap, seeded).
-Writes ``OUT/benchmark.md``, ``OUT/benchmark/episodes_<plant>.csv`` (every episode, :mod:`agents.evaluation.episodes`;
+Every argument is checked before anything runs. Writes, together once every figure is computed (a failure leaves
+the earlier files as they were; default ``OUT``: ``reports/benchmark`` in the working folder), ``OUT/benchmark.md``,
+``OUT/benchmark/episodes_<plant>.csv`` (every episode, :mod:`agents.evaluation.episodes`;
 suffixed as :data:`VARIANTS` for the others) and
 ``OUT/benchmark/profile_<plant>.png``; for the stored runs, the learning curves of ``benchmarks/learning_curves.py``
 (``OUT/benchmark/learning_curves_<plant>.csv`` and ``.png``: every checkpoint scored on the first four episodes of
@@ -36,17 +41,20 @@ from pathlib import Path
 import numpy as np
 
 from aalc_gym.presets import SEA_STATES
-from agents.cli import add_workers
+from aalc_gym.validation import integer, real
+from agents.cli import add_workers, checked
+from agents.common import markdown
+from agents.common.files import check_output_folder, staged_files
 from agents.common.plants import PLANTS
 from agents.controllers.clairvoyant import Clairvoyant
 from agents.controllers.classical import classical_controllers
 from agents.controllers.controller import Controller, Passive, with_env
 from agents.controllers.policy import PRETRAINED_DIR, PRETRAINED_IMITATION_PPO_DIR, SB3Policy
-from agents.evaluation.comparison import DEFAULT_SEA_TIME_S, compare
+from agents.evaluation.comparison import DEFAULT_SEA_TIME_S, MAX_SEA_TIME_S, MIN_SEA_TIME_S, compare
 from agents.evaluation.episodes import COLUMNS, episode_rows
 from agents.evaluation.rollouts import Condition, table2_conditions
 from agents.evaluation.stats import aggregates, performance_profile, probability_of_improvement, score_matrices
-from agents.runs.config import TrainConfig, config_path
+from agents.runs.config import MAX_TIME_BUDGET_S, TrainConfig, config_path
 from agents.runs.run_folder import read_status
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
@@ -63,6 +71,10 @@ LONG_FACTOR = 3
 """An ``ENTRY_long`` run's cap of steps, in caps of ``ENTRY``'s configuration (its learning-rate schedule
 stretches with it)."""
 TUNED = ROOT / "agents" / "tuned"
+DEFAULT_OUT = Path("reports") / "benchmark"
+"""The output folder without ``--out``, in the working folder (``--out docs`` refreshes the repository's page)."""
+MAX_REPS = 20_000
+"""Most bootstrap resamples per estimate (``--reps``; the default is 2000)."""
 HELD_IN_ID = "aalc_gym/JeffBTrainHeldIn-v1"
 """The training id without the held-out conditions (:data:`aalc_gym.envs.HELD_OUT`)."""
 TRAIN_IDS = {"ideal": "aalc_gym/JeffBTrain-v1", "valve": "aalc_gym/JeffBValveRandom-v1"}
@@ -152,18 +164,17 @@ def table(plant: str, rows: list[dict], variants: dict[str, list[dict]], pool: d
     contact: dict[str, list[float]] = {}
     for r in rows:
         contact.setdefault(pool.get(r["controller"], r["controller"]), []).append(float(r["contact_fraction"]))
-    lines = ["| Controller | Information used | Training budget | To BNS 0.9 | Runs | BNS IQM [95% CI] | "
-             "Optimality gap | Worst-row BNS | P(> probe LQR) | Contact | "
-             + " | ".join(VARIANTS[s][0] for s in variants) + " |", "|---|" * (10 + len(variants))]
+    head = ["Controller", "Information used", "Training budget", "To BNS 0.9", "Runs", "BNS IQM [95% CI]",
+            "Optimality gap", "Worst-row BNS", "P(> probe LQR)", "Contact", *(VARIANTS[s][0] for s in variants)]
+    cells = []
     for name, m in matrices.items():
         better = probability_of_improvement(m, matrices["probe_lqr"], seed, reps)
-        info = information(name, plant)
-        lines.append(f"| {name} | {info} | {budget(folders.get(name, []))} | {to_target.get(name, '-')} | "
-                     f"{m.shape[0]} | {stats[name].iqm} | "
-                     f"{stats[name].optimality_gap} | {m.mean(axis=0).min():.3f} | {better} | "
-                     f"{np.mean(contact[name]):.4f} | " + " | ".join(str(o[name].iqm) for o in other.values()) + " |")
-    per_row = ["| Controller | " + " | ".join(tasks) + " |", "|---|" + "---|" * len(tasks)]
-    per_row += [f"| {name} | " + " | ".join(f"{v:.3f}" for v in m.mean(axis=0)) + " |" for name, m in matrices.items()]
+        cells.append([name, information(name, plant), budget(folders.get(name, [])), to_target.get(name, "-"),
+                      m.shape[0], stats[name].iqm, stats[name].optimality_gap, f"{m.mean(axis=0).min():.3f}", better,
+                      f"{np.mean(contact[name]):.4f}", *(o[name].iqm for o in other.values())])
+    lines = markdown.table(head, cells)
+    per_row = markdown.table(["Controller", *tasks], [[name, *(f"{v:.3f}" for v in m.mean(axis=0))]
+                                                     for name, m in matrices.items()])
     performance_profile(matrices, out / f"profile_{plant}.png", seed=seed, reps=reps)
     return "\n".join(lines) + "\n\nMean BNS per condition:\n\n" + "\n".join(per_row) + "\n"
 
@@ -229,35 +240,87 @@ def retrain(algo: str, plant: str, seeds: list[int], runs: Path, seconds: float)
                         "--overwrite"], cwd=ROOT, check=True)
 
 
-def main(argv: list[str] | None = None) -> int:
+def arguments(argv: list[str] | None) -> argparse.Namespace:
+    """The command's arguments, every one checked (argparse's one-line error) before anything runs."""
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
                                      formatter_class=argparse.ArgumentDefaultsHelpFormatter)
     parser.add_argument("--plants", nargs="+", default=["ideal", "valve"], choices=sorted(TRAIN_IDS))
-    parser.add_argument("--sea-time", type=float, default=DEFAULT_SEA_TIME_S, help="sea time per condition, s")
-    parser.add_argument("--runs", type=Path, default=RUNS, help="the stored run folders, RUNS/<plant>/<algo>_seed<k>")
-    parser.add_argument("--retrain", choices=ALGORITHMS, help="train this algorithm's --seeds first, on each plant")
-    parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2], help="training seeds of --retrain")
-    parser.add_argument("--budget", type=float, default=argparse.SUPPRESS,
+    parser.add_argument("--sea-time", default=DEFAULT_SEA_TIME_S, help="sea time per condition, s",
+                        type=checked(lambda v: real("--sea-time", v, MIN_SEA_TIME_S, MAX_SEA_TIME_S, unit="s")))
+    parser.add_argument("--runs", type=Path, default=argparse.SUPPRESS, help="the stored run folders, "
+                        f"RUNS/<plant>/<algo>_seed<k> (default: {RUNS}; with --retrain, to be given)")
+    parser.add_argument("--retrain", choices=ALGORITHMS, help="train this algorithm's --seeds first, on each plant, "
+                        "into --runs")
+    parser.add_argument("--seeds", type=checked(lambda v: integer("--seeds", v, 0, 2**31 - 1)), nargs="+",
+                        default=[0, 1, 2], help="training seeds of --retrain")
+    parser.add_argument("--budget", default=argparse.SUPPRESS,
+                        type=checked(lambda v: real("--budget", v, 0, MAX_TIME_BUDGET_S, low_open=True, unit="s")),
                         help=f"wall time per training run of --retrain, s (default: {BUDGET_S:g}; for an ENTRY_long "
                         f"entry {LONG_BUDGET_S:g})")
-    parser.add_argument("--bootstrap-seed", type=int, default=0)
-    parser.add_argument("--reps", type=int, default=2000, help="bootstrap resamples")
+    parser.add_argument("--bootstrap-seed", type=checked(lambda v: integer("--bootstrap-seed", v, 0, 2**32 - 1)),
+                        default=0)
+    parser.add_argument("--reps", type=checked(lambda v: integer("--reps", v, 1, MAX_REPS)), default=2000,
+                        help="bootstrap resamples")
     add_workers(parser)
-    parser.add_argument("--out", type=Path, default=ROOT / "docs", help="folder of benchmark.md")
+    parser.add_argument("--out", type=Path, default=DEFAULT_OUT, help="folder of benchmark.md (--out docs: the "
+                        "repository's page)")
     args = parser.parse_args(argv)
-    budget = getattr(args, "budget", None)
-    if budget is not None and not budget > 0:
-        parser.error(f"--budget must be > 0 s, got {budget}")
+    args.budget = getattr(args, "budget", None)
+    if len(set(args.plants)) != len(args.plants):
+        parser.error(f"--plants: each plant once, got {' '.join(args.plants)}")
+    if len(set(args.seeds)) != len(args.seeds):
+        parser.error(f"--seeds: each seed once, got {' '.join(map(str, args.seeds))}")
+    if args.retrain and not hasattr(args, "runs"):
+        parser.error(f"--retrain trains into --runs: give the folder (--runs {RUNS.relative_to(ROOT)} replaces the "
+                     f"stored runs)")
+    args.runs = getattr(args, "runs", RUNS)
+    if not args.retrain and not args.runs.is_dir():
+        parser.error(f"--runs {args.runs}: no such folder")
     try:
+        check_output_folder(args.out)
         for plant in args.plants if args.retrain not in (None, "dagger") else []:
             train_arguments(args.retrain, plant)
-    except ValueError as err:
-        parser.error(f"--retrain: {err}")
+    except (OSError, ValueError) as err:
+        parser.error(f"--retrain: {err}" if isinstance(err, ValueError) and args.retrain else str(err))
+    return args
+
+
+def plant_section(plant: str, args: argparse.Namespace, data: Path) -> list[str]:
+    """The page's lines of ``plant``: its comparisons run, their episodes, profile and learning curves written
+    into ``data``."""
+    controllers, pool, folders = entries(plant, args.runs)
+    conditions = table2_conditions()
+    comp = compare(controllers, conditions, args.sea_time, progress=True, plant=plant, workers=args.workers)
+    rows = episode_rows(comp)
+    variants = {suffix: episode_rows(compare(with_env(entries(plant, args.runs)[0], env), where or conditions,
+                                             args.sea_time, progress=True, plant=plant, workers=args.workers))
+                for suffix, (_, env, where) in VARIANTS.items()}
+    for suffix, part in {"": rows, **variants}.items():
+        write_rows(part, data / f"episodes_{plant}{suffix}.csv")
+    trained = learned_runs(plant, args.runs)
+    to_target = {}
+    if trained:  # the checkpoints' scores on the first curve episodes of each Table 2 row
+        points = score_rows(plant, trained, CURVE_EPISODES, workers=args.workers)
+        curve = curves(points, args.bootstrap_seed, args.reps)
+        write_curves(points, curve, data, plant)
+        to_target = {algo: reached(c) for algo, c in curve.items()}
+    section = table(plant, rows, variants, pool, folders, to_target, data, args.bootstrap_seed, args.reps)
+    elsewhere = ", ".join(sorted(comp.trained_elsewhere))
+    where = f"Trained on another plant (run here in their own observation layout): {elsewhere}." if elsewhere \
+        else "Every learned entry was trained on this plant."
+    lines = [f"## Plant: {plant} ({PLANTS[plant] or 'the ideal actuator'})", "", where, "", section,
+             f"![performance profile](benchmark/profile_{plant}.png)", ""]
+    if trained:
+        lines += [f"![learning curves](benchmark/learning_curves_{plant}.png)", ""]
+    print(section, flush=True)
+    return lines
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = arguments(argv)
     for plant in args.plants:
         if args.retrain:
-            retrain(args.retrain, plant, args.seeds, args.runs, budget or default_budget(args.retrain))
-    data = args.out / "benchmark"
-    data.mkdir(parents=True, exist_ok=True)
+            retrain(args.retrain, plant, args.seeds, args.runs, args.budget or default_budget(args.retrain))
     threads = os.environ.get("OPENBLAS_NUM_THREADS")
     text = ["# Benchmark", "", "Made by `" + (f"OPENBLAS_NUM_THREADS={threads} " if threads else "")
             + "python benchmarks/leaderboard.py "
@@ -276,7 +339,7 @@ def main(argv: list[str] | None = None) -> int:
             f"runs trained without them (on `{HELD_IN_ID}`); the other runs' training ids draw these speeds and sea "
             "states, so for them only the spectrum is new.", "",
             "To add an entry: a learned one is a run folder `agents/benchmark/<plant>/<algo>_seed<k>` (`--retrain "
-            "ALGO --seeds K ...` trains it: `train.py --algo ALGO --time-budget 300` on the plant's training id, "
+            "ALGO --seeds K --runs agents/benchmark ...` trains it: `train.py --algo ALGO --time-budget 300` on the plant's training id, "
             f"{', '.join(f'`{i}` for {p}' for p, i in TRAIN_IDS.items())}), with `ALGO` one of "
             f"{', '.join(ALGORITHMS)} (`ALGO_tuned`: `--config agents/tuned/ALGO.yaml`, the hyperparameters "
             "`python -m agents.training.tune` chose, its command and budget in the file's header; `ALGO_heldin`: on "
@@ -284,35 +347,15 @@ def main(argv: list[str] | None = None) -> int:
             f"{LONG_BUDGET_S:g} s and {LONG_FACTOR} times its cap of steps; `ENTRY_sbx`: entry `ENTRY` trained by "
             "SBX, in JAX, `--library sbx`); a classical design is "
             "one of `agents.controllers.classical.classical_controllers`. Then "
-            "rerun the command above.", ""]
-    for plant in args.plants:
-        controllers, pool, folders = entries(plant, args.runs)
-        conditions = table2_conditions()
-        comp = compare(controllers, conditions, args.sea_time, progress=True, plant=plant, workers=args.workers)
-        rows = episode_rows(comp)
-        variants = {suffix: episode_rows(compare(with_env(entries(plant, args.runs)[0], env), where or conditions,
-                                                 args.sea_time, progress=True, plant=plant, workers=args.workers))
-                    for suffix, (_, env, where) in VARIANTS.items()}
-        for suffix, part in {"": rows, **variants}.items():
-            write_rows(part, data / f"episodes_{plant}{suffix}.csv")
-        trained = learned_runs(plant, args.runs)
-        to_target = {}
-        if trained:  # the checkpoints' scores on the first curve episodes of each Table 2 row
-            points = score_rows(plant, trained, CURVE_EPISODES, workers=args.workers)
-            curve = curves(points, args.bootstrap_seed, args.reps)
-            write_curves(points, curve, data, plant)
-            to_target = {algo: reached(c) for algo, c in curve.items()}
-        section = table(plant, rows, variants, pool, folders, to_target, data, args.bootstrap_seed, args.reps)
-        elsewhere = ", ".join(sorted(comp.trained_elsewhere))
-        where = f"Trained on another plant (run here in their own observation layout): {elsewhere}." if elsewhere \
-            else "Every learned entry was trained on this plant."
-        text += [f"## Plant: {plant} ({PLANTS[plant] or 'the ideal actuator'})", "", where, "", section,
-                 f"![performance profile](benchmark/profile_{plant}.png)", ""]
-        if trained:
-            text += [f"![learning curves](benchmark/learning_curves_{plant}.png)", ""]
-        print(section, flush=True)
-    (args.out / "benchmark.md").write_text("\n".join(text))
-    print(f"wrote {args.out / 'benchmark.md'}")
+            "rerun the command above (with `--out docs` it refreshes the repository's page; without `--out`, the "
+            "page goes to `reports/benchmark/`).", ""]
+    with staged_files(args.out) as stage:  # written together once all is computed, else not at all
+        data = stage / "benchmark"
+        data.mkdir()
+        for plant in args.plants:
+            text += plant_section(plant, args, data)
+        (stage / "benchmark.md").write_text("\n".join(text))
+    print(f"wrote {args.out / 'benchmark.md'} and {args.out / 'benchmark'}/")
     return 0
 
 

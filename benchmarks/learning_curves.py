@@ -15,7 +15,8 @@ stratified-bootstrap interval (:func:`agents.evaluation.stats.aggregates`), at t
 mean
 seconds. The steps and seconds to BNS 0.9 are those of the first checkpoint whose IQM reaches 0.9.
 
-Writes ``OUT/learning_curves_<plant>.csv`` (one row per run, checkpoint and Table 2 row) and
+Writes (default ``OUT``: ``reports/benchmark``) ``OUT/learning_curves_<plant>.csv`` (one row per run, checkpoint and
+Table 2 row) and
 ``OUT/learning_curves_<plant>.png`` (BNS against steps and against seconds, the intervals as bands) and prints
 each algorithm's curve and its steps and seconds to 0.9. Deterministic for the same run folders.
 """
@@ -202,7 +203,8 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--runs", type=Path, default=RUNS, help="the stored run folders, RUNS/<plant>/<algo>_seed<k>")
     p.add_argument("--episodes", type=int, default=4, help="reference episodes (60 s) per Table 2 row, 1-10")
     add_workers(p)
-    p.add_argument("--out", type=Path, default=ROOT / "docs" / "benchmark", help="folder of the CSV and the plot")
+    p.add_argument("--out", type=Path, default=Path("reports") / "benchmark",
+                   help="folder of the CSV and the plot (--out docs/benchmark: the repository's page's)")
     args = p.parse_args(argv)
     if not 1 <= args.episodes <= len(references()["seeds"]):
         p.error(f"--episodes must be 1 to {len(references()['seeds'])}, got {args.episodes}")
