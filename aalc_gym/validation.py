@@ -104,3 +104,14 @@ def number(name: str, text: str) -> int | float:
         except ValueError:
             continue
     raise ValueError(f"{name}: not a number: {show(text)}")
+
+
+def argument_number(text: str) -> int | float:
+    """An argparse type: :func:`number` of the text, its range checked where it is used;
+    ``argparse.ArgumentTypeError`` (argparse's one-line error) for text that is not a number."""
+    import argparse
+
+    try:
+        return number("the value", text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a number in ASCII digits: {show(text)}") from None

@@ -10,8 +10,8 @@ Entries, on every plant: the passive craft, the classical designs of
 :func:`agents.controllers.classical.classical_controllers`,
 the shipped policies (``ppo``, ``imitation_ppo``), every run folder under ``--runs`` (``RUNS/<plant>/<algo>_seed<k>``,
 as ``--retrain`` writes them: ``train.py --algo ALGO --time-budget`` on the plant's training id; one entry per
-algorithm, its seeds pooled) and the clairvoyant bound (``--retrain`` trains into the ``--runs`` given: the stored runs, ``agents/benchmark``,
-are replaced only if that is named). Each plant is compared six times on the comparison's
+algorithm, its seeds pooled) and the clairvoyant bound (``--retrain`` trains into the ``--runs`` given: the stored
+runs, ``agents/benchmark``, are replaced only if that is named). Each plant is compared six times on the comparison's
 held-out episode seeds (:func:`agents.evaluation.comparison.compare`): at the Table 2 conditions; at them with the
 sensor noise
 at 1, 2 and 4 times its documented figures (the plants' own sensors are exact); at them with a true craft drawn
@@ -339,7 +339,8 @@ def main(argv: list[str] | None = None) -> int:
             f"runs trained without them (on `{HELD_IN_ID}`); the other runs' training ids draw these speeds and sea "
             "states, so for them only the spectrum is new.", "",
             "To add an entry: a learned one is a run folder `agents/benchmark/<plant>/<algo>_seed<k>` (`--retrain "
-            "ALGO --seeds K --runs agents/benchmark ...` trains it: `train.py --algo ALGO --time-budget 300` on the plant's training id, "
+            "ALGO --seeds K --runs agents/benchmark ...` trains it: `train.py --algo ALGO --time-budget 300` on the "
+            "plant's training id, "
             f"{', '.join(f'`{i}` for {p}' for p, i in TRAIN_IDS.items())}), with `ALGO` one of "
             f"{', '.join(ALGORITHMS)} (`ALGO_tuned`: `--config agents/tuned/ALGO.yaml`, the hyperparameters "
             "`python -m agents.training.tune` chose, its command and budget in the file's header; `ALGO_heldin`: on "

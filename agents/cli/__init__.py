@@ -13,15 +13,12 @@ T = TypeVar("T")
 
 def checked(check: Callable[[float], T]) -> Callable[[str], T]:
     """An argparse type: the number in the text (ASCII; integer if it reads as one:
-    :func:`aalc_gym.validation.number`), passed through ``check`` (one of :mod:`aalc_gym.validation`'s, whose
+    :func:`aalc_gym.validation.argument_number`), passed through ``check`` (one of :mod:`aalc_gym.validation`'s, whose
     message becomes argparse's)."""
-    from aalc_gym.validation import number, show
+    from aalc_gym.validation import argument_number
 
     def parse(text: str) -> T:
-        try:
-            value = number("the value", text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"not a number in ASCII digits: {show(text)}") from None
+        value = argument_number(text)
         try:
             return check(value)
         except (TypeError, ValueError) as err:

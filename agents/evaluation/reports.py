@@ -143,7 +143,8 @@ def write_outputs(comp: Comparison, out: str | Path) -> str:
         note += (" On this plant the clairvoyant plan is made on the linearised valve: its replay estimates the "
                  "optimum, it is not a bound, so no cut share.")
     for name, diff in comp.trained_elsewhere.items():
-        note += f"\n\n{markdown.cell(name)} was trained on another plant, run here in its own observation layout: {describe(diff)}."
+        note += (f"\n\n{markdown.cell(name)} was trained on another plant, run here in its own observation layout: "
+                 f"{describe(diff)}.")
     note += "\n\n"
     with staged_files(out) as stage:  # a set of files replaced together, never followed through a link
         (stage / "comparison.md").write_text(note + table)

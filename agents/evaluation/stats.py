@@ -35,7 +35,7 @@ from typing import Any
 import numpy as np
 
 from aalc_gym.extras import hint
-from aalc_gym.validation import integer, show
+from aalc_gym.validation import argument_number, integer, show
 
 from ..common import markdown
 from ..common.files import staged_files
@@ -250,10 +250,10 @@ def score_matrices(rows: Sequence[Mapping[str, str]], entries: Mapping[str, str]
         seeds = {key.split("/")[0] for runs in by_task.values() for key in runs}
         per_run = []
         for task in tasks:
-            runs: dict[str, list[float]] = {}
+            pooled: dict[str, list[float]] = {}
             for key, values in by_task[task].items():
-                runs.setdefault(key.split("/")[0] if len(seeds) > 1 else key, []).extend(values)
-            per_run.append([float(np.mean(v)) for _, v in sorted(runs.items())])
+                pooled.setdefault(key.split("/")[0] if len(seeds) > 1 else key, []).extend(values)
+            per_run.append([float(np.mean(v)) for _, v in sorted(pooled.items())])
         if len({len(r) for r in per_run}) != 1:
             raise ValueError(f"{name}: unequal numbers of runs across the conditions ({[len(r) for r in per_run]})")
         matrices[name] = np.array(per_run).T
@@ -278,12 +278,12 @@ def report(rows: Sequence[Mapping[str, str]], against: str = "probe_lqr", out: s
     if against not in matrices:
         raise ValueError(f"against {against!r}: not an entry of the comparison; entries: {', '.join(matrices)}")
     stats = aggregates(matrices, seed, reps)
-    rows = []
+    entry_rows = []
     for name, matrix in matrices.items():
         better = probability_of_improvement(matrix, matrices[against], seed, reps)
-        rows.append([name, matrix.shape[0], stats[name].iqm, stats[name].optimality_gap, better])
+        entry_rows.append([name, matrix.shape[0], stats[name].iqm, stats[name].optimality_gap, better])
     lines = [f"{len(tasks)} conditions; 95% stratified-bootstrap intervals ({reps} resamples, seed {seed})", "",
-             *markdown.table(["entry", "runs", "IQM", "optimality gap", f"P(entry > {against})"], rows)]
+             *markdown.table(["entry", "runs", "IQM", "optimality gap", f"P(entry > {against})"], entry_rows)]
     if out is not None:
         with staged_files(out) as stage:
             performance_profile(matrices, stage / PROFILE_FILE, seed=seed, reps=reps)
@@ -298,8 +298,8 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("episodes", help="episodes.csv of evaluate.py compare")
     parser.add_argument("--against", default="probe_lqr", help="the entry of P(entry > against)")
     parser.add_argument("--out", help=f"folder for {PROFILE_FILE} (default: none written)")
-    parser.add_argument("--seed", type=int, default=0, help="the bootstrap's seed")
-    parser.add_argument("--reps", type=int, default=DEFAULT_REPS, help="bootstrap resamples")
+    parser.add_argument("--seed", type=argument_number, default=0, help="the bootstrap's seed")
+    parser.add_argument("--reps", type=argument_number, default=DEFAULT_REPS, help="bootstrap resamples")
     parser.add_argument("--entry", action="append", default=[], metavar="NAME=CONTROLLER,CONTROLLER,...",
                         help="pool the controllers (training runs) into one entry NAME; repeatable")
     args = parser.parse_args(argv)

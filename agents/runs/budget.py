@@ -78,7 +78,8 @@ def checkpoints(total_timesteps: int, checkpoint_freq_steps: int, n_envs: int) -
 
 def check(config, observation_space, action_space) -> None:
     """Refuse a :class:`~agents.runs.config.TrainConfig` whose policy (the bound the run-folder loader applies),
-    rollout or replay buffer or checkpoints exceed their bounds, with the figure, the bound and the setting to change."""
+    rollout or replay buffer or checkpoints exceed their bounds, with the figure, the bound and the setting to
+    change."""
     n_obs, n_act = observation_space.shape[0], action_space.shape[0]
     if config.on_policy:
         lstm = 4 * config.n_lstm_layers * config.lstm_hidden_size if config.algo == "ppo_lstm" else 0
@@ -97,8 +98,8 @@ def check(config, observation_space, action_space) -> None:
 
     parameters = policy_parameters(config, observation_space, action_space)
     if parameters > MAX_PARAMETERS:
-        raise ValueError(f"net_arch {show(list(config.net_arch), 60)}"
-                         + (f", pi_net_arch {show(list(config.pi_net_arch), 60)}" if config.pi_net_arch is not None else "")
+        actor = "" if config.pi_net_arch is None else f", pi_net_arch {show(list(config.pi_net_arch), 60)}"
+        raise ValueError(f"net_arch {show(list(config.net_arch), 60)}{actor}"
                          + f": a policy of {parameters:.3g} parameters (all its networks), more than the "
                          f"{MAX_PARAMETERS:.3g} a run folder's policy may have; use fewer or narrower layers")
     each = checkpoint_bytes(parameters, n_obs)

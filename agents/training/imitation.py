@@ -36,7 +36,7 @@ import yaml
 from stable_baselines3 import PPO
 from stable_baselines3.common.vec_env import VecNormalize
 
-from aalc_gym.validation import integer
+from aalc_gym.validation import argument_number, integer, real
 
 from ..common.files import write_text
 from ..common.progress import ProgressLog
@@ -176,7 +176,7 @@ def fit(policy, obs: torch.Tensor, target: torch.Tensor, optimizer: torch.optim.
 
 
 def main(argv=None) -> None:
-    from ..evaluation.comparison import DEFAULT_SEA_TIME_S
+    from ..evaluation.comparison import DEFAULT_SEA_TIME_S, MAX_SEA_TIME_S, MIN_SEA_TIME_S
     from ..evaluation.reports import compare_to_files
 
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -185,17 +185,20 @@ def main(argv=None) -> None:
     p.add_argument("--env-id", help="Gymnasium id to imitate on (default: from the config)")
     p.add_argument("--teacher", default=DEFAULT_TEACHER, help="the classical design imitated, with its weights "
                    "for the configuration's plant (default: %(default)s; e.g. rate_probe_lqr, probe_mpc)")
-    p.add_argument("--seed", type=int, default=0, help="seed (default: 0)")
-    p.add_argument("--rounds", type=int, default=ROUNDS, help="DAgger rounds (default: %(default)s)")
-    p.add_argument("--episodes", type=int, default=EPISODES, help="episodes per round (default: %(default)s)")
-    p.add_argument("--epochs", type=int, default=EPOCHS,
+    p.add_argument("--seed", type=argument_number, default=0, help="seed (default: 0)")
+    p.add_argument("--rounds", type=argument_number, default=ROUNDS, help="DAgger rounds (default: %(default)s)")
+    p.add_argument("--episodes", type=argument_number, default=EPISODES,
+                   help="episodes per round (default: %(default)s)")
+    p.add_argument("--epochs", type=argument_number, default=EPOCHS,
                    help="passes over the data after each round (default: %(default)s)")
     p.add_argument("--out", default="runs/imitation", help="run folder (default: %(default)s)")
     p.add_argument("--overwrite", action="store_true", help="clear a non-empty --out first")
-    p.add_argument("--compare-seconds", type=float, default=DEFAULT_SEA_TIME_S,
+    p.add_argument("--compare-seconds", type=argument_number, default=DEFAULT_SEA_TIME_S,
                    help="sea time per condition of the final comparison, s (default: %(default)s; 0 skips it)")
     args = p.parse_args(argv)
     try:
+        if args.compare_seconds != 0:  # checked before the imitation, which takes minutes
+            real("--compare-seconds", args.compare_seconds, MIN_SEA_TIME_S, MAX_SEA_TIME_S, unit="s")
         config = TrainConfig.from_yaml(args.config, env_id=args.env_id)
         out = imitate(config, args.seed, args.out, args.rounds, args.episodes, args.epochs, args.overwrite,
                       teacher=args.teacher)

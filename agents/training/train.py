@@ -54,9 +54,9 @@ from aalc_gym.validation import real
 
 from ..common.files import (
     atomic_path,
+    check_apart,
     check_no_escaping_links,
     check_output_folder,
-    check_apart,
     clear_folder,
     write_text,
 )

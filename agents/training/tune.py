@@ -37,7 +37,7 @@ import numpy as np
 import yaml
 
 from aalc_gym import extras
-from aalc_gym.validation import integer
+from aalc_gym.validation import argument_number, integer
 
 from ..common.files import check_output_folder, write_text
 from ..common.plants import plant_kwargs
@@ -290,13 +290,15 @@ def main(argv: list[str] | None = None) -> int:
     source.add_argument("--algo", choices=sorted(SPACES), help="tune the shipped ALGO.yaml (default: ppo)")
     source.add_argument("--config", type=Path, help="tune this configuration (its algo one of --algo's)")
     parser.add_argument("--env-id", help="Gymnasium id to train on (default: the configuration's)")
-    parser.add_argument("--trials", type=int, default=12, help="trials, the first the configuration as it stands")
-    parser.add_argument("--time-budget", type=float, default=120.0, help="wall time of training per trial, s")
-    parser.add_argument("--timesteps", type=int, help="steps per trial at most, and the tuned file's "
+    parser.add_argument("--trials", type=argument_number, default=12,
+                        help="trials, the first the configuration as it stands")
+    parser.add_argument("--time-budget", type=argument_number, default=120.0, help="wall time of training per trial, s")
+    parser.add_argument("--timesteps", type=argument_number, help="steps per trial at most, and the tuned file's "
                         "total_timesteps (default: the configuration's)")
-    parser.add_argument("--prune-warmup", type=int, help="steps of a trial before it can be pruned (default: "
+    parser.add_argument("--prune-warmup", type=argument_number,
+                        help="steps of a trial before it can be pruned (default: "
                         f"{WARMUP_SHARE:g} of its cap)")
-    parser.add_argument("--sampler-seed", type=int, default=0)
+    parser.add_argument("--sampler-seed", type=argument_number, default=0)
     parser.add_argument("--out", type=Path, required=True, help="new or empty folder of the study")
     args = parser.parse_args(argv)
     with extras.hint(exit=True):  # without the tune extra: one line naming it
