@@ -4,7 +4,8 @@ An episode's quadratic cost J is the mean per step of the reward's quadratic par
 the reward without the contact term (the two normalised motion terms and the effort term; dimensionless,
 about 1 for the passive craft, docs/environment.md). On the same waves (the same env arguments, condition and
 episode seed) the passive craft has J_passive and the clairvoyant bound J_bound, the least J any command sequence
-within the actuator's limits reaches knowing the whole episode's waves (``agents/controllers/clairvoyant.py``). The score
+within the actuator's limits reaches knowing the whole episode's waves (``agents/controllers/clairvoyant.py``).
+The score
 
     BNS = (J_passive - J) / (J_passive - J_bound)
 
