@@ -43,7 +43,9 @@ def real(name: str, value: Any, low: float = -math.inf, high: float = math.inf, 
          low_open: bool = False, high_open: bool = False, allow_inf: bool = False) -> float:
     """``value`` as a float if it is a real number (not a bool) in the interval from ``low`` to ``high`` (open
     at an end if ``low_open`` / ``high_open``), finite unless ``allow_inf``; ``unit`` is for the message."""
-    interval = f"{'(' if low_open else '['}{low:g}, {high:g}{')' if high_open else ']'}{' ' + unit if unit else ''}"
+    opening = "(" if low_open or (math.isinf(low) and not allow_inf) else "["
+    closing = ")" if high_open or (math.isinf(high) and not allow_inf) else "]"  # inf itself refused: open
+    interval = f"{opening}{low:g}, {high:g}{closing}{' ' + unit if unit else ''}"
     if isinstance(value, bool) or not isinstance(value, numbers.Real):
         raise TypeError(f"{name} must be a real number in {interval}, got {show(value)} "
                         f"({type(value).__name__})")
@@ -84,3 +86,34 @@ def one_of(name: str, value: Any, valid: tuple) -> Any:
             if v == value:
                 return v
     raise ValueError(f"unknown {name} {show(value)}; valid values: {', '.join(map(str, valid))}")
+
+
+MAX_NUMBER_CHARS = 500
+"""Longest text :func:`number` reads (Python converts at most 4300 digits to an int, slowly near that)."""
+
+
+def number(name: str, text: str) -> int | float:
+    """The number written in ``text``: an int if it reads as one, else a float ("1e-3", "nan" and "inf" too, for
+    the range checks to name); ValueError naming ``name`` for text that is not a number in ASCII (Python's
+    ``int`` and ``float`` would read full-width and other Unicode digits) or longer than
+    :data:`MAX_NUMBER_CHARS`."""
+    stripped = text.strip()
+    if not stripped.isascii() or len(stripped) > MAX_NUMBER_CHARS:
+        raise ValueError(f"{name}: not a number in ASCII digits: {show(text)}")
+    for convert in (int, float):
+        try:
+            return convert(stripped)
+        except ValueError:
+            continue
+    raise ValueError(f"{name}: not a number: {show(text)}")
+
+
+def argument_number(text: str) -> int | float:
+    """An argparse type: :func:`number` of the text, its range checked where it is used;
+    ``argparse.ArgumentTypeError`` (argparse's one-line error) for text that is not a number."""
+    import argparse
+
+    try:
+        return number("the value", text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a number in ASCII digits: {show(text)}") from None
