@@ -188,7 +188,6 @@ def _check_stable(problem: Problem, det: np.ndarray) -> None:
         raise ValueError(f"the closed loop is unstable: det(I + F H_u) winds {winding} times round the origin")
 
 
-
 def probe_law_taps(state_gain: np.ndarray, probe_taps: np.ndarray, output_rows: np.ndarray) -> np.ndarray:
     """The taps (T, n_u, n_x + 2) on the channels of :func:`state_sensors` of the law u_k = -K x_k - sum_j F_j
     eta_B,k-j (``state_gain`` K (n_u, n_x), ``probe_taps`` F (T, n_u)) with x the measured state and

@@ -17,7 +17,7 @@ from .. import causal
 from ..causal_sensors import Sensors, sensor_optimum, state_sensors
 from ..validation import real
 from .control import ControlModel
-from .sensors import MAX_NOISE_SCALE, noise_std
+from .sensors import MAX_NOISE_SCALE, MEASURED_MOTION_CHANNELS, noise_std
 
 
 @dataclass(frozen=True)
@@ -61,9 +61,9 @@ class CausalReference:
 
 def measured_sensors(model: ControlModel, noise_scale: float = 1.0) -> Sensors:
     """The env's measured channels of ``model`` with ``noise_scale`` times their documented white noise."""
-    n = model.n_compartments
-    index = model.observation_index
-    names = sorted((name for name, i in index.items() if i < n + 6), key=lambda name: index[name])
+    n, index = model.n_compartments, model.observation_index
+    measured = (name for name, i in index.items() if i < n + MEASURED_MOTION_CHANNELS)  # the observation's first rows
+    names = sorted(measured, key=lambda name: index[name])
     return state_sensors(model.output_rows, noise_std(n, noise_scale)[0], tuple(names))
 
 
