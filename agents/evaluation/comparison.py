@@ -15,11 +15,12 @@ Per episode, the bound-normalised score (:mod:`aalc_gym.score`) is the same shar
 entry scoring above 1 beyond the solver's tolerance is refused (:class:`EvaluationError`).
 
 The causal reference of a condition (:func:`causal_reference`, a reference, not a controller) is the analytic,
-unconstrained, stationary quadratic cost of the optimal causal law on the bow probe's record at the probe's
-documented noise floor (:func:`aalc_gym.causal.causal_optimum`, docs/model.md section 12), relative to the
-analytic passive cost; each entry's gap to it is its quadratic cost over the reference, minus 1. Nothing clips
-in the reference and its probe is noisy, so an entry whose actuator clips sits above it by clipping's cost too
-(read with the bound-normalised score), and an entry on the env's noise-free probe can sit below it.
+unconstrained, stationary quadratic cost of the optimal causal law on the record of every measured channel (the
+state, the bow acceleration and the bow probe) at their documented white noise
+(:func:`aalc_gym.envs.reference.causal_reference`, docs/model.md section 12), relative to the analytic passive
+cost; each entry's gap to it is its quadratic cost over the reference, minus 1. Nothing clips in the reference and
+its sensors are noisy, so an entry whose actuator clips sits above it by clipping's cost too (read with the
+bound-normalised score), and an entry on the env's exact sensors (the default) can sit below it.
 
 Every entry runs on one plant (:mod:`agents.common.plants`: the ideal actuator by default, or a vent valve), in the env
 made with the plant's arguments and the entry's own ``env_kwargs`` (its observation layout); a learned policy
@@ -37,8 +38,8 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-from aalc_gym import causal
 from aalc_gym.envs import ENV_KWARGS
+from aalc_gym.envs.reference import causal_reference as sensors_reference
 from aalc_gym.score import bound_normalised_score
 from aalc_gym.validation import real
 
@@ -46,10 +47,15 @@ from ..common.plants import describe, differences, plant_kwargs
 from ..common.progress import ProgressLog
 from ..controllers.controller import Controller, single
 from ..runs.config import COMPARE_SEED
-from .rollouts import ENV_ID, EPISODE_S, Condition, Records, rollouts, step_s
+from .rollouts import ENV_ID, EPISODE_S, Condition, Records, rollouts
 
 DEFAULT_SEA_TIME_S = 600.0
 """Sea time per condition and controller, s (10 episodes of 60 s)."""
+
+MIN_SEA_TIME_S = 1.0
+"""Least sea time per condition and controller, s: 20 control steps, over which every significant value (4
+sigma) is defined; figures from so short a time are for smoke tests (one step gives sigmas of 0 and NaN
+changes)."""
 
 MAX_SEA_TIME_S = 7200.0
 """Most sea time per condition and controller, s: the records of 4 controllers, about 150 MB."""
@@ -88,7 +94,7 @@ class Comparison:
     plant_kwargs: dict[str, Any]  # the env arguments that make it
     trained_elsewhere: dict[str, dict[str, tuple[Any, Any]]]  # learned entry -> plant argument -> (trained, here)
     training_seeds: dict[str, int] = field(default_factory=dict)  # learned entry -> its run's training seed
-    references: list[dict[str, float] | None] = field(default_factory=list)  # per condition: causal_reference
+    references: list[dict[str, Any] | None] = field(default_factory=list)  # per condition: causal_reference
 
     def gap_to_reference_pct(self, i: int, controller: str) -> float | None:
         """100 (quadratic cost / the causal reference - 1) of ``controller`` in condition ``i``, None without the
@@ -134,7 +140,7 @@ def compare(controllers: list[Controller], conditions: list[Condition], sea_time
     names = [c.name for c in controllers]
     if len(set(names)) != len(names):
         raise ValueError(f"controller names must be distinct, got {names}")
-    sea_time_s = real("sea_time_s", sea_time_s, step_s(), MAX_SEA_TIME_S, unit="s")
+    sea_time_s = real("sea_time_s", sea_time_s, MIN_SEA_TIME_S, MAX_SEA_TIME_S, unit="s")
     plant_args = plant_kwargs(plant)
     trained_elsewhere = {}
     for c in controllers:
@@ -176,11 +182,12 @@ def compare(controllers: list[Controller], conditions: list[Condition], sea_time
                       bounds, classical, plant, plant_args, trained_elsewhere, training_seeds, references)
 
 
-def causal_reference(condition: Condition, plant_args: dict[str, Any], seed: int) -> dict[str, float] | None:
-    """The causal reference of ``condition`` (see the module docstring): ``cost`` (relative to the analytic
-    passive cost), ``noncausal_cost`` (the same probe measured over all time) and ``probe_noise_m``, from the
-    nominal design model of the episode ``seed`` on the plant; None in a regular wave. Computed once per
-    condition, plant and seed in a process (a few seconds each)."""
+def causal_reference(condition: Condition, plant_args: dict[str, Any], seed: int) -> dict[str, Any] | None:
+    """The causal reference of ``condition`` (see the module docstring) from the nominal design model of the
+    episode ``seed`` on the plant, relative to the analytic passive cost: ``cost``, ``sensor_noncausal_cost``
+    (the same channels measured over all time), ``noncausal_cost`` (every wave known in advance, unconstrained),
+    ``noise_scale`` (of the documented noise) and ``label`` (what it is, for the reports); None in a regular
+    wave. Computed once per condition, plant and seed in a process (seconds each)."""
     key = repr((sorted(condition.reset_options.items()), sorted(plant_args.items()), seed))
     if key not in _REFERENCES:
         _REFERENCES[key] = _reference(condition, plant_args, seed)
@@ -188,22 +195,22 @@ def causal_reference(condition: Condition, plant_args: dict[str, Any], seed: int
     return None if reference is None else dict(reference)
 
 
-_REFERENCES: dict[str, dict[str, float] | None] = {}
+_REFERENCES: dict[str, dict[str, Any] | None] = {}
 """The causal references computed in this process, by condition, plant and seed."""
 
 
-def _reference(condition: Condition, plant_args: dict[str, Any], seed: int) -> dict[str, float] | None:
+def _reference(condition: Condition, plant_args: dict[str, Any], seed: int) -> dict[str, Any] | None:
     env = single(gym.make(ENV_ID, **plant_args))
     env.reset(seed=seed, options=condition.reset_options)
     model = env.control_model()
     env.close()
     if model.sea is None:
         return None
-    problem = causal.from_control_model(model)
-    optimum = causal.causal_optimum(problem)
-    passive = problem.passive_cost()
-    return {"cost": optimum.cost / passive, "noncausal_cost": optimum.noncausal_cost / passive,
-            "probe_noise_m": optimum.probe_noise_m}
+    reference = sensors_reference(model)
+    passive = reference.passive_cost
+    return {"cost": reference.relative_cost, "sensor_noncausal_cost": reference.sensor_noncausal_cost / passive,
+            "noncausal_cost": reference.noncausal_cost / passive, "noise_scale": reference.noise_scale,
+            "label": "every sensor at its documented white noise, unconstrained, stationary"}
 
 
 def default_controllers(runs: list[str | Path] | None = None, trust_pickle: bool = False,
@@ -225,6 +232,9 @@ def default_controllers(runs: list[str | Path] | None = None, trust_pickle: bool
     from ..runs.run_layouts import algo_key
 
     plant_kwargs(plant)  # first, so that a bad plant is refused before any run is read
+    if algo is not None and not runs:
+        raise ValueError(f"--algo {algo!r} names the algorithm of the --run folders: give --run DIR (the shipped "
+                         f"policies record their own)")
     if runs is None:
         learned = [SB3Policy.from_run(PRETRAINED_DIR, name="ppo"),
                    SB3Policy.from_run(PRETRAINED_IMITATION_PPO_DIR, name="imitation_ppo")]

@@ -10,6 +10,7 @@ from dataclasses import asdict
 from pathlib import Path
 from typing import Any
 
+from ..common import markdown
 from ..common.files import staged_files
 from ..common.plants import describe
 from .comparison import DEFAULT_SEA_TIME_S, Comparison, compare, default_controllers
@@ -93,33 +94,32 @@ def to_markdown(comp: Comparison) -> str:
     with_reference = any(r is not None for r in comp.references)
     head = ["Row", "Condition", "Controller", *(h for h, _ in METRICS.values()), *(["Cut share"] * with_bound),
             *(["vs causal reference"] * with_reference)]
-    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    rows = []
     for i, cond in enumerate(comp.conditions):
         best = comp.best_classical(i)
         reference = comp.references[i] if i < len(comp.references) else None
         if reference is not None:
             cells = ["-"] * len(METRICS)
             cells[list(METRICS).index("quadratic_cost")] = METRICS["quadratic_cost"][1].format(reference["cost"])
-            label = f"causal reference (not a controller: unconstrained, probe noise {reference['probe_noise_m']:g} m)"
-            lines.append(f"| {cond.row} | {cond.label} | {label} | " + " | ".join(cells + ["-"] * with_bound)
-                         + " | - |")
+            rows.append([cond.row, cond.label, f"causal reference (not a controller: {reference['label']})", *cells,
+                         *(["-"] * with_bound), "-"])
         entries = [(name, f"{name} (bound)" if name in comp.bounds else name) for name in comp.controllers]
         for name, label in entries + ([(best, f"best classical: {best}")] if best else []):
             values = comp.results[i][name]
             change = comp.change_pct(i, name) if name != "passive" else {}
             cells = []
             for key, (_, fmt) in METRICS.items():
-                cell = fmt.format(values[key])
+                text = fmt.format(values[key])
                 if key in change and math.isfinite(change[key]) and key in PHYSICAL:
-                    cell += f" ({change[key]:+.0f}%)"
-                cells.append(cell)
+                    text += f" ({change[key]:+.0f}%)"
+                cells.append(text)
             if with_bound:
                 cells.append(f"{comp.cut_share(i, name):.2f}")
             if with_reference:
                 gap = comp.gap_to_reference_pct(i, name)
                 cells.append("-" if gap is None else f"{gap:+.1f}%")
-            lines.append(f"| {cond.row} | {cond.label} | {label} | " + " | ".join(cells) + " |")
-    return "\n".join(lines) + "\n"
+            rows.append([cond.row, cond.label, label, *cells])
+    return "\n".join(markdown.table(head, rows)) + "\n"
 
 
 def write_csv(comp: Comparison, path: Path) -> None:
@@ -162,10 +162,11 @@ def write_outputs(comp: Comparison, out: str | Path) -> str:
     if comp.classical:
         note += " Best classical: the classical design of least cost in the condition."
     if any(r is not None for r in comp.references):
-        note += (" Causal reference: the optimal causal law on the bow probe's record at the probe's documented "
-                 "noise, unconstrained and stationary (analytic, docs/model.md section 12; a reference, not a "
-                 "controller; it does not clip, so entries that clip sit above it by clipping's cost too); vs "
-                 "causal reference: the entry's quadratic cost over the reference's, minus 1.")
+        note += (" Causal reference: the optimal causal law on the record of every sensor (state, bow "
+                 "acceleration, bow probe) at their documented white noise, unconstrained and stationary (analytic, "
+                 "docs/model.md section 12; a reference, not a controller: it does not clip, so entries that clip "
+                 "sit above it by clipping's cost too); vs causal reference: the entry's quadratic cost over the "
+                 "reference's, minus 1.")
     if comp.bounds:
         note += (" The clairvoyant bound knows each episode's waves in advance (not a controller); the cut share "
                  "is (1 - quadratic cost) / (1 - the bound's).")
@@ -173,7 +174,8 @@ def write_outputs(comp: Comparison, out: str | Path) -> str:
         note += (" On this plant the clairvoyant plan is made on the linearised valve: its replay estimates the "
                  "optimum, it is not a bound, so no cut share.")
     for name, diff in comp.trained_elsewhere.items():
-        note += f"\n\n{name} was trained on another plant, run here in its own observation layout: {describe(diff)}."
+        note += (f"\n\n{markdown.cell(name)} was trained on another plant, run here in its own observation layout: "
+                 f"{describe(diff)}.")
     note += "\n\n"
     with staged_files(out) as stage:  # a set of files replaced together, never followed through a link
         (stage / "comparison.md").write_text(note + table)

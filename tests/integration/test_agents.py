@@ -199,24 +199,23 @@ def test_evaluate_compare_on_the_shipped_policy(tmp_path):
 
 
 def test_the_causal_reference_is_a_row_of_its_own_with_each_entry_s_gap_to_it(short_comparison, tmp_path):
-    """The condition's causal reference (the analytic causal optimum on the probe at its documented noise,
+    """The condition's causal reference (the analytic causal optimum on every sensor at its documented noise,
     computed here from the episode's design model directly) heads the condition's rows in comparison.md and
     .csv, marked as no controller; the JSON holds it and each entry's quadratic cost over it, minus 1."""
     import csv
 
-    from aalc_gym import causal
+    from aalc_gym.envs.reference import causal_reference
     from agents.controllers.controller import single
     from agents.evaluation.reports import write_outputs
 
     comp = short_comparison
     env = single(gym.make("aalc_gym/JeffB-v1"))
     env.reset(seed=comp.seeds[0], options=FORTY_KNOTS.reset_options)
-    problem = causal.from_control_model(env.control_model())
-    optimum = causal.causal_optimum(problem)
     reference = comp.references[0]
-    assert reference["cost"] == pytest.approx(optimum.cost / problem.passive_cost(), rel=1e-12)
-    assert reference["probe_noise_m"] == causal.PROBE_NOISE_M
-    assert reference["noncausal_cost"] < reference["cost"] < comp.results[0]["probe_lqr"]["quadratic_cost"]
+    assert reference["cost"] == pytest.approx(causal_reference(env.control_model()).relative_cost, rel=1e-12)
+    assert reference["noise_scale"] == 1.0
+    assert reference["noncausal_cost"] <= reference["sensor_noncausal_cost"] < reference["cost"]
+    assert reference["cost"] < comp.results[0]["probe_lqr"]["quadratic_cost"]
 
     write_outputs(comp, tmp_path)
     lines = (tmp_path / "comparison.md").read_text().splitlines()
