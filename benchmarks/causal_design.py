@@ -3,6 +3,7 @@
     OPENBLAS_NUM_THREADS=1 python benchmarks/causal_design.py [--plant ideal] [--sea-time 240] [--first-seed S]
         [--pairs-only] [--out DIR]
     OPENBLAS_NUM_THREADS=1 python benchmarks/causal_design.py --analytic
+    OPENBLAS_NUM_THREADS=1 python benchmarks/causal_design.py --references [--plant ideal]
 
 Comparison (``agents.evaluation.comparison.compare`` on ``--plant``, ``--sea-time`` s of 60-s episodes per row
 from ``--first-seed``, by default the comparison's held-out seeds): every classical design of the comparison
@@ -21,6 +22,9 @@ stands for, and the module's default 0.03 m with the nugget matched to it (sigma
 that noise and without; and the shipped law simulated through the env unclipped
 (``aalc_gym.envs.linear_law.run_law``: a sea 0.01 times the row's Hs, 4 seeds x 300 s, the first 30 s unscored,
 noise-free probe) over its noise-free analytic cost.
+
+``--references``: per row the comparison's causal reference (every sensor at its documented noise), beside the
+probe's alone at 0.03 m (``causal_optimum``) and their non-causal counterparts.
 """
 
 from __future__ import annotations
@@ -35,11 +39,12 @@ import aalc_gym.envs  # noqa: F401  (registers the envs)
 from aalc_gym import causal
 from aalc_gym.envs.control import ControlModel
 from aalc_gym.envs.linear_law import run_law
+from agents.common.plants import plant_kwargs
 from agents.controllers.classical import classical_controllers
 from agents.controllers.controller import Passive, single
 from agents.controllers.lqr import LONG_NAME, LONG_NUGGET, LONG_TAPS, ProbeLQR, probe_autocorrelation, probe_sea
 from agents.controllers.mpc import TUNED_NAME, ProbeMPC
-from agents.evaluation.comparison import compare
+from agents.evaluation.comparison import causal_reference, compare
 from agents.evaluation.reports import write_outputs
 from agents.evaluation.rollouts import Records, table2_conditions
 from agents.runs.config import COMPARE_SEED
@@ -134,6 +139,25 @@ BURN_IN_STEPS = 2 * LONG_TAPS
 """Unscored steps at the start of a simulated unclipped episode (30 s): the law's history filled twice over."""
 
 
+def references(plant: str) -> None:
+    """Per row the comparison's causal reference (every sensor) and the probe's alone at its 0.03 m."""
+    env = single(gym.make("aalc_gym/JeffB-v1", **plant_kwargs(plant)))
+    print(f"plant {plant}: the causal references (quadratic cost, passive = 1), from the episode {COMPARE_SEED}")
+    print("| row | every sensor (the comparison's) | its non-causal | probe alone, 0.03 m | its non-causal | "
+          "every wave known (unconstrained) |")
+    print("|---|---|---|---|---|---|")
+    for c in table2_conditions():
+        reference = causal_reference(c, plant_kwargs(plant), COMPARE_SEED)
+        env.reset(seed=COMPARE_SEED, options=c.reset_options)
+        problem = causal.from_control_model(env.control_model())
+        probe = causal.causal_optimum(problem)
+        passive = problem.passive_cost()
+        assert reference is not None
+        cells = [reference["cost"], reference["sensor_noncausal_cost"], probe.cost / passive,
+                 probe.noncausal_cost / passive, reference["noncausal_cost"]]
+        print(f"| {c.row} | " + " | ".join(f"{x:.4f}" for x in cells) + " |", flush=True)
+
+
 def law(model: ControlModel, problem: causal.Problem, effort_scale: float,
         nugget: float) -> tuple[np.ndarray, np.ndarray]:
     """The long predictor's probe LQR law (state gain K, probe taps F) of :func:`aalc_gym.causal.law_cost`."""
@@ -147,11 +171,14 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--sea-time", type=float, default=240.0)
     parser.add_argument("--first-seed", type=int, default=COMPARE_SEED)
     parser.add_argument("--analytic", action="store_true")
+    parser.add_argument("--references", action="store_true", help="only the causal references per row")
     parser.add_argument("--pairs-only", action="store_true", help="only today's designs and the new ones")
     parser.add_argument("--out", help="also write the comparison's files (comparison.md, .json, ...) there")
     args = parser.parse_args(argv)
     if args.analytic:
         analytic(args.plant)
+    elif args.references:
+        references(args.plant)
     else:
         comparison(args.plant, args.sea_time, args.first_seed, args.out, args.pairs_only)
 

@@ -12,7 +12,9 @@ step (minus the reward without its contact term) of each 5-s block of the first 
 most of the sea's own variation from block to block). It prints, per entry and row, each block's relative cost
 over the long run's (1: as in a running craft) and the long run's relative cost; then, per entry, the 60-s
 episode's relative cost over the long run's (how far a 60-s comparison episode is from the running craft's
-cost). Costs are means over the seeds.
+cost; the seas of the first 60 s and of the rest differ, so this holds the realisations' difference too); then the
+start alone: the first block's relative cost over that of the rest of the 60 s, and the excess it adds to the
+60-s episode's. Costs are means over the seeds.
 """
 
 from __future__ import annotations
@@ -71,6 +73,7 @@ def main(argv: list[str] | None = None) -> None:
           + f" | 0-{EPISODE_S:g} | long run relative cost |")
     print("|---|---|" + "---|" * (blocks + 2))
     episode_ratio: dict[str, list[float]] = {}
+    start_ratio: dict[str, list[tuple[float, float]]] = {}
     conditions = rollouts.table2_conditions()
     passive = {c.row: costs(Passive(), c, seeds, args.long_run, plant) for c in conditions}
     for controller in entries:
@@ -82,12 +85,19 @@ def main(argv: list[str] | None = None) -> None:
             ratios = block_means(cost, blocks, steps) / block_means(reference, blocks, steps) / long_run
             episode = cost[:, :first].mean() / reference[:, :first].mean() / long_run
             episode_ratio.setdefault(controller.name, []).append(episode)
+            rest = ratios[1:].mean()  # the 5-60 s blocks
+            start_ratio.setdefault(controller.name, []).append((ratios[0] / rest, (ratios[0] - rest) / (blocks * rest)))
             print(f"| {controller.name} | {c.row} | " + " | ".join(f"{r:.2f}" for r in ratios)
                   + f" | {episode:.3f} | {long_run:.4f} |", flush=True)
     print(f"\n{EPISODE_S:g}-s episode's relative cost over the long run's, rows 1-5 (plant {args.plant}):")
     for name, values in episode_ratio.items():
         v = np.array(values)
         print(f"  {name}: " + " / ".join(f"{x:.3f}" for x in v) + f"  (mean {v.mean():.3f})")
+    print(f"\nthe start: the first block's relative cost over the mean of the blocks from {BLOCK_S:g} to "
+          f"{EPISODE_S:g} s, and the excess it puts on the {EPISODE_S:g}-s episode (rows 1-5):")
+    for name, pairs in start_ratio.items():
+        print(f"  {name}: " + " / ".join(f"{r:.2f}" for r, _ in pairs) + "; "
+              + " / ".join(f"{100 * e:+.1f}%" for _, e in pairs))
     print(f"({time.perf_counter() - start:.0f} s)")
 
 
