@@ -22,7 +22,10 @@ seas, where the reward's sigmas are small and effort nearly free, such designs s
   spectrum, from the craft model's wave FRFs). One Riccati equation on the augmented state [x, eta_B
   history] gives feedback plus feedforward. It knows the episode's Hs and Tp (a real system would estimate
   them from the probe record) and the design model of the wave forces; it never sees the simulator's
-  exact wave force.
+  exact wave force. Its history is :data:`PROBE_TAPS` long with the white-noise share :data:`NUGGET` by
+  default; :meth:`ProbeLQR.long` reads :data:`LONG_TAPS` with :data:`LONG_NUGGET` and fills the history's
+  taps from before the episode start with their conditional means given the samples measured so far
+  (:class:`Backcast`), as a craft that has been running would have them on average.
 * :class:`RateProbeLQR` adds the command the actuator applied last, u_{k-1}, to the probe LQR's state and
   designs for its change du_k = u_k - u_{k-1}: the cost adds ``rate_weight`` |du|^2 to the reward's quadratic
   part (its effort on u scaled by ``effort_scale``), one Riccati equation with a cross term. It knows the
