@@ -112,7 +112,7 @@ def test_best_classical_is_the_classical_entry_of_least_cost():
 
 def test_best_classical_is_reported_in_every_output(on_the_valve):
     comp = on_the_valve
-    costs = {name: comp.results[0][name]["cost"] for name in ("lqr", "probe_lqr")}
+    costs = {name: comp.results[0][name]["cost"] for name in comp.classical}
     best = min(costs, key=costs.__getitem__)
     entry = to_json(comp)["conditions"][0]["best_classical"]
     assert entry["controller"] == best and entry["results"] == comp.results[0][best]
