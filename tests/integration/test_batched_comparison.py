@@ -102,7 +102,7 @@ def test_workers_take_many_policies():
     of which a fork server passes at most 256."""
     policies = [SB3Policy.from_run(PRETRAINED_DIR, name=f"ppo_{i}") for i in range(30)]
     assert sum(len(p.policy.state_dict()) for p in policies) > 256
-    comp = compare([Passive(), *policies], [SEA_STATE_4], 1.0, workers=2)  # the shortest sea time
+    comp = compare([Passive(), *policies], [SEA_STATE_4], EPISODE_S, workers=2)
     costs = {comp.results[0][p.name]["cost"] for p in policies}
     assert len(costs) == 1 and costs.pop() < 1  # the same policy, better than passive
 
