@@ -18,6 +18,7 @@ Deterministic (seed 0).
 
 from __future__ import annotations
 
+import argparse
 import itertools
 import math
 
@@ -75,6 +76,7 @@ def measure(valve: NonlinearValve, rng: np.random.Generator) -> dict[str, float]
 
 
 def main() -> None:
+    argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter).parse_args()
     rng = np.random.default_rng(0)
     print("| tau_p (s) | beta | f | r | sub-steps | ETDRK4 error (p_0) | RK4 error (p_0) | ETDRK4 1 step (p_0) "
           "| path gap max (p_0) | step-mean gap (p_0) |")

@@ -1,6 +1,6 @@
 """Train a ride-control policy for JEFF(B) (PPO, RecurrentPPO, SAC, TQC or CrossQ) and write a run folder.
 
-    python train.py                               # the default run (ppo.yaml), about 5 min on 2 cores
+    python train.py                               # the default run (ppo.yaml, 2.4M steps: 3-7 min on 2 cores)
     python train.py --timesteps 20000 --out runs/quick
     python train.py --algo sac --time-budget 300 --out runs/sac   # sac.yaml, stopped after 5 min of training
     python train.py --algo sac --library sbx --out runs/sac_sbx   # the same SAC trained by SBX (JAX)
@@ -39,7 +39,7 @@ from ..runs.lock import locked
 from ..training.sweep import grid_item, sweep
 from . import checked, rerun
 
-SHIPPED_CONFIGS = ("ppo.yaml", "finetune.yaml", *(f"{algo}.yaml" for algo in ALGOS if algo != "ppo"))
+SHIPPED_CONFIGS = tuple(sorted(p.name for p in DEFAULT_CONFIG.parent.glob("*.yaml")))
 """The configurations shipped beside :data:`~agents.runs.config.DEFAULT_CONFIG`, which ``--config`` takes by name."""
 
 
