@@ -3,6 +3,7 @@ Table 2 conditions, against env steps and against training seconds, over the see
 
     python benchmarks/learning_curves.py                         # agents/benchmark/ideal, 4 episodes per row
     python benchmarks/learning_curves.py --plant valve --episodes 10 --out /tmp/curves
+    python benchmarks/learning_curves.py --from-csv docs/benchmark/learning_curves_ideal.csv --out /tmp/curves
 
 For each algorithm with complete run folders ``RUNS/<plant>/<algo>_seed<k>`` (``benchmarks/leaderboard.py
 --retrain`` writes them), each checkpoint (``checkpoints/<steps>``, with the training seconds it was saved at)
@@ -16,8 +17,10 @@ mean
 seconds. The steps and seconds to BNS 0.9 are those of the first checkpoint whose IQM reaches 0.9.
 
 Writes ``OUT/learning_curves_<plant>.csv`` (one row per run, checkpoint and Table 2 row) and
-``OUT/learning_curves_<plant>.png`` (BNS against steps and against seconds, the intervals as bands) and prints
-each algorithm's curve and its steps and seconds to 0.9. Deterministic for the same run folders.
+``OUT/learning_curves_<plant>.png`` (BNS against steps and against seconds, the intervals as bands, a row of
+panels per algorithm family, LQR and the probe LQR as lines when ``OUT/episodes_<plant>.csv`` holds them) and
+prints each algorithm's curve and its steps and seconds to 0.9. Deterministic for the same run folders.
+``--from-csv`` redraws the figure from a stored CSV alone.
 """
 
 from __future__ import annotations
@@ -156,30 +159,74 @@ def reached(points: list[Point], target: float = TARGET) -> str:
     return f"{p.timesteps / 1e6:.2f}M steps, {p.seconds:.0f} s"
 
 
-def plot(curve: dict[str, list[Point]], path: Path, plant: str) -> None:
+FAMILIES = (("PPO and RecurrentPPO", ("ppo",)), ("SAC and TQC", ("sac", "tqc")),
+            ("CrossQ and imitation", ("crossq", "dagger", "imitation")))
+"""The figure's panels: the entries whose names start with one of the prefixes (the last panel takes the rest)."""
+REFERENCES = ("lqr", "probe_lqr")
+"""The classical designs drawn as horizontal lines, from ``episodes_<plant>.csv`` beside the curves."""
+STYLES = [(colour, ("-", "--", ":")[k % 3], ("o", "s", "^", "D")[k % 4]) for k, colour in
+          enumerate(("tab:blue", "tab:orange", "tab:green", "tab:red", "tab:purple", "tab:brown", "tab:pink"))]
+"""An entry's colour, dash and marker, by its place in its panel (seven entries at most are told apart)."""
+
+
+def family(algo: str) -> int:
+    """The panel of entry ``algo`` (an index of :data:`FAMILIES`)."""
+    return next((i for i, (_, prefixes) in enumerate(FAMILIES) if algo.startswith(prefixes)), len(FAMILIES) - 1)
+
+
+def reference_scores(path: Path) -> dict[str, float]:
+    """The BNS IQM over episodes and rows of the :data:`REFERENCES` in a comparison's ``episodes.csv`` (none if the
+    file is absent)."""
+    if not path.exists():
+        return {}
+    with open(path, newline="") as f:
+        rows = [r for r in csv.DictReader(f) if r["controller"] in REFERENCES]
+    out = {}
+    for name in REFERENCES:
+        mine = [r for r in rows if r["controller"] == name]
+        if mine:
+            seeds, conds = sorted({r["episode_seed"] for r in mine}), sorted({int(r["row"]) for r in mine})
+            cell = {(r["episode_seed"], int(r["row"])): float(r["bns"]) for r in mine}
+            matrix = np.array([[cell[(e, c)] for c in conds] for e in seeds])
+            out[name] = aggregates({name: matrix}, 0, 200)[name].iqm.estimate
+    return out
+
+
+def plot(curve: dict[str, list[Point]], path: Path, plant: str, lines: dict[str, float] | None = None) -> None:
+    """BNS against steps (left) and seconds (right), one row of panels per family of :data:`FAMILIES`, each entry
+    in its own colour, dash and marker, the classical designs ``lines`` (name -> BNS) as grey lines, the legends
+    beside the panels."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, axes = plt.subplots(1, 2, figsize=(11, 4), sharey=True)
+    fig, axes = plt.subplots(len(FAMILIES), 2, figsize=(12, 3.6 * len(FAMILIES)), sharey=True, squeeze=False)
+    drawn = [0] * len(FAMILIES)
     for algo, points in curve.items():
+        i = family(algo)
+        colour, dash, marker = STYLES[drawn[i] % len(STYLES)]
+        drawn[i] += 1
         est = [p.score.estimate for p in points]
         low, high = [p.score.low for p in points], [p.score.high for p in points]
-        for ax, x in zip(axes, ([p.timesteps / 1e6 for p in points], [p.seconds for p in points]), strict=True):
-            (line,) = ax.plot(x, est, marker=".", label=algo)
-            ax.fill_between(x, low, high, color=line.get_color(), alpha=0.2)
-    axes[0].set_xscale("log")  # the on-policy runs take ten times the steps of the off-policy ones
-    for ax, label in zip(axes, ("env steps (millions, log scale)", "training wall time (s, 2 CPU cores)"),
-                         strict=True):
-        ax.axhline(TARGET, color="grey", lw=0.8, ls="--")
-        ax.set_xlabel(label)
-        ax.grid(alpha=0.3)
-    axes[0].set_ylabel("BNS on the Table 2 rows (IQM over seeds, 95% CI)")
-    axes[0].legend()
-    fig.suptitle(f"Learning curves, plant {plant}")
+        for ax, x in zip(axes[i], ([p.timesteps / 1e6 for p in points], [p.seconds for p in points]), strict=True):
+            ax.plot(x, est, color=colour, ls=dash, marker=marker, ms=5, mfc="none", label=algo)
+            ax.fill_between(x, low, high, color=colour, alpha=0.15)
+    for i, (title, _) in enumerate(FAMILIES):
+        for ax, label in zip(axes[i], ("env steps (millions, log scale)", "training wall time (s, 2 CPU cores)"),
+                             strict=True):
+            ax.axhline(TARGET, color="grey", lw=0.8, ls="--", label=f"BNS {TARGET}")
+            for k, (name, score) in enumerate((lines or {}).items()):
+                ax.axhline(score, color="black", lw=1.0, ls=("-.", (0, (1, 1)))[k % 2], label=f"{name} (classical)")
+            ax.set_xlabel(label)
+            ax.grid(alpha=0.3)
+        axes[i][0].set_xscale("log")  # the on-policy runs take ten times the steps of the off-policy ones
+        axes[i][0].set_ylabel("BNS (IQM over seeds, 95% CI)")
+        axes[i][0].set_title(title, loc="left")
+        axes[i][1].legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize="small", frameon=False)
+    fig.suptitle(f"Learning curves on the Table 2 rows, plant {plant}")
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    fig.savefig(path, dpi=110, bbox_inches="tight")
     plt.close(fig)
 
 
@@ -189,7 +236,15 @@ def write(rows: list[dict], curve: dict[str, list[Point]], out: Path, plant: str
         writer = csv.DictWriter(f, COLUMNS)
         writer.writeheader()
         writer.writerows({**r, "train_seconds": f"{r['train_seconds']:.1f}", "bns": repr(r["bns"])} for r in rows)
-    plot(curve, out / f"learning_curves_{plant}.png", plant)
+    plot(curve, out / f"learning_curves_{plant}.png", plant, reference_scores(out / f"episodes_{plant}.csv"))
+
+
+def read_rows(path: Path) -> list[dict]:
+    """The rows of a ``learning_curves_<plant>.csv`` that :func:`write` wrote."""
+    with open(path, newline="") as f:
+        return [{"algo": r["algo"], "run": r["run"], "timesteps": int(r["timesteps"]),
+                 "train_seconds": float(r["train_seconds"]), "row": int(r["row"]), "bns": float(r["bns"])}
+                for r in csv.DictReader(f)]
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -203,7 +258,19 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--episodes", type=int, default=4, help="reference episodes (60 s) per Table 2 row, 1-10")
     add_workers(p)
     p.add_argument("--out", type=Path, default=ROOT / "docs" / "benchmark", help="folder of the CSV and the plot")
+    p.add_argument("--from-csv", type=Path, metavar="CSV",
+                   help="redraw the figure from a stored learning_curves_<plant>.csv (its plant: --plant) into "
+                   "--out, with the classical lines of episodes_<plant>.csv beside it, without rolling out")
     args = p.parse_args(argv)
+    if args.from_csv is not None:
+        if not args.from_csv.is_file():
+            p.error(f"--from-csv: no such file: {args.from_csv}")
+        curve = curves(read_rows(args.from_csv))
+        args.out.mkdir(parents=True, exist_ok=True)
+        figure = args.out / f"learning_curves_{args.plant}.png"
+        plot(curve, figure, args.plant, reference_scores(args.from_csv.with_name(f"episodes_{args.plant}.csv")))
+        print(f"wrote {figure}")
+        return 0
     if not 1 <= args.episodes <= len(references()["seeds"]):
         p.error(f"--episodes must be 1 to {len(references()['seeds'])}, got {args.episodes}")
     runs = learned_runs(args.plant, args.runs)

@@ -72,3 +72,16 @@ def test_a_run_started_from_another_counts_its_steps_and_seconds_and_starts_its_
     assert lc.checkpoints(run) == [first, run / "checkpoints" / "000000100", run]
     write_status(run, "complete", timesteps=200, train_seconds=80.0, init_from=str(tmp_path / "gone"))
     assert lc.prior(run) is None and lc.spent(run) == (200, 80.0)  # not stored: only the run's own
+
+
+def test_the_figure_redrawn_from_the_stored_csv_reads_back_the_rows_it_was_drawn_from(tmp_path):
+    lc = learning_curves()
+    rows = [{"algo": algo, "run": f"{algo}_seed0", "timesteps": steps, "train_seconds": steps / 1000, "row": k,
+             "bns": 0.8 + steps / 1e4} for algo in ("ppo", "tqc_tuned", "dagger") for steps in (100, 200)
+            for k in range(1, 6)]
+    lc.write(rows, lc.curves(rows, reps=20), tmp_path, "ideal")
+    assert lc.read_rows(tmp_path / "learning_curves_ideal.csv") == rows
+    assert [lc.family(a) for a in ("ppo_lstm_tuned", "sac", "tqc_tuned_sbx", "crossq", "imitation_ppo", "other")] \
+        == [0, 1, 1, 2, 2, 2]
+    assert lc.main(["--from-csv", str(tmp_path / "learning_curves_ideal.csv"), "--out", str(tmp_path / "again")]) == 0
+    assert (tmp_path / "again" / "learning_curves_ideal.png").stat().st_size > 0
