@@ -52,8 +52,9 @@ def table_problems(text: str, name: str = "page") -> list[str]:
             start = i
         if not piped and start is not None:
             if start not in rendered:
-                problems.append(f"{name}:{start + 1}: a table that does not render (its separator: {lines[start + 1]!r})"
-                                if start + 1 < len(lines) else f"{name}:{start + 1}: a table without a separator")
+                problems.append(f"{name}:{start + 1}: a table that does not render (its separator: "
+                                f"{lines[start + 1]!r})" if start + 1 < len(lines)
+                                else f"{name}:{start + 1}: a table without a separator")
             else:
                 header = cells(lines[start])
                 separator = cells(lines[start + 1])
@@ -156,12 +157,91 @@ def test_the_checker_fails_a_broken_link(tmp_path: Path) -> None:
     assert len(problems) == 2 and "missing.md" in problems[0] and "#nowhere" in problems[1]
 
 
+README = ROOT / "README.md"
+README_SECTIONS = ("Install", "Quickstart", "The environment card", "Results at a glance",
+                   "Train, evaluate, your own controller", "Documentation", "Citation")
+
+
+def test_the_readme_is_short_and_has_its_sections() -> None:
+    text = README.read_text(encoding="utf-8")
+    assert len(text.encode()) <= 12 * 1024
+    headings = [line[3:].strip() for line in text.splitlines() if line.startswith("## ")]
+    assert headings == list(README_SECTIONS)
+    assert "](docs/demo/demo.gif)" in text.split("## Install")[0]  # the GIF, before the install
+    for words in ("w_a = 1", "w_s = 1", "w_u = 0.01", "w_c = 1", "about -1 per step", "download.pytorch.org/whl/cpu"):
+        assert words in text, words
+    extras = set(re.findall(r"^\| `([a-z]+)` \|", text.split("## Install")[1].split("## Quickstart")[0], re.M))
+    pyproject = (ROOT / "pyproject.toml").read_text(encoding="utf-8")
+    declared = set(re.findall(r"^([a-z]+) = \[", pyproject.split("[project.optional-dependencies]")[1].split("\n[")[0],
+                              re.M))
+    assert extras == declared
+
+
+def test_the_readme_test_command_is_what_ci_runs() -> None:
+    command = ('python3 -m venv .venv && . .venv/bin/activate && pip install ".[test]" && ruff check . && mypy '
+               "&& pytest")
+    ci = (ROOT / ".ci" / "run").read_text(encoding="utf-8").strip().splitlines()[-1]
+    assert ci == command
+    assert f"```bash\n{command}\n```" in README.read_text(encoding="utf-8")
+
+
+def readme_table():
+    spec = importlib.util.spec_from_file_location("readme_table", ROOT / "benchmarks" / "readme_table.py")
+    module = importlib.util.module_from_spec(spec)
+    sys.modules.setdefault("readme_table", module)  # its dataclass looks its module up there
+    spec.loader.exec_module(module)
+    return module
+
+
+@pytest.mark.slow
+def test_the_readme_results_table_is_what_its_command_prints() -> None:
+    pytest.importorskip("rliable", reason="the benchmark extra is not installed")
+    rt = readme_table()
+    assert rt.current(README.read_text(encoding="utf-8")) == rt.table(ROOT / "docs" / "benchmark")
+
+
+def test_the_results_table_replaces_only_the_lines_between_its_markers() -> None:
+    rt = readme_table()
+    text = f"a\n{rt.BEGIN}\nold\nrows\n{rt.END}\nb\n"
+    assert rt.replace(text, "new\n") == f"a\n{rt.BEGIN}\nnew\n{rt.END}\nb\n"
+    assert rt.current(rt.replace(text, "new\n")) == "new\n"
+    with pytest.raises(ValueError, match="expected one line"):
+        rt.replace(f"a\n{rt.END}\n{rt.BEGIN}\n", "new\n")
+    with pytest.raises(ValueError, match="expected one line"):
+        rt.current("no markers\n")
+
+
+def modules(package: str, skip: tuple[str, ...] = ()) -> list[str]:
+    """The dotted names of the modules and packages under ``package`` (a folder of the repository), less the
+    subpackages ``skip`` (and anything under them) and private modules."""
+    root = ROOT / package.replace(".", "/")
+    names = []
+    for path in sorted(root.rglob("*.py")):
+        parts = list(path.relative_to(ROOT).with_suffix("").parts)
+        if parts[-1] == "__init__":
+            parts.pop()
+        if any(p.startswith("_") for p in parts) or any(".".join(parts).startswith(s) for s in skip):
+            continue
+        names.append(".".join(parts))
+    return names
+
+
+API_PAGES = {  # page of the site -> the modules it documents
+    "api/aalc_gym": modules("aalc_gym", skip=("aalc_gym.envs",)),
+    "api/envs": modules("aalc_gym.envs"),
+    "api/agents": modules("agents", skip=("agents.compare", "agents.policy", "agents.run_folder")),
+}
+
+
 @pytest.mark.skipif(importlib.util.find_spec("mkdocs") is None or importlib.util.find_spec("mkdocstrings") is None,
                     reason="the docs extra (pip install '.[docs]') is not installed")
 def test_the_docs_site_builds_with_warnings_as_errors(tmp_path: Path) -> None:
-    env = {**os.environ, "PYTHONPATH": str(ROOT), "NO_MKDOCS_2_WARNING": "1"}
+    path = os.pathsep.join(p for p in (str(ROOT), os.environ.get("PYTHONPATH", "")) if p)
+    env = {**os.environ, "PYTHONPATH": path, "NO_MKDOCS_2_WARNING": "1"}
     done = subprocess.run([sys.executable, "-m", "mkdocs", "build", "--strict", "--site-dir", str(tmp_path / "site")],
                           cwd=ROOT, env=env, capture_output=True, text=True, timeout=600)
     assert done.returncode == 0, done.stderr[-4000:]
-    for page in ("api/aalc_gym", "api/envs", "api/agents", "api/env"):
-        assert (tmp_path / "site" / page / "index.html").stat().st_size > 10_000, page
+    assert (tmp_path / "site" / "api" / "env" / "index.html").stat().st_size > 10_000
+    for page, names in API_PAGES.items():  # every module of the package has its section
+        html = (tmp_path / "site" / page / "index.html").read_text(encoding="utf-8")
+        assert [n for n in names if f'id="{n}"' not in html] == [], page
