@@ -3,7 +3,7 @@ entries and the clairvoyant bound, on the ideal actuator and the central vent va
 
     python benchmarks/readme_table.py                        # print it, from docs/benchmark/episodes_*.csv
     python benchmarks/readme_table.py --write README.md      # replace the README's table with it
-    python benchmarks/readme_table.py --data /tmp/board/benchmark   # from a leaderboard.py --out /tmp/board
+    python benchmarks/readme_table.py --data reports/benchmark      # after a leaderboard.py run (its default --out)
 
 Reads ``DATA/episodes_ideal.csv`` and ``DATA/episodes_valve.csv`` (``benchmarks/leaderboard.py`` writes them)
 and computes what the leaderboard's table prints (:mod:`agents.evaluation.stats`: the interquartile mean over the

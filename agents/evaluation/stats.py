@@ -1,8 +1,8 @@
 """Aggregate statistics of bound-normalised scores over runs and conditions, after Agarwal et al. (2021), "Deep
 reinforcement learning at the edge of the statistical precipice" (NeurIPS), computed by their library rliable
 (``pip install "aalc-gym[benchmark]"``): its stratified bootstrap and estimators, and for the probability of
-improvement its formula in one array operation (:func:`improvement`: rliable runs a Mann-Whitney test per task
-and resample, minutes for a comparison's entries).
+improvement its formula by rank sums (:func:`improvement`: rliable runs a Mann-Whitney test per task and resample,
+minutes for a comparison's entries).
 
 A score matrix is (runs, tasks): a task is a comparison condition, a run a training seed of a learned entry or,
 for an entry without several training seeds (a classical design, one learned run), an episode seed. The scores
@@ -35,8 +35,9 @@ from typing import Any
 import numpy as np
 
 from aalc_gym.extras import hint
-from aalc_gym.validation import integer, show
+from aalc_gym.validation import argument_number, integer, show
 
+from ..common import markdown
 from ..common.files import staged_files
 
 DEFAULT_REPS = 2000
@@ -46,6 +47,15 @@ CONFIDENCE = 0.95
 """Coverage of the confidence intervals."""
 
 PROFILE_FILE = "performance_profile.png"
+
+MAX_CONTROLLERS = 500
+"""Most controllers (distinct ``controller`` values) an ``episodes.csv`` read for statistics may hold; a comparison
+fields about ten, a leaderboard's plant a few dozen (one per training run)."""
+MAX_CONDITIONS = 500
+"""Most conditions (tasks) it may hold; the comparison runs five (Table 2) or the ``--condition``s given."""
+MAX_RUNS = 10_000
+"""Most runs (training seeds, or episode seeds) of one entry in one condition: 7200 s of sea, the comparison's
+longest, is 120 episodes."""
 
 
 @dataclass(frozen=True)
@@ -149,10 +159,15 @@ def probability_of_improvement(x: Any, y: Any, seed: int = 0, reps: int = DEFAUL
 
 def improvement(x: np.ndarray, y: np.ndarray) -> float:
     """P(X > Y) of two (runs, tasks) matrices: per task the share of run pairs in which X scores above Y, ties
-    half (the Mann-Whitney U statistic over m n, as rliable's ``metrics.probability_of_improvement``, in one
-    array operation instead of a test per task), averaged over the tasks."""
-    above, tied = x[:, None, :] > y[None, :, :], x[:, None, :] == y[None, :, :]
-    return float(np.mean(above.mean(axis=(0, 1)) + 0.5 * tied.mean(axis=(0, 1))))
+    half (the Mann-Whitney U statistic over m n, as rliable's ``metrics.probability_of_improvement``), averaged
+    over the tasks. U is computed from the midranks of the pooled runs, U = R_x - m (m + 1) / 2 (time
+    (m + n) log(m + n) and memory m + n per task, where the pairs' m x n comparison would take m n)."""
+    from scipy.stats import rankdata
+
+    m, n = x.shape[0], y.shape[0]
+    ranks = rankdata(np.concatenate([x, y]), axis=0)  # ties share their mean rank: each tied pair counts half
+    u = ranks[:m].sum(axis=0) - m * (m + 1) / 2
+    return float(np.mean(u / (m * n)))
 
 
 def performance_profile(scores: Mapping[str, Any], path: str | Path | None = None, taus: Sequence[float] | None = None,
@@ -207,19 +222,26 @@ def score_matrices(rows: Sequence[Mapping[str, str]], entries: Mapping[str, str]
     from .episodes import condition_label
 
     entries = entries or {}
-
     cells: dict[str, dict[str, dict[str, list[float]]]] = {}  # entry -> task -> run -> scores
-    tasks: list[str] = []
+    tasks: dict[str, None] = {}  # in first-seen order
+    controllers: set[str] = set()
     for row in rows:
         if row["bns"] == "":
             raise ValueError(f"{row['controller']} in {condition_label(row)}: no bound-normalised score (the "
                              f"comparison ran without the clairvoyant bound)")
         task = condition_label(row)
-        if task not in tasks:
-            tasks.append(task)
+        tasks.setdefault(task)
+        controllers.add(row["controller"])
+        if len(tasks) > MAX_CONDITIONS or len(controllers) > MAX_CONTROLLERS:
+            raise ValueError(f"more than {MAX_CONDITIONS} conditions or {MAX_CONTROLLERS} controllers "
+                             f"({len(tasks)} and {len(controllers)} so far): more than the statistics take")
         entry = cells.setdefault(entries.get(row["controller"], row["controller"]), {})
-        entry.setdefault(task, {}).setdefault(f"{row['training_seed']}/{row['episode_seed']}", []).append(
-            float(row["bns"]))
+        runs = entry.setdefault(task, {})
+        key = f"{row['training_seed']}/{row['episode_seed']}"
+        if key not in runs and len(runs) >= MAX_RUNS:
+            raise ValueError(f"{row['controller']} in {task}: more than {MAX_RUNS} runs (training and episode "
+                             f"seeds): more than the statistics take")
+        runs.setdefault(key, []).append(score(row))
     matrices = {}
     for name, by_task in cells.items():
         missing = [t for t in tasks if t not in by_task]
@@ -228,14 +250,22 @@ def score_matrices(rows: Sequence[Mapping[str, str]], entries: Mapping[str, str]
         seeds = {key.split("/")[0] for runs in by_task.values() for key in runs}
         per_run = []
         for task in tasks:
-            runs: dict[str, list[float]] = {}
+            pooled: dict[str, list[float]] = {}
             for key, values in by_task[task].items():
-                runs.setdefault(key.split("/")[0] if len(seeds) > 1 else key, []).extend(values)
-            per_run.append([float(np.mean(v)) for _, v in sorted(runs.items())])
+                pooled.setdefault(key.split("/")[0] if len(seeds) > 1 else key, []).extend(values)
+            per_run.append([float(np.mean(v)) for _, v in sorted(pooled.items())])
         if len({len(r) for r in per_run}) != 1:
             raise ValueError(f"{name}: unequal numbers of runs across the conditions ({[len(r) for r in per_run]})")
         matrices[name] = np.array(per_run).T
-    return tasks, matrices
+    return list(tasks), matrices
+
+
+def score(row: Mapping[str, str]) -> float:
+    """A row's ``bns``, a number; ValueError naming its controller otherwise."""
+    try:
+        return float(row["bns"])
+    except ValueError:
+        raise ValueError(f"{row['controller']}: bns must be a number, got {show(row['bns'], 40)}") from None
 
 
 def report(rows: Sequence[Mapping[str, str]], against: str = "probe_lqr", out: str | Path | None = None,
@@ -248,11 +278,12 @@ def report(rows: Sequence[Mapping[str, str]], against: str = "probe_lqr", out: s
     if against not in matrices:
         raise ValueError(f"against {against!r}: not an entry of the comparison; entries: {', '.join(matrices)}")
     stats = aggregates(matrices, seed, reps)
-    lines = [f"{len(tasks)} conditions; 95% stratified-bootstrap intervals ({reps} resamples, seed {seed})", "",
-             f"| entry | runs | IQM | optimality gap | P(entry > {against}) |", "|---|---|---|---|---|"]
+    entry_rows = []
     for name, matrix in matrices.items():
         better = probability_of_improvement(matrix, matrices[against], seed, reps)
-        lines.append(f"| {name} | {matrix.shape[0]} | {stats[name].iqm} | {stats[name].optimality_gap} | {better} |")
+        entry_rows.append([name, matrix.shape[0], stats[name].iqm, stats[name].optimality_gap, better])
+    lines = [f"{len(tasks)} conditions; 95% stratified-bootstrap intervals ({reps} resamples, seed {seed})", "",
+             *markdown.table(["entry", "runs", "IQM", "optimality gap", f"P(entry > {against})"], entry_rows)]
     if out is not None:
         with staged_files(out) as stage:
             performance_profile(matrices, stage / PROFILE_FILE, seed=seed, reps=reps)
@@ -267,8 +298,8 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("episodes", help="episodes.csv of evaluate.py compare")
     parser.add_argument("--against", default="probe_lqr", help="the entry of P(entry > against)")
     parser.add_argument("--out", help=f"folder for {PROFILE_FILE} (default: none written)")
-    parser.add_argument("--seed", type=int, default=0, help="the bootstrap's seed")
-    parser.add_argument("--reps", type=int, default=DEFAULT_REPS, help="bootstrap resamples")
+    parser.add_argument("--seed", type=argument_number, default=0, help="the bootstrap's seed")
+    parser.add_argument("--reps", type=argument_number, default=DEFAULT_REPS, help="bootstrap resamples")
     parser.add_argument("--entry", action="append", default=[], metavar="NAME=CONTROLLER,CONTROLLER,...",
                         help="pool the controllers (training runs) into one entry NAME; repeatable")
     args = parser.parse_args(argv)

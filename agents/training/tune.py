@@ -37,7 +37,7 @@ import numpy as np
 import yaml
 
 from aalc_gym import extras
-from aalc_gym.validation import integer
+from aalc_gym.validation import argument_number, integer
 
 from ..common.files import check_output_folder, write_text
 from ..common.plants import plant_kwargs
@@ -290,13 +290,15 @@ def main(argv: list[str] | None = None) -> int:
     source.add_argument("--algo", choices=sorted(SPACES), help="tune the shipped ALGO.yaml (default: ppo)")
     source.add_argument("--config", type=Path, help="tune this configuration (its algo one of --algo's)")
     parser.add_argument("--env-id", help="Gymnasium id to train on (default: the configuration's)")
-    parser.add_argument("--trials", type=int, default=12, help="trials, the first the configuration as it stands")
-    parser.add_argument("--time-budget", type=float, default=120.0, help="wall time of training per trial, s")
-    parser.add_argument("--timesteps", type=int, help="steps per trial at most, and the tuned file's "
+    parser.add_argument("--trials", type=argument_number, default=12,
+                        help="trials, the first the configuration as it stands")
+    parser.add_argument("--time-budget", type=argument_number, default=120.0, help="wall time of training per trial, s")
+    parser.add_argument("--timesteps", type=argument_number, help="steps per trial at most, and the tuned file's "
                         "total_timesteps (default: the configuration's)")
-    parser.add_argument("--prune-warmup", type=int, help="steps of a trial before it can be pruned (default: "
+    parser.add_argument("--prune-warmup", type=argument_number,
+                        help="steps of a trial before it can be pruned (default: "
                         f"{WARMUP_SHARE:g} of its cap)")
-    parser.add_argument("--sampler-seed", type=int, default=0)
+    parser.add_argument("--sampler-seed", type=argument_number, default=0)
     parser.add_argument("--out", type=Path, required=True, help="new or empty folder of the study")
     args = parser.parse_args(argv)
     with extras.hint(exit=True):  # without the tune extra: one line naming it
@@ -312,11 +314,12 @@ def main(argv: list[str] | None = None) -> int:
             raise ValueError(f"--time-budget must be in (0, 2592000] s, got {args.time_budget!r}")
         path = args.config or config_path(args.algo or "ppo")
         config = TrainConfig.from_yaml(path, env_id=args.env_id)
-        starting_point(config, SPACES[config.algo])
+        TrainConfig.from_mapping({**config.to_dict(), "total_timesteps": args.timesteps or config.total_timesteps,
+                                  **fields(starting_point(config, SPACES[config.algo]))}, path)  # the first trial
         check_output_folder(args.out)
         if args.out.exists() and any(args.out.iterdir()):
             raise ValueError(f"--out {args.out} is not empty: a study starts in a new or empty folder")
-    except (OSError, ValueError) as err:
+    except (OSError, TypeError, ValueError) as err:
         parser.error(str(err))
     args.out.mkdir(parents=True, exist_ok=True)
     cap = args.timesteps or config.total_timesteps
