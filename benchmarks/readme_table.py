@@ -36,6 +36,7 @@ LABELS = {
     "probe_lqr": "probe LQR",
     "rate_probe_lqr": "probe LQR, rate-penalised",
     "probe_mpc": "probe MPC",
+    "probe_mpc_long": "probe MPC, long predictor, tuned",
     "probe_lqr_estimated": "probe LQR, sea estimated from the probe",
     "ppo (shipped)": "PPO, shipped policy",
     "ppo": "PPO (`agents/ppo.yaml`)",

@@ -197,7 +197,8 @@ def readme_table():
 def test_the_readme_results_table_is_what_its_command_prints() -> None:
     pytest.importorskip("rliable", reason="the benchmark extra is not installed")
     rt = readme_table()
-    assert rt.current(README.read_text(encoding="utf-8")) == rt.table(ROOT / "docs" / "benchmark")
+    assert rt.current(README.read_text(encoding="utf-8")) == rt.table(ROOT / "docs" / "benchmark"), \
+        "the README's table is stale: python benchmarks/readme_table.py --write README.md"
 
 
 def test_the_results_table_replaces_only_the_lines_between_its_markers() -> None:
