@@ -1,5 +1,6 @@
-"""The README's results table: BNS with intervals for the passive craft, every classical design, a few learned
-entries and the clairvoyant bound, on the ideal actuator and the central vent valve, from the benchmark's episodes.
+"""The README's results table: BNS with intervals for the passive craft, the best classical designs, a few
+learned entries and the clairvoyant bound, on the ideal actuator and the central vent valve, from the
+benchmark's episodes.
 
     python benchmarks/readme_table.py                        # print it, from docs/benchmark/episodes_*.csv
     python benchmarks/readme_table.py --write README.md      # replace the README's table with it
@@ -9,8 +10,9 @@ Reads ``DATA/episodes_ideal.csv`` and ``DATA/episodes_valve.csv`` (``benchmarks/
 and computes what the leaderboard's table prints (:mod:`agents.evaluation.stats`: the interquartile mean over the
 Table 2 conditions and runs, its 95% stratified-bootstrap interval, the leaderboard's seed and resamples, the
 runs of a learned entry pooled by the name before its ``:``), so the figures are the benchmark page's. Rows: the
-passive craft, every entry that was not trained (the classical designs) in the benchmark's order, the learned
-entries of :data:`LEARNED` and the best learned entry on the ideal actuator, the bound. ``--write`` replaces
+passive craft; LQR, the probe LQR and the :data:`BEST_DESIGNS` other classical designs (entries not trained) of
+the highest BNS on the ideal actuator, in the benchmark's order; the learned entries of :data:`LEARNED` and the
+best learned entry on the ideal actuator; the bound. ``--write`` replaces
 the lines between :data:`BEGIN` and :data:`END` of the file. Deterministic.
 """
 
@@ -27,6 +29,10 @@ from agents.evaluation.stats import DEFAULT_REPS, Interval, aggregates, score_ma
 ROOT = Path(__file__).resolve().parents[1]
 PLANTS = {"ideal": "ideal actuator", "valve": "central vent valve"}
 """The table's columns: plant -> heading."""
+REFERENCES = ("lqr", "probe_lqr")
+"""The classical designs always shown (the README defines them)."""
+BEST_DESIGNS = 2
+"""How many other classical designs are shown: those of the highest BNS on the ideal actuator."""
 LEARNED = ("ppo (shipped)", "ppo", "sac", "tqc_tuned", "imitation_ppo")
 """The learned entries always shown: the shipped policy, the default recipes of PPO and SAC, the best tuned
 off-policy entry, the imitation of the probe LQR followed by PPO."""
@@ -82,7 +88,9 @@ def table(data: Path, reps: int = DEFAULT_REPS) -> str:
     rows = {plant: read_episodes(data / f"episodes_{plant}.csv") for plant in PLANTS}
     scores = {plant: plant_scores(part, reps) for plant, part in rows.items()}
     ideal = scores["ideal"]
-    classical = [n for n, s in ideal.items() if not s.seeds and n not in ("passive", "clairvoyant")]
+    designs = [n for n, s in ideal.items() if not s.seeds and n not in ("passive", "clairvoyant", *REFERENCES)]
+    best_designs = sorted(designs, key=lambda n: -ideal[n].iqm.estimate)[:BEST_DESIGNS]
+    classical = [n for n in ideal if n in REFERENCES or n in best_designs]
     best = max((n for n, s in ideal.items() if s.seeds), key=lambda n: ideal[n].iqm.estimate)
     names = ["passive", *classical, *[n for n in LEARNED if n in ideal], *([best] if best not in LEARNED else []),
              "clairvoyant"]
@@ -92,9 +100,9 @@ def table(data: Path, reps: int = DEFAULT_REPS) -> str:
         cells = [str(scores[p][n].iqm) if n in scores[p] else "-" for p in PLANTS]
         lines.append(f"| {LABELS.get(n, n)} | {seeds} | " + " | ".join(cells) + " |")
     episodes = sorted({len({r["episode_seed"] for r in part}) for part in rows.values()})
-    caption = (f"BNS, IQM over the Table 2 conditions and runs [95% stratified-bootstrap interval], "
-               f"{'/'.join(map(str, episodes))} episodes of 60 s per condition, from the "
-               f"[benchmark](docs/benchmark.md)'s episodes (`python benchmarks/readme_table.py`):")
+    caption = (f"BNS: IQM over the Table 2 conditions and runs [95% stratified-bootstrap interval]; "
+               f"{'/'.join(map(str, episodes))} episodes of 60 s per condition; `python benchmarks/readme_table.py` "
+               f"on the [benchmark](docs/benchmark.md)'s episodes:")
     return caption + "\n\n" + "\n".join(lines) + "\n"
 
 
