@@ -147,6 +147,9 @@ def test_the_checker_fails_a_broken_separator() -> None:
     assert table_problems("text\n\n| a | b |\n| 1 | 2 |\n")  # no separator
     assert table_problems("```\n| not | a table |\n```\n") == []  # code is not a table
     assert table_problems("| a | `x\\|y` |\n|---|---|\n| 1 | 2 |\n") == []  # an escaped pipe is no cell edge
+    readme = (ROOT / "README.md").read_text(encoding="utf-8")
+    assert table_problems(readme) == []
+    assert table_problems(readme.replace("\n|---|---|---|\n", "\n|---||---||---|\n", 1))  # the README's first table
 
 
 def test_the_checker_fails_a_broken_link(tmp_path: Path) -> None:
