@@ -11,6 +11,7 @@ from gymnasium import spaces
 from ..constants import knots_to_m_s
 from ..realisations import WaveComponents
 from ..waves import Sea
+from .blas import one_blas_thread
 from .control import ControlModel, control_model
 from .dynamics import CraftDynamics
 from .episode import Episode, draw_episode
@@ -262,8 +263,9 @@ class JeffBEnv(gym.Env):
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[np.ndarray, dict[str, Any]]:
         super().reset(seed=seed)
-        e = self._episode = draw_episode(self.settings, self.np_random, options)
-        self._stepper.start([e])
+        with one_blas_thread():
+            e = self._episode = draw_episode(self.settings, self.np_random, options)
+            self._stepper.start([e])
         info = self._info(False)
         info.update(e.reset_info())
         return self._stepper.observation()[0], info

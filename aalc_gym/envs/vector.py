@@ -11,6 +11,7 @@ from gymnasium.vector.utils import batch_space
 
 from ..validation import integer
 from . import bounds
+from .blas import one_blas_thread
 from .control import ControlModel, control_model
 from .episode import draw_episodes
 from .jeffb import env_spaces
@@ -102,8 +103,9 @@ class JeffBVectorEnv(VectorEnv):
 
     def _start(self, options: dict[str, Any] | None) -> tuple[np.ndarray, dict[str, Any]]:
         assert self._generators is not None  # made by reset
-        self.episodes = draw_episodes(self.settings, self._generators, options)
-        self._stepper.start(self.episodes)
+        with one_blas_thread():
+            self.episodes = draw_episodes(self.settings, self._generators, options)
+            self._stepper.start(self.episodes)
         self._autoreset = False
         info: dict[str, Any] = self._info(np.zeros(self.num_envs, bool))
         extras = [e.reset_info() for e in self.episodes]
