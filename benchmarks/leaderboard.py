@@ -53,7 +53,13 @@ from agents.controllers.policy import PRETRAINED_DIR, PRETRAINED_IMITATION_PPO_D
 from agents.evaluation.comparison import DEFAULT_SEA_TIME_S, MAX_SEA_TIME_S, MIN_SEA_TIME_S, compare
 from agents.evaluation.episodes import COLUMNS, episode_rows
 from agents.evaluation.rollouts import Condition, table2_conditions
-from agents.evaluation.stats import aggregates, performance_profile, probability_of_improvement, score_matrices
+from agents.evaluation.stats import (
+    MAX_REPS,
+    aggregates,
+    performance_profile,
+    probability_of_improvement,
+    score_matrices,
+)
 from agents.runs.config import MAX_TIME_BUDGET_S, TrainConfig, config_path
 from agents.runs.run_folder import read_status
 
@@ -73,8 +79,6 @@ stretches with it)."""
 TUNED = ROOT / "agents" / "tuned"
 DEFAULT_OUT = Path("reports") / "benchmark"
 """The output folder without ``--out``, in the working folder (``--out docs`` refreshes the repository's page)."""
-MAX_REPS = 20_000
-"""Most bootstrap resamples per estimate (``--reps``; the default is 2000)."""
 HELD_IN_ID = "aalc_gym/JeffBTrainHeldIn-v1"
 """The training id without the held-out conditions (:data:`aalc_gym.envs.HELD_OUT`)."""
 TRAIN_IDS = {"ideal": "aalc_gym/JeffBTrain-v1", "valve": "aalc_gym/JeffBValveRandom-v1"}

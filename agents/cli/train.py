@@ -35,7 +35,7 @@ from ..evaluation.comparison import DEFAULT_SEA_TIME_S, MAX_SEA_TIME_S, MIN_SEA_
 from ..evaluation.reports import compare_to_files
 from ..runs.config import ALGOS, DEFAULT_CONFIG, LIBRARIES, MAX_TIME_BUDGET_S, TrainConfig, config_path
 from ..runs.lock import locked
-from ..training.sweep import grid_item, plan, sweep
+from ..training.sweep import grid_item, grid_of, plan, sweep
 from . import checked, rerun
 
 SHIPPED_CONFIGS = ("ppo.yaml", "finetune.yaml", *(f"{algo}.yaml" for algo in ALGOS if algo != "ppo"))
@@ -138,11 +138,12 @@ def run(args: argparse.Namespace) -> None:
         if args.init_from:
             parser.error("--init-from applies to one run, not to a sweep")
         try:
-            plan(config, args.seeds or [seed], dict(args.grid or []))
+            grid = grid_of(args.grid)
+            plan(config, args.seeds or [seed], grid)
         except (TypeError, ValueError) as err:
             parser.error(str(err))
         with extras.hint(exit=True):  # the sweep extra
-            results = sweep(config, args.seeds or [seed], args.out, dict(args.grid or []), args.ray_address,
+            results = sweep(config, args.seeds or [seed], args.out, grid, args.ray_address,
                             compare_seconds=args.compare_seconds)
         raise SystemExit(any(r["status"] in ("failed", "not run") for r in results))
     with extras.hint(exit=True):  # without the train extra: one line naming it

@@ -23,9 +23,8 @@ Floats are written as Python's ``repr``, which reads back to the same float, so 
 from __future__ import annotations
 
 import csv
-import io
 import json
-from collections.abc import Mapping
+from collections.abc import Iterator, Mapping
 from importlib import metadata
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -108,11 +107,15 @@ def write_episodes(comp: Comparison, path: str | Path) -> None:
 
 
 def read_episodes(path: str | Path) -> list[dict[str, str]]:
-    """The rows of an ``episodes.csv`` (a regular file of at most :data:`MAX_BYTES`), column -> text; ValueError
-    for a file without the :data:`COLUMNS` header, with a row of another length, a field longer than
-    :data:`MAX_FIELD_CHARS` or text the csv module cannot read."""
-    reader = csv.reader(io.StringIO(read_text(path, MAX_BYTES), newline=""))
-    rows = []
+    """The rows of an ``episodes.csv``, column -> text (:func:`iter_episodes`, all of them)."""
+    return list(iter_episodes(path))
+
+
+def iter_episodes(path: str | Path) -> Iterator[dict[str, str]]:
+    """The rows of an ``episodes.csv`` (a regular file of at most :data:`MAX_BYTES`), column -> text, one at a
+    time (what a reader keeps of them is its own); ValueError for a file without the :data:`COLUMNS` header, with
+    a row of another length, a field longer than :data:`MAX_FIELD_CHARS` or text the csv module cannot read."""
+    reader = csv.reader(_lines(read_text(path, MAX_BYTES)))
     try:
         header = next(reader, None)
         if header is None or tuple(header) != COLUMNS:
@@ -125,10 +128,19 @@ def read_episodes(path: str | Path) -> list[dict[str, str]]:
             if longest > MAX_FIELD_CHARS:
                 raise ValueError(f"{path}, line {line}: a field of {longest} characters, more than the "
                                  f"{MAX_FIELD_CHARS} a field may have")
-            rows.append(dict(zip(COLUMNS, fields, strict=True)))
+            yield dict(zip(COLUMNS, fields, strict=True))
     except csv.Error as err:  # a field above the csv module's limit, a NUL byte, ...
         raise ValueError(f"{path}, line {reader.line_num}: not CSV ({err})") from None
-    return rows
+
+
+def _lines(text: str) -> Iterator[str]:
+    """The lines of ``text`` with their ends (as a file opened with ``newline=""`` gives them), one at a time."""
+    start = 0
+    while start < len(text):
+        end = text.find("\n", start)
+        end = len(text) if end < 0 else end + 1
+        yield text[start:end]
+        start = end
 
 
 def condition_label(row: Mapping[str, str]) -> str:

@@ -108,6 +108,8 @@ def to_markdown(comp: Comparison) -> str:
 
 
 def write_csv(comp: Comparison, path: Path) -> None:
+    """One row per condition and controller (and best classical design); a % change from a passive figure of 0
+    (its contact fraction in a low sea, its RMS command always) is undefined: an empty cell, as JSON's null."""
     with open(path, "w", newline="") as f:
         writer = csv.writer(f)
         writer.writerow(["row", "speed_kn", "sea_state", "condition", "hs_m", "tp_s", "controller", *METRICS,
@@ -119,7 +121,8 @@ def write_csv(comp: Comparison, path: Path) -> None:
                 change = comp.change_pct(i, name)
                 writer.writerow([c.row, c.speed_kn, c.sea_state, c.condition, c.hs_m, c.tp_s, entry,
                                  *(f"{comp.results[i][name][k]:.6g}" for k in METRICS),
-                                 *(f"{change[k]:.3f}" for k in METRICS), name if entry != name else ""])
+                                 *(f"{change[k]:.3f}" if math.isfinite(change[k]) else "" for k in METRICS),
+                                 name if entry != name else ""])
 
 
 def write_outputs(comp: Comparison, out: str | Path) -> str:

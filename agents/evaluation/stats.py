@@ -26,7 +26,7 @@ its state after: the same seed gives the same interval.
 from __future__ import annotations
 
 import argparse
-from collections.abc import Callable, Iterator, Mapping, Sequence
+from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
@@ -47,6 +47,10 @@ CONFIDENCE = 0.95
 """Coverage of the confidence intervals."""
 
 PROFILE_FILE = "performance_profile.png"
+
+MAX_REPS = 20_000
+"""Most bootstrap resamples per estimate (ten times the default): each one takes time in proportion to the
+scores resampled."""
 
 MAX_CONTROLLERS = 500
 """Most controllers (distinct ``controller`` values) an ``episodes.csv`` read for statistics may hold; a comparison
@@ -99,9 +103,9 @@ def check_entries(scores: Mapping[str, Any]) -> dict[str, np.ndarray]:
 
 
 def check_bootstrap(seed: Any, reps: Any) -> tuple[int, int]:
-    """The bootstrap's ``seed`` (0 to 2**32 - 1) and resamples ``reps`` (at least 1), checked before rliable is
-    imported."""
-    return integer("seed", seed, 0, 2**32 - 1), integer("reps", reps, 1)
+    """The bootstrap's ``seed`` (0 to 2**32 - 1) and resamples ``reps`` (1 to :data:`MAX_REPS`), checked before
+    rliable is imported."""
+    return integer("seed", seed, 0, 2**32 - 1), integer("reps", reps, 1, MAX_REPS)
 
 
 @contextmanager
@@ -210,7 +214,7 @@ def _plot_profile(tau: np.ndarray, profiles: dict, intervals: dict, path: Path) 
 # -- from the comparison's per-episode rows -------------------------------------------------------------------
 
 
-def score_matrices(rows: Sequence[Mapping[str, str]], entries: Mapping[str, str] | None = None,
+def score_matrices(rows: Iterable[Mapping[str, str]], entries: Mapping[str, str] | None = None,
                    ) -> tuple[list[str], dict[str, np.ndarray]]:
     """The tasks (condition labels, in first-seen order) and each entry's (runs, tasks) scores from the rows of
     ``episodes.csv`` (:mod:`agents.evaluation.episodes`). An entry is a controller, or the controllers ``entries`` maps
@@ -232,9 +236,12 @@ def score_matrices(rows: Sequence[Mapping[str, str]], entries: Mapping[str, str]
         task = condition_label(row)
         tasks.setdefault(task)
         controllers.add(row["controller"])
-        if len(tasks) > MAX_CONDITIONS or len(controllers) > MAX_CONTROLLERS:
-            raise ValueError(f"more than {MAX_CONDITIONS} conditions or {MAX_CONTROLLERS} controllers "
-                             f"({len(tasks)} and {len(controllers)} so far): more than the statistics take")
+        if len(tasks) > MAX_CONDITIONS:
+            raise ValueError(f"more than {MAX_CONDITIONS} conditions (the statistics take 1 to {MAX_CONDITIONS}), "
+                             f"at {task}")
+        if len(controllers) > MAX_CONTROLLERS:
+            raise ValueError(f"more than {MAX_CONTROLLERS} controllers (the statistics take 1 to "
+                             f"{MAX_CONTROLLERS}), at {show(row['controller'], 60)}")
         entry = cells.setdefault(entries.get(row["controller"], row["controller"]), {})
         runs = entry.setdefault(task, {})
         key = f"{row['training_seed']}/{row['episode_seed']}"
@@ -268,13 +275,13 @@ def score(row: Mapping[str, str]) -> float:
         raise ValueError(f"{row['controller']}: bns must be a number, got {show(row['bns'], 40)}") from None
 
 
-def report(rows: Sequence[Mapping[str, str]], against: str = "probe_lqr", out: str | Path | None = None,
+def report(rows: Iterable[Mapping[str, str]], against: str = "probe_lqr", out: str | Path | None = None,
            seed: int = 0, reps: int = DEFAULT_REPS, entries: Mapping[str, str] | None = None) -> str:
     """A Markdown table of each entry's runs, IQM, optimality gap and P(entry > ``against``) over the
     conditions of ``rows`` (``episodes.csv``; ``entries`` as :func:`score_matrices`); with ``out``, the
     performance profile written there as :data:`PROFILE_FILE`."""
-    tasks, matrices = score_matrices(rows, entries)
     seed, reps = check_bootstrap(seed, reps)
+    tasks, matrices = score_matrices(rows, entries)
     if against not in matrices:
         raise ValueError(f"against {against!r}: not an entry of the comparison; entries: {', '.join(matrices)}")
     stats = aggregates(matrices, seed, reps)
@@ -292,7 +299,7 @@ def report(rows: Sequence[Mapping[str, str]], against: str = "probe_lqr", out: s
 
 def main(argv: list[str] | None = None) -> None:
     from ..common.files import check_output_folder
-    from .episodes import read_episodes
+    from .episodes import iter_episodes
 
     parser = argparse.ArgumentParser(prog="python -m agents.evaluation.stats", description=__doc__.split("\n\n")[0])
     parser.add_argument("episodes", help="episodes.csv of evaluate.py compare")
@@ -307,7 +314,7 @@ def main(argv: list[str] | None = None) -> None:
         out = None if args.out is None else check_output_folder(args.out)
         entries = pooled(args.entry)
         with hint(exit=True):
-            print(report(read_episodes(args.episodes), args.against, out, args.seed, args.reps, entries), end="")
+            print(report(iter_episodes(args.episodes), args.against, out, args.seed, args.reps, entries), end="")
     except (OSError, ValueError, TypeError) as err:
         parser.error(str(err))
 

@@ -72,6 +72,16 @@ def grid_item(item: str) -> tuple[str, list]:
     return key, values
 
 
+def grid_of(items: list[tuple[str, list]] | None) -> dict[str, list]:
+    """The grid of the ``--grid`` items (:func:`grid_item`); ValueError for a key given twice (one would be
+    dropped)."""
+    keys = [key for key, _ in items or []]
+    twice = sorted({key for key in keys if keys.count(key) > 1})
+    if twice:
+        raise ValueError(f"--grid {', '.join(twice)} given twice: give each setting once, with all its values")
+    return dict(items or [])
+
+
 MAX_TRIALS = 10_000
 """Most trials (grid points x seeds) of a sweep."""
 
@@ -114,15 +124,15 @@ def plan(config: TrainConfig, seeds: list[int], grid: dict[str, list] | None = N
     """The :func:`trials` of a sweep, each trial's configuration checked (ValueError or TypeError naming its
     setting), before anything starts."""
     todo = trials(seeds, grid)
-    checked: set[tuple] = set()
+    checked: set[str] = set()  # the grid points' reprs (a value may be a list: unhashable)
     for trial in todo:
-        if trial.overrides not in checked:  # the seeds of a grid point share its configuration
+        if repr(trial.overrides) not in checked:  # the seeds of a grid point share its configuration
             try:
                 apply(config, trial.overrides)
             except (TypeError, ValueError) as err:
                 raise type(err)(f"--grid {', '.join(f'{k}={show(v, 40)}' for k, v in trial.overrides)}: {err}") \
                     from None
-            checked.add(trial.overrides)
+            checked.add(repr(trial.overrides))
     return todo
 
 

@@ -1009,6 +1009,148 @@ for label, fields, names in [
     case("YAML field", label, lambda tmp, f=fields: config(**f), ValueError, names)
 
 
+# -- what a file or a configuration holds, the leaderboard, sweeps and tuning: bounded, checked before work -------
+
+
+def episodes_file(tmp: Path, rows: int, vary: str, field: str = "1") -> Path:
+    """An ``episodes.csv`` of ``rows`` rows that differ in ``vary`` (``episode_seed``, ``row``: a condition each,
+    or ``controller``), its ``plant_kwargs`` field ``field``; written line by line (no rows held)."""
+    from agents.evaluation.episodes import COLUMNS
+
+    path = tmp / "many.csv"
+    base = {**dict.fromkeys(COLUMNS, "1"), "controller": "probe_lqr", "training_seed": "", "bns": "0.5",
+            "loading": "design", "plant_kwargs": field}
+    with path.open("w") as f:
+        f.write(",".join(COLUMNS) + "\n")
+        for i in range(rows):
+            f.write(",".join(str(i) if c == vary else base[c] for c in COLUMNS) + "\n")
+    return path
+
+
+def stats_of(tmp: Path, rows: int, vary: str, field: str = "1", argv: tuple[str, ...] = ()):
+    cli("agents.evaluation.stats", [str(episodes_file(tmp, rows, vary, field)), *argv], tmp)
+
+
+for label, rows, vary, field, names in [
+    ("150 000 episode seeds of one controller", 150_000, "episode_seed", "1", "more than 10000 runs"),
+    ("75 000 conditions", 75_000, "row", "1", "more than 500 conditions"),
+    ("150 000 controllers", 150_000, "controller", "1", "more than 500 controllers"),
+    ("a field of 200 kB", 1, "row", "x" * 200_000, "not CSV"),
+    ("a field of 5000 characters", 1, "row", "x" * 5000, "a field of 5000 characters"),
+]:
+    case("statistics argument", label, lambda tmp, r=rows, v=vary, f=field: stats_of(tmp, r, v, f), SystemExit,
+         names)
+for label, argv, names in [
+    ("--reps 1e9", ["FILE", "--reps", "1e9"], "reps must be an integer [1, 20000]"),
+    ("--reps 1000000000", ["FILE", "--reps", "1000000000"], "reps must be an integer [1, 20000]"),
+    ("--reps in full-width digits", ["FILE", "--reps", "\uff11\uff10"], "ASCII"),
+]:
+    case("statistics argument", label, lambda tmp, a=argv: stats_cli(tmp, a), SystemExit, names)
+case("statistics", "reps=10**9", lambda tmp: statistic("aggregates", {"lqr": np.ones((2, 2))}, reps=10**9), ValueError,
+     "reps")
+
+LAYERS = [4096] * 16
+for label, fields in [
+    ("SAC net_arch 16 x 4096 over 64 steps", {"algo": "sac", "net_arch": LAYERS}),
+    ("TQC net_arch 16 x 4096 over 64 steps", {"algo": "tqc", "net_arch": LAYERS}),
+    ("PPO net_arch 16 x 4096 over 64 steps", {"algo": "ppo", "net_arch": LAYERS}),
+    ("SAC pi_net_arch 16 x 4096 over 64 steps", {"algo": "sac", "net_arch": [64], "pi_net_arch": LAYERS}),
+]:
+    case("YAML field", label, lambda tmp, f=fields: config(total_timesteps=64, **f), ValueError, "parameters")
+
+for label, edit, names in [
+    ("obs_var 0 with epsilon 1e-300 (a scale of 1e150)",
+     lambda d: (d["obs_var"].__setitem__(0, 0.0), d.__setitem__("epsilon", 1e-300)), "obs_var[0] + epsilon"),
+    ("clip_obs 1e300", setter("clip_obs", 1e300), "clip_obs must be at most"),
+]:
+    case("run-folder file", f"vecnormalize.json: {label}", lambda tmp, e=edit: run_folder(tmp, "vecnormalize.json", e),
+         ValueError, names)
+
+
+def leaderboard_cli(tmp: Path, argv: list[str]):
+    """``benchmarks/leaderboard.py argv`` in-process (its arguments are refused before anything runs)."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("leaderboard", ROOT / "benchmarks" / "leaderboard.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    (tmp / "runs").mkdir(exist_ok=True)
+    module.main([a.replace("TMP", str(tmp)) for a in argv])
+
+
+BOARD = ["--runs", "TMP/runs", "--out", "TMP/board"]
+for label, argv, names in [
+    ("--sea-time nan", ["--sea-time", "nan", *BOARD], "--sea-time"),
+    ("--sea-time 0.05 (one step)", ["--sea-time", "0.05", *BOARD], "--sea-time must be in [1, 7200] s"),
+    ("--sea-time in full-width digits", ["--sea-time", "\uff16\uff10", *BOARD], "ASCII"),
+    ("--out /dev/null", ["--runs", "TMP/runs", "--out", "/dev/null"], "/dev/null is a file"),
+    ("--out a file", ["--runs", "TMP/runs", "--out", "TMP/file"], "--out"),
+    ("--reps 1000000000", ["--reps", "1000000000", *BOARD], "--reps must be an integer [1, 20000]"),
+    ("--bootstrap-seed -1", ["--bootstrap-seed", "-1", *BOARD], "--bootstrap-seed"),
+    ("--runs /nonexistent", ["--runs", "/nonexistent", "--out", "TMP/board"], "--runs /nonexistent"),
+    ("--plants ideal ideal", ["--plants", "ideal", "ideal", *BOARD], "each plant once"),
+    ("--plants foil", ["--plants", "foil", *BOARD], "--plants"),
+    ("--retrain without --runs (the stored runs)", ["--retrain", "sac", "--out", "TMP/board"], "give the folder"),
+    ("--retrain with --seeds 0 0", ["--retrain", "sac", "--seeds", "0", "0", *BOARD], "each seed once"),
+    ("--retrain ppo_heldin on the valve", ["--retrain", "ppo_heldin", "--plants", "valve", *BOARD], "ideal plant"),
+    ("--retrain dqn", ["--retrain", "dqn", *BOARD], "--retrain"),
+    ("--budget 0", ["--retrain", "sac", "--budget", "0", *BOARD], "--budget"),
+]:
+    case("leaderboard argument", label, lambda tmp, a=argv: leaderboard_cli(tmp, a), SystemExit, names)
+
+for label, argv, names in [
+    ("--init-from DIR --out DIR --overwrite (the source replaced)",
+     ["--init-from", "TMP/shipped", "--out", "TMP/shipped", "--overwrite", *TRAIN], "--init-from"),
+    ("--init-from DIR --out DIR/sub", ["--init-from", "TMP/shipped", "--out", "TMP/shipped/sub", *TRAIN],
+     "holds --out"),
+    ("--init-from inside --out", ["--init-from", "TMP/shipped", "--out", "TMP", "--overwrite", *TRAIN],
+     "is inside --out"),
+]:
+    case("train.py argument", label, lambda tmp, a=argv: (shipped_run(tmp), cli("train", a, tmp)), SystemExit, names)
+for label, argv, names in [
+    ("--seeds 0 0", ["--seeds", "0", "0"], "--seeds must be distinct"),
+    ("--grid of an unknown setting", ["--seeds", "0", "1", "--grid", "nosuch=[1, 2]"], "--grid"),
+    ("--grid of an unknown env argument", ["--grid", "env_kwargs.nosuch=[1, 2]"], "nosuch"),
+    ("--grid learning_rate=[-1, 0.001]", ["--grid", "learning_rate=[-1, 0.001]"], "learning_rate must be in"),
+    ("--grid env_kwargs.speed_kn=[30, 99]", ["--grid", "env_kwargs.speed_kn=[30, 99]"], "speed_kn must be in"),
+    ("--grid net_arch=[[4096] x 16]", ["--grid", f"net_arch=[{LAYERS}]"], "parameters"),
+    ("--grid gamma given twice", ["--grid", "gamma=[0.9]", "--grid", "gamma=[0.95]"], "given twice"),
+    ("--grid of 10 201 trials", ["--grid", f"gamma={[0.9] * 101}", "--grid", f"gae_lambda={[0.9] * 101}"],
+     "trials"),
+    ("--grid 'x=' (no values)", ["--grid", "gamma="], "non-empty list"),
+]:
+    case("train.py argument", f"sweep {label}", lambda tmp, a=argv: cli("train", [*a, "--out", "TMP/sweep", *TRAIN],
+                                                                         tmp), SystemExit, names)
+
+TUNE = ["--out", "TMP/tune"]
+for label, argv, names in [
+    ("--timesteps 1e10", ["--timesteps", "1e10"], "--timesteps"),
+    ("--timesteps 10**10 (40 000 checkpoints)", ["--timesteps", str(10**10)], "checkpoint_freq_steps"),
+    ("--timesteps 0", ["--timesteps", "0"], "--timesteps"),
+    ("--trials 1e9", ["--trials", "1e9"], "--trials"),
+    ("--trials 0", ["--trials", "0"], "--trials"),
+    ("--time-budget nan", ["--time-budget", "nan"], "--time-budget"),
+    ("--time-budget 0", ["--time-budget", "0"], "--time-budget"),
+    ("--sampler-seed -1", ["--sampler-seed", "-1"], "--sampler-seed"),
+    ("--prune-warmup -1", ["--prune-warmup", "-1"], "--prune-warmup"),
+    ("--trials in full-width digits", ["--trials", "\uff11\uff12"], "ASCII"),
+    ("--out a file", ["--out", "TMP/file"], "--out"),
+]:
+    case("tune argument", label, lambda tmp, a=argv: cli("agents.training.tune", [*TUNE, *a], tmp), SystemExit,
+         names)
+
+for label, argv, names in [
+    ("compare --algo without --run", ["compare", "--algo", "sac", "--out", "TMP/out"], "--algo"),
+    ("compare --condition in full-width digits", ["compare", "--condition", "\uff13\uff15/1.2/8", "--out",
+                                                  "TMP/out"], "ASCII"),
+    ("compare --condition of Arabic-Indic digits", ["compare", "--condition", "35/\u0661.2/8", "--out", "TMP/out"],
+     "ASCII"),
+    ("compare --sea-time 0.05 (one-step episodes)", ["compare", "--sea-time", "0.05"], "--sea-time must be in [1"),
+    ("compare --sea-time 0.5", ["compare", "--sea-time", "0.5"], "--sea-time must be in [1"),
+]:
+    case("evaluate.py argument", label, lambda tmp, a=argv: cli("evaluate", a, tmp), SystemExit, names)
+
+
 # -- the tests -------------------------------------------------------------------------------------------------
 
 def _alarm(signum, frame):

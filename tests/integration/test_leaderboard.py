@@ -22,6 +22,7 @@ def leaderboard():
 
 def test_the_page_lists_every_entry_with_the_bound_at_one(tmp_path):
     board = leaderboard()
+    (tmp_path / "none").mkdir()  # no run folders
     assert board.main(["--plants", "ideal", "--sea-time", "3", "--reps", "50", "--runs", str(tmp_path / "none"),
                        "--out", str(tmp_path)]) == 0
     page = (tmp_path / "benchmark.md").read_text()
