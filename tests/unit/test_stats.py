@@ -101,7 +101,7 @@ def test_bad_pairs_and_bootstrap_arguments_are_refused():
         probability_of_improvement(np.ones((3, 3)), np.ones((3, 2)))
     with pytest.raises(ValueError, match="x: scores must be finite, got nan"):
         probability_of_improvement([[np.nan]], [[1.0]])
-    with pytest.raises(ValueError, match="reps must be an integer >= 1, got 0"):
+    with pytest.raises(ValueError, match=r"reps must be an integer \[1, 20000\], got 0"):
         aggregates({"x": KNOWN}, reps=0)
     with pytest.raises(ValueError, match="seed must be an integer"):
         aggregates({"x": KNOWN}, seed=-1)
