@@ -26,10 +26,10 @@ MAX_DEMO_S = 60.0
 
 
 def demo_seconds(value: float) -> float:
-    """``--seconds``: at least one control step, at most :data:`MAX_DEMO_S`."""
-    from .evaluation.rollouts import step_s
+    """``--seconds``: at least the comparison's shortest sea time, at most :data:`MAX_DEMO_S`."""
+    from .evaluation.comparison import MIN_SEA_TIME_S
 
-    return real("--seconds", value, step_s(), MAX_DEMO_S, unit="s")
+    return real("--seconds", value, MIN_SEA_TIME_S, MAX_DEMO_S, unit="s")
 
 
 def add_demo(subparsers) -> None:
@@ -42,7 +42,8 @@ def add_demo(subparsers) -> None:
     p.add_argument("--trust-pickle", action="store_true",
                    help="also open a run folder of pickles (SB3's model.zip, rl-zoo3's): unpickling runs any code a "
                    "file carries, so only for files whose source you trust")
-    p.add_argument("--row", type=int, default=2, choices=range(1, 6), help="Table 2 row of the condition (default: 2)")
+    p.add_argument("--row", type=checked(lambda v: integer("--row", v, 1, 5)), default=2,
+                   help="Table 2 row of the condition, 1 to 5 (default: 2)")
     p.add_argument("--seconds", type=checked(demo_seconds),
                    default=20.0, help="episode length, s of sea time (default: 20)")
     p.add_argument("--seed", type=checked(lambda v: integer("--seed", v, 0, 2**31 - 1)), default=DEMO_SEED,

@@ -993,6 +993,9 @@ for label, argv, names in [
     ("demo --seconds 0.01 (less than one step)", ["demo", "--seconds", "0.01"], "--seconds"),
     ("demo --seconds nan", ["demo", "--seconds", "nan"], "--seconds"),
     ("demo --seed -1", ["demo", "--seed", "-1"], "--seed"),
+    ("demo --seconds 0.5 (under the comparison's 1 s)", ["demo", "--seconds", "0.5"], "--seconds must be in [1"),
+    ("demo --row 6", ["demo", "--row", "6"], "--row"),
+    ("demo --row in full-width digits", ["demo", "--row", "\uff12"], "ASCII"),
 ]:
     case("aalc-gym demo argument", label, lambda tmp, a=argv: cli("aalc_gym.__main__", a, tmp), SystemExit, names)
 case("aalc-gym demo argument", "demo --run with NaN weights",
