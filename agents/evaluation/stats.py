@@ -52,6 +52,9 @@ MAX_REPS = 20_000
 """Most bootstrap resamples per estimate (ten times the default): each one takes time in proportion to the
 scores resampled."""
 
+MAX_RESAMPLED = 10**8
+"""Most scores one estimate may resample (resamples x scores): a minute or so on a loaded machine."""
+
 MAX_CONTROLLERS = 500
 """Most controllers (distinct ``controller`` values) an ``episodes.csv`` read for statistics may hold; a comparison
 fields about ten, a leaderboard's plant a few dozen (one per training run)."""
@@ -119,8 +122,19 @@ def _seeded(seed: int) -> Iterator[None]:
         np.random.set_state(state)  # noqa: NPY002
 
 
+def check_work(scores: Mapping[str, Any], reps: int) -> None:
+    """Refuse an estimate that would resample more than :data:`MAX_RESAMPLED` scores (``reps`` times all the
+    scores of ``scores``' matrices, or of their pairs), naming the largest ``reps`` it could take."""
+    count = sum(np.size(m) for value in scores.values() for m in (value if isinstance(value, tuple) else (value,)))
+    if reps * count > MAX_RESAMPLED:
+        raise ValueError(f"reps {reps} x {count} scores: {reps * count:.3g} resampled, more than the "
+                         f"{MAX_RESAMPLED:.0e} an estimate may take; give reps at most {max(MAX_RESAMPLED // count, 1)}"
+                         f" or fewer runs")
+
+
 def _estimates(scores: Mapping[str, Any], func: Callable, seed: int, reps: int) -> dict[str, list[Interval]]:
     """rliable's point estimates and intervals of ``func`` on each of ``scores`` (checked, as ``seed``, ``reps``)."""
+    check_work(scores, reps)
     from rliable import library
 
     with _seeded(seed):
@@ -183,6 +197,7 @@ def performance_profile(scores: Mapping[str, Any], path: str | Path | None = Non
     tau = np.linspace(0.0, 1.0, 51) if taus is None else np.asarray(taus, dtype=float)
     if tau.ndim != 1 or tau.size == 0 or not np.all(np.isfinite(tau)):
         raise ValueError(f"taus must be finite thresholds in a 1-D sequence, got {show(tau.tolist())}")
+    check_work(matrices, reps)
     from rliable import library
 
     with _seeded(seed):

@@ -1051,6 +1051,15 @@ for label, argv, names in [
     case("statistics argument", label, lambda tmp, a=argv: stats_cli(tmp, a), SystemExit, names)
 case("statistics", "reps=10**9", lambda tmp: statistic("aggregates", {"lqr": np.ones((2, 2))}, reps=10**9), ValueError,
      "reps")
+case("statistics", "2000 resamples of 60 000 scores",
+     lambda tmp: statistic("aggregates", {"lqr": np.ones((10_000, 6))}), ValueError, "give reps at most 1666")
+case("statistics", "P(improvement): 2000 resamples of 2 x 30 000 scores",
+     lambda tmp: statistic("probability_of_improvement", np.ones((10_000, 3)), np.ones((10_000, 3))), ValueError,
+     "resampled")
+case("statistics", "a profile of 2000 resamples of 60 000 scores",
+     lambda tmp: statistic("performance_profile", {"lqr": np.ones((10_000, 6))}), ValueError, "resampled")
+case("statistics argument", "--reps 20000 over 10 000 episodes", lambda tmp: stats_of(
+    tmp, 10_000, "episode_seed", argv=("--reps", "20000")), SystemExit, "give reps at most 10000")
 
 LAYERS = [4096] * 16
 for label, fields in [
