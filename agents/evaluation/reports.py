@@ -123,9 +123,10 @@ def to_markdown(comp: Comparison) -> str:
 
 
 def write_csv(comp: Comparison, path: Path) -> None:
-    """One row per condition and entry (and the best classical); the condition's causal reference first, a row
-    of its own (``controller`` causal_reference, ``best_of`` "reference, not a controller") holding its quadratic
-    cost alone."""
+    """One row per condition and controller (and best classical design); a % change from a passive figure of 0
+    (its contact fraction in a low sea, its RMS command always) is undefined: an empty cell, as JSON's null. The
+    condition's causal reference comes first, a row of its own (``controller`` causal_reference, ``best_of``
+    "reference, not a controller") holding its quadratic cost alone."""
     with open(path, "w", newline="") as f:
         writer = csv.writer(f)
         writer.writerow(["row", "speed_kn", "sea_state", "condition", "hs_m", "tp_s", "controller", *METRICS,
@@ -143,7 +144,8 @@ def write_csv(comp: Comparison, path: Path) -> None:
                 change = comp.change_pct(i, name)
                 gap = comp.gap_to_reference_pct(i, name)
                 writer.writerow([*head, entry, *(f"{comp.results[i][name][k]:.6g}" for k in METRICS),
-                                 *(f"{change[k]:.3f}" for k in METRICS), "" if gap is None else f"{gap:.3f}",
+                                 *(f"{change[k]:.3f}" if math.isfinite(change[k]) else "" for k in METRICS),
+                                 "" if gap is None else f"{gap:.3f}",
                                  name if entry != name else ""])
 
 

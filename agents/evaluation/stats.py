@@ -26,7 +26,7 @@ its state after: the same seed gives the same interval.
 from __future__ import annotations
 
 import argparse
-from collections.abc import Callable, Iterator, Mapping, Sequence
+from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
@@ -47,6 +47,13 @@ CONFIDENCE = 0.95
 """Coverage of the confidence intervals."""
 
 PROFILE_FILE = "performance_profile.png"
+
+MAX_REPS = 20_000
+"""Most bootstrap resamples per estimate (ten times the default): each one takes time in proportion to the
+scores resampled."""
+
+MAX_RESAMPLED = 10**8
+"""Most scores one estimate may resample (resamples x scores): a minute or so on a loaded machine."""
 
 MAX_CONTROLLERS = 500
 """Most controllers (distinct ``controller`` values) an ``episodes.csv`` read for statistics may hold; a comparison
@@ -99,9 +106,9 @@ def check_entries(scores: Mapping[str, Any]) -> dict[str, np.ndarray]:
 
 
 def check_bootstrap(seed: Any, reps: Any) -> tuple[int, int]:
-    """The bootstrap's ``seed`` (0 to 2**32 - 1) and resamples ``reps`` (at least 1), checked before rliable is
-    imported."""
-    return integer("seed", seed, 0, 2**32 - 1), integer("reps", reps, 1)
+    """The bootstrap's ``seed`` (0 to 2**32 - 1) and resamples ``reps`` (1 to :data:`MAX_REPS`), checked before
+    rliable is imported."""
+    return integer("seed", seed, 0, 2**32 - 1), integer("reps", reps, 1, MAX_REPS)
 
 
 @contextmanager
@@ -115,8 +122,19 @@ def _seeded(seed: int) -> Iterator[None]:
         np.random.set_state(state)  # noqa: NPY002
 
 
+def check_work(scores: Mapping[str, Any], reps: int) -> None:
+    """Refuse an estimate that would resample more than :data:`MAX_RESAMPLED` scores (``reps`` times all the
+    scores of ``scores``' matrices, or of their pairs), naming the largest ``reps`` it could take."""
+    count = sum(np.size(m) for value in scores.values() for m in (value if isinstance(value, tuple) else (value,)))
+    if reps * count > MAX_RESAMPLED:
+        raise ValueError(f"reps {reps} x {count} scores: {reps * count:.3g} resampled, more than the "
+                         f"{MAX_RESAMPLED:.0e} an estimate may take; give reps at most {max(MAX_RESAMPLED // count, 1)}"
+                         f" or fewer runs")
+
+
 def _estimates(scores: Mapping[str, Any], func: Callable, seed: int, reps: int) -> dict[str, list[Interval]]:
     """rliable's point estimates and intervals of ``func`` on each of ``scores`` (checked, as ``seed``, ``reps``)."""
+    check_work(scores, reps)
     from rliable import library
 
     with _seeded(seed):
@@ -179,6 +197,7 @@ def performance_profile(scores: Mapping[str, Any], path: str | Path | None = Non
     tau = np.linspace(0.0, 1.0, 51) if taus is None else np.asarray(taus, dtype=float)
     if tau.ndim != 1 or tau.size == 0 or not np.all(np.isfinite(tau)):
         raise ValueError(f"taus must be finite thresholds in a 1-D sequence, got {show(tau.tolist())}")
+    check_work(matrices, reps)
     from rliable import library
 
     with _seeded(seed):
@@ -210,7 +229,7 @@ def _plot_profile(tau: np.ndarray, profiles: dict, intervals: dict, path: Path) 
 # -- from the comparison's per-episode rows -------------------------------------------------------------------
 
 
-def score_matrices(rows: Sequence[Mapping[str, str]], entries: Mapping[str, str] | None = None,
+def score_matrices(rows: Iterable[Mapping[str, str]], entries: Mapping[str, str] | None = None,
                    ) -> tuple[list[str], dict[str, np.ndarray]]:
     """The tasks (condition labels, in first-seen order) and each entry's (runs, tasks) scores from the rows of
     ``episodes.csv`` (:mod:`agents.evaluation.episodes`). An entry is a controller, or the controllers ``entries`` maps
@@ -232,9 +251,12 @@ def score_matrices(rows: Sequence[Mapping[str, str]], entries: Mapping[str, str]
         task = condition_label(row)
         tasks.setdefault(task)
         controllers.add(row["controller"])
-        if len(tasks) > MAX_CONDITIONS or len(controllers) > MAX_CONTROLLERS:
-            raise ValueError(f"more than {MAX_CONDITIONS} conditions or {MAX_CONTROLLERS} controllers "
-                             f"({len(tasks)} and {len(controllers)} so far): more than the statistics take")
+        if len(tasks) > MAX_CONDITIONS:
+            raise ValueError(f"more than {MAX_CONDITIONS} conditions (the statistics take 1 to {MAX_CONDITIONS}), "
+                             f"at {task}")
+        if len(controllers) > MAX_CONTROLLERS:
+            raise ValueError(f"more than {MAX_CONTROLLERS} controllers (the statistics take 1 to "
+                             f"{MAX_CONTROLLERS}), at {show(row['controller'], 60)}")
         entry = cells.setdefault(entries.get(row["controller"], row["controller"]), {})
         runs = entry.setdefault(task, {})
         key = f"{row['training_seed']}/{row['episode_seed']}"
@@ -268,13 +290,13 @@ def score(row: Mapping[str, str]) -> float:
         raise ValueError(f"{row['controller']}: bns must be a number, got {show(row['bns'], 40)}") from None
 
 
-def report(rows: Sequence[Mapping[str, str]], against: str = "probe_lqr", out: str | Path | None = None,
+def report(rows: Iterable[Mapping[str, str]], against: str = "probe_lqr", out: str | Path | None = None,
            seed: int = 0, reps: int = DEFAULT_REPS, entries: Mapping[str, str] | None = None) -> str:
     """A Markdown table of each entry's runs, IQM, optimality gap and P(entry > ``against``) over the
     conditions of ``rows`` (``episodes.csv``; ``entries`` as :func:`score_matrices`); with ``out``, the
     performance profile written there as :data:`PROFILE_FILE`."""
-    tasks, matrices = score_matrices(rows, entries)
     seed, reps = check_bootstrap(seed, reps)
+    tasks, matrices = score_matrices(rows, entries)
     if against not in matrices:
         raise ValueError(f"against {against!r}: not an entry of the comparison; entries: {', '.join(matrices)}")
     stats = aggregates(matrices, seed, reps)
@@ -292,7 +314,7 @@ def report(rows: Sequence[Mapping[str, str]], against: str = "probe_lqr", out: s
 
 def main(argv: list[str] | None = None) -> None:
     from ..common.files import check_output_folder
-    from .episodes import read_episodes
+    from .episodes import iter_episodes
 
     parser = argparse.ArgumentParser(prog="python -m agents.evaluation.stats", description=__doc__.split("\n\n")[0])
     parser.add_argument("episodes", help="episodes.csv of evaluate.py compare")
@@ -307,7 +329,7 @@ def main(argv: list[str] | None = None) -> None:
         out = None if args.out is None else check_output_folder(args.out)
         entries = pooled(args.entry)
         with hint(exit=True):
-            print(report(read_episodes(args.episodes), args.against, out, args.seed, args.reps, entries), end="")
+            print(report(iter_episodes(args.episodes), args.against, out, args.seed, args.reps, entries), end="")
     except (OSError, ValueError, TypeError) as err:
         parser.error(str(err))
 
