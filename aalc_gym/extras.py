@@ -1,8 +1,8 @@
 """Optional dependencies: which ``pip install "aalc-gym[EXTRA]"`` brings a missing module.
 
-The core install (numpy, scipy, gymnasium) runs the environment; training, plots, sweeps, rl-zoo3 and the
-statistics are extras (``pyproject.toml``). :func:`hint` turns the ``ModuleNotFoundError`` of a missing extra into a
-one-line message naming it.
+The core install (numpy, scipy, gymnasium) runs the environment; training, plots, sweeps, rl-zoo3, the
+statistics and the JAX backend of the env are extras (``pyproject.toml``). :func:`hint` turns the
+``ModuleNotFoundError`` of a missing extra into a one-line message naming it.
 """
 
 from __future__ import annotations
@@ -25,6 +25,7 @@ EXTRA_OF_MODULE = {
     "tensorboard": "tensorboard",
     "rliable": "benchmark",
     "optuna": "tune",
+    "jax": "jax",
 }
 """Top-level module -> the extra that installs it."""
 

@@ -203,15 +203,8 @@ def synthesise_many(omega_e_rad_s: np.ndarray, gain: np.ndarray, phase_rad: np.n
     real FFT per chunk of :data:`SYNTHESIS_CHUNK` episodes.
     """
     n_envs, n_comp = phase_rad.shape
-    m = int(round(period_s / dt_s))
     used = np.arange(n_comp) < np.asarray(count)[:, None]
-    harmonic = np.rint(omega_e_rad_s * period_s / (2 * np.pi)).astype(int) % m
-    folded = harmonic > m // 2
-    bins = np.where(folded, m - harmonic, harmonic)
-    weight = np.where((bins == 0) | (2 * bins == m), m, m / 2)
-    spectral_gain = (gain * weight[..., None]).astype(np.complex64)
-    np.negative(spectral_gain.imag, out=spectral_gain.imag, where=folded[..., None])  # conj of folded harmonics
-    sign = np.where(folded, -1, 1).astype(np.float32)
+    m, bins, folded, spectral_gain, sign = spectral_terms(omega_e_rad_s, gain, dt_s, period_s)
     spare = m // 2 + 1  # a bin past the spectrum that the padding writes to
     direct_bins = np.where(used & ~folded, bins, spare)
     folded_bins = np.where(used & folded, bins, spare)
@@ -241,6 +234,26 @@ def synthesise_many(omega_e_rad_s: np.ndarray, gain: np.ndarray, phase_rad: np.n
         record = np.fft.irfft(block[..., :spare], n=m, axis=-1)[..., : out.shape[0]]
         out[:, :, rows] = record.transpose(2, 1, 0)
     return initial
+
+
+def spectral_terms(omega_e_rad_s: np.ndarray, gain: np.ndarray, dt_s: float,
+                   period_s: float) -> tuple[int, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The spectrum of harmonics of ``period_s`` (s) at encounter frequencies ``omega_e_rad_s`` (..., J) (rad/s)
+    with channel gains ``gain`` (..., J, C) sampled every ``dt_s`` (s), as :func:`synthesise_many` builds it: the
+    record's samples M, each harmonic's bin of the real FFT (..., J) and whether it folds onto it from above the
+    Nyquist frequency, its spectral gain (..., J, C) complex64 (the irfft's weight applied, conjugated where
+    folded) and the sign (..., J) float32 of its phasor's imaginary part (-1 where folded). The record is then
+    irfft(sum_j (cos phi_j + i sign_j sin phi_j) spectral_gain_j at bin_j, M)."""
+    m = int(round(period_s / dt_s))
+    harmonic = np.rint(omega_e_rad_s * period_s / (2 * np.pi)).astype(int) % m
+    folded = harmonic > m // 2
+    bins = np.where(folded, m - harmonic, harmonic)
+    # irfft: x_k = (1/M) [X_0 + 2 Re sum X_b e^{2 pi i b k / M}], the mean and Nyquist bins counted once
+    weight = np.where((bins == 0) | (2 * bins == m), m, m / 2)
+    spectral_gain = (gain * weight[..., None]).astype(np.complex64)
+    np.negative(spectral_gain.imag, out=spectral_gain.imag, where=folded[..., None])  # conj of folded harmonics
+    sign = np.where(folded, -1, 1).astype(np.float32)
+    return m, bins, folded, spectral_gain, sign
 
 
 def _distinct(bins: np.ndarray, spare: int) -> bool:

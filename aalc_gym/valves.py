@@ -281,26 +281,20 @@ class NonlinearValves:
         self._x = np.zeros_like(self.stroke.applied)
         self.applied = np.zeros_like(self._x)
 
-    def _remainder(self, x: np.ndarray, drive: np.ndarray) -> np.ndarray:
-        """F = dx/dt + x / tau_p = (Q_0 / (C p_0)) [beta k a sqrt(1 + x) + 1 + x/2 - sqrt(1 + x)], the last terms
-        written as x^2 / (4 (1 + x/2 + sqrt(1 + x))) (no cancellation near x = 0); ``drive`` is the first
-        term's factor (Q_0 / (C p_0)) beta k a."""
-        s = np.sqrt(1 + x)
-        return drive * s + self._quadratic_rate_1_s * x * x / (1 + 0.5 * x + s)
+    @property
+    def constants(self) -> tuple[tuple[float, ...], float, float, int]:
+        """The arguments of :func:`orifice_step` after the state: the ETDRK4 weights, the action's and the
+        quadratic term's rates (1/s) and the sub-steps per step."""
+        return self._weights, self._action_rate_1_s, self._quadratic_rate_1_s, self.n_substeps
+
+    @property
+    def decay(self) -> float:
+        """e = exp(-dt / tau_p) of the linear model the equivalent applied command drives."""
+        return self._decay
 
     def advance(self, x: np.ndarray, position: np.ndarray) -> np.ndarray:
         """dp / p_0 one step after ``x``, the valves held at ``position`` (action units; arrays of one shape)."""
-        e, e_half, w_half, w1, w23, w4 = self._weights
-        drive = self._action_rate_1_s * position
-        for _ in range(self.n_substeps):
-            f1 = self._remainder(x, drive)
-            xa = e_half * x + w_half * f1
-            f2 = self._remainder(xa, drive)
-            xb = e_half * x + w_half * f2
-            f3 = self._remainder(xb, drive)
-            xc = e_half * xa + w_half * (2 * f3 - f1)
-            x = e * x + w1 * f1 + w23 * (f2 + f3) + w4 * self._remainder(xc, drive)
-        return x
+        return orifice_step(x, position, *self.constants, np.sqrt)
 
     def apply(self, command: np.ndarray) -> np.ndarray:
         """Move the valves to ``command`` (n, N) (clipped, slew-limited), integrate the pressures over the step
@@ -309,3 +303,28 @@ class NonlinearValves:
         self._x = self.advance(x0, self.stroke.apply(command))
         self.applied = (self._x - self._decay * x0) / ((1 - self._decay) * self.valve.gain_ratio)
         return self.applied
+
+
+def orifice_step(x, position, weights: tuple[float, ...], action_rate_1_s: float, quadratic_rate_1_s: float,
+                 n_substeps: int, sqrt):
+    """:meth:`NonlinearValves.advance` written against any array namespace's ``sqrt`` (numpy's, or jax.numpy's
+    for :mod:`aalc_gym.envs.jax_env`): dp / p_0 one step after ``x``, the valves held at ``position``, by
+    ``n_substeps`` ETDRK4 sub-steps of ``weights`` (:func:`_etdrk4_weights`) on
+    dx/dt = -x / tau_p + F(x), F = (Q_0 / (C p_0)) [beta k a sqrt(1 + x) + 1 + x/2 - sqrt(1 + x)], the last
+    terms written as x^2 / (4 (1 + x/2 + sqrt(1 + x))) (no cancellation near x = 0)."""
+    e, e_half, w_half, w1, w23, w4 = weights
+    drive = action_rate_1_s * position  # (Q_0 / (C p_0)) beta k a
+
+    def remainder(x):
+        s = sqrt(1 + x)
+        return drive * s + quadratic_rate_1_s * x * x / (1 + 0.5 * x + s)
+
+    for _ in range(n_substeps):
+        f1 = remainder(x)
+        xa = e_half * x + w_half * f1
+        f2 = remainder(xa)
+        xb = e_half * x + w_half * f2
+        f3 = remainder(xb)
+        xc = e_half * xa + w_half * (2 * f3 - f1)
+        x = e * x + w1 * f1 + w23 * (f2 + f3) + w4 * remainder(xc)
+    return x
