@@ -4,6 +4,7 @@
     python train.py --timesteps 20000 --out runs/quick
     python train.py --algo sac --time-budget 300 --out runs/sac   # sac.yaml, stopped after 5 min of training
     python train.py --algo sac --library sbx --out runs/sac_sbx   # the same SAC trained by SBX (JAX)
+    python train.py --library jax --seeds 0 1 2 --out runs/ppo_jax  # PPO compiled on the JAX env, 3 seeds at once
     python train.py --env-id aalc_gym/JeffB-v1 --seed 3
     python train.py --resume --out runs/quick     # continue an interrupted run (Ctrl-C saves it)
     python train.py --config finetune.yaml --init-from runs/imitation --out runs/imitation_ppo
@@ -76,8 +77,10 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--n-envs", type=checked(lambda v: integer("--n-envs", v, 1, 1024)),
                    help="parallel envs (default: from the config)")
     p.add_argument("--library", choices=LIBRARIES, help="train SAC or TQC with stable-baselines3 (sb3) or with "
-                   "SBX, the same algorithms in JAX (sbx: more steps/s on a CPU; extra sbx); the run folder holds a "
-                   "torch policy either way (default: from the config, sb3)")
+                   "SBX, the same algorithms in JAX (sbx: more steps/s on a CPU; extra sbx); PPO with "
+                   "stable-baselines3 or compiled end to end on the JAX env (jax: --seeds train at once, vmapped; "
+                   "extras jax and sbx); the run folder holds a torch policy either way (default: from the config, "
+                   "sb3)")
     p.add_argument("--out", default="runs/ppo", help="run folder (default: %(default)s)")
     mode = p.add_mutually_exclusive_group()
     mode.add_argument("--overwrite", action="store_true", help="clear a non-empty --out first")
@@ -93,7 +96,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="sea time per condition of the final comparison, s (default: %(default)s; 0 skips it)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar nor progress lines")
     p.add_argument("--tensorboard", action="store_true", help="log to OUT/tensorboard (needs tensorboard)")
-    p.add_argument("--seeds", type=int, nargs="+", help="sweep on Ray Tune: a run per seed in OUT/seed_K")
+    p.add_argument("--seeds", type=int, nargs="+", help="sweep on Ray Tune: a run per seed in OUT/seed_K (library "
+                   "jax: the seeds train together in one process, vmapped)")
     p.add_argument("--grid", action="append", type=grid_item, metavar="KEY=[V1,...]", help="sweep also over a "
                    "setting, e.g. 'gamma=[0.9, 0.95]' or 'env_kwargs.motion_weight=[1, 2]'; repeatable")
     p.add_argument("--ray-address", help="Ray cluster to sweep on, e.g. auto (default: a local Ray)")
@@ -131,6 +135,19 @@ def run(args: argparse.Namespace) -> None:
             seed = 0 if args.seed is None else args.seed
     except (OSError, TypeError, ValueError) as err:
         parser.error(str(err))
+    if config.library == "jax" and args.seeds and not args.grid:
+        if args.resume or args.init_from or args.tensorboard:
+            parser.error("library jax: a run starts afresh (no --resume, no --init-from) and logs no tensorboard")
+        outs = [Path(args.out) / f"seed_{k}" for k in args.seeds]
+        try:
+            seeds = [integer("--seeds", k, 0, 2**31 - 1) for k in args.seeds]
+        except (TypeError, ValueError) as err:
+            parser.error(str(err))
+        with extras.hint(exit=True):  # the train, jax and sbx extras
+            from ..training.train import train_jax
+        _train_and_compare(parser, args, config, lambda: train_jax(config, seeds, outs, not args.no_progress,
+                                                                     args.overwrite, args.time_budget))
+        return
     if args.seeds or args.grid:
         if args.resume or args.overwrite:
             parser.error("--resume and --overwrite apply to one run: a sweep keeps its finished trials and resumes "
@@ -143,14 +160,22 @@ def run(args: argparse.Namespace) -> None:
         raise SystemExit(any(r["status"] in ("failed", "not run") for r in results))
     with extras.hint(exit=True):  # without the train extra: one line naming it
         from ..training.train import train
+    _train_and_compare(parser, args, config, lambda: [train(
+        config, seed, args.out, progress=not args.no_progress, tensorboard=args.tensorboard, overwrite=args.overwrite,
+        resume=args.resume, init_from=args.init_from, time_budget_s=args.time_budget)])
+
+
+def _train_and_compare(parser: argparse.ArgumentParser, args: argparse.Namespace, config: TrainConfig,
+                       train) -> None:
+    """Run ``train()`` (the run folders it returns), report each and, unless ``--compare-seconds 0``, compare each
+    policy against the classical controllers into its folder."""
     start = time.perf_counter()
     try:
-        out = train(config, seed, args.out, progress=not args.no_progress, tensorboard=args.tensorboard,
-                    overwrite=args.overwrite, resume=args.resume, init_from=args.init_from,
-                    time_budget_s=args.time_budget)
+        outs = train()
     except KeyboardInterrupt as err:
         print(err or "interrupted", file=sys.stderr)
-        print(f"continue with: {rerun(parser.prog)} --resume --out {args.out}", file=sys.stderr)
+        if config.library != "jax":
+            print(f"continue with: {rerun(parser.prog)} --resume --out {args.out}", file=sys.stderr)
         raise SystemExit(130) from None
     except DiskFullError as err:
         parser.error(f"{err}; the checkpoints written are kept: free some space, then continue with --resume")
@@ -158,12 +183,13 @@ def run(args: argparse.Namespace) -> None:
         parser.error(str(err))
     from ..runs.run_folder import read_status
 
-    status = read_status(out) or {}
-    steps, seconds = status.get("timesteps", 0), status.get("train_seconds", time.perf_counter() - start)
-    budget = " (its time budget spent)" if status.get("stopped_by") == "time_budget" else ""
-    print(f"trained {steps} steps in {seconds:.0f} s ({steps / max(seconds, 1e-9):.0f} steps/s){budget} -> {out}",
-          flush=True)
-    if args.compare_seconds > 0:
+    for out in outs:
+        status = read_status(out) or {}
+        steps, seconds = status.get("timesteps", 0), status.get("train_seconds", time.perf_counter() - start)
+        budget = " (its time budget spent)" if status.get("stopped_by") == "time_budget" else ""
+        print(f"trained {steps} steps in {seconds:.0f} s ({steps / max(seconds, 1e-9):.0f} steps/s){budget} -> "
+              f"{out}", flush=True)
+    for out in outs if args.compare_seconds > 0 else []:
         try:
             with locked(out):  # the comparison's files go into the run folder: no other writer meanwhile
                 print(compare_to_files(out, [out], sea_time_s=args.compare_seconds, progress=not args.no_progress,

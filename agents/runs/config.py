@@ -48,7 +48,7 @@ _ROLLOUT = ("n_steps", "n_epochs", "gae_lambda", "clip_range", "ent_coef", "vf_c
             "use_sde", "sde_sample_freq")
 _REPLAY = ("buffer_size", "learning_starts", "train_freq", "gradient_steps", "ent_coef", "n_critics")
 ALGO_FIELDS = {
-    "ppo": (*COMMON_FIELDS, *_ROLLOUT, "critic_warmup_steps"),
+    "ppo": (*COMMON_FIELDS, *_ROLLOUT, "critic_warmup_steps", "library"),
     "ppo_lstm": (*COMMON_FIELDS, *_ROLLOUT, "lstm_hidden_size", "n_lstm_layers"),
     "sac": (*COMMON_FIELDS, *_REPLAY, "tau", "library"),
     "tqc": (*COMMON_FIELDS, *_REPLAY, "tau", "n_quantiles", "top_quantiles_to_drop_per_net", "library"),
@@ -64,8 +64,12 @@ MAX_TIME_BUDGET_S = 30 * 24 * 3600.0
 VEC_ENVS = ("batched", "dummy", "subproc")
 LR_SCHEDULES = ("constant", "linear")
 ACTIVATIONS = ("tanh", "relu")
-LIBRARIES = ("sb3", "sbx")
-"""Who trains SAC and TQC: stable-baselines3 / sb3-contrib (torch) or SBX (JAX, :mod:`agents.runs.sbx_models`)."""
+LIBRARIES = ("sb3", "sbx", "jax")
+"""Who trains: stable-baselines3 / sb3-contrib (torch); for SAC and TQC also SBX (JAX,
+:mod:`agents.runs.sbx_models`); for PPO also the PPO compiled end to end on the JAX env
+(:mod:`agents.training.jax_ppo`)."""
+LIBRARY_ALGOS = {"sbx": ("sac", "tqc"), "jax": ("ppo",)}
+"""The algorithms each library but stable-baselines3 trains."""
 MAX_ROLLOUT = 2_000_000
 """Most transitions per rollout (n_steps or batch_size); the rollout buffer's bytes are bounded by
 :mod:`agents.runs.budget`."""
@@ -125,8 +129,9 @@ class TrainConfig:
     top_quantiles_to_drop_per_net: int = 2
     policy_delay: int = 3
     library: str = "sb3"
-    """``sb3`` or, for SAC and TQC, ``sbx``: trained by SBX (:mod:`agents.runs.sbx_models`), saved as the torch policy
-    of the same networks."""
+    """``sb3``; for SAC and TQC ``sbx``: trained by SBX (:mod:`agents.runs.sbx_models`); for PPO ``jax``: compiled
+    end to end on the JAX env (:mod:`agents.training.jax_ppo`); each saved as the torch policy of the same
+    networks."""
 
     def __post_init__(self):
         algo = one_of("algo", self.algo, tuple(ALGOS))
@@ -138,6 +143,12 @@ class TrainConfig:
         if self.on_policy and self.batch_size > self.n_steps * self.n_envs:
             raise ValueError(f"batch_size {self.batch_size} is larger than a rollout (n_steps x n_envs = "
                              f"{self.n_steps * self.n_envs} transitions)")
+        if self.library in LIBRARY_ALGOS and self.algo not in LIBRARY_ALGOS[self.library]:
+            raise ValueError(f"library {self.library} trains {' and '.join(LIBRARY_ALGOS[self.library])}, not "
+                             f"{self.algo}")
+        if self.library == "jax" and (self.use_sde or self.critic_warmup_steps):
+            raise ValueError(f"library jax: no gSDE (use_sde {str(self.use_sde).lower()}) nor critic warm-up "
+                             f"(critic_warmup_steps {self.critic_warmup_steps}); set them to false and 0")
         if self.library == "sbx" and self.algo == "tqc" and self.n_critics != 2:
             raise ValueError(f"n_critics {self.n_critics}: SBX's TQC has two critics")
         if self.algo == "tqc" and self.top_quantiles_to_drop_per_net >= self.n_quantiles:

@@ -1,5 +1,6 @@
 """Training of a ride-control policy by PPO, RecurrentPPO, SAC, TQC or CrossQ (stable-baselines3, sb3-contrib:
-the configuration's ``algo``; SAC and TQC also by SBX, ``library: sbx``), writing a self-contained run folder.
+the configuration's ``algo``; SAC and TQC also by SBX, ``library: sbx``; PPO also compiled end to end on the JAX
+env, ``library: jax``, :mod:`agents.training.jax_ppo`), writing a self-contained run folder.
 
 A run folder (:mod:`agents.runs.run_folder`) holds ``config.yaml`` (hyperparameters, seed, env), the policy
 (``policy.json``, ``policy.safetensors``) and its observation normalisation (``vecnormalize.json``), opened
@@ -11,7 +12,8 @@ and, if asked, the comparison table. A budget of wall time stops training when i
 after the steps it took (``stopped_by: time_budget`` in ``status.json``).
 
 A run of PPO or RecurrentPPO can be continued (``resume``); one of SAC, TQC or CrossQ cannot: its replay buffer is
-not saved, and training on from a fresh buffer would not be the same run.
+not saved, and training on from a fresh buffer would not be the same run; nor one of ``library: jax`` (no optimizer
+state is saved).
 
 Training refuses a non-empty folder unless told to clear it (``overwrite``, only a run folder: one that holds
 ``status.json`` and nothing but the files a run writes) or to continue its run (``resume``, from the newest
@@ -230,6 +232,11 @@ def train(config: TrainConfig, seed: int, out: str | Path, progress: bool = True
     the evaluation, with ``last_mean_reward``); returning False stops the run, saved complete (e.g. a pruned
     trial of :mod:`agents.training.tune`).
     """
+    if config.library == "jax":
+        if resume or init_from is not None or tensorboard or after_eval is not None:
+            raise ValueError("library jax: a run starts afresh (no --resume, no --init-from) and logs no tensorboard "
+                             "nor evaluation callback")
+        return train_jax(config, [seed], [out], progress, overwrite, time_budget_s)[0]
     if init_from is not None and resume:
         raise ValueError("--init-from starts a new run: a resumed run continues from its own weights")
     if init_from is not None and config.algo != "ppo":
@@ -242,6 +249,23 @@ def train(config: TrainConfig, seed: int, out: str | Path, progress: bool = True
     init = run_folder.load_run(init_from) if init_from is not None else None
     with writing(out, overwrite, resume) as folder:
         return _train(config, seed, folder, progress, tensorboard, resume, init, init_from, time_budget_s, after_eval)
+
+
+def train_jax(config: TrainConfig, seeds: list[int], outs: list[str | Path], progress: bool = True,
+              overwrite: bool = False, time_budget_s: float | None = None) -> list[Path]:
+    """Train ``config`` (``library: jax``) from each of ``seeds`` at once, vmapped (:mod:`agents.training.jax_ppo`),
+    into the run folders ``outs`` (one per seed, each checked, created and locked as :func:`train` does); returns
+    them."""
+    if len(set(seeds)) != len(seeds) or len(seeds) != len(outs):
+        raise ValueError(f"one run folder per distinct seed: seeds {seeds}, {len(outs)} folders")
+    if time_budget_s is not None:
+        real("--time-budget", time_budget_s, 0, MAX_TIME_BUDGET_S, low_open=True, unit="s")
+    from .jax_ppo import train_seeds
+
+    with contextlib.ExitStack() as stack:
+        folders = [stack.enter_context(writing(out, overwrite)) for out in outs]
+        train_seeds(config, seeds, folders, progress, time_budget_s)
+        return folders
 
 
 def _train(config: TrainConfig, seed: int, out: Path, progress: bool, tensorboard: bool, resume: bool,
