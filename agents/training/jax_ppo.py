@@ -32,6 +32,7 @@ import math
 import os
 import signal
 import time
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, NamedTuple
@@ -467,7 +468,7 @@ def train_seeds(config, seeds: list[int], folders: list[Path], progress: bool = 
     from ..runs import run_folder
     from ..runs.config import EVAL_SEED_OFFSET
     from .callbacks import StopOnSignal
-    from .train import CHECKPOINTS_DIR, EVALUATIONS_FILE, episode_steps, write_learning_curve
+    from .learning_curve import episode_steps, write_learning_curve
 
     settings = EnvSettings(**{**gym.spec(config.env_id).kwargs, **config.make_env_kwargs()})
     spaces_ = env_spaces(settings)[::-1]  # (observation, action)
@@ -487,29 +488,41 @@ def train_seeds(config, seeds: list[int], folders: list[Path], progress: bool = 
     pi_arch = config.net_arch if config.pi_net_arch is None else config.pi_net_arch
     n_obs, n_act = spaces_[0].shape[0], spaces_[1].shape[0]
 
+    draw_seconds = clock()
     fresh = fresh_resets(config.n_steps, params.max_steps)
     seed_keys = jax.vmap(jax.random.key)(jnp.asarray(seeds, jnp.uint32))
+    reset_keys = jax.vmap(lambda k: jax.random.fold_in(k, 2))(seed_keys)
+    networks = jax.tree.map(lambda *a: jnp.stack(a), *[
+        init_network(seed, n_obs, n_act, tuple(pi_arch), tuple(config.net_arch), config.log_std_init)
+        for seed in seeds])
 
-    @jax.jit
     def resets(seed_keys, count, params):  # (S, fresh, E) envs reset, from the seeds' keys and the count
         keys = jax.vmap(lambda k: jax.random.split(jax.random.fold_in(k, count), (fresh, s.n_envs)))(seed_keys)
         return jax.vmap(jax.vmap(reset_envs, (0, None)), (0, None))(keys, params)
 
-    networks = [init_network(seed, n_obs, n_act, tuple(pi_arch), tuple(config.net_arch), config.log_std_init)
-                for seed in seeds]
-    obs, env_state = jax.tree.map(lambda a: a[:, 0], resets(seed_keys, 0, params))
-    runners = jax.jit(jax.vmap(lambda network, key, obs, env_state: start_runner(network, key, obs, env_state, opt,
-                                                                                 s)))(
-        jax.tree.map(lambda *a: jnp.stack(a), *networks), jax.vmap(lambda k: jax.random.fold_in(k, 1))(seed_keys),
-        obs, env_state)
-    update = jax.jit(jax.vmap(make_update(opt, s, params.max_steps), (0, 0, None)), donate_argnums=0)
-    evaluate = jax.jit(jax.vmap(make_evaluate(s), (0, 0, None)))
-    reset_keys = jax.vmap(lambda k: jax.random.fold_in(k, 2))(seed_keys)
+    def begin(networks, seed_keys, params):  # the seeds' runners, their envs reset
+        obs, env_state = jax.tree.map(lambda a: a[:, 0], resets(seed_keys, 0, params))
+        keys = jax.vmap(lambda k: jax.random.fold_in(k, 1))(seed_keys)
+        return jax.vmap(lambda n, k, o, e: start_runner(n, k, o, e, opt, s))(networks, keys, obs, env_state)
+
+    begin_ = jax.jit(begin).lower(networks, seed_keys, params)
+    resets_ = jax.jit(resets).lower(reset_keys, 0, params)
+    runners_shape = jax.eval_shape(begin, networks, seed_keys, params)
+    update_ = jax.jit(jax.vmap(make_update(opt, s, params.max_steps), (0, 0, None)), donate_argnums=0).lower(
+        runners_shape, jax.eval_shape(resets, reset_keys, 0, params), params)
+    evaluate_ = jax.jit(jax.vmap(make_evaluate(s), (0, 0, None))).lower(
+        runners_shape.params, runners_shape.obs_stats, episodes)
+    with ThreadPoolExecutor(len(os.sched_getaffinity(0))) as pool:  # XLA compiles each on one thread
+        begin_, resets, update, evaluate = pool.map(lambda lowered: lowered.compile(),
+                                                    (begin_, resets_, update_, evaluate_))
+    compile_seconds = clock() - draw_seconds
+    runners = begin_(networks, seed_keys, params)
     evaluations: dict[str, list] = {"timesteps": [], "results": [], "ep_lengths": [], "train_seconds": []}
     log = ProgressLog("train", config.total_timesteps, "steps", show=progress,
                       seconds_left=None if time_budget_s is None else lambda: time_budget_s - clock())
     stop, held, done, spent = StopOnSignal(), "", 0, False
-    status_common = {"total_timesteps": config.total_timesteps, "seeds_together": len(seeds)}
+    status_common = {"total_timesteps": config.total_timesteps, "seeds_together": len(seeds),
+                     "draw_seconds": round(draw_seconds, 3), "compile_seconds": round(compile_seconds, 3)}
     next_eval, next_checkpoint = config.eval_freq_steps, config.checkpoint_freq_steps
     with stop.installed():
         while done < config.total_timesteps and stop.signal is None:
@@ -524,7 +537,7 @@ def train_seeds(config, seeds: list[int], folders: list[Path], progress: bool = 
                 evaluations["ep_lengths"].append(np.full(totals.shape, params.max_steps))
                 evaluations["train_seconds"].append(seconds)
                 for i, folder in enumerate(folders):
-                    with atomic_path(folder / EVALUATIONS_FILE) as tmp:
+                    with atomic_path(folder / run_folder.EVALUATIONS_FILE) as tmp:
                         np.savez(tmp, timesteps=evaluations["timesteps"],
                                  results=[r[i] for r in evaluations["results"]],
                                  ep_lengths=[r[i] for r in evaluations["ep_lengths"]],
@@ -536,8 +549,8 @@ def train_seeds(config, seeds: list[int], folders: list[Path], progress: bool = 
                     -(done - next_checkpoint + 1) // config.checkpoint_freq_steps)
                 seconds = clock()
                 for i, (folder, text) in enumerate(zip(folders, texts, strict=True)):
-                    (folder / CHECKPOINTS_DIR).mkdir(exist_ok=True)
-                    checkpoint = folder / CHECKPOINTS_DIR / f"{done:09d}"
+                    (folder / run_folder.CHECKPOINTS_DIR).mkdir(exist_ok=True)
+                    checkpoint = folder / run_folder.CHECKPOINTS_DIR / f"{done:09d}"
                     with temporary_folder(checkpoint) as tmp:
                         write_text(tmp / run_folder.CONFIG_FILE, text)
                         save_seed(tmp, config, _seed_runner(runners, i), spaces_, "checkpoint", timesteps=done,

@@ -27,13 +27,11 @@ the checkpoints already written intact. SIGINT or SIGTERM stops it at the next s
 from __future__ import annotations
 
 import contextlib
-import csv
-import math
 import os
 import pickle
 import signal
 import sys
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -50,12 +48,10 @@ from stable_baselines3.common.running_mean_std import RunningMeanStd
 from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecMonitor, VecNormalize
 
 import aalc_gym  # noqa: F401  (registers the env ids)
-from aalc_gym.envs import JeffBEnv
 from aalc_gym.envs.sb3 import SB3VecEnv
 from aalc_gym.validation import real
 
 from ..common.files import (
-    atomic_path,
     check_no_escaping_links,
     check_output_folder,
     clear_folder,
@@ -65,7 +61,7 @@ from ..common.machine import cores, cpu_model
 from ..runs import normalization, run_folder
 from ..runs.config import EVAL_SEED_OFFSET, MAX_TIME_BUDGET_S, TrainConfig
 from ..runs.lock import LOCK_FILE, locked
-from ..runs.run_folder import CONFIG_FILE, SWEEP_RESULT_FILE
+from ..runs.run_folder import CHECKPOINTS_DIR, CONFIG_FILE, CURVE_FILE, EVALUATIONS_FILE, SWEEP_RESULT_FILE
 from .callbacks import (
     Checkpoints,
     CriticWarmup,
@@ -75,10 +71,7 @@ from .callbacks import (
     TimeBudget,
     WallClock,
 )
-
-CURVE_FILE = "learning_curve.csv"
-EVALUATIONS_FILE = "evaluations.npz"
-CHECKPOINTS_DIR = "checkpoints"
+from .learning_curve import episode_steps, write_learning_curve
 
 
 class FixedStats(RunningMeanStd):
@@ -251,7 +244,7 @@ def train(config: TrainConfig, seed: int, out: str | Path, progress: bool = True
         return _train(config, seed, folder, progress, tensorboard, resume, init, init_from, time_budget_s, after_eval)
 
 
-def train_jax(config: TrainConfig, seeds: list[int], outs: list[str | Path], progress: bool = True,
+def train_jax(config: TrainConfig, seeds: list[int], outs: Sequence[str | Path], progress: bool = True,
               overwrite: bool = False, time_budget_s: float | None = None) -> list[Path]:
     """Train ``config`` (``library: jax``) from each of ``seeds`` at once, vmapped (:mod:`agents.training.jax_ppo`),
     into the run folders ``outs`` (one per seed, each checked, created and locked as :func:`train` does); returns
@@ -407,37 +400,3 @@ def restore(model: BaseAlgorithm, env: VecNormalize, folder: Path) -> None:
     if "init_from" in status and env.norm_obs:  # a run started from a learned policy keeps its statistics
         obs = normalization.observation_stats(env)
         fix_observation_statistics(env, obs.mean, obs.var, obs.count)
-
-
-def episode_steps(config: TrainConfig) -> int:
-    """Steps per evaluation episode of the training env."""
-    env = gym.make(config.env_id, **config.make_env_kwargs())
-    try:
-        craft = env.unwrapped
-        if not isinstance(craft, JeffBEnv):
-            raise TypeError(f"{config.env_id} is a {type(craft).__name__}, not a JeffBEnv")
-        return craft.max_steps
-    finally:
-        env.close()
-
-
-def write_learning_curve(out: Path, steps_per_episode: int, algorithm: str = "PPO") -> None:
-    """``learning_curve.csv`` and ``.png`` from EvalCallback's ``evaluations.npz``: mean cost per step on
-    the held-out episodes (the passive craft scores about 1, lower is better) against the steps and the seconds of
-    training (empty for evaluations recorded without them)."""
-    path = out / EVALUATIONS_FILE
-    if not path.exists():
-        return
-    data = run_folder.read_evaluations(path)
-    cost = -data["results"] / steps_per_episode
-    seconds = data.get("train_seconds", np.full(len(cost), np.nan))
-    rows = [(int(t), float(c.mean()), float(c.std())) for t, c in zip(data["timesteps"], cost, strict=True)]
-    with atomic_path(out / CURVE_FILE) as tmp, open(tmp, "w", newline="") as f:
-        writer = csv.writer(f)
-        writer.writerow(["timesteps", "train_seconds", "mean_cost_per_step", "std_cost_per_step"])
-        writer.writerows((t, "" if math.isnan(s) else float(s), m, sd) for (t, m, sd), s in zip(rows, seconds,
-                                                                                                 strict=True))
-    from ..evaluation.plots import learning_curve_plot
-
-    with atomic_path(out / "learning_curve.png") as tmp:
-        learning_curve_plot(rows, tmp, algorithm)
