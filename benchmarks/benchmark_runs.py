@@ -11,7 +11,7 @@ ROOT = Path(__file__).resolve().parents[1]
 RUNS = ROOT / "agents" / "benchmark"
 ALGORITHMS = ("ppo", "sac", "tqc", "crossq", "ppo_lstm", "dagger", "imitation_ppo", "ppo_tuned", "sac_tuned",
               "tqc_tuned", "crossq_tuned", "ppo_lstm_tuned", "ppo_heldin", "ppo_long", "tqc_tuned_long",
-              "sac_tuned_sbx", "tqc_tuned_sbx")
+              "sac_tuned_sbx", "tqc_tuned_sbx", "ppo_jax")
 """The learned entries: an algorithm's shipped configuration (``train.py --algo ALGO``) on the plant's training id;
 ``imitation_ppo``, DAgger of a classical design (:data:`leaderboard.DAGGER`; ``python -m
 agents.training.imitation``, into ``RUNS/<plant>/dagger_seed<k>``) then PPO from its policy
@@ -19,7 +19,8 @@ agents.training.imitation``, into ``RUNS/<plant>/dagger_seed<k>``) then PPO from
 hyperparameters tuned by ``python -m agents.training.tune`` (``agents/tuned/ALGO.yaml``); ``ALGO_heldin``, its
 shipped configuration on :data:`leaderboard.HELD_IN_ID` (the ideal plant only); ``ENTRY_long``, entry ``ENTRY`` for
 :data:`leaderboard.LONG_BUDGET_S` and :data:`leaderboard.LONG_FACTOR` times its cap of steps (the longer learning
-curves); ``ENTRY_sbx``, entry ``ENTRY`` (SAC or TQC) trained by SBX (``--library sbx``)."""
+curves); ``ENTRY_sbx``, entry ``ENTRY`` (SAC or TQC) trained by SBX (``--library sbx``); ``ENTRY_jax``, entry
+``ENTRY`` (PPO) compiled end to end on the JAX env (``--library jax``)."""
 
 
 def learned_runs(plant: str, runs: Path) -> dict[str, list[Path]]:

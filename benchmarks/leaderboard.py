@@ -177,7 +177,7 @@ def write_rows(rows: list[dict], path: Path) -> None:
 
 def configuration(entry: str) -> Path:
     """The configuration file a learned entry trains (:data:`ALGORITHMS`)."""
-    entry = entry.removesuffix("_sbx").removesuffix("_long")
+    entry = entry.removesuffix("_sbx").removesuffix("_jax").removesuffix("_long")
     if entry.endswith("_tuned"):
         return TUNED / f"{entry.removesuffix('_tuned')}.yaml"
     if entry == "imitation_ppo":
@@ -187,8 +187,9 @@ def configuration(entry: str) -> Path:
 
 def train_arguments(entry: str, plant: str) -> list[str]:
     """``train.py``'s configuration and env id of a learned entry (one of :data:`ALGORITHMS`) on ``plant``."""
-    if entry.endswith("_sbx"):
-        return [*train_arguments(entry.removesuffix("_sbx"), plant), "--library", "sbx"]
+    for library in ("sbx", "jax"):
+        if entry.endswith(f"_{library}"):
+            return [*train_arguments(entry.removesuffix(f"_{library}"), plant), "--library", library]
     if entry.endswith("_long"):
         steps = LONG_FACTOR * TrainConfig.from_yaml(configuration(entry)).total_timesteps
         return [*train_arguments(entry.removesuffix("_long"), plant), "--timesteps", str(steps)]
@@ -282,7 +283,8 @@ def main(argv: list[str] | None = None) -> int:
             "`python -m agents.training.tune` chose, its command and budget in the file's header; `ALGO_heldin`: on "
             f"`{HELD_IN_ID}`, which leaves the held-out conditions out; `ENTRY_long`: entry `ENTRY` for "
             f"{LONG_BUDGET_S:g} s and {LONG_FACTOR} times its cap of steps; `ENTRY_sbx`: entry `ENTRY` trained by "
-            "SBX, in JAX, `--library sbx`); a classical design is "
+            "SBX, in JAX, `--library sbx`; `ENTRY_jax`: entry `ENTRY` compiled end to end on the JAX env, "
+            "`--library jax`); a classical design is "
             "one of `agents.controllers.classical.classical_controllers`. Then "
             "rerun the command above.", ""]
     for plant in args.plants:

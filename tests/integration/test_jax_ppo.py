@@ -195,3 +195,17 @@ def test_train_refuses_what_a_jax_run_does_not_do(tmp_path):
         train_jax(config, [1, 1], [tmp_path / "b", tmp_path / "c"])
     with pytest.raises(ValueError, match="--time-budget"):
         train_jax(config, [1], [tmp_path / "d"], time_budget_s=-1.0)
+
+
+@pytest.mark.parametrize(("argv", "message"), [
+    (["--library", "jax", "--algo", "sac"], "library jax trains ppo, not sac"),
+    (["--library", "jax", "--seeds", "0", "1", "--init-from", "runs/x"], "library jax: a run starts afresh"),
+    (["--library", "jax", "--seeds", "0", "-3"], "--seeds"),
+])
+def test_the_command_refuses_what_a_jax_run_does_not_do(argv, message, tmp_path, capsys):
+    from agents.cli import train as train_cli
+
+    with pytest.raises(SystemExit):
+        train_cli.main([*argv, "--out", str(tmp_path / "run")])
+    assert message in capsys.readouterr().err
+    assert not (tmp_path / "run").exists()

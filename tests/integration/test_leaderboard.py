@@ -79,7 +79,8 @@ def test_dagger_retrains_the_imitation_stage_alone_and_imitation_ppo_continues_i
 
 def test_entry_arguments_name_the_configuration_plant_and_budget():
     """``ALGO_tuned`` trains the tuned file, ``ENTRY_long`` the entry with three times its configuration's cap of
-    steps (the same learning-rate schedule, stretched) for the longer budget, ``ENTRY_sbx`` the entry by SBX;
+    steps (the same learning-rate schedule, stretched) for the longer budget, ``ENTRY_sbx`` the entry by SBX and
+    ``ENTRY_jax`` by the PPO compiled on the JAX env;
     ``_heldin`` only on the ideal plant."""
     board = leaderboard()
     assert board.train_arguments("ppo", "valve") == ["--algo", "ppo", "--env-id", "aalc_gym/JeffBValveRandom-v1"]
@@ -88,6 +89,8 @@ def test_entry_arguments_name_the_configuration_plant_and_budget():
     assert board.train_arguments("tqc_tuned_long", "ideal") == [*tuned, "--timesteps", "3000000"]
     assert board.train_arguments("tqc_tuned_sbx", "ideal") == [*tuned, "--library", "sbx"]
     assert board.default_budget("tqc_tuned_sbx") == 300.0
+    assert board.train_arguments("ppo_jax", "valve") == ["--algo", "ppo", "--env-id", "aalc_gym/JeffBValveRandom-v1",
+                                                         "--library", "jax"]
     assert board.train_arguments("ppo_long", "ideal")[-2:] == ["--timesteps", "7200000"]  # agents/ppo.yaml: 2.4M
     assert (board.default_budget("ppo"), board.default_budget("ppo_long")) == (300.0, 600.0)
     with pytest.raises(ValueError, match="ideal plant only|the ideal plant"):
