@@ -17,10 +17,16 @@ each episode's waves synthesised at its reset):
 * ``aalc_gym/JeffBTrain-v1`` (the training id: speeds, conditions and seas drawn, 600-step episodes) as a
   vector env at N = 4096 over whole episodes: env-steps/s with its autoresets (each sub-env's episode set-up
   built at the reset, in one batch) beside the same steps alone, and CartPole-v1's with its own autoresets;
+* the JAX backend (``aalc_gym.envs.jax_env``, the ``jax`` extra) of ``aalc_gym/JeffBTrain-v1`` vmapped over
+  N = 1024, 4096, 16384 sub-envs (``--jax-sizes``; 65536 fits in about 6 GB), its episodes' resets inside the
+  timed call (draws, wave synthesis by FFT and the steps: one jitted function per episode), beside the numpy
+  vector env's rate with its autoresets and CartPole-v1's, with its compile seconds. XLA runs one thread per
+  core (``--xla_cpu_multi_thread_eigen=false intra_op_parallelism_threads=1``) unless ``XLA_FLAGS`` is set;
 * the median of ``--resets`` single-env resets (``gymnasium.make``) of every id, ms;
 * the memory of a JeffB sub-env's episode arrays (wave record, state, constants), bytes.
 
-``--autoreset`` times the training id's vector env, CartPole-v1's and the reset medians alone.
+``--autoreset`` times the training id's vector env, CartPole-v1's and the reset medians alone; ``--jax`` the JAX
+env beside the training id's numpy vector env and CartPole-v1's alone.
 
 Each figure is the best of ``--repeats`` timed runs (each run printed), the usual convention for timings on a
 shared machine: other load only ever slows a run down. The runs are interleaved round by round, so that the
@@ -49,6 +55,10 @@ TRAIN = "aalc_gym/JeffBTrain-v1"
 VALVE_IDS = ("aalc_gym/JeffBValve-v1", "aalc_gym/JeffBValveNonlinear-v1")
 VECTOR_SIZES = (1, 64, 1024, 4096)
 CARTPOLE_ENVS = 4096
+JAX_SIZES = (1024, 4096, 16384)
+JAX_BANK = 256
+"""Episode set-ups of the JAX env's bank (drawn by the numpy env once, before the timings)."""
+XLA_THREADS = "--xla_cpu_multi_thread_eigen=false intra_op_parallelism_threads=1"
 
 
 def best_rates(runs: dict[str, Callable[[], tuple[int, float]]], repeats: int) -> dict[str, float]:
@@ -142,6 +152,46 @@ def train_vector(num_envs: int, episodes: int, env_id: str = TRAIN) -> Callable[
     return run
 
 
+def jax_vector(num_envs: int, episodes: int, env_id: str = TRAIN) -> Callable[[], tuple[int, float]]:
+    """The JAX env of ``env_id`` vmapped over ``num_envs`` sub-envs, ``episodes`` whole episodes per timed call, each
+    reset (its set-up drawn from the bank, its wave record synthesised) and stepped under a constant action in one
+    jitted function; returns the transitions and seconds, and keeps the first call's seconds (compile included)
+    in ``run.compile_s``."""
+    os.environ.setdefault("XLA_FLAGS", XLA_THREADS)  # before jax starts
+    import jax
+    import jax.numpy as jnp
+
+    from aalc_gym.envs import jax_env
+
+    params = jax_env.make_params(env_id, bank_size=JAX_BANK, seed=0)
+    action = jnp.zeros((num_envs, params.n_u))
+    reset = jax.vmap(jax_env.reset, (0, None))
+    step = jax.vmap(jax_env.step, (0, 0, 0, None))
+
+    def episode(total, key):
+        reset_key, step_key = jax.random.split(key)
+        obs, state = reset(jax.random.split(reset_key, num_envs), params)
+
+        def one(state, key):
+            obs, state, reward, _, _ = step(jax.random.split(key, num_envs), state, action, params)
+            return state, reward.sum() + obs[:, 0].sum()
+
+        _, totals = jax.lax.scan(one, state, jax.random.split(step_key, params.max_steps))
+        return total + totals.sum() + obs[:, 0].sum(), None
+
+    run_episodes = jax.jit(lambda key: jax.lax.scan(episode, 0.0, jax.random.split(key, episodes))[0])
+    calls = [0]
+
+    def run() -> tuple[int, float]:
+        calls[0] += 1
+        start = time.perf_counter()
+        run_episodes(jax.random.key(calls[0])).block_until_ready()
+        return episodes * params.max_steps * num_envs, time.perf_counter() - start
+
+    _, run.compile_s = run()
+    return run
+
+
 def reset_medians(env_ids: tuple[str, ...], resets: int) -> dict[str, float]:
     """The median seconds of ``resets`` resets of a single env of each id (``gymnasium.make``; after a first
     seeded reset), printed in ms."""
@@ -202,6 +252,29 @@ def autoreset_figures(args) -> None:
             json.dump(figures, f, indent=2)
 
 
+def jax_runs(sizes: list[int]) -> dict[str, Callable[[], tuple[int, float]]]:
+    """The JAX env's runs at each size, labelled for :func:`jax_figures`."""
+    return {f"JeffBTrain-v1 JAX N={n} with resets": jax_vector(n, 1) for n in sizes}
+
+
+def jax_figures(runs: dict, rates: dict[str, float], train_rate: float, cartpole: float) -> dict:
+    """Print the JAX env's env-steps/s with its resets (``runs`` of :func:`jax_runs`, timed in ``rates`` with the
+    others) beside the numpy vector env's with its autoresets and CartPole-v1's, and return the figures."""
+    labels = {label.split("N=")[1].split()[0]: label for label in runs if " JAX " in label}
+    jax_rates = {n: rates[label] for n, label in labels.items()}
+    compile_s = {n: runs[label].compile_s for n, label in labels.items()}
+    print(f"JAX env (XLA_FLAGS={os.environ.get('XLA_FLAGS', '')!r}), JeffBTrain-v1, resets included, "
+          f"bank of {JAX_BANK} set-ups:")
+    for n, rate in jax_rates.items():
+        print(f"  N={n:<6s} {rate:14,.0f} env-steps/s (first call, compile included: {compile_s[n]:.1f} s)")
+    if "4096" in jax_rates:
+        print(f"  N=4096  {jax_rates['4096'] / train_rate:.2f} x the numpy vector env with its autoresets "
+              f"({train_rate:,.0f}), {jax_rates['4096'] / cartpole:.2f} x CartPole-v1 native vector N=4096 "
+              f"({cartpole:,.0f})")
+    return {"jax_train_steps_per_s": jax_rates, "jax_compile_s": compile_s, "jax_bank_size": JAX_BANK,
+            "xla_flags": os.environ.get("XLA_FLAGS", "")}
+
+
 def main(argv=None) -> None:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--json", metavar="PATH", help="also write the figures to PATH")
@@ -211,6 +284,11 @@ def main(argv=None) -> None:
                    help="single-env resets per id for the median (default: %(default)s)")
     p.add_argument("--autoreset", action="store_true",
                    help="only the training id's autoreset figures beside CartPole-v1's, and the reset medians")
+    p.add_argument("--jax", action="store_true",
+                   help="only the JAX env's figures beside the training id's numpy vector env and CartPole-v1's")
+    p.add_argument("--no-jax", action="store_true", help="leave the JAX env out (without the jax extra)")
+    p.add_argument("--jax-sizes", default=",".join(map(str, JAX_SIZES)),
+                   help="sub-envs of the JAX env's runs, comma-separated (default: %(default)s)")
     p.add_argument("--profile", action="store_true",
                    help="instead of the figures, profile one single-env run and one vector run at N=4096")
     p.add_argument("--top", type=int, default=15, help="entries printed per profile (default: %(default)s)")
@@ -227,6 +305,26 @@ def main(argv=None) -> None:
     if args.autoreset:
         autoreset_figures(args)
         return
+    jax_sizes = [] if args.no_jax else [int(n) for n in args.jax_sizes.split(",")]
+    if args.jax:
+        n = VECTOR_SIZES[-1]
+        runs = jax_runs(jax_sizes)
+        train = runs[f"JeffBTrain-v1 vector N={n} autoreset"] = train_vector(n, 1)
+        runs[f"CartPole-v1 vector N={CARTPOLE_ENVS}"] = vector_env("CartPole-v1", CARTPOLE_ENVS, 1000,
+                                                                   np.arange(CARTPOLE_ENVS) % 2)
+        rates = best_rates(runs, args.repeats)
+        figures = jax_figures(runs, rates, rates[f"JeffBTrain-v1 vector N={n} autoreset"],
+                              rates[f"CartPole-v1 vector N={CARTPOLE_ENVS}"])
+        figures["train_vector_4096_autoreset_steps_per_s"] = rates[f"JeffBTrain-v1 vector N={n} autoreset"]
+        figures["train_vector_4096_step_only_steps_per_s"] = train.transitions / min(train.step_seconds)
+        figures["cartpole_vector_4096_steps_per_s"] = rates[f"CartPole-v1 vector N={CARTPOLE_ENVS}"]
+        load = os.getloadavg()[0]
+        print(f"load average    {load_before[0]:.2f} -> {load:.2f} (1 min) on {os.cpu_count()} CPUs")
+        if args.json:
+            with open(args.json, "w") as f:
+                json.dump({**figures, "load_average_1min": [load_before[0], load], "repeats": args.repeats}, f,
+                          indent=2)
+        return
     max_steps = gym.make(JEFFB).unwrapped.max_steps
     single_steps = args.single_episodes * max_steps
     runs = {"JeffB-v1 single (make)": single_env(JEFFB, single_steps),
@@ -240,6 +338,7 @@ def main(argv=None) -> None:
     train = runs[f"JeffBTrain-v1 vector N={n} autoreset"] = train_vector(n, 1)
     cartpole_action = np.arange(CARTPOLE_ENVS) % 2  # constant pushes: episodes of about ten steps
     runs[f"CartPole-v1 vector N={CARTPOLE_ENVS}"] = vector_env("CartPole-v1", CARTPOLE_ENVS, 1000, cartpole_action)
+    runs.update(jax_runs(jax_sizes))
     rates = best_rates(runs, args.repeats)
     single, pendulum = rates["JeffB-v1 single (make)"], rates["Pendulum-v1 single (make)"]
     vector = {str(n): rates[f"JeffB-v1 vector N={n}"] for n in VECTOR_SIZES}
@@ -250,6 +349,7 @@ def main(argv=None) -> None:
     print("single-env resets:")
     medians = reset_medians(ENV_IDS, args.resets)
     bytes_per_env = runs[f"JeffB-v1 vector N={VECTOR_SIZES[-1]}"].envs.unwrapped.bytes_per_env
+    jax_part = jax_figures(runs, rates, train_rate, cartpole) if jax_sizes else {}
     load_after = os.getloadavg()
 
     figures = {
@@ -262,6 +362,8 @@ def main(argv=None) -> None:
         "train_vector_4096_autoreset_steps_per_s": train_rate,
         "train_vector_4096_step_only_steps_per_s": train_steps_only,
         "reset_median_s": medians,
+        **{key: jax_part[key] for key in ("jax_train_steps_per_s", "jax_compile_s", "jax_bank_size", "xla_flags")
+           if key in jax_part},
         "bytes_per_env": bytes_per_env,
         "single_vs_pendulum": single / pendulum,
         "vector_4096_vs_cartpole_4096": vector["4096"] / cartpole,

@@ -93,9 +93,10 @@ class Bank:
             of bow contact.
         pitch_row: (K,) eta_B / s_ref per pitch observation (x_B theta_scale / s_ref).
         slew: (K,) the command path's largest change per step (inf: none).
-        bins: (K, J) int32 each component's FFT bin (padding: the spare bin past the spectrum).
-        gain: (K, J, 6) complex64 spectral gains; sign: (K, J) float32; start: (K, J, 6) complex, the values at
-            t = 0 per unit phasor (zero for padding).
+        component: (K, 2, B) int32 the wave component at each bin of the real FFT (B = M // 2 + 1), of those
+            below the Nyquist frequency and of those folded onto it from above (J, past the J components: none).
+        gain: (K, 2, 6, B) complex64 their spectral gains (:func:`~aalc_gym.realisations.spectral_terms`);
+            start: (K, 2, 6, B) complex, their values at t = 0 per unit phasor (zero where none).
         white, bias: (K, n_x + 2) the sensors' white-noise and bias standard deviations, observation units.
     """
 
@@ -108,9 +109,8 @@ class Bank:
     clearance: Any
     pitch_row: Any
     slew: Any
-    bins: Any
+    component: Any
     gain: Any
-    sign: Any
     start: Any
     white: Any
     bias: Any
@@ -130,6 +130,7 @@ class EnvParams:
     n_u: int = _static(2)
     max_steps: int = _static(1200)
     samples: int = _static(1200)
+    components: int = _static(1)
     history_steps: int = _static(0)
     delay_steps: int = _static(0)
     noisy: bool = _static(False)
@@ -155,7 +156,7 @@ class EnvParams:
 @dataclass(frozen=True)
 class EnvState:
     """One env's state: the working column z = [o, u] (the raw observation and the applied command), the episode's
-    wave record (max_steps, 6) float32, the step k, the set-up's index in the bank, the command path's position
+    wave record (6, max_steps) float32, the step k, the set-up's index in the bank, the command path's position
     (n,) and the orifice valves' dp / p_0 (n,), the sensed rows' delay line (d + 1, n_x + 2) and bias (n_x + 2,),
     and the history (2, H): eta_B / s_ref and a_B / g, newest first."""
 
@@ -203,9 +204,19 @@ def params_of(settings: EnvSettings, setups: list[EpisodeSetup]) -> EnvParams:
         omega_e[i, :j], gains[i, :j], used[i, :j] = s.transfer.omega_e_rad_s, record_gain(s), True
         start[i, :j] = s.components.amplitude_m[:, None] * np.hstack(
             [s.transfer.initial_state, s.transfer.channels[:, N_WAVE_STATES:]])
-    samples, bins, _, gain, sign = spectral_terms(omega_e, gains, settings.dt_s, period_s)
-    bins = np.where(used, bins, samples // 2 + 1)  # the padding writes to a spare bin
-    gain[~used] = 0
+    samples, bins, folded, gain, _ = spectral_terms(omega_e, gains, settings.dt_s, period_s)
+    # per bin rather than per component: gathers, where a scatter of the components costs XLA far more
+    n_bins = samples // 2 + 1
+    component = np.full((len(setups), 2, n_bins), size)
+    spectral = np.zeros((len(setups), 2, RECORD_CHANNELS, n_bins), np.complex64)
+    starts = np.zeros(spectral.shape, complex)
+    for kind, mask in enumerate((used & ~folded, used & folded)):
+        row, j = np.nonzero(mask)
+        b = bins[row, j]
+        if np.unique(row * n_bins + b).size < b.size:
+            raise ValueError("two wave components of a set-up share an FFT bin; the JAX env takes one per bin")
+        component[row, kind, b] = j
+        spectral[row, kind, :, b], starts[row, kind, :, b] = gain[row, j], start[row, j]
     sigma = np.array([s.passive_std for s in setups]).T
     reward = reward_coefficients(settings.weights, sigma, n_u)
     rows = np.hstack([scales, np.broadcast_to(OUTPUT_SCALE[:, 0], (len(setups), 2))])
@@ -218,8 +229,8 @@ def params_of(settings: EnvSettings, setups: list[EpisodeSetup]) -> EnvParams:
                 cast(reward.output[0]), cast(reward.output[1]),
                 cast([s.clearance_m * OUTPUT_SCALE[1, 0] for s in setups]),
                 cast([s.dynamics.discrete.continuous.bow_x_m * PITCH_SCALE_RAD / REL_BOW_SCALE_M for s in setups]),
-                cast(slew), jnp.asarray(bins, jnp.int32), jnp.asarray(gain), jnp.asarray(sign),
-                jnp.asarray(start, jnp.result_type(real, jnp.complex64)), cast(white_std * rows),
+                cast(slew), jnp.asarray(component, jnp.int32), jnp.asarray(spectral),
+                jnp.asarray(starts, jnp.result_type(real, jnp.complex64)), cast(white_std * rows),
                 cast(bias_std * rows))
     extra: dict[str, Any] = {}
     if isinstance(path, NonlinearValves):
@@ -227,7 +238,7 @@ def params_of(settings: EnvSettings, setups: list[EpisodeSetup]) -> EnvParams:
         extra = {"valve_weights": cast(weights), "valve_rates": cast([action_rate, quadratic_rate, path.decay]),
                  "nonlinear": True, "n_substeps": n_substeps, "valve_gain": path.valve.gain_ratio}
     return EnvParams(bank, cast(reward.effort[0]), cast(reward.contact), n_u=n_u, max_steps=settings.max_steps,
-                     samples=samples, history_steps=settings.history_steps, delay_steps=settings.sensor_delay_steps,
+                     samples=samples, components=size, history_steps=settings.history_steps, delay_steps=settings.sensor_delay_steps,
                      noisy=settings.sensor_noise_scale > 0, senses=settings.senses,
                      observes_command=settings.observes_command, lower=float(path.lower[0]),
                      upper=float(path.upper[0]), **extra)
@@ -248,21 +259,22 @@ def draw(key, params: EnvParams) -> tuple[Any, Any, Any]:
     k_index, k_phase, k_noise = jax.random.split(key, 3)
     bank = params.bank
     index = jax.random.randint(k_index, (), 0, bank.step.shape[0])
-    phase = jax.random.uniform(k_phase, bank.bins.shape[1:], jnp.float32, 0, 2 * np.pi)
+    phase = jax.random.uniform(k_phase, (params.components,), jnp.float32, 0, 2 * np.pi)
     return index, phase, jax.random.normal(k_noise, (2, params.n_x + 2), jnp.float32)
 
 
 def synthesise(params: EnvParams, index, phase) -> tuple[Any, Any]:
-    """The wave record (max_steps, 6) float32 of set-up ``index`` with components' ``phase`` (J,) (rad,
-    float32), synthesised from its spectrum as :func:`~aalc_gym.realisations.synthesise_many` does, and its
-    values at t = 0 (6,) (the first four states and the outputs, SI)."""
+    """The wave record (6, max_steps) float32 of set-up ``index`` with components' ``phase`` (J,) (rad,
+    float32), synthesised from its spectrum as :func:`~aalc_gym.realisations.synthesise_many` does (each bin's
+    harmonic below the Nyquist frequency, plus the one folded onto it), and its values at t = 0 (6,) (the first
+    four states and the outputs, SI)."""
     s = _setup(params, index)
-    cos, sin = jnp.cos(phase), jnp.sin(phase)
-    initial = cos @ s.start.real - sin @ s.start.imag
-    phasor = jax.lax.complex(cos, s.sign * sin)
-    spectrum = jnp.zeros((params.samples // 2 + 2, RECORD_CHANNELS), jnp.complex64)
-    spectrum = spectrum.at[s.bins].add(phasor[:, None] * s.gain)
-    record = jnp.fft.irfft(spectrum[:-1], n=params.samples, axis=0)[: params.max_steps]
+    padded = jnp.append(phase, 0)
+    cos, sin = jnp.cos(padded)[s.component][:, None], jnp.sin(padded)[s.component][:, None]  # (2, 1, B)
+    initial = (cos * s.start.real - sin * s.start.imag).sum(axis=(0, 2))
+    phasor = jax.lax.complex(cos, jnp.array([1, -1], jnp.float32)[:, None, None] * sin)  # conj where folded
+    spectrum = (phasor * s.gain).sum(axis=0)  # (6, B)
+    record = jnp.fft.irfft(spectrum, n=params.samples)[:, : params.max_steps]
     return record.astype(jnp.float32), initial
 
 
@@ -298,7 +310,8 @@ def step(key, state: EnvState, action, params: EnvParams) -> tuple[Any, EnvState
     """gymnax's ``step(key, state, action, params)``: the observation, state, reward, done (the episode truncated)
     and info (``contact``, ``terminated``, ``truncated``) one step after ``state`` under ``action`` (n,) in
     [-1, 1]; ``key`` draws the sensors' white noise (:func:`advance`)."""
-    normals = jax.random.normal(key, (params.n_x + 2,), jnp.float32)
+    shape = (params.n_x + 2,)
+    normals = jax.random.normal(key, shape, jnp.float32) if params.noisy else jnp.zeros(shape, jnp.float32)
     obs, state, reward, contact = advance(params, state, action, normals)
     truncated = state.k >= params.max_steps
     return obs, state, reward, truncated, {"contact": contact, "terminated": jnp.zeros((), bool),
@@ -322,7 +335,7 @@ def advance(params: EnvParams, state: EnvState, action, normals) -> tuple[Any, E
     else:
         u = position
     z = jnp.concatenate([state.z[:n_obs], u])
-    r = state.record[state.k]
+    r = state.record[:, state.k]
     o = s.step @ z
     o = jnp.concatenate([o[:N_WAVE_STATES] + r[:N_WAVE_STATES], o[N_WAVE_STATES:n_x], o[n_x:] + r[N_WAVE_STATES:]])
     z = jnp.concatenate([o, state.z[n_x + 2 : n_obs], u])

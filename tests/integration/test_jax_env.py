@@ -57,18 +57,19 @@ def jax_episode(env, record, full_synthesis: bool):
     shared = all(s is setups[0] for s in setups)
     params = jax_env.params_of(env.settings, setups[:1] if shared else setups)
     index = np.zeros(N_ENVS, np.int32) if shared else np.arange(N_ENVS, dtype=np.int32)
-    phase = np.zeros((N_ENVS, params.bank.bins.shape[1]), np.float32)
+    phase = np.zeros((N_ENVS, params.components + 1), np.float32)  # and one past them: the bins without one
     for i, e in enumerate(env.episodes):
         phase[i, : e.phase_rad.size] = e.phase_rad
     n_channels = params.n_x + 2
     errors = np.stack([np.zeros((params.max_steps + 2, n_channels), np.float32) if e.sensor_errors is None
                        else e.sensor_errors for e in env.episodes], axis=1)  # (max_steps + 2, N, n_x + 2)
-    synthesised, initial = jax.vmap(jax_env.synthesise, (None, 0, 0))(params, index, phase)
+    synthesised, initial = jax.vmap(jax_env.synthesise, (None, 0, 0))(params, index, phase[:, :-1])
     if not full_synthesis:  # numpy's record, and its values at t = 0 by numpy's float32 cos and sin
-        start = np.asarray(params.bank.start)[index]
-        initial = (np.einsum("nj,njc->nc", np.cos(phase), start.real)
-                   - np.einsum("nj,njc->nc", np.sin(phase), start.imag))
-        synthesised = np.moveaxis(record, 2, 0)
+        start = np.asarray(params.bank.start)[index]  # (N, 2, 6, B)
+        at_bins = np.take_along_axis(phase, np.asarray(params.bank.component)[index].reshape(N_ENVS, -1), 1)
+        at_bins = at_bins.reshape(N_ENVS, 2, 1, -1)
+        initial = (np.cos(at_bins) * start.real - np.sin(at_bins) * start.imag).sum(axis=(1, 3))
+        synthesised = np.transpose(record, (2, 1, 0))
     obs0, state = jax.vmap(jax_env.start, (None, 0, 0, 0, 0))(params, index, synthesised, initial,
                                                               errors[:2].swapaxes(0, 1))
     advance = jax.vmap(jax_env.advance, (None, 0, 0, 0))
@@ -104,7 +105,7 @@ def test_float32_trajectories_with_the_jax_synthesis_agree_within_the_measured_b
     jax_obs0, synthesised, one, state, errors = jax_episode(env, record, full_synthesis=True)
     # the records of the same phases, numpy's and XLA's float32 FFTs: measured 1.9e-7 of the largest value apart
     scale = np.abs(record).max()
-    np.testing.assert_allclose(np.moveaxis(np.asarray(synthesised), 0, 2), record, rtol=0, atol=2e-6 * scale)
+    np.testing.assert_allclose(np.transpose(synthesised, (2, 1, 0)), record, rtol=0, atol=2e-6 * scale)
     _, (obs, reward, contact) = jax.lax.scan(one, state, (jnp.asarray(rows["action"], jnp.float32),
                                                           jnp.asarray(errors)))
     assert obs.dtype == reward.dtype == jnp.float32
@@ -125,7 +126,7 @@ def test_reset_and_step_jit_and_vmap_in_gymnax_shape(env_id):
     step = jax.jit(jax.vmap(jax_env.step, (0, 0, 0, None)))
     obs, state = reset(keys, params)
     assert obs.shape == (5, n_obs) and obs.dtype == jnp.float32
-    assert state.record.shape == (5, params.max_steps, 6) and state.k.shape == (5,)
+    assert state.record.shape == (5, 6, params.max_steps) and state.k.shape == (5,)
     assert ((state.index >= 0) & (state.index < 8)).all()
     again, _ = reset(keys, params)
     np.testing.assert_array_equal(obs, again)  # the same keys, the same episodes
