@@ -48,7 +48,7 @@ import numpy as np
 
 import aalc_gym  # noqa: F401  (registers the ids)
 from aalc_gym.envs import ENV_IDS
-from agents.progress import ProgressLog
+from agents.common.progress import ProgressLog
 
 JEFFB = "aalc_gym/JeffB-v1"
 TRAIN = "aalc_gym/JeffBTrain-v1"

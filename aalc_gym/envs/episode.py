@@ -36,6 +36,7 @@ from ..waves import SPECTRA, Sea
 from . import bounds
 from .dynamics import CraftDynamics, crafts_dynamics, regular_sigmas
 from .sensors import MEASURED_MOTION_CHANNELS, draw_sensor_errors
+from .task import normalising_std
 
 if TYPE_CHECKING:  # the settings import the stepper and the episode draw
     from .settings import EnvSettings
@@ -53,7 +54,8 @@ class EpisodeSetup:
         components: the waves' components with phase 0 (the phases are drawn per episode).
         transfer: their :class:`~aalc_gym.realisations.WaveTransfer`.
         passive_std: the passive craft's standard deviations of bow acceleration (m/s^2) and relative bow
-            motion (m) in these waves, from the frequency domain.
+            motion (m) in these waves, from the frequency domain, each at least its
+            :data:`~aalc_gym.envs.task.STD_FLOOR` (calm seas): the reward's normalisation.
         clearance_m: relative bow motion at which the bow's hard structure touches the water, m.
         parameters: the craft's deviations from the nominal model (docs/model.md section 11).
     """
@@ -306,7 +308,8 @@ def episode_setups(todo: list[tuple[SetupInputs, ModelParameters]], actuators: A
         for array in (*vars(transfer).values(), c.omega_rad_s, c.amplitude_m, c.phase_rad):
             array.setflags(write=False)  # shared by every episode of this setup
         setups.append(EpisodeSetup(inputs.speed_kn, inputs.condition, dynamics[n],
-                                   waves if isinstance(waves, Sea) else None, c, transfer, sigmas[n],
+                                   waves if isinstance(waves, Sea) else None, c, transfer,
+                                   normalising_std(sigmas[n]),
                                    float(clearance_m), parameters))
     return setups
 

@@ -238,7 +238,8 @@ def params_of(settings: EnvSettings, setups: list[EpisodeSetup]) -> EnvParams:
         extra = {"valve_weights": cast(weights), "valve_rates": cast([action_rate, quadratic_rate, path.decay]),
                  "nonlinear": True, "n_substeps": n_substeps, "valve_gain": path.valve.gain_ratio}
     return EnvParams(bank, cast(reward.effort[0]), cast(reward.contact), n_u=n_u, max_steps=settings.max_steps,
-                     samples=samples, components=size, history_steps=settings.history_steps, delay_steps=settings.sensor_delay_steps,
+                     samples=samples, components=size, history_steps=settings.history_steps,
+                     delay_steps=settings.sensor_delay_steps,
                      noisy=settings.sensor_noise_scale > 0, senses=settings.senses,
                      observes_command=settings.observes_command, lower=float(path.lower[0]),
                      upper=float(path.upper[0]), **extra)

@@ -19,7 +19,7 @@ from pathlib import Path
 from aalc_gym import extras, facts, presets, table2
 from aalc_gym.validation import real
 
-from ..files import check_output_folder, staged_files
+from ..common.files import check_output_folder, staged_files
 from . import add_workers, checked
 
 
@@ -75,7 +75,7 @@ def run_passive(args: argparse.Namespace) -> dict:
 
 
 def output_folder(args: argparse.Namespace) -> Path:
-    """``args.out``, checked before any computation (:func:`~agents.files.check_output_folder`); a folder that
+    """``args.out``, checked before any computation (:func:`~agents.common.files.check_output_folder`); a folder that
     cannot be written ends the command with argparse's one line."""
     try:
         return check_output_folder(args.out)
@@ -104,15 +104,9 @@ def add_passive(subparsers: argparse._SubParsersAction[argparse.ArgumentParser])
 
 def run_compare(args: argparse.Namespace) -> str:
     """Controllers compared over the Table 2 conditions (or ``--condition``s); writes the table and plots."""
-    from ..compare import (
-        EvaluationError,
-        compare,
-        default_controllers,
-        parse_condition,
-        start_workers,
-        table2_conditions,
-        write_outputs,
-    )
+    from ..evaluation.comparison import EvaluationError, compare, default_controllers
+    from ..evaluation.reports import write_outputs
+    from ..evaluation.rollouts import parse_condition, start_workers, table2_conditions
 
     out = output_folder(args)
     if args.workers > 1:
@@ -143,8 +137,9 @@ def run_compare(args: argparse.Namespace) -> str:
 def add_compare(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     from aalc_gym.envs import ENV_KWARGS
 
-    from ..compare import DEFAULT_SEA_TIME_S, MAX_SEA_TIME_S, step_s
-    from ..plants import PLANTS
+    from ..common.plants import PLANTS
+    from ..evaluation.comparison import DEFAULT_SEA_TIME_S, MAX_SEA_TIME_S
+    from ..evaluation.rollouts import step_s
 
     p = subparsers.add_parser(
         "compare", help="passive, LQR, probe LQR, learned policies and the clairvoyant bound, Table 2 conditions",
@@ -171,7 +166,8 @@ def add_compare(subparsers: argparse._SubParsersAction[argparse.ArgumentParser])
                    help=f"the plant every entry runs on: {plants}; or an env id (its actuator, model-error and sensor "
                    "arguments); the clairvoyant bound runs on every plant (on the orifice valve, an estimate)")
     p.add_argument("--condition", action="append", metavar="SPEED/HS/TP[/LOADING]",
-                   help="a condition in kn/m/s instead of the Table 2 ones, e.g. 35/1.2/8/design; repeatable")
+                   help="a condition in kn/m/s instead of the Table 2 ones, e.g. 35/1.2/8/design (Hs from 0.01 m "
+                        "to below twice the cushion height); repeatable")
     p.add_argument("--sea-time", type=checked(lambda v: real("--sea-time", v, step_s(), MAX_SEA_TIME_S, unit="s")),
                    default=DEFAULT_SEA_TIME_S,
                    help="sea time per condition and controller, s (episodes of up to 60 s)")

@@ -188,6 +188,7 @@ for label, options, error, names in [
     ("hs_m=True", {"hs_m": True, "tp_s": 7.0}, TypeError, "hs_m"),
     ("hs_m='1'", {"hs_m": "1", "tp_s": 7.0}, TypeError, "hs_m"),
     ("hs_m=3.2 (above the cushion)", {"hs_m": 3.2, "tp_s": 9.0}, ValueError, "hs_m"),
+    ("hs_m=1e300 (was an OverflowError)", {"hs_m": 1e300, "tp_s": 8.0}, ValueError, "hs_m must be in (0, 6] m"),
     ("tp_s=0.1 (2M wave components)", {"hs_m": 1.0, "tp_s": 0.1}, ValueError, "tp_s"),
     ("tp_s=0", {"hs_m": 1.0, "tp_s": 0.0}, ValueError, "tp_s"),
     ("tp_s=3 at 50 kn over 3600 s (171 000 components)", {"hs_m": 1.0, "tp_s": 3.0, "speed_kn": 50.0}, ValueError,
@@ -218,6 +219,8 @@ for label, options, error, names in [
     ("regular wavelength_m=True", {"waves": "regular", "wavelength_m": True}, TypeError, "wavelength_m"),
     ("regular wave steeper than 1/7", {"waves": "regular", "wave_height_m": 2.5, "wavelength_m": 12.0},
      ValueError, "wave_height_m / wavelength_m"),
+    ("regular wave_height_m=1e300", {"waves": "regular", "wave_height_m": 1e300}, ValueError,
+     "wave_height_m / wavelength_m = 2.04e+298"),
     ("regular with hs_m", {"waves": "regular", "hs_m": 1.0}, ValueError, "hs_m"),
     ("regular with tp_s", {"waves": "regular", "tp_s": 8.0}, ValueError, "tp_s"),
     ("regular with sea_state", {"waves": "regular", "sea_state": 3}, ValueError, "sea_state"),
@@ -243,6 +246,8 @@ for label, options, error, names in [
     long = "3600" in label
     case("reset option", label, lambda tmp, o=options, d=3600.0 if long else 60.0:
          JeffBEnv(max_duration_seconds=d).reset(seed=0, options=o), error, names)
+case("reset option", "hs_m=6.5 with trough_depth_ratio=0 (no cushion limit)", lambda tmp: JeffBEnv(
+    trough_depth_ratio=0.0).reset(seed=0, options={"hs_m": 6.5, "tp_s": 9.0}), ValueError, "hs_m must be in (0, 6] m")
 
 for label, seed, error in [("seed=-1", -1, gym.error.Error), ("seed=1.5", 1.5, gym.error.Error)]:
     case("reset option", label, lambda tmp, s=seed: JeffBEnv().reset(seed=s), error, "Seed")
@@ -329,7 +334,7 @@ def alias_bomb(levels: int = 9) -> str:
 
 
 def config(**fields):
-    from agents.config import TrainConfig
+    from agents.runs.config import TrainConfig
 
     return TrainConfig.from_mapping(fields, "ppo.yaml")
 
@@ -422,7 +427,7 @@ case("YAML field", "file: a list, not a mapping", lambda tmp: yaml_file(tmp, "- 
 
 
 def yaml_file(tmp: Path, text: str):
-    from agents.config import TrainConfig
+    from agents.runs.config import TrainConfig
 
     path = tmp / "ppo.yaml"
     path.write_bytes(text.encode(errors="surrogateescape"))
@@ -444,7 +449,7 @@ def special_file(tmp: Path, path: Path, link: str | None, text: str = "") -> Non
 
 
 def special_yaml(tmp: Path, link: str | None):
-    from agents.config import TrainConfig
+    from agents.runs.config import TrainConfig
 
     special_file(tmp, tmp / "ppo.yaml", link)
     return TrainConfig.from_yaml(tmp / "ppo.yaml")
@@ -531,6 +536,8 @@ for label, argv, names in [
     ("--condition 60/1.2/8", ["--condition", "60/1.2/8"], "speed"),
     ("--condition 35/-1/8", ["--condition", "35/-1/8"], "Hs"),
     ("--condition 35/4/8", ["--condition", "35/4/8"], "Hs"),
+    ("--condition 35/1e-7/8 (calm: costs relative to a vanishing passive cost)", ["--condition", "35/1e-7/8"],
+     "Hs must be in [0.01"),
     ("--condition 35/nan/8", ["--condition", "35/nan/8"], "Hs"),
     ("--condition 35/1.2/8/heavy", ["--condition", "35/1.2/8/heavy"], "loading"),
     ("--run missing", ["--run", "TMP/missing"], "missing"),
@@ -566,7 +573,7 @@ def run_folder(tmp: Path, name: str, edit) -> None:
     :class:`Special` file or :class:`Tensors`)."""
     import safetensors.torch
 
-    from agents.run_folder import load_run
+    from agents.runs.run_folder import load_run
 
     folder = tmp / "run"
     folder.mkdir()
@@ -746,7 +753,7 @@ def torch_dtype(name: str):
 
 def evaluations(tmp: Path, write) -> None:
     """A run folder whose ``evaluations.npz`` ``write(path)`` writes, turned into its learning curve."""
-    from agents.training import write_learning_curve
+    from agents.training.train import write_learning_curve
 
     folder = tmp / "run"
     folder.mkdir()
@@ -784,7 +791,7 @@ for label, write, names in [
 
 def optimizer_state(tmp: Path, write) -> None:
     """The shipped policy's optimizer restored from an ``optimizer.pt`` that ``write(path)`` writes."""
-    from agents.run_folder import load_run, restore_optimizers
+    from agents.runs.run_folder import load_run, restore_optimizers
 
     folder = tmp / "run"
     folder.mkdir()
@@ -815,7 +822,7 @@ def trusted_pickled_model(tmp: Path, cut: bool) -> None:
     import io
     import zipfile
 
-    from agents.run_folder import load_run
+    from agents.runs.run_folder import load_run
 
     folder = tmp / "zipped"
     folder.mkdir()
@@ -849,7 +856,7 @@ def busy(tmp: Path, argv: list[str]):
     """``train.py argv`` while another writer holds the lock of the run folder ``TMP/shipped``."""
     import fcntl
 
-    from agents.lock import LOCK_FILE
+    from agents.runs.lock import LOCK_FILE
 
     fd = os.open(shipped_run(tmp) / LOCK_FILE, os.O_RDWR | os.O_CREAT)
     try:
@@ -919,22 +926,22 @@ for label, argv, names in [
 ]:
     case("evaluate.py argument", label, lambda tmp, a=argv: cli("evaluate", a, tmp), SystemExit, names)
 
-# -- statistics of the comparison's scores (agents.stats) ------------------------------------------------------
+# -- statistics of the comparison's scores (agents.evaluation.stats) ----------------------------------------------
 
 
 def stats_cli(tmp: Path, argv: list[str], bns: str = "0.5"):
-    """``python -m agents.stats`` on an episodes.csv of two controllers in one condition (score ``bns``)."""
-    from agents.episodes import COLUMNS
+    """``python -m agents.evaluation.stats`` on an episodes.csv of two controllers in one condition (score ``bns``)."""
+    from agents.evaluation.episodes import COLUMNS
 
     path = tmp / "episodes.csv"
     rows = [{**dict.fromkeys(COLUMNS, "1"), "controller": name, "training_seed": "", "bns": bns, "loading": "design"}
             for name in ("probe_lqr", "lqr")]
     path.write_text(",".join(COLUMNS) + "\n" + "".join(",".join(r[c] for c in COLUMNS) + "\n" for r in rows))
-    cli("agents.stats", [a.replace("FILE", str(path)) for a in argv], tmp)
+    cli("agents.evaluation.stats", [a.replace("FILE", str(path)) for a in argv], tmp)
 
 
 def statistic(call: str, *args, **kwargs):
-    from agents import stats
+    from agents.evaluation import stats
 
     getattr(stats, call)(*args, **kwargs)
 
@@ -1012,8 +1019,8 @@ def _alarm(signum, frame):
 def imported():
     """The modules the commands import once their arguments parse and a policy's first build imports (torch:
     seconds, more under tracemalloc), loaded before the cases, so that a case times its refusal alone."""
-    import agents.training  # noqa: F401
-    from agents.run_folder import load_run
+    import agents.training.train  # noqa: F401
+    from agents.runs.run_folder import load_run
 
     load_run(PRETRAINED)
 

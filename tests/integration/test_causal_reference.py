@@ -75,7 +75,7 @@ def test_noncausal_optimum_matches_the_clairvoyant_qp():
     the episode's ends (5 s at each) its per-step cost equals that of the stationary non-causal optimal law on
     the same waves to 1e-4 (relative; measured 2.5e-6), and that law's expected cost over the record's harmonics
     is the analytic optimum on the fine grid to 1e-5."""
-    clairvoyant = pytest.importorskip("agents.clairvoyant")
+    clairvoyant = pytest.importorskip("agents.controllers.clairvoyant")
     env = gym.make(aalc_gym.ENV_IDS[0], max_duration_seconds=60).unwrapped
     run = RUNS[0]
     env.reset(seed=0, options=options(run))

@@ -31,12 +31,9 @@ import time
 from pathlib import Path
 from typing import Any
 
-import yaml
+from ..common.files import atomic_path, plain_loader, write_text
+from ..runs.config import TrainConfig
 
-from .config import TrainConfig
-from .files import PlainLoader, atomic_path, write_text
-
-RESULT_FILE = "sweep_result.json"
 SUMMARY_FILE = "sweep.csv"
 ENV_PREFIX = "env_kwargs."
 """Grid keys starting with this set an env argument, e.g. ``env_kwargs.motion_weight``."""
@@ -61,8 +58,10 @@ def grid_item(item: str) -> tuple[str, list]:
     if not sep or not (key in fields or (key.startswith(ENV_PREFIX) and len(key) > len(ENV_PREFIX))):
         raise argparse.ArgumentTypeError(f"{item!r}: expected KEY=[V1, V2, ...] with KEY a training setting "
                                          f"({', '.join(sorted(fields))}) or env_kwargs.NAME")
+    import yaml  # the train extra's: the parser that takes this type imports this module on the core install
+
     try:
-        values = yaml.load(text, Loader=PlainLoader)  # noqa: S506  (safe, without aliases)
+        values = yaml.load(text, Loader=plain_loader())  # noqa: S506  (safe, without aliases)
     except yaml.YAMLError as err:
         raise argparse.ArgumentTypeError(f"{item!r}: the values are not YAML ({err})") from None
     if not isinstance(values, list) or not values:
@@ -104,12 +103,12 @@ def apply(config: TrainConfig, overrides) -> TrainConfig:
 def run_trial(config: TrainConfig, trial: Trial, out: str | Path, compare_seconds: float = 0.0) -> dict:
     """Train ``trial`` into ``out / trial.name`` (and compare it, if ``compare_seconds`` > 0) unless that
     folder already holds a finished trial; returns its result (also ``sweep_result.json``)."""
-    from .compare import compare_to_files
-    from .run_folder import read_status
-    from .training import train
+    from ..evaluation.reports import compare_to_files
+    from ..runs.run_folder import SWEEP_RESULT_FILE, read_status
+    from .train import train
 
     folder = Path(out) / trial.name
-    done = folder / RESULT_FILE
+    done = folder / SWEEP_RESULT_FILE
     if done.is_file():
         return {**json.loads(done.read_text()), "status": "kept"}
     start = time.perf_counter()
