@@ -13,7 +13,6 @@ from typing import Any
 
 import gymnasium as gym
 import numpy as np
-from threadpoolctl import threadpool_limits
 
 import aalc_gym  # noqa: F401  (registers the env ids)
 from aalc_gym.craft import CONDITIONS, Craft
@@ -30,6 +29,12 @@ MAX_WORKERS = 1024
 
 EPISODE_S = 60.0
 """Length of one comparison episode, s."""
+
+MIN_CONDITION_HS_M = 0.01
+"""Least Hs of a ``--condition``, m. Every cost is a ratio to the passive craft's, which vanishes as Hs^2 once its
+motions fall below the reward's floor (:data:`aalc_gym.envs.task.STD_FLOOR`, the sensors' noise): at Hs 1e-7 m a
+learned policy's small calm-water commands cost 1e11 times the passive craft's, and at 1e-300 m the passive cost
+is 0. The env itself takes any Hs."""
 
 ENV_ID = "aalc_gym/JeffB-v1"
 
@@ -68,8 +73,8 @@ def parse_condition(text: str, row: int) -> Condition:
         raise ValueError(f"condition {text!r}: expected speed_kn/hs_m/tp_s[/loading], e.g. 35/1.2/8/design")
     try:
         speed_kn, hs, tp = (float(p) for p in parts[:3])
-        checked = (speed("speed", speed_kn), real("Hs", hs, 0, 2 * Craft().cushion_height_m, unit="m",
-                                                     low_open=True, high_open=True),
+        checked = (speed("speed", speed_kn), real("Hs", hs, MIN_CONDITION_HS_M, 2 * Craft().cushion_height_m,
+                                                     unit="m", high_open=True),
                    real("Tp", tp, *TP_RANGE_S, unit="s"))
         loading = one_of("loading", parts[3] if len(parts) == 4 else "design", CONDITIONS)
     except ValueError as err:
@@ -208,6 +213,8 @@ def start_workers() -> None:
 def _start_worker(job: bytes) -> None:
     global _WORKER
     _WORKER = pickle.loads(job)
+    from threadpoolctl import threadpool_limits  # the train extra's (the commands' parsers import this module)
+
     threadpool_limits(1)  # for the worker's life; its matrices are small (see rollouts)
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C reaches the whole group: the parent ends the pool
 
@@ -228,6 +235,8 @@ def rollouts(controllers: list[Controller], conditions: list[Condition], seeds: 
     workers = integer("workers", workers, 1, MAX_WORKERS)
     tasks = [(i, j) for i in range(len(conditions)) for j in range(len(controllers))]
     if workers == 1:
+        from threadpoolctl import threadpool_limits
+
         with threadpool_limits(1):
             for i, j in tasks:
                 yield (i, j), run_episodes(controllers[j], conditions[i], seeds, episode_s, plant=plant_args)
