@@ -366,7 +366,7 @@ def held_out(settings: EnvSettings, n_episodes: int, first_seed: int) -> HeldOut
 
     episodes = draw_episodes(settings, [seeding.np_random(first_seed + i)[0] for i in range(n_episodes)], None)
     params = jax_env.params_of(settings, [e.setup for e in episodes])
-    phase = np.zeros((n_episodes, params.bank.bins.shape[1]), np.float32)
+    phase = np.zeros((n_episodes, params.components), np.float32)
     for i, e in enumerate(episodes):
         phase[i, : e.phase_rad.size] = e.phase_rad
     index = jnp.arange(n_episodes, dtype=jnp.int32)
