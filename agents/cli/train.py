@@ -1,6 +1,6 @@
 """Train a ride-control policy for JEFF(B) (PPO, RecurrentPPO, SAC, TQC or CrossQ) and write a run folder.
 
-    python train.py                               # the default run (ppo.yaml), about 5 min on 2 cores
+    python train.py                               # the default run (ppo.yaml, 2.4M steps: 3-7 min on 2 cores)
     python train.py --timesteps 20000 --out runs/quick
     python train.py --algo sac --time-budget 300 --out runs/sac   # sac.yaml, stopped after 5 min of training
     python train.py --algo sac --library sbx --out runs/sac_sbx   # the same SAC trained by SBX (JAX)
@@ -32,15 +32,14 @@ from aalc_gym import extras
 from aalc_gym.validation import integer, real
 
 from ..common.files import DiskFullError
-from ..evaluation.comparison import DEFAULT_SEA_TIME_S, MAX_SEA_TIME_S
+from ..evaluation.comparison import DEFAULT_SEA_TIME_S, MAX_SEA_TIME_S, MIN_SEA_TIME_S
 from ..evaluation.reports import compare_to_files
-from ..evaluation.rollouts import step_s
 from ..runs.config import ALGOS, DEFAULT_CONFIG, LIBRARIES, MAX_TIME_BUDGET_S, TrainConfig, config_path
 from ..runs.lock import locked
-from ..training.sweep import grid_item, sweep
+from ..training.sweep import grid_item, grid_of, plan, sweep
 from . import checked, rerun
 
-SHIPPED_CONFIGS = ("ppo.yaml", "finetune.yaml", *(f"{algo}.yaml" for algo in ALGOS if algo != "ppo"))
+SHIPPED_CONFIGS = tuple(sorted(p.name for p in DEFAULT_CONFIG.parent.glob("*.yaml")))
 """The configurations shipped beside :data:`~agents.runs.config.DEFAULT_CONFIG`, which ``--config`` takes by name."""
 
 
@@ -54,8 +53,8 @@ def config_file(text: str) -> Path:
 
 
 def compare_seconds(value: float) -> float:
-    """``--compare-seconds``: 0 (no comparison) or a sea time of at least one control step."""
-    return 0.0 if value == 0 else real("--compare-seconds", value, step_s(), MAX_SEA_TIME_S, unit="s")
+    """``--compare-seconds``: 0 (no comparison) or a sea time the comparison takes."""
+    return 0.0 if value == 0 else real("--compare-seconds", value, MIN_SEA_TIME_S, MAX_SEA_TIME_S, unit="s")
 
 
 def time_budget(value: float) -> float:
@@ -96,8 +95,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="sea time per condition of the final comparison, s (default: %(default)s; 0 skips it)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar nor progress lines")
     p.add_argument("--tensorboard", action="store_true", help="log to OUT/tensorboard (needs tensorboard)")
-    p.add_argument("--seeds", type=int, nargs="+", help="sweep on Ray Tune: a run per seed in OUT/seed_K (library "
-                   "jax: the seeds train together in one process, vmapped)")
+    p.add_argument("--seeds", type=checked(lambda v: integer("--seeds", v, 0, 2**31 - 1)), nargs="+",
+                   help="sweep on Ray Tune: a run per seed in OUT/seed_K (library jax: the seeds train together in "
+                   "one process, vmapped)")
     p.add_argument("--grid", action="append", type=grid_item, metavar="KEY=[V1,...]", help="sweep also over a "
                    "setting, e.g. 'gamma=[0.9, 0.95]' or 'env_kwargs.motion_weight=[1, 2]'; repeatable")
     p.add_argument("--ray-address", help="Ray cluster to sweep on, e.g. auto (default: a local Ray)")
@@ -138,11 +138,7 @@ def run(args: argparse.Namespace) -> None:
     if config.library == "jax" and args.seeds and not args.grid:
         if args.resume or args.init_from or args.tensorboard:
             parser.error("library jax: a run starts afresh (no --resume, no --init-from) and logs no tensorboard")
-        outs = [Path(args.out) / f"seed_{k}" for k in args.seeds]
-        try:
-            seeds = [integer("--seeds", k, 0, 2**31 - 1) for k in args.seeds]
-        except (TypeError, ValueError) as err:
-            parser.error(str(err))
+        seeds, outs = args.seeds, [Path(args.out) / f"seed_{k}" for k in args.seeds]
         with extras.hint(exit=True):  # the train, jax and sbx extras
             from ..training.train import train_jax
         _train_and_compare(parser, args, config, lambda: train_jax(config, seeds, outs, not args.no_progress,
@@ -154,8 +150,13 @@ def run(args: argparse.Namespace) -> None:
                          "or restarts the others")
         if args.init_from:
             parser.error("--init-from applies to one run, not to a sweep")
+        try:
+            grid = grid_of(args.grid)
+            plan(config, args.seeds or [seed], grid)
+        except (TypeError, ValueError) as err:
+            parser.error(str(err))
         with extras.hint(exit=True):  # the sweep extra
-            results = sweep(config, args.seeds or [seed], args.out, dict(args.grid or []), args.ray_address,
+            results = sweep(config, args.seeds or [seed], args.out, grid, args.ray_address,
                             compare_seconds=args.compare_seconds)
         raise SystemExit(any(r["status"] in ("failed", "not run") for r in results))
     with extras.hint(exit=True):  # without the train extra: one line naming it

@@ -10,6 +10,7 @@ from dataclasses import asdict
 from pathlib import Path
 from typing import Any
 
+from ..common import markdown
 from ..common.files import staged_files
 from ..common.plants import describe
 from .comparison import DEFAULT_SEA_TIME_S, Comparison, compare, default_controllers
@@ -87,7 +88,7 @@ def _best_classical_json(comp: Comparison, i: int) -> dict | None:
 def to_markdown(comp: Comparison) -> str:
     with_bound = "clairvoyant" in comp.controllers
     head = ["Row", "Condition", "Controller", *(h for h, _ in METRICS.values()), *(["Cut share"] * with_bound)]
-    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    rows = []
     for i, cond in enumerate(comp.conditions):
         best = comp.best_classical(i)
         entries = [(name, f"{name} (bound)" if name in comp.bounds else name) for name in comp.controllers]
@@ -96,17 +97,19 @@ def to_markdown(comp: Comparison) -> str:
             change = comp.change_pct(i, name) if name != "passive" else {}
             cells = []
             for key, (_, fmt) in METRICS.items():
-                cell = fmt.format(values[key])
+                text = fmt.format(values[key])
                 if key in change and math.isfinite(change[key]) and key in PHYSICAL:
-                    cell += f" ({change[key]:+.0f}%)"
-                cells.append(cell)
+                    text += f" ({change[key]:+.0f}%)"
+                cells.append(text)
             if with_bound:
                 cells.append(f"{comp.cut_share(i, name):.2f}")
-            lines.append(f"| {cond.row} | {cond.label} | {label} | " + " | ".join(cells) + " |")
-    return "\n".join(lines) + "\n"
+            rows.append([cond.row, cond.label, label, *cells])
+    return "\n".join(markdown.table(head, rows)) + "\n"
 
 
 def write_csv(comp: Comparison, path: Path) -> None:
+    """One row per condition and controller (and best classical design); a % change from a passive figure of 0
+    (its contact fraction in a low sea, its RMS command always) is undefined: an empty cell, as JSON's null."""
     with open(path, "w", newline="") as f:
         writer = csv.writer(f)
         writer.writerow(["row", "speed_kn", "sea_state", "condition", "hs_m", "tp_s", "controller", *METRICS,
@@ -118,7 +121,8 @@ def write_csv(comp: Comparison, path: Path) -> None:
                 change = comp.change_pct(i, name)
                 writer.writerow([c.row, c.speed_kn, c.sea_state, c.condition, c.hs_m, c.tp_s, entry,
                                  *(f"{comp.results[i][name][k]:.6g}" for k in METRICS),
-                                 *(f"{change[k]:.3f}" for k in METRICS), name if entry != name else ""])
+                                 *(f"{change[k]:.3f}" if math.isfinite(change[k]) else "" for k in METRICS),
+                                 name if entry != name else ""])
 
 
 def write_outputs(comp: Comparison, out: str | Path) -> str:
@@ -142,7 +146,8 @@ def write_outputs(comp: Comparison, out: str | Path) -> str:
         note += (" On this plant the clairvoyant plan is made on the linearised valve: its replay estimates the "
                  "optimum, it is not a bound, so no cut share.")
     for name, diff in comp.trained_elsewhere.items():
-        note += f"\n\n{name} was trained on another plant, run here in its own observation layout: {describe(diff)}."
+        note += (f"\n\n{markdown.cell(name)} was trained on another plant, run here in its own observation layout: "
+                 f"{describe(diff)}.")
     note += "\n\n"
     with staged_files(out) as stage:  # a set of files replaced together, never followed through a link
         (stage / "comparison.md").write_text(note + table)

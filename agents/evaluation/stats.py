@@ -1,8 +1,8 @@
 """Aggregate statistics of bound-normalised scores over runs and conditions, after Agarwal et al. (2021), "Deep
 reinforcement learning at the edge of the statistical precipice" (NeurIPS), computed by their library rliable
 (``pip install "aalc-gym[benchmark]"``): its stratified bootstrap and estimators, and for the probability of
-improvement its formula in one array operation (:func:`improvement`: rliable runs a Mann-Whitney test per task
-and resample, minutes for a comparison's entries).
+improvement its formula by rank sums (:func:`improvement`: rliable runs a Mann-Whitney test per task and resample,
+minutes for a comparison's entries).
 
 A score matrix is (runs, tasks): a task is a comparison condition, a run a training seed of a learned entry or,
 for an entry without several training seeds (a classical design, one learned run), an episode seed. The scores
@@ -26,7 +26,7 @@ its state after: the same seed gives the same interval.
 from __future__ import annotations
 
 import argparse
-from collections.abc import Callable, Iterator, Mapping, Sequence
+from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
@@ -35,8 +35,9 @@ from typing import Any
 import numpy as np
 
 from aalc_gym.extras import hint
-from aalc_gym.validation import integer, show
+from aalc_gym.validation import argument_number, integer, show
 
+from ..common import markdown
 from ..common.files import staged_files
 
 DEFAULT_REPS = 2000
@@ -46,6 +47,22 @@ CONFIDENCE = 0.95
 """Coverage of the confidence intervals."""
 
 PROFILE_FILE = "performance_profile.png"
+
+MAX_REPS = 20_000
+"""Most bootstrap resamples per estimate (ten times the default): each one takes time in proportion to the
+scores resampled."""
+
+MAX_RESAMPLED = 10**8
+"""Most scores one estimate may resample (resamples x scores): a minute or so on a loaded machine."""
+
+MAX_CONTROLLERS = 500
+"""Most controllers (distinct ``controller`` values) an ``episodes.csv`` read for statistics may hold; a comparison
+fields about ten, a leaderboard's plant a few dozen (one per training run)."""
+MAX_CONDITIONS = 500
+"""Most conditions (tasks) it may hold; the comparison runs five (Table 2) or the ``--condition``s given."""
+MAX_RUNS = 10_000
+"""Most runs (training seeds, or episode seeds) of one entry in one condition: 7200 s of sea, the comparison's
+longest, is 120 episodes."""
 
 
 @dataclass(frozen=True)
@@ -89,9 +106,9 @@ def check_entries(scores: Mapping[str, Any]) -> dict[str, np.ndarray]:
 
 
 def check_bootstrap(seed: Any, reps: Any) -> tuple[int, int]:
-    """The bootstrap's ``seed`` (0 to 2**32 - 1) and resamples ``reps`` (at least 1), checked before rliable is
-    imported."""
-    return integer("seed", seed, 0, 2**32 - 1), integer("reps", reps, 1)
+    """The bootstrap's ``seed`` (0 to 2**32 - 1) and resamples ``reps`` (1 to :data:`MAX_REPS`), checked before
+    rliable is imported."""
+    return integer("seed", seed, 0, 2**32 - 1), integer("reps", reps, 1, MAX_REPS)
 
 
 @contextmanager
@@ -105,8 +122,19 @@ def _seeded(seed: int) -> Iterator[None]:
         np.random.set_state(state)  # noqa: NPY002
 
 
+def check_work(scores: Mapping[str, Any], reps: int) -> None:
+    """Refuse an estimate that would resample more than :data:`MAX_RESAMPLED` scores (``reps`` times all the
+    scores of ``scores``' matrices, or of their pairs), naming the largest ``reps`` it could take."""
+    count = sum(np.size(m) for value in scores.values() for m in (value if isinstance(value, tuple) else (value,)))
+    if reps * count > MAX_RESAMPLED:
+        raise ValueError(f"reps {reps} x {count} scores: {reps * count:.3g} resampled, more than the "
+                         f"{MAX_RESAMPLED:.0e} an estimate may take; give reps at most {max(MAX_RESAMPLED // count, 1)}"
+                         f" or fewer runs")
+
+
 def _estimates(scores: Mapping[str, Any], func: Callable, seed: int, reps: int) -> dict[str, list[Interval]]:
     """rliable's point estimates and intervals of ``func`` on each of ``scores`` (checked, as ``seed``, ``reps``)."""
+    check_work(scores, reps)
     from rliable import library
 
     with _seeded(seed):
@@ -149,10 +177,15 @@ def probability_of_improvement(x: Any, y: Any, seed: int = 0, reps: int = DEFAUL
 
 def improvement(x: np.ndarray, y: np.ndarray) -> float:
     """P(X > Y) of two (runs, tasks) matrices: per task the share of run pairs in which X scores above Y, ties
-    half (the Mann-Whitney U statistic over m n, as rliable's ``metrics.probability_of_improvement``, in one
-    array operation instead of a test per task), averaged over the tasks."""
-    above, tied = x[:, None, :] > y[None, :, :], x[:, None, :] == y[None, :, :]
-    return float(np.mean(above.mean(axis=(0, 1)) + 0.5 * tied.mean(axis=(0, 1))))
+    half (the Mann-Whitney U statistic over m n, as rliable's ``metrics.probability_of_improvement``), averaged
+    over the tasks. U is computed from the midranks of the pooled runs, U = R_x - m (m + 1) / 2 (time
+    (m + n) log(m + n) and memory m + n per task, where the pairs' m x n comparison would take m n)."""
+    from scipy.stats import rankdata
+
+    m, n = x.shape[0], y.shape[0]
+    ranks = rankdata(np.concatenate([x, y]), axis=0)  # ties share their mean rank: each tied pair counts half
+    u = ranks[:m].sum(axis=0) - m * (m + 1) / 2
+    return float(np.mean(u / (m * n)))
 
 
 def performance_profile(scores: Mapping[str, Any], path: str | Path | None = None, taus: Sequence[float] | None = None,
@@ -164,6 +197,7 @@ def performance_profile(scores: Mapping[str, Any], path: str | Path | None = Non
     tau = np.linspace(0.0, 1.0, 51) if taus is None else np.asarray(taus, dtype=float)
     if tau.ndim != 1 or tau.size == 0 or not np.all(np.isfinite(tau)):
         raise ValueError(f"taus must be finite thresholds in a 1-D sequence, got {show(tau.tolist())}")
+    check_work(matrices, reps)
     from rliable import library
 
     with _seeded(seed):
@@ -195,7 +229,7 @@ def _plot_profile(tau: np.ndarray, profiles: dict, intervals: dict, path: Path) 
 # -- from the comparison's per-episode rows -------------------------------------------------------------------
 
 
-def score_matrices(rows: Sequence[Mapping[str, str]], entries: Mapping[str, str] | None = None,
+def score_matrices(rows: Iterable[Mapping[str, str]], entries: Mapping[str, str] | None = None,
                    ) -> tuple[list[str], dict[str, np.ndarray]]:
     """The tasks (condition labels, in first-seen order) and each entry's (runs, tasks) scores from the rows of
     ``episodes.csv`` (:mod:`agents.evaluation.episodes`). An entry is a controller, or the controllers ``entries`` maps
@@ -207,19 +241,29 @@ def score_matrices(rows: Sequence[Mapping[str, str]], entries: Mapping[str, str]
     from .episodes import condition_label
 
     entries = entries or {}
-
     cells: dict[str, dict[str, dict[str, list[float]]]] = {}  # entry -> task -> run -> scores
-    tasks: list[str] = []
+    tasks: dict[str, None] = {}  # in first-seen order
+    controllers: set[str] = set()
     for row in rows:
         if row["bns"] == "":
             raise ValueError(f"{row['controller']} in {condition_label(row)}: no bound-normalised score (the "
                              f"comparison ran without the clairvoyant bound)")
         task = condition_label(row)
-        if task not in tasks:
-            tasks.append(task)
+        tasks.setdefault(task)
+        controllers.add(row["controller"])
+        if len(tasks) > MAX_CONDITIONS:
+            raise ValueError(f"more than {MAX_CONDITIONS} conditions (the statistics take 1 to {MAX_CONDITIONS}), "
+                             f"at {task}")
+        if len(controllers) > MAX_CONTROLLERS:
+            raise ValueError(f"more than {MAX_CONTROLLERS} controllers (the statistics take 1 to "
+                             f"{MAX_CONTROLLERS}), at {show(row['controller'], 60)}")
         entry = cells.setdefault(entries.get(row["controller"], row["controller"]), {})
-        entry.setdefault(task, {}).setdefault(f"{row['training_seed']}/{row['episode_seed']}", []).append(
-            float(row["bns"]))
+        runs = entry.setdefault(task, {})
+        key = f"{row['training_seed']}/{row['episode_seed']}"
+        if key not in runs and len(runs) >= MAX_RUNS:
+            raise ValueError(f"{row['controller']} in {task}: more than {MAX_RUNS} runs (training and episode "
+                             f"seeds): more than the statistics take")
+        runs.setdefault(key, []).append(score(row))
     matrices = {}
     for name, by_task in cells.items():
         missing = [t for t in tasks if t not in by_task]
@@ -228,31 +272,40 @@ def score_matrices(rows: Sequence[Mapping[str, str]], entries: Mapping[str, str]
         seeds = {key.split("/")[0] for runs in by_task.values() for key in runs}
         per_run = []
         for task in tasks:
-            runs: dict[str, list[float]] = {}
+            pooled: dict[str, list[float]] = {}
             for key, values in by_task[task].items():
-                runs.setdefault(key.split("/")[0] if len(seeds) > 1 else key, []).extend(values)
-            per_run.append([float(np.mean(v)) for _, v in sorted(runs.items())])
+                pooled.setdefault(key.split("/")[0] if len(seeds) > 1 else key, []).extend(values)
+            per_run.append([float(np.mean(v)) for _, v in sorted(pooled.items())])
         if len({len(r) for r in per_run}) != 1:
             raise ValueError(f"{name}: unequal numbers of runs across the conditions ({[len(r) for r in per_run]})")
         matrices[name] = np.array(per_run).T
-    return tasks, matrices
+    return list(tasks), matrices
 
 
-def report(rows: Sequence[Mapping[str, str]], against: str = "probe_lqr", out: str | Path | None = None,
+def score(row: Mapping[str, str]) -> float:
+    """A row's ``bns``, a number; ValueError naming its controller otherwise."""
+    try:
+        return float(row["bns"])
+    except ValueError:
+        raise ValueError(f"{row['controller']}: bns must be a number, got {show(row['bns'], 40)}") from None
+
+
+def report(rows: Iterable[Mapping[str, str]], against: str = "probe_lqr", out: str | Path | None = None,
            seed: int = 0, reps: int = DEFAULT_REPS, entries: Mapping[str, str] | None = None) -> str:
     """A Markdown table of each entry's runs, IQM, optimality gap and P(entry > ``against``) over the
     conditions of ``rows`` (``episodes.csv``; ``entries`` as :func:`score_matrices`); with ``out``, the
     performance profile written there as :data:`PROFILE_FILE`."""
-    tasks, matrices = score_matrices(rows, entries)
     seed, reps = check_bootstrap(seed, reps)
+    tasks, matrices = score_matrices(rows, entries)
     if against not in matrices:
         raise ValueError(f"against {against!r}: not an entry of the comparison; entries: {', '.join(matrices)}")
     stats = aggregates(matrices, seed, reps)
-    lines = [f"{len(tasks)} conditions; 95% stratified-bootstrap intervals ({reps} resamples, seed {seed})", "",
-             f"| entry | runs | IQM | optimality gap | P(entry > {against}) |", "|---|---|---|---|---|"]
+    entry_rows = []
     for name, matrix in matrices.items():
         better = probability_of_improvement(matrix, matrices[against], seed, reps)
-        lines.append(f"| {name} | {matrix.shape[0]} | {stats[name].iqm} | {stats[name].optimality_gap} | {better} |")
+        entry_rows.append([name, matrix.shape[0], stats[name].iqm, stats[name].optimality_gap, better])
+    lines = [f"{len(tasks)} conditions; 95% stratified-bootstrap intervals ({reps} resamples, seed {seed})", "",
+             *markdown.table(["entry", "runs", "IQM", "optimality gap", f"P(entry > {against})"], entry_rows)]
     if out is not None:
         with staged_files(out) as stage:
             performance_profile(matrices, stage / PROFILE_FILE, seed=seed, reps=reps)
@@ -261,14 +314,14 @@ def report(rows: Sequence[Mapping[str, str]], against: str = "probe_lqr", out: s
 
 def main(argv: list[str] | None = None) -> None:
     from ..common.files import check_output_folder
-    from .episodes import read_episodes
+    from .episodes import iter_episodes
 
     parser = argparse.ArgumentParser(prog="python -m agents.evaluation.stats", description=__doc__.split("\n\n")[0])
     parser.add_argument("episodes", help="episodes.csv of evaluate.py compare")
     parser.add_argument("--against", default="probe_lqr", help="the entry of P(entry > against)")
     parser.add_argument("--out", help=f"folder for {PROFILE_FILE} (default: none written)")
-    parser.add_argument("--seed", type=int, default=0, help="the bootstrap's seed")
-    parser.add_argument("--reps", type=int, default=DEFAULT_REPS, help="bootstrap resamples")
+    parser.add_argument("--seed", type=argument_number, default=0, help="the bootstrap's seed")
+    parser.add_argument("--reps", type=argument_number, default=DEFAULT_REPS, help="bootstrap resamples")
     parser.add_argument("--entry", action="append", default=[], metavar="NAME=CONTROLLER,CONTROLLER,...",
                         help="pool the controllers (training runs) into one entry NAME; repeatable")
     args = parser.parse_args(argv)
@@ -276,7 +329,7 @@ def main(argv: list[str] | None = None) -> None:
         out = None if args.out is None else check_output_folder(args.out)
         entries = pooled(args.entry)
         with hint(exit=True):
-            print(report(read_episodes(args.episodes), args.against, out, args.seed, args.reps, entries), end="")
+            print(report(iter_episodes(args.episodes), args.against, out, args.seed, args.reps, entries), end="")
     except (OSError, ValueError, TypeError) as err:
         parser.error(str(err))
 
