@@ -17,16 +17,23 @@ each episode's waves synthesised at its reset):
 * ``aalc_gym/JeffBTrain-v1`` (the training id: speeds, conditions and seas drawn, 600-step episodes) as a
   vector env at N = 4096 over whole episodes: env-steps/s with its autoresets (each sub-env's episode set-up
   built at the reset, in one batch) beside the same steps alone, and CartPole-v1's with its own autoresets;
-* the JAX backend (``aalc_gym.envs.jax_env``, the ``jax`` extra) of ``aalc_gym/JeffBTrain-v1`` vmapped over
-  N = 1024, 4096, 16384 sub-envs (``--jax-sizes``; 65536 fits in about 6 GB), its episodes' resets inside the
-  timed call (draws, wave synthesis by FFT and the steps: one jitted function per episode), beside the numpy
-  vector env's rate with its autoresets and CartPole-v1's, with its compile seconds. XLA runs one thread per
-  core (``--xla_cpu_multi_thread_eigen=false intra_op_parallelism_threads=1``) unless ``XLA_FLAGS`` is set;
+* the JAX backend (``aalc_gym.envs.jax_env``, the ``jax`` extra) of ``aalc_gym/JeffBTrain-v1`` at
+  N = 1024, 4096, 16384, 65536 sub-envs (``--jax-sizes``), its episodes' resets inside the timed call (the
+  set-up's draw from a bank of 256, the wave phases, the records' synthesis by FFT, then 600 steps, all in
+  one compiled function; the whole observation and reward consumed), beside the numpy vector env's rate with
+  its autoresets and CartPole-v1's, with its compile seconds. XLA runs one device of one thread per core
+  (:data:`XLA_PER_CORE`, the sub-envs split between the devices) unless ``XLA_FLAGS`` is set; the same run at
+  N = 4096 under XLA's default threads (one device, Eigen's thread pool) follows in a subprocess;
 * the median of ``--resets`` single-env resets (``gymnasium.make``) of every id, ms;
 * the memory of a JeffB sub-env's episode arrays (wave record, state, constants), bytes.
 
 ``--autoreset`` times the training id's vector env, CartPole-v1's and the reset medians alone; ``--jax`` the JAX
 env beside the training id's numpy vector env and CartPole-v1's alone.
+
+On a machine with a GPU (``pip install "jax[cuda12]"`` beside the ``jax`` extra), ``--gpu`` times the JAX env
+there alone, at N = 4096 .. 262144 (``--jax-sizes``), its resets vmapped over all sub-envs at once::
+
+    python benchmarks/throughput.py --gpu --jax-sizes 4096,16384,65536,262144
 
 Each figure is the best of ``--repeats`` timed runs (each run printed), the usual convention for timings on a
 shared machine: other load only ever slows a run down. The runs are interleaved round by round, so that the
@@ -40,6 +47,8 @@ import cProfile
 import json
 import os
 import pstats
+import subprocess
+import sys
 import time
 from collections.abc import Callable
 
@@ -55,10 +64,14 @@ TRAIN = "aalc_gym/JeffBTrain-v1"
 VALVE_IDS = ("aalc_gym/JeffBValve-v1", "aalc_gym/JeffBValveNonlinear-v1")
 VECTOR_SIZES = (1, 64, 1024, 4096)
 CARTPOLE_ENVS = 4096
-JAX_SIZES = (1024, 4096, 16384)
+JAX_SIZES = (1024, 4096, 16384, 65536)
 JAX_BANK = 256
 """Episode set-ups of the JAX env's bank (drawn by the numpy env once, before the timings)."""
-XLA_THREADS = "--xla_cpu_multi_thread_eigen=false intra_op_parallelism_threads=1"
+XLA_PER_CORE = (f"--xla_force_host_platform_device_count={os.cpu_count()} --xla_cpu_multi_thread_eigen=false "
+                "intra_op_parallelism_threads=1")
+"""XLA_FLAGS of the JAX env's runs on the CPU: one device per core, each one thread."""
+XLA_DEFAULT = "--xla_cpu_multi_thread_eigen=true"
+"""XLA_FLAGS of the comparison run: XLA's default (one device, Eigen's thread pool)."""
 
 
 def best_rates(runs: dict[str, Callable[[], tuple[int, float]]], repeats: int) -> dict[str, float]:
@@ -153,43 +166,87 @@ def train_vector(num_envs: int, episodes: int, env_id: str = TRAIN) -> Callable[
 
 
 def jax_vector(num_envs: int, episodes: int, env_id: str = TRAIN) -> Callable[[], tuple[int, float]]:
-    """The JAX env of ``env_id`` vmapped over ``num_envs`` sub-envs, ``episodes`` whole episodes per timed call, each
-    reset (its set-up drawn from the bank, its wave record synthesised) and stepped under a constant action in one
-    jitted function; returns the transitions and seconds, and keeps the first call's seconds (compile included)
-    in ``run.compile_s``."""
-    os.environ.setdefault("XLA_FLAGS", XLA_THREADS)  # before jax starts
+    """The JAX env of ``env_id`` over ``num_envs`` sub-envs split between JAX's devices, ``episodes`` whole episodes
+    per timed call, each reset (its set-up drawn from the bank, its wave record synthesised: in batches of 64 on a
+    CPU, all at once on a GPU) and stepped under a constant action in one compiled function that sums the
+    observations and rewards; returns the transitions and seconds, and keeps the first call's seconds (compile
+    included) in ``run.compile_s``."""
+    os.environ.setdefault("XLA_FLAGS", XLA_PER_CORE)  # before jax starts
     import jax
     import jax.numpy as jnp
 
     from aalc_gym.envs import jax_env
 
     params = jax_env.make_params(env_id, bank_size=JAX_BANK, seed=0)
-    action = jnp.zeros((num_envs, params.n_u))
-    reset = jax.vmap(jax_env.reset, (0, None))
+    devices = jax.local_devices()
+    n_devices = len(devices) if num_envs % len(devices) == 0 else 1
+    per_device = num_envs // n_devices
+    action = jnp.zeros((per_device, params.n_u))
     step = jax.vmap(jax_env.step, (0, 0, 0, None))
+    if jax.default_backend() == "cpu":
+        reset = jax_env.reset_batch
+    else:
+        reset = jax.vmap(jax_env.reset, (0, None))
 
     def episode(total, key):
         reset_key, step_key = jax.random.split(key)
-        obs, state = reset(jax.random.split(reset_key, num_envs), params)
+        obs, state = reset(jax.random.split(reset_key, per_device), params)
 
-        def one(state, key):
-            obs, state, reward, _, _ = step(jax.random.split(key, num_envs), state, action, params)
-            return state, reward.sum() + obs[:, 0].sum()
+        def one(carry, key):
+            state, total = carry
+            obs, state, reward, _, _ = step(jax.random.split(key, per_device), state, action, params)
+            return (state, total + reward.sum() + obs.sum()), None
 
-        _, totals = jax.lax.scan(one, state, jax.random.split(step_key, params.max_steps))
-        return total + totals.sum() + obs[:, 0].sum(), None
+        (_, total), _ = jax.lax.scan(one, (state, total + obs.sum()), jax.random.split(step_key, params.max_steps))
+        return total, None
 
-    run_episodes = jax.jit(lambda key: jax.lax.scan(episode, 0.0, jax.random.split(key, episodes))[0])
+    run_episodes = jax.pmap(lambda key: jax.lax.scan(episode, 0.0, jax.random.split(key, episodes))[0],
+                            devices=devices[:n_devices])
     calls = [0]
 
     def run() -> tuple[int, float]:
         calls[0] += 1
         start = time.perf_counter()
-        run_episodes(jax.random.key(calls[0])).block_until_ready()
+        run_episodes(jax.random.split(jax.random.key(calls[0]), n_devices)).block_until_ready()
         return episodes * params.max_steps * num_envs, time.perf_counter() - start
 
     _, run.compile_s = run()
+    run.devices = f"{n_devices} {jax.default_backend()} device{'s' if n_devices > 1 else ''}"
     return run
+
+
+def jax_gym_vector(num_envs: int, episodes: int, env_id: str = TRAIN) -> Callable[[], tuple[int, float]]:
+    """The Gymnasium vector env over the JAX functions (``jax_env.JaxVectorEnv``) of ``env_id``: ``episodes`` whole
+    episodes per run, each ended by its autoreset step, numpy actions in and observations out at every step, as
+    :func:`train_vector` runs the numpy vector env."""
+    os.environ.setdefault("XLA_FLAGS", XLA_PER_CORE)  # before jax starts
+    from aalc_gym.envs import jax_env
+
+    envs = jax_env.JaxVectorEnv(env_id, num_envs, bank_size=JAX_BANK)
+    action = np.tile(envs.single_action_space.sample(), (num_envs, 1))
+    max_steps = envs.params.max_steps
+    envs.reset(seed=0)
+    for _ in range(max_steps + 1):  # compiled
+        envs.step(action)
+
+    def run() -> tuple[int, float]:
+        start = time.perf_counter()
+        for _ in range(episodes * (max_steps + 1)):
+            envs.step(action)
+        return episodes * max_steps * num_envs, time.perf_counter() - start
+
+    return run
+
+
+def jax_default_threads(num_envs: int, repeats: int) -> float:
+    """The best env-steps/s of :func:`jax_vector` at ``num_envs`` under XLA's default threads
+    (:data:`XLA_DEFAULT`), run in a subprocess (XLA reads its flags once)."""
+    here = os.path.dirname(os.path.abspath(__file__))
+    code = (f"import sys; sys.path[:0] = {[here, os.path.dirname(here)]!r}; import throughput as t; "
+            f"run = t.jax_vector({num_envs}, 1); print(max(s / sec for s, sec in (run() for _ in range({repeats}))))")
+    out = subprocess.run([sys.executable, "-c", code], env={**os.environ, "XLA_FLAGS": XLA_DEFAULT},
+                         capture_output=True, text=True, check=True).stdout
+    return float(out.split()[-1])
 
 
 def reset_medians(env_ids: tuple[str, ...], resets: int) -> dict[str, float]:
@@ -253,26 +310,60 @@ def autoreset_figures(args) -> None:
 
 
 def jax_runs(sizes: list[int]) -> dict[str, Callable[[], tuple[int, float]]]:
-    """The JAX env's runs at each size, labelled for :func:`jax_figures`."""
-    return {f"JeffBTrain-v1 JAX N={n} with resets": jax_vector(n, 1) for n in sizes}
+    """The JAX env's runs at each size, and its Gymnasium vector env's at N = 4096, labelled for
+    :func:`jax_figures`."""
+    runs = {f"JeffBTrain-v1 JAX N={n} with resets": jax_vector(n, 1) for n in sizes}
+    if 4096 in sizes:
+        runs["JeffBTrain-v1 JaxVectorEnv N=4096 autoreset"] = jax_gym_vector(4096, 1)
+    return runs
 
 
-def jax_figures(runs: dict, rates: dict[str, float], train_rate: float, cartpole: float) -> dict:
+def jax_figures(runs: dict, rates: dict[str, float], train_rate: float | None, cartpole: float | None,
+                repeats: int) -> dict:
     """Print the JAX env's env-steps/s with its resets (``runs`` of :func:`jax_runs`, timed in ``rates`` with the
-    others) beside the numpy vector env's with its autoresets and CartPole-v1's, and return the figures."""
+    others) beside the numpy vector env's with its autoresets and CartPole-v1's (None: not run), and on a CPU the
+    run at N = 4096 under XLA's default threads; return the figures."""
     labels = {label.split("N=")[1].split()[0]: label for label in runs if " JAX " in label}
     jax_rates = {n: rates[label] for n, label in labels.items()}
     compile_s = {n: runs[label].compile_s for n, label in labels.items()}
+    devices = {n: runs[label].devices for n, label in labels.items()}
     print(f"JAX env (XLA_FLAGS={os.environ.get('XLA_FLAGS', '')!r}), JeffBTrain-v1, resets included, "
           f"bank of {JAX_BANK} set-ups:")
     for n, rate in jax_rates.items():
-        print(f"  N={n:<6s} {rate:14,.0f} env-steps/s (first call, compile included: {compile_s[n]:.1f} s)")
-    if "4096" in jax_rates:
+        print(f"  N={n:<6s} {rate:14,.0f} env-steps/s on {devices[n]} (first call, compile included: "
+              f"{compile_s[n]:.1f} s)")
+    figures = {"jax_train_steps_per_s": jax_rates, "jax_compile_s": compile_s, "jax_devices": devices,
+               "jax_bank_size": JAX_BANK, "xla_flags": os.environ.get("XLA_FLAGS", "")}
+    gym_vector = rates.get("JeffBTrain-v1 JaxVectorEnv N=4096 autoreset")
+    if gym_vector is not None:
+        print(f"  N=4096  {gym_vector:14,.0f} env-steps/s through jax_env.JaxVectorEnv (Gymnasium's vector API: "
+              f"numpy in and out at every step, its autoresets)")
+        figures["jax_gym_vector_4096_steps_per_s"] = gym_vector
+    if "4096" in jax_rates and train_rate is not None and cartpole is not None:
         print(f"  N=4096  {jax_rates['4096'] / train_rate:.2f} x the numpy vector env with its autoresets "
               f"({train_rate:,.0f}), {jax_rates['4096'] / cartpole:.2f} x CartPole-v1 native vector N=4096 "
               f"({cartpole:,.0f})")
-    return {"jax_train_steps_per_s": jax_rates, "jax_compile_s": compile_s, "jax_bank_size": JAX_BANK,
-            "xla_flags": os.environ.get("XLA_FLAGS", "")}
+        if gym_vector is not None:
+            print(f"  N=4096  JaxVectorEnv {gym_vector / train_rate:.2f} x the numpy vector env with its autoresets")
+        default = jax_default_threads(4096, repeats)
+        print(f"  N=4096  under XLA's default threads (XLA_FLAGS={XLA_DEFAULT!r}, a subprocess after the rounds): "
+              f"{default:,.0f} env-steps/s; one thread per core runs {jax_rates['4096'] / default:.2f} x that")
+        figures["jax_train_4096_default_threads_steps_per_s"] = default
+    return figures
+
+
+def gpu_figures(args, sizes: list[int]) -> None:
+    """Print (and with ``--json`` write) the JAX env's figures on JAX's GPU alone."""
+    import jax
+
+    if jax.default_backend() != "gpu":
+        raise SystemExit(f"--gpu: JAX's backend is {jax.default_backend()!r}, no GPU (pip install 'jax[cuda12]')")
+    print(f"GPU: {jax.devices()[0].device_kind}")
+    runs = jax_runs(sizes)
+    figures = jax_figures(runs, best_rates(runs, args.repeats), None, None, args.repeats)
+    if args.json:
+        with open(args.json, "w") as f:
+            json.dump({**figures, "gpu": jax.devices()[0].device_kind, "repeats": args.repeats}, f, indent=2)
 
 
 def main(argv=None) -> None:
@@ -287,6 +378,7 @@ def main(argv=None) -> None:
     p.add_argument("--jax", action="store_true",
                    help="only the JAX env's figures beside the training id's numpy vector env and CartPole-v1's")
     p.add_argument("--no-jax", action="store_true", help="leave the JAX env out (without the jax extra)")
+    p.add_argument("--gpu", action="store_true", help="only the JAX env, on JAX's GPU (jax[cuda12] installed)")
     p.add_argument("--jax-sizes", default=",".join(map(str, JAX_SIZES)),
                    help="sub-envs of the JAX env's runs, comma-separated (default: %(default)s)")
     p.add_argument("--profile", action="store_true",
@@ -306,6 +398,9 @@ def main(argv=None) -> None:
         autoreset_figures(args)
         return
     jax_sizes = [] if args.no_jax else [int(n) for n in args.jax_sizes.split(",")]
+    if args.gpu:
+        gpu_figures(args, jax_sizes)
+        return
     if args.jax:
         n = VECTOR_SIZES[-1]
         runs = jax_runs(jax_sizes)
@@ -314,7 +409,7 @@ def main(argv=None) -> None:
                                                                    np.arange(CARTPOLE_ENVS) % 2)
         rates = best_rates(runs, args.repeats)
         figures = jax_figures(runs, rates, rates[f"JeffBTrain-v1 vector N={n} autoreset"],
-                              rates[f"CartPole-v1 vector N={CARTPOLE_ENVS}"])
+                              rates[f"CartPole-v1 vector N={CARTPOLE_ENVS}"], args.repeats)
         figures["train_vector_4096_autoreset_steps_per_s"] = rates[f"JeffBTrain-v1 vector N={n} autoreset"]
         figures["train_vector_4096_step_only_steps_per_s"] = train.transitions / min(train.step_seconds)
         figures["cartpole_vector_4096_steps_per_s"] = rates[f"CartPole-v1 vector N={CARTPOLE_ENVS}"]
@@ -349,7 +444,7 @@ def main(argv=None) -> None:
     print("single-env resets:")
     medians = reset_medians(ENV_IDS, args.resets)
     bytes_per_env = runs[f"JeffB-v1 vector N={VECTOR_SIZES[-1]}"].envs.unwrapped.bytes_per_env
-    jax_part = jax_figures(runs, rates, train_rate, cartpole) if jax_sizes else {}
+    jax_part = jax_figures(runs, rates, train_rate, cartpole, args.repeats) if jax_sizes else {}
     load_after = os.getloadavg()
 
     figures = {
@@ -362,8 +457,7 @@ def main(argv=None) -> None:
         "train_vector_4096_autoreset_steps_per_s": train_rate,
         "train_vector_4096_step_only_steps_per_s": train_steps_only,
         "reset_median_s": medians,
-        **{key: jax_part[key] for key in ("jax_train_steps_per_s", "jax_compile_s", "jax_bank_size", "xla_flags")
-           if key in jax_part},
+        **jax_part,
         "bytes_per_env": bytes_per_env,
         "single_vs_pendulum": single / pendulum,
         "vector_4096_vs_cartpole_4096": vector["4096"] / cartpole,

@@ -8,7 +8,7 @@ from aalc_gym.envs import jax_env
 
 params = jax_env.make_params("aalc_gym/JeffBTrain-v1", bank_size=256, seed=0)
 keys = jax.random.split(jax.random.key(0), 4096)
-obs, state = jax.vmap(jax_env.reset, (0, None))(keys, params)              # obs (4096, n_obs) float32
+obs, state = jax_env.reset_batch(keys, params)   # jax.vmap(jax_env.reset, (0, None)): obs (4096, n_obs) float32
 obs, state, reward, done, info = jax.vmap(jax_env.step, (0, 0, 0, None))(keys, state, actions, params)
 ```
 
@@ -46,12 +46,16 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 from gymnasium.utils import seeding
+from gymnasium.vector import AutoresetMode, VectorEnv
+from gymnasium.vector.utils import batch_space
 
 from ..extras import hint
 from ..realisations import spectral_terms
+from ..validation import integer
 from ..valves import NonlinearValves, orifice_step
 from .dynamics import command_path
 from .episode import EpisodeSetup, draw_episodes
+from .jeffb import env_spaces
 from .sensors import noise_std
 from .settings import EnvSettings
 from .stepper import N_WAVE_STATES, RECORD_CHANNELS, record_gain, step_matrices
@@ -93,10 +97,11 @@ class Bank:
             of bow contact.
         pitch_row: (K,) eta_B / s_ref per pitch observation (x_B theta_scale / s_ref).
         slew: (K,) the command path's largest change per step (inf: none).
-        component: (K, 2, B) int32 the wave component at each bin of the real FFT (B = M // 2 + 1), of those
-            below the Nyquist frequency and of those folded onto it from above (J, past the J components: none).
-        gain: (K, 2, 6, B) complex64 their spectral gains (:func:`~aalc_gym.realisations.spectral_terms`);
-            start: (K, 2, 6, B) complex, their values at t = 0 per unit phasor (zero where none).
+        slot: (K, B + F) int32 the wave component in each slot of the spectrum (J, past the J components: none):
+            the B = M // 2 + 1 bins of the real FFT for the components below the Nyquist frequency, then the last
+            F bins for those folded onto them from above (at most one of each per bin).
+        gain: (K, 6, B + F) complex64 the slots' spectral gains (:func:`~aalc_gym.realisations.spectral_terms`);
+            start: (K, 6, B + F) complex, their values at t = 0 per unit phasor (zero where none).
         white, bias: (K, n_x + 2) the sensors' white-noise and bias standard deviations, observation units.
     """
 
@@ -109,7 +114,7 @@ class Bank:
     clearance: Any
     pitch_row: Any
     slew: Any
-    component: Any
+    slot: Any
     gain: Any
     start: Any
     white: Any
@@ -131,6 +136,7 @@ class EnvParams:
     max_steps: int = _static(1200)
     samples: int = _static(1200)
     components: int = _static(1)
+    folded_bins: int = _static(0)
     history_steps: int = _static(0)
     delay_steps: int = _static(0)
     noisy: bool = _static(False)
@@ -156,7 +162,7 @@ class EnvParams:
 @dataclass(frozen=True)
 class EnvState:
     """One env's state: the working column z = [o, u] (the raw observation and the applied command), the episode's
-    wave record (6, max_steps) float32, the step k, the set-up's index in the bank, the command path's position
+    wave record (max_steps, 6) float32, the step k, the set-up's index in the bank, the command path's position
     (n,) and the orifice valves' dp / p_0 (n,), the sensed rows' delay line (d + 1, n_x + 2) and bias (n_x + 2,),
     and the history (2, H): eta_B / s_ref and a_B / g, newest first."""
 
@@ -171,13 +177,19 @@ class EnvState:
     history: Any
 
 
+def settings_of(env: str | EnvSettings | dict) -> EnvSettings:
+    """The settings of an id (its registered arguments), of settings or of keyword arguments."""
+    if isinstance(env, str):
+        env = dict(gym.spec(env).kwargs)
+    return env if isinstance(env, EnvSettings) else EnvSettings.from_arguments(env)
+
+
 def make_params(env: str | EnvSettings | dict, bank_size: int = 256, seed: int = 0) -> EnvParams:
     """The :class:`EnvParams` of an id (its registered arguments), of settings or of keyword arguments, with a bank
     of the set-ups of ``bank_size`` episodes drawn by the numpy env from seeds ``seed`` .. (one set-up where they
     share it)."""
-    if isinstance(env, str):
-        env = dict(gym.spec(env).kwargs)
-    settings = env if isinstance(env, EnvSettings) else EnvSettings.from_arguments(env)
+    settings = settings_of(env)
+    bank_size = integer("bank_size", bank_size, 1)
     rngs = [seeding.np_random(seed + i)[0] for i in range(bank_size)]
     setups = [e.setup for e in draw_episodes(settings, rngs, None)]
     if all(s is setups[0] for s in setups):
@@ -205,18 +217,21 @@ def params_of(settings: EnvSettings, setups: list[EpisodeSetup]) -> EnvParams:
         start[i, :j] = s.components.amplitude_m[:, None] * np.hstack(
             [s.transfer.initial_state, s.transfer.channels[:, N_WAVE_STATES:]])
     samples, bins, folded, gain, _ = spectral_terms(omega_e, gains, settings.dt_s, period_s)
-    # per bin rather than per component: gathers, where a scatter of the components costs XLA far more
+    # per slot rather than per component: the synthesis gathers nothing (a scatter of the components costs XLA
+    # far more); the folded components reach the highest bins only, which their F slots cover
     n_bins = samples // 2 + 1
-    component = np.full((len(setups), 2, n_bins), size)
-    spectral = np.zeros((len(setups), 2, RECORD_CHANNELS, n_bins), np.complex64)
+    first_folded = int(bins[used & folded].min(initial=n_bins))
+    slots = np.where(folded, n_bins + bins - first_folded, bins)
+    n_slots = 2 * n_bins - first_folded
+    slot = np.full((len(setups), n_slots), size)
+    spectral = np.zeros((len(setups), RECORD_CHANNELS, n_slots), np.complex64)
     starts = np.zeros(spectral.shape, complex)
-    for kind, mask in enumerate((used & ~folded, used & folded)):
-        row, j = np.nonzero(mask)
-        b = bins[row, j]
-        if np.unique(row * n_bins + b).size < b.size:
-            raise ValueError("two wave components of a set-up share an FFT bin; the JAX env takes one per bin")
-        component[row, kind, b] = j
-        spectral[row, kind, :, b], starts[row, kind, :, b] = gain[row, j], start[row, j]
+    which, comp = np.nonzero(used)
+    if np.unique(which * n_slots + slots[which, comp]).size < which.size:
+        raise ValueError("two wave components of a set-up share an FFT bin (both below the Nyquist frequency or "
+                         "both folded onto it); the JAX env takes one of each per bin")
+    slot[which, slots[which, comp]] = comp
+    spectral[which, :, slots[which, comp]], starts[which, :, slots[which, comp]] = gain[which, comp], start[which, comp]
     sigma = np.array([s.passive_std for s in setups]).T
     reward = reward_coefficients(settings.weights, sigma, n_u)
     rows = np.hstack([scales, np.broadcast_to(OUTPUT_SCALE[:, 0], (len(setups), 2))])
@@ -229,7 +244,7 @@ def params_of(settings: EnvSettings, setups: list[EpisodeSetup]) -> EnvParams:
                 cast(reward.output[0]), cast(reward.output[1]),
                 cast([s.clearance_m * OUTPUT_SCALE[1, 0] for s in setups]),
                 cast([s.dynamics.discrete.continuous.bow_x_m * PITCH_SCALE_RAD / REL_BOW_SCALE_M for s in setups]),
-                cast(slew), jnp.asarray(component, jnp.int32), jnp.asarray(spectral),
+                cast(slew), jnp.asarray(slot, jnp.int32), jnp.asarray(spectral),
                 jnp.asarray(starts, jnp.result_type(real, jnp.complex64)), cast(white_std * rows),
                 cast(bias_std * rows))
     extra: dict[str, Any] = {}
@@ -238,7 +253,8 @@ def params_of(settings: EnvSettings, setups: list[EpisodeSetup]) -> EnvParams:
         extra = {"valve_weights": cast(weights), "valve_rates": cast([action_rate, quadratic_rate, path.decay]),
                  "nonlinear": True, "n_substeps": n_substeps, "valve_gain": path.valve.gain_ratio}
     return EnvParams(bank, cast(reward.effort[0]), cast(reward.contact), n_u=n_u, max_steps=settings.max_steps,
-                     samples=samples, components=size, history_steps=settings.history_steps,
+                     samples=samples, components=size, folded_bins=n_bins - first_folded,
+                     history_steps=settings.history_steps,
                      delay_steps=settings.sensor_delay_steps,
                      noisy=settings.sensor_noise_scale > 0, senses=settings.senses,
                      observes_command=settings.observes_command, lower=float(path.lower[0]),
@@ -254,28 +270,43 @@ def _setup(params: EnvParams, index) -> Bank:
 
 
 def draw(key, params: EnvParams) -> tuple[Any, Any, Any]:
-    """A reset's random draws from ``key``: the set-up's index in the bank, the wave components' phases (J,)
-    float32 in [0, 2 pi), and the sensors' standard normals (2, n_x + 2) float32 (the bias's, then the white
+    """A reset's random draws from ``key``: the set-up's index in the bank, the phases (B + F,) float32 in
+    [0, 2 pi) of the spectrum's slots (:class:`Bank`; each component's phase, uniform and independent, as the
+    numpy env draws them), and the sensors' standard normals (2, n_x + 2) float32 (the bias's, then the white
     noise's at the reset)."""
     k_index, k_phase, k_noise = jax.random.split(key, 3)
     bank = params.bank
     index = jax.random.randint(k_index, (), 0, bank.step.shape[0])
-    phase = jax.random.uniform(k_phase, (params.components,), jnp.float32, 0, 2 * np.pi)
+    phase = jax.random.uniform(k_phase, bank.slot.shape[1:], jnp.float32, 0, 2 * np.pi)
     return index, phase, jax.random.normal(k_noise, (2, params.n_x + 2), jnp.float32)
 
 
+def slot_phase(params: EnvParams, index, phase):
+    """The phases (B + F,) of set-up ``index``'s slots holding the components of ``phase`` (J,) (rad; e.g. the
+    numpy env's ``phase_rad``, zero-padded to J)."""
+    return jnp.append(phase, 0)[_setup(params, index).slot]
+
+
 def synthesise(params: EnvParams, index, phase) -> tuple[Any, Any]:
-    """The wave record (6, max_steps) float32 of set-up ``index`` with components' ``phase`` (J,) (rad,
-    float32), synthesised from its spectrum as :func:`~aalc_gym.realisations.synthesise_many` does (each bin's
-    harmonic below the Nyquist frequency, plus the one folded onto it), and its values at t = 0 (6,) (the first
-    four states and the outputs, SI)."""
-    s = _setup(params, index)
-    padded = jnp.append(phase, 0)
-    cos, sin = jnp.cos(padded)[s.component][:, None], jnp.sin(padded)[s.component][:, None]  # (2, 1, B)
-    initial = (cos * s.start.real - sin * s.start.imag).sum(axis=(0, 2))
-    phasor = jax.lax.complex(cos, jnp.array([1, -1], jnp.float32)[:, None, None] * sin)  # conj where folded
-    spectrum = (phasor * s.gain).sum(axis=0)  # (6, B)
-    record = jnp.fft.irfft(spectrum, n=params.samples)[:, : params.max_steps]
+    """The wave record (max_steps, 6) float32 of set-up ``index`` with components' ``phase`` (J,) (rad, float32),
+    synthesised from its spectrum as :func:`~aalc_gym.realisations.synthesise_many` does, and its values at
+    t = 0 (6,) (the first four states and the outputs, SI): :func:`synthesise_slots` of their
+    :func:`slot_phase`."""
+    return synthesise_slots(params, index, slot_phase(params, index, phase))
+
+
+def synthesise_slots(params: EnvParams, index, phase) -> tuple[Any, Any]:
+    """:func:`synthesise` of the slots' ``phase`` (B + F,) (:func:`draw`): each bin's harmonic below the Nyquist
+    frequency, plus the one folded onto it (its phasor conjugated)."""
+    s, n_bins, n_folded = _setup(params, index), params.samples // 2 + 1, params.folded_bins
+    cos, sin = jnp.cos(phase), jnp.sin(phase)
+    initial = cos @ s.start.real.T - sin @ s.start.imag.T
+    sign = jnp.concatenate([jnp.ones(n_bins, jnp.float32), -jnp.ones(n_folded, jnp.float32)])
+    terms = jax.lax.complex(cos, sign * sin) * s.gain  # (6, B + F)
+    spectrum = terms[:, :n_bins]
+    if n_folded:
+        spectrum = spectrum.at[:, n_bins - n_folded :].add(terms[:, n_bins:])
+    record = jnp.fft.irfft(spectrum, n=params.samples)[:, : params.max_steps].T
     return record.astype(jnp.float32), initial
 
 
@@ -302,9 +333,16 @@ def start(params: EnvParams, index, record, initial, normals) -> tuple[Any, EnvS
 
 def reset(key, params: EnvParams) -> tuple[Any, EnvState]:
     """gymnax's ``reset(key, params)``: an episode's observation (n_obs,) float32 and :class:`EnvState`, its draws
-    from ``key`` (:func:`draw`, :func:`synthesise`, :func:`start`)."""
+    from ``key`` (:func:`draw`, :func:`synthesise_slots`, :func:`start`)."""
     index, phase, normals = draw(key, params)
-    return start(params, index, *synthesise(params, index, phase), normals)
+    return start(params, index, *synthesise_slots(params, index, phase), normals)
+
+
+def reset_batch(keys, params: EnvParams, batch_size: int = 64) -> tuple[Any, EnvState]:
+    """``jax.vmap(reset, (0, None))(keys, params)`` (the same episodes) vmapped over ``batch_size`` keys at a time
+    (``lax.map``): each batch's spectra, FFTs and records stay in the cache, about twice as fast as one vmap over
+    4096 keys on a CPU."""
+    return jax.lax.map(lambda key: reset(key, params), keys, batch_size=batch_size)
 
 
 def step(key, state: EnvState, action, params: EnvParams) -> tuple[Any, EnvState, Any, Any, dict[str, Any]]:
@@ -336,7 +374,7 @@ def advance(params: EnvParams, state: EnvState, action, normals) -> tuple[Any, E
     else:
         u = position
     z = jnp.concatenate([state.z[:n_obs], u])
-    r = state.record[:, state.k]
+    r = state.record[state.k]
     o = s.step @ z
     o = jnp.concatenate([o[:N_WAVE_STATES] + r[:N_WAVE_STATES], o[N_WAVE_STATES:n_x], o[n_x:] + r[N_WAVE_STATES:]])
     z = jnp.concatenate([o, state.z[n_x + 2 : n_obs], u])
@@ -383,3 +421,63 @@ def _observation(params: EnvParams, state: EnvState):
         parts.append(state.history.reshape(-1))
     obs = jnp.concatenate(parts).astype(jnp.float32)
     return jnp.clip(obs, -OBS_BOUND, OBS_BOUND)
+
+
+class JaxVectorEnv(VectorEnv):
+    """A Gymnasium vector env of ``num_envs`` sub-envs over the JAX functions: each step one compiled call of the
+    vmapped :func:`step`, the resets :func:`reset_batch`; numpy arrays in and out (the observations float32, the
+    rewards in JAX's float). Its episodes are the JAX env's (the set-ups drawn from a bank of ``bank_size``, see
+    :func:`make_params`), not the numpy vector env's: the same distribution on an id of one set-up.
+
+    Autoreset as the numpy vector env (``AutoresetMode.NEXT_STEP``): every episode lasts ``max_steps`` and none
+    terminates, so all end together, and the step after they end resets them all (zero reward, not truncated).
+    Actions are checked (shape, finite) and clipped to [-1, 1] by the command path. Infos carry ``contact``.
+    ``reset(seed=s)`` keys the episodes by ``jax.random.key(s)``.
+    """
+
+    metadata = {"render_modes": [], "autoreset_mode": AutoresetMode.NEXT_STEP}
+
+    def __init__(self, env: str | EnvSettings | dict, num_envs: int, bank_size: int = 256, seed: int = 0):
+        settings = settings_of(env)
+        self.num_envs = integer("num_envs", num_envs, 1)
+        self.params = make_params(settings, bank_size, seed)
+        self.single_action_space, self.single_observation_space = env_spaces(settings)
+        self.observation_space = batch_space(self.single_observation_space, self.num_envs)
+        self.action_space = batch_space(self.single_action_space, self.num_envs)
+        self._resets = jax.jit(lambda key, params: reset_batch(jax.random.split(key, num_envs), params))
+        self._steps = jax.jit(lambda key, state, action, params: jax.vmap(step, (0, 0, 0, None))(
+            jax.random.split(key, num_envs), state, action, params))
+        self._key: Any = None
+        self._state: EnvState | None = None
+        self._ended = False
+
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict]:
+        if options:
+            raise ValueError(f"JaxVectorEnv takes no reset options, got {sorted(options)}")
+        if seed is not None:
+            self._key = jax.random.key(integer("seed", seed, 0))
+        elif self._key is None:  # unseeded: fresh entropy, as the numpy env's generators
+            self._key = jax.random.key(int(np.random.SeedSequence().generate_state(1)[0]))
+        self._key, key = jax.random.split(self._key)
+        obs, self._state = self._resets(key, self.params)
+        self._ended = False
+        return np.asarray(obs), {}
+
+    def step(self, actions) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
+        if self._state is None:
+            raise RuntimeError("call reset() before step()")
+        if self._ended:
+            obs, info = self.reset()
+            false = np.zeros(self.num_envs, bool)
+            return obs, np.zeros(self.num_envs, np.float32), false, false.copy(), info
+        a = np.asarray(actions)
+        if a.shape != self.action_space.shape:
+            raise ValueError(f"action shape {a.shape} != expected {self.action_space.shape}")
+        if a.dtype.kind not in "iuf" or not np.isfinite(a).all():
+            raise ValueError("actions must be finite real numbers in [-1, 1]")
+        self._key, key = jax.random.split(self._key)
+        obs, self._state, reward, done, info = self._steps(key, self._state, a, self.params)
+        done = np.asarray(done)
+        self._ended = bool(done[0])
+        return (np.asarray(obs), np.asarray(reward), np.asarray(info["terminated"]), done,
+                {"contact": np.asarray(info["contact"])})

@@ -65,11 +65,10 @@ def jax_episode(env, record, full_synthesis: bool):
                        else e.sensor_errors for e in env.episodes], axis=1)  # (max_steps + 2, N, n_x + 2)
     synthesised, initial = jax.vmap(jax_env.synthesise, (None, 0, 0))(params, index, phase[:, :-1])
     if not full_synthesis:  # numpy's record, and its values at t = 0 by numpy's float32 cos and sin
-        start = np.asarray(params.bank.start)[index]  # (N, 2, 6, B)
-        at_bins = np.take_along_axis(phase, np.asarray(params.bank.component)[index].reshape(N_ENVS, -1), 1)
-        at_bins = at_bins.reshape(N_ENVS, 2, 1, -1)
-        initial = (np.cos(at_bins) * start.real - np.sin(at_bins) * start.imag).sum(axis=(1, 3))
-        synthesised = np.transpose(record, (2, 1, 0))
+        start = np.asarray(params.bank.start)[index]  # (N, 6, B + F)
+        at_slots = np.take_along_axis(phase, np.asarray(params.bank.slot)[index], 1)[:, None]
+        initial = (np.cos(at_slots) * start.real - np.sin(at_slots) * start.imag).sum(axis=2)
+        synthesised = np.moveaxis(record, 2, 0)
     obs0, state = jax.vmap(jax_env.start, (None, 0, 0, 0, 0))(params, index, synthesised, initial,
                                                               errors[:2].swapaxes(0, 1))
     advance = jax.vmap(jax_env.advance, (None, 0, 0, 0))
@@ -105,7 +104,7 @@ def test_float32_trajectories_with_the_jax_synthesis_agree_within_the_measured_b
     jax_obs0, synthesised, one, state, errors = jax_episode(env, record, full_synthesis=True)
     # the records of the same phases, numpy's and XLA's float32 FFTs: measured 1.9e-7 of the largest value apart
     scale = np.abs(record).max()
-    np.testing.assert_allclose(np.transpose(synthesised, (2, 1, 0)), record, rtol=0, atol=2e-6 * scale)
+    np.testing.assert_allclose(np.moveaxis(np.asarray(synthesised), 0, 2), record, rtol=0, atol=2e-6 * scale)
     _, (obs, reward, contact) = jax.lax.scan(one, state, (jnp.asarray(rows["action"], jnp.float32),
                                                           jnp.asarray(errors)))
     assert obs.dtype == reward.dtype == jnp.float32
@@ -126,7 +125,7 @@ def test_reset_and_step_jit_and_vmap_in_gymnax_shape(env_id):
     step = jax.jit(jax.vmap(jax_env.step, (0, 0, 0, None)))
     obs, state = reset(keys, params)
     assert obs.shape == (5, n_obs) and obs.dtype == jnp.float32
-    assert state.record.shape == (5, 6, params.max_steps) and state.k.shape == (5,)
+    assert state.record.shape == (5, params.max_steps, 6) and state.k.shape == (5,)
     assert ((state.index >= 0) & (state.index < 8)).all()
     again, _ = reset(keys, params)
     np.testing.assert_array_equal(obs, again)  # the same keys, the same episodes
@@ -159,3 +158,32 @@ def test_the_numpy_path_does_not_import_jax():
             "env.reset(seed=0); env.step(env.action_space.sample()); print('jax' in sys.modules)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     assert out.strip() == "False"
+
+
+def test_reset_batch_is_the_vmapped_reset():
+    params = jax_env.make_params("aalc_gym/JeffBTrain-v1", bank_size=4)
+    keys = jax.random.split(jax.random.key(1), 5)
+    vmapped = jax.jit(jax.vmap(jax_env.reset, (0, None)))(keys, params)
+    batched = jax.jit(lambda k: jax_env.reset_batch(k, params, batch_size=2))(keys)
+    jax.tree.map(lambda a, b: np.testing.assert_allclose(a, b, rtol=1e-6, atol=1e-7), vmapped, batched)
+
+
+def test_the_gymnasium_vector_env_runs_the_jax_functions_and_autoresets():
+    envs = jax_env.JaxVectorEnv({"max_duration_seconds": 1.0}, num_envs=3, bank_size=1)  # 20 steps an episode
+    obs, _ = envs.reset(seed=5)
+    assert obs.shape == (3, envs.params.n_obs) and obs.dtype == np.float32 and envs.observation_space.contains(obs)
+    _, key = jax.random.split(jax.random.key(5))
+    first, _ = jax_env.reset_batch(jax.random.split(key, 3), envs.params)
+    np.testing.assert_allclose(obs, first, rtol=1e-6, atol=1e-7)  # compiled apart: rounding
+    action = np.full((3, envs.params.n_u), 0.5)
+    for k in range(20):
+        obs, reward, terminated, truncated, info = envs.step(action)
+        assert obs.shape == (3, envs.params.n_obs) and reward.shape == info["contact"].shape == (3,)
+        assert not terminated.any() and truncated.all() == (k == 19) and truncated.any() == (k == 19)
+    obs, reward, terminated, truncated, _ = envs.step(action)  # the autoreset
+    assert not (reward.any() or terminated.any() or truncated.any())
+    assert not np.array_equal(obs, first)  # new episodes (another key)
+    with pytest.raises(ValueError, match="action shape"):
+        envs.step(np.zeros((2, envs.params.n_u)))
+    with pytest.raises(ValueError, match="finite"):
+        envs.step(np.full((3, envs.params.n_u), np.nan))
