@@ -35,6 +35,8 @@ The step is the arithmetic of :class:`~aalc_gym.envs.stepper.BatchStepper` writt
 terminate and are truncated after ``max_steps``; ``step`` does not reset (all episodes of a batch end
 together: reset them then, as the numpy vector env does). Actions are clipped by the command path, not
 checked (a NaN action gives NaN observations). Irregular seas only: a set-up of a regular wave is refused.
+:class:`JaxVectorEnv` is a Gymnasium vector env over these functions (numpy in and out, autoresets, actions
+checked).
 """
 
 from __future__ import annotations
@@ -446,7 +448,7 @@ class JaxVectorEnv(VectorEnv):
         self.action_space = batch_space(self.single_action_space, self.num_envs)
         self._resets = jax.jit(lambda key, params: reset_batch(jax.random.split(key, num_envs), params))
         self._steps = jax.jit(lambda key, state, action, params: jax.vmap(step, (0, 0, 0, None))(
-            jax.random.split(key, num_envs), state, action, params))
+            jax.random.split(key, num_envs), state, action, params), donate_argnums=1)  # the record not copied
         self._key: Any = None
         self._state: EnvState | None = None
         self._ended = False

@@ -27,6 +27,13 @@ CASES = [(env_id, {}) for env_id in ENV_IDS] + [
                            "sensor_delay_steps": 2, "max_duration_seconds": 20.0}),
 ]
 CASE_IDS = [env_id.split("/")[1] + ("+" if kwargs else "") for env_id, kwargs in CASES]
+FAST = {"float64": ("JeffBTrain-v1", "JeffBValveNonlinear-v1+", "JeffB-v1+"), "float32": ("JeffBTrain-v1",)}
+"""The cases run by default; the other ids' whole episodes are marked slow."""
+
+
+def cases(kind: str) -> list:
+    return [pytest.param(*case, id=name, marks=() if name in FAST[kind] else pytest.mark.slow)
+            for case, name in zip(CASES, CASE_IDS, strict=True)]
 
 
 def numpy_episode(env_id: str, kwargs: dict, seed: int):
@@ -80,7 +87,7 @@ def jax_episode(env, record, full_synthesis: bool):
     return obs0, synthesised, one, state, errors[2:]
 
 
-@pytest.mark.parametrize(("env_id", "kwargs"), CASES, ids=CASE_IDS)
+@pytest.mark.parametrize(("env_id", "kwargs"), cases("float64"))
 def test_float64_trajectories_equal_the_numpy_envs_to_rounding(env_id, kwargs):
     env, record, obs0, rows = numpy_episode(env_id, kwargs, seed=11)
     with jax.enable_x64(True):
@@ -95,7 +102,7 @@ def test_float64_trajectories_equal_the_numpy_envs_to_rounding(env_id, kwargs):
     assert rows["truncated"][-1].all() and not rows["truncated"][:-1].any()
 
 
-@pytest.mark.parametrize(("env_id", "kwargs"), CASES, ids=CASE_IDS)
+@pytest.mark.parametrize(("env_id", "kwargs"), cases("float32"))
 def test_float32_trajectories_with_the_jax_synthesis_agree_within_the_measured_bound(env_id, kwargs):
     """float32 throughout and the record by XLA's FFT: measured over these episodes at most 1.7e-6 apart in the
     observations, 6.8e-6 in the rewards (1.9e-5 relative) and no contact flag different; asserted at 1e-5, 5e-5
