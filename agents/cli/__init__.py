@@ -12,17 +12,13 @@ T = TypeVar("T")
 
 
 def checked(check: Callable[[float], T]) -> Callable[[str], T]:
-    """An argparse type: the number in the text, integer if it reads as one, passed through ``check`` (one of
-    :mod:`aalc_gym.validation`'s, whose message becomes argparse's)."""
+    """An argparse type: the number in the text (ASCII; integer if it reads as one:
+    :func:`aalc_gym.validation.argument_number`), passed through ``check`` (one of :mod:`aalc_gym.validation`'s, whose
+    message becomes argparse's)."""
+    from aalc_gym.validation import argument_number
+
     def parse(text: str) -> T:
-        for convert in (int, float):
-            try:
-                value: float = convert(text)
-                break
-            except ValueError:
-                continue
-        else:
-            raise argparse.ArgumentTypeError(f"not a number: {text!r}")
+        value = argument_number(text)
         try:
             return check(value)
         except (TypeError, ValueError) as err:
