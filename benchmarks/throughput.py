@@ -23,7 +23,9 @@ each episode's waves synthesised at its reset):
   one compiled function; the whole observation and reward consumed), beside the numpy vector env's rate with
   its autoresets and CartPole-v1's, with its compile seconds. XLA runs one device of one thread per core
   (:data:`XLA_PER_CORE`, the sub-envs split between the devices) unless ``XLA_FLAGS`` is set; the same run at
-  N = 4096 under XLA's default threads (one device, Eigen's thread pool) follows in a subprocess;
+  N = 4096 under the per-core flags and XLA's default threads (one device, Eigen's thread pool) follow, in
+  subprocesses alternated; and ``jax_env.JaxVectorEnv`` (Gymnasium's vector API over the JAX env: numpy
+  in and out at every step) at N = 4096 with its autoresets;
 * the median of ``--resets`` single-env resets (``gymnasium.make``) of every id, ms;
 * the memory of a JeffB sub-env's episode arrays (wave record, state, constants), bytes.
 
@@ -238,15 +240,20 @@ def jax_gym_vector(num_envs: int, episodes: int, env_id: str = TRAIN) -> Callabl
     return run
 
 
-def jax_default_threads(num_envs: int, repeats: int) -> float:
-    """The best env-steps/s of :func:`jax_vector` at ``num_envs`` under XLA's default threads
-    (:data:`XLA_DEFAULT`), run in a subprocess (XLA reads its flags once)."""
+def jax_thread_rates(num_envs: int, rounds: int) -> dict[str, float]:
+    """The best env-steps/s of :func:`jax_vector` at ``num_envs`` under :data:`XLA_PER_CORE` and under XLA's
+    default threads (:data:`XLA_DEFAULT`), each a subprocess (XLA reads its flags once) of two timed runs, the two
+    alternated over ``rounds`` rounds so that they meet the same load."""
     here = os.path.dirname(os.path.abspath(__file__))
     code = (f"import sys; sys.path[:0] = {[here, os.path.dirname(here)]!r}; import throughput as t; "
-            f"run = t.jax_vector({num_envs}, 1); print(max(s / sec for s, sec in (run() for _ in range({repeats}))))")
-    out = subprocess.run([sys.executable, "-c", code], env={**os.environ, "XLA_FLAGS": XLA_DEFAULT},
-                         capture_output=True, text=True, check=True).stdout
-    return float(out.split()[-1])
+            f"run = t.jax_vector({num_envs}, 1); print(max(s / sec for s, sec in (run(), run())))")
+    rates: dict[str, list[float]] = {XLA_PER_CORE: [], XLA_DEFAULT: []}
+    for _ in range(rounds):
+        for flags, values in rates.items():
+            out = subprocess.run([sys.executable, "-c", code], env={**os.environ, "XLA_FLAGS": flags},
+                                 capture_output=True, text=True, check=True).stdout
+            values.append(float(out.split()[-1]))
+    return {flags: max(values) for flags, values in rates.items()}
 
 
 def reset_medians(env_ids: tuple[str, ...], resets: int) -> dict[str, float]:
@@ -345,10 +352,12 @@ def jax_figures(runs: dict, rates: dict[str, float], train_rate: float | None, c
               f"({cartpole:,.0f})")
         if gym_vector is not None:
             print(f"  N=4096  JaxVectorEnv {gym_vector / train_rate:.2f} x the numpy vector env with its autoresets")
-        default = jax_default_threads(4096, repeats)
-        print(f"  N=4096  under XLA's default threads (XLA_FLAGS={XLA_DEFAULT!r}, a subprocess after the rounds): "
-              f"{default:,.0f} env-steps/s; one thread per core runs {jax_rates['4096'] / default:.2f} x that")
-        figures["jax_train_4096_default_threads_steps_per_s"] = default
+        threads = jax_thread_rates(4096, repeats)
+        per_core, default = threads[XLA_PER_CORE], threads[XLA_DEFAULT]
+        print(f"  N=4096  XLA's threads, subprocesses alternated after the rounds: one single-threaded device per "
+              f"core {per_core:,.0f}, XLA's default ({XLA_DEFAULT!r}) {default:,.0f} env-steps/s: "
+              f"{per_core / default:.2f} x")
+        figures["jax_train_4096_threads_steps_per_s"] = {"per_core": per_core, "default": default}
     return figures
 
 
