@@ -104,12 +104,12 @@ def test_float64_trajectories_equal_the_numpy_envs_to_rounding(env_id, kwargs):
 
 @pytest.mark.parametrize(("env_id", "kwargs"), cases("float32"))
 def test_float32_trajectories_with_the_jax_synthesis_agree_within_the_measured_bound(env_id, kwargs):
-    """float32 throughout and the record by XLA's FFT: measured over these episodes at most 1.7e-6 apart in the
-    observations, 6.8e-6 in the rewards (1.9e-5 relative) and no contact flag different; asserted at 1e-5, 5e-5
+    """float32 throughout and the record by XLA's FFT: measured over these episodes at most 3.1e-6 apart in the
+    observations, 1.0e-5 in the rewards (3.7e-5 relative) and no contact flag different; asserted at 1e-5, 5e-5
     and 1e-4."""
     env, record, obs0, rows = numpy_episode(env_id, kwargs, seed=11)
     jax_obs0, synthesised, one, state, errors = jax_episode(env, record, full_synthesis=True)
-    # the records of the same phases, numpy's and XLA's float32 FFTs: measured 1.9e-7 of the largest value apart
+    # the records of the same phases, numpy's and XLA's float32 FFTs: measured 2.2e-7 of the largest value apart
     scale = np.abs(record).max()
     np.testing.assert_allclose(np.moveaxis(np.asarray(synthesised), 0, 2), record, rtol=0, atol=2e-6 * scale)
     _, (obs, reward, contact) = jax.lax.scan(one, state, (jnp.asarray(rows["action"], jnp.float32),
