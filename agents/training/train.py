@@ -1,5 +1,6 @@
 """Training of a ride-control policy by PPO, RecurrentPPO, SAC, TQC or CrossQ (stable-baselines3, sb3-contrib:
-the configuration's ``algo``; SAC and TQC also by SBX, ``library: sbx``), writing a self-contained run folder.
+the configuration's ``algo``; SAC and TQC also by SBX, ``library: sbx``; PPO also compiled end to end on the JAX
+env, ``library: jax``, :mod:`agents.training.jax_ppo`), writing a self-contained run folder.
 
 A run folder (:mod:`agents.runs.run_folder`) holds ``config.yaml`` (hyperparameters, seed, env), the policy
 (``policy.json``, ``policy.safetensors``) and its observation normalisation (``vecnormalize.json``), opened
@@ -11,7 +12,8 @@ and, if asked, the comparison table. A budget of wall time stops training when i
 after the steps it took (``stopped_by: time_budget`` in ``status.json``).
 
 A run of PPO or RecurrentPPO can be continued (``resume``); one of SAC, TQC or CrossQ cannot: its replay buffer is
-not saved, and training on from a fresh buffer would not be the same run.
+not saved, and training on from a fresh buffer would not be the same run; nor one of ``library: jax`` (no optimizer
+state is saved).
 
 Training refuses a non-empty folder unless told to clear it (``overwrite``, only a run folder: one that holds
 ``status.json`` and nothing but the files a run writes) or to continue its run (``resume``, from the newest
@@ -25,13 +27,11 @@ the checkpoints already written intact. SIGINT or SIGTERM stops it at the next s
 from __future__ import annotations
 
 import contextlib
-import csv
-import math
 import os
 import pickle
 import signal
 import sys
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -48,12 +48,10 @@ from stable_baselines3.common.running_mean_std import RunningMeanStd
 from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecMonitor, VecNormalize
 
 import aalc_gym  # noqa: F401  (registers the env ids)
-from aalc_gym.envs import JeffBEnv
 from aalc_gym.envs.sb3 import SB3VecEnv
 from aalc_gym.validation import real
 
 from ..common.files import (
-    atomic_path,
     check_apart,
     check_no_escaping_links,
     check_output_folder,
@@ -64,7 +62,7 @@ from ..common.machine import cores, cpu_model
 from ..runs import normalization, run_folder
 from ..runs.config import EVAL_SEED_OFFSET, MAX_TIME_BUDGET_S, TrainConfig
 from ..runs.lock import LOCK_FILE, locked
-from ..runs.run_folder import CONFIG_FILE, SWEEP_RESULT_FILE
+from ..runs.run_folder import CHECKPOINTS_DIR, CONFIG_FILE, CURVE_FILE, EVALUATIONS_FILE, SWEEP_RESULT_FILE
 from .callbacks import (
     Checkpoints,
     CriticWarmup,
@@ -74,10 +72,7 @@ from .callbacks import (
     TimeBudget,
     WallClock,
 )
-
-CURVE_FILE = "learning_curve.csv"
-EVALUATIONS_FILE = "evaluations.npz"
-CHECKPOINTS_DIR = "checkpoints"
+from .learning_curve import episode_steps, write_learning_curve
 
 
 class FixedStats(RunningMeanStd):
@@ -231,6 +226,11 @@ def train(config: TrainConfig, seed: int, out: str | Path, progress: bool = True
     the evaluation, with ``last_mean_reward``); returning False stops the run, saved complete (e.g. a pruned
     trial of :mod:`agents.training.tune`).
     """
+    if config.library == "jax":
+        if resume or init_from is not None or tensorboard or after_eval is not None:
+            raise ValueError("library jax: a run starts afresh (no --resume, no --init-from) and logs no tensorboard "
+                             "nor evaluation callback")
+        return train_jax(config, [seed], [out], progress, overwrite, time_budget_s)[0]
     if init_from is not None and resume:
         raise ValueError("--init-from starts a new run: a resumed run continues from its own weights")
     if init_from is not None and config.algo != "ppo":
@@ -245,6 +245,23 @@ def train(config: TrainConfig, seed: int, out: str | Path, progress: bool = True
     init = run_folder.load_run(init_from) if init_from is not None else None
     with writing(out, overwrite, resume) as folder:
         return _train(config, seed, folder, progress, tensorboard, resume, init, init_from, time_budget_s, after_eval)
+
+
+def train_jax(config: TrainConfig, seeds: list[int], outs: Sequence[str | Path], progress: bool = True,
+              overwrite: bool = False, time_budget_s: float | None = None) -> list[Path]:
+    """Train ``config`` (``library: jax``) from each of ``seeds`` at once, vmapped (:mod:`agents.training.jax_ppo`),
+    into the run folders ``outs`` (one per seed, each checked, created and locked as :func:`train` does); returns
+    them."""
+    if len(set(seeds)) != len(seeds) or len(seeds) != len(outs):
+        raise ValueError(f"one run folder per distinct seed: seeds {seeds}, {len(outs)} folders")
+    if time_budget_s is not None:
+        real("--time-budget", time_budget_s, 0, MAX_TIME_BUDGET_S, low_open=True, unit="s")
+    from .jax_ppo import train_seeds
+
+    with contextlib.ExitStack() as stack:
+        folders = [stack.enter_context(writing(out, overwrite)) for out in outs]
+        train_seeds(config, seeds, folders, progress, time_budget_s)
+        return folders
 
 
 def _train(config: TrainConfig, seed: int, out: Path, progress: bool, tensorboard: bool, resume: bool,
@@ -386,37 +403,3 @@ def restore(model: BaseAlgorithm, env: VecNormalize, folder: Path) -> None:
     if "init_from" in status and env.norm_obs:  # a run started from a learned policy keeps its statistics
         obs = normalization.observation_stats(env)
         fix_observation_statistics(env, obs.mean, obs.var, obs.count)
-
-
-def episode_steps(config: TrainConfig) -> int:
-    """Steps per evaluation episode of the training env."""
-    env = gym.make(config.env_id, **config.make_env_kwargs())
-    try:
-        craft = env.unwrapped
-        if not isinstance(craft, JeffBEnv):
-            raise TypeError(f"{config.env_id} is a {type(craft).__name__}, not a JeffBEnv")
-        return craft.max_steps
-    finally:
-        env.close()
-
-
-def write_learning_curve(out: Path, steps_per_episode: int, algorithm: str = "PPO") -> None:
-    """``learning_curve.csv`` and ``.png`` from EvalCallback's ``evaluations.npz``: mean cost per step on
-    the held-out episodes (the passive craft scores about 1, lower is better) against the steps and the seconds of
-    training (empty for evaluations recorded without them)."""
-    path = out / EVALUATIONS_FILE
-    if not path.exists():
-        return
-    data = run_folder.read_evaluations(path)
-    cost = -data["results"] / steps_per_episode
-    seconds = data.get("train_seconds", np.full(len(cost), np.nan))
-    rows = [(int(t), float(c.mean()), float(c.std())) for t, c in zip(data["timesteps"], cost, strict=True)]
-    with atomic_path(out / CURVE_FILE) as tmp, open(tmp, "w", newline="") as f:
-        writer = csv.writer(f)
-        writer.writerow(["timesteps", "train_seconds", "mean_cost_per_step", "std_cost_per_step"])
-        writer.writerows((t, "" if math.isnan(s) else float(s), m, sd) for (t, m, sd), s in zip(rows, seconds,
-                                                                                                 strict=True))
-    from ..evaluation.plots import learning_curve_plot
-
-    with atomic_path(out / "learning_curve.png") as tmp:
-        learning_curve_plot(rows, tmp, algorithm)
