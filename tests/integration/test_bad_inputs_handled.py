@@ -160,11 +160,11 @@ def test_a_comparison_at_the_shortest_sea_time_names_a_run_as_its_folder_and_lea
     assert comp.seeds and comp.episode_s == MIN_SEA_TIME_S
     write_outputs(comp, tmp_path / "out")
     table = [line for line in (tmp_path / "out" / "comparison.md").read_text().splitlines() if line.startswith("|")]
-    assert len(table) == 2 + 2 and len({len(cells(line)) for line in table}) == 1, table
+    assert len(table) == 2 + 3 and len({len(cells(line)) for line in table}) == 1, table  # + the causal reference
     with open(tmp_path / "out" / "comparison.csv", newline="") as f:
         rows = list(csv.DictReader(f))
-    assert [r["controller"] for r in rows] == ["passive", name]
-    for r in rows:
+    assert [r["controller"] for r in rows] == ["causal_reference", "passive", name]
+    for r in rows[1:]:  # the reference's row holds its quadratic cost alone
         for key, value in r.items():
             if key.endswith("_change_pct") and value == "":
                 assert key in ("contact_fraction_change_pct", "rms_command_change_pct")  # passive's is 0

@@ -79,11 +79,13 @@ def test_a_run_folder_of_an_sbx_model_opens_as_its_torch_policy(model, tmp_path)
 
 
 def test_configuration_checks_the_library():
-    with pytest.raises(ValueError, match=r"unknown library 'jax'; valid values: sb3, sbx"):
+    with pytest.raises(ValueError, match=r"unknown library 'flax'; valid values: sb3, sbx, jax"):
+        TrainConfig(algo="sac", library="flax")
+    with pytest.raises(ValueError, match=r"library jax trains ppo, not sac"):
         TrainConfig(algo="sac", library="jax")
     with pytest.raises(ValueError, match=r"n_critics 3: SBX's TQC has two critics"):
         TrainConfig(algo="tqc", library="sbx", n_critics=3)
-    with pytest.raises(ValueError, match=r"PPO does not take 'library'"):
+    with pytest.raises(ValueError, match=r"library sbx trains sac and tqc, not ppo"):
         TrainConfig.from_mapping({"algo": "ppo", "library": "sbx"}, "test.yaml")
 
 
