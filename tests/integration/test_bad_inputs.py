@@ -31,6 +31,7 @@ from hypothesis import strategies as st
 import aalc_gym
 from aalc_gym.envs import JeffBEnv, JeffBVectorEnv
 from aalc_gym.envs.bounds import DT_RANGE_S, TP_RANGE_S, WAVELENGTH_RANGE_M
+from tests.scripts import benchmark_script
 
 ROOT = Path(__file__).resolve().parents[2]
 SUMMARY = ROOT / "docs" / "bad-inputs.md"
@@ -1081,11 +1082,7 @@ for label, edit, names in [
 
 def leaderboard_cli(tmp: Path, argv: list[str]):
     """``benchmarks/leaderboard.py argv`` in-process (its arguments are refused before anything runs)."""
-    import importlib.util
-
-    spec = importlib.util.spec_from_file_location("leaderboard", ROOT / "benchmarks" / "leaderboard.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
+    module = benchmark_script("leaderboard")
     (tmp / "runs").mkdir(exist_ok=True)
     module.main([a.replace("TMP", str(tmp)) for a in argv])
 

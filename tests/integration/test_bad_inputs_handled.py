@@ -6,7 +6,6 @@ The refusals themselves are cases of ``test_bad_inputs.py`` (docs/bad-inputs.md)
 from __future__ import annotations
 
 import csv
-import importlib.util
 import math
 import os
 import re
@@ -19,15 +18,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from tests.scripts import benchmark_script
+
 ROOT = Path(__file__).resolve().parents[2]
 PRETRAINED = ROOT / "agents" / "pretrained"
 
 
 def leaderboard():
-    spec = importlib.util.spec_from_file_location("leaderboard", ROOT / "benchmarks" / "leaderboard.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    return benchmark_script("leaderboard")
 
 
 def contents(folder: Path) -> dict[str, bytes]:

@@ -1,7 +1,6 @@
 """The benchmark page's command: every entry of the plant in its table, the bound at 1, the passive craft at 0,
 and per-episode files that read back."""
 
-import importlib.util
 import json
 from pathlib import Path
 
@@ -9,15 +8,13 @@ import pytest
 
 from agents.controllers.classical import classical_controllers
 from agents.evaluation.episodes import read_episodes
+from tests.scripts import benchmark_script
 
 ROOT = Path(__file__).resolve().parents[2]
 
 
 def leaderboard():
-    spec = importlib.util.spec_from_file_location("leaderboard", ROOT / "benchmarks" / "leaderboard.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    return benchmark_script("leaderboard")
 
 
 def test_the_page_lists_every_entry_with_the_bound_at_one(tmp_path):

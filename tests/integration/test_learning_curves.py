@@ -1,8 +1,6 @@
 """The learning curves of the benchmark's runs: checkpoints scored from the stored references as a comparison
 scores them with the bound solved, and the curve's first crossing of BNS 0.9."""
 
-import importlib.util
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -13,16 +11,13 @@ from agents.controllers.policy import PRETRAINED_DIR, SB3Policy
 from agents.evaluation.comparison import compare
 from agents.evaluation.episodes import episode_rows
 from agents.evaluation.rollouts import table2_conditions
+from tests.scripts import benchmark_script
 
 ROOT = Path(__file__).resolve().parents[2]
 
 
 def learning_curves():
-    spec = importlib.util.spec_from_file_location("learning_curves", ROOT / "benchmarks" / "learning_curves.py")
-    module = importlib.util.module_from_spec(spec)
-    sys.modules.setdefault("learning_curves", module)  # its dataclass looks its module up there
-    spec.loader.exec_module(module)
-    return module
+    return benchmark_script("learning_curves")
 
 
 def test_a_policy_scores_from_the_references_as_the_comparison_scores_it_with_the_bound():

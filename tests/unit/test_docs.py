@@ -17,6 +17,8 @@ from pathlib import Path
 import pytest
 from markdown_it import MarkdownIt
 
+from tests.scripts import benchmark_script
+
 ROOT = Path(__file__).resolve().parents[2]
 PAGES = sorted([ROOT / "README.md", *(ROOT / "docs").rglob("*.md")])
 RUNNABLE = "<!-- runnable -->"
@@ -189,11 +191,7 @@ def test_the_readme_test_command_is_what_ci_runs() -> None:
 
 
 def readme_table():
-    spec = importlib.util.spec_from_file_location("readme_table", ROOT / "benchmarks" / "readme_table.py")
-    module = importlib.util.module_from_spec(spec)
-    sys.modules.setdefault("readme_table", module)  # its dataclass looks its module up there
-    spec.loader.exec_module(module)
-    return module
+    return benchmark_script("readme_table")
 
 
 @pytest.mark.slow
