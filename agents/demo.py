@@ -93,9 +93,9 @@ def episode_frames(controller, condition, seconds: float, seed: int) -> list[np.
 
     from aalc_gym.envs.render import draw_text
 
-    from .evaluation.rollouts import ENV_ID
+    from .evaluation.rollouts import ENV_ID, episode_kwargs
 
-    env = gym.make(ENV_ID, max_duration_seconds=seconds, render_mode="rgb_array", **controller.env_kwargs)
+    env = gym.make(ENV_ID, render_mode="rgb_array", **episode_kwargs(seconds, controller.env_kwargs))
     obs, _ = env.reset(seed=seed, options=condition.reset_options)
     controller.reset(env)
     frames, step, done = [], 0, False

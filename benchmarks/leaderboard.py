@@ -2,6 +2,7 @@
 
     python benchmarks/leaderboard.py                         # reports/benchmark/benchmark.md from the stored runs
     python benchmarks/leaderboard.py --out docs              # the repository's docs/benchmark.md, refreshed
+    python benchmarks/leaderboard.py --curves docs/benchmark --out docs   # the same, its runs' curves as stored
     python benchmarks/leaderboard.py --plants ideal --sea-time 60 --out /tmp/board   # a quick look
     python benchmarks/leaderboard.py --retrain sac --seeds 0 1 2 --runs runs/board   # train those runs first
                                                              # (5 min each), into --runs, named always
@@ -25,7 +26,10 @@ the earlier files as they were; default ``OUT``: ``reports/benchmark`` in the wo
 suffixed as :data:`VARIANTS` for the others) and
 ``OUT/benchmark/profile_<plant>.png``; for the stored runs, the learning curves of ``benchmarks/learning_curves.py``
 (``OUT/benchmark/learning_curves_<plant>.csv`` and ``.png``: every checkpoint scored on the first four episodes of
-each Table 2 row) and in the table the steps and seconds at which the seeds' IQM first reached BNS 0.9.
+each Table 2 row; with ``--curves DIR``, read from ``DIR/learning_curves_<plant>.csv`` instead, if those rows
+score exactly the stored runs' checkpoints: the scores depend on them, the env and the stored reference episodes
+alone) and in the table the steps and seconds at which the seeds' IQM first reached BNS 0.9. Below each plant's
+tables, every entry's gap to the causal reference per Table 2 row (:func:`reference_table`).
 """
 
 from __future__ import annotations
@@ -50,7 +54,7 @@ from agents.controllers.clairvoyant import Clairvoyant
 from agents.controllers.classical import classical_controllers
 from agents.controllers.controller import Controller, Passive, with_env
 from agents.controllers.policy import PRETRAINED_DIR, PRETRAINED_IMITATION_PPO_DIR, SB3Policy
-from agents.evaluation.comparison import DEFAULT_SEA_TIME_S, MAX_SEA_TIME_S, MIN_SEA_TIME_S, compare
+from agents.evaluation.comparison import DEFAULT_SEA_TIME_S, MAX_SEA_TIME_S, MIN_SEA_TIME_S, Comparison, compare
 from agents.evaluation.episodes import COLUMNS, episode_rows
 from agents.evaluation.rollouts import Condition, table2_conditions
 from agents.evaluation.stats import (
@@ -65,7 +69,7 @@ from agents.runs.run_folder import read_status
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from benchmark_runs import ALGORITHMS, RUNS, learned_runs  # noqa: E402
-from learning_curves import curves, prior, reached, score_rows, spent  # noqa: E402
+from learning_curves import curves, prior, reached, score_rows, spent, stored_rows  # noqa: E402
 from learning_curves import write as write_curves  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -185,6 +189,21 @@ def table(plant: str, rows: list[dict], variants: dict[str, list[dict]], pool: d
     return "\n".join(lines) + "\n\nMean BNS per condition:\n\n" + "\n".join(per_row) + "\n"
 
 
+def reference_table(comp: Comparison, pool: dict[str, str]) -> list[str]:
+    """Per Table 2 row the causal reference's quadratic cost (passive = 1) and each entry's gap to it: its
+    quadratic cost (the mean over its runs) over the reference's, minus 1; no lines without the references."""
+    if not comp.references or any(r is None for r in comp.references):
+        return []
+    names: dict[str, list[str]] = {}
+    for name in comp.controllers:
+        names.setdefault(pool.get(name, name), []).append(name)
+    cells = [["causal reference (its quadratic cost)", *(f"{r['cost']:.4f}" for r in comp.references)]]
+    for entry, runs in names.items():
+        cells.append([entry, *(f"{100 * (np.mean([res[n]['quadratic_cost'] for n in runs]) / ref['cost'] - 1):+.1f}%"
+                               for res, ref in zip(comp.results, comp.references, strict=True))])
+    return markdown.table(["Entry", *(f"row {c.row}" for c in comp.conditions)], cells)
+
+
 def write_rows(rows: list[dict], path: Path) -> None:
     with open(path, "w", newline="") as f:
         writer = csv.DictWriter(f, COLUMNS)
@@ -269,6 +288,9 @@ def arguments(argv: list[str] | None) -> argparse.Namespace:
     parser.add_argument("--reps", type=checked(lambda v: integer("--reps", v, 1, MAX_REPS)), default=2000,
                         help="bootstrap resamples")
     add_workers(parser)
+    parser.add_argument("--curves", type=Path, metavar="DIR", help="the learning curves' points from an earlier "
+                        "run's DIR/learning_curves_<plant>.csv (--curves docs/benchmark: the page's) instead of "
+                        "scoring every checkpoint again; only if they score exactly the stored runs' checkpoints")
     parser.add_argument("--out", type=Path, default=DEFAULT_OUT, help="folder of benchmark.md (--out docs: the "
                         "repository's page)")
     args = parser.parse_args(argv)
@@ -283,13 +305,31 @@ def arguments(argv: list[str] | None) -> argparse.Namespace:
     args.runs = getattr(args, "runs", RUNS)
     if not args.retrain and not args.runs.is_dir():
         parser.error(f"--runs {args.runs}: no such folder")
+    if args.curves and args.retrain:
+        parser.error("--curves reads the stored runs' scored checkpoints: not with --retrain, which replaces them")
     try:
         check_output_folder(args.out)
         for plant in args.plants if args.retrain not in (None, "dagger") else []:
             train_arguments(args.retrain, plant)
     except (OSError, ValueError) as err:
         parser.error(f"--retrain: {err}" if isinstance(err, ValueError) and args.retrain else str(err))
+    for plant in args.plants if args.curves else []:
+        trained = learned_runs(plant, args.runs)
+        try:
+            if trained:
+                stored_rows(args.curves / f"learning_curves_{plant}.csv", trained)
+        except (OSError, ValueError, KeyError) as err:
+            parser.error(f"--curves: {err}")
     return args
+
+
+REFERENCE_NOTE = (
+    "Gap to the causal reference (the optimal causal law on the record of every sensor at its documented white "
+    "noise, unconstrained and stationary: an analytic cost, not a controller, docs/model.md section 12), per Table "
+    "2 row: an entry's quadratic cost (the mean over its runs; passive = 1) over the reference's, minus 1. An entry "
+    "that clips its commands pays for clipping too; the reference is not a bound for exact sensors (the clairvoyant "
+    "bound is).")
+"""The paragraph above each plant's :func:`reference_table`."""
 
 
 def plant_section(plant: str, args: argparse.Namespace, data: Path) -> list[str]:
@@ -307,7 +347,8 @@ def plant_section(plant: str, args: argparse.Namespace, data: Path) -> list[str]
     trained = learned_runs(plant, args.runs)
     to_target = {}
     if trained:  # the checkpoints' scores on the first curve episodes of each Table 2 row
-        points = score_rows(plant, trained, CURVE_EPISODES, workers=args.workers)
+        points = (stored_rows(args.curves / f"learning_curves_{plant}.csv", trained) if args.curves
+                  else score_rows(plant, trained, CURVE_EPISODES, workers=args.workers))
         curve = curves(points, args.bootstrap_seed, args.reps)
         write_curves(points, curve, data, plant)
         to_target = {algo: reached(c) for algo, c in curve.items()}
@@ -315,8 +356,11 @@ def plant_section(plant: str, args: argparse.Namespace, data: Path) -> list[str]
     elsewhere = ", ".join(sorted(comp.trained_elsewhere))
     where = f"Trained on another plant (run here in their own observation layout): {elsewhere}." if elsewhere \
         else "Every learned entry was trained on this plant."
+    gaps = reference_table(comp, pool)
     lines = [f"## Plant: {plant} ({PLANTS[plant] or 'the ideal actuator'})", "", where, "", section,
              f"![performance profile](benchmark/profile_{plant}.png)", ""]
+    if gaps:
+        lines += [REFERENCE_NOTE, "", *gaps, ""]
     if trained:
         lines += [f"![learning curves](benchmark/learning_curves_{plant}.png)", ""]
     print(section, flush=True)

@@ -89,6 +89,23 @@ def checkpoints(run: Path) -> list[Path]:
     return [*([before] if before else []), *saved, *([run] if final else [])]
 
 
+def checkpoint_points(runs: dict[str, list[Path]]) -> list[tuple[str, Path, Path, tuple[int, float]]]:
+    """Every checkpoint of ``runs`` (algorithm -> run folders): its algorithm, run, folder and the env steps and
+    seconds of training at it (counted from the start of the run a run continues)."""
+    points = []
+    for algo, folders in runs.items():
+        for run in folders:
+            for folder in checkpoints(run):
+                status = read_status(folder) or {}
+                steps, seconds = int(status["timesteps"]), float(status["train_seconds"])
+                before = prior(run)
+                if before is not None and folder != before:
+                    more = spent(before)
+                    steps, seconds = steps + more[0], seconds + more[1]
+                points.append((algo, run, folder, (steps, seconds)))
+    return points
+
+
 def score_rows(plant: str, runs: dict[str, list[Path]], episodes: int, progress: bool = True,
                workers: int = 1) -> list[dict]:
     """The mean BNS per Table 2 row of every checkpoint of ``runs`` (algorithm -> run folders) on ``plant``, over
@@ -96,16 +113,11 @@ def score_rows(plant: str, runs: dict[str, list[Path]], episodes: int, progress:
     the rollouts (:func:`agents.evaluation.rollouts.rollouts`)."""
     seeds = references()["seeds"][:episodes]
     conditions, env = table2_conditions(), plant_kwargs(plant)
-    points = [(algo, run, folder) for algo, folders in runs.items() for run in folders for folder in checkpoints(run)]
-    policies, spent_at = [], []
-    for _, run, folder in points:
-        status = read_status(folder) or {}
-        steps, seconds = int(status["timesteps"]), float(status["train_seconds"])
-        before = prior(run)
-        if before is not None and folder != before:  # counted from the start of the run it continues
-            more = spent(before)
-            steps, seconds = steps + more[0], seconds + more[1]
-        spent_at.append((steps, seconds))
+    found = checkpoint_points(runs)
+    points = [(algo, run, folder) for algo, run, folder, _ in found]
+    spent_at = [at for *_, at in found]
+    policies = []
+    for _, _, folder in points:
         with warnings.catch_warnings():  # a checkpoint is an unfinished run, as expected here
             warnings.filterwarnings("ignore", message=".*is an unfinished run")
             policies.append(SB3Policy.from_run(folder))
@@ -245,6 +257,21 @@ def read_rows(path: Path) -> list[dict]:
         return [{"algo": r["algo"], "run": r["run"], "timesteps": int(r["timesteps"]),
                  "train_seconds": float(r["train_seconds"]), "row": int(r["row"]), "bns": float(r["bns"])}
                 for r in csv.DictReader(f)]
+
+
+def stored_rows(path: Path, runs: dict[str, list[Path]]) -> list[dict]:
+    """The rows of an earlier :func:`score_rows` of ``runs``, read from ``path`` (:func:`write`'s CSV): they are a
+    function of the checkpoints alone. ValueError unless they score exactly the checkpoints of ``runs`` (each
+    algorithm, run and step at every Table 2 row) at the same seconds of training."""
+    rows = read_rows(path)
+    want = {(algo, run.name, steps, round(seconds, 1), c.row) for algo, run, _, (steps, seconds)
+            in checkpoint_points(runs) for c in table2_conditions()}
+    have = {(r["algo"], r["run"], r["timesteps"], r["train_seconds"], r["row"]) for r in rows}
+    if have != want or len(rows) != len(want):
+        missing, extra = sorted(want - have), sorted(have - want)
+        raise ValueError(f"{path} does not score the stored runs' checkpoints: {len(missing)} missing (first: "
+                         f"{missing[:1]}), {len(extra)} not stored (first: {extra[:1]}); score them again")
+    return rows
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -42,6 +42,7 @@ LABELS = {
     "probe_lqr": "probe LQR",
     "rate_probe_lqr": "probe LQR, rate-penalised",
     "probe_mpc": "probe MPC",
+    "probe_lqr_long": "probe LQR, long predictor",
     "probe_mpc_long": "probe MPC, long predictor, tuned",
     "probe_lqr_estimated": "probe LQR, sea estimated from the probe",
     "ppo (shipped)": "PPO, shipped policy",

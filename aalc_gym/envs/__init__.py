@@ -20,19 +20,22 @@ from .vector import JeffBVectorEnv
 
 ENV_IDS = ("aalc_gym/JeffB-v1", "aalc_gym/JeffBRandom-v1", "aalc_gym/JeffBTrain-v1", "aalc_gym/JeffBValve-v1",
            "aalc_gym/JeffBValveRandom-v1", "aalc_gym/JeffBValveNonlinear-v1", "aalc_gym/JeffBTrainHeldIn-v1",
-           "aalc_gym/JeffBHeldOut-v1")
+           "aalc_gym/JeffBHeldOut-v1", "aalc_gym/JeffBValveTrain-v1")
 
 HELD_OUT = {"speed_kn": (45.0, 50.0), "sea_state": (3,), "spectrum": "jonswap"}
 """The conditions ``JeffBTrainHeldIn-v1`` never draws and ``JeffBHeldOut-v1`` draws alone: speeds above the
 training range (45-50 kn, kn), the sea state between the two it trains on, and the JONSWAP spectrum."""
+
+ENV_KWARGS_TRAIN: dict[str, Any] = {"speed_kn": (25.0, 50.0), "sea_state": (2, 3, 4), "condition": CONDITIONS,
+                                    "max_duration_seconds": 30.0, "history_steps": 10}
+"""``JeffBTrain-v1``'s arguments, the shape of the training ids."""
 
 ENV_KWARGS: dict[str, dict[str, Any]] = {
     ENV_IDS[0]: {"speed_kn": 40.0, "sea_state": 2},
     ENV_IDS[1]: {"speed_kn": (25.0, 50.0), "sea_state": (2, 3, 4)},
     # The shipped policy's training variant (agents/pretrained/config.yaml): every loading condition, 30 s
     # episodes, 0.5 s of bow wave elevation and acceleration history.
-    ENV_IDS[2]: {"speed_kn": (25.0, 50.0), "sea_state": (2, 3, 4), "condition": CONDITIONS,
-                 "max_duration_seconds": 30.0, "history_steps": 10},
+    ENV_IDS[2]: {**ENV_KWARGS_TRAIN},
     # The plant-realism variants (docs/environment.md): the central vent valve; on JeffBRandom-v1's range with
     # a drawn craft and noisy sensors; the central orifice valve.
     ENV_IDS[3]: {"speed_kn": 40.0, "sea_state": 2, "actuator": "linear"},
@@ -44,6 +47,9 @@ ENV_KWARGS: dict[str, dict[str, Any]] = {
     ENV_IDS[6]: {"speed_kn": (25.0, 45.0), "sea_state": (2, 4), "condition": CONDITIONS,
                  "spectrum": "bretschneider", "max_duration_seconds": 30.0, "history_steps": 10},
     ENV_IDS[7]: {**HELD_OUT, "condition": CONDITIONS, "history_steps": 10},
+    # JeffBTrain-v1's shape on the central vent valve (its command observed), with JeffBValveRandom-v1's drawn
+    # craft and noisy sensors: a valve training id whose observation carries the history channels.
+    ENV_IDS[8]: {**ENV_KWARGS_TRAIN, "actuator": "linear", "model_error_band": 0.2, "sensor_noise_scale": 1.0},
 }
 """Each id's constructor arguments of :class:`JeffBEnv` (its manual lists them)."""
 

@@ -240,7 +240,8 @@ class JeffBEnv(gym.Env):
       craft drawn per episode (`model_error_band`) or given (`model_parameters`), the control model staying nominal
       (`control_model(true_plant=True)` for the true one); sensor noise, bias and delay
       (`sensor_noise_scale`, `sensor_delay_steps`) and `measured_state`. Ids `JeffBValve-v1`,
-      `JeffBValveRandom-v1` and `JeffBValveNonlinear-v1`.
+      `JeffBValveRandom-v1`, `JeffBValveNonlinear-v1` and `JeffBValveTrain-v1` (`JeffBTrain-v1`'s shape on
+      the vent valve, with `JeffBValveRandom-v1`'s drawn craft and noisy sensors).
     * v0: initial release.
     """
 

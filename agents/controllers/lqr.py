@@ -93,8 +93,27 @@ MAX_EFFORT_DOUBLINGS = 60
 
 
 def stable_under_saturation(phi: np.ndarray, gamma: np.ndarray, gain: np.ndarray) -> bool:
-    """Whether x+ = (phi - f gamma K) x is stable (spectral radius < 1) for every factor f of :data:`GAIN_FACTORS`."""
-    return all(np.abs(np.linalg.eigvals(phi - f * gamma @ gain)).max() < 1 for f in GAIN_FACTORS)
+    """Whether x+ = (phi - f gamma K) x is stable (spectral radius < 1) for every factor f of :data:`GAIN_FACTORS`.
+
+    The states that neither the input nor the other states drive (:func:`autonomous_states`: the probe history's
+    wave model) keep their own eigenvalues in every closed loop (it is block triangular), so their block is checked
+    once and the factors' eigenvalues are those of the driven states alone."""
+    alone = autonomous_states(phi, gamma)
+    driven = np.setdiff1d(np.arange(phi.shape[0]), alone)
+    if alone.size and np.abs(np.linalg.eigvals(phi[np.ix_(alone, alone)])).max() >= 1:
+        return False
+    a, b, k = phi[np.ix_(driven, driven)], gamma[driven], gain[:, driven]
+    return all(np.abs(np.linalg.eigvals(a - f * b @ k)).max() < 1 for f in GAIN_FACTORS)
+
+
+def autonomous_states(phi: np.ndarray, gamma: np.ndarray) -> np.ndarray:
+    """Indices of the states of x+ = phi x + gamma u that no input and no state outside them drives."""
+    alone = ~np.any(gamma != 0, axis=1)
+    while True:
+        keep = alone & ~np.any((phi != 0) & ~alone[None, :], axis=1)
+        if np.array_equal(keep, alone):
+            return np.flatnonzero(alone)
+        alone = keep
 
 
 def saturation_safe_gain(phi: np.ndarray, gamma: np.ndarray, rows: np.ndarray, effort: float,

@@ -270,7 +270,8 @@ def check_learned(policy) -> None:
     if bad:
         raise ValueError(f"{policy.source}: weights that are not finite (NaN or infinite) in "
                          f"{', '.join(bad[:5])}{', ...' if len(bad) > 5 else ''}")
-    action_space, observation_space = env_spaces(EnvSettings(**{**gym.spec(ENV_ID).kwargs, **policy.env_kwargs}))
+    settings = EnvSettings.from_arguments({**gym.spec(ENV_ID).kwargs, **policy.env_kwargs})
+    action_space, observation_space = env_spaces(settings)
     for what, ours, env in (("observations", policy.policy.observation_space, observation_space),
                             ("actions", policy.policy.action_space, action_space)):
         if ours.shape != env.shape:

@@ -305,7 +305,7 @@ def _check_env(env_id: str, kwargs: dict[str, Any]):
 
     spec = gym.spec(env_id)
     try:
-        return env_spaces(EnvSettings(**{**spec.kwargs, **kwargs}))
+        return env_spaces(EnvSettings.from_arguments({**spec.kwargs, **kwargs}))
     except TypeError as err:
         raise TypeError(f"env_kwargs: {err}") from None
     except ValueError as err:

@@ -470,7 +470,7 @@ def train_seeds(config, seeds: list[int], folders: list[Path], progress: bool = 
     from .callbacks import StopOnSignal
     from .learning_curve import episode_steps, write_learning_curve
 
-    settings = EnvSettings(**{**gym.spec(config.env_id).kwargs, **config.make_env_kwargs()})
+    settings = EnvSettings.from_arguments({**gym.spec(config.env_id).kwargs, **config.make_env_kwargs()})
     spaces_ = env_spaces(settings)[::-1]  # (observation, action)
     texts = [yaml.safe_dump({"seed": seed, **config.to_dict()}, sort_keys=False) for seed in seeds]
     for folder, text in zip(folders, texts, strict=True):

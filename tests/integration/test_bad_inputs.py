@@ -1104,6 +1104,7 @@ for label, argv, names in [
     ("--retrain ppo_heldin on the valve", ["--retrain", "ppo_heldin", "--plants", "valve", *BOARD], "ideal plant"),
     ("--retrain dqn", ["--retrain", "dqn", *BOARD], "--retrain"),
     ("--budget 0", ["--retrain", "sac", "--budget", "0", *BOARD], "--budget"),
+    ("--curves with --retrain", ["--retrain", "sac", "--curves", "TMP", *BOARD], "checkpoints: not with --retrain"),
 ]:
     case("leaderboard argument", label, lambda tmp, a=argv: leaderboard_cli(tmp, a), SystemExit, names)
 
@@ -1119,7 +1120,7 @@ for label, argv, names in [
 for label, argv, names in [
     ("--seeds 0 0", ["--seeds", "0", "0"], "--seeds must be distinct"),
     ("--grid of an unknown setting", ["--seeds", "0", "1", "--grid", "nosuch=[1, 2]"], "--grid"),
-    ("--grid of an unknown env argument", ["--grid", "env_kwargs.nosuch=[1, 2]"], "nosuch"),
+    ("--grid of an unknown env argument", ["--grid", "env_kwargs.nosuch=[1, 2]"], "'nosuch'; valid: speed_kn"),
     ("--grid learning_rate=[-1, 0.001]", ["--grid", "learning_rate=[-1, 0.001]"], "learning_rate must be in"),
     ("--grid env_kwargs.speed_kn=[30, 99]", ["--grid", "env_kwargs.speed_kn=[30, 99]"], "speed_kn must be in"),
     ("--grid net_arch=[[4096] x 16]", ["--grid", f"net_arch=[{LAYERS}]"], "parameters"),

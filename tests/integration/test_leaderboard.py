@@ -42,6 +42,15 @@ def test_the_page_lists_every_entry_with_the_bound_at_one(tmp_path):
     held = read_episodes(tmp_path / "benchmark" / "episodes_ideal_heldout.csv")
     assert {float(r["speed_kn"]) for r in held} == {47.5, 50.0}
     assert (tmp_path / "benchmark" / "profile_ideal.png").stat().st_size > 0
+    # the gaps to the causal reference: a row per entry; passive's quadratic cost is 1 by definition
+    gaps = page[page.index(board.REFERENCE_NOTE):].splitlines()[2:]
+    reference = [float(x) for x in gaps[2].strip("| ").split(" | ")[1:]]
+    passive = [float(x.rstrip("%")) for x in gaps[3].strip("| ").split(" | ")[1:]]
+    assert gaps[2].startswith("| causal reference") and gaps[3].startswith("| passive |") and len(reference) == 5
+    assert all(0.05 < r < 0.2 for r in reference)
+    for gap, r in zip(passive, reference, strict=True):  # within the printed digits' rounding
+        assert abs(gap - 100 * (1 / r - 1)) <= 100 * 5e-5 / r**2 + 0.05
+    assert {line.split(" | ")[0].lstrip("| ") for line in gaps[3:] if line.startswith("| ")} >= set(names)
 
 
 def test_the_budget_column_says_which_cpus_the_runs_trained_on(tmp_path):

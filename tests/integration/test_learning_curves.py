@@ -1,6 +1,7 @@
 """The learning curves of the benchmark's runs: checkpoints scored from the stored references as a comparison
 scores them with the bound solved, and the curve's first crossing of BNS 0.9."""
 
+import shutil
 from pathlib import Path
 
 import numpy as np
@@ -80,3 +81,26 @@ def test_the_figure_redrawn_from_the_stored_csv_reads_back_the_rows_it_was_drawn
         == [0, 1, 1, 2, 2, 2]
     assert lc.main(["--from-csv", str(tmp_path / "learning_curves_ideal.csv"), "--out", str(tmp_path / "again")]) == 0
     assert (tmp_path / "again" / "learning_curves_ideal.png").stat().st_size > 0
+
+
+def test_stored_rows_are_read_only_where_they_score_exactly_the_stored_checkpoints(tmp_path):
+    from agents.runs.run_folder import write_status
+
+    lc = learning_curves()
+    run = tmp_path / "ppo_seed0"
+    (run / "checkpoints" / "000000100").mkdir(parents=True)
+    write_status(run, "complete", timesteps=200, train_seconds=80.04)
+    write_status(run / "checkpoints" / "000000100", "complete", timesteps=100, train_seconds=40.0)
+    rows = [{"algo": "ppo", "run": run.name, "timesteps": steps, "train_seconds": seconds, "row": k, "bns": 0.9}
+            for steps, seconds in ((100, 40.0), (200, 80.04)) for k in range(1, 6)]
+    lc.write(rows, lc.curves(rows, reps=20), tmp_path / "curves", "ideal")
+    stored = tmp_path / "curves" / "learning_curves_ideal.csv"
+    assert lc.stored_rows(stored, {"ppo": [run]}) == lc.read_rows(stored)
+    (run / "checkpoints" / "000000150").mkdir()  # a checkpoint the stored rows never scored
+    write_status(run / "checkpoints" / "000000150", "complete", timesteps=150, train_seconds=60.0)
+    with pytest.raises(ValueError, match=r"5 missing \(first: \[\('ppo', 'ppo_seed0', 150, 60.0, 1\)\]\), 0 not"):
+        lc.stored_rows(stored, {"ppo": [run]})
+    shutil.rmtree(run / "checkpoints" / "000000150")
+    lc.write(rows[:-1], lc.curves(rows[:-1], reps=20), tmp_path / "curves", "ideal")  # a row short
+    with pytest.raises(ValueError, match=r"1 missing \(first: \[\('ppo', 'ppo_seed0', 200, 80.0, 5\)\]\)"):
+        lc.stored_rows(stored, {"ppo": [run]})

@@ -76,6 +76,18 @@ def test_train_id_is_the_shipped_policy_variant():
     assert ENV_KWARGS[ENV_IDS[2]] == shipped
 
 
+def test_the_valve_training_id_is_the_train_id_on_the_drawn_valve_plant():
+    valve = "aalc_gym/JeffBValveTrain-v1"
+    plant = {k: ENV_KWARGS["aalc_gym/JeffBValveRandom-v1"][k] for k in ("actuator", "model_error_band",
+                                                                       "sensor_noise_scale")}
+    assert ENV_KWARGS[valve] == {**ENV_KWARGS["aalc_gym/JeffBTrain-v1"], **plant}
+    env, train = gym.make(valve), gym.make("aalc_gym/JeffBTrain-v1")
+    env.reset(seed=0), train.reset(seed=0)
+    names, train_names = (list(e.unwrapped.control_model().observation_index) for e in (env, train))
+    assert names == [*train_names[:9], "command_1", "command_2", *train_names[9:]]  # the commands, the history
+    assert env.spec.max_episode_steps == train.spec.max_episode_steps == 600
+
+
 @pytest.mark.parametrize("make", [JeffBEnv, JeffBVectorEnv])
 def test_an_unknown_argument_is_named_with_the_valid_ones(make):
     with pytest.raises(TypeError, match=r"unknown env argument\(s\) 'speed', 'seastate'; valid: speed_kn, sea_state, "):
