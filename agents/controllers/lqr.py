@@ -71,7 +71,8 @@ LONG_TAPS = 300
 
 LONG_NUGGET = 1e-6
 """The long predictor's white-noise share: a near-exact predictor of the band-limited probe signal (the
-comparison's probe is noise-free)."""
+comparison's probe is noise-free). With the sensors' documented noise it amplifies the noise: the long designs are
+then no better than passive (docs/results.md); their share is not yet set from the plant's noise."""
 
 LONG_NAME = "probe_lqr_long"
 """The comparison's name of the probe LQR with the long predictor and the backcast (:meth:`ProbeLQR.long`)."""
