@@ -260,9 +260,10 @@ def read_rows(path: Path) -> list[dict]:
 
 
 def stored_rows(path: Path, runs: dict[str, list[Path]]) -> list[dict]:
-    """The rows of an earlier :func:`score_rows` of ``runs``, read from ``path`` (:func:`write`'s CSV): they are a
-    function of the checkpoints alone. ValueError unless they score exactly the checkpoints of ``runs`` (each
-    algorithm, run and step at every Table 2 row) at the same seconds of training."""
+    """The rows of an earlier :func:`score_rows` of ``runs``, read from ``path`` (:func:`write`'s CSV; the scores
+    depend on the checkpoints, the env and the stored reference episodes alone). ValueError unless they score
+    exactly the checkpoints of ``runs`` (each algorithm, run and step at every Table 2 row) at the same seconds of
+    training."""
     rows = read_rows(path)
     want = {(algo, run.name, steps, round(seconds, 1), c.row) for algo, run, _, (steps, seconds)
             in checkpoint_points(runs) for c in table2_conditions()}

@@ -48,7 +48,8 @@ ENV_KWARGS: dict[str, dict[str, Any]] = {
                  "spectrum": "bretschneider", "max_duration_seconds": 30.0, "history_steps": 10},
     ENV_IDS[7]: {**HELD_OUT, "condition": CONDITIONS, "history_steps": 10},
     # JeffBTrain-v1's shape on the central vent valve (its command observed), with JeffBValveRandom-v1's drawn
-    # craft and noisy sensors: a valve training id whose observation carries the history channels.
+    # craft and noisy sensors: the plant the benchmark's valve runs train on (JeffBValveRandom-v1 with
+    # agents/ppo.yaml's env_kwargs), as an id of its own.
     ENV_IDS[8]: {**ENV_KWARGS_TRAIN, "actuator": "linear", "model_error_band": 0.2, "sensor_noise_scale": 1.0},
 }
 """Each id's constructor arguments of :class:`JeffBEnv` (its manual lists them)."""
