@@ -373,9 +373,7 @@ def wave_model(passive: PassiveModel, discrete: DiscreteModel, sea: Sea, taps: i
     times 1 + ``nugget``. Both fits are per metre of eta_B, the same at any Hs: they weigh the spectrum's shape
     at Hs 1 m (whose density does not underflow in a calm sea).
     """
-    lo, hi = (f * sea.peak_frequency_rad_s for f in BAND)
-    omega = np.linspace(lo, hi, SPECTRUM_POINTS)
-    weight = replace(sea, hs_m=1.0).density(omega) * (omega[1] - omega[0])
+    omega, weight = spectral_band(replace(sea, hs_m=1.0))
     frf = passive.wave_frf(omega)
     cont = discrete.continuous
     increment = discrete.wave_input(frf.omega_e_rad_s, frf.force)
@@ -389,7 +387,7 @@ def wave_model(passive: PassiveModel, discrete: DiscreteModel, sea: Sea, taps: i
     ridge = RIDGE * np.trace(normal) / taps * np.eye(taps)
     fir = np.linalg.solve(normal + ridge, design.T @ rhs).T
 
-    autocorr = probe_autocorrelation(passive, discrete.dt_s, replace(sea, hs_m=1.0), taps + 1)
+    autocorr = autocorrelation(frf.omega_e_rad_s, weight, discrete.dt_s, taps + 1)
     column = autocorr[:taps].copy()
     column[0] *= 1 + nugget
     ar = solve_toeplitz(column, autocorr[1:])
@@ -398,12 +396,23 @@ def wave_model(passive: PassiveModel, discrete: DiscreteModel, sea: Sea, taps: i
 
 def probe_autocorrelation(passive: PassiveModel, dt_s: float, sea: Sea, lags: int) -> np.ndarray:
     """(lags,) the autocorrelation R(j dt) of eta_B in encounter time (m^2), j = 0 .. lags - 1: the sea's
-    density over its band (:data:`SPECTRUM_POINTS` frequencies) times cos(omega_e j dt)."""
+    density over its band (:func:`spectral_band`) times cos(omega_e j dt)."""
+    omega, weight = spectral_band(sea)
+    return autocorrelation(passive.wave_frf(omega).omega_e_rad_s, weight, dt_s, lags)
+
+
+def spectral_band(sea: Sea) -> tuple[np.ndarray, np.ndarray]:
+    """The wave models' frequencies (:data:`SPECTRUM_POINTS` over :data:`BAND` times the peak, rad/s) and the
+    sea's variance at each (its density times the spacing, m^2)."""
     lo, hi = (f * sea.peak_frequency_rad_s for f in BAND)
     omega = np.linspace(lo, hi, SPECTRUM_POINTS)
-    weight = sea.density(omega) * (omega[1] - omega[0])
-    omega_e = passive.wave_frf(omega).omega_e_rad_s
-    return np.cos(np.outer(dt_s * np.arange(lags), omega_e)) @ weight
+    return omega, sea.density(omega) * (omega[1] - omega[0])
+
+
+def autocorrelation(omega_e_rad_s: np.ndarray, weight: np.ndarray, dt_s: float, lags: int) -> np.ndarray:
+    """(lags,) sum_i weight_i cos(omega_e,i j dt), j = 0 .. lags - 1: the autocorrelation of components of
+    variance ``weight`` (m^2) at encounter frequencies ``omega_e_rad_s``."""
+    return np.cos(np.outer(dt_s * np.arange(lags), omega_e_rad_s)) @ weight
 
 
 class Backcast:
