@@ -198,9 +198,9 @@ def reference_table(comp: Comparison, pool: dict[str, str]) -> list[str]:
     for name in comp.controllers:
         names.setdefault(pool.get(name, name), []).append(name)
     cells = [["causal reference (its quadratic cost)", *(f"{r['cost']:.4f}" for r in comp.references)]]
-    for entry, runs in names.items():
-        cells.append([entry, *(f"{100 * (np.mean([res[n]['quadratic_cost'] for n in runs]) / ref['cost'] - 1):+.1f}%"
-                               for res, ref in zip(comp.results, comp.references, strict=True))])
+    for entry, runs in names.items():  # the mean of the runs' gaps: that of their mean cost
+        cells.append([entry, *(f"{np.mean([comp.gap_to_reference_pct(i, n) for n in runs]):+.1f}%"
+                               for i in range(len(comp.conditions)))])
     return markdown.table(["Entry", *(f"row {c.row}" for c in comp.conditions)], cells)
 
 
