@@ -18,7 +18,8 @@ the per-episode change). ``--out`` also writes the comparison's files there.
 (``aalc_gym.causal.law_cost``) of the long predictor's linear law, the probe MPC's own where nothing binds
 (effort scales 1 and the tuned plant's), against the optimal causal law on the probe's record
 (``aalc_gym.causal.causal_optimum``) at the same white-noise floor: the floor sqrt(nugget R(0)) its nugget
-stands for, and the module's default 0.03 m with the nugget matched to it (sigma^2 / R(0)); the shipped law with
+stands for, and the module's default 0.03 m with the law designed for it (``probe_system``'s ``noise_m2``: its
+white share sigma^2 / R(0) on both fits, as the designs set it from a plant's noisy sensors); the shipped law with
 that noise and without; and the shipped law simulated through the env unclipped
 (``aalc_gym.envs.linear_law.run_law``: a sea 0.01 times the row's Hs, 4 seeds x 300 s, the first 30 s unscored,
 noise-free probe) over its noise-free analytic cost.
@@ -42,7 +43,15 @@ from aalc_gym.envs.linear_law import run_law
 from agents.common.plants import plant_kwargs
 from agents.controllers.classical import classical_controllers
 from agents.controllers.controller import Passive, single
-from agents.controllers.lqr import LONG_NAME, LONG_NUGGET, LONG_TAPS, ProbeLQR, probe_autocorrelation, probe_sea
+from agents.controllers.lqr import (
+    LONG_NAME,
+    LONG_NUGGET,
+    LONG_TAPS,
+    ProbeLQR,
+    probe_autocorrelation,
+    probe_sea,
+    probe_system,
+)
 from agents.controllers.mpc import TUNED_NAME, ProbeMPC
 from agents.evaluation.comparison import causal_reference, compare
 from agents.evaluation.reports import write_outputs
@@ -107,10 +116,12 @@ def analytic(plant: str) -> None:
     noise = causal.PROBE_NOISE_M
     print(f"the long predictor's law ({LONG_TAPS} taps; the MPC's own law where nothing binds) against the causal "
           f"optimum (aalc_gym.causal.causal_optimum) at the same probe noise floor sigma; the floor of the shipped "
-          f"nugget {LONG_NUGGET:g} is sqrt(nugget R(0)); at the module's default {noise:g} m the predictor's nugget "
-          f"is sigma^2 / R(0); simulated unclipped at 0.01 x Hs (4 seeds x 300 s, first 30 s unscored, noise-free)")
+          f"nugget {LONG_NUGGET:g} is sqrt(nugget R(0)); at the module's default {noise:g} m the law is designed for "
+          f"that noise (white share sigma^2 / R(0)); the law also reads the exact state, which the optimum on the "
+          f"probe's record does not, so with a noisy probe it can fall below it; simulated unclipped at 0.01 x Hs "
+          f"(4 seeds x 300 s, first 30 s unscored, noise-free)")
     print(f"| row | sigma (m) | causal optimum | law, effort 1 | gap | law, effort {effort:g} | gap | "
-          f"optimum at {noise:g} m | law at {noise:g} m, nugget matched | gap | shipped law at {noise:g} m | "
+          f"optimum at {noise:g} m | law designed for {noise:g} m | gap | shipped law at {noise:g} m | "
           "shipped law noise-free | simulated / analytic |")
     print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for c in table2_conditions():
@@ -122,11 +133,11 @@ def analytic(plant: str) -> None:
         optimum = causal.causal_optimum(problem, floor).cost
         cells = [f"{floor:.2e}", f"{optimum:.4f}"]
         for scale in (1.0, effort):
-            k, taps = law(model, problem, scale, LONG_NUGGET)
+            k, taps = law(model, problem, scale)
             cost = causal.law_cost(problem, k, taps, floor)
             cells += [f"{cost:.4f}", f"{100 * (cost / optimum - 1):+.2f}%"]
         at_noise = causal.causal_optimum(problem, noise).cost
-        matched = causal.law_cost(problem, *law(model, problem, 1.0, noise**2 / variance), noise)
+        matched = causal.law_cost(problem, *law(model, problem, 1.0, noise**2), noise)
         cells += [f"{at_noise:.4f}", f"{matched:.4f}", f"{100 * (matched / at_noise - 1):+.2f}%",
                   f"{causal.law_cost(problem, k, taps, noise):.4f}"]
         clean = causal.law_cost(problem, k, taps)
@@ -159,9 +170,11 @@ def references(plant: str) -> None:
 
 
 def law(model: ControlModel, problem: causal.Problem, effort_scale: float,
-        nugget: float) -> tuple[np.ndarray, np.ndarray]:
-    """The long predictor's probe LQR law (state gain K, probe taps F) of :func:`aalc_gym.causal.law_cost`."""
-    gain = ProbeLQR(LONG_TAPS, effort_scale, nugget).design_gain(model)
+        noise_m2: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+    """The long predictor's probe LQR law (state gain K, probe taps F) of :func:`aalc_gym.causal.law_cost`,
+    designed for a probe read with white noise of variance ``noise_m2`` (m^2)."""
+    design = ProbeLQR(LONG_TAPS, effort_scale, LONG_NUGGET)
+    gain = design.solve(*probe_system(model, probe_sea(model), LONG_TAPS, LONG_NUGGET, noise_m2))
     return gain[:, : problem.n_x], gain[:, problem.n_x:].T
 
 

@@ -49,13 +49,13 @@ from aalc_gym.validation import integer, real
 from agents.cli import add_workers, checked
 from agents.common import markdown
 from agents.common.files import check_output_folder, staged_files
-from agents.common.plants import PLANTS
 from agents.controllers.clairvoyant import Clairvoyant
 from agents.controllers.classical import classical_controllers
 from agents.controllers.controller import Controller, Passive, with_env
 from agents.controllers.policy import PRETRAINED_DIR, PRETRAINED_IMITATION_PPO_DIR, SB3Policy
 from agents.evaluation.comparison import DEFAULT_SEA_TIME_S, MAX_SEA_TIME_S, MIN_SEA_TIME_S, Comparison, compare
 from agents.evaluation.episodes import COLUMNS, episode_rows
+from agents.evaluation.reports import plant_label
 from agents.evaluation.rollouts import Condition, table2_conditions
 from agents.evaluation.stats import (
     MAX_REPS,
@@ -357,7 +357,7 @@ def plant_section(plant: str, args: argparse.Namespace, data: Path) -> list[str]
     where = f"Trained on another plant (run here in their own observation layout): {elsewhere}." if elsewhere \
         else "Every learned entry was trained on this plant."
     gaps = reference_table(comp, pool)
-    lines = [f"## Plant: {plant} ({PLANTS[plant] or 'the ideal actuator'})", "", where, "", section,
+    lines = [f"## Plant: {plant_label(comp)}", "", where, "", section,
              f"![performance profile](benchmark/profile_{plant}.png)", ""]
     if gaps:
         lines += [REFERENCE_NOTE, "", *gaps, ""]

@@ -22,6 +22,7 @@ from ..valves import NonlinearValve
 from ..waves import Sea
 from .dynamics import command_path
 from .episode import EpisodeSetup
+from .sensors import noise_std
 from .task import (
     OUTPUT_SCALE,
     REFERENCE_SPEED_KN,
@@ -63,6 +64,8 @@ class ControlModel:
         command_slew_per_step: the largest change of u per step (the rate limit; inf: none).
         linearised: True if the plant is not linear in the command (the orifice vent valve) and ``discrete`` is
             its linearisation about the bias opening; False if ``discrete`` steps the plant exactly.
+        sensor_noise_scale: the measured channels' white noise, in multiples of their documented figures
+            (:data:`~aalc_gym.envs.sensors.TYPICAL_NOISE`; 0: exact sensors).
     """
 
     discrete: DiscreteModel
@@ -79,6 +82,7 @@ class ControlModel:
     command_upper: np.ndarray
     command_slew_per_step: float
     linearised: bool = False
+    sensor_noise_scale: float = 0.0
 
     @property
     def dt_s(self) -> float:
@@ -88,6 +92,15 @@ class ControlModel:
     @property
     def n_compartments(self) -> int:
         return self.discrete.gamma.shape[1]
+
+    @property
+    def probe_noise_m2(self) -> float:
+        """The white-noise variance per sample (m^2) of the wave elevation at the bow as read from the measured
+        channels, eta_B = s - h_B(x): the probe's noise plus that of the bow motion from the measured heave and
+        pitch."""
+        std = noise_std(self.n_compartments, self.sensor_noise_scale)[0]
+        n_x = self.output_rows.shape[1]
+        return float(std[-1] ** 2 + np.sum((self.output_rows[1] * std[:n_x]) ** 2))
 
     def cost_rows(self) -> tuple[np.ndarray, np.ndarray, float]:
         """The reward's quadratic part as least-squares rows.
@@ -115,4 +128,5 @@ def control_model(setup: EpisodeSetup, settings: EnvSettings) -> ControlModel:
                         setup.clearance_m, settings.max_steps,
                         observation_index(n, history_steps, settings.observes_command), scale, actuator.lower,
                         actuator.upper, float(actuator.slew_per_step[0]),
-                        linearised=isinstance(settings.valve_model, NonlinearValve))
+                        linearised=isinstance(settings.valve_model, NonlinearValve),
+                        sensor_noise_scale=settings.sensor_noise_scale)

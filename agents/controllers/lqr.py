@@ -25,7 +25,10 @@ seas, where the reward's sigmas are small and effort nearly free, such designs s
   exact wave force. Its history is :data:`PROBE_TAPS` long with the white-noise share :data:`NUGGET` by
   default; :meth:`ProbeLQR.long` reads :data:`LONG_TAPS` with :data:`LONG_NUGGET` and fills the history's
   taps from before the episode start with their conditional means given the samples measured so far
-  (:class:`Backcast`), as a craft that has been running would have them on average.
+  (:class:`Backcast`), as a craft that has been running would have them on average. With noisy sensors
+  (``ControlModel.sensor_noise_scale``) both fits and the backcast add the noise of eta_B as read
+  (``ControlModel.probe_noise_m2``) to the share, as a share of eta_B's variance in the episode's sea
+  (:func:`white_share`): then they are the least-squares estimators from the noisy record.
 * :class:`RateProbeLQR` adds the command the actuator applied last, u_{k-1}, to the probe LQR's state and
   designs for its change du_k = u_k - u_{k-1}: the cost adds ``rate_weight`` |du|^2 to the reward's quadratic
   part (its effort on u scaled by ``effort_scale``), one Riccati equation with a cross term. It knows the
@@ -70,9 +73,8 @@ LONG_TAPS = 300
 """The long predictor's history (steps): 15 s at dt = 0.05 s, several wave periods."""
 
 LONG_NUGGET = 1e-6
-"""The long predictor's white-noise share: a near-exact predictor of the band-limited probe signal (the
-comparison's probe is noise-free). With the sensors' documented noise it amplifies the noise: the long designs are
-then no better than passive (docs/results.md); their share is not yet set from the plant's noise."""
+"""The long predictor's white-noise share besides the sensors' own (:func:`white_share`): a near-exact predictor
+of the band-limited probe signal where the probe is exact (the comparison's)."""
 
 LONG_NAME = "probe_lqr_long"
 """The comparison's name of the probe LQR with the long predictor and the backcast (:meth:`ProbeLQR.long`)."""
@@ -213,11 +215,13 @@ class ProbeLQR(ModelController):
         self.command_bounds = model.command_lower, model.command_upper
 
     def _backcast(self, model: ControlModel) -> bytes:
-        """The key of the :class:`Backcast` of ``model``'s sea (built once per sea, speed and step)."""
-        autocorr = probe_autocorrelation(model.passive, model.dt_s, replace(probe_sea(model), hs_m=1.0), self.taps)
-        key = autocorr.tobytes()
+        """The key of the :class:`Backcast` of ``model``'s sea (built once per sea, speed, step and noise)."""
+        sea = probe_sea(model)
+        autocorr = probe_autocorrelation(model.passive, model.dt_s, replace(sea, hs_m=1.0), self.taps)
+        share = white_share(self.nugget, model.probe_noise_m2, sea.hs_m, autocorr[0])
+        key = autocorr.tobytes() + np.float64(share).tobytes()
         if key not in self._backcasts:
-            self._backcasts[key] = Backcast(autocorr, self.nugget)
+            self._backcasts[key] = Backcast(autocorr, share)
         return key
 
     def design_gain(self, model: ControlModel) -> np.ndarray:
@@ -314,16 +318,18 @@ def probe_sea(model: ControlModel) -> Sea:
 
 def probe_model(model: ControlModel, taps: int,
                 nugget: float = NUGGET) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
-    """:func:`probe_system` with the wave model of the episode's sea (:func:`probe_sea`)."""
-    return probe_system(model, probe_sea(model), taps, nugget)
+    """:func:`probe_system` with the wave model of the episode's sea (:func:`probe_sea`) and the noise of its
+    sensors (``model.probe_noise_m2``)."""
+    return probe_system(model, probe_sea(model), taps, nugget, model.probe_noise_m2)
 
 
-def probe_system(model: ControlModel, sea: Sea, taps: int,
-                 nugget: float = NUGGET) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
-    """The probe LQR's design problem for ``model`` with the wave model of ``sea``: the augmented (phi, gamma)
-    on [x, eta_B history (taps)], the cost rows on that state and the reward's effort weight per compartment."""
+def probe_system(model: ControlModel, sea: Sea, taps: int, nugget: float = NUGGET,
+                 noise_m2: float = 0.0) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
+    """The probe LQR's design problem for ``model`` with the wave model of ``sea`` and eta_B read with white
+    noise of variance ``noise_m2`` (m^2): the augmented (phi, gamma) on [x, eta_B history (taps)], the cost rows
+    on that state and the reward's effort weight per compartment."""
     d = model.discrete
-    fir, ar = wave_model(model.passive, d, sea, taps, nugget)
+    fir, ar = wave_model(model.passive, d, sea, taps, nugget, noise_m2)
     n_x, p = d.phi.shape[0], taps
     companion = np.zeros((p, p))
     companion[0] = ar
@@ -363,15 +369,19 @@ def tuned_weights(name: str, plant: str) -> dict[str, float]:
     return dict(table[plant]["weights"])
 
 
-def wave_model(passive: PassiveModel, discrete: DiscreteModel, sea: Sea, taps: int,
-               nugget: float = NUGGET) -> tuple[np.ndarray, np.ndarray]:
-    """Disturbance model of the probe's wave elevation eta_B (m) at steps k, k-1, .., k-taps+1.
+def wave_model(passive: PassiveModel, discrete: DiscreteModel, sea: Sea, taps: int, nugget: float = NUGGET,
+               noise_m2: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+    """Disturbance model of the probe's wave elevation eta_B (m) at steps k, k-1, .., k-taps+1, read with white
+    noise of variance ``noise_m2`` (m^2).
 
     Returns ``fir`` (n_x + 1, taps): the wave's state increment d_k (first n_x rows) and bow acceleration
-    (m/s^2, last row) ~ fir @ history, fitted by spectrum-weighted least squares; and ``ar`` (taps,): the
-    one-step predictor eta_{k+1} ~ ar @ history from the encounter-time autocorrelation of eta_B, its lag 0
-    times 1 + ``nugget``. Both fits are per metre of eta_B, the same at any Hs: they weigh the spectrum's shape
-    at Hs 1 m (whose density does not underflow in a calm sea).
+    (m/s^2, last row) ~ fir @ history, fitted by spectrum-weighted least squares with a Tikhonov weight of
+    :data:`RIDGE` plus the noise's share; and ``ar`` (taps,): the one-step predictor eta_{k+1} ~ ar @ history
+    from the encounter-time autocorrelation of eta_B, its lag 0 times 1 + the white share
+    (:func:`white_share`: ``nugget`` plus the noise's). The normal matrix of the FIR fit is the autocorrelation's
+    Toeplitz matrix, so with the noise's share on its diagonal both are the least-squares estimators from the
+    noisy record. Both fits are per metre of eta_B: they weigh the spectrum's shape at Hs 1 m (whose density
+    does not underflow in a calm sea), and depend on Hs only through the noise's share.
     """
     omega, weight = spectral_band(replace(sea, hs_m=1.0))
     frf = passive.wave_frf(omega)
@@ -383,15 +393,23 @@ def wave_model(passive: PassiveModel, discrete: DiscreteModel, sea: Sea, taps: i
     w = np.sqrt(weight)[:, None]
     design = np.vstack([(w * delay).real, (w * delay).imag])
     rhs = np.vstack([(w * target).real, (w * target).imag])
+    autocorr = autocorrelation(frf.omega_e_rad_s, weight, discrete.dt_s, taps + 1)
+    noise_share = white_share(0.0, noise_m2, sea.hs_m, autocorr[0])
     normal = design.T @ design
-    ridge = RIDGE * np.trace(normal) / taps * np.eye(taps)
+    ridge = (RIDGE + noise_share) * np.trace(normal) / taps * np.eye(taps)
     fir = np.linalg.solve(normal + ridge, design.T @ rhs).T
 
-    autocorr = autocorrelation(frf.omega_e_rad_s, weight, discrete.dt_s, taps + 1)
     column = autocorr[:taps].copy()
-    column[0] *= 1 + nugget
+    column[0] *= 1 + nugget + noise_share
     ar = solve_toeplitz(column, autocorr[1:])
     return fir, ar
+
+
+def white_share(nugget: float, noise_m2: float, hs_m: float, variance_m2: float) -> float:
+    """The wave predictor's white-noise share of eta_B's variance at lag 0: ``nugget`` plus the reading's white
+    noise ``noise_m2`` (m^2) over eta_B's variance in a sea of ``hs_m`` (m), ``variance_m2`` being that at Hs
+    1 m (m^2); ``nugget`` alone for an exact reading."""
+    return nugget + noise_m2 / (hs_m**2 * variance_m2) if noise_m2 else nugget
 
 
 def probe_autocorrelation(passive: PassiveModel, dt_s: float, sea: Sea, lags: int) -> np.ndarray:

@@ -9,7 +9,9 @@ and the estimate are per episode: a reset starts again from the prior.
 
 The spectrum's family (the env's ``spectrum``, Bretschneider by default) is assumed known, its Hs is not
 needed: the probe LQR's wave model depends on the spectrum's shape only (its fits are ratios of
-spectrum-weighted sums), so the design takes Hs = 1 m.
+spectrum-weighted sums), so the design takes Hs = 1 m. For the same reason it designs for an exact reading:
+the sensors' noise enters the probe LQR's fits as a share of eta_B's variance, which needs the Hs it does not
+estimate.
 
 The estimator matches moments in encounter frequency, where the record lives: the record's mean frequency
 m1 / m0 (its periodogram's, the mean removed, every bin up to the Nyquist frequency) against that of the
