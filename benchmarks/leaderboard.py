@@ -26,10 +26,11 @@ the earlier files as they were; default ``OUT``: ``reports/benchmark`` in the wo
 suffixed as :data:`VARIANTS` for the others) and
 ``OUT/benchmark/profile_<plant>.png``; for the stored runs, the learning curves of ``benchmarks/learning_curves.py``
 (``OUT/benchmark/learning_curves_<plant>.csv`` and ``.png``: every checkpoint scored on the first four episodes of
-each Table 2 row; with ``--curves DIR``, read from ``DIR/learning_curves_<plant>.csv`` instead, if those rows
-score exactly the stored runs' checkpoints: the scores depend on them, the env and the stored reference episodes
-alone) and in the table the steps and seconds at which the seeds' IQM first reached BNS 0.9. Below each plant's
-tables, every entry's gap to the causal reference per Table 2 row (:func:`reference_table`).
+each Table 2 row; with ``--curves DIR``, read from ``DIR/learning_curves_<plant>.csv`` instead for the entries
+it scores, if it scores exactly their runs' checkpoints (the scores depend on them, the env and the stored
+reference episodes alone), and the entries it does not hold scored) and in the table the steps and seconds at
+which the seeds' IQM first reached BNS 0.9. Below each plant's tables, every entry's gap to the causal
+reference per Table 2 row (:func:`reference_table`).
 """
 
 from __future__ import annotations
@@ -69,7 +70,7 @@ from agents.runs.run_folder import read_status
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from benchmark_runs import ALGORITHMS, RUNS, learned_runs  # noqa: E402
-from learning_curves import curves, prior, reached, score_rows, spent, stored_rows  # noqa: E402
+from learning_curves import curves, prior, reached, score_rows, spent, stored_and_new  # noqa: E402
 from learning_curves import write as write_curves  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -290,7 +291,8 @@ def arguments(argv: list[str] | None) -> argparse.Namespace:
     add_workers(parser)
     parser.add_argument("--curves", type=Path, metavar="DIR", help="the learning curves' points from an earlier "
                         "run's DIR/learning_curves_<plant>.csv (--curves docs/benchmark: the page's) instead of "
-                        "scoring every checkpoint again; only if they score exactly the stored runs' checkpoints")
+                        "scoring every checkpoint again (only if they score exactly those entries' checkpoints); "
+                        "the entries it does not hold are scored")
     parser.add_argument("--out", type=Path, default=DEFAULT_OUT, help="folder of benchmark.md (--out docs: the "
                         "repository's page)")
     args = parser.parse_args(argv)
@@ -317,7 +319,7 @@ def arguments(argv: list[str] | None) -> argparse.Namespace:
         trained = learned_runs(plant, args.runs)
         try:
             if trained:
-                stored_rows(args.curves / f"learning_curves_{plant}.csv", trained)
+                stored_and_new(args.curves / f"learning_curves_{plant}.csv", trained)
         except (OSError, ValueError, KeyError) as err:
             parser.error(f"--curves: {err}")
     return args
@@ -347,8 +349,10 @@ def plant_section(plant: str, args: argparse.Namespace, data: Path) -> list[str]
     trained = learned_runs(plant, args.runs)
     to_target = {}
     if trained:  # the checkpoints' scores on the first curve episodes of each Table 2 row
-        points = (stored_rows(args.curves / f"learning_curves_{plant}.csv", trained) if args.curves
-                  else score_rows(plant, trained, CURVE_EPISODES, workers=args.workers))
+        points, new = (stored_and_new(args.curves / f"learning_curves_{plant}.csv", trained) if args.curves
+                       else ([], trained))
+        if new:
+            points += score_rows(plant, new, CURVE_EPISODES, workers=args.workers)
         curve = curves(points, args.bootstrap_seed, args.reps)
         write_curves(points, curve, data, plant)
         to_target = {algo: reached(c) for algo, c in curve.items()}

@@ -275,6 +275,14 @@ def stored_rows(path: Path, runs: dict[str, list[Path]]) -> list[dict]:
     return rows
 
 
+def stored_and_new(path: Path, runs: dict[str, list[Path]]) -> tuple[list[dict], dict[str, list[Path]]]:
+    """The rows ``path`` holds, :func:`stored_rows` of the algorithms of ``runs`` it scores (ValueError unless
+    exactly), and the runs of those it does not score at all, to be scored."""
+    scored = {r["algo"] for r in read_rows(path)}
+    old = {algo: folders for algo, folders in runs.items() if algo in scored}
+    return stored_rows(path, old), {algo: folders for algo, folders in runs.items() if algo not in scored}
+
+
 def main(argv: list[str] | None = None) -> int:
     sys.path.insert(0, str(Path(__file__).resolve().parent))
     from benchmark_runs import RUNS, learned_runs  # the benchmark's run folders

@@ -104,3 +104,23 @@ def test_stored_rows_are_read_only_where_they_score_exactly_the_stored_checkpoin
     lc.write(rows[:-1], lc.curves(rows[:-1], reps=20), tmp_path / "curves", "ideal")  # a row short
     with pytest.raises(ValueError, match=r"1 missing \(first: \[\('ppo', 'ppo_seed0', 200, 80.0, 5\)\]\)"):
         lc.stored_rows(stored, {"ppo": [run]})
+
+
+def test_stored_and_new_reads_the_entries_the_csv_scores_and_returns_the_others(tmp_path):
+    from agents.runs.run_folder import write_status
+
+    lc = learning_curves()
+    runs = {}
+    for algo in ("ppo", "ppo_jax"):
+        run = tmp_path / f"{algo}_seed0"
+        run.mkdir()
+        write_status(run, "complete", timesteps=200, train_seconds=80.0)
+        runs[algo] = [run]
+    rows = [{"algo": "ppo", "run": "ppo_seed0", "timesteps": 200, "train_seconds": 80.0, "row": k, "bns": 0.9}
+            for k in range(1, 6)]
+    lc.write(rows, lc.curves(rows, reps=20), tmp_path / "curves", "ideal")
+    stored = tmp_path / "curves" / "learning_curves_ideal.csv"
+    points, new = lc.stored_and_new(stored, runs)
+    assert points == lc.read_rows(stored) and new == {"ppo_jax": runs["ppo_jax"]}
+    with pytest.raises(ValueError, match="not stored"):  # an entry the CSV scores that is no longer stored
+        lc.stored_and_new(stored, {"ppo_jax": runs["ppo_jax"]})
