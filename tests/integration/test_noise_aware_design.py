@@ -60,11 +60,8 @@ def law_cost(design: ProbeLQR, design_model, noisy_row) -> float:
     """The analytic cost of ``design``'s law, designed on ``design_model``, on the noisy channels of ``noisy_row``."""
     model, problem, sensors = noisy_row
     gain = design.design_gain(design_model)
-    taps = probe_law_taps(gain[:, : problem.n_x], gain[:, problem.n_x:].T, model.output_rows)
-    on_channels = np.zeros(taps.shape[:2] + (len(sensors.names),))
-    on_channels[:, :, : problem.n_x] = taps[:, :, : problem.n_x]  # the law does not read the accelerometer
-    on_channels[:, :, -1] = taps[:, :, -1]
-    return sensor_law_cost(problem, sensors, on_channels)
+    taps = probe_law_taps(gain[:, : problem.n_x], gain[:, problem.n_x:].T, model.output_rows)  # on [x, a_B, s]
+    return sensor_law_cost(problem, sensors, taps)
 
 
 def test_the_noise_aware_long_law_beats_the_exact_probes_and_the_short_one(noisy_row):
