@@ -192,6 +192,43 @@ def synthesise(omega_e_rad_s: np.ndarray, gain: np.ndarray, phase_rad: np.ndarra
     return initial
 
 
+@dataclass(frozen=True)
+class SpectralRows:
+    """The spectra of R episodes' components as :func:`synthesise_rows` takes them (:func:`spectral_rows`): the
+    record's samples M, per row and component (R, J) the bin it writes (``spare``, a bin past the spectrum, for the
+    padding and for the other kind), whether it is used, its spectral gain (R, J, C) complex64, the sign of its
+    phasor's imaginary part, its harmonics' values at t = 0 ``start`` (R, J, S), and whether each bin of a row
+    takes at most one harmonic of each kind (else they are summed one by one)."""
+
+    samples: int
+    bins: np.ndarray
+    direct_bins: np.ndarray
+    folded_bins: np.ndarray
+    used: np.ndarray
+    spectral_gain: np.ndarray
+    sign: np.ndarray
+    start: np.ndarray
+    unique: bool
+
+    @property
+    def spare(self) -> int:
+        return self.samples // 2 + 1
+
+
+def spectral_rows(omega_e_rad_s: np.ndarray, gain: np.ndarray, count: np.ndarray, dt_s: float, period_s: float,
+                  start: np.ndarray) -> SpectralRows:
+    """The :class:`SpectralRows` of the first ``count`` (R,) components of each row of ``omega_e_rad_s`` (R, J)
+    (rad/s), ``gain`` (R, J, C) and ``start`` (R, J, S) (the rest is padding), harmonics of ``period_s`` (s) sampled
+    every ``dt_s`` (s)."""
+    used = np.arange(omega_e_rad_s.shape[1]) < np.asarray(count)[:, None]
+    m, bins, folded, spectral_gain, sign = spectral_terms(omega_e_rad_s, gain, dt_s, period_s)
+    spare = m // 2 + 1
+    direct_bins = np.where(used & ~folded, bins, spare)
+    folded_bins = np.where(used & folded, bins, spare)
+    unique = all(_distinct(b, spare) for b in (direct_bins, folded_bins))
+    return SpectralRows(m, bins, direct_bins, folded_bins, used, spectral_gain, sign, start, unique)
+
+
 def synthesise_many(omega_e_rad_s: np.ndarray, gain: np.ndarray, phase_rad: np.ndarray, count: np.ndarray,
                     dt_s: float, period_s: float, out: np.ndarray, start: np.ndarray) -> np.ndarray:
     """:func:`synthesise` of N episodes of irregular seas, each with its own components: ``omega_e_rad_s`` (N, J),
@@ -200,39 +237,44 @@ def synthesise_many(omega_e_rad_s: np.ndarray, gain: np.ndarray, phase_rad: np.n
 
     Each episode's spectrum is built as :func:`synthesise` builds it, in the same float32 arithmetic (each bin
     written by its harmonic below the Nyquist frequency, then the folded one added), and all take one inverse
-    real FFT per chunk of :data:`SYNTHESIS_CHUNK` episodes.
+    real FFT per chunk of :data:`SYNTHESIS_CHUNK` episodes (:func:`synthesise_rows`).
     """
-    n_envs, n_comp = phase_rad.shape
-    used = np.arange(n_comp) < np.asarray(count)[:, None]
-    m, bins, folded, spectral_gain, sign = spectral_terms(omega_e_rad_s, gain, dt_s, period_s)
-    spare = m // 2 + 1  # a bin past the spectrum that the padding writes to
-    direct_bins = np.where(used & ~folded, bins, spare)
-    folded_bins = np.where(used & folded, bins, spare)
-    # each bin at most one harmonic of each kind, else they are summed one by one (np.add.at)
-    unique = all(_distinct(b, spare) for b in (direct_bins, folded_bins))
-    spectrum = np.zeros((min(SYNTHESIS_CHUNK, n_envs), gain.shape[2], spare + 1), np.complex64)
-    initial = np.empty((n_envs, start.shape[2]))
+    rows = spectral_rows(omega_e_rad_s, gain, count, dt_s, period_s, start)
+    return synthesise_rows(rows, None, phase_rad, out)
+
+
+def synthesise_rows(rows: SpectralRows, index: np.ndarray | None, phase_rad: np.ndarray,
+                    out: np.ndarray) -> np.ndarray:
+    """Records of N episodes with the spectra ``rows`` (episode n: row ``index[n]``, or row n with ``index`` None)
+    and phases ``phase_rad`` (N, J) (beyond their row's count: ignored): writes ``out`` (n_samples, C, N) and
+    returns the values at t = 0 of the rows' ``start`` (N, S)."""
+    n_envs = phase_rad.shape[0]
+    spare = rows.spare
+    spectrum = np.zeros((min(SYNTHESIS_CHUNK, n_envs), rows.spectral_gain.shape[2], spare + 1), np.complex64)
+    initial = np.empty((n_envs, rows.start.shape[2]))
     for i in range(0, n_envs, SYNTHESIS_CHUNK):
-        rows = slice(i, i + SYNTHESIS_CHUNK)
-        phase = phase_rad[rows].astype(np.float32)
+        chunk = slice(i, i + SYNTHESIS_CHUNK)
+        r = chunk if index is None else index[chunk]
+        phase = phase_rad[chunk].astype(np.float32)
         cos, sin = np.cos(phase), np.sin(phase)
-        unused = ~used[rows]
-        initial[rows] = (np.where(unused, 0, cos)[:, None] @ start[rows].real
-                         - np.where(unused, 0, sin)[:, None] @ start[rows].imag)[:, 0]
+        unused = ~rows.used[r]
+        start = rows.start[r]
+        initial[chunk] = (np.where(unused, 0, cos)[:, None] @ start.real
+                          - np.where(unused, 0, sin)[:, None] @ start.imag)[:, 0]
         phasor = np.empty(phase.shape, np.complex64)
-        phasor.real, phasor.imag = cos, sign[rows] * sin
-        terms = phasor[..., None] * spectral_gain[rows]  # (n, J, C)
+        phasor.real, phasor.imag = cos, rows.sign[r] * sin
+        terms = phasor[..., None] * rows.spectral_gain[r]  # (n, J, C)
         block = spectrum[: phase.shape[0]]
         block[:] = 0
         env = np.arange(phase.shape[0])[:, None]
-        if unique:
-            block[env, :, direct_bins[rows]] = terms
-            block[env, :, folded_bins[rows]] += terms
+        if rows.unique:
+            block[env, :, rows.direct_bins[r]] = terms
+            block[env, :, rows.folded_bins[r]] += terms
         else:
             terms[unused] = 0
-            np.add.at(block, (env, slice(None), bins[rows]), terms)  # type: ignore[arg-type]
-        record = np.fft.irfft(block[..., :spare], n=m, axis=-1)[..., : out.shape[0]]
-        out[:, :, rows] = record.transpose(2, 1, 0)
+            np.add.at(block, (env, slice(None), rows.bins[r]), terms)  # type: ignore[arg-type]
+        record = np.fft.irfft(block[..., :spare], n=rows.samples, axis=-1)[..., : out.shape[0]]
+        out[:, :, chunk] = record.transpose(2, 1, 0)
     return initial
 
 

@@ -17,6 +17,8 @@ each episode's waves synthesised at its reset):
 * ``aalc_gym/JeffBTrain-v1`` (the training id: speeds, conditions and seas drawn, 600-step episodes) as a
   vector env at N = 4096 over whole episodes: env-steps/s with its autoresets (each sub-env's episode set-up
   built at the reset, in one batch) beside the same steps alone, and CartPole-v1's with its own autoresets;
+  the same with ``setup_bank`` 256 and 1024 (each reset picks a set-up from a bank built once, and draws fresh
+  phases and sensor errors: the resets are the wave synthesis);
 * the JAX backend (``aalc_gym.envs.jax_env``, the ``jax`` extra) of ``aalc_gym/JeffBTrain-v1`` at
   N = 1024, 4096, 16384, 65536 sub-envs (``--jax-sizes``), its episodes' resets inside the timed call (the
   set-up's draw from a bank of 256, the wave phases, the records' synthesis by FFT, then 600 steps, all in
@@ -66,6 +68,8 @@ TRAIN = "aalc_gym/JeffBTrain-v1"
 VALVE_IDS = ("aalc_gym/JeffBValve-v1", "aalc_gym/JeffBValveNonlinear-v1")
 VECTOR_SIZES = (1, 64, 1024, 4096)
 CARTPOLE_ENVS = 4096
+SETUP_BANKS = (256, 1024)
+"""The ``setup_bank`` sizes the training id's vector env is timed with beside its set-ups built at each reset."""
 JAX_SIZES = (1024, 4096, 16384, 65536)
 JAX_BANK = 256
 """Episode set-ups of the JAX env's bank (drawn by the numpy env once, before the timings)."""
@@ -140,14 +144,15 @@ def jeffb_vector(num_envs: int, episodes: int, env_id: str = JEFFB) -> Callable[
     return transitions
 
 
-def train_vector(num_envs: int, episodes: int, env_id: str = TRAIN) -> Callable[[], tuple[int, float]]:
+def train_vector(num_envs: int, episodes: int, env_id: str = TRAIN, **kwargs) -> Callable[[], tuple[int, float]]:
     """A vector env over whole episodes of its id's length, each ended by its autoreset step (drawn speeds,
-    conditions and seas: every sub-env's set-up built at the reset); returns the transitions and the seconds of
-    the steps and autoresets together, and keeps the seconds of the steps alone in ``run.step_seconds``."""
+    conditions and seas: every sub-env's set-up built at the reset, or drawn from a ``setup_bank`` in ``kwargs``);
+    returns the transitions and the seconds of the steps and autoresets together, and keeps the seconds of the
+    steps alone in ``run.step_seconds``."""
     probe = gym.make(env_id).unwrapped
     action = np.tile(probe.action_space.sample(), (num_envs, 1))
     max_steps = probe.max_steps
-    envs = gym.make_vec(env_id, num_envs=num_envs, vectorization_mode="vector_entry_point")
+    envs = gym.make_vec(env_id, num_envs=num_envs, vectorization_mode="vector_entry_point", **kwargs)
     envs.reset(seed=0)
 
     def run() -> tuple[int, float]:
@@ -297,7 +302,7 @@ def autoreset_figures(args) -> None:
     CartPole-v1's, and the single-env reset medians."""
     n = VECTOR_SIZES[-1]
     train = train_vector(n, 1)
-    runs = {f"JeffBTrain-v1 vector N={n} autoreset": train,
+    runs = {f"JeffBTrain-v1 vector N={n} autoreset": train, **bank_runs(n),
             f"CartPole-v1 vector N={CARTPOLE_ENVS}": vector_env("CartPole-v1", CARTPOLE_ENVS, 1000,
                                                                  np.arange(CARTPOLE_ENVS) % 2)}
     rates = best_rates(runs, args.repeats)
@@ -306,14 +311,34 @@ def autoreset_figures(args) -> None:
     load = os.getloadavg()[0]
     figures = {"train_vector_4096_autoreset_steps_per_s": rates[f"JeffBTrain-v1 vector N={n} autoreset"],
                "train_vector_4096_step_only_steps_per_s": train.transitions / min(train.step_seconds),
+               **bank_figures(rates, n),
                "cartpole_vector_4096_steps_per_s": rates[f"CartPole-v1 vector N={CARTPOLE_ENVS}"],
                "reset_median_s": medians, "load_average_1min_after": load, "repeats": args.repeats}
     print(f"JeffBTrain-v1 vector N={n}: {figures['train_vector_4096_autoreset_steps_per_s']:,.0f} env-steps/s with "
           f"its autoresets, {figures['train_vector_4096_step_only_steps_per_s']:,.0f} steps alone; CartPole-v1 "
           f"{figures['cartpole_vector_4096_steps_per_s']:,.0f} with its own; load average {load:.2f} after")
+    print_bank(figures)
     if args.json:
         with open(args.json, "w") as f:
             json.dump(figures, f, indent=2)
+
+
+def bank_runs(num_envs: int) -> dict[str, Callable[[], tuple[int, float]]]:
+    """The training id's vector env with its autoresets drawing from a bank of each of :data:`SETUP_BANKS`
+    set-ups."""
+    return {f"JeffBTrain-v1 vector N={num_envs} autoreset, setup_bank {b}": train_vector(num_envs, 1, setup_bank=b)
+            for b in SETUP_BANKS}
+
+
+def bank_figures(rates: dict[str, float], num_envs: int) -> dict[str, dict[str, float]]:
+    return {"train_vector_4096_autoreset_bank_steps_per_s": {
+        str(b): rates[f"JeffBTrain-v1 vector N={num_envs} autoreset, setup_bank {b}"] for b in SETUP_BANKS}}
+
+
+def print_bank(figures: dict) -> None:
+    for bank, rate in figures["train_vector_4096_autoreset_bank_steps_per_s"].items():
+        print(f"  with setup_bank {bank}: {rate:,.0f} env-steps/s with its autoresets "
+              f"({rate / figures['train_vector_4096_autoreset_steps_per_s']:.2f} x the set-ups built at each reset)")
 
 
 def jax_runs(sizes: list[int]) -> dict[str, Callable[[], tuple[int, float]]]:
@@ -440,6 +465,7 @@ def main(argv=None) -> None:
     for env_id in VALVE_IDS:
         runs[f"{env_id.split('/')[1]} vector N={n}"] = jeffb_vector(n, 1, env_id)
     train = runs[f"JeffBTrain-v1 vector N={n} autoreset"] = train_vector(n, 1)
+    runs.update(bank_runs(n))
     cartpole_action = np.arange(CARTPOLE_ENVS) % 2  # constant pushes: episodes of about ten steps
     runs[f"CartPole-v1 vector N={CARTPOLE_ENVS}"] = vector_env("CartPole-v1", CARTPOLE_ENVS, 1000, cartpole_action)
     runs.update(jax_runs(jax_sizes))
@@ -465,6 +491,7 @@ def main(argv=None) -> None:
         "valve_vector_4096_vs_ideal": {env_id: rate / vector["4096"] for env_id, rate in valves.items()},
         "train_vector_4096_autoreset_steps_per_s": train_rate,
         "train_vector_4096_step_only_steps_per_s": train_steps_only,
+        **bank_figures(rates, n),
         "reset_median_s": medians,
         **jax_part,
         "bytes_per_env": bytes_per_env,
@@ -486,6 +513,7 @@ def main(argv=None) -> None:
     print(f"JeffBTrain-v1 vector N={size}: {train_rate:14,.0f} env-steps/s with its autoresets "
           f"({train.transitions // size}-step episodes), {train_steps_only:,.0f} steps alone; CartPole-v1 "
           f"{cartpole:,.0f} with its own (about ten steps an episode)")
+    print_bank(figures)
     print(f"single-env reset medians: worst {max(medians.values()) * 1e3:.3f} ms ({max(medians, key=medians.get)})")
     print(f"memory          {bytes_per_env:14,.0f} bytes per env (wave record of a {max_steps}-step episode + state)")
     print(f"load average    {load_before[0]:.2f} -> {load_after[0]:.2f} (1 min) on {os.cpu_count()} CPUs")

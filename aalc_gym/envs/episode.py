@@ -14,6 +14,7 @@ from functools import cached_property, lru_cache
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
+from gymnasium.utils import seeding
 
 from ..actuators import Actuators
 from ..batch_setup import CraftArrays, bow_sigmas, size_chunks, wave_transfers
@@ -88,6 +89,7 @@ class Episode:
         design: for a craft off the nominal one at a speed of its own, what the nominal craft's set-up is built
             from when :attr:`nominal_setup` is first asked for (its :class:`SetupInputs` and the arguments of
             :func:`episode_setups` after them); nothing in the episode's steps needs it.
+        bank, bank_index: with the env's ``setup_bank``, the bank and the index of the set-up drawn from it.
     """
 
     setup: EpisodeSetup
@@ -96,6 +98,8 @@ class Episode:
     reports_parameters: bool = False
     sensor_errors: np.ndarray | None = None
     design: tuple | None = None
+    bank: SetupBank | None = None
+    bank_index: int = -1
 
     @cached_property
     def nominal_setup(self) -> EpisodeSetup:
@@ -143,6 +147,11 @@ def draw_episodes(settings: EnvSettings, rngs: list[np.random.Generator],
     inputs (:func:`episode_setup`); the set-ups at speeds drawn from a range, and those of drawn or given crafts,
     are each episode's own, built in one batch (:func:`episode_setups`: the same set-up to rounding)."""
     opts = bounds.reset_options(options, tuple(SEA_STATES), CONDITIONS, SPECTRA)
+    if settings.setup_bank:
+        if opts:
+            raise ValueError(f"reset options {sorted(opts)} with setup_bank {settings.setup_bank}: a bank's episodes "
+                             f"take their set-ups from it; make the env with setup_bank 0 to set them")
+        return setup_bank(settings).draw(settings, rngs)
     cached = "speed_kn" in opts or settings.speed_range_kn[0] == settings.speed_range_kn[1]
     config = settings.actuators, settings.dt_s, settings.max_steps, settings.trough_depth_ratio
     drawn: list[tuple] = []
@@ -187,6 +196,37 @@ def draw_episodes(settings: EnvSettings, rngs: list[np.random.Generator],
         design = (inputs, *config) if setup is None and off_nominal(parameters) else None
         episodes.append(Episode(true, phases, nominal, parameters is not None, errors, design))
     return episodes
+
+
+@dataclass(frozen=True, eq=False)
+class SetupBank:
+    """The episodes of seeds 0 .. B-1 of settings with ``setup_bank`` B (drawn as with ``setup_bank`` 0), whose
+    set-ups the env's resets draw from (:func:`setup_bank`)."""
+
+    episodes: tuple[Episode, ...]
+
+    def draw(self, settings: EnvSettings, rngs: list[np.random.Generator]) -> list[Episode]:
+        """An episode from each generator: the index of its set-up in the bank, then its wave phases and, with
+        sensor noise, its sensor errors (the order of :func:`draw_episodes`' draws after the set-up's)."""
+        episodes = []
+        for rng in rngs:
+            index = int(rng.integers(len(self.episodes)))
+            e = self.episodes[index]
+            phases = rng.random(e.phase_rad.size) * (2 * np.pi)
+            errors = None
+            if settings.sensor_noise_scale > 0:
+                errors = draw_sensor_errors(rng, settings.n_compartments + MEASURED_MOTION_CHANNELS,
+                                            settings.max_steps)
+            episodes.append(Episode(e.setup, phases, e.nominal, e.reports_parameters, errors, e.design, self, index))
+        return episodes
+
+
+@lru_cache(maxsize=4)
+def setup_bank(settings: EnvSettings) -> SetupBank:
+    """The :class:`SetupBank` of ``settings`` (its ``setup_bank`` B >= 1): the episodes that
+    :func:`draw_episodes` draws from seeds 0 .. B-1 with ``setup_bank`` 0, cached on the settings."""
+    rngs = [seeding.np_random(i)[0] for i in range(settings.setup_bank)]
+    return SetupBank(tuple(draw_episodes(replace(settings, setup_bank=0), rngs, None)))
 
 
 @dataclass(frozen=True)

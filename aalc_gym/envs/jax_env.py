@@ -75,6 +75,9 @@ with hint():  # a missing jax named with its extra
     import jax
     import jax.numpy as jnp
 
+BANK_SIZE = 256
+"""The set-ups in a bank by default (:func:`make_params`; each drawn by the numpy env, ~1 ms each in a batch)."""
+
 
 def _pytree(cls):
     """A frozen dataclass as a JAX pytree: fields marked ``static`` are its static (hashable) part."""
@@ -186,14 +189,18 @@ def settings_of(env: str | EnvSettings | dict) -> EnvSettings:
     return env if isinstance(env, EnvSettings) else EnvSettings.from_arguments(env)
 
 
-def make_params(env: str | EnvSettings | dict, bank_size: int = 256, seed: int = 0) -> EnvParams:
+def make_params(env: str | EnvSettings | dict, bank_size: int | None = None, seed: int = 0) -> EnvParams:
     """The :class:`EnvParams` of an id (its registered arguments), of settings or of keyword arguments, with a bank
-    of the set-ups of ``bank_size`` episodes drawn by the numpy env from seeds ``seed`` .. (one set-up where they
-    share it)."""
+    of the set-ups of ``bank_size`` episodes drawn by the numpy env (with ``setup_bank`` 0) from seeds ``seed`` ..
+    (one set-up where they share it). ``bank_size`` defaults to the settings' ``setup_bank``, whose set-ups these
+    are (seed 0), else :data:`BANK_SIZE`; another size or seed than a ``setup_bank``'s is refused."""
     settings = settings_of(env)
-    bank_size = integer("bank_size", bank_size, 1)
+    if settings.setup_bank and (bank_size not in (None, settings.setup_bank) or seed != 0):
+        raise ValueError(f"bank_size {bank_size} and seed {seed} with setup_bank {settings.setup_bank}: the bank is "
+                         f"the settings' (bank_size {settings.setup_bank}, seed 0)")
+    bank_size = integer("bank_size", settings.setup_bank or BANK_SIZE if bank_size is None else bank_size, 1)
     rngs = [seeding.np_random(seed + i)[0] for i in range(bank_size)]
-    setups = [e.setup for e in draw_episodes(settings, rngs, None)]
+    setups = [e.setup for e in draw_episodes(dataclasses.replace(settings, setup_bank=0), rngs, None)]
     if all(s is setups[0] for s in setups):
         setups = setups[:1]
     return params_of(settings, setups)
@@ -439,7 +446,7 @@ class JaxVectorEnv(VectorEnv):
 
     metadata = {"render_modes": [], "autoreset_mode": AutoresetMode.NEXT_STEP}
 
-    def __init__(self, env: str | EnvSettings | dict, num_envs: int, bank_size: int = 256, seed: int = 0):
+    def __init__(self, env: str | EnvSettings | dict, num_envs: int, bank_size: int | None = None, seed: int = 0):
         settings = settings_of(env)
         self.num_envs = integer("num_envs", num_envs, 1)
         self.params = make_params(settings, bank_size, seed)

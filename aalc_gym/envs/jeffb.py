@@ -191,6 +191,13 @@ class JeffBEnv(gym.Env):
       of the typical figures of docs/environment.md (Sensors), on the observation's measured channels h ..
       s and the history made of them; in [0, 10], 0 (the default) = exact. `sensor_delay_steps`: the sensed
       values shown that many steps late (0-20, default 0). The info and the reward stay the truth.
+    * `setup_bank`: 0 (the default) draws each episode's speed, condition, sea and craft afresh and builds its
+      set-up (discretisation, wave transfers, passive sigmas) at the reset; B in 1-4096 draws them once, the
+      set-ups of the B episodes of seeds 0 .. B-1, and each reset picks one of those from the env's generator,
+      then draws fresh wave phases and sensor errors. The episodes then come from B set-ups, not from the
+      continuous distribution; the resets of a vector env cost little more than the wave synthesis. The JAX
+      env's bank (`aalc_gym.envs.jax_env.make_params`) is the same set-ups. Reset options are refused with a
+      bank (they would change the set-up).
     * `render_mode`: `None` or `"rgb_array"` (side view: craft, skirt, wave profile, bow clearance).
 
     Every argument is a keyword; the defaults are the fields of

@@ -27,6 +27,8 @@ from .task import RewardWeights
 
 MAX_HISTORY_STEPS = 1000
 """Most samples of sensor history in the observation (50 s at dt = 0.05 s)."""
+MAX_SETUP_BANK = 4096
+"""Most episode set-ups in a ``setup_bank`` (each about 0.24 MB while the env lives, at a 60-s record: 1 GB)."""
 
 
 @dataclass(frozen=True)
@@ -66,6 +68,7 @@ class EnvSettings:
     model_error_band: float = 0.0
     sensor_noise_scale: float = 0.0
     sensor_delay_steps: int = 0
+    setup_bank: int = 0
     max_steps: int = field(init=False, default=0)
     """Steps per episode, from dt_s and max_duration_seconds."""
     valve_model: LinearValve | NonlinearValve | None = field(init=False, default=None, compare=False, repr=False)
@@ -95,6 +98,7 @@ class EnvSettings:
             "model_error_band": real("model_error_band", self.model_error_band, *bounds.MODEL_ERROR_BAND_RANGE),
             "sensor_noise_scale": real("sensor_noise_scale", self.sensor_noise_scale, 0.0, MAX_NOISE_SCALE),
             "sensor_delay_steps": integer("sensor_delay_steps", self.sensor_delay_steps, 0, MAX_DELAY_STEPS),
+            "setup_bank": integer("setup_bank", self.setup_bank, 0, MAX_SETUP_BANK),
         }
         canonical["max_steps"] = max_steps
         for name, value in canonical.items():

@@ -39,9 +39,9 @@ import numpy as np
 
 from ..actuators import CommandPath, IdealActuator, clip
 from ..batch_setup import size_chunks
-from ..realisations import synthesise, synthesise_many
+from ..realisations import SpectralRows, spectral_rows, synthesise, synthesise_rows
 from .dynamics import CraftDynamics, command_path
-from .episode import Episode
+from .episode import Episode, EpisodeSetup, SetupBank
 from .sensors import noise_std
 from .task import (
     HEAVE_RATE_SCALE_M_S,
@@ -155,6 +155,7 @@ class BatchStepper:
         self._errors: np.ndarray | None = None  # (max_steps + 1, n_x + 2, N) standard normals
         self._current = 0
         self.k = 0
+        self._bank: tuple[SetupBank, SpectralRows] | None = None  # a setup bank's spectra, prepared once
 
     @property
     def nbytes(self) -> int:
@@ -202,7 +203,11 @@ class BatchStepper:
         for i, s in enumerate(setups):
             groups.setdefault(id(s), []).append(i)
         if len(groups) > 1 and all(s.components.period_s is not None for s in setups):
-            initial[:] = self._synthesise_each(episodes).T
+            bank = episodes[0].bank
+            if bank is not None and all(e.bank is bank for e in episodes):
+                initial[:] = self._synthesise_bank(bank, episodes).T
+            else:
+                initial[:] = self._synthesise_each(episodes).T
             groups = {}
         for members in groups.values():
             s = setups[members[0]]
@@ -232,33 +237,47 @@ class BatchStepper:
 
     def _synthesise_each(self, episodes: list[Episode]) -> np.ndarray:
         """Write the records of episodes of irregular seas with set-ups of their own, synthesised together in
-        chunks (:func:`~aalc_gym.realisations.synthesise_many`, their components padded to the chunk's longest);
+        chunks (:func:`~aalc_gym.realisations.synthesise_rows`, their components padded to the chunk's longest);
         returns their values at t = 0 (N, 6)."""
         initial = np.empty((self.n, RECORD_CHANNELS))
         for rows in size_chunks([e.phase_rad.size for e in episodes], EACH_CHUNK):
             chunk = [episodes[i] for i in rows]
-            count = np.array([e.phase_rad.size for e in chunk])
-            shape = (len(chunk), int(count.max()))
-            omega_e, phases, amplitude = np.zeros(shape), np.zeros(shape), np.zeros(shape)
-            channels = np.zeros(shape + (RECORD_CHANNELS,), complex)
-            start = np.zeros(shape + (RECORD_CHANNELS,), complex)
-            outputs = np.empty((len(chunk), N_WAVE_STATES, 2))
-            for i, (e, size) in enumerate(zip(chunk, count.tolist(), strict=True)):
-                s = e.setup
-                omega_e[i, :size], phases[i, :size] = s.transfer.omega_e_rad_s, e.phase_rad
-                amplitude[i, :size] = s.components.amplitude_m
-                channels[i, :size] = s.transfer.channels
-                start[i, :size, :N_WAVE_STATES] = s.transfer.initial_state
-                outputs[i] = output_matrix(s.dynamics)[:, :N_WAVE_STATES].T
-            start[..., N_WAVE_STATES:] = channels[..., N_WAVE_STATES:]
-            start *= amplitude[..., None]
-            gain = record_gains(channels, omega_e, amplitude, outputs, self.dt_s)
-            period_s = chunk[0].setup.components.period_s
-            assert period_s is not None  # irregular seas
             out = np.empty(self._record.shape[:2] + (len(rows),), self._record.dtype)
-            initial[rows] = synthesise_many(omega_e, gain, phases, count, self.dt_s, period_s, out, start)
+            initial[rows] = synthesise_rows(self._spectral_rows([e.setup for e in chunk]), None,
+                                            _padded_phases(chunk), out)
             self._record[:, :, rows] = out
         return initial
+
+    def _synthesise_bank(self, bank: SetupBank, episodes: list[Episode]) -> np.ndarray:
+        """:meth:`_synthesise_each` of episodes whose set-ups all come from ``bank``: the bank's spectra prepared
+        once (kept while the stepper's episodes come from it), each episode's row gathered from them."""
+        if self._bank is None or self._bank[0] is not bank:
+            self._bank = bank, self._spectral_rows([e.setup for e in bank.episodes])
+        index = np.array([e.bank_index for e in episodes])
+        rows = self._bank[1]
+        return synthesise_rows(rows, index, _padded_phases(episodes, rows.used.shape[1]), self._record)
+
+    def _spectral_rows(self, setups: list[EpisodeSetup]) -> SpectralRows:
+        """The :class:`~aalc_gym.realisations.SpectralRows` of the records of ``setups`` (irregular seas of one
+        record period), their components padded to the longest."""
+        count = np.array([s.components.omega_rad_s.size for s in setups])
+        shape = (len(setups), int(count.max()))
+        omega_e, amplitude = np.zeros(shape), np.zeros(shape)
+        channels = np.zeros(shape + (RECORD_CHANNELS,), complex)
+        start = np.zeros(shape + (RECORD_CHANNELS,), complex)
+        outputs = np.empty((len(setups), N_WAVE_STATES, 2))
+        for i, (s, size) in enumerate(zip(setups, count.tolist(), strict=True)):
+            omega_e[i, :size] = s.transfer.omega_e_rad_s
+            amplitude[i, :size] = s.components.amplitude_m
+            channels[i, :size] = s.transfer.channels
+            start[i, :size, :N_WAVE_STATES] = s.transfer.initial_state
+            outputs[i] = output_matrix(s.dynamics)[:, :N_WAVE_STATES].T
+        start[..., N_WAVE_STATES:] = channels[..., N_WAVE_STATES:]
+        start *= amplitude[..., None]
+        gain = record_gains(channels, omega_e, amplitude, outputs, self.dt_s)
+        period_s = setups[0].components.period_s
+        assert period_s is not None  # irregular seas
+        return spectral_rows(omega_e, gain, count, self.dt_s, period_s, start)
 
     @property
     def _raw_observation(self) -> np.ndarray:
@@ -429,3 +448,11 @@ def _product(matrix: np.ndarray):
     if matrix.ndim == 2:
         return matrix.dot
     return partial(np.einsum, "nij,jn->in", matrix)
+
+
+def _padded_phases(episodes: list[Episode], width: int | None = None) -> np.ndarray:
+    """(N, J) the phases (rad) of ``episodes``' components, zero-padded to ``width`` J, by default the longest."""
+    phases = np.zeros((len(episodes), width or max(e.phase_rad.size for e in episodes)))
+    for row, e in zip(phases, episodes, strict=True):
+        row[: e.phase_rad.size] = e.phase_rad
+    return phases

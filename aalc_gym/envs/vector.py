@@ -55,7 +55,9 @@ class JeffBVectorEnv(VectorEnv):
       range (``JeffBRandom-v1``, ``JeffBTrain-v1``) gives every sub-env its own model at each reset: the
       set-ups of all the sub-envs are built in one batch (:func:`~aalc_gym.envs.episode.draw_episodes`:
       one matrix exponential call, the passive sigmas and wave transfers on stacked arrays, the records
-      synthesised together; :mod:`aalc_gym.batch_setup`), the same set-ups to rounding as one env's.
+      synthesised together; :mod:`aalc_gym.batch_setup`), the same set-ups to rounding as one env's. With
+      ``setup_bank`` B the set-ups are drawn from the B built once, their spectra prepared once, and a reset
+      is the wave synthesis (see :class:`~aalc_gym.envs.jeffb.JeffBEnv`'s ``setup_bank``).
       ``python benchmarks/throughput.py --autoreset`` prints the env-steps/s with these resets.
     * No rendering: render a :class:`~aalc_gym.envs.jeffb.JeffBEnv` with the same seed.
 
