@@ -14,9 +14,11 @@ same run folder (:func:`agents.runs.run_folder.save_policy`: the stable-baseline
 same layers, the statistics in ``vecnormalize.json``), so that ``evaluate.py compare --run`` and the benchmark open
 it like any other. ``vec_env`` and ``torch_threads`` do not apply; gSDE and the critic's warm-up are not offered.
 
-What differs: the random numbers (JAX's); the episodes, drawn from a *bank* of :data:`BANK_SIZE` episode set-ups
-(speed, loading, sea state, craft) drawn once by the numpy env from seeds ``0 ..`` (the same for every training
-seed; :func:`aalc_gym.envs.jax_env.make_params`) with fresh wave phases and sensor draws at every reset; the
+What differs: the random numbers (JAX's); the episodes, drawn from a *bank* of episode set-ups (speed, loading, sea
+state, craft; the env's ``setup_bank``, by default :data:`aalc_gym.envs.jax_env.BANK_SIZE`) drawn once by the numpy
+env from seeds ``0 ..`` (the same for every training seed; :func:`aalc_gym.envs.jax_env.make_params`; with
+``setup_bank`` in ``env_kwargs``, stable-baselines3 trains on the same bank) with fresh wave phases and sensor
+draws at every reset; the
 evaluations during training, on the ``n_eval_episodes`` held-out episodes of seeds ``EVAL_SEED_OFFSET + i``
 replayed exactly (their set-ups, phases and sensor draws) for every training seed, at the first update that ends
 at or past each multiple of ``eval_freq_steps`` (checkpoints likewise); and no ``optimizer.pt``: a run does not
@@ -32,6 +34,7 @@ import math
 import os
 import signal
 import time
+from collections.abc import Callable
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
@@ -62,8 +65,6 @@ from aalc_gym.envs import jax_env  # noqa: E402
 from aalc_gym.envs.episode import draw_episodes  # noqa: E402
 from aalc_gym.envs.settings import EnvSettings  # noqa: E402
 
-BANK_SIZE = 256
-"""Episode set-ups in the bank the training episodes draw from (each drawn by the numpy env: ~30 ms each)."""
 OBS_EPSILON = 1e-8
 """VecNormalize's epsilon: added to the variances."""
 CLIP_REWARD = 10.0
@@ -453,9 +454,14 @@ def _seed_runner(runners: Runner, i: int) -> Runner:
 
 
 def train_seeds(config, seeds: list[int], folders: list[Path], progress: bool = True,
-                time_budget_s: float | None = None, bank_size: int = BANK_SIZE) -> list[dict[str, Any]]:
+                time_budget_s: float | None = None, bank_size: int | None = None,
+                after_eval: Callable[[int, np.ndarray], bool] | None = None) -> list[dict[str, Any]]:
     """Train ``config`` (``library: jax``) from each of ``seeds`` at once into the prepared and locked run folders
-    ``folders`` (one each; see the module docstring); returns each seed's final network (numpy)."""
+    ``folders`` (one each; see the module docstring); returns each seed's final network (numpy).
+
+    ``after_eval(steps, mean_rewards)``: called after each evaluation during training with the steps done and each
+    seed's mean episode reward (S,) on the held-out episodes; returning False stops the run, saved complete with
+    ``stopped_by: after_eval`` (e.g. a pruned trial of :mod:`agents.training.tune`)."""
     import gymnasium as gym
     import yaml
     from stable_baselines3.common.running_mean_std import RunningMeanStd  # noqa: F401  (the train extra)
@@ -520,7 +526,7 @@ def train_seeds(config, seeds: list[int], folders: list[Path], progress: bool = 
     evaluations: dict[str, list] = {"timesteps": [], "results": [], "ep_lengths": [], "train_seconds": []}
     log = ProgressLog("train", config.total_timesteps, "steps", show=progress,
                       seconds_left=None if time_budget_s is None else lambda: time_budget_s - clock())
-    stop, held, done, spent = StopOnSignal(), "", 0, False
+    stop, held, done, stopped_by = StopOnSignal(), "", 0, None
     status_common = {"total_timesteps": config.total_timesteps, "seeds_together": len(seeds),
                      "draw_seconds": round(draw_seconds, 3), "compile_seconds": round(compile_seconds, 3)}
     next_eval, next_checkpoint = config.eval_freq_steps, config.checkpoint_freq_steps
@@ -544,6 +550,8 @@ def train_seeds(config, seeds: list[int], folders: list[Path], progress: bool = 
                                  train_seconds=evaluations["train_seconds"])
                 costs = -totals.mean(1) / params.max_steps
                 held = (f"held-out cost {', '.join(f'{c:.3f}' for c in costs)}/step (at {done:,} steps)")
+                if after_eval is not None and not after_eval(done, totals.mean(1)):
+                    stopped_by = "after_eval"
             if done >= next_checkpoint:
                 next_checkpoint += config.checkpoint_freq_steps * -(
                     -(done - next_checkpoint + 1) // config.checkpoint_freq_steps)
@@ -557,19 +565,21 @@ def train_seeds(config, seeds: list[int], folders: list[Path], progress: bool = 
                                   train_seconds=seconds, **status_common)
                         replace_folder(tmp, checkpoint)
             log.update(min(done, config.total_timesteps), held)
-            if time_budget_s is not None and clock() >= time_budget_s:
-                spent = True
+            if stopped_by is None and time_budget_s is not None and clock() >= time_budget_s:
+                stopped_by = "time_budget"
+            if stopped_by is not None:
                 break
     seconds = clock()
-    budget_fields: dict[str, Any] = {} if time_budget_s is None else {
-        "time_budget_s": time_budget_s, **({"stopped_by": "time_budget"} if spent else {})}
+    stop_fields: dict[str, Any] = {} if time_budget_s is None else {"time_budget_s": time_budget_s}
+    if stopped_by is not None:
+        stop_fields["stopped_by"] = stopped_by
     status = "complete" if stop.signal is None else "interrupted"
     steps_per_episode = episode_steps(config)
     final = [_seed_runner(runners, i) for i in range(len(seeds))]
     for runner, folder in zip(final, folders, strict=True):
         save_seed(folder, config, runner, spaces_, status, timesteps=done, train_seconds=seconds,
                   loadavg_start=[round(x, 2) for x in load_start], loadavg_end=[round(x, 2) for x in os.getloadavg()],
-                  cpu=cpu_model(), cpu_cores=cores(), **status_common, **budget_fields)
+                  cpu=cpu_model(), cpu_cores=cores(), **status_common, **stop_fields)
         write_learning_curve(folder, steps_per_episode, "PPO")
     if stop.signal is not None:
         raise KeyboardInterrupt(f"interrupted by {signal.Signals(stop.signal).name}: {', '.join(map(str, folders))} "

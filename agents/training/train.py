@@ -31,7 +31,7 @@ import os
 import pickle
 import signal
 import sys
-from collections.abc import Iterator, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -248,10 +248,11 @@ def train(config: TrainConfig, seed: int, out: str | Path, progress: bool = True
 
 
 def train_jax(config: TrainConfig, seeds: list[int], outs: Sequence[str | Path], progress: bool = True,
-              overwrite: bool = False, time_budget_s: float | None = None) -> list[Path]:
+              overwrite: bool = False, time_budget_s: float | None = None,
+              after_eval: Callable[[int, np.ndarray], bool] | None = None) -> list[Path]:
     """Train ``config`` (``library: jax``) from each of ``seeds`` at once, vmapped (:mod:`agents.training.jax_ppo`),
     into the run folders ``outs`` (one per seed, each checked, created and locked as :func:`train` does); returns
-    them."""
+    them. ``after_eval(steps, mean_rewards)``: as :func:`~agents.training.jax_ppo.train_seeds`'s."""
     if len(set(seeds)) != len(seeds) or len(seeds) != len(outs):
         raise ValueError(f"one run folder per distinct seed: seeds {seeds}, {len(outs)} folders")
     if time_budget_s is not None:
@@ -260,7 +261,7 @@ def train_jax(config: TrainConfig, seeds: list[int], outs: Sequence[str | Path],
 
     with contextlib.ExitStack() as stack:
         folders = [stack.enter_context(writing(out, overwrite)) for out in outs]
-        train_seeds(config, seeds, folders, progress, time_budget_s)
+        train_seeds(config, seeds, folders, progress, time_budget_s, after_eval=after_eval)
         return folders
 
 

@@ -2,6 +2,7 @@
 
     python -m agents.training.tune --algo sac --trials 12 --time-budget 120 --out runs/tune_sac
     python -m agents.training.tune --config my.yaml --env-id aalc_gym/JeffBTrain-v1 --trials 20 --out runs/tune
+    python -m agents.training.tune --algo ppo --library jax --trials 40 --time-budget 30 --out runs/tune_ppo_jax
 
 Each trial trains the configuration (the shipped ``ALGO.yaml`` or ``--config``) with hyperparameters drawn by
 Optuna's TPE sampler from the algorithm's search space (:data:`SPACES`), for at most ``--time-budget`` seconds of
@@ -14,7 +15,9 @@ passive craft's on the same waves, averaged over the five Table 2 conditions, :d
 each from ``agents.runs.config.TUNE_SEED`` (never the comparison's seeds), on the configuration's plant. Passive is 1,
 lower is better. A trial whose held-out evaluation during training is worse than the median of the earlier
 trials' at the same step is pruned (Optuna's median rule, once :data:`PRUNE_AFTER` trials are complete and the
-trial is past ``--prune-warmup`` steps, by default :data:`WARMUP_SHARE` of its cap).
+trial is past ``--prune-warmup`` steps, by default :data:`WARMUP_SHARE` of its cap). With ``library: jax`` (or
+``--library jax``) each trial is the PPO compiled end to end on the JAX env (:mod:`agents.training.jax_ppo`), its
+compilation and episode draws inside its time budget, pruned on its own evaluations the same way.
 
 Into ``--out`` (new or empty) it writes ``trials/<k>/`` (each trial's run folder), ``trials.csv`` (every trial's
 state, relative cost, steps, seconds and hyperparameters), ``tuned.yaml`` (the configuration with the best
@@ -43,7 +46,7 @@ from ..common.files import check_output_folder, write_text
 from ..common.plants import plant_kwargs
 from ..controllers.controller import Passive
 from ..evaluation.rollouts import EPISODE_S, run_episodes, table2_conditions
-from ..runs.config import TUNE_SEED, TrainConfig, config_path
+from ..runs.config import LIBRARIES, TUNE_SEED, TrainConfig, config_path
 
 TRAIN_SEED = 10_000
 """Training seed of trial 0 (trial k: ``TRAIN_SEED + k``). Its training envs take ``seed + rank`` and its
@@ -153,7 +156,7 @@ def study(config: TrainConfig, out: Path, trials: int, time_budget_s: float, tim
 
     from ..controllers.policy import SB3Policy
     from ..runs.run_folder import read_status
-    from .train import train
+    from .train import train, train_jax
 
     space = SPACES[config.algo]
     objective = Objective(config.plant())
@@ -165,25 +168,33 @@ def study(config: TrainConfig, out: Path, trials: int, time_budget_s: float, tim
     result.enqueue_trial(starting_point(config, space))
 
     class Report(BaseCallback):
-        """Reports each held-out evaluation (mean cost per episode) to the trial; stops a pruned one."""
+        """Reports each held-out evaluation (mean cost per episode) to the trial; stops a pruned one. SB3's
+        evaluation calls it as a callback, the jitted PPO's as :meth:`evaluated`."""
 
         def __init__(self, trial):
             super().__init__()
             self.trial, self.pruned = trial, False
 
+        def evaluated(self, steps: int, mean_reward) -> bool:
+            self.trial.report(-float(np.mean(mean_reward)), steps)
+            self.pruned = self.trial.should_prune()
+            return not self.pruned
+
         def _on_step(self) -> bool:
             evaluation = self.parent  # SB3 sets it to the evaluation that calls this
             assert isinstance(evaluation, EvalCallback)
-            self.trial.report(-float(evaluation.last_mean_reward), self.num_timesteps)
-            self.pruned = self.trial.should_prune()
-            return not self.pruned
+            return self.evaluated(self.num_timesteps, evaluation.last_mean_reward)
 
     def run(trial) -> float:
         drawn = {**config.to_dict(), "total_timesteps": cap, **suggest(trial, space)}
         trial_config = TrainConfig.from_mapping(drawn, f"trial {trial.number}")
         folder, report = out / "trials" / str(trial.number), Report(trial)
-        train(trial_config, TRAIN_SEED + trial.number, folder, progress=False, time_budget_s=time_budget_s,
-              after_eval=report)
+        seed = TRAIN_SEED + trial.number
+        if trial_config.library == "jax":
+            train_jax(trial_config, [seed], [folder], progress=False, time_budget_s=time_budget_s,
+                      after_eval=report.evaluated)
+        else:
+            train(trial_config, seed, folder, progress=False, time_budget_s=time_budget_s, after_eval=report)
         status = read_status(folder) or {}
         trial.set_user_attr("timesteps", status.get("timesteps"))
         trial.set_user_attr("train_seconds", status.get("train_seconds"))
@@ -290,6 +301,8 @@ def main(argv: list[str] | None = None) -> int:
     source.add_argument("--algo", choices=sorted(SPACES), help="tune the shipped ALGO.yaml (default: ppo)")
     source.add_argument("--config", type=Path, help="tune this configuration (its algo one of --algo's)")
     parser.add_argument("--env-id", help="Gymnasium id to train on (default: the configuration's)")
+    parser.add_argument("--library", choices=LIBRARIES, help="who trains the trials (default: the configuration's; "
+                        "jax: PPO compiled end to end on the JAX env, a trial in seconds)")
     parser.add_argument("--trials", type=argument_number, default=12,
                         help="trials, the first the configuration as it stands")
     parser.add_argument("--time-budget", type=argument_number, default=120.0, help="wall time of training per trial, s")
@@ -313,7 +326,7 @@ def main(argv: list[str] | None = None) -> int:
         if not 0 < args.time_budget <= 30 * 24 * 3600:
             raise ValueError(f"--time-budget must be in (0, 2592000] s, got {args.time_budget!r}")
         path = args.config or config_path(args.algo or "ppo")
-        config = TrainConfig.from_yaml(path, env_id=args.env_id)
+        config = TrainConfig.from_yaml(path, env_id=args.env_id, library=args.library)
         TrainConfig.from_mapping({**config.to_dict(), "total_timesteps": args.timesteps or config.total_timesteps,
                                   **fields(starting_point(config, SPACES[config.algo]))}, path)  # the first trial
         check_output_folder(args.out)

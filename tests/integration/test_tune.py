@@ -79,6 +79,29 @@ def test_a_pruned_trial_stops_its_run(tmp_path):
     assert status["status"] == "complete" and 1024 <= status["timesteps"] < 8192
 
 
+def test_jax_trials_train_compiled_and_write_a_jax_configuration(tmp_path):
+    assert tune.main(["--config", str(small_config(tmp_path)), "--library", "jax", "--trials", "1",
+                      "--time-budget", "600", "--out", str(tmp_path / "out")]) == 0
+    rows = (tmp_path / "out" / "trials.csv").read_text().splitlines()
+    assert rows[1].startswith("0,COMPLETE,") and 0 < float(rows[1].split(",")[2]) < 2
+    status = read_status(tmp_path / "out" / "trials" / "0")
+    assert status["status"] == "complete" and status["timesteps"] >= SMALL["total_timesteps"]
+    assert "compile_seconds" in status  # trained by the jitted PPO
+    assert TrainConfig.from_yaml(tmp_path / "out" / "tuned.yaml").library == "jax"
+
+
+def test_a_pruned_jax_trial_stops_at_its_evaluation(tmp_path):
+    config = TrainConfig.from_yaml(small_config(tmp_path, total_timesteps=8192, library="jax"))
+    result = tune.study(config, tmp_path / "out", 1, 600.0, pruner=optuna.pruners.ThresholdPruner(upper=0.0),
+                        log=lambda line: None)
+    (trial,) = result.trials
+    assert trial.state == optuna.trial.TrialState.PRUNED
+    assert list(trial.intermediate_values) == [1024]  # its one evaluation
+    status = read_status(tmp_path / "out" / "trials" / "0")
+    assert status["status"] == "complete" and status["stopped_by"] == "after_eval"
+    assert status["timesteps"] == 1024
+
+
 def test_every_algorithm_has_a_search_space_holding_its_shipped_configuration():
     from agents.runs.config import ALGOS
 
