@@ -11,7 +11,7 @@ ROOT = Path(__file__).resolve().parents[1]
 RUNS = ROOT / "agents" / "benchmark"
 ALGORITHMS = ("ppo", "sac", "tqc", "crossq", "ppo_lstm", "dagger", "imitation_ppo", "ppo_tuned", "sac_tuned",
               "tqc_tuned", "crossq_tuned", "ppo_lstm_tuned", "ppo_heldin", "ppo_long", "tqc_tuned_long",
-              "sac_tuned_sbx", "tqc_tuned_sbx", "ppo_jax")
+              "sac_tuned_sbx", "tqc_tuned_sbx", "ppo_jax", "ppo_tuned_jax")
 """The learned entries: an algorithm's shipped configuration (``train.py --algo ALGO``) on the plant's training id;
 ``imitation_ppo``, DAgger of a classical design (:data:`leaderboard.DAGGER`; ``python -m
 agents.training.imitation``, into ``RUNS/<plant>/dagger_seed<k>``) then PPO from its policy

@@ -98,6 +98,9 @@ def test_entry_arguments_name_the_configuration_plant_and_budget():
     assert board.default_budget("tqc_tuned_sbx") == 300.0
     assert board.train_arguments("ppo_jax", "valve") == ["--algo", "ppo", "--env-id", "aalc_gym/JeffBValveRandom-v1",
                                                          "--library", "jax"]
+    assert board.train_arguments("ppo_tuned_jax", "ideal") == [
+        "--config", str(ROOT / "agents" / "tuned" / "ppo.yaml"), "--env-id", "aalc_gym/JeffBTrain-v1",
+        "--library", "jax"]
     assert board.train_arguments("ppo_long", "ideal")[-2:] == ["--timesteps", "7200000"]  # agents/ppo.yaml: 2.4M
     assert (board.default_budget("ppo"), board.default_budget("ppo_long")) == (300.0, 600.0)
     with pytest.raises(ValueError, match="ideal plant only|the ideal plant"):

@@ -1,0 +1,41 @@
+seed: 3
+algo: ppo
+env_id: aalc_gym/JeffBValveRandom-v1
+env_kwargs:
+  condition:
+  - design
+  - lcg_fwd_5pct
+  - overweight
+  max_duration_seconds: 30.0
+  history_steps: 10
+total_timesteps: 1200000
+n_envs: 16
+vec_env: batched
+torch_threads: 1
+learning_rate: 0.00035384535909065536
+lr_schedule: constant
+batch_size: 512
+gamma: 0.99
+net_arch:
+- 128
+- 128
+pi_net_arch: null
+activation: tanh
+norm_obs: true
+norm_reward: true
+clip_obs: 10.0
+eval_freq_steps: 100000
+n_eval_episodes: 8
+checkpoint_freq_steps: 250000
+n_steps: 256
+n_epochs: 10
+gae_lambda: 0.95
+clip_range: 0.3
+ent_coef: 0.0
+vf_coef: 0.5
+max_grad_norm: 0.5
+log_std_init: -0.44368649810029903
+use_sde: false
+sde_sample_freq: -1
+critic_warmup_steps: 0
+library: jax
