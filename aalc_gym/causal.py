@@ -19,6 +19,8 @@ noise of std ``probe_noise_m``.
 * :func:`law_cost`: J of a given law u_k = -K x_k - sum_j F_j y_{k-j} (state feedback plus an FIR filter of
   the probe, e.g. the probe LQR); :func:`law_transfer` its closed loop per frequency and :func:`realised_cost`
   its stationary cost step by step in one realisation of harmonic waves (the env's), for checks by simulation.
+* :func:`basis_law`: the best law of that form whose probe filter lies in a given basis (a finite history, a
+  filter bank): what an observation's features of the probe's record allow.
 * :func:`causal_optimum`: the optimal causal linear law whose wave information is the probe's record, u = Q(z) y
   (Q causal; the controller knows the model and its own commands, not the waves' part of the state), by
   Wiener-Hopf: with Z = G u + P v the cost outputs, M^* M = G^* G from the Riccati equation and
@@ -275,6 +277,30 @@ def law_cost(problem: Problem, state_gain: np.ndarray | None = None, probe_taps:
     z_v, z_n = law_transfer(problem, state_gain, probe_taps)
     noise = float(np.mean(np.sum(np.abs(z_n) ** 2, axis=(1, 2))))
     return mean_trace(z_v @ problem.waves @ adjoint(z_v)) + probe_noise_m**2 * noise
+
+
+def basis_law(problem: Problem, state_gain: np.ndarray | None, basis: np.ndarray,
+              probe_noise_m: float = 0.0) -> np.ndarray:
+    """The probe taps F = B C (p, n_u) of least :func:`law_cost` beside ``state_gain`` K whose filters lie in the
+    span of the columns of ``basis`` B (p, M): what a law reading the probe through M linear features of its
+    record (the last M samples: B = I; the memory's Laguerre filters,
+    :func:`aalc_gym.envs.memory.laguerre_impulses`) can do at best. J is quadratic in C (the closed loop's
+    outputs are affine in F), so C is one linear solve: with w = G (I + K (zI - phi)^-1 gamma)^-1 F(z) the
+    law's part of the outputs, J = J(F = 0) - 2 Re E[w^* Z_0 Phi_v,eta] + E[|w|^2 (Phi_eta,eta + noise^2)]."""
+    b = np.asarray(basis, float)
+    if b.ndim != 2 or not 1 <= b.shape[0] <= problem.theta.size:
+        raise ValueError(f"basis must be (p, M) with 1 <= p <= {problem.theta.size}, got shape {b.shape}")
+    n_u, n = problem.n_u, problem.theta.size
+    k = np.zeros((n_u, problem.n_x)) if state_gain is None else np.asarray(state_gain, float)
+    z0, _ = law_transfer(problem, k)
+    g, _ = problem.outputs()
+    loop = np.eye(n_u) + k @ problem.resolvent() @ problem.discrete.gamma
+    gl = g @ np.linalg.inv(loop)  # (N, 2 + n_u, n_u)
+    psi = (gl[:, :, None, :] * np.fft.fft(b, n=n, axis=0)[:, None, :, None]).reshape(n, g.shape[1], -1)
+    weight = problem.waves[:, -1, -1].real + probe_noise_m**2
+    hessian = np.einsum("noa,nob,n->ab", psi.conj(), psi, weight).real / n
+    linear = np.einsum("noa,no->a", psi.conj(), (z0 @ problem.waves[:, :, -1:])[:, :, 0]).real / n
+    return b @ np.linalg.solve(hessian, linear).reshape(b.shape[1], n_u)
 
 
 def realised_cost(transfer: np.ndarray, waves: np.ndarray, dt_s: float, omega_e_rad_s: np.ndarray,

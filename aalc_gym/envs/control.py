@@ -119,14 +119,15 @@ def control_model(setup: EpisodeSetup, settings: EnvSettings) -> ControlModel:
     episode length, command path and observation layout)."""
     dyn = setup.dynamics
     rows = output_matrix(dyn)
-    n, history_steps = dyn.actuators.n_compartments, settings.history_steps
+    n, history_steps, memory = dyn.actuators.n_compartments, settings.history_steps, settings.memory_channels
     commands = np.ones(n if settings.observes_command else 0)
-    history = np.repeat([1 / REL_BOW_SCALE_M, OUTPUT_SCALE[0, 0]], history_steps)
-    scale = np.concatenate([observation_scale(dyn), OUTPUT_SCALE[:, 0], [1 / REFERENCE_SPEED_KN], commands, history])
+    signals = [1 / REL_BOW_SCALE_M, OUTPUT_SCALE[0, 0]]  # eta_B (m) and a_B (m/s^2) in the history and memory
+    scale = np.concatenate([observation_scale(dyn), OUTPUT_SCALE[:, 0], [1 / REFERENCE_SPEED_KN], commands,
+                            np.repeat(signals, history_steps), np.repeat(signals, memory)])
     actuator = command_path(settings.valve_model, [dyn])  # the stepper's
     return ControlModel(dyn.discrete, dyn.model, setup.sea, rows, settings.weights, setup.passive_std,
                         setup.clearance_m, settings.max_steps,
-                        observation_index(n, history_steps, settings.observes_command), scale, actuator.lower,
+                        observation_index(n, history_steps, settings.observes_command, memory), scale, actuator.lower,
                         actuator.upper, float(actuator.slew_per_step[0]),
                         linearised=isinstance(settings.valve_model, NonlinearValve),
                         sensor_noise_scale=settings.sensor_noise_scale)

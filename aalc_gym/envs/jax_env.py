@@ -28,7 +28,7 @@ What is JAX and what is numpy:
   sensor bias and white noise, the state at the passive steady state; each step's command path (the ideal
   actuator's clip and rate limit, the linear vent valve's, the orifice valve's ETDRK4 integration through
   :func:`~aalc_gym.valves.orifice_step`, the numpy path's own function), the matrix product, the reward, the
-  sensed rows with their delay line, the history channels and the observation.
+  sensed rows with their delay line, the history channels, the memory's filters and the observation.
 
 The step is the arithmetic of :class:`~aalc_gym.envs.stepper.BatchStepper` written functionally;
 ``tests/integration/test_jax_env.py`` pins the two together over whole episodes of every id. Episodes never
@@ -58,6 +58,7 @@ from ..valves import NonlinearValves, orifice_step
 from .dynamics import command_path
 from .episode import EpisodeSetup, draw_episodes
 from .jeffb import env_spaces
+from .memory import laguerre_filters
 from .sensors import noise_std
 from .settings import EnvSettings
 from .stepper import N_WAVE_STATES, RECORD_CHANNELS, record_gain, step_matrices
@@ -137,12 +138,15 @@ class EnvParams:
     contact_penalty: Any
     valve_weights: Any = None  # (6,) ETDRK4 weights of the orifice valve, else None
     valve_rates: Any = None  # (3,) the action's and quadratic term's rates (1/s) and the decay e = exp(-dt / tau)
+    memory_matrix: Any = None  # (M, M) and (M,): the memory's step m = A m + b y (memory.laguerre_filters)
+    memory_gain: Any = None
     n_u: int = _static(2)
     max_steps: int = _static(1200)
     samples: int = _static(1200)
     components: int = _static(1)
     folded_bins: int = _static(0)
     history_steps: int = _static(0)
+    memory_channels: int = _static(0)
     delay_steps: int = _static(0)
     noisy: bool = _static(False)
     senses: bool = _static(False)
@@ -160,7 +164,8 @@ class EnvParams:
     @property
     def n_obs(self) -> int:
         """Size of the observation."""
-        return self.n_x + 3 + (self.n_u if self.observes_command else 0) + 2 * self.history_steps
+        return (self.n_x + 3 + (self.n_u if self.observes_command else 0)
+                + 2 * (self.history_steps + self.memory_channels))
 
 
 @_pytree
@@ -169,7 +174,8 @@ class EnvState:
     """One env's state: the working column z = [o, u] (the raw observation and the applied command), the episode's
     wave record (max_steps, 6) float32, the step k, the set-up's index in the bank, the command path's position
     (n,) and the orifice valves' dp / p_0 (n,), the sensed rows' delay line (d + 1, n_x + 2) and bias (n_x + 2,),
-    and the history (2, H): eta_B / s_ref and a_B / g, newest first."""
+    the history (2, H): eta_B / s_ref and a_B / g, newest first, and their memory (2, M) (None where H or M is 0:
+    a zero-size leaf would break ``lax.map``'s batches)."""
 
     z: Any
     record: Any
@@ -180,6 +186,7 @@ class EnvState:
     sensed: Any
     bias: Any
     history: Any
+    memory: Any
 
 
 def settings_of(env: str | EnvSettings | dict) -> EnvSettings:
@@ -249,6 +256,10 @@ def params_of(settings: EnvSettings, setups: list[EpisodeSetup]) -> EnvParams:
     slew = np.broadcast_to(path.slew_per_step, (len(setups),))
     real = jnp.zeros(()).dtype  # float32, or float64 with jax_enable_x64
     cast = lambda a: jnp.asarray(a, real)  # noqa: E731
+    memory: dict[str, Any] = {}
+    if settings.memory_channels:
+        matrix, gain = laguerre_filters(settings.memory_channels, settings.dt_s, settings.memory_time_constant_s)
+        memory = {"memory_matrix": cast(matrix), "memory_gain": cast(gain)}
     bank = Bank(cast(steps), cast(outputs), cast(scales), cast([s.speed_kn / REFERENCE_SPEED_KN for s in setups]),
                 cast(reward.output[0]), cast(reward.output[1]),
                 cast([s.clearance_m * OUTPUT_SCALE[1, 0] for s in setups]),
@@ -263,7 +274,8 @@ def params_of(settings: EnvSettings, setups: list[EpisodeSetup]) -> EnvParams:
                  "nonlinear": True, "n_substeps": n_substeps, "valve_gain": path.valve.gain_ratio}
     return EnvParams(bank, cast(reward.effort[0]), cast(reward.contact), n_u=n_u, max_steps=settings.max_steps,
                      samples=samples, components=size, folded_bins=n_bins - first_folded,
-                     history_steps=settings.history_steps,
+                     history_steps=settings.history_steps, memory_channels=settings.memory_channels,
+                     **memory,
                      delay_steps=settings.sensor_delay_steps,
                      noisy=settings.sensor_noise_scale > 0, senses=settings.senses,
                      observes_command=settings.observes_command, lower=float(path.lower[0]),
@@ -332,11 +344,14 @@ def start(params: EnvParams, index, record, initial, normals) -> tuple[Any, EnvS
     bias = normals[0] * s.bias if params.noisy else jnp.zeros(n_x + 2, real)
     state = EnvState(z, record, jnp.zeros((), jnp.int32), index, zeros, zeros,
                      jnp.zeros((params.delay_steps + 1, n_x + 2), real), bias,
-                     jnp.zeros((2, params.history_steps), real))
+                     None, None)
     now = _sensed_now(params, s, state, normals[1])
     state = dataclasses.replace(state, sensed=jnp.broadcast_to(now, state.sensed.shape))
     sample = _sample(params, s, state)
-    state = dataclasses.replace(state, history=jnp.broadcast_to(sample[:, None], state.history.shape))
+    if params.history_steps:
+        state = dataclasses.replace(state, history=jnp.broadcast_to(sample[:, None], (2, params.history_steps)))
+    if params.memory_channels:  # the filters start empty
+        state = dataclasses.replace(state, memory=sample[:, None] * params.memory_gain)
     return _observation(params, state), state
 
 
@@ -398,6 +413,9 @@ def advance(params: EnvParams, state: EnvState, action, normals) -> tuple[Any, E
     if params.history_steps:
         history = jnp.concatenate([_sample(params, s, state)[:, None], state.history[:, :-1]], axis=1)
         state = dataclasses.replace(state, history=history)
+    if params.memory_channels:
+        memory = state.memory @ params.memory_matrix.T + _sample(params, s, state)[:, None] * params.memory_gain
+        state = dataclasses.replace(state, memory=memory)
     return _observation(params, state), state, reward, contact
 
 
@@ -422,12 +440,15 @@ def _sample(params: EnvParams, s: Bank, state: EnvState):
 
 
 def _observation(params: EnvParams, state: EnvState):
-    """(n_obs,) float32: the scaled measurements, the speed, the command path's position, the history; clipped."""
+    """(n_obs,) float32: the scaled measurements, the speed, the command path's position, the history, the memory;
+    clipped."""
     parts = [_measured(params, state), state.z[params.n_x + 2 : params.n_x + 3]]
     if params.observes_command:
         parts.append(state.position)
     if params.history_steps:
         parts.append(state.history.reshape(-1))
+    if params.memory_channels:
+        parts.append(state.memory.reshape(-1))
     obs = jnp.concatenate(parts).astype(jnp.float32)
     return jnp.clip(obs, -OBS_BOUND, OBS_BOUND)
 

@@ -64,9 +64,9 @@ class JeffBEnv(gym.Env):
 
     ## Observation Space
 
-    `Box(-10, 10, (n_compartments + 7 + n_c + 2 history_steps,), float32)`: what a ride-control system measures,
-    each divided by a fixed scale and clipped to [-10, 10]. Signs: heave and accelerations positive down,
-    pitch bow-up, wave elevation up.
+    `Box(-10, 10, (n_compartments + 7 + n_c + 2 history_steps + 2 memory_channels,), float32)`: what a
+    ride-control system measures, each divided by a fixed scale and clipped to [-10, 10]. Signs: heave and
+    accelerations positive down, pitch bow-up, wave elevation up.
 
     | Num | Observation | Unit | Scale | Min | Max |
     |-----|-------------|------|-------|-----|-----|
@@ -81,6 +81,8 @@ class JeffBEnv(gym.Env):
     | 7+n .. 6+n+n_c | vent valve position `command_i` (n_c = n with `observe_command`, else 0) | action | 1 | -1 | 1 |
     | 7+n+n_c .. 6+n+n_c+H | bow wave elevation eta_B at steps k, k-1, .., k-H+1 | m | 1.0 | -10 | 10 |
     | 7+n+n_c+H .. 6+n+n_c+2H | bow vertical acceleration a_B at steps k, k-1, .., k-H+1 | m/s^2 | g | -10 | 10 |
+    | 7+n+n_c+2H .. 6+n+n_c+2H+M | memory of eta_B: its Laguerre filters 1..M `wave_memory_m` | m | 1.0 | -10 | 10 |
+    | 7+n+n_c+2H+M .. 6+n+n_c+2H+2M | memory of a_B: its Laguerre filters 1..M `accel_memory_m` | m/s^2 | g | -10 | 10 |
 
     A vent valve's slew limit makes its position a state: the observation carries it (the linear valve's
     applied command, the orifice valve's position), so that it stays Markov; the orifice valve's pressure is
@@ -91,7 +93,10 @@ class JeffBEnv(gym.Env):
     The history (`history_steps` H, default 0: none) is what a ride-control computer keeps of its sensors:
     the wave elevation at the bow is the probe's relative bow motion minus the inertial unit's bow motion,
     eta_B = s - (h - x_B theta), and the bow acceleration is the accelerometer's; the newest sample (k) comes
-    first. Before the first step the history holds the reset's samples.
+    first. Before the first step the history holds the reset's samples. The memory (`memory_channels` M,
+    default 0: none) keeps the same two signals' record far back in M numbers each: the outputs of M discrete
+    Laguerre filters of time constant `memory_time_constant_s` (:mod:`aalc_gym.envs.memory`; 16 at 0.3 s reach
+    about 10 s back), which start empty at the reset.
 
     ## Rewards
 
@@ -156,6 +161,8 @@ class JeffBEnv(gym.Env):
     * `condition`: Table 2 loading condition (`design`, `lcg_fwd_5pct`, `overweight`) or a tuple.
     * `spectrum`: `bretschneider` or `jonswap`.
     * `history_steps`: samples of bow wave elevation and acceleration history in the observation (0 = none).
+    * `memory_channels`: Laguerre filters of each of those two signals in the observation (0-64, 0 = none);
+      `memory_time_constant_s`: their time constant tau (0.01-60 s, default 0.5).
     * `n_compartments` (2 = fore and aft pairs, the default; 4; 1), `max_pressure_ratio` (dp_max / p_0,
       (0, 1]), `actuator_time_constant_s` (0.001-10 s), `rate_limit_pa_s` (limit on the command's rate of
       change, > 0; inf = none).
@@ -391,5 +398,5 @@ class JeffBEnv(gym.Env):
 def env_spaces(settings: EnvSettings) -> tuple[spaces.Box, spaces.Box]:
     """The action and observation spaces of an env with ``settings``."""
     n = settings.n_compartments
-    n_obs = n + 7 + (n if settings.observes_command else 0) + 2 * settings.history_steps
+    n_obs = n + 7 + (n if settings.observes_command else 0) + 2 * (settings.history_steps + settings.memory_channels)
     return spaces.Box(-1.0, 1.0, (n,), np.float32), spaces.Box(-OBS_BOUND, OBS_BOUND, (n_obs,), np.float32)

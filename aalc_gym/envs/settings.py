@@ -22,6 +22,7 @@ from ..validation import integer, one_of, real
 from ..valves import LinearValve, NonlinearValve
 from ..waves import SPECTRA
 from . import bounds
+from .memory import MAX_MEMORY_CHANNELS, MEMORY_TIME_CONSTANT_RANGE_S
 from .sensors import MAX_DELAY_STEPS, MAX_NOISE_SCALE
 from .task import RewardWeights
 
@@ -65,6 +66,8 @@ class EnvSettings:
     contact_penalty: float = 1.0
     trough_depth_ratio: float = 0.5
     history_steps: int = 0
+    memory_channels: int = 0
+    memory_time_constant_s: float = 0.5
     model_error_band: float = 0.0
     sensor_noise_scale: float = 0.0
     sensor_delay_steps: int = 0
@@ -95,6 +98,9 @@ class EnvSettings:
             **dict(zip(("accel_weight", "motion_weight", "effort_weight", "contact_penalty"), weights, strict=True)),
             "trough_depth_ratio": real("trough_depth_ratio", self.trough_depth_ratio, 0.0, 1.0),
             "history_steps": integer("history_steps", self.history_steps, 0, MAX_HISTORY_STEPS),
+            "memory_channels": integer("memory_channels", self.memory_channels, 0, MAX_MEMORY_CHANNELS),
+            "memory_time_constant_s": real("memory_time_constant_s", self.memory_time_constant_s,
+                                           *MEMORY_TIME_CONSTANT_RANGE_S, unit="s"),
             "model_error_band": real("model_error_band", self.model_error_band, *bounds.MODEL_ERROR_BAND_RANGE),
             "sensor_noise_scale": real("sensor_noise_scale", self.sensor_noise_scale, 0.0, MAX_NOISE_SCALE),
             "sensor_delay_steps": integer("sensor_delay_steps", self.sensor_delay_steps, 0, MAX_DELAY_STEPS),

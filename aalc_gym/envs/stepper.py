@@ -18,8 +18,10 @@ the batch (one per craft if their dynamics differ) and the waves' part of the ne
 The record r, synthesised at the start of the episodes, holds one column per craft, as does every array,
 so that all other operations run along contiguous rows. With a sensor history (``history_steps`` H > 0) the
 observation adds the last H samples of the probe's wave elevation eta_B = s - (h - x_B theta) and of the bow
-acceleration, kept in a shift register. The action reaches u through the actuator's command path
-(:class:`~aalc_gym.actuators.IdealActuator`: clipped to [-1, 1], then rate-limited; or a vent valve of
+acceleration, kept in a shift register; with a memory (``memory_channels`` M > 0) the outputs of M Laguerre
+filters of each (:mod:`aalc_gym.envs.memory`), updated by one (M, M) product per step. The action reaches u
+through the actuator's command path (:class:`~aalc_gym.actuators.IdealActuator`: clipped to [-1, 1], then
+rate-limited; or a vent valve of
 :mod:`aalc_gym.valves`, whose positions the observation then carries after the speed). With sensor realism
 (:mod:`aalc_gym.envs.sensors`) the observed rows of h .. s are sensed copies (bias, white noise, delay) kept
 beside the true ones, which alone drive the dynamics, the reward and the info.
@@ -42,6 +44,7 @@ from ..batch_setup import size_chunks
 from ..realisations import SpectralRows, spectral_rows, synthesise, synthesise_rows
 from .dynamics import CraftDynamics, command_path
 from .episode import Episode, EpisodeSetup, SetupBank
+from .memory import laguerre_filters
 from .sensors import noise_std
 from .task import (
     HEAVE_RATE_SCALE_M_S,
@@ -147,6 +150,10 @@ class BatchStepper:
         self._record = np.empty((self.max_steps, RECORD_CHANNELS, self.n), dtype)  # r_k, k = 0..max_steps - 1
         self._columns = [np.zeros((self.n_obs + self.n_u, self.n)) for _ in range(2)]  # z_k and z_{k+1}, in turn
         self._history = np.zeros((2, self.history_steps, self.n))  # eta_B / s_ref, a_B / g; newest first
+        self.memory_channels = settings.memory_channels
+        self._memory = np.zeros((2, self.memory_channels, self.n))  # their Laguerre filters' outputs
+        self._memory_step = laguerre_filters(self.memory_channels, self.dt_s, settings.memory_time_constant_s)
+        self._sample = np.zeros((2, self.n))  # the history's and memory's sample now
         n_measured = self.n_x + 2
         self._sensed = np.zeros((self._delay_steps + 1, n_measured, self.n))  # ring of the sensed rows
         self._measured = self._sensed[0]  # the rows observed now (delayed)
@@ -234,6 +241,9 @@ class BatchStepper:
         if self.history_steps:  # before the first step the history holds the first samples
             self._sense(self._history[:, 0])
             self._history[:, 1:] = self._history[:, :1]
+        if self.memory_channels:  # the filters start empty
+            self._sense(self._sample)
+            np.multiply(self._memory_step[1][None, :, None], self._sample[:, None], out=self._memory)
 
     def _synthesise_each(self, episodes: list[Episode]) -> np.ndarray:
         """Write the records of episodes of irregular seas with set-ups of their own, synthesised together in
@@ -345,7 +355,17 @@ class BatchStepper:
         if self.history_steps:
             self._history[:, 1:] = self._history[:, :-1]
             self._sense(self._history[:, 0])
+        if self.memory_channels:
+            self._update_memory()
         return outputs, self._reward.effort.dot(u * u)
+
+    def _update_memory(self) -> None:
+        """One step of the memory's filters on this step's sample: m = A m + b y, for both signals."""
+        matrix, gain = self._memory_step
+        self._sense(self._sample)
+        memory = np.matmul(matrix, self._memory)  # (2, M, N)
+        memory += gain[None, :, None] * self._sample[:, None]
+        self._memory = memory
 
     def _reward_of(self, a_b: Any, s: Any, effort: Any) -> tuple[Any, Any]:
         """The reward and the contact flag from the outputs a_B / g and s / s_ref and the effort: rows (N,) of
@@ -400,14 +420,16 @@ class BatchStepper:
         out[1] = o[self.n_x]
 
     def observation(self) -> np.ndarray:
-        """(N, n + 7 + n_c + 2 H) float32: the scaled, clipped measurements, then with a vent valve its n_c = n
-        positions (see the env's manual); a transposed view of a fresh (n + 7 + n_c + 2 H, N) array, so that its
-        making stays row-wise."""
+        """(N, n + 7 + n_c + 2 H + 2 M) float32: the scaled, clipped measurements, then with a vent valve its
+        n_c = n positions, the history and the memory (see the env's manual); a transposed view of a fresh
+        (n_obs, N) array, so that its making stays row-wise."""
         parts = [self._measured, self._raw_observation[self.n_x + 2 :]] if self._senses else [self._raw_observation]
         if self._observes_command:
             parts.append(self.actuator.position)
         if self.history_steps:
             parts.append(self._history.reshape(-1, self.n))
+        if self.memory_channels:
+            parts.append(self._memory.reshape(-1, self.n))
         obs = (np.concatenate(parts) if len(parts) > 1 else parts[0]).astype(np.float32)
         return clip(obs, -OBS_BOUND, OBS_BOUND).T
 

@@ -71,16 +71,20 @@ class RewardWeights:
         return self.accel / total, self.motion / total
 
 
-def observation_index(n_compartments: int, history_steps: int = 0, commands: bool = False) -> dict[str, int]:
+def observation_index(n_compartments: int, history_steps: int = 0, commands: bool = False,
+                      memory_channels: int = 0) -> dict[str, int]:
     """Index of each observation channel by name; with ``commands`` (a vent valve) the valve positions
     ``command_1``.. follow the speed; the history's samples j steps ago are ``wave_elevation_j`` and
-    ``bow_accel_j``, j = 0..history_steps-1."""
+    ``bow_accel_j``, j = 0..history_steps-1; the memory's channels (:mod:`aalc_gym.envs.memory`) are
+    ``wave_memory_m`` and ``accel_memory_m``, m = 0..memory_channels-1."""
     names = ["heave", "pitch", "heave_rate", "pitch_rate"]
     names += [f"pressure_{i + 1}" for i in range(n_compartments)]
     names += ["bow_accel", "rel_bow_motion", "speed"]
     names += [f"command_{i + 1}" for i in range(n_compartments if commands else 0)]
     names += [f"wave_elevation_{j}" for j in range(history_steps)]
     names += [f"bow_accel_{j}" for j in range(history_steps)]
+    names += [f"wave_memory_{m}" for m in range(memory_channels)]
+    names += [f"accel_memory_{m}" for m in range(memory_channels)]
     return {name: i for i, name in enumerate(names)}
 
 

@@ -19,7 +19,7 @@ PRETRAINED_IMITATION_PPO_DIR = Path(__file__).parents[1] / "pretrained_imitation
 """The shipped model-informed policy: PPO started from the imitated probe LQR (``python -m agents.training.imitation``,
 then ``train.py --config agents/finetune.yaml --init-from``), the run folder without checkpoints."""
 
-LAYOUT_KWARGS = ("n_compartments", "history_steps", "observe_command")
+LAYOUT_KWARGS = ("n_compartments", "history_steps", "observe_command", "memory_channels", "memory_time_constant_s")
 """The env arguments that shape the observation and action: a policy runs in an env made with its run's."""
 
 

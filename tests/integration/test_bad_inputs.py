@@ -132,6 +132,7 @@ PLANT_KWARGS = {  # name: (the actuator it applies to, below the range, above it
     "valve_open_area_ratio": ("nonlinear", 1.9, 4.1),
     "model_error_band": ("ideal", -0.1, 0.5),
     "sensor_noise_scale": ("ideal", -0.1, 11.0),
+    "memory_time_constant_s": ("ideal", 0.005, 61.0),
 }
 for name, (actuator, low, high) in PLANT_KWARGS.items():
     for label, value, error in [("NaN", math.nan, ValueError), ("bool", True, TypeError), ("str", "1", TypeError),
@@ -159,13 +160,17 @@ for label, kwargs, error, names in [
     ("sensor_delay_steps=21", {"sensor_delay_steps": 21}, ValueError, "sensor_delay_steps"),
     ("sensor_delay_steps=1.5", {"sensor_delay_steps": 1.5}, TypeError, "sensor_delay_steps"),
     ("sensor_delay_steps=True", {"sensor_delay_steps": True}, TypeError, "sensor_delay_steps"),
+    ("memory_channels=-1", {"memory_channels": -1}, ValueError, "memory_channels"),
+    ("memory_channels=65", {"memory_channels": 65}, ValueError, "memory_channels"),
+    ("memory_channels=2.0", {"memory_channels": 2.0}, TypeError, "memory_channels"),
+    ("memory_channels=True", {"memory_channels": True}, TypeError, "memory_channels"),
     ("observe_command=1", {"observe_command": 1}, TypeError, "observe_command"),
     ("observe_command='auto'", {"actuator": "linear", "observe_command": "auto"}, TypeError, "observe_command"),
 ]:
     case("env argument", label, lambda tmp, kw=kwargs: JeffBEnv(**kw), error, names)
 
 for name in ("speed_kn", "dt_s", "max_duration_seconds", "accel_weight", "n_compartments", "history_steps",
-             "sensor_delay_steps", "rate_limit_pa_s", "sea_state"):
+             "memory_channels", "sensor_delay_steps", "rate_limit_pa_s", "sea_state"):
     case("env argument", f"{name}=10**400", lambda tmp, n=name: JeffBEnv(**{n: BIG}), ValueError, name)
 case("env argument", "speed_kn=(30, 10**400)", lambda tmp: JeffBEnv(speed_kn=(30.0, BIG)), ValueError, "speed_kn[1]")
 case("env argument", "valve_slew_per_s=10**400 (actuator='linear')",

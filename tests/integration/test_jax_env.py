@@ -19,12 +19,13 @@ N_ENVS = 3
 
 CASES = [(env_id, {}) for env_id in ENV_IDS] + [
     # what no id has: a sensor delay, the slow orifice valve with a drawn craft, a rate-limited ideal actuator on
-    # four compartments observing its command
+    # four compartments observing its command, the memory's filters (of sensed and of exact signals)
     ("aalc_gym/JeffBValveNonlinear-v1", {"valve": "slow", "speed_kn": (30.0, 45.0), "model_error_band": 0.3,
                                          "sensor_noise_scale": 2.0, "sensor_delay_steps": 3, "history_steps": 4,
-                                         "max_duration_seconds": 20.0}),
+                                         "memory_channels": 6, "max_duration_seconds": 20.0}),
     ("aalc_gym/JeffB-v1", {"n_compartments": 4, "rate_limit_pa_s": 20_000.0, "observe_command": True,
-                           "sensor_delay_steps": 2, "max_duration_seconds": 20.0}),
+                           "sensor_delay_steps": 2, "memory_channels": 3, "memory_time_constant_s": 2.0,
+                           "max_duration_seconds": 20.0}),
 ]
 CASE_IDS = [env_id.split("/")[1] + ("+" if kwargs else "") for env_id, kwargs in CASES]
 FAST = {"float64": ("JeffBTrain-v1", "JeffBValveNonlinear-v1+", "JeffB-v1+"), "float32": ("JeffBTrain-v1",)}
@@ -167,8 +168,9 @@ def test_the_numpy_path_does_not_import_jax():
     assert out.strip() == "False"
 
 
-def test_reset_batch_is_the_vmapped_reset():
-    params = jax_env.make_params("aalc_gym/JeffBTrain-v1", bank_size=4)
+@pytest.mark.parametrize("env_id", ["aalc_gym/JeffBTrain-v1", "aalc_gym/JeffB-v1"])  # with a history, without
+def test_reset_batch_is_the_vmapped_reset(env_id):
+    params = jax_env.make_params(env_id, bank_size=4)
     keys = jax.random.split(jax.random.key(1), 5)
     vmapped = jax.jit(jax.vmap(jax_env.reset, (0, None)))(keys, params)
     batched = jax.jit(lambda k: jax_env.reset_batch(k, params, batch_size=2))(keys)
