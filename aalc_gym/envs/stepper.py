@@ -151,9 +151,10 @@ class BatchStepper:
         self._columns = [np.zeros((self.n_obs + self.n_u, self.n)) for _ in range(2)]  # z_k and z_{k+1}, in turn
         self._history = np.zeros((2, self.history_steps, self.n))  # eta_B / s_ref, a_B / g; newest first
         self.memory_channels = settings.memory_channels
-        self._memory = np.zeros((2, self.memory_channels, self.n))  # their Laguerre filters' outputs
-        self._memory_step = laguerre_filters(self.memory_channels, self.dt_s, settings.memory_time_constant_s)
-        self._sample = np.zeros((2, self.n))  # the history's and memory's sample now
+        matrix, gain = laguerre_filters(self.memory_channels, self.dt_s, settings.memory_time_constant_s)
+        self._memory_step = np.hstack([matrix, gain[:, None]])  # [A, b]: m_k = [A, b] [m_{k-1}; y_k]
+        # [m; y] per signal in two buffers used in turn: a step is one product from one into the other
+        self._memories = [np.zeros((2, self.memory_channels + 1, self.n)) for _ in range(2)]
         n_measured = self.n_x + 2
         self._sensed = np.zeros((self._delay_steps + 1, n_measured, self.n))  # ring of the sensed rows
         self._measured = self._sensed[0]  # the rows observed now (delayed)
@@ -167,7 +168,8 @@ class BatchStepper:
     @property
     def nbytes(self) -> int:
         """Memory of the per-episode arrays (wave record, state, per-craft constants), bytes."""
-        arrays = [a for a in vars(self).values() if isinstance(a, np.ndarray)] + self._columns + [self.actuator.applied]
+        arrays = [a for a in vars(self).values() if isinstance(a, np.ndarray)] + self._columns + self._memories
+        arrays.append(self.actuator.applied)
         return sum(a.nbytes for a in arrays)
 
     def start(self, episodes: list[Episode]) -> None:
@@ -242,8 +244,8 @@ class BatchStepper:
             self._sense(self._history[:, 0])
             self._history[:, 1:] = self._history[:, :1]
         if self.memory_channels:  # the filters start empty
-            self._sense(self._sample)
-            np.multiply(self._memory_step[1][None, :, None], self._sample[:, None], out=self._memory)
+            self._memories[1][:] = 0.0
+            self._update_memory()
 
     def _synthesise_each(self, episodes: list[Episode]) -> np.ndarray:
         """Write the records of episodes of irregular seas with set-ups of their own, synthesised together in
@@ -361,11 +363,10 @@ class BatchStepper:
 
     def _update_memory(self) -> None:
         """One step of the memory's filters on this step's sample: m = A m + b y, for both signals."""
-        matrix, gain = self._memory_step
-        self._sense(self._sample)
-        memory = np.matmul(matrix, self._memory)  # (2, M, N)
-        memory += gain[None, :, None] * self._sample[:, None]
-        self._memory = memory
+        last, now = self._memories[1], self._memories[0]
+        self._sense(last[:, -1])
+        np.matmul(self._memory_step, last, out=now[:, :-1])
+        self._memories.reverse()
 
     def _reward_of(self, a_b: Any, s: Any, effort: Any) -> tuple[Any, Any]:
         """The reward and the contact flag from the outputs a_B / g and s / s_ref and the effort: rows (N,) of
@@ -429,7 +430,7 @@ class BatchStepper:
         if self.history_steps:
             parts.append(self._history.reshape(-1, self.n))
         if self.memory_channels:
-            parts.append(self._memory.reshape(-1, self.n))
+            parts += list(self._memories[1][:, :-1])  # the memory now
         obs = (np.concatenate(parts) if len(parts) > 1 else parts[0]).astype(np.float32)
         return clip(obs, -OBS_BOUND, OBS_BOUND).T
 
