@@ -58,7 +58,7 @@ from ..valves import NonlinearValves, orifice_step
 from .dynamics import command_path
 from .episode import EpisodeSetup, draw_episodes
 from .jeffb import env_spaces
-from .memory import laguerre_filters
+from .memory import memory_step
 from .sensors import noise_std
 from .settings import EnvSettings
 from .stepper import N_WAVE_STATES, RECORD_CHANNELS, record_gain, step_matrices
@@ -138,8 +138,7 @@ class EnvParams:
     contact_penalty: Any
     valve_weights: Any = None  # (6,) ETDRK4 weights of the orifice valve, else None
     valve_rates: Any = None  # (3,) the action's and quadratic term's rates (1/s) and the decay e = exp(-dt / tau)
-    memory_matrix: Any = None  # (M, M) and (M,): the memory's step m = A m + b y (memory.laguerre_filters)
-    memory_gain: Any = None
+    memory_step: Any = None  # (M, M + 1): the memory's step m = [A, b] [m; y] (memory.memory_step), else None
     n_u: int = _static(2)
     max_steps: int = _static(1200)
     samples: int = _static(1200)
@@ -256,10 +255,8 @@ def params_of(settings: EnvSettings, setups: list[EpisodeSetup]) -> EnvParams:
     slew = np.broadcast_to(path.slew_per_step, (len(setups),))
     real = jnp.zeros(()).dtype  # float32, or float64 with jax_enable_x64
     cast = lambda a: jnp.asarray(a, real)  # noqa: E731
-    memory: dict[str, Any] = {}
-    if settings.memory_channels:
-        matrix, gain = laguerre_filters(settings.memory_channels, settings.dt_s, settings.memory_time_constant_s)
-        memory = {"memory_matrix": cast(matrix), "memory_gain": cast(gain)}
+    channels = settings.memory_channels
+    step = cast(memory_step(channels, settings.dt_s, settings.memory_time_constant_s)) if channels else None
     bank = Bank(cast(steps), cast(outputs), cast(scales), cast([s.speed_kn / REFERENCE_SPEED_KN for s in setups]),
                 cast(reward.output[0]), cast(reward.output[1]),
                 cast([s.clearance_m * OUTPUT_SCALE[1, 0] for s in setups]),
@@ -275,7 +272,7 @@ def params_of(settings: EnvSettings, setups: list[EpisodeSetup]) -> EnvParams:
     return EnvParams(bank, cast(reward.effort[0]), cast(reward.contact), n_u=n_u, max_steps=settings.max_steps,
                      samples=samples, components=size, folded_bins=n_bins - first_folded,
                      history_steps=settings.history_steps, memory_channels=settings.memory_channels,
-                     **memory,
+                     memory_step=step,
                      delay_steps=settings.sensor_delay_steps,
                      noisy=settings.sensor_noise_scale > 0, senses=settings.senses,
                      observes_command=settings.observes_command, lower=float(path.lower[0]),
@@ -351,7 +348,7 @@ def start(params: EnvParams, index, record, initial, normals) -> tuple[Any, EnvS
     if params.history_steps:
         state = dataclasses.replace(state, history=jnp.broadcast_to(sample[:, None], (2, params.history_steps)))
     if params.memory_channels:  # the filters start empty
-        state = dataclasses.replace(state, memory=sample[:, None] * params.memory_gain)
+        state = dataclasses.replace(state, memory=sample[:, None] * params.memory_step[:, -1])
     return _observation(params, state), state
 
 
@@ -414,8 +411,8 @@ def advance(params: EnvParams, state: EnvState, action, normals) -> tuple[Any, E
         history = jnp.concatenate([_sample(params, s, state)[:, None], state.history[:, :-1]], axis=1)
         state = dataclasses.replace(state, history=history)
     if params.memory_channels:
-        memory = state.memory @ params.memory_matrix.T + _sample(params, s, state)[:, None] * params.memory_gain
-        state = dataclasses.replace(state, memory=memory)
+        last = jnp.concatenate([state.memory, _sample(params, s, state)[:, None]], axis=1)  # [m; y] per signal
+        state = dataclasses.replace(state, memory=last @ params.memory_step.T)
     return _observation(params, state), state, reward, contact
 
 

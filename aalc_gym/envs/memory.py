@@ -9,9 +9,9 @@ M numbers per signal instead: the outputs of the discrete Laguerre network of po
 whose impulse responses are orthonormal and span, as M grows, every stable causal filter: the memory is the
 coordinates of the record in that basis. The last of M channels has 97-98% of its energy within
 M (1 + a) / (1 - a) steps, about 2 M tau (16 channels at tau 0.475 s and dt 0.05 s: 15 s).
-Each step is the linear update m_{k} = A m_{k-1} + b y_k of :func:`laguerre_filters`, the same matrices in the
-numpy and JAX steps. The filters start empty: at a reset the memory holds b y_0 (the samples before the
-episode count as zero).
+Each step is the linear update m_k = A m_{k-1} + b y_k of :func:`laguerre_filters`, taken by the numpy and JAX
+steps alike as one product with :func:`memory_step`. The filters start empty: at a reset the memory holds b y_0
+(the samples before the episode count as zero).
 """
 
 from __future__ import annotations
@@ -41,6 +41,13 @@ def laguerre_filters(channels: int, dt_s: float, time_constant_s: float) -> tupl
             matrix[m, m - 1] += 1.0
             gain[m] = -a * gain[m - 1]
     return matrix, gain
+
+
+def memory_step(channels: int, dt_s: float, time_constant_s: float) -> np.ndarray:
+    """[A, b] (M, M + 1) of :func:`laguerre_filters`: the step as one product, m_k = [A, b] [m_{k-1}; y_k], as
+    both backends take it."""
+    matrix, gain = laguerre_filters(channels, dt_s, time_constant_s)
+    return np.hstack([matrix, gain[:, None]])
 
 
 def laguerre_impulses(channels: int, dt_s: float, time_constant_s: float, steps: int) -> np.ndarray:

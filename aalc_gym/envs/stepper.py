@@ -44,7 +44,7 @@ from ..batch_setup import size_chunks
 from ..realisations import SpectralRows, spectral_rows, synthesise, synthesise_rows
 from .dynamics import CraftDynamics, command_path
 from .episode import Episode, EpisodeSetup, SetupBank
-from .memory import laguerre_filters
+from .memory import memory_step
 from .sensors import noise_std
 from .task import (
     HEAVE_RATE_SCALE_M_S,
@@ -151,8 +151,7 @@ class BatchStepper:
         self._columns = [np.zeros((self.n_obs + self.n_u, self.n)) for _ in range(2)]  # z_k and z_{k+1}, in turn
         self._history = np.zeros((2, self.history_steps, self.n))  # eta_B / s_ref, a_B / g; newest first
         self.memory_channels = settings.memory_channels
-        matrix, gain = laguerre_filters(self.memory_channels, self.dt_s, settings.memory_time_constant_s)
-        self._memory_step = np.hstack([matrix, gain[:, None]])  # [A, b]: m_k = [A, b] [m_{k-1}; y_k]
+        self._memory_step = memory_step(self.memory_channels, self.dt_s, settings.memory_time_constant_s)
         # [m; y] per signal in two buffers used in turn: a step is one product from one into the other
         self._memories = [np.zeros((2, self.memory_channels + 1, self.n)) for _ in range(2)]
         n_measured = self.n_x + 2
