@@ -44,8 +44,8 @@ def laguerre_filters(channels: int, dt_s: float, time_constant_s: float) -> tupl
 
 
 def memory_step(channels: int, dt_s: float, time_constant_s: float) -> np.ndarray:
-    """[A, b] (M, M + 1) of :func:`laguerre_filters`: the step as one product, m_k = [A, b] [m_{k-1}; y_k], as
-    both backends take it."""
+    """``[A, b]`` (M, M + 1) of :func:`laguerre_filters`: the step as one product,
+    ``m_k = [A, b] [m_{k-1}; y_k]``, as both backends take it."""
     matrix, gain = laguerre_filters(channels, dt_s, time_constant_s)
     return np.hstack([matrix, gain[:, None]])
 
