@@ -262,13 +262,19 @@ def law_transfer(problem: Problem, state_gain: np.ndarray | None = None, probe_t
         raise ValueError(f"the closed loop phi - gamma K is unstable (spectral radius {radius:.4f} >= 1)")
     on_grid = theta is problem.theta and f.shape[0] <= theta.size  # sum_j F_j z^-j, (N, n_u), by FFT on the grid
     fz = np.fft.fft(f, n=theta.size, axis=0) if on_grid else np.exp(-1j * np.outer(theta, np.arange(f.shape[0]))) @ f
-    g, p = problem.outputs(theta)
-    kr = k @ problem.resolvent(theta)  # K (zI - phi)^-1
-    loop = np.eye(n_u) + kr @ d.gamma
+    g, p, kr, loop = _closed_loop(problem, k, theta)
     drive = np.zeros((len(theta), n_u, n_x + 2), complex)  # loop u = -K (zI - phi)^-1 d - F(z) (eta_B + n)
     drive[:, :, :n_x] = -kr
     drive[:, :, -1] = -fz
     return g @ np.linalg.solve(loop, drive) + p, g @ np.linalg.solve(loop, -fz[:, :, None])
+
+
+def _closed_loop(problem: Problem, state_gain: np.ndarray, theta: np.ndarray | None = None) -> tuple[np.ndarray, ...]:
+    """G and P (:meth:`Problem.outputs`), K (zI - phi)^-1 and the return difference I + K (zI - phi)^-1 gamma of the
+    state feedback K = ``state_gain``, on the grid or at ``theta``."""
+    g, p = problem.outputs(theta)
+    kr = state_gain @ problem.resolvent(theta)
+    return g, p, kr, np.eye(problem.n_u) + kr @ problem.discrete.gamma
 
 
 def law_cost(problem: Problem, state_gain: np.ndarray | None = None, probe_taps: np.ndarray | None = None,
@@ -293,8 +299,7 @@ def basis_law(problem: Problem, state_gain: np.ndarray | None, basis: np.ndarray
     n_u, n = problem.n_u, problem.theta.size
     k = np.zeros((n_u, problem.n_x)) if state_gain is None else np.asarray(state_gain, float)
     z0, _ = law_transfer(problem, k)
-    g, _ = problem.outputs()
-    loop = np.eye(n_u) + k @ problem.resolvent() @ problem.discrete.gamma
+    g, _, _, loop = _closed_loop(problem, k)
     gl = g @ np.linalg.inv(loop)  # (N, 2 + n_u, n_u)
     psi = (gl[:, :, None, :] * np.fft.fft(b, n=n, axis=0)[:, None, :, None]).reshape(n, g.shape[1], -1)
     weight = problem.waves[:, -1, -1].real + probe_noise_m**2

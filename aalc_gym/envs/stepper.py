@@ -19,7 +19,7 @@ The record r, synthesised at the start of the episodes, holds one column per cra
 so that all other operations run along contiguous rows. With a sensor history (``history_steps`` H > 0) the
 observation adds the last H samples of the probe's wave elevation eta_B = s - (h - x_B theta) and of the bow
 acceleration, kept in a shift register; with a memory (``memory_channels`` M > 0) the outputs of M Laguerre
-filters of each (:mod:`aalc_gym.envs.memory`), updated by one (M, M) product per step. The action reaches u
+filters of each (:mod:`aalc_gym.envs.memory`), updated by one product ``[A, b] [m; y]`` per step. The action reaches u
 through the actuator's command path (:class:`~aalc_gym.actuators.IdealActuator`: clipped to [-1, 1], then
 rate-limited; or a vent valve of
 :mod:`aalc_gym.valves`, whose positions the observation then carries after the speed). With sensor realism
